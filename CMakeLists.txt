@@ -1,0 +1,38 @@
+cmake_minimum_required(VERSION 3.20)
+project(rbplan VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(RBPLAN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(RBPLAN_TSAN "Build with ThreadSanitizer" OFF)
+option(RBPLAN_BUILD_BENCHMARKS "Build the Google Benchmark programs in bench/" ON)
+option(RBPLAN_BUILD_TESTS "Build the GoogleTest suites in tests/" ON)
+
+include(cmake/Warnings.cmake)
+include(cmake/Sanitizers.cmake)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(absl REQUIRED)
+
+add_subdirectory(core)
+
+if(RBPLAN_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+
+if(RBPLAN_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()
+
+if(EXISTS ${PROJECT_SOURCE_DIR}/sim/CMakeLists.txt)
+  add_subdirectory(sim)
+endif()

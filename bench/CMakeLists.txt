@@ -1,0 +1,9 @@
+# Google Benchmark programs for the hot paths; not run by ctest (speed is
+# measured here, never in timed tests).
+file(GLOB RBPLAN_BENCHES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+foreach(bench_source ${RBPLAN_BENCHES})
+  get_filename_component(bench_name ${bench_source} NAME_WE)
+  add_executable(${bench_name} ${bench_source})
+  target_link_libraries(${bench_name} PRIVATE rbplan_core benchmark::benchmark)
+  rbplan_set_warnings(${bench_name})
+endforeach()

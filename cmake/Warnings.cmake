@@ -1,0 +1,6 @@
+# Every target of the project compiles with warnings as errors (DESIGN §6).
+# rbplan_set_warnings(<target>) applies them; third-party headers are SYSTEM includes.
+function(rbplan_set_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Werror
+                                           -Wshadow -Wnon-virtual-dtor)
+endfunction()

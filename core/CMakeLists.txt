@@ -1,0 +1,14 @@
+# rbplan_core: the RB-POMDP library (models, filters, quadrature, planners).
+# No gRPC, no I/O: it depends on Eigen and abseil only (DESIGN §2).
+file(GLOB RBPLAN_CORE_SOURCES CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/math/*.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/quadrature/*.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/models/*.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/filters/*.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/planners/*.cc)
+add_library(rbplan_core STATIC ${RBPLAN_CORE_SOURCES})
+target_include_directories(rbplan_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(rbplan_core PUBLIC Eigen3::Eigen absl::status absl::statusor
+                      absl::strings absl::span absl::time absl::synchronization)
+target_compile_features(rbplan_core PUBLIC cxx_std_17)
+rbplan_set_warnings(rbplan_core)

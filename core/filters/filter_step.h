@@ -1,0 +1,63 @@
+#ifndef RBPLAN_CORE_FILTERS_FILTER_STEP_H_
+#define RBPLAN_CORE_FILTERS_FILTER_STEP_H_
+
+#include <cmath>
+
+#include <Eigen/Core>
+
+#include "absl/status/status.h"
+#include "absl/strings/str_cat.h"
+#include "core/models/rb_model.h"
+
+namespace rbplan {
+
+// What one belief update did, for the caller and for the service's metrics.
+struct FilterStepReport {
+  // Normalized ESS (1/Σw²)/N after reweighting, before any resampling.
+  double normalized_ess = 1.0;
+  bool resampled = false;
+  // Every weight underflowed (the observation had zero likelihood under the
+  // whole belief): the documented recovery discarded the observation, kept the
+  // predicted particles with uniform weights and inflated their spread.
+  bool recovered = false;
+  // Covariances that needed more than symmetrizing (UKF repairs).
+  int covariance_repairs = 0;
+  // log p(o_k | o_{1:k−1}, a_{1:k}) as estimated by the filter; -inf when
+  // `recovered`.
+  double log_marginal_likelihood = 0.0;
+};
+
+// Weighted mean and covariance of a belief over the full state.
+template <int D>
+struct BeliefMoments {
+  Eigen::Matrix<double, D, 1> mean;
+  Eigen::Matrix<double, D, D> covariance;
+};
+
+// The checks every filter step makes before touching its belief: a known
+// action and a finite observation of the model's length. INVALID_ARGUMENT
+// names the offending field.
+template <typename Model>
+absl::Status ValidateFilterStepInput(const Model& model, int action,
+                                     const ObservationVector& observation) {
+  if (action < 0 || action >= model.num_actions()) {
+    return absl::InvalidArgumentError(absl::StrCat("action: ", action, " is not in [0, ",
+                                                   model.num_actions(), ")"));
+  }
+  if (observation.size() != model.observation_dim()) {
+    return absl::InvalidArgumentError(absl::StrCat("observation: expected ",
+                                                   model.observation_dim(),
+                                                   " values, got ", observation.size()));
+  }
+  for (int i = 0; i < observation.size(); ++i) {
+    if (!std::isfinite(observation(i))) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("observation[", i, "]: must be finite, got ", observation(i)));
+    }
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace rbplan
+
+#endif  // RBPLAN_CORE_FILTERS_FILTER_STEP_H_

@@ -1,0 +1,233 @@
+#ifndef RBPLAN_CORE_FILTERS_RB_PARTICLE_FILTER_H_
+#define RBPLAN_CORE_FILTERS_RB_PARTICLE_FILTER_H_
+
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <utility>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/strings/str_cat.h"
+#include "core/filters/diagnostics.h"
+#include "core/filters/filter_step.h"
+#include "core/filters/rb_particle.h"
+#include "core/filters/resampling.h"
+#include "core/filters/ukf.h"
+#include "core/math/rng.h"
+
+namespace rbplan {
+
+struct RbpfOptions {
+  int num_particles = 100;
+  // Resample when the normalized ESS falls below this (Algorithm 1, line 8).
+  double resample_threshold = 0.5;
+  ResamplingScheme resampling = ResamplingScheme::kSystematic;
+  UkfOptions ukf;
+  // On total degeneracy each particle's covariance is multiplied by this.
+  double recovery_covariance_inflation = 4.0;
+  // A cap that keeps one belief's memory bounded; the service has its own.
+  static constexpr int kMaxParticles = 1000000;
+
+  absl::Status Validate(int alpha_dim) const {
+    if (num_particles < 1 || num_particles > kMaxParticles) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "filter.num_particles: must be in [1, ", kMaxParticles, "], got ", num_particles));
+    }
+    if (!(resample_threshold >= 0.0 && resample_threshold <= 1.0)) {
+      return absl::InvalidArgumentError("filter.resample_threshold: must be in [0, 1]");
+    }
+    if (!(recovery_covariance_inflation >= 1.0) ||
+        !std::isfinite(recovery_covariance_inflation)) {
+      return absl::InvalidArgumentError(
+          "filter.recovery_covariance_inflation: must be a finite number >= 1");
+    }
+    return ukf.Validate(alpha_dim);
+  }
+};
+
+// The Rao-Blackwellized particle filter of Algorithm 1: particles carry s^π
+// and a Gaussian over s^α | s^π; weights are kept as normalized log-weights.
+template <typename Model>
+class RbParticleFilter {
+ public:
+  using Particle = RbParticle<Model>;
+  using PiState = typename Model::PiState;
+  using State = typename Model::State;
+  static constexpr int kStateDim = Model::kStateDim;
+
+  // Draws the initial belief from the model: s^π from its prior, each
+  // particle's Gaussian the model's initial N(μ₀, Σ₀) (s^α independent of s^π
+  // at the start).
+  static absl::StatusOr<RbParticleFilter> Create(std::shared_ptr<const Model> model,
+                                                 const RbpfOptions& options, uint64_t seed) {
+    if (model == nullptr) return absl::InvalidArgumentError("model: must not be null");
+    if (absl::Status status = options.Validate(Model::kAlphaDim); !status.ok()) return status;
+    return RbParticleFilter(std::move(model), options, seed);
+  }
+
+  // One step of Algorithm 1 with the action taken and the observation that
+  // followed. Bad input returns INVALID_ARGUMENT and leaves the belief as it was.
+  absl::StatusOr<FilterStepReport> Update(int action, const ObservationVector& observation) {
+    if (absl::Status status = ValidateFilterStepInput(*model_, action, observation);
+        !status.ok()) {
+      return status;
+    }
+    FilterStepReport report;
+    const int n = num_particles();
+    next_particles_.resize(n);
+    next_log_weights_.resize(n);
+    for (int i = 0; i < n; ++i) {
+      // Line 2: draw s'^π ~ p(· | s^π, a).
+      const PiState pi_next = model_->SamplePiTransition(particles_[i].pi, action, rng_);
+      // Line 3: AnalytUpd — exact Kalman predict, unscented update, Λ.
+      const Particle predicted = PredictRbParticle(*model_, particles_[i], pi_next, action);
+      const auto corrected = CorrectRbParticle(*model_, ukf_, predicted, observation);
+      report.covariance_repairs += corrected.repairs;
+      next_particles_[i] = Particle{pi_next, corrected.mean, corrected.covariance};
+      // Line 4: reweight by Λ, in log space.
+      const bool usable = corrected.mean.allFinite() && std::isfinite(corrected.log_likelihood);
+      next_log_weights_[i] = usable ? log_weights_[i] + corrected.log_likelihood
+                                    : -std::numeric_limits<double>::infinity();
+      if (!usable) next_particles_[i] = predicted;
+    }
+    // Line 6: normalize. Since the previous weights were normalized, the log
+    // of the sum is the log marginal likelihood of the observation.
+    report.log_marginal_likelihood = NormalizeLogWeights(next_log_weights_, &weights_);
+    if (!std::isfinite(report.log_marginal_likelihood)) {
+      Recover(action);
+      report.recovered = true;
+      report.normalized_ess = 1.0;
+      ++step_;
+      return report;
+    }
+    particles_.swap(next_particles_);
+    for (int i = 0; i < n; ++i) log_weights_[i] = SafeLog(weights_[i]);
+    // Line 7: normalized ESS; lines 8–10: resample below the threshold.
+    report.normalized_ess = NormalizedEss(weights_);
+    if (report.normalized_ess < options_.resample_threshold) {
+      ResampleParticles();
+      report.resampled = true;
+    }
+    ++step_;
+    return report;
+  }
+
+  const Model& model() const { return *model_; }
+  const std::shared_ptr<const Model>& shared_model() const { return model_; }
+  const RbpfOptions& options() const { return options_; }
+  const UnscentedKalmanFilter<Model::kAlphaDim>& ukf() const { return ukf_; }
+  int num_particles() const { return static_cast<int>(particles_.size()); }
+  const std::vector<Particle>& particles() const { return particles_; }
+  // Normalized weights (sum to one).
+  const std::vector<double>& weights() const { return weights_; }
+  int64_t step() const { return step_; }
+
+  // Normalized ESS of the current weights.
+  double normalized_ess() const { return NormalizedEss(weights_); }
+
+  // Mixture moments over the full state: Σ_i w_i [Σ_i^full + (x_i − x̄)(x_i − x̄)ᵀ],
+  // where Σ_i^full has the particle's Gaussian in the s^α block.
+  BeliefMoments<kStateDim> Moments() const {
+    BeliefMoments<kStateDim> moments;
+    moments.mean.setZero();
+    for (int i = 0; i < num_particles(); ++i) {
+      moments.mean += weights_[i] * Model::Compose(particles_[i].pi, particles_[i].mean);
+    }
+    moments.covariance.setZero();
+    for (int i = 0; i < num_particles(); ++i) {
+      const State deviation =
+          Model::Compose(particles_[i].pi, particles_[i].mean) - moments.mean;
+      moments.covariance += weights_[i] * deviation * deviation.transpose();
+      moments.covariance += weights_[i] * AlphaBlock(particles_[i].covariance);
+    }
+    return moments;
+  }
+
+  // The Gaussian mixture marginal of s^α: its mean and covariance.
+  BeliefMoments<Model::kAlphaDim> AlphaMoments() const {
+    BeliefMoments<Model::kAlphaDim> moments;
+    moments.mean.setZero();
+    for (int i = 0; i < num_particles(); ++i) moments.mean += weights_[i] * particles_[i].mean;
+    moments.covariance.setZero();
+    for (int i = 0; i < num_particles(); ++i) {
+      const auto deviation = (particles_[i].mean - moments.mean).eval();
+      moments.covariance +=
+          weights_[i] * (particles_[i].covariance + deviation * deviation.transpose());
+    }
+    return moments;
+  }
+
+ private:
+  RbParticleFilter(std::shared_ptr<const Model> model, const RbpfOptions& options, uint64_t seed)
+      : model_(std::move(model)), options_(options), ukf_(options.ukf), rng_(seed) {
+    const int n = options.num_particles;
+    particles_.resize(n);
+    for (int i = 0; i < n; ++i) {
+      particles_[i] = Particle{model_->SampleInitialPi(rng_), model_->initial_alpha_mean(),
+                               model_->initial_alpha_covariance()};
+    }
+    weights_.assign(n, 1.0 / n);
+    log_weights_.assign(n, -std::log(static_cast<double>(n)));
+  }
+
+  static double SafeLog(double w) {
+    return w > 0.0 ? std::log(w) : -std::numeric_limits<double>::infinity();
+  }
+
+  static Eigen::Matrix<double, kStateDim, kStateDim> AlphaBlock(
+      const typename Model::AlphaCovariance& covariance) {
+    // Compose places s^α and s^π somewhere in the state; find the s^α block by
+    // composing unit vectors, which keeps this independent of the layout.
+    Eigen::Matrix<double, kStateDim, Model::kAlphaDim> embed;
+    for (int j = 0; j < Model::kAlphaDim; ++j) {
+      typename Model::AlphaState unit = Model::AlphaState::Zero();
+      unit(j) = 1.0;
+      embed.col(j) = Model::Compose(PiState::Zero(), unit);
+    }
+    return embed * covariance * embed.transpose();
+  }
+
+  // Documented recovery for total degeneracy (DESIGN §3.3): the observation is
+  // discarded; every particle keeps its predicted s'^π and Gaussian, with the
+  // covariance inflated, and the weights become uniform.
+  void Recover(int action) {
+    const int n = num_particles();
+    for (int i = 0; i < n; ++i) {
+      Particle predicted = PredictRbParticle(*model_, particles_[i], next_particles_[i].pi, action);
+      if (!predicted.mean.allFinite()) predicted.mean = particles_[i].mean;
+      predicted.covariance *= options_.recovery_covariance_inflation;
+      particles_[i] = predicted;
+    }
+    weights_.assign(n, 1.0 / n);
+    log_weights_.assign(n, -std::log(static_cast<double>(n)));
+  }
+
+  void ResampleParticles() {
+    const int n = num_particles();
+    Resample(options_.resampling, weights_, n, rng_, &ancestors_);
+    next_particles_.resize(n);
+    for (int i = 0; i < n; ++i) next_particles_[i] = particles_[ancestors_[i]];
+    particles_.swap(next_particles_);
+    weights_.assign(n, 1.0 / n);
+    log_weights_.assign(n, -std::log(static_cast<double>(n)));
+  }
+
+  std::shared_ptr<const Model> model_;
+  RbpfOptions options_;
+  UnscentedKalmanFilter<Model::kAlphaDim> ukf_;
+  Rng rng_;
+  std::vector<Particle> particles_;
+  std::vector<double> weights_;
+  std::vector<double> log_weights_;
+  int64_t step_ = 0;
+  // Scratch buffers kept between steps so that an update does not allocate.
+  std::vector<Particle> next_particles_;
+  std::vector<double> next_log_weights_;
+  std::vector<int> ancestors_;
+};
+
+}  // namespace rbplan
+
+#endif  // RBPLAN_CORE_FILTERS_RB_PARTICLE_FILTER_H_

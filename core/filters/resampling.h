@@ -1,0 +1,28 @@
+#ifndef RBPLAN_CORE_FILTERS_RESAMPLING_H_
+#define RBPLAN_CORE_FILTERS_RESAMPLING_H_
+
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "absl/types/span.h"
+#include "core/math/rng.h"
+
+namespace rbplan {
+
+enum class ResamplingScheme { kSystematic, kStratified, kMultinomial, kResidual };
+
+// "systematic", "stratified", "multinomial", "residual".
+std::string ResamplingSchemeName(ResamplingScheme scheme);
+absl::StatusOr<ResamplingScheme> ParseResamplingScheme(const std::string& name);
+
+// Draws `count` ancestor indices from normalized `weights` (non-negative,
+// summing to one within rounding) with the given scheme. `ancestors` is
+// resized to `count`; indices come out in non-decreasing order for the
+// systematic and stratified schemes. Uses `rng` only; deterministic for a seed.
+void Resample(ResamplingScheme scheme, absl::Span<const double> weights, int count, Rng& rng,
+              std::vector<int>* ancestors);
+
+}  // namespace rbplan
+
+#endif  // RBPLAN_CORE_FILTERS_RESAMPLING_H_

@@ -1,0 +1,191 @@
+#ifndef RBPLAN_CORE_FILTERS_SIR_PARTICLE_FILTER_H_
+#define RBPLAN_CORE_FILTERS_SIR_PARTICLE_FILTER_H_
+
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Cholesky>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/strings/str_cat.h"
+#include "core/filters/diagnostics.h"
+#include "core/filters/filter_step.h"
+#include "core/math/gaussian.h"
+#include "core/filters/resampling.h"
+#include "core/math/rng.h"
+
+namespace rbplan {
+
+struct SirpfOptions {
+  int num_particles = 1000;
+  double resample_threshold = 0.5;
+  ResamplingScheme resampling = ResamplingScheme::kSystematic;
+  // Regularization after resampling (the paper's "small amount of noise"):
+  // each particle is jittered by N(0, h² Ĉ), Ĉ the weighted covariance of the
+  // belief before resampling and h this bandwidth. 0 turns it off.
+  double regularization_bandwidth = 0.1;
+  // Spread added on total degeneracy, as the same kernel with this bandwidth.
+  double recovery_bandwidth = 0.5;
+  static constexpr int kMaxParticles = 10000000;
+
+  absl::Status Validate() const {
+    if (num_particles < 1 || num_particles > kMaxParticles) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "filter.num_particles: must be in [1, ", kMaxParticles, "], got ", num_particles));
+    }
+    if (!(resample_threshold >= 0.0 && resample_threshold <= 1.0)) {
+      return absl::InvalidArgumentError("filter.resample_threshold: must be in [0, 1]");
+    }
+    if (!(regularization_bandwidth >= 0.0) || !std::isfinite(regularization_bandwidth)) {
+      return absl::InvalidArgumentError(
+          "filter.regularization_bandwidth: must be a finite number >= 0");
+    }
+    if (!(recovery_bandwidth >= 0.0) || !std::isfinite(recovery_bandwidth)) {
+      return absl::InvalidArgumentError("filter.recovery_bandwidth: must be a finite number >= 0");
+    }
+    return absl::OkStatus();
+  }
+};
+
+// The bootstrap (SIR) particle filter over the full state: the paper's
+// baseline. Proposal = transition, weight = observation likelihood, adaptive
+// resampling on normalized ESS, then regularization.
+template <typename Model>
+class SirParticleFilter {
+ public:
+  using State = typename Model::State;
+  static constexpr int kStateDim = Model::kStateDim;
+
+  static absl::StatusOr<SirParticleFilter> Create(std::shared_ptr<const Model> model,
+                                                  const SirpfOptions& options, uint64_t seed) {
+    if (model == nullptr) return absl::InvalidArgumentError("model: must not be null");
+    if (absl::Status status = options.Validate(); !status.ok()) return status;
+    return SirParticleFilter(std::move(model), options, seed);
+  }
+
+  absl::StatusOr<FilterStepReport> Update(int action, const ObservationVector& observation) {
+    if (absl::Status status = ValidateFilterStepInput(*model_, action, observation);
+        !status.ok()) {
+      return status;
+    }
+    FilterStepReport report;
+    const int n = num_particles();
+    next_particles_.resize(n);
+    next_log_weights_.resize(n);
+    for (int i = 0; i < n; ++i) {
+      next_particles_[i] = model_->SampleTransition(particles_[i], action, rng_);
+      next_log_weights_[i] =
+          log_weights_[i] + model_->ObservationLogLikelihood(observation, next_particles_[i]);
+    }
+    particles_.swap(next_particles_);
+    report.log_marginal_likelihood = NormalizeLogWeights(next_log_weights_, &weights_);
+    if (!std::isfinite(report.log_marginal_likelihood)) {
+      // Documented recovery: drop the observation, keep the predicted
+      // particles with uniform weights and spread them with a wide kernel.
+      const BeliefMoments<kStateDim> moments = MomentsWith(UniformWeights());
+      weights_.assign(n, 1.0 / n);
+      log_weights_.assign(n, -std::log(static_cast<double>(n)));
+      Jitter(moments.covariance, options_.recovery_bandwidth);
+      report.recovered = true;
+      report.normalized_ess = 1.0;
+      ++step_;
+      return report;
+    }
+    for (int i = 0; i < n; ++i) {
+      log_weights_[i] =
+          weights_[i] > 0.0 ? std::log(weights_[i]) : -std::numeric_limits<double>::infinity();
+    }
+    report.normalized_ess = NormalizedEss(weights_);
+    if (report.normalized_ess < options_.resample_threshold) {
+      const BeliefMoments<kStateDim> moments = Moments();
+      Resample(options_.resampling, weights_, n, rng_, &ancestors_);
+      next_particles_.resize(n);
+      for (int i = 0; i < n; ++i) next_particles_[i] = particles_[ancestors_[i]];
+      particles_.swap(next_particles_);
+      weights_.assign(n, 1.0 / n);
+      log_weights_.assign(n, -std::log(static_cast<double>(n)));
+      Jitter(moments.covariance, options_.regularization_bandwidth);
+      report.resampled = true;
+    }
+    ++step_;
+    return report;
+  }
+
+  const Model& model() const { return *model_; }
+  const std::shared_ptr<const Model>& shared_model() const { return model_; }
+  const SirpfOptions& options() const { return options_; }
+  int num_particles() const { return static_cast<int>(particles_.size()); }
+  const std::vector<State>& particles() const { return particles_; }
+  const std::vector<double>& weights() const { return weights_; }
+  int64_t step() const { return step_; }
+  double normalized_ess() const { return NormalizedEss(weights_); }
+
+  BeliefMoments<kStateDim> Moments() const { return MomentsWith(weights_); }
+
+ private:
+  SirParticleFilter(std::shared_ptr<const Model> model, const SirpfOptions& options,
+                    uint64_t seed)
+      : model_(std::move(model)), options_(options), rng_(seed) {
+    const int n = options.num_particles;
+    particles_.resize(n);
+    // Same prior as the RBPF: s^π from its prior, s^α ~ N(μ₀, Σ₀).
+    const Eigen::Matrix<double, Model::kAlphaDim, Model::kAlphaDim> l =
+        model_->initial_alpha_covariance().llt().matrixL();
+    for (int i = 0; i < n; ++i) {
+      const typename Model::PiState pi = model_->SampleInitialPi(rng_);
+      typename Model::AlphaState z;
+      for (int j = 0; j < Model::kAlphaDim; ++j) z(j) = rng_.Normal();
+      particles_[i] = Model::Compose(pi, model_->initial_alpha_mean() + l * z);
+    }
+    weights_.assign(n, 1.0 / n);
+    log_weights_.assign(n, -std::log(static_cast<double>(n)));
+  }
+
+  std::vector<double> UniformWeights() const {
+    return std::vector<double>(particles_.size(), 1.0 / particles_.size());
+  }
+
+  BeliefMoments<kStateDim> MomentsWith(const std::vector<double>& weights) const {
+    BeliefMoments<kStateDim> moments;
+    moments.mean.setZero();
+    for (int i = 0; i < num_particles(); ++i) moments.mean += weights[i] * particles_[i];
+    moments.covariance.setZero();
+    for (int i = 0; i < num_particles(); ++i) {
+      const State deviation = particles_[i] - moments.mean;
+      moments.covariance += weights[i] * deviation * deviation.transpose();
+    }
+    return moments;
+  }
+
+  // x_i += h L z_i, L L ᵀ = Ĉ (regularized particle filter kernel).
+  void Jitter(const Eigen::Matrix<double, kStateDim, kStateDim>& covariance, double bandwidth) {
+    if (bandwidth <= 0.0) return;
+    Eigen::Matrix<double, kStateDim, kStateDim> c = covariance;
+    RepairCovariance(c, 1e-12);
+    const Eigen::Matrix<double, kStateDim, kStateDim> l = c.llt().matrixL();
+    for (State& particle : particles_) {
+      State z;
+      for (int j = 0; j < kStateDim; ++j) z(j) = rng_.Normal();
+      particle += bandwidth * (l * z);
+    }
+  }
+
+  std::shared_ptr<const Model> model_;
+  SirpfOptions options_;
+  Rng rng_;
+  std::vector<State> particles_;
+  std::vector<double> weights_;
+  std::vector<double> log_weights_;
+  int64_t step_ = 0;
+  std::vector<State> next_particles_;
+  std::vector<double> next_log_weights_;
+  std::vector<int> ancestors_;
+};
+
+}  // namespace rbplan
+
+#endif  // RBPLAN_CORE_FILTERS_SIR_PARTICLE_FILTER_H_

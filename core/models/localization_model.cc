@@ -1,0 +1,287 @@
+#include "core/models/localization_model.h"
+
+#include <cmath>
+#include <limits>
+
+#include "absl/strings/str_cat.h"
+#include "core/math/angles.h"
+#include "core/math/gaussian.h"
+
+namespace rbplan {
+namespace {
+
+bool IsFinite(const Eigen::Ref<const Eigen::MatrixXd>& m) { return m.allFinite(); }
+
+absl::Status Invalid(const std::string& field, const std::string& reason) {
+  return absl::InvalidArgumentError(absl::StrCat("scenario.", field, ": ", reason));
+}
+
+}  // namespace
+
+std::vector<LocalizationAction> LocalizationOptions::DefaultActions() {
+  return {{"forward", 1.0, 0.0},        {"backward", -1.0, 0.0},
+          {"left", 0.0, kPi / 4.0},     {"right", 0.0, -kPi / 4.0},
+          {"forward-left", 1.0, kPi / 8.0}, {"forward-right", 1.0, -kPi / 8.0}};
+}
+
+std::vector<Eigen::Vector2d> LocalizationOptions::DefaultLandmarks() {
+  return {Eigen::Vector2d(-10.0, 0.0), Eigen::Vector2d(0.0, -10.0), Eigen::Vector2d(5.0, 5.0),
+          Eigen::Vector2d(-5.0, 5.0)};
+}
+
+absl::Status LocalizationOptions::Validate() const {
+  if (!(dt > 0.0) || !std::isfinite(dt)) return Invalid("dt", "must be a finite number > 0");
+  if (actions.empty()) return Invalid("actions", "at least one action is required");
+  for (size_t i = 0; i < actions.size(); ++i) {
+    if (!std::isfinite(actions[i].speed) || !std::isfinite(actions[i].turn_rate)) {
+      return Invalid(absl::StrCat("actions[", i, "]"), "speed and turn rate must be finite");
+    }
+  }
+  if (landmarks.empty()) return Invalid("landmarks", "at least one landmark is required");
+  if (2 * static_cast<int>(landmarks.size()) > kMaxObservationDim) {
+    return Invalid("landmarks", absl::StrCat("at most ", kMaxObservationDim / 2,
+                                             " landmarks are supported"));
+  }
+  for (size_t i = 0; i < landmarks.size(); ++i) {
+    if (!landmarks[i].allFinite()) {
+      return Invalid(absl::StrCat("landmarks[", i, "]"), "coordinates must be finite");
+    }
+  }
+  if (!(range_noise_variance > 0.0) || !std::isfinite(range_noise_variance)) {
+    return Invalid("range_noise_variance", "must be a finite number > 0");
+  }
+  if (!(bearing_noise_variance > 0.0) || !std::isfinite(bearing_noise_variance)) {
+    return Invalid("bearing_noise_variance", "must be a finite number > 0");
+  }
+  if (!IsFinite(control_noise_mean)) return Invalid("control_noise_mean", "must be finite");
+  if (!(control_noise_variance >= 0.0) || !std::isfinite(control_noise_variance)) {
+    return Invalid("control_noise_variance", "must be a finite number >= 0");
+  }
+  if (!(process_noise_floor > 0.0) || !std::isfinite(process_noise_floor)) {
+    return Invalid("process_noise_floor", "must be a finite number > 0");
+  }
+  if (!IsFinite(goal.center) || !(goal.radius >= 0.0) || !std::isfinite(goal.radius)) {
+    return Invalid("goal", "center must be finite and radius a finite number >= 0");
+  }
+  if (!IsFinite(obstacle.center) || !(obstacle.radius >= 0.0) ||
+      !std::isfinite(obstacle.radius)) {
+    return Invalid("obstacle", "center must be finite and radius a finite number >= 0");
+  }
+  if (!std::isfinite(goal_reward)) return Invalid("goal_reward", "must be finite");
+  if (!std::isfinite(obstacle_reward)) return Invalid("obstacle_reward", "must be finite");
+  if (!IsFinite(state_cost) || (state_cost.array() < 0.0).any()) {
+    return Invalid("state_cost", "must be finite and >= 0");
+  }
+  if (!IsFinite(action_cost) || (action_cost.array() < 0.0).any()) {
+    return Invalid("action_cost", "must be finite and >= 0");
+  }
+  if (!(discount > 0.0 && discount <= 1.0)) return Invalid("discount", "must be in (0, 1]");
+  if (!std::isfinite(initial_heading_mean)) {
+    return Invalid("initial_heading_mean", "must be finite");
+  }
+  if (!(initial_heading_stddev >= 0.0) || !std::isfinite(initial_heading_stddev)) {
+    return Invalid("initial_heading_stddev", "must be a finite number >= 0");
+  }
+  if (!IsFinite(initial_position_mean)) {
+    return Invalid("initial_position_mean", "must be finite");
+  }
+  if (!IsFinite(initial_position_covariance) ||
+      (initial_position_covariance - initial_position_covariance.transpose()).norm() > 1e-9 *
+          (1.0 + initial_position_covariance.norm()) ||
+      Eigen::LLT<Eigen::Matrix2d>(initial_position_covariance).info() != Eigen::Success) {
+    return Invalid("initial_position_covariance", "must be symmetric positive definite");
+  }
+  if (max_steps <= 0) return Invalid("max_steps", "must be > 0");
+  return absl::OkStatus();
+}
+
+absl::StatusOr<LocalizationModel> LocalizationModel::Create(const LocalizationOptions& options) {
+  if (absl::Status status = options.Validate(); !status.ok()) return status;
+  return LocalizationModel(options);
+}
+
+LocalizationModel::LocalizationModel(const LocalizationOptions& options)
+    : options_(options), control_noise_stddev_(std::sqrt(options.control_noise_variance)) {
+  const int m = observation_dim();
+  noise_covariance_ = ObservationMatrix::Zero(m, m);
+  inverse_noise_variance_.resize(m);
+  double log_det = 0.0;
+  for (int i = 0; i < m; ++i) {
+    const double variance =
+        IsAngleComponent(i) ? options_.bearing_noise_variance : options_.range_noise_variance;
+    noise_covariance_(i, i) = variance;
+    inverse_noise_variance_(i) = 1.0 / variance;
+    log_det += std::log(variance);
+  }
+  observation_log_normalizer_ = -0.5 * (log_det + m * kLog2Pi);
+}
+
+LocalizationModel::PiState LocalizationModel::SamplePiTransition(const PiState& pi, int action,
+                                                                 Rng& rng) const {
+  const double w_omega =
+      options_.control_noise_mean(1) + control_noise_stddev_ * rng.Normal();
+  return PiState(pi(0) + options_.dt * options_.actions[action].turn_rate * w_omega);
+}
+
+// Given θ, ξ' = ξ + dt·v·w_v·cos θ and η' = η + dt·v·w_v·sin θ are linear in
+// (ξ, η) with one scalar noise w_v: b = dt·v·E[w_v]·c and Q = dt²v²·Var[w_v]·ccᵀ,
+// c = (cos θ, sin θ). The predict is exact (DESIGN §3.2); the floor keeps Q
+// positive definite.
+LinearGaussianTransition<2> LocalizationModel::TractableTransition(const PiState& pi,
+                                                                   const PiState& /*pi_next*/,
+                                                                   int action) const {
+  const double step = options_.dt * options_.actions[action].speed;
+  const Eigen::Vector2d direction(std::cos(pi(0)), std::sin(pi(0)));
+  LinearGaussianTransition<2> transition;
+  transition.F.setIdentity();
+  transition.b = step * options_.control_noise_mean(0) * direction;
+  transition.Q = (step * step * options_.control_noise_variance) * direction *
+                     direction.transpose() +
+                 options_.process_noise_floor * Eigen::Matrix2d::Identity();
+  return transition;
+}
+
+ObservationVector LocalizationModel::Measure(const PiState& pi, const AlphaState& alpha) const {
+  const int landmarks = static_cast<int>(options_.landmarks.size());
+  ObservationVector observation(2 * landmarks);
+  for (int j = 0; j < landmarks; ++j) {
+    const Eigen::Vector2d delta = options_.landmarks[j] - alpha;
+    observation(2 * j) = delta.norm();
+    observation(2 * j + 1) = WrapAngle(std::atan2(delta(1), delta(0)) - pi(0));
+  }
+  return observation;
+}
+
+ObservationVector LocalizationModel::ObservationResidual(const ObservationVector& a,
+                                                         const ObservationVector& b) const {
+  ObservationVector residual = a - b;
+  for (int i = 1; i < residual.size(); i += 2) residual(i) = WrapAngle(residual(i));
+  return residual;
+}
+
+StepOutcome LocalizationModel::EvaluateStep(const PiState& pi_next, const AlphaState& alpha_next,
+                                            int action) const {
+  const LocalizationAction& a = options_.actions[action];
+  StepOutcome outcome;
+  outcome.reward = -(options_.state_cost(0) * alpha_next(0) * alpha_next(0) +
+                     options_.state_cost(1) * alpha_next(1) * alpha_next(1) +
+                     options_.state_cost(2) * pi_next(0) * pi_next(0) +
+                     options_.action_cost(0) * a.speed * a.speed +
+                     options_.action_cost(1) * a.turn_rate * a.turn_rate);
+  // The obstacle is tested first: where the two discs overlap, a collision
+  // is what the robot gets.
+  if (options_.obstacle.Contains(alpha_next)) {
+    outcome.reward += options_.obstacle_reward;
+    outcome.terminal = true;
+  } else if (options_.goal.Contains(alpha_next)) {
+    outcome.reward += options_.goal_reward;
+    outcome.terminal = true;
+  }
+  return outcome;
+}
+
+// One-step greedy look-ahead with the noise at its mean: the action whose
+// next pose is closest to the goal, counting each radian of heading error
+// after the step as one metre. It heads for the goal and ignores the
+// obstacle, which is what a cheap rollout policy should do.
+int LocalizationModel::HeuristicAction(const PiState& pi, const AlphaState& alpha_mean) const {
+  int best_action = 0;
+  double best_score = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < num_actions(); ++i) {
+    const LocalizationAction& a = options_.actions[i];
+    const double step = options_.dt * a.speed * options_.control_noise_mean(0);
+    const Eigen::Vector2d position =
+        alpha_mean + step * Eigen::Vector2d(std::cos(pi(0)), std::sin(pi(0)));
+    const double heading = pi(0) + options_.dt * a.turn_rate * options_.control_noise_mean(1);
+    const Eigen::Vector2d to_goal = options_.goal.center - position;
+    const double distance = to_goal.norm();
+    const double heading_error =
+        distance > options_.goal.radius
+            ? std::abs(WrapAngle(std::atan2(to_goal(1), to_goal(0)) - heading))
+            : 0.0;
+    const double score = distance + heading_error;
+    if (score < best_score) {
+      best_score = score;
+      best_action = i;
+    }
+  }
+  return best_action;
+}
+
+LocalizationModel::PiState LocalizationModel::SampleInitialPi(Rng& rng) const {
+  return PiState(options_.initial_heading_mean + options_.initial_heading_stddev * rng.Normal());
+}
+
+LocalizationModel::State LocalizationModel::SampleInitialState(Rng& rng) const {
+  const PiState pi = SampleInitialPi(rng);
+  const Eigen::Matrix2d l = options_.initial_position_covariance.llt().matrixL();
+  const double z0 = rng.Normal();
+  const double z1 = rng.Normal();
+  return Compose(pi, options_.initial_position_mean + l * Eigen::Vector2d(z0, z1));
+}
+
+LocalizationModel::State LocalizationModel::SampleTransition(const State& state, int action,
+                                                             Rng& rng) const {
+  const LocalizationAction& a = options_.actions[action];
+  const double w_v = options_.control_noise_mean(0) + control_noise_stddev_ * rng.Normal();
+  const double w_omega = options_.control_noise_mean(1) + control_noise_stddev_ * rng.Normal();
+  const double theta = state(2);
+  const double step = options_.dt * a.speed * w_v;
+  return State(state(0) + step * std::cos(theta), state(1) + step * std::sin(theta),
+               theta + options_.dt * a.turn_rate * w_omega);
+}
+
+ObservationVector LocalizationModel::SampleObservation(const State& state, Rng& rng) const {
+  ObservationVector observation = Measure(PiPart(state), AlphaPart(state));
+  for (int i = 0; i < observation.size(); ++i) {
+    observation(i) += std::sqrt(noise_covariance_(i, i)) * rng.Normal();
+    if (IsAngleComponent(i)) observation(i) = WrapAngle(observation(i));
+  }
+  return observation;
+}
+
+double LocalizationModel::ObservationLogLikelihood(const ObservationVector& observation,
+                                                   const State& state) const {
+  const ObservationVector residual =
+      ObservationResidual(observation, Measure(PiPart(state), AlphaPart(state)));
+  return observation_log_normalizer_ -
+         0.5 * residual.cwiseAbs2().dot(inverse_noise_variance_);
+}
+
+double LocalizationModel::TheoreticalUpperBound(const State& start) const {
+  // The forward action with no turn, or the fastest forward action otherwise.
+  int forward = -1;
+  for (int i = 0; i < num_actions(); ++i) {
+    const LocalizationAction& a = options_.actions[i];
+    if (a.speed <= 0.0) continue;
+    if (forward < 0 || std::abs(a.turn_rate) < std::abs(options_.actions[forward].turn_rate) ||
+        (a.turn_rate == options_.actions[forward].turn_rate &&
+         a.speed > options_.actions[forward].speed)) {
+      forward = i;
+    }
+  }
+  if (forward < 0) return 0.0;
+  Eigen::Vector2d position = AlphaPart(start);
+  Eigen::Vector2d to_goal = options_.goal.center - position;
+  const double heading = std::atan2(to_goal(1), to_goal(0));
+  const Eigen::Vector2d direction(std::cos(heading), std::sin(heading));
+  const LocalizationAction& a = options_.actions[forward];
+  const double action_cost = options_.action_cost(0) * a.speed * a.speed +
+                             options_.action_cost(1) * a.turn_rate * a.turn_rate;
+  double total = 0.0;
+  double weight = 1.0;
+  for (int step = 0; step < options_.max_steps; ++step) {
+    position += options_.dt * a.speed * options_.control_noise_mean(0) * direction;
+    total -= weight * (options_.state_cost(0) * position(0) * position(0) +
+                       options_.state_cost(1) * position(1) * position(1) +
+                       options_.state_cost(2) * heading * heading + action_cost);
+    if (options_.goal.Contains(position)) {
+      total += weight * options_.goal_reward;
+      break;
+    }
+    weight *= options_.discount;
+  }
+  return total;
+}
+
+}  // namespace rbplan

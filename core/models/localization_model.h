@@ -1,0 +1,142 @@
+#ifndef RBPLAN_CORE_MODELS_LOCALIZATION_MODEL_H_
+#define RBPLAN_CORE_MODELS_LOCALIZATION_MODEL_H_
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "core/math/rng.h"
+#include "core/models/rb_model.h"
+
+namespace rbplan {
+
+// One action of the localization problem: forward speed v (m/s) and turn
+// rate omega (rad/s), held for one step of length dt.
+struct LocalizationAction {
+  std::string name;
+  double speed = 0.0;
+  double turn_rate = 0.0;
+};
+
+struct Disc {
+  Eigen::Vector2d center = Eigen::Vector2d::Zero();
+  double radius = 0.0;
+  bool Contains(const Eigen::Vector2d& point) const {
+    return (point - center).squaredNorm() <= radius * radius;
+  }
+};
+
+// Every number of the canonical scenario (DESIGN §3.2) as a defaulted field.
+struct LocalizationOptions {
+  double dt = 1.0;
+  std::vector<LocalizationAction> actions = DefaultActions();
+  std::vector<Eigen::Vector2d> landmarks = DefaultLandmarks();
+  double range_noise_variance = 0.25;
+  double bearing_noise_variance = 0.01;
+  // Multiplicative control noise (w_v, w_ω) ~ N(mean, variance · I), drawn
+  // each step.
+  Eigen::Vector2d control_noise_mean = Eigen::Vector2d(1.0, 1.0);
+  double control_noise_variance = 0.1;
+  // Variance added on each position axis of every Kalman predict, so that the
+  // covariance stays positive definite when v = 0 (the position noise is rank
+  // one otherwise).
+  double process_noise_floor = 1e-6;
+  Disc goal = {Eigen::Vector2d(0.0, 0.0), 1.0};
+  double goal_reward = 100.0;
+  Disc obstacle = {Eigen::Vector2d(-5.0, -5.0), 2.0};
+  double obstacle_reward = -100.0;
+  // Running reward −(sᵀΨs + aᵀΦa): Ψ's diagonal over (ξ, η, θ), Φ's over (v, ω).
+  Eigen::Vector3d state_cost = Eigen::Vector3d(0.01, 0.01, 0.0);
+  Eigen::Vector2d action_cost = Eigen::Vector2d(0.01, 0.01);
+  double discount = 0.95;
+  double initial_heading_mean = 0.78539816339744830962;  // π/4
+  double initial_heading_stddev = 0.2;
+  Eigen::Vector2d initial_position_mean = Eigen::Vector2d(-10.0, -10.0);
+  Eigen::Matrix2d initial_position_covariance = Eigen::Matrix2d::Identity();
+  int max_steps = 50;
+
+  static std::vector<LocalizationAction> DefaultActions();
+  static std::vector<Eigen::Vector2d> DefaultLandmarks();
+
+  // OK, or INVALID_ARGUMENT naming the first field that is out of range.
+  absl::Status Validate() const;
+};
+
+// The GPS-denied localization POMDP of the paper's Section IV.
+// State (ξ, η, θ): s^π = θ (heading, sampled), s^α = (ξ, η) (position,
+// Gaussian given the heading history). Observation: (ρ_1, φ_1, …, ρ_J, φ_J),
+// range and bearing to each landmark, bearing relative to the heading and
+// wrapped to (−π, π].
+class LocalizationModel {
+ public:
+  static constexpr int kPiDim = 1;
+  static constexpr int kAlphaDim = 2;
+  static constexpr int kStateDim = 3;
+  using PiState = Eigen::Matrix<double, 1, 1>;
+  using AlphaState = Eigen::Vector2d;
+  using AlphaCovariance = Eigen::Matrix2d;
+  using State = Eigen::Vector3d;
+
+  static absl::StatusOr<LocalizationModel> Create(const LocalizationOptions& options);
+
+  const LocalizationOptions& options() const { return options_; }
+  int num_actions() const { return static_cast<int>(options_.actions.size()); }
+  double discount() const { return options_.discount; }
+  int observation_dim() const { return 2 * static_cast<int>(options_.landmarks.size()); }
+  int max_steps() const { return options_.max_steps; }
+  const LocalizationAction& action(int index) const { return options_.actions[index]; }
+  // Indices of the observation vector that are angles (wrapped residuals).
+  bool IsAngleComponent(int index) const { return index % 2 == 1; }
+
+  PiState SamplePiTransition(const PiState& pi, int action, Rng& rng) const;
+  LinearGaussianTransition<kAlphaDim> TractableTransition(const PiState& pi,
+                                                          const PiState& pi_next,
+                                                          int action) const;
+  ObservationVector Measure(const PiState& pi, const AlphaState& alpha) const;
+  const ObservationMatrix& observation_noise_covariance() const { return noise_covariance_; }
+  ObservationVector ObservationResidual(const ObservationVector& a,
+                                        const ObservationVector& b) const;
+  StepOutcome EvaluateStep(const PiState& pi_next, const AlphaState& alpha_next,
+                           int action) const;
+  int HeuristicAction(const PiState& pi, const AlphaState& alpha_mean) const;
+
+  PiState SampleInitialPi(Rng& rng) const;
+  const AlphaState& initial_alpha_mean() const { return options_.initial_position_mean; }
+  const AlphaCovariance& initial_alpha_covariance() const {
+    return options_.initial_position_covariance;
+  }
+  State SampleInitialState(Rng& rng) const;
+
+  static State Compose(const PiState& pi, const AlphaState& alpha) {
+    return State(alpha(0), alpha(1), pi(0));
+  }
+  static PiState PiPart(const State& state) { return PiState(state(2)); }
+  static AlphaState AlphaPart(const State& state) { return state.head<2>(); }
+
+  State SampleTransition(const State& state, int action, Rng& rng) const;
+  ObservationVector SampleObservation(const State& state, Rng& rng) const;
+  double ObservationLogLikelihood(const ObservationVector& observation,
+                                  const State& state) const;
+
+  // The paper's "theoretical upper bound" from a known start state: the agent
+  // turns to face the goal at no cost, then drives straight at full forward
+  // speed with the noise at its mean, ignoring the obstacle (DESIGN §3.2).
+  double TheoreticalUpperBound(const State& start) const;
+
+ private:
+  explicit LocalizationModel(const LocalizationOptions& options);
+
+  LocalizationOptions options_;
+  ObservationMatrix noise_covariance_;
+  Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxObservationDim, 1>
+      inverse_noise_variance_;
+  double observation_log_normalizer_ = 0.0;
+  double control_noise_stddev_ = 0.0;
+};
+
+}  // namespace rbplan
+
+#endif  // RBPLAN_CORE_MODELS_LOCALIZATION_MODEL_H_

@@ -1,0 +1,83 @@
+#ifndef RBPLAN_CORE_MODELS_RB_MODEL_H_
+#define RBPLAN_CORE_MODELS_RB_MODEL_H_
+
+// The Rao-Blackwellized model interface (DESIGN §3.1).
+//
+// Filters and planners are templates over a model type; there is no virtual
+// dispatch in the hot loops. A model type `M` provides:
+//
+//   static constexpr int kPiDim;      // dimension of the sampled part s^π
+//   static constexpr int kAlphaDim;   // dimension of the analytic part s^α
+//   static constexpr int kStateDim;   // kPiDim + kAlphaDim
+//   using PiState = Eigen::Matrix<double, kPiDim, 1>;
+//   using AlphaState = Eigen::Matrix<double, kAlphaDim, 1>;
+//   using AlphaCovariance = Eigen::Matrix<double, kAlphaDim, kAlphaDim>;
+//   using State = Eigen::Matrix<double, kStateDim, 1>;
+//
+//   int num_actions() const;
+//   double discount() const;
+//   int observation_dim() const;
+//
+//   // Non-tractable transition s'^π ~ p(· | s^π, a) (Algorithm 1, line 2).
+//   PiState SamplePiTransition(const PiState&, int action, Rng&) const;
+//   // Tractable process model given (s^π, s'^π, a): s'^α = F s^α + b + w,
+//   // w ~ N(0, Q) (the Kalman predict of AnalytUpd, Algorithm 1, line 3).
+//   LinearGaussianTransition<kAlphaDim> TractableTransition(
+//       const PiState& pi, const PiState& pi_next, int action) const;
+//   // Noise-free measurement h(s^α, s^π), its noise covariance R, and the
+//   // residual o_a - o_b with angular components wrapped.
+//   ObservationVector Measure(const PiState&, const AlphaState&) const;
+//   const ObservationMatrix& observation_noise_covariance() const;
+//   ObservationVector ObservationResidual(const ObservationVector& a,
+//                                         const ObservationVector& b) const;
+//   // Reward of landing in s' after action a, and whether s' ends the episode.
+//   StepOutcome EvaluateStep(const PiState& pi_next, const AlphaState& alpha_next,
+//                            int action) const;
+//   // A rollout action that heads for the model's goal from a point estimate.
+//   int HeuristicAction(const PiState& pi, const AlphaState& alpha_mean) const;
+//
+//   // The initial belief: s^π sampled, s^α | s^π Gaussian.
+//   PiState SampleInitialPi(Rng&) const;
+//   const AlphaState& initial_alpha_mean() const;
+//   const AlphaCovariance& initial_alpha_covariance() const;
+//
+//   // Full-state views, so that the same model serves the SIR filter and
+//   // plain POMCP/POMCPOW, which treat the whole state as a particle.
+//   static State Compose(const PiState&, const AlphaState&);
+//   static PiState PiPart(const State&);
+//   static AlphaState AlphaPart(const State&);
+//   State SampleTransition(const State&, int action, Rng&) const;
+//   ObservationVector SampleObservation(const State&, Rng&) const;
+//   double ObservationLogLikelihood(const ObservationVector&, const State&) const;
+//
+// Nothing in core/filters or core/planners may depend on what the components
+// mean (heading, landmarks): only on this interface.
+
+#include <Eigen/Core>
+
+namespace rbplan {
+
+// Observations have a model-dependent length; a fixed upper bound keeps them
+// on the stack (no allocation in the filter and planner loops).
+inline constexpr int kMaxObservationDim = 32;
+using ObservationVector =
+    Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxObservationDim, 1>;
+using ObservationMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor,
+                                        kMaxObservationDim, kMaxObservationDim>;
+
+// s'^α = F s^α + b + w, w ~ N(0, Q).
+template <int N>
+struct LinearGaussianTransition {
+  Eigen::Matrix<double, N, N> F;
+  Eigen::Matrix<double, N, 1> b;
+  Eigen::Matrix<double, N, N> Q;
+};
+
+struct StepOutcome {
+  double reward = 0.0;
+  bool terminal = false;
+};
+
+}  // namespace rbplan
+
+#endif  // RBPLAN_CORE_MODELS_RB_MODEL_H_
