@@ -1,0 +1,96 @@
+// Belief-update cost per step (the paper's Table I) and the UKF update.
+//
+//   build/bench/belief_update --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+#include <memory>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "core/filters/rb_particle_filter.h"
+#include "core/filters/sir_particle_filter.h"
+#include "core/models/localization_model.h"
+
+namespace rbplan {
+namespace {
+
+using Model = LocalizationModel;
+
+struct Recording {
+  std::vector<int> actions;
+  std::vector<ObservationVector> observations;
+};
+
+// A long drive of the canonical scenario: the filters step through it.
+const Recording& CanonicalRecording() {
+  static const Recording* recording = [] {
+    auto model = *Model::Create(LocalizationOptions());
+    Rng rng(2024);
+    auto* r = new Recording;
+    Model::State state = model.SampleInitialState(rng);
+    const int pattern[] = {0, 4, 0, 0, 5, 0, 2, 0, 1, 3, 0, 1};
+    for (int k = 0; k < 4096; ++k) {
+      const int action = pattern[k % 12];
+      state = model.SampleTransition(state, action, rng);
+      r->actions.push_back(action);
+      r->observations.push_back(model.SampleObservation(state, rng));
+    }
+    return r;
+  }();
+  return *recording;
+}
+
+template <typename Filter, typename Options>
+void RunFilterBenchmark(benchmark::State& state, Options options) {
+  const auto model = std::make_shared<const Model>(*Model::Create(LocalizationOptions()));
+  options.num_particles = static_cast<int>(state.range(0));
+  const Recording& recording = CanonicalRecording();
+  auto filter = *Filter::Create(model, options, 7);
+  size_t k = 0;
+  int64_t resamples = 0;
+  for (auto _ : state) {
+    if (k == recording.actions.size()) {
+      state.PauseTiming();
+      filter = *Filter::Create(model, options, 7);
+      k = 0;
+      state.ResumeTiming();
+    }
+    auto report = filter.Update(recording.actions[k], recording.observations[k]);
+    benchmark::DoNotOptimize(report);
+    resamples += report->resampled;
+    ++k;
+  }
+  state.counters["particles"] = static_cast<double>(options.num_particles);
+  state.counters["resample_rate"] =
+      benchmark::Counter(static_cast<double>(resamples) / state.iterations());
+  state.SetItemsProcessed(state.iterations() * options.num_particles);
+}
+
+void BM_RbpfUpdate(benchmark::State& state) {
+  RunFilterBenchmark<RbParticleFilter<Model>>(state, RbpfOptions());
+}
+BENCHMARK(BM_RbpfUpdate)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond);
+
+void BM_SirpfUpdate(benchmark::State& state) {
+  RunFilterBenchmark<SirParticleFilter<Model>>(state, SirpfOptions());
+}
+BENCHMARK(BM_SirpfUpdate)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond);
+
+// One predict + unscented update of one particle: the RBPF's inner loop.
+void BM_UkfUpdate(benchmark::State& state) {
+  const Model model = *Model::Create(LocalizationOptions());
+  const UnscentedKalmanFilter<2> ukf;
+  const Recording& recording = CanonicalRecording();
+  RbParticle<Model> particle{Model::PiState(0.78), Eigen::Vector2d(-9.0, -9.0),
+                             Eigen::Matrix2d::Identity()};
+  for (auto _ : state) {
+    const auto predicted = PredictRbParticle(model, particle, particle.pi, 0);
+    auto result = CorrectRbParticle(model, ukf, predicted, recording.observations[0]);
+    benchmark::DoNotOptimize(result);
+  }
+}
+BENCHMARK(BM_UkfUpdate)->Unit(benchmark::kNanosecond);
+
+}  // namespace
+}  // namespace rbplan
+
+BENCHMARK_MAIN();

@@ -1,0 +1,182 @@
+#include "core/models/localization_model.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "core/math/angles.h"
+#include "core/math/rng.h"
+
+namespace rbplan {
+namespace {
+
+LocalizationModel CanonicalModel() {
+  auto model = LocalizationModel::Create(LocalizationOptions());
+  EXPECT_TRUE(model.ok()) << model.status();
+  return *std::move(model);
+}
+
+TEST(LocalizationModelTest, CanonicalScenarioNumbers) {
+  const LocalizationModel model = CanonicalModel();
+  EXPECT_EQ(model.num_actions(), 6);
+  EXPECT_EQ(model.observation_dim(), 8);
+  EXPECT_DOUBLE_EQ(model.discount(), 0.95);
+  EXPECT_DOUBLE_EQ(model.action(2).turn_rate, kPi / 4);
+  EXPECT_DOUBLE_EQ(model.action(5).turn_rate, -kPi / 8);
+  EXPECT_DOUBLE_EQ(model.observation_noise_covariance()(0, 0), 0.25);
+  EXPECT_DOUBLE_EQ(model.observation_noise_covariance()(1, 1), 0.01);
+}
+
+TEST(LocalizationModelTest, MeasureIsRangeAndRelativeBearing) {
+  const LocalizationModel model = CanonicalModel();
+  // From (−10, −10) facing π/4: the landmark (−10, 0) is 10 m straight "up",
+  // at bearing π/2 − π/4 = π/4; (0, −10) is 10 m to the right, at −π/4.
+  const ObservationVector z =
+      model.Measure(LocalizationModel::PiState(kPi / 4), Eigen::Vector2d(-10.0, -10.0));
+  ASSERT_EQ(z.size(), 8);
+  EXPECT_NEAR(z(0), 10.0, 1e-12);
+  EXPECT_NEAR(z(1), kPi / 4, 1e-12);
+  EXPECT_NEAR(z(2), 10.0, 1e-12);
+  EXPECT_NEAR(z(3), -kPi / 4, 1e-12);
+  EXPECT_NEAR(z(4), std::hypot(15.0, 15.0), 1e-12);
+  EXPECT_NEAR(z(5), 0.0, 1e-12);
+  EXPECT_NEAR(z(6), std::hypot(5.0, 15.0), 1e-12);
+  EXPECT_NEAR(z(7), std::atan2(15.0, 5.0) - kPi / 4, 1e-12);
+}
+
+TEST(LocalizationModelTest, BearingsStayWrapped) {
+  const LocalizationModel model = CanonicalModel();
+  Rng rng(3);
+  for (int i = 0; i < 200; ++i) {
+    const LocalizationModel::State s(rng.Normal(0, 10), rng.Normal(0, 10), rng.Normal(0, 20));
+    const ObservationVector z = model.SampleObservation(s, rng);
+    for (int j = 1; j < z.size(); j += 2) {
+      EXPECT_GT(z(j), -kPi);
+      EXPECT_LE(z(j), kPi);
+    }
+  }
+}
+
+// The Kalman predict's b and Q must be the exact mean and covariance of the
+// sampled position step given the heading: check against Monte Carlo.
+TEST(LocalizationModelTest, TractableTransitionMatchesSampledPositionStep) {
+  const LocalizationModel model = CanonicalModel();
+  const LocalizationModel::State start(1.0, 2.0, 0.7);
+  const int action = 4;  // forward-left: the heading changes, position uses the old one
+  const auto transition = model.TractableTransition(LocalizationModel::PiPart(start),
+                                                    LocalizationModel::PiPart(start), action);
+  Rng rng(11);
+  const int n = 200000;
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d sum_sq = Eigen::Matrix2d::Zero();
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector2d step =
+        LocalizationModel::AlphaPart(model.SampleTransition(start, action, rng)) -
+        LocalizationModel::AlphaPart(start);
+    sum += step;
+    sum_sq += step * step.transpose();
+  }
+  const Eigen::Vector2d mean = sum / n;
+  const Eigen::Matrix2d covariance = sum_sq / n - mean * mean.transpose();
+  // Standard error of the mean: sqrt(0.1 / n) ≈ 7e-4; allow 5 of them.
+  EXPECT_NEAR(mean(0), transition.b(0), 4e-3);
+  EXPECT_NEAR(mean(1), transition.b(1), 4e-3);
+  const Eigen::Matrix2d expected_q =
+      transition.Q - model.options().process_noise_floor * Eigen::Matrix2d::Identity();
+  for (int i = 0; i < 2; ++i) {
+    for (int j = 0; j < 2; ++j) EXPECT_NEAR(covariance(i, j), expected_q(i, j), 3e-3);
+  }
+  EXPECT_EQ(transition.F, Eigen::Matrix2d::Identity());
+  // Closed form: b = dt v E[w_v] c, with c = (cos θ, sin θ) of the old heading.
+  EXPECT_NEAR(transition.b(0), std::cos(0.7), 1e-12);
+  EXPECT_NEAR(transition.b(1), std::sin(0.7), 1e-12);
+}
+
+TEST(LocalizationModelTest, ObservationLogLikelihoodIsTheGaussianDensity) {
+  const LocalizationModel model = CanonicalModel();
+  const LocalizationModel::State s(-3.0, 1.0, 0.4);
+  Rng rng(5);
+  const ObservationVector z = model.SampleObservation(s, rng);
+  const ObservationVector h =
+      model.Measure(LocalizationModel::PiPart(s), LocalizationModel::AlphaPart(s));
+  double expected = 0.0;
+  for (int i = 0; i < 8; ++i) {
+    const double variance = i % 2 == 0 ? 0.25 : 0.01;
+    double residual = z(i) - h(i);
+    if (i % 2 == 1) residual = std::atan2(std::sin(residual), std::cos(residual));
+    expected += -0.5 * (residual * residual / variance + std::log(2 * M_PI * variance));
+  }
+  EXPECT_NEAR(model.ObservationLogLikelihood(z, s), expected, 1e-10);
+}
+
+TEST(LocalizationModelTest, GoalAndObstacleEndTheEpisode) {
+  const LocalizationModel model = CanonicalModel();
+  const LocalizationModel::PiState heading(0.0);
+  const StepOutcome goal = model.EvaluateStep(heading, Eigen::Vector2d(0.5, 0.5), 0);
+  EXPECT_TRUE(goal.terminal);
+  EXPECT_NEAR(goal.reward, 100.0 - (0.01 * 0.25 + 0.01 * 0.25 + 0.01), 1e-12);
+  const StepOutcome crash = model.EvaluateStep(heading, Eigen::Vector2d(-5.5, -4.0), 2);
+  EXPECT_TRUE(crash.terminal);
+  EXPECT_NEAR(crash.reward,
+              -100.0 - (0.01 * 30.25 + 0.01 * 16.0 + 0.01 * (kPi / 4) * (kPi / 4)), 1e-12);
+  const StepOutcome running = model.EvaluateStep(heading, Eigen::Vector2d(-10, -10), 1);
+  EXPECT_FALSE(running.terminal);
+  EXPECT_NEAR(running.reward, -(0.01 * 100 + 0.01 * 100 + 0.01), 1e-12);
+}
+
+TEST(LocalizationModelTest, HeuristicActionHeadsForTheGoal) {
+  const LocalizationModel model = CanonicalModel();
+  // Facing the goal: drive forward.
+  EXPECT_EQ(model.action(model.HeuristicAction(LocalizationModel::PiState(kPi / 4),
+                                               Eigen::Vector2d(-10, -10)))
+                .name,
+            "forward");
+  // Facing away from the goal: do not drive forward.
+  const int away = model.HeuristicAction(LocalizationModel::PiState(-3 * kPi / 4),
+                                         Eigen::Vector2d(-10, -10));
+  EXPECT_LE(model.action(away).speed, 0.0 + 1e-12);
+}
+
+TEST(LocalizationModelTest, UpperBoundFromTheCanonicalStart) {
+  const LocalizationModel model = CanonicalModel();
+  // Straight along the diagonal from (−10, −10) at 1 m a step: after k steps
+  // the distance to the origin is 10√2 − k; the goal disc (1 m) is entered at
+  // k = 14. Independent closed form of the discounted return.
+  const double d0 = 10.0 * std::sqrt(2.0);
+  double expected = 0.0;
+  for (int k = 1; k <= 14; ++k) {
+    const double d = d0 - k;
+    expected += std::pow(0.95, k - 1) * (-(0.01 * d * d) - 0.01);
+  }
+  expected += std::pow(0.95, 13) * 100.0;
+  EXPECT_NEAR(model.TheoreticalUpperBound(LocalizationModel::State(-10, -10, 0.0)), expected,
+              1e-9);
+}
+
+TEST(LocalizationModelTest, ValidateNamesTheField) {
+  LocalizationOptions options;
+  options.range_noise_variance = -1.0;
+  absl::Status status = options.Validate();
+  EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(status.message().find("range_noise_variance"), std::string::npos);
+
+  options = LocalizationOptions();
+  options.landmarks.assign(17, Eigen::Vector2d::Zero());
+  EXPECT_NE(options.Validate().message().find("landmarks"), std::string::npos);
+
+  options = LocalizationOptions();
+  options.initial_position_covariance << 1.0, 2.0, 2.0, 1.0;
+  EXPECT_NE(options.Validate().message().find("initial_position_covariance"),
+            std::string::npos);
+
+  options = LocalizationOptions();
+  options.discount = 1.5;
+  EXPECT_FALSE(LocalizationModel::Create(options).ok());
+  options = LocalizationOptions();
+  options.dt = NAN;
+  EXPECT_FALSE(options.Validate().ok());
+  EXPECT_TRUE(LocalizationOptions().Validate().ok());
+}
+
+}  // namespace
+}  // namespace rbplan
