@@ -22,6 +22,16 @@ find_package(absl REQUIRED)
 
 add_subdirectory(core)
 
+# The service side needs gRPC and Protocol Buffers (Debian bookworm: protobuf
+# has no CMake config, so FindProtobuf in module mode; gRPC ships one).
+find_package(Protobuf REQUIRED)
+find_package(gRPC CONFIG REQUIRED)
+foreach(part proto server client)
+  if(EXISTS ${PROJECT_SOURCE_DIR}/${part}/CMakeLists.txt)
+    add_subdirectory(${part})
+  endif()
+endforeach()
+
 if(RBPLAN_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

@@ -5,7 +5,8 @@ file(GLOB RBPLAN_CORE_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/quadrature/*.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/models/*.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/filters/*.cc
-     ${CMAKE_CURRENT_SOURCE_DIR}/planners/*.cc)
+     ${CMAKE_CURRENT_SOURCE_DIR}/planners/*.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/agent/*.cc)
 add_library(rbplan_core STATIC ${RBPLAN_CORE_SOURCES})
 target_include_directories(rbplan_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rbplan_core PUBLIC Eigen3::Eigen absl::status absl::statusor

@@ -7,6 +7,8 @@ packages=(
   cmake ninja-build g++ pkg-config
   libeigen3-dev libabsl-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libgrpc++-dev libprotobuf-dev protobuf-compiler protobuf-compiler-grpc
+  prometheus-cpp-dev
 )
 
 missing=()

@@ -10,3 +10,11 @@ foreach(test_source ${RBPLAN_CORE_TESTS})
   rbplan_set_warnings(rbplan_${test_name})
   gtest_discover_tests(rbplan_${test_name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+
+# Service-side suites (unit tests of the server's parts, integration tests
+# over loopback gRPC, client examples) live in their own folders.
+foreach(suite server integration clients)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${suite}/CMakeLists.txt)
+    add_subdirectory(${suite})
+  endif()
+endforeach()

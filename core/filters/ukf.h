@@ -120,14 +120,16 @@ class UnscentedKalmanFilter {
     // Residual against zero wraps the angular components of the mean itself.
     prediction.mean = residual(centre + offset_sum, ObservationVector::Zero(m).eval());
     for (int i = 0; i < kSigmaPoints; ++i) deviations.col(i) -= offset_sum;
-    prediction.innovation_covariance = noise_covariance;
-    prediction.cross_covariance.setZero(N, m);
+    // S = R + D W_c Dᵀ and P_xz = X W_c Dᵀ. Coefficient-wise (lazy) products:
+    // at these sizes the blocked kernels cost more than they save.
+    Eigen::Matrix<double, N, kSigmaPoints> weighted_state_deviations;
     for (int i = 0; i < kSigmaPoints; ++i) {
-      prediction.innovation_covariance.noalias() +=
-          covariance_weights_(i) * deviations.col(i) * deviations.col(i).transpose();
-      prediction.cross_covariance.noalias() +=
-          covariance_weights_(i) * (sigma.col(i) - mean) * deviations.col(i).transpose();
+      weighted_state_deviations.col(i) = covariance_weights_(i) * (sigma.col(i) - mean);
     }
+    const auto weighted_deviations = (deviations * covariance_weights_.asDiagonal()).eval();
+    prediction.innovation_covariance = noise_covariance;
+    prediction.innovation_covariance += weighted_deviations.lazyProduct(deviations.transpose());
+    prediction.cross_covariance = weighted_state_deviations.lazyProduct(deviations.transpose());
     prediction.innovation_llt.compute(prediction.innovation_covariance);
     if (prediction.innovation_llt.info() != Eigen::Success) {
       RepairCovariance(prediction.innovation_covariance, options_.min_eigenvalue);
@@ -176,10 +178,16 @@ class UnscentedKalmanFilter {
       RepairCovariance(result.covariance, options_.min_eigenvalue);
       ++result.repairs;
     }
+    // One triangular solve serves both the NIS and the log-likelihood.
     const auto whitened = prediction.innovation_llt.matrixL().solve(result.innovation).eval();
     result.normalized_innovation_squared = whitened.squaredNorm();
+    const auto& factor = prediction.innovation_llt.matrixLLT();
+    // log det S = 2 log Π L_ii: one logarithm (S ≥ R keeps the product in range).
+    double diagonal_product = 1.0;
+    for (int i = 0; i < factor.rows(); ++i) diagonal_product *= factor(i, i);
+    const double log_det = 2.0 * std::log(diagonal_product);
     result.log_likelihood =
-        GaussianLogDensityFromCholesky(result.innovation, prediction.innovation_llt);
+        -0.5 * (result.normalized_innovation_squared + log_det + result.innovation.size() * kLog2Pi);
     return result;
   }
 

@@ -9,9 +9,16 @@ inline constexpr double kPi = 3.14159265358979323846;
 
 // Wraps an angle to (-pi, pi]. Bearings are compared through this so that an
 // observation near ±pi never produces a residual of about 2*pi.
+// Residuals of wrapped angles lie in (−2π, 2π], so one conditional add is
+// the common path; std::remainder (slow: it is a third of a filter step's
+// time) handles the rest.
 inline double WrapAngle(double angle) {
-  double wrapped = std::remainder(angle, 2.0 * kPi);  // in [-pi, pi]
-  if (wrapped <= -kPi) wrapped += 2.0 * kPi;
+  constexpr double kTwoPi = 2.0 * kPi;
+  if (angle > -kPi && angle <= kPi) return angle;
+  if (angle > kPi && angle <= 3.0 * kPi) return angle - kTwoPi;
+  if (angle <= -kPi && angle > -3.0 * kPi) return angle + kTwoPi;
+  double wrapped = std::remainder(angle, kTwoPi);  // in [-pi, pi]
+  if (wrapped <= -kPi) wrapped += kTwoPi;
   return wrapped;
 }
 

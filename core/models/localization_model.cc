@@ -240,12 +240,22 @@ ObservationVector LocalizationModel::SampleObservation(const State& state, Rng& 
   return observation;
 }
 
+// The SIR filter's hot path: the residual is formed directly, with one wrap
+// per bearing, instead of through Measure and ObservationResidual.
 double LocalizationModel::ObservationLogLikelihood(const ObservationVector& observation,
                                                    const State& state) const {
-  const ObservationVector residual =
-      ObservationResidual(observation, Measure(PiPart(state), AlphaPart(state)));
-  return observation_log_normalizer_ -
-         0.5 * residual.cwiseAbs2().dot(inverse_noise_variance_);
+  const int landmarks = static_cast<int>(options_.landmarks.size());
+  double weighted_squares = 0.0;
+  for (int j = 0; j < landmarks; ++j) {
+    const double dx = options_.landmarks[j](0) - state(0);
+    const double dy = options_.landmarks[j](1) - state(1);
+    const double range_residual = observation(2 * j) - std::sqrt(dx * dx + dy * dy);
+    const double bearing_residual =
+        WrapAngle(observation(2 * j + 1) - WrapAngle(std::atan2(dy, dx) - state(2)));
+    weighted_squares += range_residual * range_residual * inverse_noise_variance_(2 * j) +
+                        bearing_residual * bearing_residual * inverse_noise_variance_(2 * j + 1);
+  }
+  return observation_log_normalizer_ - 0.5 * weighted_squares;
 }
 
 double LocalizationModel::TheoreticalUpperBound(const State& start) const {

@@ -1,0 +1,112 @@
+#ifndef RBPLAN_CORE_AGENT_PLANNING_AGENT_H_
+#define RBPLAN_CORE_AGENT_PLANNING_AGENT_H_
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/types/span.h"
+#include "core/filters/filter_step.h"
+#include "core/filters/rb_particle_filter.h"
+#include "core/filters/sir_particle_filter.h"
+#include "core/models/localization_model.h"
+#include "core/planners/plan_result.h"
+#include "core/planners/planner_budget.h"
+#include "core/planners/planner_options.h"
+#include "core/quadrature/rule_cache.h"
+
+namespace rbplan {
+
+enum class FilterKind { kRbpf, kSirpf };
+std::string FilterKindName(FilterKind kind);  // "rbpf", "sirpf"
+absl::StatusOr<FilterKind> ParseFilterKind(const std::string& name);
+
+// Everything that defines one agent: the scenario (the model's options), the
+// belief filter, the planner and the seed. The service's SessionConfig maps
+// onto this one to one.
+struct AgentConfig {
+  LocalizationOptions scenario;
+  FilterKind filter = FilterKind::kRbpf;
+  RbpfOptions rbpf;    // used when filter == kRbpf
+  SirpfOptions sirpf;  // used when filter == kSirpf
+  PlannerOptions planner;
+  uint64_t seed = 1;
+
+  // OK, or INVALID_ARGUMENT naming the field: every part is validated, and
+  // the planner must fit the filter (the Rao-Blackwellized planners and the
+  // RBPF-sampled POMCPOW need an RBPF belief).
+  absl::Status Validate() const;
+};
+
+// A point summary of the belief over the full state, in the model's state
+// order (for the canonical scenario: ξ, η, θ).
+struct BeliefSummary {
+  int64_t step = 0;
+  int num_particles = 0;
+  double normalized_ess = 1.0;
+  Eigen::VectorXd mean;
+  Eigen::MatrixXd covariance;
+};
+
+// One particle as the outside world sees it. RBPF: `sampled` is s^π and
+// (`mean`, `covariance`) the Gaussian over s^α, covariance row-major. SIRPF:
+// `sampled` is the full state and the Gaussian is empty.
+struct ParticleView {
+  std::vector<double> sampled;
+  double weight = 0.0;
+  std::vector<double> mean;
+  std::vector<double> covariance;
+};
+
+struct ActionInfo {
+  std::string name;
+  std::vector<double> parameters;  // canonical scenario: (speed, turn rate)
+};
+
+// An agent: one model, one belief, one planner. The type-erasure boundary
+// between the templated core and the service (DESIGN §3.1): the server and
+// the simulator hold agents, never a model type.
+class PlanningAgent {
+ public:
+  virtual ~PlanningAgent() = default;
+
+  // Builds the model, draws the initial belief from the scenario and sets up
+  // the planner. `rules` may be shared between agents (and must outlive none
+  // of them: agents hold a reference).
+  static absl::StatusOr<std::unique_ptr<PlanningAgent>> Create(
+      const AgentConfig& config, std::shared_ptr<QuadratureRuleCache> rules);
+
+  virtual const AgentConfig& config() const = 0;
+  virtual int num_actions() const = 0;
+  virtual ActionInfo action(int index) const = 0;
+  virtual int observation_dim() const = 0;
+  virtual int state_dim() const = 0;
+
+  // One filter step with the action taken and the observation that followed.
+  // INVALID_ARGUMENT for an unknown action or a bad observation (wrong length,
+  // NaN, Inf), and then the belief is unchanged.
+  virtual absl::StatusOr<FilterStepReport> UpdateBelief(int action,
+                                                        absl::Span<const double> observation) = 0;
+
+  // Plans from the current belief. The search seed is derived from the
+  // agent's seed and the belief's step, so the same session state gives the
+  // same plan. Does not change the belief.
+  virtual absl::StatusOr<PlanResult> Plan(const PlannerBudget& budget,
+                                          int tree_depth = -1) const = 0;
+
+  virtual BeliefSummary Summary() const = 0;
+  virtual std::vector<ParticleView> Particles() const = 0;
+  virtual int64_t step() const = 0;
+
+  // A deep copy (belief, random state and all).
+  virtual std::unique_ptr<PlanningAgent> Clone() const = 0;
+};
+
+}  // namespace rbplan
+
+#endif  // RBPLAN_CORE_AGENT_PLANNING_AGENT_H_
