@@ -103,7 +103,10 @@ class RbParticleFilter {
       return report;
     }
     particles_.swap(next_particles_);
-    for (int i = 0; i < n; ++i) log_weights_[i] = SafeLog(weights_[i]);
+    // log w_i = log w̃_i − log Σ w̃: no logarithm per particle.
+    for (int i = 0; i < n; ++i) {
+      log_weights_[i] = next_log_weights_[i] - report.log_marginal_likelihood;
+    }
     // Line 7: normalized ESS; lines 8–10: resample below the threshold.
     report.normalized_ess = NormalizedEss(weights_);
     if (report.normalized_ess < options_.resample_threshold) {
@@ -170,10 +173,6 @@ class RbParticleFilter {
     }
     weights_.assign(n, 1.0 / n);
     log_weights_.assign(n, -std::log(static_cast<double>(n)));
-  }
-
-  static double SafeLog(double w) {
-    return w > 0.0 ? std::log(w) : -std::numeric_limits<double>::infinity();
   }
 
   static Eigen::Matrix<double, kStateDim, kStateDim> AlphaBlock(

@@ -95,9 +95,9 @@ class SirParticleFilter {
       ++step_;
       return report;
     }
+    // log w_i = log w̃_i − log Σ w̃: no logarithm per particle.
     for (int i = 0; i < n; ++i) {
-      log_weights_[i] =
-          weights_[i] > 0.0 ? std::log(weights_[i]) : -std::numeric_limits<double>::infinity();
+      log_weights_[i] = next_log_weights_[i] - report.log_marginal_likelihood;
     }
     report.normalized_ess = NormalizedEss(weights_);
     if (report.normalized_ess < options_.resample_threshold) {

@@ -5,6 +5,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/math/angles.h"
+#include "core/math/fast_atan2.h"
 #include "core/math/gaussian.h"
 
 namespace rbplan {
@@ -147,7 +148,7 @@ ObservationVector LocalizationModel::Measure(const PiState& pi, const AlphaState
   for (int j = 0; j < landmarks; ++j) {
     const Eigen::Vector2d delta = options_.landmarks[j] - alpha;
     observation(2 * j) = delta.norm();
-    observation(2 * j + 1) = WrapAngle(std::atan2(delta(1), delta(0)) - pi(0));
+    observation(2 * j + 1) = WrapAngle(FastAtan2(delta(1), delta(0)) - pi(0));
   }
   return observation;
 }
@@ -251,7 +252,7 @@ double LocalizationModel::ObservationLogLikelihood(const ObservationVector& obse
     const double dy = options_.landmarks[j](1) - state(1);
     const double range_residual = observation(2 * j) - std::sqrt(dx * dx + dy * dy);
     const double bearing_residual =
-        WrapAngle(observation(2 * j + 1) - WrapAngle(std::atan2(dy, dx) - state(2)));
+        WrapAngle(observation(2 * j + 1) - WrapAngle(FastAtan2(dy, dx) - state(2)));
     weighted_squares += range_residual * range_residual * inverse_noise_variance_(2 * j) +
                         bearing_residual * bearing_residual * inverse_noise_variance_(2 * j + 1);
   }
