@@ -43,6 +43,10 @@ if(RBPLAN_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
 
-if(EXISTS ${PROJECT_SOURCE_DIR}/sim/CMakeLists.txt)
-  add_subdirectory(sim)
-endif()
+# Programs beside the library: the simulator and experiments, developer tools
+# (the planner sweep), the container's health probe.
+foreach(tool_dir sim tools docker)
+  if(EXISTS ${PROJECT_SOURCE_DIR}/${tool_dir}/CMakeLists.txt)
+    add_subdirectory(${tool_dir})
+  endif()
+endforeach()

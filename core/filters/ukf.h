@@ -35,7 +35,8 @@ template <int N>
 struct UkfMeasurementPrediction {
   ObservationVector mean;
   ObservationMatrix innovation_covariance;
-  Eigen::Matrix<double, N, Eigen::Dynamic, Eigen::ColMajor, N, kMaxObservationDim>
+  Eigen::Matrix<double, N, Eigen::Dynamic, (N == 1 ? Eigen::RowMajor : Eigen::ColMajor), N,
+                kMaxObservationDim>
       cross_covariance;
   Eigen::LLT<ObservationMatrix> innovation_llt;
   int repairs = 0;

@@ -1,0 +1,131 @@
+// Planning latency of the tree searches on the canonical scenario
+// (DESIGN §5: RB-POMCPOW, q = 3, 50 iterations, one plan ≤ 10 ms on one core).
+//
+//   BM_RbPomcpowPlan/<q>/<threads>:  RB-POMCPOW, Smolyak level q in Simulate,
+//       the mean in Rollout, 50 iterations, from a 100-particle RBPF belief
+//       at the canonical start.
+//   BM_PomcpowPlan/<iterations>/<threads>: POMCPOW from a 1000-particle
+//       SIRPF belief at the canonical start.
+//   BM_PomcpowRbSampledPlan/<iterations>/<threads>: POMCPOW fed from the
+//       100-particle RBPF (the paper's third arm), for comparison.
+// Time is wall-clock (UseRealTime), so that two threads show their speed-up;
+// `tree_iterations/s` counts tree iterations over all threads.
+
+#include <benchmark/benchmark.h>
+
+#include <cstdint>
+#include <memory>
+
+#include "core/filters/rb_particle_filter.h"
+#include "core/filters/sir_particle_filter.h"
+#include "core/models/localization_model.h"
+#include "core/planners/planner.h"
+#include "core/planners/planner_options.h"
+#include "core/quadrature/rule_cache.h"
+
+namespace rbplan {
+namespace {
+
+std::shared_ptr<const LocalizationModel> CanonicalModel() {
+  return std::make_shared<const LocalizationModel>(
+      *LocalizationModel::Create(LocalizationOptions()));
+}
+
+Planner<LocalizationModel> MakePlanner(const std::shared_ptr<const LocalizationModel>& model,
+                                       PlannerOptions options) {
+  return *Planner<LocalizationModel>::Create(model, options,
+                                             std::make_shared<QuadratureRuleCache>());
+}
+
+void ReportIterations(benchmark::State& state, int64_t iterations) {
+  state.counters["tree_iterations/s"] =
+      benchmark::Counter(static_cast<double>(iterations), benchmark::Counter::kIsRate);
+}
+
+void BM_RbPomcpowPlan(benchmark::State& state) {
+  const auto model = CanonicalModel();
+  PlannerOptions options;
+  options.algorithm = PlannerAlgorithm::kRbPomcpow;
+  options.simulate_quadrature = {QuadratureKind::kSmolyak, static_cast<int>(state.range(0))};
+  options.rollout_quadrature = {QuadratureKind::kMean, 1};
+  options.threads = static_cast<int>(state.range(1));
+  const Planner<LocalizationModel> planner = MakePlanner(model, options);
+  RbpfOptions filter_options;
+  filter_options.num_particles = 100;
+  const auto filter = *RbParticleFilter<LocalizationModel>::Create(model, filter_options, 1);
+  PlannerBudget budget;
+  budget.max_iterations = 50;
+  uint64_t seed = 0;
+  int64_t iterations = 0;
+  for (auto _ : state) {
+    absl::StatusOr<PlanResult> plan = planner.PlanFromRb(filter.particles(), filter.weights(),
+                                                         filter_options.ukf, budget, ++seed, -1);
+    iterations += plan->iterations;
+    benchmark::DoNotOptimize(plan->best_action);
+  }
+  ReportIterations(state, iterations);
+}
+BENCHMARK(BM_RbPomcpowPlan)
+    ->ArgNames({"q", "threads"})
+    ->ArgsProduct({{1, 2, 3, 4, 5}, {1, 2}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+void BM_PomcpowPlan(benchmark::State& state) {
+  const auto model = CanonicalModel();
+  PlannerOptions options;
+  options.algorithm = PlannerAlgorithm::kPomcpow;
+  options.threads = static_cast<int>(state.range(1));
+  const Planner<LocalizationModel> planner = MakePlanner(model, options);
+  SirpfOptions filter_options;
+  filter_options.num_particles = 1000;
+  const auto filter = *SirParticleFilter<LocalizationModel>::Create(model, filter_options, 1);
+  PlannerBudget budget;
+  budget.max_iterations = state.range(0);
+  uint64_t seed = 0;
+  int64_t iterations = 0;
+  for (auto _ : state) {
+    absl::StatusOr<PlanResult> plan =
+        planner.PlanFromStates(filter.particles(), filter.weights(), budget, ++seed, -1);
+    iterations += plan->iterations;
+    benchmark::DoNotOptimize(plan->best_action);
+  }
+  ReportIterations(state, iterations);
+}
+BENCHMARK(BM_PomcpowPlan)
+    ->ArgNames({"iterations", "threads"})
+    ->ArgsProduct({{50, 100, 200, 500, 1000}, {1, 2}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+void BM_PomcpowRbSampledPlan(benchmark::State& state) {
+  const auto model = CanonicalModel();
+  PlannerOptions options;
+  options.algorithm = PlannerAlgorithm::kPomcpowRbSampled;
+  options.threads = static_cast<int>(state.range(1));
+  const Planner<LocalizationModel> planner = MakePlanner(model, options);
+  RbpfOptions filter_options;
+  filter_options.num_particles = 100;
+  const auto filter = *RbParticleFilter<LocalizationModel>::Create(model, filter_options, 1);
+  PlannerBudget budget;
+  budget.max_iterations = state.range(0);
+  uint64_t seed = 0;
+  int64_t iterations = 0;
+  for (auto _ : state) {
+    absl::StatusOr<PlanResult> plan = planner.PlanFromRb(filter.particles(), filter.weights(),
+                                                         filter_options.ukf, budget, ++seed, -1);
+    iterations += plan->iterations;
+    benchmark::DoNotOptimize(plan->best_action);
+  }
+  ReportIterations(state, iterations);
+}
+BENCHMARK(BM_PomcpowRbSampledPlan)
+    ->ArgNames({"iterations", "threads"})
+    ->ArgsProduct({{50, 1000}, {1}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace rbplan
+
+BENCHMARK_MAIN();

@@ -1,0 +1,293 @@
+#ifndef RBPLAN_CORE_PLANNERS_PLANNER_H_
+#define RBPLAN_CORE_PLANNERS_PLANNER_H_
+
+// The planner: one entry point for the five tree searches of DESIGN §3.5,
+// templated over the model (static polymorphism down to every step).
+//
+//   auto planner = Planner<LocalizationModel>::Create(model, options, cache);
+//   auto plan = planner->PlanFromRb(rbpf.particles(), rbpf.weights(),
+//                                   rbpf.options().ukf, budget, seed, -1);
+//
+// PlanFromRb starts from a Rao-Blackwellized belief and runs any algorithm:
+// RB-POMCPOW and RB-POMCP search over the RB particles themselves; POMCPOW,
+// POMCPOW-RB-sampled and POMCP search over full states, drawing at each
+// iteration a particle by weight and then s^α ~ N(μ, Σ) from its Gaussian
+// (the paper's third arm). PlanFromStates starts from full-state particles
+// (an SIR belief) and runs POMCPOW or POMCP.
+//
+// A Planner is immutable after Create; its Plan methods are const and may be
+// called from several threads at once. Each call builds its trees, searches
+// and frees them: nothing is kept between plans.
+
+#include <algorithm>
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <utility>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/strings/str_cat.h"
+#include "core/filters/rb_particle.h"
+#include "core/filters/ukf.h"
+#include "core/math/rng.h"
+#include "core/planners/plan_result.h"
+#include "core/planners/planner_budget.h"
+#include "core/planners/planner_options.h"
+#include "core/planners/pomcp.h"
+#include "core/planners/pomcpow.h"
+#include "core/planners/quadrature_source.h"
+#include "core/planners/rb_pomcp.h"
+#include "core/planners/rb_pomcpow.h"
+#include "core/planners/rollout.h"
+#include "core/planners/root_belief.h"
+#include "core/planners/root_parallel.h"
+#include "core/planners/search_terminator.h"
+#include "core/quadrature/rule_cache.h"
+
+namespace rbplan {
+
+template <typename Model>
+class Planner {
+ public:
+  using Particle = RbParticle<Model>;
+  using State = typename Model::State;
+  static constexpr int kAlphaDim = Model::kAlphaDim;
+
+  // Validates the options and fetches the deterministic quadrature rules
+  // from `cache` (built there once). A null cache gets a private one.
+  static absl::StatusOr<Planner> Create(std::shared_ptr<const Model> model,
+                                        const PlannerOptions& options,
+                                        std::shared_ptr<QuadratureRuleCache> cache) {
+    if (model == nullptr) return absl::InvalidArgumentError("model: must not be null");
+    if (absl::Status status = options.Validate(); !status.ok()) return status;
+    if (cache == nullptr) cache = std::make_shared<QuadratureRuleCache>();
+    absl::StatusOr<QuadratureSource<kAlphaDim>> simulate_rule =
+        QuadratureSource<kAlphaDim>::Create(options.simulate_quadrature, *cache);
+    if (!simulate_rule.ok()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("planner.simulate_quadrature: ", simulate_rule.status().message()));
+    }
+    absl::StatusOr<QuadratureSource<kAlphaDim>> rollout_rule =
+        QuadratureSource<kAlphaDim>::Create(options.rollout_quadrature, *cache);
+    if (!rollout_rule.ok()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("planner.rollout_quadrature: ", rollout_rule.status().message()));
+    }
+    return Planner(std::move(model), options, *std::move(simulate_rule), *std::move(rollout_rule));
+  }
+
+  // Plans from an RB belief (`weights` need not be normalized). `tree_depth`
+  // >= 0 returns each tree flattened down to belief nodes of that depth; -1
+  // returns none. INVALID_ARGUMENT for a bad belief, UKF options or
+  // tree_depth; CANCELLED if cancelled before the first iteration.
+  absl::StatusOr<PlanResult> PlanFromRb(const std::vector<Particle>& particles,
+                                        const std::vector<double>& weights,
+                                        const UkfOptions& ukf_options, const PlannerBudget& budget,
+                                        uint64_t seed, int tree_depth) const {
+    const SteadyPlannerClock steady_clock;
+    const PlannerClock& clock = budget.clock != nullptr ? *budget.clock : steady_clock;
+    const int64_t start_nanos = clock.NowNanos();
+    if (absl::Status s = CheckTreeDepth(tree_depth); !s.ok()) return s;
+    if (absl::Status s = planner_internal::ValidateBeliefWeights(weights, particles.size());
+        !s.ok()) {
+      return s;
+    }
+    if (absl::Status s = planner_internal::ValidateRbParticles<Model>(particles); !s.ok()) {
+      return s;
+    }
+    if (absl::Status s = ukf_options.Validate(kAlphaDim); !s.ok()) return s;
+    const planner_internal::WeightedIndexSampler sampler(weights);
+    const UnscentedKalmanFilter<kAlphaDim> ukf(ukf_options);
+    const auto draw_particle = [&](Rng& rng) -> const Particle& {
+      return particles[static_cast<size_t>(sampler.Sample(rng))];
+    };
+    const auto draw_state = [&](Rng& rng) -> State {
+      return planner_internal::SampleFullState<Model>(
+          particles[static_cast<size_t>(sampler.Sample(rng))], rng);
+    };
+    switch (options_.algorithm) {
+      case PlannerAlgorithm::kRbPomcpow:
+        return Run(clock, start_nanos, budget, seed, tree_depth, draw_particle,
+                   [&](int64_t iterations) {
+                     return planner_internal::RbPomcpowSearch<Model>(
+                         planner_internal::RbPomcpowStepper<Model>(
+                             model_.get(), &ukf, simulate_rule_.ForSearch(),
+                             rollout_rule_.ForSearch(), RolloutSettingsFromOptions()),
+                         PomcpowParametersFromOptions(), model_->observation_dim(), iterations);
+                   });
+      case PlannerAlgorithm::kRbPomcp:
+        return Run(clock, start_nanos, budget, seed, tree_depth, draw_particle,
+                   [&](int64_t iterations) {
+                     return planner_internal::RbPomcpSearch<Model>(
+                         planner_internal::RbPomcpStepper<Model>(
+                             model_.get(), &ukf, simulate_rule_.ForSearch(),
+                             rollout_rule_.ForSearch(), RolloutSettingsFromOptions()),
+                         PomcpParametersFromOptions(), model_->observation_dim(), iterations);
+                   });
+      case PlannerAlgorithm::kPomcpow:
+      case PlannerAlgorithm::kPomcpowRbSampled:
+        return RunPomcpow(clock, start_nanos, budget, seed, tree_depth, draw_state);
+      case PlannerAlgorithm::kPomcp:
+        return RunPomcp(clock, start_nanos, budget, seed, tree_depth, draw_state);
+    }
+    return absl::InternalError("planner.algorithm: not a PlannerAlgorithm");
+  }
+
+  // Plans from full-state particles with POMCPOW or POMCP; INVALID_ARGUMENT
+  // for the algorithms that need an RB belief.
+  absl::StatusOr<PlanResult> PlanFromStates(const std::vector<State>& states,
+                                            const std::vector<double>& weights,
+                                            const PlannerBudget& budget, uint64_t seed,
+                                            int tree_depth) const {
+    const SteadyPlannerClock steady_clock;
+    const PlannerClock& clock = budget.clock != nullptr ? *budget.clock : steady_clock;
+    const int64_t start_nanos = clock.NowNanos();
+    if (NeedsRbBelief(options_.algorithm)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("planner.algorithm: ", PlannerAlgorithmName(options_.algorithm),
+                       " plans from a Rao-Blackwellized belief; use PlanFromRb"));
+    }
+    if (absl::Status s = CheckTreeDepth(tree_depth); !s.ok()) return s;
+    if (absl::Status s = planner_internal::ValidateBeliefWeights(weights, states.size()); !s.ok()) {
+      return s;
+    }
+    if (absl::Status s = planner_internal::ValidateStates<Model>(states); !s.ok()) return s;
+    const planner_internal::WeightedIndexSampler sampler(weights);
+    const auto draw_state = [&](Rng& rng) -> const State& {
+      return states[static_cast<size_t>(sampler.Sample(rng))];
+    };
+    if (options_.algorithm == PlannerAlgorithm::kPomcp) {
+      return RunPomcp(clock, start_nanos, budget, seed, tree_depth, draw_state);
+    }
+    return RunPomcpow(clock, start_nanos, budget, seed, tree_depth, draw_state);
+  }
+
+  const PlannerOptions& options() const { return options_; }
+  const Model& model() const { return *model_; }
+
+ private:
+  Planner(std::shared_ptr<const Model> model, const PlannerOptions& options,
+          QuadratureSource<kAlphaDim> simulate_rule, QuadratureSource<kAlphaDim> rollout_rule)
+      : model_(std::move(model)),
+        options_(options),
+        simulate_rule_(std::move(simulate_rule)),
+        rollout_rule_(std::move(rollout_rule)) {}
+
+  static absl::Status CheckTreeDepth(int tree_depth) {
+    if (tree_depth < -1) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("tree_depth: must be -1 (no tree) or >= 0, got ", tree_depth));
+    }
+    return absl::OkStatus();
+  }
+
+  planner_internal::RolloutSettings RolloutSettingsFromOptions() const {
+    planner_internal::RolloutSettings settings;
+    settings.policy = options_.rollout_policy;
+    settings.max_steps = options_.max_rollout_depth;
+    settings.discount = model_->discount();
+    settings.epsilon = options_.discount_epsilon;
+    return settings;
+  }
+
+  planner_internal::PomcpowParameters PomcpowParametersFromOptions() const {
+    planner_internal::PomcpowParameters parameters;
+    parameters.num_actions = model_->num_actions();
+    parameters.discount = model_->discount();
+    parameters.max_depth = options_.max_depth;
+    parameters.exploration_constant = options_.exploration_constant;
+    parameters.action_widening_k = options_.action_widening_k;
+    parameters.action_widening_alpha = options_.action_widening_alpha;
+    parameters.observation_widening_k = options_.observation_widening_k;
+    parameters.observation_widening_alpha = options_.observation_widening_alpha;
+    return parameters;
+  }
+
+  planner_internal::PomcpParameters PomcpParametersFromOptions() const {
+    planner_internal::PomcpParameters parameters;
+    parameters.num_actions = model_->num_actions();
+    parameters.discount = model_->discount();
+    parameters.max_depth = options_.max_depth;
+    parameters.exploration_constant = options_.exploration_constant;
+    parameters.discount_epsilon = options_.discount_epsilon;
+    parameters.observation_key_resolution = options_.observation_key_resolution;
+    return parameters;
+  }
+
+  template <typename DrawState>
+  absl::StatusOr<PlanResult> RunPomcpow(const PlannerClock& clock, int64_t start_nanos,
+                                        const PlannerBudget& budget, uint64_t seed, int tree_depth,
+                                        const DrawState& draw_state) const {
+    return Run(clock, start_nanos, budget, seed, tree_depth, draw_state, [&](int64_t iterations) {
+      return planner_internal::StatePomcpowSearch<Model>(
+          planner_internal::PomcpowStepper<Model>(model_.get(), RolloutSettingsFromOptions()),
+          PomcpowParametersFromOptions(), model_->observation_dim(), iterations);
+    });
+  }
+
+  template <typename DrawState>
+  absl::StatusOr<PlanResult> RunPomcp(const PlannerClock& clock, int64_t start_nanos,
+                                      const PlannerBudget& budget, uint64_t seed, int tree_depth,
+                                      const DrawState& draw_state) const {
+    return Run(clock, start_nanos, budget, seed, tree_depth, draw_state, [&](int64_t iterations) {
+      return planner_internal::StatePomcpSearch<Model>(
+          planner_internal::PomcpStepper<Model>(model_.get(), RolloutSettingsFromOptions()),
+          PomcpParametersFromOptions(), model_->observation_dim(), iterations);
+    });
+  }
+
+  // Search (Algorithm 2, lines 1–4) on every tree, then the merge.
+  // `draw_root(rng)` is p ~ b(h); `make_search(iterations)` builds one tree's
+  // search, sized for its share of the iterations.
+  template <typename DrawRoot, typename MakeSearch>
+  absl::StatusOr<PlanResult> Run(const PlannerClock& clock, int64_t start_nanos,
+                                 const PlannerBudget& budget, uint64_t seed, int tree_depth,
+                                 const DrawRoot& draw_root, const MakeSearch& make_search) const {
+    const int64_t total_iterations =
+        budget.max_iterations > 0 ? budget.max_iterations : options_.max_iterations;
+    const std::vector<int64_t> shares =
+        planner_internal::SplitIterations(total_iterations, options_.threads);
+    std::vector<planner_internal::TreeOutcome> outcomes(shares.size());
+    // Reserving for more than this many iterations up front would only
+    // waste memory when a deadline stops the search early.
+    constexpr int64_t kMaxReservedIterations = 1 << 14;
+    planner_internal::RunTrees(static_cast<int>(shares.size()), [&](int t) {
+      Rng rng = Rng(seed).Fork(static_cast<uint64_t>(t));
+      auto search = make_search(std::min(shares[t], kMaxReservedIterations));
+      planner_internal::SearchTerminator terminator(&clock, start_nanos, budget.time_budget_nanos,
+                                                    shares[t], budget.cancelled);
+      // Lines 2–3: for i = 1..N, Simulate(p ~ b(h), h, d_max).
+      while (terminator.ShouldStartIteration()) {
+        search.Simulate(draw_root(rng), rng);
+        terminator.IterationDone();
+      }
+      planner_internal::TreeOutcome& outcome = outcomes[t];
+      const planner_internal::SearchTree& tree = search.tree();
+      outcome.root_actions = tree.RootStatistics();
+      outcome.iterations = terminator.iterations();
+      outcome.stop_reason = terminator.stop_reason();
+      outcome.tree_nodes = tree.num_belief_nodes() + tree.num_action_nodes();
+      outcome.max_depth = tree.max_depth();
+      if (tree_depth >= 0) outcome.tree = tree.Flatten(tree_depth);
+    });
+    const int64_t end_nanos = clock.NowNanos();
+    // Line 4: argmax_a Q(ha), over the merged root statistics.
+    PlanResult result = planner_internal::MergeTreeOutcomes(std::move(outcomes), tree_depth >= 0);
+    if (result.iterations == 0) {
+      return absl::CancelledError("planning was cancelled before its first iteration");
+    }
+    result.elapsed_nanos = end_nanos - start_nanos;
+    return result;
+  }
+
+  std::shared_ptr<const Model> model_;
+  PlannerOptions options_;
+  QuadratureSource<kAlphaDim> simulate_rule_;
+  QuadratureSource<kAlphaDim> rollout_rule_;
+};
+
+}  // namespace rbplan
+
+#endif  // RBPLAN_CORE_PLANNERS_PLANNER_H_

@@ -1,0 +1,107 @@
+#ifndef RBPLAN_CORE_PLANNERS_QUADRATURE_SOURCE_H_
+#define RBPLAN_CORE_PLANNERS_QUADRATURE_SOURCE_H_
+
+// The quadrature rules the planners integrate the tractable part with
+// (Algorithm 2, lines 17 and 28): a rule for N(0, I_D) with fixed-size
+// points, so that mapping a point to N(μ, Σ) in the hot loop is a small
+// fixed-size product, and a source that hands out either a deterministic rule
+// (built once through the cache) or a fresh Monte Carlo rule per use.
+
+#include <Eigen/Core>
+#include <memory>
+#include <utility>
+
+#include "absl/status/statusor.h"
+#include "core/math/rng.h"
+#include "core/quadrature/quadrature_rule.h"
+#include "core/quadrature/rule_cache.h"
+
+namespace rbplan {
+
+// E[f(z)], z ~ N(0, I_D) ≈ Σ_k weights(k) f(points.col(k)).
+template <int D>
+struct FixedQuadratureRule {
+  Eigen::Matrix<double, D, Eigen::Dynamic> points;
+  Eigen::VectorXd weights;
+  // The index of the point at the origin (z = 0, i.e. x = μ), or -1: the
+  // expected transition evaluates h(μ') anyway and reuses it there.
+  int mean_point = -1;
+
+  int size() const { return static_cast<int>(weights.size()); }
+};
+
+// Copies a rule of dimension D into the fixed-size form.
+template <int D>
+FixedQuadratureRule<D> ToFixedQuadratureRule(const QuadratureRule& rule) {
+  FixedQuadratureRule<D> fixed;
+  fixed.points = rule.points;
+  fixed.weights = rule.weights;
+  for (int k = 0; k < fixed.size(); ++k) {
+    if (fixed.points.col(k).isZero(0.0)) {
+      fixed.mean_point = k;
+      break;
+    }
+  }
+  return fixed;
+}
+
+// A per-search source of rules for one QuadratureSpec. Deterministic rules
+// come from the cache once, when the planner is created; Monte Carlo rules
+// are drawn from the search's generator each time one is needed (so they
+// are part of the seeded stream and a plan stays repeatable).
+template <int D>
+class QuadratureSource {
+ public:
+  QuadratureSource() = default;
+
+  static absl::StatusOr<QuadratureSource> Create(const QuadratureSpec& spec,
+                                                 QuadratureRuleCache& cache) {
+    QuadratureSource source;
+    source.spec_ = spec;
+    if (spec.kind == QuadratureKind::kMonteCarlo) {
+      if (absl::Status status = spec.Validate(); !status.ok()) return status;
+      source.monte_carlo_samples_ = spec.order;
+      source.rule_ = std::make_shared<FixedQuadratureRule<D>>();
+      source.rule_->points.resize(D, spec.order);
+      source.rule_->weights = Eigen::VectorXd::Constant(spec.order, 1.0 / spec.order);
+      return source;
+    }
+    absl::StatusOr<std::shared_ptr<const QuadratureRule>> rule = cache.Get(D, spec);
+    if (!rule.ok()) return rule.status();
+    source.rule_ = std::make_shared<FixedQuadratureRule<D>>(ToFixedQuadratureRule<D>(**rule));
+    return source;
+  }
+
+  // A copy for one search (one thread): deterministic rules are shared and
+  // read-only; a Monte Carlo source gets its own scratch points.
+  QuadratureSource ForSearch() const {
+    QuadratureSource copy = *this;
+    if (monte_carlo_samples_ > 0) copy.rule_ = std::make_shared<FixedQuadratureRule<D>>(*rule_);
+    return copy;
+  }
+
+  // The rule for one expectation. For Monte Carlo: monte_carlo_samples fresh
+  // N(0, I) draws, point by point, coordinate by coordinate.
+  const FixedQuadratureRule<D>& Draw(Rng& rng) {
+    if (monte_carlo_samples_ > 0) {
+      for (int k = 0; k < monte_carlo_samples_; ++k) {
+        for (int j = 0; j < D; ++j) rule_->points(j, k) = rng.Normal();
+      }
+    }
+    return *rule_;
+  }
+
+  const QuadratureSpec& spec() const { return spec_; }
+  bool is_monte_carlo() const { return monte_carlo_samples_ > 0; }
+
+ private:
+  QuadratureSpec spec_;
+  int monte_carlo_samples_ = 0;
+  // Shared between searches for deterministic rules (never written after
+  // Create); private to one search for Monte Carlo (written by Draw).
+  std::shared_ptr<FixedQuadratureRule<D>> rule_;
+};
+
+}  // namespace rbplan
+
+#endif  // RBPLAN_CORE_PLANNERS_QUADRATURE_SOURCE_H_

@@ -1,0 +1,74 @@
+#ifndef RBPLAN_CORE_PLANNERS_RB_POMCP_H_
+#define RBPLAN_CORE_PLANNERS_RB_POMCP_H_
+
+// RB-POMCP (the paper's appendix): the POMCP control flow of pomcp_search.h
+// over Rao-Blackwellized particles. The blue lines are implemented here:
+//   line 12  (ŝ', ô, r̂) ← E[G(p, a)] with the Simulate quadrature rule;
+//   line 13  p' ← AnalyticalUpdate(p, ŝ', ô, a), the UKF update with ô;
+//   line 9   Rollout as in Algorithm 2, with the Rollout quadrature rule.
+// The child history is haô, ô keyed by the observation grid.
+
+#include <utility>
+
+#include "core/filters/rb_particle.h"
+#include "core/filters/ukf.h"
+#include "core/math/rng.h"
+#include "core/planners/expected_transition.h"
+#include "core/planners/pomcp_search.h"
+#include "core/planners/quadrature_source.h"
+#include "core/planners/rollout.h"
+
+namespace rbplan {
+namespace planner_internal {
+
+template <typename Model>
+class RbPomcpStepper {
+ public:
+  using Particle = RbParticle<Model>;
+  struct Step {
+    Particle next;
+    ObservationVector observation;
+    double reward = 0.0;
+    double continuation = 1.0;
+  };
+
+  RbPomcpStepper(const Model* model, const UnscentedKalmanFilter<Model::kAlphaDim>* ukf,
+                 QuadratureSource<Model::kAlphaDim> simulate_rule,
+                 QuadratureSource<Model::kAlphaDim> rollout_rule, const RolloutSettings& rollout)
+      : model_(model),
+        ukf_(ukf),
+        simulate_rule_(std::move(simulate_rule)),
+        rollout_rule_(std::move(rollout_rule)),
+        rollout_(rollout) {}
+
+  Step Advance(const Particle& particle, int action, Rng& rng) {
+    // Line 12.
+    const ExpectedTransition<Model> expected =
+        SampleExpectedTransition(*model_, particle, action, simulate_rule_.Draw(rng), rng);
+    Step step{expected.predicted, expected.observation, expected.reward, expected.continuation()};
+    // Line 13 (skipped when the step is terminal: nothing uses p' then).
+    if (step.continuation >= kMinContinuation) {
+      step.next = AnalyticalUpdate(*model_, *ukf_, expected.predicted, expected.observation);
+    }
+    return step;
+  }
+
+  double Rollout(const Particle& particle, int depth, Rng& rng) {
+    return RbRollout(*model_, *ukf_, particle, depth, rollout_, rollout_rule_, rng);
+  }
+
+ private:
+  const Model* model_;
+  const UnscentedKalmanFilter<Model::kAlphaDim>* ukf_;
+  QuadratureSource<Model::kAlphaDim> simulate_rule_;
+  QuadratureSource<Model::kAlphaDim> rollout_rule_;
+  RolloutSettings rollout_;
+};
+
+template <typename Model>
+using RbPomcpSearch = PomcpSearch<RbPomcpStepper<Model>>;
+
+}  // namespace planner_internal
+}  // namespace rbplan
+
+#endif  // RBPLAN_CORE_PLANNERS_RB_POMCP_H_

@@ -1,0 +1,6 @@
+# Tools beside the library (in the manner of LevelDB's bench tools): plain
+# executables, not Google Benchmark programs and not tests. Add to the root
+# CMakeLists.txt with add_subdirectory(tools).
+add_executable(rbplan_planner_sweep planner_sweep.cc)
+target_link_libraries(rbplan_planner_sweep PRIVATE rbplan_core)
+rbplan_set_warnings(rbplan_planner_sweep)
