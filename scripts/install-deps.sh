@@ -9,7 +9,14 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libgrpc++-dev libprotobuf-dev protobuf-compiler protobuf-compiler-grpc
   prometheus-cpp-dev
+  # Clients (client/python, client/node) and their tests.
+  python3-grpcio python3-protobuf nodejs
 )
+# npm: Debian's package, unless npm is already there (NodeSource's nodejs
+# bundles it and conflicts with Debian's npm package).
+if ! command -v npm >/dev/null 2>&1; then
+  packages+=(npm)
+fi
 
 missing=()
 for package in "${packages[@]}"; do

@@ -1,0 +1,69 @@
+#ifndef RBPLAN_CLIENT_CLI_COMMANDS_H_
+#define RBPLAN_CLIENT_CLI_COMMANDS_H_
+
+// The rbplan CLI's subcommands, one function of the client library each.
+// main.cc turns flags into CommandOptions; nothing here reads a flag, so the
+// commands can be called (and tested) without a command line.
+
+#include <cstdint>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
+#include "absl/time/time.h"
+#include "client/cli/output.h"
+#include "client/planning_client.h"
+
+namespace rbplan::client::cli {
+
+struct CommandOptions {
+  OutputFormat output = OutputFormat::kText;
+  CallOptions call;
+
+  // create. Flags override the matching fields of config_json.
+  std::string config_json;  // a SessionConfig as JSON, or "@path" to read it from a file
+  std::string session_id;
+  std::string filter;   // "rbpf", "sirpf"
+  std::string planner;  // "rb-pomcpow", "pomcpow", "pomcpow-rb-sampled", "rb-pomcp", "pomcp"
+  std::optional<int32_t> particles;
+  std::optional<int32_t> threads;
+  std::optional<uint64_t> seed;
+
+  // create: the session's defaults; plan: this plan's budget and cap.
+  std::optional<absl::Duration> budget;
+  std::optional<int64_t> iterations;
+
+  // update
+  std::optional<int32_t> action;
+  std::string observation;  // "r1,b1,r2,b2,..."
+  // Unset: the session's current step, read with GetSession first.
+  std::optional<int64_t> expected_step;
+
+  // plan
+  std::optional<int32_t> tree_depth;
+
+  // list
+  int32_t page_size = 0;
+  std::string page_token;
+  bool all_pages = false;
+};
+
+// The names of the subcommands, for the usage text.
+std::vector<std::string> CommandNames();
+
+// Runs `command` with its positional `arguments` (after the command name) and
+// writes the result to `out`. Errors come back as the server's status, or
+// INVALID_ARGUMENT for a bad command line.
+absl::Status RunCommand(absl::string_view command, const std::vector<std::string>& arguments,
+                        const CommandOptions& options, PlanningClient& client, std::ostream& out);
+
+// "1.5, -0.2,3" -> {1.5, -0.2, 3}; every value must be a finite number.
+absl::StatusOr<std::vector<double>> ParseObservation(absl::string_view text);
+
+}  // namespace rbplan::client::cli
+
+#endif  // RBPLAN_CLIENT_CLI_COMMANDS_H_

@@ -1,0 +1,138 @@
+// rbplan: the command-line client of the planning service.
+//
+//   rbplan [--server=HOST:PORT] [--output=json|text] [--deadline=30s] COMMAND [ARGS]
+//
+// Exit status: 0 on success, 1 when the call (or its arguments) failed, with
+// "rbplan: CODE: message" on stderr (CODE the canonical gRPC code name), and
+// 2 on a missing or unknown command.
+
+#include <algorithm>
+#include <cstdint>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "absl/flags/flag.h"
+#include "absl/flags/parse.h"
+#include "absl/flags/usage.h"
+#include "absl/status/status.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "absl/time/time.h"
+#include "client/cli/commands.h"
+#include "client/cli/output.h"
+#include "client/planning_client.h"
+
+ABSL_FLAG(std::string, server, "127.0.0.1:50051", "Server address (a gRPC target).");
+ABSL_FLAG(absl::Duration, deadline, absl::Seconds(30), "Deadline of each call.");
+ABSL_FLAG(std::string, output, "text", "Output format: json or text.");
+ABSL_FLAG(std::string, token, "", "Bearer token sent with every call (servers with auth on).");
+ABSL_FLAG(bool, wait_for_ready, false,
+          "Wait (up to --deadline) for the server to come up instead of failing at once.");
+
+ABSL_FLAG(std::string, config_json, "",
+          "create: a whole SessionConfig as proto3 JSON, or @FILE to read it from FILE. "
+          "The other create flags override its fields.");
+ABSL_FLAG(std::string, session_id, "", "create: the id to give the session (default: random).");
+ABSL_FLAG(std::string, filter, "", "create: filter kind, rbpf or sirpf.");
+ABSL_FLAG(std::optional<int32_t>, particles, std::nullopt, "create: number of particles.");
+ABSL_FLAG(std::string, planner, "",
+          "create: planner algorithm: rb-pomcpow, pomcpow, pomcpow-rb-sampled, rb-pomcp, pomcp.");
+ABSL_FLAG(std::optional<int64_t>, iterations, std::nullopt,
+          "create: the session's iteration cap per plan; plan: this plan's cap.");
+ABSL_FLAG(std::optional<absl::Duration>, budget, std::nullopt,
+          "create: the session's default plan budget; plan: this plan's budget (e.g. 50ms).");
+ABSL_FLAG(std::optional<int32_t>, threads, std::nullopt, "create: planning threads per plan.");
+ABSL_FLAG(std::optional<uint64_t>, seed, std::nullopt, "create: seed of the belief and plans.");
+
+ABSL_FLAG(std::optional<int32_t>, action, std::nullopt, "update: index of the action taken.");
+ABSL_FLAG(std::string, observation, "",
+          "update: the observation as comma-separated numbers (r1,b1,...,rJ,bJ).");
+ABSL_FLAG(std::optional<int64_t>, expected_step, std::nullopt,
+          "update: the session's step before this update (default: read it first).");
+
+ABSL_FLAG(std::optional<int32_t>, tree_depth, std::nullopt,
+          "plan: also return the search trees down to this depth.");
+
+ABSL_FLAG(int32_t, page_size, 0, "list: sessions per page (0: the server's default).");
+ABSL_FLAG(std::string, page_token, "", "list: the page to fetch (next_page_token).");
+ABSL_FLAG(bool, all, false, "list: fetch every page.");
+
+namespace {
+
+constexpr int kExitFailure = 1;
+constexpr int kExitUsage = 2;
+
+int Fail(const absl::Status& status) {
+  // absl::Status::ToString() is "CODE: message" with the canonical code name.
+  std::cerr << "rbplan: " << status.ToString() << "\n";
+  return kExitFailure;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  namespace cli = rbplan::client::cli;
+  absl::SetProgramUsageMessage(absl::StrCat(
+      "rbplan [flags] COMMAND [ARGS]\n\ncommands: ", absl::StrJoin(cli::CommandNames(), ", "),
+      "\n  create                     new session (--filter, --particles, --planner, "
+      "--iterations, --budget, --seed, --config_json)\n"
+      "  get NAME | delete NAME     one session\n"
+      "  list                       sessions in name order (--page_size, --all)\n"
+      "  update NAME               one belief step (--action, --observation, --expected_step)\n"
+      "  plan NAME                  the next action (--budget, --iterations, --tree_depth)\n"
+      "  belief NAME                the particles\n"
+      "  health [SERVICE]           grpc.health.v1 status\n"
+      "NAME is sessions/ID or ID. See docs/CLIENTS.md."));
+  std::vector<char*> positional = absl::ParseCommandLine(argc, argv);
+  if (positional.size() < 2) {
+    std::cerr << absl::ProgramUsageMessage() << "\n";
+    return kExitUsage;
+  }
+  const std::string command = positional[1];
+  const std::vector<std::string> arguments(positional.begin() + 2, positional.end());
+  const std::vector<std::string> names = cli::CommandNames();
+  if (std::find(names.begin(), names.end(), command) == names.end()) {
+    std::cerr << "rbplan: unknown command \"" << command << "\"; one of "
+              << absl::StrJoin(names, ", ") << "\n";
+    return kExitUsage;
+  }
+
+  cli::CommandOptions options;
+  absl::StatusOr<cli::OutputFormat> output = cli::ParseOutputFormat(absl::GetFlag(FLAGS_output));
+  if (!output.ok()) return Fail(output.status());
+  options.output = *output;
+  options.call.deadline = absl::GetFlag(FLAGS_deadline);
+  options.call.wait_for_ready = absl::GetFlag(FLAGS_wait_for_ready);
+  options.config_json = absl::GetFlag(FLAGS_config_json);
+  options.session_id = absl::GetFlag(FLAGS_session_id);
+  options.filter = absl::GetFlag(FLAGS_filter);
+  options.planner = absl::GetFlag(FLAGS_planner);
+  options.particles = absl::GetFlag(FLAGS_particles);
+  options.threads = absl::GetFlag(FLAGS_threads);
+  options.seed = absl::GetFlag(FLAGS_seed);
+  options.budget = absl::GetFlag(FLAGS_budget);
+  options.iterations = absl::GetFlag(FLAGS_iterations);
+  options.action = absl::GetFlag(FLAGS_action);
+  options.observation = absl::GetFlag(FLAGS_observation);
+  options.expected_step = absl::GetFlag(FLAGS_expected_step);
+  options.tree_depth = absl::GetFlag(FLAGS_tree_depth);
+  options.page_size = absl::GetFlag(FLAGS_page_size);
+  options.page_token = absl::GetFlag(FLAGS_page_token);
+  options.all_pages = absl::GetFlag(FLAGS_all);
+
+  rbplan::client::ClientOptions client_options;
+  client_options.target = absl::GetFlag(FLAGS_server);
+  client_options.default_deadline = absl::GetFlag(FLAGS_deadline);
+  client_options.bearer_token = absl::GetFlag(FLAGS_token);
+  absl::StatusOr<std::unique_ptr<rbplan::client::PlanningClient>> client =
+      rbplan::client::PlanningClient::Connect(client_options);
+  if (!client.ok()) return Fail(client.status());
+
+  const absl::Status status = cli::RunCommand(command, arguments, options, **client, std::cout);
+  std::cout.flush();
+  if (!status.ok()) return Fail(status);
+  return 0;
+}

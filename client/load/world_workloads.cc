@@ -1,0 +1,244 @@
+#include "client/load/world_workloads.h"
+
+#include <algorithm>
+#include <optional>
+#include <utility>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "sim/world.h"
+
+namespace rbplan::load {
+namespace {
+
+// The true world of one episode and the step the server has not applied yet.
+// A step whose update failed stays pending and is sent again, unchanged, with
+// the same expected_step: if the first attempt had in fact been applied (an
+// answer lost to a deadline), the server replays its stored answer instead of
+// applying the step twice, so the belief and the world never drift apart.
+class Episode {
+ public:
+  struct Step {
+    int action = 0;
+    std::vector<double> observation;
+  };
+
+  // The canonical scenario, as DefaultSessionConfig() asks the server for.
+  absl::Status Start(uint64_t seed) {
+    absl::StatusOr<sim::LocalizationWorld> world =
+        sim::LocalizationWorld::Create(LocalizationOptions{}, seed);
+    if (!world.ok()) return world.status();
+    world_.emplace(*std::move(world));
+    pending_.reset();
+    session_step_ = 0;
+    // The start state faces the goal, so driving forward is a sensible first
+    // action when no plan has been made yet.
+    next_action_ = 0;
+    return absl::OkStatus();
+  }
+  bool started() const { return world_.has_value(); }
+  // The world has ended and every step of it reached the server.
+  bool over() const { return world_->done() && !pending_.has_value(); }
+
+  // The step to report: the pending one, or a new one with the last planned
+  // action.
+  absl::StatusOr<const Step*> Next() {
+    if (!pending_) {
+      absl::StatusOr<sim::WorldStep> step = world_->Step(next_action_);
+      if (!step.ok()) return step.status();
+      pending_ = Step{next_action_, std::move(step->observation)};
+    }
+    return &*pending_;
+  }
+  void Applied(int64_t new_session_step) {
+    pending_.reset();
+    session_step_ = new_session_step;
+  }
+  void Planned(int action) { next_action_ = action; }
+  int64_t session_step() const { return session_step_; }
+  bool has_pending() const { return pending_.has_value(); }
+
+ private:
+  std::optional<sim::LocalizationWorld> world_;
+  std::optional<Step> pending_;
+  int64_t session_step_ = 0;
+  int next_action_ = 0;
+};
+
+// Step mode: UpdateBelief, then Plan from the new belief, as a robot driven
+// by unary calls does each control period.
+class StepWorkload final : public SessionWorkload {
+ public:
+  StepWorkload(const WorkloadContext& context, int index) : SessionWorkload(context, index) {}
+
+  absl::Status Prepare(CallRecorder* maintenance) override {
+    if (lost_) {
+      if (absl::Status created = CreateRemoteSession(maintenance); !created.ok()) return created;
+      episode_started_ = false;
+    }
+    if (episode_started_ && episode_.over()) {
+      // A new episode needs a fresh belief: a new session.
+      DeleteRemoteSession(maintenance).IgnoreError();
+      ++episode_number_;
+      ++episodes_restarted_;
+      if (absl::Status created = CreateRemoteSession(maintenance); !created.ok()) return created;
+      episode_started_ = false;
+    }
+    if (!episode_started_) {
+      if (absl::Status started = episode_.Start(EpisodeSeed(context_.options->world_seed));
+          !started.ok()) {
+        return started;
+      }
+      episode_started_ = true;
+    }
+    absl::StatusOr<const Episode::Step*> next = episode_.Next();
+    if (!next.ok()) return next.status();
+    next_ = *next;
+    return absl::OkStatus();
+  }
+
+  absl::Status Call(CallRecorder* recorder) override {
+    int64_t start = MonotonicNanos();
+    absl::StatusOr<rbplan::v1::UpdateBeliefResponse> update = context_.client->UpdateBelief(
+        name_, next_->action, next_->observation, episode_.session_step(), PerCallOptions());
+    recorder->Record(kUpdateBeliefOp, update.status(), MonotonicNanos() - start);
+    NoteStatus(update.status());
+    if (!update.ok()) return update.status();
+    episode_.Applied(update->step());
+
+    client::PlanOptions plan;
+    plan.budget = context_.options->budget;
+    plan.max_iterations = context_.options->iterations;
+    start = MonotonicNanos();
+    absl::StatusOr<rbplan::v1::PlanResponse> response =
+        context_.client->Plan(name_, plan, PerCallOptions());
+    const int64_t latency = MonotonicNanos() - start;
+    recorder->Record(kPlanOp, response.status(), latency);
+    NoteStatus(response.status());
+    if (!response.ok()) return response.status();
+    episode_.Planned(response->action());
+    RecordPlanStatistics(response->statistics(), latency, recorder);
+    return absl::OkStatus();
+  }
+
+ private:
+  Episode episode_;
+  bool episode_started_ = false;
+  const Episode::Step* next_ = nullptr;
+};
+
+// Run mode: the control loop on one stream per session. Streams have one
+// deadline for their whole life (here the end of --max-time), so the server's admission
+// control never refuses a stream step for load: it queues it.
+class RunWorkload final : public SessionWorkload {
+ public:
+  RunWorkload(const WorkloadContext& context, int index) : SessionWorkload(context, index) {}
+
+  absl::Status Prepare(CallRecorder* maintenance) override {
+    if (lost_) {
+      stream_.reset();
+      if (absl::Status created = CreateRemoteSession(maintenance); !created.ok()) return created;
+      episode_started_ = false;
+    }
+    if (episode_started_ && episode_.over()) {
+      CloseStream();
+      DeleteRemoteSession(maintenance).IgnoreError();
+      ++episode_number_;
+      ++episodes_restarted_;
+      if (absl::Status created = CreateRemoteSession(maintenance); !created.ok()) return created;
+      episode_started_ = false;
+    }
+    if (!episode_started_) {
+      if (absl::Status started = episode_.Start(EpisodeSeed(context_.options->world_seed));
+          !started.ok()) {
+        return started;
+      }
+      episode_started_ = true;
+    }
+    if (stream_ == nullptr) {
+      if (absl::Status opened = OpenStream(maintenance); !opened.ok()) return opened;
+    }
+    absl::StatusOr<const Episode::Step*> next = episode_.Next();
+    if (!next.ok()) return next.status();
+    next_ = *next;
+    return absl::OkStatus();
+  }
+
+  absl::Status Call(CallRecorder* recorder) override {
+    rbplan::v1::RunStep step;
+    step.set_action(next_->action);
+    step.mutable_observation()->Add(next_->observation.begin(), next_->observation.end());
+    // Our own count, not the stream's: after a stream broke between applying
+    // a step and planning, the resent step must carry the step it was first
+    // sent with, to be replayed rather than applied again.
+    step.set_expected_step(episode_.session_step());
+    *step.mutable_budget() = client::ToProtoDuration(context_.options->budget);
+    if (context_.options->iterations) step.set_max_iterations(*context_.options->iterations);
+    const int64_t start = MonotonicNanos();
+    absl::StatusOr<rbplan::v1::RunResponse> response = stream_->Step(step);
+    const int64_t latency = MonotonicNanos() - start;
+    recorder->Record(kRunStepOp, response.status(), latency);
+    NoteStatus(response.status());
+    if (!response.ok()) {
+      stream_.reset();  // the stream ended with this status; reopened by Prepare
+      return response.status();
+    }
+    episode_.Applied(response->update().step());
+    episode_.Planned(response->plan().action());
+    // The latency also covers the filter step here, so "overhead" does too.
+    RecordPlanStatistics(response->plan().statistics(), latency, recorder);
+    return absl::OkStatus();
+  }
+
+  absl::Status Close(CallRecorder* teardown) override {
+    CloseStream();
+    return SessionWorkload::Close(teardown);
+  }
+
+ private:
+  absl::Status OpenStream(CallRecorder* maintenance) {
+    rbplan::v1::RunStart start;
+    start.set_name(name_);
+    *start.mutable_budget() = client::ToProtoDuration(context_.options->budget);
+    if (context_.options->iterations) start.set_max_iterations(*context_.options->iterations);
+    client::CallOptions call;
+    // Never past the end of the run, so that a stuck stream cannot hold the
+    // load beyond --max-time.
+    call.deadline = std::max(context_.run_deadline - absl::Now(), absl::Seconds(1));
+    const int64_t begin = MonotonicNanos();
+    absl::StatusOr<std::unique_ptr<client::RunStream>> stream =
+        context_.client->StartRun(start, call);
+    maintenance->Record(kRunStartOp, stream.status(), MonotonicNanos() - begin);
+    NoteStatus(stream.status());
+    if (!stream.ok()) return stream.status();
+    stream_ = *std::move(stream);
+    // A fresh episode takes its first action from the stream's first plan.
+    if (!episode_.has_pending() && episode_.session_step() == 0) {
+      episode_.Planned(stream_->first_plan().action());
+    }
+    return absl::OkStatus();
+  }
+
+  void CloseStream() {
+    if (stream_ == nullptr) return;
+    stream_->Finish().IgnoreError();
+    stream_.reset();
+  }
+
+  Episode episode_;
+  bool episode_started_ = false;
+  std::unique_ptr<client::RunStream> stream_;
+  const Episode::Step* next_ = nullptr;
+};
+
+}  // namespace
+
+std::unique_ptr<SessionWorkload> MakeStepWorkload(const WorkloadContext& context, int index) {
+  return std::make_unique<StepWorkload>(context, index);
+}
+
+std::unique_ptr<SessionWorkload> MakeRunWorkload(const WorkloadContext& context, int index) {
+  return std::make_unique<RunWorkload>(context, index);
+}
+
+}  // namespace rbplan::load

@@ -1,0 +1,341 @@
+"""A small typed Python client for the rbplan planning service (rbplan.v1).
+
+Runs on Debian's python3-grpcio and python3-protobuf (/usr/bin/python3). The
+message and stub modules are generated at build time by CMake into
+<build>/client/python; point RBPLAN_PYTHON_STUBS at that folder (or call
+add_stubs_path() before importing this module's users' code).
+
+    import rbplan_client as rb
+    with rb.RbplanClient("127.0.0.1:50051") as client:
+        session = client.create_session(rb.session_config(particles=100, seed=7))
+        plan = client.plan(session.name, max_iterations=50)
+        update = client.update_belief(session.name, plan.action, observation,
+                                      expected_step=session.step)
+
+Every call has a deadline (the client's default_timeout unless a call names
+its own) and raises RbplanError, which carries the canonical status code and
+the server's message, instead of a bare grpc.RpcError.
+"""
+
+from __future__ import annotations
+
+import os
+import queue
+import sys
+from typing import Iterable, Iterator, List, Optional, Sequence
+
+
+def add_stubs_path(path: Optional[str]) -> None:
+    """Puts the generated stubs' folder first on sys.path (None: no change)."""
+    if path and path not in sys.path:
+        sys.path.insert(0, path)
+
+
+# The stubs live in the build tree, not beside this file: find them before the
+# imports below. An explicit add_stubs_path() by the caller works as well.
+add_stubs_path(os.environ.get("RBPLAN_PYTHON_STUBS"))
+
+try:
+    import grpc
+    from google.protobuf import duration_pb2
+    from grpc_health.v1 import health_pb2, health_pb2_grpc
+    from rbplan.v1 import (belief_pb2, config_pb2, planning_service_pb2,
+                           planning_service_pb2_grpc, session_pb2)
+except ImportError as error:  # pragma: no cover - environment problem
+    raise ImportError(
+        f"rbplan_client: {error}. Build the 'rbplan_python_stubs' target and set "
+        "RBPLAN_PYTHON_STUBS=<build>/client/python; use /usr/bin/python3, which "
+        "sees Debian's python3-grpcio") from error
+
+# Re-exported so that callers need not import the generated modules.
+pb = planning_service_pb2
+
+DEFAULT_TARGET = "127.0.0.1:50051"
+
+
+class RbplanError(Exception):
+    """A failed call: the canonical gRPC code and the server's message."""
+
+    def __init__(self, code: grpc.StatusCode, message: str, method: str = ""):
+        self.code = code
+        self.message = message
+        self.method = method
+        super().__init__(f"{code.name}: {message}")
+
+    @property
+    def code_name(self) -> str:
+        """"NOT_FOUND", "INVALID_ARGUMENT", ... as in every gRPC language."""
+        return self.code.name
+
+    @classmethod
+    def from_rpc_error(cls, error: grpc.RpcError, method: str = "") -> "RbplanError":
+        # Call errors implement grpc.Call; a few transport errors do not.
+        code = error.code() if hasattr(error, "code") else grpc.StatusCode.UNKNOWN
+        details = error.details() if hasattr(error, "details") else str(error)
+        return cls(code, details or "", method)
+
+
+def duration(seconds: float) -> duration_pb2.Duration:
+    """A google.protobuf.Duration of `seconds` (fractions kept to the nanosecond)."""
+    message = duration_pb2.Duration()
+    message.FromNanoseconds(int(round(seconds * 1e9)))
+    return message
+
+
+def session_name(id_or_name: str) -> str:
+    """"sessions/{id}" from either the id or the full name."""
+    return id_or_name if id_or_name.startswith("sessions/") else f"sessions/{id_or_name}"
+
+
+_FILTERS = {"rbpf": config_pb2.FILTER_KIND_RBPF, "sirpf": config_pb2.FILTER_KIND_SIRPF}
+_PLANNERS = {
+    "rb-pomcpow": config_pb2.PLANNER_ALGORITHM_RB_POMCPOW,
+    "pomcpow": config_pb2.PLANNER_ALGORITHM_POMCPOW,
+    "pomcpow-rb-sampled": config_pb2.PLANNER_ALGORITHM_POMCPOW_RB_SAMPLED,
+    "rb-pomcp": config_pb2.PLANNER_ALGORITHM_RB_POMCP,
+    "pomcp": config_pb2.PLANNER_ALGORITHM_POMCP,
+}
+
+
+def session_config(*, filter_kind: Optional[str] = None, particles: Optional[int] = None,
+                   planner: Optional[str] = None, iterations: Optional[int] = None,
+                   budget: Optional[float] = None, threads: Optional[int] = None,
+                   seed: Optional[int] = None) -> config_pb2.SessionConfig:
+    """The canonical localization problem with only the given fields set.
+
+    Everything left None keeps the server's default (config.proto documents
+    each), so the client holds no second copy of them. `filter_kind` is "rbpf" or
+    "sirpf"; `planner` one of "rb-pomcpow", "pomcpow", "pomcpow-rb-sampled",
+    "rb-pomcp", "pomcp"; `budget` the default plan budget in seconds.
+    """
+    message = config_pb2.SessionConfig()
+    message.localization.SetInParent()  # the empty scenario is the canonical one
+    if filter_kind is not None:
+        message.filter.kind = _FILTERS[filter_kind.lower().replace("_", "-")]
+    if particles is not None:
+        message.filter.particles = particles
+    if planner is not None:
+        message.planner.algorithm = _PLANNERS[planner.lower().replace("_", "-")]
+    if iterations is not None:
+        message.planner.max_iterations = iterations
+    if budget is not None:
+        message.planner.default_budget.CopyFrom(duration(budget))
+    if threads is not None:
+        message.planner.threads = threads
+    if seed is not None:
+        message.seed = seed
+    return message
+
+
+class RunStream:
+    """The client side of the Run stream: one step in, one response out.
+
+    Made by RbplanClient.run(), which has already sent the start message and
+    read its answer (the session and the first plan).
+    """
+
+    _CLOSE = object()
+
+    def __init__(self, stub: planning_service_pb2_grpc.PlanningServiceStub,
+                 start: planning_service_pb2.RunStart, timeout: Optional[float],
+                 metadata: Sequence[tuple]):
+        # gRPC Python's synchronous bidi calls read requests from an iterator
+        # on their own thread; a queue lets us feed it one step at a time.
+        self._requests: "queue.Queue[object]" = queue.Queue()
+        self._requests.put(planning_service_pb2.RunRequest(start=start))
+        self._call = stub.Run(self._request_iterator(), timeout=timeout, metadata=metadata)
+        self._closed = False
+        first = self._next("Run(start)")
+        self.session = first.session
+        self.first_plan = first.plan
+        self.step_count = first.session.step
+
+    def _request_iterator(self) -> Iterator[planning_service_pb2.RunRequest]:
+        while True:
+            item = self._requests.get()
+            if item is RunStream._CLOSE:
+                return
+            yield item
+
+    def _next(self, what: str) -> planning_service_pb2.RunResponse:
+        try:
+            return next(self._call)
+        except grpc.RpcError as error:
+            self._end_requests()
+            raise RbplanError.from_rpc_error(error, what) from None
+        except StopIteration:
+            self._end_requests()
+            raise RbplanError(grpc.StatusCode.INTERNAL,
+                              "the server closed the Run stream without answering", what) from None
+
+    def _end_requests(self) -> None:
+        # Releases gRPC's request thread, which would otherwise wait on the
+        # queue for a step that will never come.
+        self._closed = True
+        self._requests.put(RunStream._CLOSE)
+
+    def step(self, action: int, observation: Iterable[float], *,
+             budget: Optional[float] = None, max_iterations: Optional[int] = None,
+             check_step: bool = True) -> planning_service_pb2.RunResponse:
+        """Reports the action taken and what followed; returns update and next plan."""
+        if self._closed:
+            raise RbplanError(grpc.StatusCode.FAILED_PRECONDITION, "the Run stream is closed")
+        message = planning_service_pb2.RunStep(action=action, observation=list(observation))
+        if check_step:
+            message.expected_step = self.step_count
+        if budget is not None:
+            message.budget.CopyFrom(duration(budget))
+        if max_iterations is not None:
+            message.max_iterations = max_iterations
+        self._requests.put(planning_service_pb2.RunRequest(step=message))
+        response = self._next("Run(step)")
+        if response.HasField("update"):
+            self.step_count = response.update.step
+        return response
+
+    def close(self) -> None:
+        """Half-closes the stream and waits for the server's status."""
+        if self._closed:
+            return
+        self._end_requests()
+        try:
+            for _ in self._call:  # nothing is expected; drain until the status
+                pass
+        except grpc.RpcError as error:
+            if error.code() != grpc.StatusCode.CANCELLED:
+                raise RbplanError.from_rpc_error(error, "Run(close)") from None
+
+    def cancel(self) -> None:
+        self._end_requests()
+        self._call.cancel()
+
+    def __enter__(self) -> "RunStream":
+        return self
+
+    def __exit__(self, *exc_info) -> None:
+        if exc_info[0] is None:
+            self.close()
+        else:
+            self.cancel()
+
+
+class RbplanClient:
+    """The unary calls of rbplan.v1.PlanningService, with deadlines and typed errors."""
+
+    def __init__(self, target: str = DEFAULT_TARGET, *, default_timeout: float = 30.0,
+                 stream_timeout: float = 3600.0, token: Optional[str] = None,
+                 channel: Optional[grpc.Channel] = None,
+                 max_receive_message_bytes: int = 64 << 20):
+        self._channel = channel or grpc.insecure_channel(
+            target, options=[("grpc.max_receive_message_length", max_receive_message_bytes)])
+        self._stub = planning_service_pb2_grpc.PlanningServiceStub(self._channel)
+        self._health = health_pb2_grpc.HealthStub(self._channel)
+        self.default_timeout = default_timeout
+        self.stream_timeout = stream_timeout
+        self._metadata = (("authorization", f"Bearer {token}"),) if token else ()
+
+    def _call(self, method: str, request, timeout: Optional[float]):
+        try:
+            return getattr(self._stub, method)(
+                request, timeout=self.default_timeout if timeout is None else timeout,
+                metadata=self._metadata)
+        except grpc.RpcError as error:
+            raise RbplanError.from_rpc_error(error, method) from None
+
+    def wait_for_ready(self, timeout: float) -> None:
+        """Returns once the channel is connected; RbplanError(DEADLINE_EXCEEDED) if not."""
+        try:
+            grpc.channel_ready_future(self._channel).result(timeout=timeout)
+        except grpc.FutureTimeoutError:
+            raise RbplanError(grpc.StatusCode.DEADLINE_EXCEEDED,
+                              f"not connected within {timeout} s") from None
+
+    def check_health(self, service: str = "", timeout: Optional[float] = None) -> int:
+        """The grpc.health.v1 ServingStatus (health_pb2.HealthCheckResponse.SERVING, ...)."""
+        try:
+            response = self._health.Check(
+                health_pb2.HealthCheckRequest(service=service),
+                timeout=self.default_timeout if timeout is None else timeout,
+                metadata=self._metadata)
+        except grpc.RpcError as error:
+            raise RbplanError.from_rpc_error(error, "Check") from None
+        return response.status
+
+    def create_session(self, config: Optional[config_pb2.SessionConfig] = None, *,
+                       session_id: str = "",
+                       timeout: Optional[float] = None) -> session_pb2.Session:
+        """A new session; config None is the canonical problem with server defaults."""
+        request = planning_service_pb2.CreateSessionRequest(session_id=session_id)
+        request.session_config.CopyFrom(config if config is not None else session_config())
+        return self._call("CreateSession", request, timeout)
+
+    def get_session(self, name: str, *, timeout: Optional[float] = None) -> session_pb2.Session:
+        return self._call("GetSession",
+                          planning_service_pb2.GetSessionRequest(name=session_name(name)), timeout)
+
+    def list_sessions(self, page_size: int = 0, page_token: str = "", *,
+                      timeout: Optional[float] = None) -> planning_service_pb2.ListSessionsResponse:
+        return self._call("ListSessions",
+                          planning_service_pb2.ListSessionsRequest(page_size=page_size,
+                                                                   page_token=page_token),
+                          timeout)
+
+    def list_all_sessions(self, max_sessions: int = 100_000, *,
+                          timeout: Optional[float] = None) -> List[session_pb2.Session]:
+        """Every page in name order, at most max_sessions sessions."""
+        sessions: List[session_pb2.Session] = []
+        token = ""
+        while len(sessions) < max_sessions:
+            page = self.list_sessions(page_token=token, timeout=timeout)
+            sessions.extend(page.sessions[:max_sessions - len(sessions)])
+            if not page.next_page_token or not page.sessions:
+                break
+            token = page.next_page_token
+        return sessions
+
+    def delete_session(self, name: str, *, timeout: Optional[float] = None) -> None:
+        self._call("DeleteSession",
+                   planning_service_pb2.DeleteSessionRequest(name=session_name(name)), timeout)
+
+    def update_belief(self, name: str, action: int, observation: Iterable[float], *,
+                      expected_step: int,
+                      timeout: Optional[float] = None) -> planning_service_pb2.UpdateBeliefResponse:
+        """One filter step; expected_step (the session's step before it) makes retries safe."""
+        request = planning_service_pb2.UpdateBeliefRequest(
+            name=session_name(name), action=action, observation=list(observation),
+            expected_step=expected_step)
+        return self._call("UpdateBelief", request, timeout)
+
+    def plan(self, name: str, *, budget: Optional[float] = None,
+             max_iterations: Optional[int] = None, tree_depth: Optional[int] = None,
+             timeout: Optional[float] = None) -> planning_service_pb2.PlanResponse:
+        """The next action; budget in seconds (None: the session's default)."""
+        request = planning_service_pb2.PlanRequest(name=session_name(name))
+        if budget is not None:
+            request.budget.CopyFrom(duration(budget))
+        if max_iterations is not None:
+            request.max_iterations = max_iterations
+        if tree_depth is not None:
+            request.tree_depth = tree_depth
+        return self._call("Plan", request, timeout)
+
+    def get_belief(self, name: str, *, timeout: Optional[float] = None) -> belief_pb2.Belief:
+        full = session_name(name)
+        if not full.endswith("/belief"):
+            full += "/belief"
+        return self._call("GetBelief", planning_service_pb2.GetBeliefRequest(name=full), timeout)
+
+    def run(self, start: planning_service_pb2.RunStart, *,
+            timeout: Optional[float] = None) -> RunStream:
+        """Opens a Run stream; the timeout covers the whole stream."""
+        return RunStream(self._stub, start, self.stream_timeout if timeout is None else timeout,
+                         self._metadata)
+
+    def close(self) -> None:
+        self._channel.close()
+
+    def __enter__(self) -> "RbplanClient":
+        return self
+
+    def __exit__(self, *exc_info) -> None:
+        self.close()

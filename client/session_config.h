@@ -1,0 +1,64 @@
+#ifndef RBPLAN_CLIENT_SESSION_CONFIG_H_
+#define RBPLAN_CLIENT_SESSION_CONFIG_H_
+
+// Building a SessionConfig without spelling out the proto. The server fills in
+// every number left unset (proto/rbplan/v1/config.proto documents each
+// default), so these helpers set only what the caller chose: the client never
+// carries a second copy of the server's defaults that could drift from them.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
+#include "absl/time/time.h"
+#include "rbplan/v1/config.pb.h"
+
+namespace rbplan::client {
+
+// The choices a user makes most often; everything else keeps the server's
+// default. A field left empty is left unset in the config.
+struct SessionSettings {
+  std::optional<rbplan::v1::FilterKind> filter;
+  std::optional<int32_t> particles;
+  std::optional<rbplan::v1::PlannerAlgorithm> planner;
+  // PlannerConfig.max_iterations: the iteration cap of a plan that asks for none.
+  std::optional<int32_t> iterations;
+  // PlannerConfig.default_budget: the time budget of a plan that asks for none.
+  std::optional<absl::Duration> default_budget;
+  std::optional<int32_t> threads;
+  std::optional<uint64_t> seed;
+
+  // OK, or the first reason the server would refuse these settings for
+  // (non-positive counts or budget, an UNSPECIFIED enum set explicitly).
+  absl::Status Validate() const;
+};
+
+// The canonical problem: the localization scenario (an empty message, so every
+// number is DESIGN §3.2's) and nothing else set, which the server reads as an
+// RBPF of 100 particles planned with RB-POMCPOW.
+rbplan::v1::SessionConfig DefaultSessionConfig();
+
+// Writes the settings that are present over `config`, leaving the rest as it
+// is; so a config read from JSON can be adjusted by a few flags.
+absl::Status ApplySessionSettings(const SessionSettings& settings,
+                                  rbplan::v1::SessionConfig* config);
+
+// DefaultSessionConfig() with `settings` applied.
+absl::StatusOr<rbplan::v1::SessionConfig> MakeSessionConfig(const SessionSettings& settings);
+
+// A SessionConfig from its proto3 JSON form (field names in lowerCamelCase or
+// as in the .proto, enums by name). Unknown fields are an error, so that a
+// typo does not silently fall back to a default.
+absl::StatusOr<rbplan::v1::SessionConfig> SessionConfigFromJson(absl::string_view json);
+
+// Lenient enum spellings for command lines: "rbpf", "RBPF" and
+// "FILTER_KIND_RBPF" all name the same kind; '-' and '_' are interchangeable.
+absl::StatusOr<rbplan::v1::FilterKind> ParseFilterKind(absl::string_view text);
+absl::StatusOr<rbplan::v1::PlannerAlgorithm> ParsePlannerAlgorithm(absl::string_view text);
+
+}  // namespace rbplan::client
+
+#endif  // RBPLAN_CLIENT_SESSION_CONFIG_H_

@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# AddressSanitizer + UndefinedBehaviorSanitizer run of the server: builds
+# rbplan-server, its unit tests and the integration tests in build-asan with
+# -DRBPLAN_SANITIZE=ON, then runs them; the integration tests start the
+# sanitized server as a child process, so a leak, overflow or UB in the
+# server fails them (the server exits non-zero, or its stderr shows the report).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build_dir="${RBPLAN_ASAN_BUILD_DIR:-build-asan}"
+bash scripts/install-deps.sh
+cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRBPLAN_SANITIZE=ON \
+  -DRBPLAN_BUILD_BENCHMARKS=OFF >/dev/null
+unit_tests=(
+  rbplan_server_admission_controller_test
+  rbplan_server_config_conversion_test
+  rbplan_server_plan_budget_test
+  rbplan_server_session_concurrency_test
+  rbplan_server_session_manager_test
+  rbplan_server_session_store_test
+  rbplan_server_worker_pool_test
+)
+integration_tests=(
+  rbplan_integration_session_lifecycle_test
+  rbplan_integration_run_stream_test
+  rbplan_integration_deadline_overload_test
+  rbplan_integration_operations_test
+)
+cmake --build "$build_dir" -j "${RBPLAN_JOBS:-$(nproc)}" \
+  --target rbplan-server "${unit_tests[@]}" "${integration_tests[@]}"
+# The server's own exit code carries a sanitizer failure into the shutdown
+# test; detect_leaks covers what is still allocated at exit.
+export ASAN_OPTIONS="detect_leaks=1 abort_on_error=0 exitcode=23 ${ASAN_OPTIONS:-}"
+export UBSAN_OPTIONS="print_stacktrace=1 halt_on_error=1 ${UBSAN_OPTIONS:-}"
+for test in "${unit_tests[@]}"; do
+  echo "asan: $test"
+  "$build_dir/tests/server/$test" "$@"
+done
+for test in "${integration_tests[@]}"; do
+  echo "asan: $test"
+  "$build_dir/tests/integration/$test" "$@"
+done
+echo "asan: all passed"

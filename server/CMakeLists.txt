@@ -1,0 +1,34 @@
+# rbplan_server_lib: the gRPC service around the core (sessions, scheduling,
+# limits, storage, metrics); rbplan-server: its main (flags, signals).
+find_package(prometheus-cpp CONFIG REQUIRED)
+
+add_library(rbplan_server_lib STATIC
+  admission_controller.cc
+  config_conversion.cc
+  config_to_proto.cc
+  in_memory_session_store.cc
+  plan_budget.cc
+  planning_service.cc
+  proto_time.cc
+  rbplan_server.cc
+  request_validation.cc
+  result_conversion.cc
+  run_stream_reactor.cc
+  server_metrics.cc
+  server_options.cc
+  session_limits.cc
+  session_manager.cc
+  session_name.cc
+  session_scheduler.cc
+  worker_pool.cc)
+target_include_directories(rbplan_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(rbplan_server_lib
+  PUBLIC rbplan_core rbplan_proto gRPC::grpc++ prometheus-cpp::core prometheus-cpp::pull
+         absl::status absl::statusor absl::strings absl::synchronization absl::time
+  PRIVATE gRPC::grpc++_reflection)
+rbplan_set_warnings(rbplan_server_lib)
+
+add_executable(rbplan-server main.cc)
+target_link_libraries(rbplan-server PRIVATE rbplan_server_lib absl::flags absl::flags_parse
+                      absl::flags_usage)
+rbplan_set_warnings(rbplan-server)

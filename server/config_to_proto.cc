@@ -1,0 +1,170 @@
+// SessionSettings → SessionConfig with every field set: what Session.config
+// shows, so that a caller sees the values in force and can replay a session.
+
+#include "server/config_conversion.h"
+#include "server/proto_time.h"
+
+namespace rbplan::server {
+namespace {
+
+v1::Point PointToProto(const Eigen::Vector2d& point) {
+  v1::Point proto;
+  proto.set_x(point.x());
+  proto.set_y(point.y());
+  return proto;
+}
+
+v1::Disc DiscToProto(const Disc& disc) {
+  v1::Disc proto;
+  *proto.mutable_center() = PointToProto(disc.center);
+  proto.set_radius(disc.radius);
+  return proto;
+}
+
+v1::LocalizationScenario LocalizationToProto(const LocalizationOptions& in) {
+  v1::LocalizationScenario out;
+  out.set_dt(in.dt);
+  for (const LocalizationAction& action : in.actions) {
+    v1::LocalizationAction* proto = out.add_actions();
+    proto->set_name(action.name);
+    proto->set_speed(action.speed);
+    proto->set_turn_rate(action.turn_rate);
+  }
+  for (const Eigen::Vector2d& landmark : in.landmarks)
+    *out.add_landmarks() = PointToProto(landmark);
+  out.set_range_noise_variance(in.range_noise_variance);
+  out.set_bearing_noise_variance(in.bearing_noise_variance);
+  out.set_control_noise_speed_mean(in.control_noise_mean(0));
+  out.set_control_noise_turn_rate_mean(in.control_noise_mean(1));
+  out.set_control_noise_variance(in.control_noise_variance);
+  out.set_process_noise_floor(in.process_noise_floor);
+  *out.mutable_goal() = DiscToProto(in.goal);
+  out.set_goal_reward(in.goal_reward);
+  *out.mutable_obstacle() = DiscToProto(in.obstacle);
+  out.set_obstacle_reward(in.obstacle_reward);
+  out.mutable_state_cost()->set_xi(in.state_cost(0));
+  out.mutable_state_cost()->set_eta(in.state_cost(1));
+  out.mutable_state_cost()->set_theta(in.state_cost(2));
+  out.mutable_action_cost()->set_speed(in.action_cost(0));
+  out.mutable_action_cost()->set_turn_rate(in.action_cost(1));
+  out.set_discount(in.discount);
+  out.set_initial_heading_mean(in.initial_heading_mean);
+  out.set_initial_heading_stddev(in.initial_heading_stddev);
+  *out.mutable_initial_position_mean() = PointToProto(in.initial_position_mean);
+  v1::SymmetricMatrix2* covariance = out.mutable_initial_position_covariance();
+  covariance->set_xx(in.initial_position_covariance(0, 0));
+  covariance->set_xy(in.initial_position_covariance(0, 1));
+  covariance->set_yy(in.initial_position_covariance(1, 1));
+  out.set_max_steps(in.max_steps);
+  return out;
+}
+
+v1::ResamplingScheme ResamplingToProto(ResamplingScheme scheme) {
+  switch (scheme) {
+    case ResamplingScheme::kSystematic:
+      return v1::RESAMPLING_SCHEME_SYSTEMATIC;
+    case ResamplingScheme::kStratified:
+      return v1::RESAMPLING_SCHEME_STRATIFIED;
+    case ResamplingScheme::kMultinomial:
+      return v1::RESAMPLING_SCHEME_MULTINOMIAL;
+    case ResamplingScheme::kResidual:
+      return v1::RESAMPLING_SCHEME_RESIDUAL;
+  }
+  return v1::RESAMPLING_SCHEME_UNSPECIFIED;
+}
+
+v1::FilterConfig FilterToProto(const AgentConfig& in) {
+  v1::FilterConfig out;
+  if (in.filter == FilterKind::kRbpf) {
+    out.set_kind(v1::FILTER_KIND_RBPF);
+    out.set_particles(in.rbpf.num_particles);
+    out.set_ess_threshold(in.rbpf.resample_threshold);
+    out.set_resampling(ResamplingToProto(in.rbpf.resampling));
+    out.mutable_ukf()->set_alpha(in.rbpf.ukf.alpha);
+    out.mutable_ukf()->set_beta(in.rbpf.ukf.beta);
+    out.mutable_ukf()->set_kappa(in.rbpf.ukf.kappa);
+    out.mutable_ukf()->set_min_eigenvalue(in.rbpf.ukf.min_eigenvalue);
+    out.set_recovery_covariance_inflation(in.rbpf.recovery_covariance_inflation);
+  } else {
+    out.set_kind(v1::FILTER_KIND_SIRPF);
+    out.set_particles(in.sirpf.num_particles);
+    out.set_ess_threshold(in.sirpf.resample_threshold);
+    out.set_resampling(ResamplingToProto(in.sirpf.resampling));
+    out.set_regularization_bandwidth(in.sirpf.regularization_bandwidth);
+    out.set_recovery_bandwidth(in.sirpf.recovery_bandwidth);
+  }
+  return out;
+}
+
+v1::PlannerAlgorithm AlgorithmToProto(PlannerAlgorithm algorithm) {
+  switch (algorithm) {
+    case PlannerAlgorithm::kRbPomcpow:
+      return v1::PLANNER_ALGORITHM_RB_POMCPOW;
+    case PlannerAlgorithm::kPomcpow:
+      return v1::PLANNER_ALGORITHM_POMCPOW;
+    case PlannerAlgorithm::kPomcpowRbSampled:
+      return v1::PLANNER_ALGORITHM_POMCPOW_RB_SAMPLED;
+    case PlannerAlgorithm::kRbPomcp:
+      return v1::PLANNER_ALGORITHM_RB_POMCP;
+    case PlannerAlgorithm::kPomcp:
+      return v1::PLANNER_ALGORITHM_POMCP;
+  }
+  return v1::PLANNER_ALGORITHM_UNSPECIFIED;
+}
+
+v1::QuadratureRule QuadratureToProto(const QuadratureSpec& spec) {
+  v1::QuadratureRule out;
+  switch (spec.kind) {
+    case QuadratureKind::kMean:
+      out.set_kind(v1::QUADRATURE_KIND_MEAN);
+      break;
+    case QuadratureKind::kMonteCarlo:
+      out.set_kind(v1::QUADRATURE_KIND_MONTE_CARLO);
+      break;
+    case QuadratureKind::kGaussHermite:
+      out.set_kind(v1::QUADRATURE_KIND_GAUSS_HERMITE);
+      break;
+    case QuadratureKind::kSmolyak:
+      out.set_kind(v1::QUADRATURE_KIND_SMOLYAK);
+      break;
+  }
+  out.set_order(spec.order);
+  return out;
+}
+
+v1::PlannerConfig PlannerToProto(const SessionSettings& settings) {
+  const PlannerOptions& in = settings.agent.planner;
+  v1::PlannerConfig out;
+  out.set_algorithm(AlgorithmToProto(in.algorithm));
+  out.set_max_iterations(in.max_iterations);
+  DurationToProto(settings.default_budget, out.mutable_default_budget());
+  out.set_max_depth(in.max_depth);
+  out.set_exploration_constant(in.exploration_constant);
+  out.set_action_widening_k(in.action_widening_k);
+  out.set_action_widening_alpha(in.action_widening_alpha);
+  out.set_observation_widening_k(in.observation_widening_k);
+  out.set_observation_widening_alpha(in.observation_widening_alpha);
+  out.set_discount_epsilon(in.discount_epsilon);
+  *out.mutable_simulate_quadrature() = QuadratureToProto(in.simulate_quadrature);
+  *out.mutable_rollout_quadrature() = QuadratureToProto(in.rollout_quadrature);
+  out.set_rollout_policy(in.rollout_policy == RolloutPolicyKind::kRandom
+                             ? v1::ROLLOUT_POLICY_RANDOM
+                             : v1::ROLLOUT_POLICY_HEURISTIC);
+  out.set_max_rollout_depth(in.max_rollout_depth);
+  out.set_observation_key_resolution(in.observation_key_resolution);
+  out.set_threads(in.threads);
+  return out;
+}
+
+}  // namespace
+
+v1::SessionConfig SessionSettingsToProto(const SessionSettings& settings) {
+  v1::SessionConfig out;
+  *out.mutable_localization() = LocalizationToProto(settings.agent.scenario);
+  *out.mutable_filter() = FilterToProto(settings.agent);
+  *out.mutable_planner() = PlannerToProto(settings);
+  out.set_seed(settings.agent.seed);
+  return out;
+}
+
+}  // namespace rbplan::server

@@ -1,0 +1,124 @@
+// rbplan-server: flags → ServerOptions, start, wait for SIGTERM/SIGINT,
+// drain, shut down. The first line on stdout is "listening on HOST:PORT", the
+// second "metrics on HOST:PORT" when metrics are on (scripts and tests read
+// them to find a server started with --port=0).
+
+#include <pthread.h>
+#include <signal.h>
+
+#include <cstring>
+#include <iostream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "absl/flags/flag.h"
+#include "absl/flags/parse.h"
+#include "absl/flags/usage.h"
+#include "absl/time/clock.h"
+#include "absl/time/time.h"
+#include "server/rbplan_server.h"
+#include "server/server_options.h"
+
+ABSL_FLAG(std::string, host, "127.0.0.1", "Address to listen on (gRPC and metrics).");
+ABSL_FLAG(int, port, 50051, "gRPC port; 0 picks a free one.");
+ABSL_FLAG(int, metrics_port, 9464,
+          "Prometheus /metrics port; 0 picks a free one, -1 turns it off.");
+ABSL_FLAG(int, max_sessions, 10000, "Most sessions held at once.");
+ABSL_FLAG(int, max_particles, 20000, "Most particles a session's filter may have.");
+ABSL_FLAG(absl::Duration, max_budget, absl::Seconds(10),
+          "Longest time budget of one plan (and the budget of a plan that names none).");
+ABSL_FLAG(int, max_message_size, 16 * 1024 * 1024, "Largest request or response, in bytes.");
+ABSL_FLAG(absl::Duration, session_idle_ttl, absl::Hours(1),
+          "Sessions unused for this long are deleted; 0 keeps them forever.");
+ABSL_FLAG(int, workers, 0, "Worker threads for filter steps and plans; 0: one per core.");
+ABSL_FLAG(absl::Duration, deadline_margin, absl::Milliseconds(5),
+          "Time kept free before a call's deadline for the answer to travel back.");
+ABSL_FLAG(absl::Duration, drain_delay, absl::ZeroDuration(),
+          "On SIGTERM, time spent reporting NOT_SERVING before refusing new calls.");
+ABSL_FLAG(absl::Duration, shutdown_grace, absl::Seconds(30),
+          "On SIGTERM, time in-flight calls get to finish before they are cancelled.");
+
+namespace {
+
+// absl flags are C identifiers (max_sessions); the documented spelling is
+// --max-sessions. Accept both by rewriting dashes in flag names.
+std::vector<std::string> NormalizeFlagNames(int argc, char** argv) {
+  std::vector<std::string> args(argv, argv + argc);
+  for (size_t i = 1; i < args.size(); ++i) {
+    std::string& arg = args[i];
+    if (arg == "--") break;
+    if (arg.size() < 3 || arg.compare(0, 2, "--") != 0) continue;
+    const size_t end = std::min(arg.find('='), arg.size());
+    for (size_t j = 2; j < end; ++j) {
+      if (arg[j] == '-') arg[j] = '_';
+    }
+  }
+  return args;
+}
+
+rbplan::server::ServerOptions OptionsFromFlags() {
+  rbplan::server::ServerOptions options;
+  options.host = absl::GetFlag(FLAGS_host);
+  options.port = absl::GetFlag(FLAGS_port);
+  options.metrics_port = absl::GetFlag(FLAGS_metrics_port);
+  options.max_message_size = absl::GetFlag(FLAGS_max_message_size);
+  options.drain_delay = absl::GetFlag(FLAGS_drain_delay);
+  options.shutdown_grace = absl::GetFlag(FLAGS_shutdown_grace);
+  rbplan::server::SessionLimits& limits = options.limits;
+  limits.max_sessions = absl::GetFlag(FLAGS_max_sessions);
+  limits.max_particles = absl::GetFlag(FLAGS_max_particles);
+  limits.max_budget = absl::GetFlag(FLAGS_max_budget);
+  limits.session_idle_ttl = absl::GetFlag(FLAGS_session_idle_ttl);
+  limits.deadline_margin = absl::GetFlag(FLAGS_deadline_margin);
+  const int workers = absl::GetFlag(FLAGS_workers);
+  limits.workers =
+      workers == 0 ? std::max(1, static_cast<int>(std::thread::hardware_concurrency())) : workers;
+  return options;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  absl::SetProgramUsageMessage(
+      "rbplan-server: the rbplan planning service (gRPC). See docs/OPERATIONS.md.");
+  std::vector<std::string> args = NormalizeFlagNames(argc, argv);
+  std::vector<char*> arg_pointers;
+  for (std::string& arg : args) arg_pointers.push_back(arg.data());
+  absl::ParseCommandLine(static_cast<int>(arg_pointers.size()), arg_pointers.data());
+
+  const rbplan::server::ServerOptions options = OptionsFromFlags();
+  if (absl::Status status = options.Validate(); !status.ok()) {
+    std::cerr << "rbplan-server: " << status.message() << "\n";
+    return 2;
+  }
+
+  // Block the shutdown signals before any thread exists, so that every thread
+  // inherits the mask and main alone receives them through sigwait: no
+  // handler, no global state.
+  sigset_t shutdown_signals;
+  sigemptyset(&shutdown_signals);
+  sigaddset(&shutdown_signals, SIGTERM);
+  sigaddset(&shutdown_signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &shutdown_signals, nullptr);
+
+  absl::StatusOr<std::unique_ptr<rbplan::server::RbplanServer>> server =
+      rbplan::server::RbplanServer::Start(options);
+  if (!server.ok()) {
+    std::cerr << "rbplan-server: " << server.status().message() << "\n";
+    return 1;
+  }
+  std::cout << "listening on " << (*server)->address() << std::endl;
+  if ((*server)->metrics_address().has_value()) {
+    std::cout << "metrics on " << *(*server)->metrics_address() << std::endl;
+  }
+
+  int signal_number = 0;
+  sigwait(&shutdown_signals, &signal_number);
+  std::cerr << "rbplan-server: " << strsignal(signal_number) << ", draining\n";
+  (*server)->BeginDrain();
+  absl::SleepFor(options.drain_delay);
+  (*server)->Shutdown(options.shutdown_grace);
+  std::cerr << "rbplan-server: stopped\n";
+  return 0;
+}

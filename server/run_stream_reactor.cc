@@ -1,0 +1,161 @@
+#include "server/run_stream_reactor.h"
+
+#include <optional>
+#include <utility>
+
+#include "server/call_reactors.h"
+#include "server/request_validation.h"
+#include "server/session_name.h"
+#include "server/status_conversion.h"
+
+namespace rbplan::server {
+namespace {
+
+template <typename T>
+std::optional<T> Optional(bool present, T value) {
+  return present ? std::optional<T>(value) : std::nullopt;
+}
+
+}  // namespace
+
+RunStreamReactor::RunStreamReactor(const grpc::CallbackServerContext& context,
+                                   SessionManager* sessions, ServerMetrics* metrics)
+    : sessions_(sessions),
+      metrics_(metrics),
+      call_{CallDeadline(context), std::make_shared<std::atomic<bool>>(false)} {
+  StartRead(&request_);
+}
+
+void RunStreamReactor::OnReadDone(bool ok) {
+  if (!ok) {
+    // The client closed its side (or the call broke): the loop is over.
+    End(absl::OkStatus());
+    return;
+  }
+  if (session_name_.empty()) {
+    if (!request_.has_start()) {
+      End(absl::InvalidArgumentError("start: the first RunRequest must be start"));
+      return;
+    }
+    HandleStart(request_.start());
+    return;
+  }
+  if (!request_.has_step()) {
+    End(absl::InvalidArgumentError(request_.has_start()
+                                       ? "start: only the first RunRequest may be start"
+                                       : "step: every RunRequest after the first must be step"));
+    return;
+  }
+  HandleStep(request_.step());
+}
+
+void RunStreamReactor::HandleStart(const v1::RunStart& start) {
+  absl::StatusOr<PlanInput> plan =
+      ReadPlanInput(start.has_budget() ? &start.budget() : nullptr,
+                    Optional<int64_t>(start.has_max_iterations(), start.max_iterations()),
+                    std::nullopt, "start.");
+  if (!plan.ok()) return End(plan.status());
+  delete_on_close_ = start.delete_on_close();
+
+  switch (start.session_case()) {
+    case v1::RunStart::kCreate:
+      // Marks the stream started; the real name arrives with the session.
+      session_name_ = "(creating)";
+      sessions_->CreateSession(
+          start.create(), call_, [this, plan = *plan](absl::StatusOr<v1::Session> session) {
+            if (!session.ok()) return End(session.status());
+            session_name_ = session->name();
+            // A session nobody else knows yet: attaching cannot be refused,
+            // but check all the same.
+            if (absl::Status status = sessions_->AttachStream(session_name_); !status.ok()) {
+              return End(status);
+            }
+            {
+              std::lock_guard lock(mutex_);
+              attached_ = true;
+            }
+            PlanFirst(*std::move(session), plan);
+          });
+      return;
+    case v1::RunStart::kName: {
+      absl::StatusOr<std::string> name = ParseSessionName(start.name(), "start.name");
+      if (!name.ok()) return End(name.status());
+      session_name_ = *name;
+      if (absl::Status status = sessions_->AttachStream(session_name_); !status.ok()) {
+        return End(status);
+      }
+      {
+        std::lock_guard lock(mutex_);
+        attached_ = true;
+      }
+      absl::StatusOr<v1::Session> session = sessions_->SessionResource(session_name_);
+      if (!session.ok()) return End(session.status());
+      PlanFirst(*std::move(session), *plan);
+      return;
+    }
+    case v1::RunStart::SESSION_NOT_SET:
+      break;
+  }
+  End(absl::InvalidArgumentError("start.session: set create (a new session) or name (attach)"));
+}
+
+void RunStreamReactor::PlanFirst(v1::Session session, const PlanInput& plan) {
+  sessions_->PlanSession(
+      session_name_, plan, call_,
+      [this, session = std::move(session)](absl::StatusOr<v1::PlanResponse> planned) {
+        if (!planned.ok()) return Answer(planned.status());
+        v1::RunResponse response;
+        *response.mutable_session() = session;
+        *response.mutable_plan() = *std::move(planned);
+        Answer(std::move(response));
+      });
+}
+
+void RunStreamReactor::HandleStep(const v1::RunStep& step) {
+  absl::StatusOr<UpdateInput> update =
+      ReadUpdateInput(Optional<int32_t>(step.has_action(), step.action()), step.observation(),
+                      Optional<int64_t>(step.has_expected_step(), step.expected_step()),
+                      /*expected_step_required=*/false, "step.");
+  if (!update.ok()) return End(update.status());
+  absl::StatusOr<PlanInput> plan = ReadPlanInput(
+      step.has_budget() ? &step.budget() : nullptr,
+      Optional<int64_t>(step.has_max_iterations(), step.max_iterations()), std::nullopt, "step.");
+  if (!plan.ok()) return End(plan.status());
+  sessions_->UpdateAndPlan(
+      session_name_, *update, *plan, call_,
+      [this](absl::StatusOr<v1::RunResponse> response) { Answer(std::move(response)); });
+}
+
+void RunStreamReactor::Answer(absl::StatusOr<v1::RunResponse> response) {
+  if (!response.ok()) return End(response.status());
+  response_ = *std::move(response);
+  StartWrite(&response_);
+}
+
+void RunStreamReactor::OnWriteDone(bool ok) {
+  if (!ok) {
+    End(absl::CancelledError("the stream broke while writing the answer"));
+    return;
+  }
+  StartRead(&request_);
+}
+
+void RunStreamReactor::OnCancel() { call_.cancelled->store(true); }
+
+void RunStreamReactor::End(const absl::Status& status) {
+  bool detach;
+  {
+    std::lock_guard lock(mutex_);
+    if (finished_) return;
+    finished_ = true;
+    detach = attached_;
+    attached_ = false;
+  }
+  if (detach) sessions_->DetachStream(session_name_, delete_on_close_);
+  if (metrics_ != nullptr) metrics_->CountRpc("Run", status.code());
+  Finish(ToGrpcStatus(status));
+}
+
+void RunStreamReactor::OnDone() { delete this; }
+
+}  // namespace rbplan::server

@@ -1,0 +1,63 @@
+#ifndef RBPLAN_SERVER_RUN_STREAM_REACTOR_H_
+#define RBPLAN_SERVER_RUN_STREAM_REACTOR_H_
+
+#include <grpcpp/grpcpp.h>
+
+#include <atomic>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "absl/base/thread_annotations.h"
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "rbplan/v1/planning_service.pb.h"
+#include "server/server_metrics.h"
+#include "server/session_manager.h"
+
+namespace rbplan::server {
+
+// One Run stream (docs/API.md, "The Run stream"): the first message opens or
+// attaches a session and is answered with a plan from its current belief;
+// every later message is a step (action taken, observation, budget) answered
+// with the update and the next plan. One message is in flight at a time:
+// read → work on the pool → write → read. The stream owns the session's
+// stream attachment until it ends; any error ends the stream with that
+// status, the belief as the last successful step left it.
+class RunStreamReactor final : public grpc::ServerBidiReactor<v1::RunRequest, v1::RunResponse> {
+ public:
+  RunStreamReactor(const grpc::CallbackServerContext& context, SessionManager* sessions,
+                   ServerMetrics* metrics);
+
+  void OnReadDone(bool ok) override;
+  void OnWriteDone(bool ok) override;
+  void OnCancel() override;
+  void OnDone() override;
+
+ private:
+  void HandleStart(const v1::RunStart& start);
+  void HandleStep(const v1::RunStep& step);
+  // Plans the first answer once the session is known and attached.
+  void PlanFirst(v1::Session session, const PlanInput& plan);
+  // From a worker: write the answer, or end the stream with the error.
+  void Answer(absl::StatusOr<v1::RunResponse> response);
+  // Finishes the stream once, releasing the session.
+  void End(const absl::Status& status);
+
+  SessionManager* const sessions_;
+  ServerMetrics* const metrics_;
+  const CallContext call_;
+  v1::RunRequest request_;
+  v1::RunResponse response_;
+  // Set by the first message (on a gRPC thread, before any work is queued).
+  std::string session_name_;
+  bool delete_on_close_ = false;
+
+  std::mutex mutex_;
+  bool attached_ ABSL_GUARDED_BY(mutex_) = false;
+  bool finished_ ABSL_GUARDED_BY(mutex_) = false;
+};
+
+}  // namespace rbplan::server
+
+#endif  // RBPLAN_SERVER_RUN_STREAM_REACTOR_H_

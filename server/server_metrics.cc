@@ -1,0 +1,93 @@
+#include "server/server_metrics.h"
+
+#include <string>
+
+#include "absl/status/status.h"
+
+namespace rbplan::server {
+namespace {
+
+// Seconds, from 10 µs (a small filter step) to 10 s (the default budget cap).
+prometheus::Histogram::BucketBoundaries LatencyBuckets() {
+  return {1e-5, 2e-5, 5e-5, 1e-4, 2e-4, 5e-4, 1e-3, 2e-3, 5e-3, 1e-2,
+          2e-2, 5e-2, 0.1,  0.2,  0.5,  1.0,  2.0,  5.0,  10.0};
+}
+
+prometheus::Histogram::BucketBoundaries IterationBuckets() {
+  return {1, 2, 5, 10, 20, 50, 100, 200, 500, 1e3, 2e3, 5e3, 1e4, 1e5, 1e6};
+}
+
+}  // namespace
+
+ServerMetrics::ServerMetrics() : registry_(std::make_shared<prometheus::Registry>()) {
+  plan_latency_ = &prometheus::BuildHistogram()
+                       .Name("rbplan_plan_latency_seconds")
+                       .Help("Time spent searching in a plan (excludes queueing)")
+                       .Register(*registry_)
+                       .Add({}, LatencyBuckets());
+  plan_iterations_histogram_ = &prometheus::BuildHistogram()
+                                    .Name("rbplan_plan_iterations")
+                                    .Help("Search iterations per plan")
+                                    .Register(*registry_)
+                                    .Add({}, IterationBuckets());
+  plan_iterations_total_ = &prometheus::BuildCounter()
+                                .Name("rbplan_plan_iterations_total")
+                                .Help("Search iterations over all plans")
+                                .Register(*registry_)
+                                .Add({});
+  filter_update_latency_ = &prometheus::BuildHistogram()
+                                .Name("rbplan_filter_update_latency_seconds")
+                                .Help("Time spent in one belief update (filter step)")
+                                .Register(*registry_)
+                                .Add({}, LatencyBuckets());
+  queue_wait_ = &prometheus::BuildHistogram()
+                     .Name("rbplan_queue_wait_seconds")
+                     .Help("Time an admitted call waited for a worker and its session")
+                     .Register(*registry_)
+                     .Add({}, LatencyBuckets());
+  sessions_ = &prometheus::BuildGauge()
+                   .Name("rbplan_sessions")
+                   .Help("Sessions currently stored")
+                   .Register(*registry_)
+                   .Add({});
+  evictions_ = &prometheus::BuildCounter()
+                    .Name("rbplan_sessions_evicted_total")
+                    .Help("Sessions deleted after --session-idle-ttl without use")
+                    .Register(*registry_)
+                    .Add({});
+  rpcs_ = &prometheus::BuildCounter()
+               .Name("rbplan_rpcs_total")
+               .Help("Finished calls by method and status code")
+               .Register(*registry_);
+  errors_ = &prometheus::BuildCounter()
+                 .Name("rbplan_rpc_errors_total")
+                 .Help("Failed calls by method and status code")
+                 .Register(*registry_);
+}
+
+void ServerMetrics::ObservePlan(absl::Duration latency, int64_t iterations) {
+  plan_latency_->Observe(absl::ToDoubleSeconds(latency));
+  plan_iterations_histogram_->Observe(static_cast<double>(iterations));
+  plan_iterations_total_->Increment(static_cast<double>(iterations));
+}
+
+void ServerMetrics::ObserveFilterUpdate(absl::Duration latency) {
+  filter_update_latency_->Observe(absl::ToDoubleSeconds(latency));
+}
+
+void ServerMetrics::ObserveQueueWait(absl::Duration wait) {
+  queue_wait_->Observe(absl::ToDoubleSeconds(wait));
+}
+
+void ServerMetrics::SetSessions(int64_t count) { sessions_->Set(static_cast<double>(count)); }
+
+void ServerMetrics::CountEviction() { evictions_->Increment(); }
+
+void ServerMetrics::CountRpc(absl::string_view method, absl::StatusCode code) {
+  const prometheus::Labels labels{{"method", std::string(method)},
+                                  {"code", absl::StatusCodeToString(code)}};
+  rpcs_->Add(labels).Increment();
+  if (code != absl::StatusCode::kOk) errors_->Add(labels).Increment();
+}
+
+}  // namespace rbplan::server

@@ -1,0 +1,51 @@
+#ifndef RBPLAN_SERVER_SERVER_METRICS_H_
+#define RBPLAN_SERVER_SERVER_METRICS_H_
+
+#include <prometheus/counter.h>
+#include <prometheus/family.h>
+#include <prometheus/gauge.h>
+#include <prometheus/histogram.h>
+#include <prometheus/registry.h>
+
+#include <cstdint>
+#include <memory>
+
+#include "absl/status/status.h"
+#include "absl/strings/string_view.h"
+#include "absl/time/time.h"
+
+namespace rbplan::server {
+
+// The service's Prometheus metrics (names in docs/OPERATIONS.md). An object
+// owned by the server, not a global; the exposer serves its registry. All
+// methods are thread-safe.
+class ServerMetrics {
+ public:
+  ServerMetrics();
+
+  const std::shared_ptr<prometheus::Registry>& registry() const { return registry_; }
+
+  void ObservePlan(absl::Duration latency, int64_t iterations);
+  void ObserveFilterUpdate(absl::Duration latency);
+  void ObserveQueueWait(absl::Duration wait);
+  void SetSessions(int64_t count);
+  void CountEviction();
+  // One finished call of `method` ("Plan", "Run", ...) with its status code.
+  void CountRpc(absl::string_view method, absl::StatusCode code);
+
+ private:
+  std::shared_ptr<prometheus::Registry> registry_;
+  prometheus::Histogram* plan_latency_;
+  prometheus::Histogram* plan_iterations_histogram_;
+  prometheus::Counter* plan_iterations_total_;
+  prometheus::Histogram* filter_update_latency_;
+  prometheus::Histogram* queue_wait_;
+  prometheus::Gauge* sessions_;
+  prometheus::Counter* evictions_;
+  prometheus::Family<prometheus::Counter>* rpcs_;
+  prometheus::Family<prometheus::Counter>* errors_;
+};
+
+}  // namespace rbplan::server
+
+#endif  // RBPLAN_SERVER_SERVER_METRICS_H_

@@ -1,0 +1,34 @@
+#include "server/session_limits.h"
+
+#include "absl/strings/str_cat.h"
+
+namespace rbplan::server {
+
+absl::Status SessionLimits::Validate() const {
+  if (max_sessions < 1) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--max-sessions: must be >= 1, got ", max_sessions));
+  }
+  if (max_particles < 1) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--max-particles: must be >= 1, got ", max_particles));
+  }
+  if (max_budget <= absl::ZeroDuration() || max_budget == absl::InfiniteDuration()) {
+    return absl::InvalidArgumentError(absl::StrCat("--max-budget: must be finite and > 0, got ",
+                                                   absl::FormatDuration(max_budget)));
+  }
+  if (deadline_margin < absl::ZeroDuration() || deadline_margin == absl::InfiniteDuration()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--deadline-margin: must be finite and >= 0, got ", absl::FormatDuration(deadline_margin)));
+  }
+  if (session_idle_ttl < absl::ZeroDuration()) {
+    return absl::InvalidArgumentError(absl::StrCat("--session-idle-ttl: must be >= 0, got ",
+                                                   absl::FormatDuration(session_idle_ttl)));
+  }
+  if (workers < 1) {
+    return absl::InvalidArgumentError(absl::StrCat("--workers: must be >= 1, got ", workers));
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace rbplan::server

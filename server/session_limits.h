@@ -1,0 +1,33 @@
+#ifndef RBPLAN_SERVER_SESSION_LIMITS_H_
+#define RBPLAN_SERVER_SESSION_LIMITS_H_
+
+#include "absl/status/status.h"
+#include "absl/time/time.h"
+
+namespace rbplan::server {
+
+// The limits the service enforces on sessions and calls (the --max-* flags).
+// Every limit travels in this struct; nothing reads the flags but main.
+struct SessionLimits {
+  int max_sessions = 10000;
+  // Cap on FilterConfig.particles, whatever the filter.
+  int max_particles = 20000;
+  // Cap on a plan's time budget, and the budget of a plan that asks for none
+  // in a session that sets no default.
+  absl::Duration max_budget = absl::Seconds(10);
+  // Kept free between the end of a plan and the call's deadline, for the
+  // answer to travel back.
+  absl::Duration deadline_margin = absl::Milliseconds(5);
+  // Sessions unused for this long are deleted. Zero: never.
+  absl::Duration session_idle_ttl = absl::Hours(1);
+  // Worker threads, already resolved (>= 1). Also the cap on
+  // PlannerConfig.threads: one plan may not take more than the whole pool.
+  int workers = 1;
+
+  // OK, or INVALID_ARGUMENT naming the flag.
+  absl::Status Validate() const;
+};
+
+}  // namespace rbplan::server
+
+#endif  // RBPLAN_SERVER_SESSION_LIMITS_H_

@@ -1,0 +1,480 @@
+#include "server/session_manager.h"
+
+#include <algorithm>
+#include <cstring>
+#include <utility>
+#include <vector>
+
+#include "absl/strings/escaping.h"
+#include "absl/strings/str_cat.h"
+#include "core/quadrature/rule_cache.h"
+#include "server/config_conversion.h"
+#include "server/proto_time.h"
+#include "server/result_conversion.h"
+#include "server/session_name.h"
+
+namespace rbplan::server {
+namespace {
+
+constexpr int kDefaultPageSize = 50;
+constexpr int kMaxPageSize = 1000;
+
+// A plan is admitted only if, by the estimate, it can still search for a
+// quarter of its cost (and at least 1 ms) before its deadline: one squeezed
+// to a handful of iterations is refused instead, so that the caller can retry
+// elsewhere while its deadline still allows.
+absl::Duration MinUsefulPlanTime(absl::Duration cost) {
+  return std::min(cost, std::max(absl::Milliseconds(1), cost / 4));
+}
+
+// First guess of the worker time to build an agent (admission only needs the
+// order of magnitude).
+absl::Duration EstimatedBuildCost(const AgentConfig& config) {
+  const int particles =
+      config.filter == FilterKind::kRbpf ? config.rbpf.num_particles : config.sirpf.num_particles;
+  return absl::Microseconds(100) + particles * absl::Microseconds(2);
+}
+
+bool SameObservation(const std::vector<double>& a, const std::vector<double>& b) {
+  // Bit for bit: a retry carries the same bytes; a changed value, even by
+  // rounding, is a different observation.
+  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](double x, double y) {
+           return std::memcmp(&x, &y, sizeof(double)) == 0;
+         });
+}
+
+bool IsCancelled(const CallContext& call) {
+  return call.cancelled != nullptr && call.cancelled->load(std::memory_order_relaxed);
+}
+
+absl::Status CancelledBeforeStart() {
+  return absl::CancelledError("the call was cancelled before it reached a worker");
+}
+
+template <typename T>
+std::function<void(absl::Status)> RefuseWith(Reply<T> reply) {
+  return [reply = std::move(reply)](absl::Status status) { reply(std::move(status)); };
+}
+
+}  // namespace
+
+SessionManager::AgentFactory SessionManager::DefaultAgentFactory() {
+  auto rules = std::make_shared<QuadratureRuleCache>();
+  return [rules](const AgentConfig& config) { return PlanningAgent::Create(config, rules); };
+}
+
+SessionManager::SessionManager(SessionLimits limits, std::shared_ptr<SessionStore> store,
+                               AgentFactory agent_factory, ServerMetrics* metrics)
+    : limits_(std::move(limits)),
+      store_(std::move(store)),
+      agent_factory_(std::move(agent_factory)),
+      metrics_(metrics),
+      scheduler_(std::make_unique<SessionScheduler>(limits_.workers, metrics)) {
+  if (limits_.session_idle_ttl > absl::ZeroDuration()) {
+    evictor_ = std::thread([this] { EvictorLoop(); });
+  }
+  PublishSessionCount();
+}
+
+SessionManager::~SessionManager() {
+  {
+    std::lock_guard lock(evictor_mutex_);
+    stopping_ = true;
+  }
+  evictor_wake_.notify_all();
+  if (evictor_.joinable()) evictor_.join();
+  // Finishes the queued calls now, while the store and the factory they use
+  // are alive.
+  scheduler_.reset();
+}
+
+// ---- helpers --------------------------------------------------------------
+
+absl::StatusOr<VersionedRecord> SessionManager::Lookup(const std::string& name) const {
+  return store_->Get(name);
+}
+
+void SessionManager::PublishSessionCount() {
+  if (metrics_ != nullptr) metrics_->SetSessions(store_->Count());
+}
+
+absl::Time SessionManager::LatestStart(const CallContext& call, absl::Duration work) const {
+  if (call.deadline == absl::InfiniteFuture()) return absl::InfiniteFuture();
+  return call.deadline - limits_.deadline_margin - work;
+}
+
+BudgetInputs SessionManager::PlanBudgetInputs(const SessionRecord& record, const PlanInput& input,
+                                              const CallContext& call) const {
+  return BudgetInputs{input.budget, record.settings.default_budget, limits_.max_budget,
+                      call.deadline, limits_.deadline_margin};
+}
+
+int64_t SessionManager::PlanIterations(const SessionRecord& record, const PlanInput& input) const {
+  return input.max_iterations.value_or(record.settings.agent.planner.max_iterations);
+}
+
+// ---- reads ----------------------------------------------------------------
+
+absl::StatusOr<v1::Session> SessionManager::GetSession(const v1::GetSessionRequest& request) {
+  absl::StatusOr<std::string> name = ParseSessionName(request.name(), "name");
+  if (!name.ok()) return name.status();
+  return SessionResource(*name);
+}
+
+absl::StatusOr<v1::Session> SessionManager::SessionResource(const std::string& name) {
+  absl::StatusOr<VersionedRecord> found = Lookup(name);
+  if (!found.ok()) return found.status();
+  scheduler_->Touch(name);
+  return found->record->resource;
+}
+
+absl::StatusOr<v1::ListSessionsResponse> SessionManager::ListSessions(
+    const v1::ListSessionsRequest& request) {
+  if (request.page_size() < 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("page_size: must be >= 0, got ", request.page_size()));
+  }
+  // AIP-158: 0 means the default, and a size over the maximum is coerced.
+  const int page_size =
+      request.page_size() == 0 ? kDefaultPageSize : std::min(request.page_size(), kMaxPageSize);
+  std::string after;
+  if (!request.page_token().empty()) {
+    if (!absl::WebSafeBase64Unescape(request.page_token(), &after) ||
+        !ParseSessionName(after, "page_token").ok()) {
+      return absl::InvalidArgumentError(
+          "page_token: not a next_page_token returned by ListSessions");
+    }
+  }
+  const SessionPage page = store_->List(page_size, after);
+  v1::ListSessionsResponse response;
+  for (const std::shared_ptr<const SessionRecord>& record : page.records) {
+    *response.add_sessions() = record->resource;
+  }
+  if (page.more && !page.records.empty()) {
+    response.set_next_page_token(absl::WebSafeBase64Escape(page.records.back()->resource.name()));
+  }
+  return response;
+}
+
+absl::Status SessionManager::DeleteSession(const v1::DeleteSessionRequest& request) {
+  absl::StatusOr<std::string> name = ParseSessionName(request.name(), "name");
+  if (!name.ok()) return name.status();
+  if (absl::Status status = store_->Delete(*name); !status.ok()) return status;
+  scheduler_->Forget(*name);
+  PublishSessionCount();
+  return absl::OkStatus();
+}
+
+// ---- create ---------------------------------------------------------------
+
+void SessionManager::CreateSession(const v1::CreateSessionRequest& request, const CallContext& call,
+                                   Reply<v1::Session> reply) {
+  absl::StatusOr<SessionSettings> settings =
+      SessionSettingsFromProto(request.session_config(), limits_, NewRandomSeed());
+  if (!settings.ok()) return reply(settings.status());
+  std::string name;
+  if (request.session_id().empty()) {
+    name = SessionName(NewSessionId());
+  } else {
+    if (absl::Status status = ValidateSessionId(request.session_id(), "session_id"); !status.ok()) {
+      return reply(status);
+    }
+    name = SessionName(request.session_id());
+    if (Lookup(name).ok()) {
+      return reply(absl::AlreadyExistsError(
+          absl::StrCat("session_id: session \"", name, "\" already exists")));
+    }
+  }
+  {
+    std::lock_guard lock(create_mutex_);
+    if (store_->Count() + pending_creates_ >= limits_.max_sessions) {
+      return reply(absl::ResourceExhaustedError(
+          absl::StrCat("the server holds its maximum of ", limits_.max_sessions,
+                       " sessions (--max-sessions); delete sessions or wait for idle ones to "
+                       "expire (--session-idle-ttl)")));
+    }
+    ++pending_creates_;
+  }
+  auto release_reservation = [this] {
+    std::lock_guard lock(create_mutex_);
+    --pending_creates_;
+  };
+  const absl::Duration cost = EstimatedBuildCost(settings->agent);
+  scheduler_->Schedule(
+      name, cost, LatestStart(call, cost),
+      [this, name, settings = *std::move(settings), reply, release_reservation,
+       call](absl::Duration) {
+        if (IsCancelled(call)) {
+          release_reservation();
+          return reply(CancelledBeforeStart());
+        }
+        absl::StatusOr<std::unique_ptr<PlanningAgent>> agent = agent_factory_(settings.agent);
+        if (!agent.ok()) {
+          release_reservation();
+          return reply(agent.status());
+        }
+        auto record = std::make_shared<SessionRecord>();
+        record->resource.set_name(name);
+        *record->resource.mutable_config() = SessionSettingsToProto(settings);
+        FillSessionFromAgent(**agent, &record->resource);
+        const absl::Time now = absl::Now();
+        TimeToProto(now, record->resource.mutable_create_time());
+        TimeToProto(now, record->resource.mutable_update_time());
+        record->settings = settings;
+        record->agent = std::move(*agent);
+        const absl::Status stored = store_->Create(record);
+        release_reservation();
+        if (!stored.ok()) return reply(stored);
+        PublishSessionCount();
+        reply(record->resource);
+      },
+      [reply, release_reservation](absl::Status status) {
+        release_reservation();
+        reply(status);
+      });
+}
+
+// ---- belief updates ---------------------------------------------------------
+
+absl::StatusOr<v1::UpdateBeliefResponse> SessionManager::ApplyUpdate(const std::string& name,
+                                                                     const UpdateInput& input) {
+  absl::StatusOr<VersionedRecord> found = Lookup(name);
+  if (!found.ok()) return found.status();
+  const SessionRecord& record = *found->record;
+  const int64_t step = record.agent->step();
+  const int64_t expected = input.expected_step.value_or(step);
+  if (expected != step) {
+    // The retry of the update that made this step: answer it again, apply
+    // nothing.
+    if (expected == step - 1 && record.last_update.has_value() &&
+        record.last_update->expected_step == expected &&
+        record.last_update->action == input.action &&
+        SameObservation(record.last_update->observation, input.observation)) {
+      v1::UpdateBeliefResponse replay = record.last_update->response;
+      replay.set_replayed(true);
+      return replay;
+    }
+    if (expected == step - 1) {
+      return absl::FailedPreconditionError(absl::StrCat(
+          "expected_step: step ", expected,
+          " was already applied with a different action or observation; the session is at "
+          "step ",
+          step, " (send expected_step ", step, " for the next update)"));
+    }
+    return absl::FailedPreconditionError(
+        absl::StrCat("expected_step: ", expected, " does not match the session, which is at step ",
+                     step, " (", expected > step ? "ahead of it" : "behind it", ")"));
+  }
+
+  // Copy on write: the step runs on a clone, so that a failed step leaves
+  // the stored belief exactly as it was and readers of the old record are
+  // undisturbed.
+  std::unique_ptr<PlanningAgent> next = record.agent->Clone();
+  const absl::Time start = absl::Now();
+  absl::StatusOr<FilterStepReport> report = next->UpdateBelief(input.action, input.observation);
+  const absl::Duration took = absl::Now() - start;
+  if (metrics_ != nullptr) metrics_->ObserveFilterUpdate(took);
+  scheduler_->RecordUpdate(name, took);
+  if (!report.ok()) return report.status();
+
+  const BeliefSummary summary = next->Summary();
+  v1::UpdateBeliefResponse response = UpdateBeliefResponseFromReport(*report, summary);
+  auto updated = std::make_shared<SessionRecord>(record);
+  updated->resource.set_step(next->step());
+  *updated->resource.mutable_belief() = response.belief();
+  TimeToProto(absl::Now(), updated->resource.mutable_update_time());
+  updated->last_update = AppliedUpdate{expected, input.action, input.observation, response};
+  updated->agent = std::move(next);
+  // ABORTED if another writer got there first (a store shared by replicas).
+  absl::StatusOr<int64_t> version = store_->Put(std::move(updated), found->version);
+  if (!version.ok()) return version.status();
+  return response;
+}
+
+void SessionManager::UpdateBelief(const v1::UpdateBeliefRequest& request, const CallContext& call,
+                                  Reply<v1::UpdateBeliefResponse> reply) {
+  absl::StatusOr<std::string> name = ParseSessionName(request.name(), "name");
+  if (!name.ok()) return reply(name.status());
+  absl::StatusOr<UpdateInput> input = ReadUpdateInput(
+      request.has_action() ? std::optional<int32_t>(request.action()) : std::nullopt,
+      request.observation(),
+      request.has_expected_step() ? std::optional<int64_t>(request.expected_step()) : std::nullopt,
+      /*expected_step_required=*/true, "");
+  if (!input.ok()) return reply(input.status());
+  absl::StatusOr<VersionedRecord> found = Lookup(*name);
+  if (!found.ok()) return reply(found.status());
+  if (absl::Status status = CheckUpdateAgainstAgent(*input, *found->record->agent, "");
+      !status.ok()) {
+    return reply(status);
+  }
+  const absl::Duration cost = scheduler_->UpdateCost(*name);
+  scheduler_->Schedule(
+      *name, cost, LatestStart(call, cost),
+      [this, name = *name, input = *std::move(input), call, reply](absl::Duration) {
+        if (IsCancelled(call)) return reply(CancelledBeforeStart());
+        reply(ApplyUpdate(name, input));
+      },
+      RefuseWith(reply));
+}
+
+// ---- plans ----------------------------------------------------------------
+
+absl::StatusOr<v1::PlanResponse> SessionManager::RunPlan(const std::string& name,
+                                                         const PlanInput& input,
+                                                         const CallContext& call,
+                                                         absl::Duration queue_wait) {
+  if (IsCancelled(call)) return CancelledBeforeStart();
+  absl::StatusOr<VersionedRecord> found = Lookup(name);
+  if (!found.ok()) return found.status();
+  const SessionRecord& record = *found->record;
+  // The budget rule, evaluated now that the plan starts: queueing came off it.
+  absl::StatusOr<absl::Duration> budget =
+      EffectiveBudget(PlanBudgetInputs(record, input, call), absl::Now());
+  if (!budget.ok()) return budget.status();
+  const int64_t max_iterations = PlanIterations(record, input);
+
+  PlannerBudget planner_budget;
+  planner_budget.max_iterations = max_iterations;
+  planner_budget.time_budget_nanos = absl::ToInt64Nanoseconds(*budget);
+  planner_budget.cancelled = call.cancelled.get();
+  absl::StatusOr<PlanResult> result = record.agent->Plan(planner_budget, input.tree_depth);
+  if (!result.ok()) return result.status();
+  const absl::Duration took = absl::Nanoseconds(result->elapsed_nanos);
+  if (metrics_ != nullptr) metrics_->ObservePlan(took, result->iterations);
+  if (result->stop_reason == PlanStopReason::kIterations) {
+    scheduler_->RecordCappedPlan(name, max_iterations, took);
+  }
+  return PlanResponseFromResult(*result, *record.agent,
+                                {record.agent->step(), *budget, max_iterations, queue_wait});
+}
+
+void SessionManager::Plan(const v1::PlanRequest& request, const CallContext& call,
+                          Reply<v1::PlanResponse> reply) {
+  absl::StatusOr<std::string> name = ParseSessionName(request.name(), "name");
+  if (!name.ok()) return reply(name.status());
+  absl::StatusOr<PlanInput> input = ReadPlanInput(
+      request.has_budget() ? &request.budget() : nullptr,
+      request.has_max_iterations() ? std::optional<int64_t>(request.max_iterations())
+                                   : std::nullopt,
+      request.has_tree_depth() ? std::optional<int32_t>(request.tree_depth()) : std::nullopt, "");
+  if (!input.ok()) return reply(input.status());
+  PlanSession(*name, *input, call, std::move(reply));
+}
+
+void SessionManager::PlanSession(const std::string& name, const PlanInput& input,
+                                 const CallContext& call, Reply<v1::PlanResponse> reply) {
+  absl::StatusOr<VersionedRecord> found = Lookup(name);
+  if (!found.ok()) return reply(found.status());
+  // The budget the plan would get if it started now bounds its worker time;
+  // what the session's earlier plans took may bound it better.
+  absl::StatusOr<absl::Duration> budget =
+      EffectiveBudget(PlanBudgetInputs(*found->record, input, call), absl::Now());
+  if (!budget.ok()) return reply(budget.status());
+  const absl::Duration cost =
+      scheduler_->PlanCost(name, *budget, PlanIterations(*found->record, input));
+  scheduler_->Schedule(
+      name, cost, LatestStart(call, MinUsefulPlanTime(cost)),
+      [this, name, input, call, reply](absl::Duration waited) {
+        reply(RunPlan(name, input, call, waited));
+      },
+      RefuseWith(reply));
+}
+
+void SessionManager::UpdateAndPlan(const std::string& name, const UpdateInput& update,
+                                   const PlanInput& plan, const CallContext& call,
+                                   Reply<v1::RunResponse> reply) {
+  absl::StatusOr<VersionedRecord> found = Lookup(name);
+  if (!found.ok()) return reply(found.status());
+  if (absl::Status status = CheckUpdateAgainstAgent(update, *found->record->agent, "step.");
+      !status.ok()) {
+    return reply(status);
+  }
+  const absl::Duration update_cost = scheduler_->UpdateCost(name);
+  const BudgetInputs budget_inputs = PlanBudgetInputs(*found->record, plan, call);
+  const absl::Time plan_start = absl::Now() + update_cost;
+  absl::StatusOr<absl::Duration> plan_budget = EffectiveBudget(budget_inputs, plan_start);
+  if (!plan_budget.ok()) return reply(plan_budget.status());
+  const absl::Duration plan_cost =
+      scheduler_->PlanCost(name, *plan_budget, PlanIterations(*found->record, plan));
+  scheduler_->Schedule(
+      name, update_cost + plan_cost, LatestStart(call, update_cost + MinUsefulPlanTime(plan_cost)),
+      [this, name, update, plan, call, reply](absl::Duration waited) {
+        if (IsCancelled(call)) return reply(CancelledBeforeStart());
+        absl::StatusOr<v1::UpdateBeliefResponse> updated = ApplyUpdate(name, update);
+        if (!updated.ok()) return reply(updated.status());
+        absl::StatusOr<v1::PlanResponse> planned = RunPlan(name, plan, call, waited);
+        if (!planned.ok()) return reply(planned.status());
+        v1::RunResponse response;
+        *response.mutable_update() = *std::move(updated);
+        *response.mutable_plan() = *std::move(planned);
+        reply(std::move(response));
+      },
+      RefuseWith(reply));
+}
+
+// ---- belief dumps ---------------------------------------------------------
+
+void SessionManager::GetBelief(const v1::GetBeliefRequest& request, const CallContext& call,
+                               Reply<v1::Belief> reply) {
+  absl::StatusOr<std::string> name = ParseBeliefName(request.name(), "name");
+  if (!name.ok()) return reply(name.status());
+  if (absl::StatusOr<VersionedRecord> found = Lookup(*name); !found.ok()) {
+    return reply(found.status());
+  }
+  // Copying the particles costs about what a filter step does.
+  const absl::Duration cost = scheduler_->UpdateCost(*name);
+  scheduler_->Schedule(
+      *name, cost, LatestStart(call, cost),
+      [this, name = *name, call, reply](absl::Duration) {
+        if (IsCancelled(call)) return reply(CancelledBeforeStart());
+        absl::StatusOr<VersionedRecord> found = Lookup(name);
+        if (!found.ok()) return reply(found.status());
+        reply(BeliefToProto(name, *found->record->agent));
+      },
+      RefuseWith(reply));
+}
+
+// ---- Run streams ------------------------------------------------------------
+
+absl::Status SessionManager::AttachStream(const std::string& name) {
+  if (absl::StatusOr<VersionedRecord> found = Lookup(name); !found.ok()) return found.status();
+  return scheduler_->AttachStream(name);
+}
+
+void SessionManager::DetachStream(const std::string& name, bool delete_session) {
+  scheduler_->DetachStream(name);
+  if (delete_session) {
+    v1::DeleteSessionRequest request;
+    request.set_name(name);
+    // NOT_FOUND (already deleted) is fine: the caller wanted it gone.
+    DeleteSession(request).IgnoreError();
+  }
+}
+
+// ---- eviction -------------------------------------------------------------
+
+int SessionManager::EvictIdleSessions(absl::Time now) {
+  if (limits_.session_idle_ttl <= absl::ZeroDuration()) return 0;
+  const int evicted =
+      scheduler_->EvictIdle(now - limits_.session_idle_ttl, [this](const std::string& name) {
+        if (!store_->Delete(name).ok()) return false;
+        if (metrics_ != nullptr) metrics_->CountEviction();
+        return true;
+      });
+  if (evicted > 0) PublishSessionCount();
+  return evicted;
+}
+
+void SessionManager::EvictorLoop() {
+  const absl::Duration period =
+      std::clamp(limits_.session_idle_ttl / 4, absl::Milliseconds(10), absl::Seconds(10));
+  std::unique_lock lock(evictor_mutex_);
+  while (!evictor_wake_.wait_for(lock, absl::ToChronoNanoseconds(period),
+                                 [this] { return stopping_; })) {
+    lock.unlock();
+    EvictIdleSessions(absl::Now());
+    lock.lock();
+  }
+}
+
+}  // namespace rbplan::server

@@ -1,0 +1,111 @@
+#ifndef RBPLAN_SERVER_SESSION_SCHEDULER_H_
+#define RBPLAN_SERVER_SESSION_SCHEDULER_H_
+
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <unordered_map>
+
+#include "absl/base/thread_annotations.h"
+#include "absl/status/status.h"
+#include "absl/time/time.h"
+#include "server/admission_controller.h"
+#include "server/server_metrics.h"
+#include "server/worker_pool.h"
+
+namespace rbplan::server {
+
+// Where and when the work on sessions runs (DESIGN §4.2): each session's
+// calls one at a time, in arrival order; different sessions in parallel on
+// one worker pool; and a call that cannot start in time for its deadline
+// refused at once. Keeps what it learns about each session (filter-step and
+// plan times) to estimate the cost of its next calls, and which sessions have
+// a Run stream attached. Local to this process: replicas sharing a durable
+// store each have their own. Thread-safe.
+class SessionScheduler {
+ public:
+  // `metrics` may be null.
+  SessionScheduler(int workers, ServerMetrics* metrics);
+  // Runs every queued call (accepted calls must answer), then joins.
+  ~SessionScheduler();
+
+  SessionScheduler(const SessionScheduler&) = delete;
+  SessionScheduler& operator=(const SessionScheduler&) = delete;
+
+  // Runs `work` on a worker after the session's earlier calls, or calls
+  // `refuse` at once with RESOURCE_EXHAUSTED when by the estimate it could
+  // not start by `latest_start`. `cost` is the worker time the call may take.
+  // `work` receives how long it waited.
+  void Schedule(const std::string& session, absl::Duration cost, absl::Time latest_start,
+                std::function<void(absl::Duration waited)> work,
+                std::function<void(absl::Status)> refuse);
+
+  // A call used the session (eviction counts from the last use).
+  void Touch(const std::string& session);
+  // FAILED_PRECONDITION when another stream is attached.
+  absl::Status AttachStream(const std::string& session);
+  void DetachStream(const std::string& session);
+  // Drops what is known of a deleted session. Calls already queued keep
+  // running (and find it gone).
+  void Forget(const std::string& session);
+
+  // Estimated worker time of the session's next filter step (a moving
+  // average of the measured ones), and the measurement.
+  absl::Duration UpdateCost(const std::string& session);
+  void RecordUpdate(const std::string& session, absl::Duration took);
+  // Estimated worker time of a plan with this budget and iteration cap: the
+  // budget, or less once a plan with no smaller cap stopped on its cap.
+  absl::Duration PlanCost(const std::string& session, absl::Duration budget,
+                          int64_t max_iterations);
+  void RecordCappedPlan(const std::string& session, int64_t max_iterations, absl::Duration took);
+
+  // For every session idle since before `cutoff` (nothing queued or running,
+  // no stream attached), calls `remove(session)` while no call can reach it,
+  // and forgets it. Returns how many `remove` accepted.
+  int EvictIdle(absl::Time cutoff, const std::function<bool(const std::string&)>& remove);
+
+  // Estimated wait of a call arriving now on an idle session.
+  absl::Duration EstimatedWait() const { return admission_.EstimatedWait(absl::Now()); }
+
+ private:
+  // The guess for a session's first filter step, before any was measured.
+  static constexpr absl::Duration kFirstUpdateCost = absl::Milliseconds(1);
+
+  struct Slot {
+    std::mutex mutex;
+    // Calls waiting for the session's running call, in arrival order.
+    std::deque<std::function<void()>> waiting ABSL_GUARDED_BY(mutex);
+    bool busy ABSL_GUARDED_BY(mutex) = false;
+    // Admission cost of the queued and running calls.
+    absl::Duration backlog ABSL_GUARDED_BY(mutex);
+    absl::Time last_used ABSL_GUARDED_BY(mutex);
+    bool stream_attached ABSL_GUARDED_BY(mutex) = false;
+    absl::Duration update_cost ABSL_GUARDED_BY(mutex) = kFirstUpdateCost;
+    int64_t capped_plan_iterations ABSL_GUARDED_BY(mutex) = 0;
+    absl::Duration capped_plan_time ABSL_GUARDED_BY(mutex);
+  };
+
+  std::shared_ptr<Slot> FindOrAdd(const std::string& session);
+  // Null when nothing is known of the session: measurements of a session
+  // deleted meanwhile are dropped rather than bring it back.
+  std::shared_ptr<Slot> Find(const std::string& session);
+  // The job that runs `work` and then hands the worker to the session's next
+  // call.
+  std::function<void()> MakeJob(std::shared_ptr<Slot> slot, absl::Duration cost,
+                                AdmissionController::Ticket ticket,
+                                std::function<void(absl::Duration)> work);
+
+  ServerMetrics* const metrics_;
+  AdmissionController admission_;
+  std::mutex slots_mutex_;
+  std::unordered_map<std::string, std::shared_ptr<Slot>> slots_ ABSL_GUARDED_BY(slots_mutex_);
+  // Last: stopped first, while everything its jobs touch is alive.
+  WorkerPool pool_;
+};
+
+}  // namespace rbplan::server
+
+#endif  // RBPLAN_SERVER_SESSION_SCHEDULER_H_

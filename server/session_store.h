@@ -1,0 +1,61 @@
+#ifndef RBPLAN_SERVER_SESSION_STORE_H_
+#define RBPLAN_SERVER_SESSION_STORE_H_
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
+#include "server/session_record.h"
+
+namespace rbplan::server {
+
+// A stored record and the version it was read at.
+struct VersionedRecord {
+  std::shared_ptr<const SessionRecord> record;
+  int64_t version = 0;
+};
+
+struct SessionPage {
+  std::vector<std::shared_ptr<const SessionRecord>> records;
+  // True when records follow the last one returned.
+  bool more = false;
+};
+
+// Where sessions live. Writes are versioned (optimistic concurrency): Put
+// succeeds only against the version the writer read, so that a store shared
+// by several replicas never loses or repeats a step. The in-memory store is
+// the default; durable stores (SQLite, Redis) implement the same interface.
+// Implementations are thread-safe.
+class SessionStore {
+ public:
+  virtual ~SessionStore() = default;
+
+  // Stores a new session at version 1. ALREADY_EXISTS if the name is taken.
+  virtual absl::Status Create(std::shared_ptr<const SessionRecord> record) = 0;
+
+  // NOT_FOUND if there is no such session.
+  virtual absl::StatusOr<VersionedRecord> Get(absl::string_view name) const = 0;
+
+  // Replaces the session if it is still at `expected_version`, and returns
+  // the new version. ABORTED on a version mismatch (someone else wrote since
+  // the read: re-read and retry), NOT_FOUND if it was deleted.
+  virtual absl::StatusOr<int64_t> Put(std::shared_ptr<const SessionRecord> record,
+                                      int64_t expected_version) = 0;
+
+  // NOT_FOUND if there is no such session.
+  virtual absl::Status Delete(absl::string_view name) = 0;
+
+  // Up to `page_size` sessions whose names sort after `after_name` (empty:
+  // from the start), in name order.
+  virtual SessionPage List(int page_size, absl::string_view after_name) const = 0;
+
+  virtual int64_t Count() const = 0;
+};
+
+}  // namespace rbplan::server
+
+#endif  // RBPLAN_SERVER_SESSION_STORE_H_

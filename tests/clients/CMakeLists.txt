@@ -1,0 +1,107 @@
+# Client tests. Each one that needs a server starts its own rbplan-server on a
+# free loopback port (--port 0) and stops it when done: the C++ suite through
+# server_process.cc, the script-driven ones through with_server.py.
+
+# Needs no server: conversions, config helpers, CLI parsing.
+add_executable(rbplan_client_helpers_test client_helpers_test.cc)
+target_link_libraries(rbplan_client_helpers_test PRIVATE rbplan_cli_commands GTest::gtest
+                      GTest::gmock GTest::gtest_main)
+rbplan_set_warnings(rbplan_client_helpers_test)
+gtest_discover_tests(rbplan_client_helpers_test TEST_PREFIX clients. DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 60 LABELS clients)
+
+# rbplan-load's histogram, options and report (no server needed).
+foreach(load_test load_histogram_test load_report_test)
+  add_executable(rbplan_${load_test} ${load_test}.cc)
+  target_link_libraries(rbplan_${load_test} PRIVATE rbplan_load_lib GTest::gtest GTest::gmock
+                        GTest::gtest_main)
+  rbplan_set_warnings(rbplan_${load_test})
+  gtest_discover_tests(rbplan_${load_test} TEST_PREFIX clients. DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 60 LABELS clients)
+endforeach()
+
+if(NOT TARGET rbplan-server)
+  # A checkout without server/ cannot run the client tests; say so with a
+  # failing test rather than letting the suite shrink silently.
+  message(WARNING "rbplan-server target missing: the client tests that need a server fail")
+  add_test(NAME clients.server_missing COMMAND ${CMAKE_COMMAND} -E false)
+  set_tests_properties(clients.server_missing PROPERTIES LABELS clients)
+  return()
+endif()
+
+set(python /usr/bin/python3)  # the one interpreter that sees Debian's python3-grpcio
+set(launcher ${python} ${CMAKE_CURRENT_SOURCE_DIR}/with_server.py
+    --server-binary $<TARGET_FILE:rbplan-server>
+    # Metrics off: their default port is fixed, and tests run in parallel.
+    --server-arg=--metrics-port=-1 --server-arg=--workers=2 --timeout 120)
+
+# The C++ client library against a live server (one server for the suite).
+add_executable(rbplan_client_library_test client_library_test.cc server_process.cc)
+target_link_libraries(rbplan_client_library_test PRIVATE rbplan_client GTest::gtest
+                      GTest::gmock GTest::gtest_main)
+target_compile_definitions(rbplan_client_library_test
+                           PRIVATE RBPLAN_SERVER_BINARY="$<TARGET_FILE:rbplan-server>")
+add_dependencies(rbplan_client_library_test rbplan-server)
+rbplan_set_warnings(rbplan_client_library_test)
+add_test(NAME clients.cpp_library COMMAND rbplan_client_library_test)
+set_tests_properties(clients.cpp_library PROPERTIES TIMEOUT 180 LABELS clients)
+
+# The rbplan CLI through a session's whole life, JSON output parsed.
+add_test(NAME clients.cli
+         COMMAND ${launcher} --expect "^[0-9]+ passed, 0 failed$" --
+                 ${python} ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.py
+                 --rbplan $<TARGET_FILE:rbplan> --server {address})
+set_tests_properties(clients.cli PROPERTIES TIMEOUT 180 LABELS clients)
+
+set(episode_expect --expect "^session sessions/" --expect "^step 1: action "
+    --expect "^step 2: action " --expect "^step 3: action " --expect "^outcome: ")
+
+# Python: stubs from the build (rbplan_python_stubs), Debian's grpcio.
+if(TARGET rbplan_python_stubs)
+  set(python_episode ${PROJECT_SOURCE_DIR}/client/python/examples/episode.py)
+  foreach(mode unary stream)
+    set(mode_flag)
+    if(mode STREQUAL "stream")
+      set(mode_flag --stream)
+    endif()
+    add_test(NAME clients.python_episode_${mode}
+             COMMAND ${launcher} ${episode_expect} --
+                     ${python} ${python_episode} --server {address} --steps 3 --iterations 10
+                     --particles 50 --stubs ${RBPLAN_PYTHON_STUBS_DIR} ${mode_flag})
+    set_tests_properties(clients.python_episode_${mode} PROPERTIES TIMEOUT 180 LABELS clients)
+  endforeach()
+endif()
+
+# Node: packages installed from package-lock.json into the build tree by a
+# setup test (npm ci; a failure fails every Node test, it never skips them).
+find_program(RBPLAN_NODE node)
+set(node_prefix ${CMAKE_CURRENT_BINARY_DIR}/node)
+add_test(NAME clients.node_install
+         COMMAND bash ${PROJECT_SOURCE_DIR}/client/node/install.sh ${node_prefix})
+set_tests_properties(clients.node_install PROPERTIES TIMEOUT 400 FIXTURES_SETUP node_modules
+                     LABELS clients)
+if(NOT RBPLAN_NODE)
+  set(RBPLAN_NODE node)  # the tests then fail with "not found", loudly
+endif()
+set(node_episode ${PROJECT_SOURCE_DIR}/client/node/examples/episode.js)
+foreach(mode unary stream)
+  set(mode_flag)
+  if(mode STREQUAL "stream")
+    set(mode_flag --stream)
+  endif()
+  add_test(NAME clients.node_episode_${mode}
+           COMMAND ${launcher} ${episode_expect} --
+                   ${RBPLAN_NODE} ${node_episode} --server {address} --steps 3 --iterations 10
+                   --particles 50 ${mode_flag})
+  set_tests_properties(clients.node_episode_${mode} PROPERTIES TIMEOUT 180
+                       FIXTURES_REQUIRED node_modules LABELS clients
+                       ENVIRONMENT "NODE_PATH=${node_prefix}/node_modules")
+endforeach()
+
+# rbplan-load end to end: a bounded call count in each mode, the JSON report
+# checked, and the exit code of a breached --max-p99 SLO.
+add_test(NAME clients.load
+         COMMAND ${launcher} --expect "^[0-9]+ passed, 0 failed$" --
+                 ${python} ${CMAKE_CURRENT_SOURCE_DIR}/load_test.py
+                 --rbplan-load $<TARGET_FILE:rbplan-load> --server {address})
+set_tests_properties(clients.load PROPERTIES TIMEOUT 300 LABELS clients)

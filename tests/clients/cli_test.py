@@ -1,0 +1,161 @@
+#!/usr/bin/python3
+"""Drives the rbplan CLI through a session's life against a live server:
+create -> get -> list -> update (and its retry) -> plan -> belief -> delete,
+JSON output parsed, plus the exit codes and stderr of failures.
+
+    cli_test.py --rbplan PATH --server HOST:PORT
+
+Run by with_server.py, which starts the server. Prints one "ok ..." line per
+check and "N passed, 0 failed" at the end; exits 1 on the first failure.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import subprocess
+import sys
+from typing import List, Sequence, Tuple
+
+
+def canonical_observation(x: float, y: float, heading: float) -> List[float]:
+    """Noise-free range/bearing to the four default landmarks."""
+    values: List[float] = []
+    for lx, ly in ((-10.0, 0.0), (0.0, -10.0), (5.0, 5.0), (-5.0, 5.0)):
+        dx, dy = lx - x, ly - y
+        bearing = math.atan2(dy, dx) - heading
+        bearing = math.atan2(math.sin(bearing), math.cos(bearing))
+        values.extend((math.hypot(dx, dy), bearing))
+    return values
+
+
+class Cli:
+    def __init__(self, binary: str, server: str):
+        self.binary = binary
+        self.server = server
+        self.passed = 0
+
+    def run(self, *args: str, output: str = "json") -> Tuple[int, str, str]:
+        command = [self.binary, f"--server={self.server}", f"--output={output}",
+                   "--deadline=20s", *args]
+        result = subprocess.run(command, stdin=subprocess.DEVNULL, capture_output=True,
+                                text=True, timeout=60)
+        return result.returncode, result.stdout, result.stderr
+
+    def ok(self, *args: str) -> dict:
+        code, out, err = self.run(*args)
+        self.check(code == 0, f"rbplan {' '.join(args)} exited {code}: {err.strip()}")
+        try:
+            return json.loads(out)
+        except json.JSONDecodeError as error:
+            self.fail(f"rbplan {' '.join(args)} printed no JSON ({error}): {out!r}")
+            raise
+
+    def check(self, condition: bool, what: str) -> None:
+        if not condition:
+            self.fail(what)
+        self.passed += 1
+
+    def fail(self, what: str) -> None:
+        print(f"FAIL: {what}", flush=True)
+        print(f"{self.passed} passed, 1 failed", flush=True)
+        sys.exit(1)
+
+    def note(self, what: str) -> None:
+        print(f"ok {what}", flush=True)
+
+
+def main(argv: Sequence[str]) -> int:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--rbplan", required=True)
+    parser.add_argument("--server", required=True)
+    args = parser.parse_args(argv)
+    cli = Cli(args.rbplan, args.server)
+
+    session = cli.ok("create", "--particles=40", "--iterations=15", "--seed=5",
+                     "--planner=rb-pomcpow", "--filter=rbpf", "--budget=2s")
+    name = session["name"]
+    cli.check(name.startswith("sessions/"), f"create: name {name!r}")
+    cli.check(session["step"] == "0", f"create: step {session['step']!r}")  # int64: a string
+    cli.check(session["config"]["filter"]["particles"] == 40, "create: particles")
+    cli.check(session["config"]["filter"]["kind"] == "FILTER_KIND_RBPF", "create: filter kind")
+    cli.check(session["config"]["planner"]["maxIterations"] == 15, "create: iterations")
+    cli.check(session["config"]["seed"] == "5", "create: seed")
+    cli.check(len(session["actions"]) == 6, "create: six actions")
+    cli.note(f"create {name}")
+
+    got = cli.ok("get", name.split("/", 1)[1])  # the bare id works too
+    cli.check(got["name"] == name, "get: same session")
+    code, text, _ = cli.run("get", name, output="text")
+    cli.check(code == 0 and f"session      {name}" in text, f"get text: {text!r}")
+    cli.note("get (json and text)")
+
+    listed = cli.ok("list", "--all")
+    cli.check(any(s["name"] == name for s in listed["sessions"]), "list: has the session")
+    cli.note("list")
+
+    observation = ",".join(f"{v:.6f}" for v in canonical_observation(-10.0, -10.0, math.pi / 4))
+    update = cli.ok("update", name, "--action=0", f"--observation={observation}",
+                    "--expected_step=0")
+    cli.check(update["step"] == "1", f"update: step {update['step']!r}")
+    cli.check(update["replayed"] is False, "update: not replayed")
+    cli.check(0.0 <= update["normalizedEss"] <= 1.0, "update: ESS in [0, 1]")
+    retry = cli.ok("update", name, "--action=0", f"--observation={observation}",
+                   "--expected_step=0")
+    cli.check(retry["replayed"] is True and retry["step"] == "1", "update: retry replayed")
+    # Without --expected_step the CLI reads the session's step first.
+    moved = canonical_observation(-9.3, -9.3, math.pi / 4)
+    third = cli.ok("update", name, "--action=0",
+                   "--observation=" + ",".join(str(v) for v in moved))
+    cli.check(third["step"] == "2", f"update without --expected_step: {third['step']!r}")
+    cli.note("update (with retry, and reading the step)")
+
+    plan = cli.ok("plan", name, "--iterations=10", "--budget=2s")
+    cli.check(0 <= plan["action"] < 6, f"plan: action {plan['action']}")
+    cli.check(len(plan["actionParameters"]) == 2, "plan: (v, omega)")
+    cli.check(plan["step"] == "2", f"plan: step {plan['step']!r}")
+    cli.check(0 < int(plan["statistics"]["iterations"]) <= 10, "plan: iterations within the cap")
+    code, text, _ = cli.run("plan", name, "--iterations=5", output="text")
+    cli.check(code == 0 and text.startswith("action "), f"plan text: {text!r}")
+    cli.note(f"plan -> {plan['actionName']}")
+
+    belief = cli.ok("belief", name)
+    cli.check(len(belief["particles"]) == 40, "belief: 40 particles")
+    total = sum(p["weight"] for p in belief["particles"])
+    cli.check(abs(total - 1.0) < 1e-9, f"belief: weights sum to {total}")
+    cli.check(belief["filter"] == "FILTER_KIND_RBPF", "belief: filter")
+    cli.note("belief")
+
+    sirpf = cli.ok("create", '--config_json={"filter": {"kind": "FILTER_KIND_SIRPF", '
+                             '"particles": 200}, "seed": "9"}', "--iterations=7")
+    cli.check(sirpf["config"]["filter"]["kind"] == "FILTER_KIND_SIRPF", "config_json: filter")
+    cli.check(sirpf["config"]["filter"]["particles"] == 200, "config_json: particles")
+    cli.check(sirpf["config"]["planner"]["maxIterations"] == 7, "config_json + flag override")
+    cli.check(sirpf["config"]["planner"]["algorithm"] == "PLANNER_ALGORITHM_POMCPOW",
+              "config_json: the SIRPF's default planner")
+    cli.check(cli.ok("delete", sirpf["name"]) == {}, "delete the SIRPF session")
+    cli.note("create --config_json")
+
+    cli.check(cli.ok("delete", name) == {}, "delete: prints {}")
+    code, _, err = cli.run("get", name)
+    cli.check(code == 1 and err.startswith("rbplan: NOT_FOUND: "), f"get deleted: {code} {err!r}")
+    cli.note("delete, then get is NOT_FOUND")
+
+    code, _, err = cli.run("update", "sessions/nope", "--action=0", "--observation=1,abc",
+                           "--expected_step=0")
+    cli.check(code == 1 and "INVALID_ARGUMENT" in err, f"bad observation: {code} {err!r}")
+    code, _, err = cli.run("create", "--particles=0")
+    cli.check(code == 1 and "INVALID_ARGUMENT" in err, f"particles=0: {code} {err!r}")
+    code, _, err = cli.run("frobnicate")
+    cli.check(code == 2 and "unknown command" in err, f"unknown command: {code} {err!r}")
+    code, _, err = cli.run("plan")
+    cli.check(code == 1 and "INVALID_ARGUMENT" in err, f"plan without a name: {code} {err!r}")
+    cli.note("failures: exit codes and CODE: message on stderr")
+
+    print(f"{cli.passed} passed, 0 failed", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

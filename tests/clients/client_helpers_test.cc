@@ -1,0 +1,157 @@
+// The client library's pieces that need no server: status and duration
+// conversions, session names, SessionConfig helpers and the CLI's parsers.
+
+#include <gtest/gtest.h>
+
+#include "absl/status/status.h"
+#include "client/cli/commands.h"
+#include "client/cli/output.h"
+#include "client/rbplan_client.h"
+
+namespace rbplan::client {
+namespace {
+
+TEST(StatusConversionTest, KeepsEveryCanonicalCodeAndTheMessage) {
+  for (int code = 1; code <= 16; ++code) {
+    const grpc::Status grpc_status(static_cast<grpc::StatusCode>(code), "the message");
+    const absl::Status status = FromGrpcStatus(grpc_status);
+    EXPECT_EQ(static_cast<int>(status.code()), code);
+    EXPECT_EQ(status.message(), "the message");
+    const grpc::Status back = ToGrpcStatus(status);
+    EXPECT_EQ(back.error_code(), grpc_status.error_code());
+    EXPECT_EQ(back.error_message(), "the message");
+  }
+  EXPECT_TRUE(FromGrpcStatus(grpc::Status::OK).ok());
+  EXPECT_TRUE(ToGrpcStatus(absl::OkStatus()).ok());
+}
+
+TEST(StatusConversionTest, ToStringShowsTheCodeName) {
+  const absl::Status status =
+      FromGrpcStatus(grpc::Status(grpc::StatusCode::NOT_FOUND, "no session sessions/x"));
+  EXPECT_EQ(status.ToString(), "NOT_FOUND: no session sessions/x");
+}
+
+TEST(DurationConversionTest, RoundTripsExactly) {
+  for (const absl::Duration duration :
+       {absl::ZeroDuration(), absl::Milliseconds(50), absl::Seconds(3) + absl::Nanoseconds(7),
+        -absl::Milliseconds(1500), absl::Hours(30)}) {
+    const google::protobuf::Duration proto = ToProtoDuration(duration);
+    // Seconds and nanos share a sign, as google.protobuf.Duration requires.
+    EXPECT_TRUE(proto.seconds() == 0 || proto.nanos() == 0 ||
+                (proto.seconds() > 0) == (proto.nanos() > 0));
+    EXPECT_EQ(FromProtoDuration(proto), duration);
+  }
+  EXPECT_EQ(ToProtoDuration(absl::Milliseconds(50)).nanos(), 50'000'000);
+  EXPECT_EQ(ToProtoDuration(absl::InfiniteDuration()).seconds(), 315'576'000'000);
+}
+
+TEST(SessionNameTest, AcceptsIdsAndNames) {
+  EXPECT_EQ(SessionName("abc"), "sessions/abc");
+  EXPECT_EQ(SessionName("sessions/abc"), "sessions/abc");
+  EXPECT_EQ(SessionId("sessions/abc"), "abc");
+  EXPECT_EQ(SessionId("abc"), "abc");
+}
+
+TEST(SessionConfigTest, DefaultIsTheCanonicalScenarioWithServerDefaults) {
+  const rbplan::v1::SessionConfig config = DefaultSessionConfig();
+  EXPECT_TRUE(config.has_localization());
+  EXPECT_FALSE(config.has_seed());
+  EXPECT_FALSE(config.filter().has_particles());
+  EXPECT_EQ(config.planner().algorithm(), rbplan::v1::PLANNER_ALGORITHM_UNSPECIFIED);
+}
+
+TEST(SessionConfigTest, SettingsSetOnlyWhatIsGiven) {
+  SessionSettings settings;
+  settings.filter = rbplan::v1::FILTER_KIND_SIRPF;
+  settings.particles = 500;
+  settings.iterations = 30;
+  settings.default_budget = absl::Milliseconds(20);
+  settings.seed = 42;
+  absl::StatusOr<rbplan::v1::SessionConfig> config = MakeSessionConfig(settings);
+  ASSERT_TRUE(config.ok()) << config.status();
+  EXPECT_EQ(config->filter().kind(), rbplan::v1::FILTER_KIND_SIRPF);
+  EXPECT_EQ(config->filter().particles(), 500);
+  EXPECT_EQ(config->planner().max_iterations(), 30);
+  EXPECT_EQ(config->planner().default_budget().nanos(), 20'000'000);
+  EXPECT_EQ(config->seed(), 42u);
+  EXPECT_FALSE(config->planner().has_threads());
+  EXPECT_FALSE(config->filter().has_ess_threshold());
+}
+
+TEST(SessionConfigTest, ValidateRefusesWhatTheServerWould) {
+  SessionSettings settings;
+  settings.particles = 0;
+  EXPECT_TRUE(absl::IsInvalidArgument(settings.Validate()));
+  settings = {};
+  settings.default_budget = absl::ZeroDuration();
+  EXPECT_TRUE(absl::IsInvalidArgument(MakeSessionConfig(settings).status()));
+  settings = {};
+  settings.planner = rbplan::v1::PLANNER_ALGORITHM_UNSPECIFIED;
+  EXPECT_TRUE(absl::IsInvalidArgument(settings.Validate()));
+}
+
+TEST(SessionConfigTest, ApplyOverridesAJsonConfig) {
+  absl::StatusOr<rbplan::v1::SessionConfig> config = SessionConfigFromJson(
+      R"({"filter": {"kind": "FILTER_KIND_RBPF", "particles": 10, "essThreshold": 0.3},
+          "planner": {"max_iterations": 5}, "localization": {"dt": 0.5}})");
+  ASSERT_TRUE(config.ok()) << config.status();
+  EXPECT_DOUBLE_EQ(config->localization().dt(), 0.5);
+  EXPECT_EQ(config->planner().max_iterations(), 5);  // proto names are accepted too
+  SessionSettings settings;
+  settings.particles = 64;
+  ASSERT_TRUE(ApplySessionSettings(settings, &*config).ok());
+  EXPECT_EQ(config->filter().particles(), 64);
+  EXPECT_DOUBLE_EQ(config->filter().ess_threshold(), 0.3);
+}
+
+TEST(SessionConfigTest, JsonTyposAreErrors) {
+  EXPECT_TRUE(
+      absl::IsInvalidArgument(SessionConfigFromJson(R"({"filter": {"particle": 10}})").status()));
+  EXPECT_TRUE(absl::IsInvalidArgument(SessionConfigFromJson("{not json").status()));
+}
+
+TEST(EnumParsingTest, AcceptsShortAndFullNames) {
+  for (const char* text : {"rbpf", "RBPF", "FILTER_KIND_RBPF"}) {
+    absl::StatusOr<rbplan::v1::FilterKind> kind = ParseFilterKind(text);
+    ASSERT_TRUE(kind.ok()) << text;
+    EXPECT_EQ(*kind, rbplan::v1::FILTER_KIND_RBPF);
+  }
+  for (const char* text : {"rb-pomcpow", "rb_pomcpow", "PLANNER_ALGORITHM_RB_POMCPOW"}) {
+    absl::StatusOr<rbplan::v1::PlannerAlgorithm> algorithm = ParsePlannerAlgorithm(text);
+    ASSERT_TRUE(algorithm.ok()) << text;
+    EXPECT_EQ(*algorithm, rbplan::v1::PLANNER_ALGORITHM_RB_POMCPOW);
+  }
+  EXPECT_EQ(*ParsePlannerAlgorithm("pomcpow-rb-sampled"),
+            rbplan::v1::PLANNER_ALGORITHM_POMCPOW_RB_SAMPLED);
+  EXPECT_FALSE(ParseFilterKind("kalman").ok());
+  EXPECT_FALSE(ParseFilterKind("unspecified").ok());
+  EXPECT_FALSE(ParsePlannerAlgorithm("").ok());
+}
+
+TEST(CliParsingTest, ObservationIsACommaSeparatedListOfFiniteNumbers) {
+  absl::StatusOr<std::vector<double>> values = cli::ParseObservation("1.5, -0.25,3e1");
+  ASSERT_TRUE(values.ok()) << values.status();
+  EXPECT_EQ(*values, (std::vector<double>{1.5, -0.25, 30.0}));
+  EXPECT_TRUE(absl::IsInvalidArgument(cli::ParseObservation("1,,2").status()));
+  EXPECT_TRUE(absl::IsInvalidArgument(cli::ParseObservation("1,abc").status()));
+  EXPECT_TRUE(absl::IsInvalidArgument(cli::ParseObservation("1,nan").status()));
+  EXPECT_TRUE(absl::IsInvalidArgument(cli::ParseObservation("inf").status()));
+}
+
+TEST(CliParsingTest, OutputFormats) {
+  EXPECT_EQ(*cli::ParseOutputFormat("json"), cli::OutputFormat::kJson);
+  EXPECT_EQ(*cli::ParseOutputFormat("TEXT"), cli::OutputFormat::kText);
+  EXPECT_FALSE(cli::ParseOutputFormat("yaml").ok());
+}
+
+TEST(CliOutputTest, JsonPrintsZerosSoScriptsFindEveryField) {
+  rbplan::v1::Session session;
+  session.set_name("sessions/abc");
+  absl::StatusOr<std::string> json = cli::ToJson(session);
+  ASSERT_TRUE(json.ok()) << json.status();
+  EXPECT_NE(json->find("\"step\": \"0\""), std::string::npos) << *json;
+  EXPECT_NE(json->find("\"observationDim\": 0"), std::string::npos) << *json;
+}
+
+}  // namespace
+}  // namespace rbplan::client

@@ -1,0 +1,153 @@
+#!/usr/bin/python3
+"""rbplan-load end to end against a live server: a bounded number of calls in
+each mode (plan, step, run) and open loop, the JSON report parsed and checked
+(count, no error but RESOURCE_EXHAUSTED, percentiles in order), then the exit
+codes: 3 for an impossible --max-p99, 2 for a bad flag, 1 for an unreachable
+server. No timing assertions.
+
+    load_test.py --rbplan-load PATH --server HOST:PORT
+
+Run by with_server.py, which starts the server. Prints one "ok ..." line per
+check group and "N passed, 0 failed" at the end; exits 1 on the first failure.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+from typing import List, Sequence, Tuple
+
+PERCENTILES = ("fastest", "p10", "p25", "p50", "p75", "p90", "p95", "p99", "p99_9", "slowest")
+# Small and quick: few particles and iterations, a short budget.
+COMMON = ("--particles=50", "--iterations=20", "--budget=50ms", "--deadline-margin=200ms",
+          "--max-time=60s")
+
+
+class LoadTest:
+    def __init__(self, binary: str, server: str):
+        self.binary = binary
+        self.server = server
+        self.passed = 0
+
+    def run(self, *args: str, server: str = "") -> Tuple[int, str, str]:
+        command = [self.binary, f"--server={server or self.server}", *args]
+        result = subprocess.run(command, stdin=subprocess.DEVNULL, capture_output=True,
+                                text=True, timeout=90)
+        return result.returncode, result.stdout, result.stderr
+
+    def report(self, *args: str, expect_code: int = 0) -> dict:
+        """Runs with --format=json --output=FILE and returns the parsed report."""
+        with tempfile.TemporaryDirectory() as directory:
+            path = os.path.join(directory, "report.json")
+            code, out, err = self.run("--format=json", f"--output={path}", *args)
+            self.check(code == expect_code,
+                       f"rbplan-load {' '.join(args)} exited {code}, not {expect_code}: {err}")
+            self.check(out == "", f"--output given, yet stdout has {out!r}")
+            with open(path, encoding="utf-8") as file:
+                return json.load(file)
+
+    def check(self, condition: bool, what: str) -> None:
+        if not condition:
+            self.fail(what)
+        self.passed += 1
+
+    def fail(self, what: str) -> None:
+        print(f"FAIL: {what}", flush=True)
+        print(f"{self.passed} passed, 1 failed", flush=True)
+        sys.exit(1)
+
+    def note(self, what: str) -> None:
+        print(f"ok {what}", flush=True)
+
+    def check_report(self, report: dict, calls: int, what: str) -> None:
+        self.check(report["tool"] == "rbplan-load", f"{what}: tool")
+        self.check(report["count"] == calls, f"{what}: count {report['count']} != {calls}")
+        codes = report["status_codes"]
+        self.check(set(codes) <= {"OK", "RESOURCE_EXHAUSTED"},
+                   f"{what}: errors other than refusals: {codes} {report['error_examples']}")
+        self.check(sum(codes.values()) == calls, f"{what}: codes add up to {codes}")
+        self.check(report["ok"] + report["refused"] == calls and report["failed"] == 0,
+                   f"{what}: ok {report['ok']} refused {report['refused']}")
+        self.check(report["ok"] > 0, f"{what}: nothing accepted")
+        latency = report["latency_ms"]
+        self.check(latency["count"] == report["ok"], f"{what}: latency count")
+        values = [latency[key] for key in PERCENTILES]
+        self.check(all(a <= b for a, b in zip(values, values[1:])),
+                   f"{what}: percentiles out of order: {dict(zip(PERCENTILES, values))}")
+        self.check(values[0] > 0, f"{what}: fastest call took no time")
+        self.check(sum(b["count"] for b in report["histogram"]) == report["ok"],
+                   f"{what}: histogram does not hold every accepted call")
+        self.check(report["total_ms"] > 0 and report["requests_per_sec"] > 0, f"{what}: rate")
+        self.check(not report["truncated"], f"{what}: truncated")
+        setup = report["setup"]["rpcs"]
+        sessions = report["options"]["sessions"]
+        self.check(setup["CreateSession"]["status_codes"].get("OK", 0) >= sessions,
+                   f"{what}: sessions created {setup['CreateSession']}")
+        deleted = setup["DeleteSession"]["status_codes"].get("OK", 0)
+        self.check(deleted >= sessions, f"{what}: sessions deleted {setup['DeleteSession']}")
+
+
+def main(argv: Sequence[str]) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--rbplan-load", required=True)
+    parser.add_argument("--server", required=True)
+    args = parser.parse_args(argv)
+    test = LoadTest(args.rbplan_load, args.server)
+
+    for mode, rpcs in (("plan", ["Plan"]), ("step", ["Plan", "UpdateBelief"]),
+                       ("run", ["Run.step"])):
+        report = test.report(f"--mode={mode}", "--concurrency=2", "--sessions=3", "--calls=40",
+                             "--warmup=4", "--seed=11", *COMMON)
+        test.check_report(report, 40, mode)
+        test.check(report["warmup_calls"] == 4, f"{mode}: warmup calls {report['warmup_calls']}")
+        test.check(sorted(report["rpcs"]) == sorted(rpcs), f"{mode}: rpcs {list(report['rpcs'])}")
+        test.check(report["options"]["mode"] == mode and report["options"]["seed"] == 11,
+                   f"{mode}: options echoed")
+        server = report["server"]
+        test.check(server["plans"] == report["ok"], f"{mode}: server-side plans {server['plans']}")
+        test.check(server["iterations_per_plan"] <= 20, f"{mode}: iteration cap not applied")
+        test.note(f"--mode={mode}: 40 calls, report checked")
+
+    # Episodes end (goal, obstacle or 50 steps) and start again with a new session.
+    report = test.report("--mode=step", "--calls=60", *COMMON)
+    test.check_report(report, 60, "step episodes")
+    test.check(report["episodes_restarted"] >= 1, f"no episode restarted in 60 steps: {report}")
+    test.note("--mode=step: a 50-step episode ends and a new session takes over")
+
+    report = test.report("--mode=plan", "--concurrency=2", "--connections=2", "--rate=100",
+                         "--calls=30", *COMMON)
+    test.check_report(report, 30, "open loop")
+    test.check(report["options"]["loop"] == "open", "open loop: options")
+    test.note("--rate: open loop")
+
+    report = test.report("--mode=plan", "--calls=10", "--max-p99=0.001", *COMMON, expect_code=3)
+    test.check(report["slo"]["met"] is False and report["slo"]["p99_ms"] > 0.001,
+               f"impossible SLO: {report['slo']}")
+    report = test.report("--mode=plan", "--calls=10", "--max-p99=60000", *COMMON)
+    test.check(report["slo"]["met"] is True, f"easy SLO: {report['slo']}")
+    test.note("--max-p99: exit 3 when breached, 0 when met")
+
+    code, out, err = test.run("--mode=plan", "--calls=5", *COMMON)
+    test.check(code == 0 and "Summary:" in out and "Latency distribution:" in out
+               and "Status code distribution:" in out and "[OK]" in out,
+               f"text report: {code} {out!r} {err!r}")
+    test.note("--format=text: the ghz-like summary")
+
+    code, _, err = test.run("--mode=walk")
+    test.check(code == 2 and "mode" in err, f"bad mode: {code} {err!r}")
+    code, _, err = test.run("--calls=5", "--duration=1s")
+    test.check(code == 2 and "exactly one" in err, f"calls and duration: {code} {err!r}")
+    code, _, err = test.run("--calls=1", "--connect-timeout=200ms", server="127.0.0.1:1")
+    test.check(code == 1 and "connect" in err, f"unreachable server: {code} {err!r}")
+    test.note("exit codes: 2 for bad flags, 1 for an unreachable server")
+
+    print(f"{test.passed} passed, 0 failed", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

@@ -1,0 +1,51 @@
+# Integration tests over loopback gRPC: each starts the real rbplan-server as
+# a child process on 127.0.0.1 with ports picked by the system.
+include(GoogleTest)
+
+# The reflection client's stubs, for these tests only: libgrpc++_reflection
+# (linked by the server) registers the same messages, so the two must never
+# share a binary — and the server runs in its own process here.
+set(reflection_proto grpc/reflection/v1alpha/reflection.proto)
+set(reflection_out ${CMAKE_CURRENT_BINARY_DIR}/gen)
+file(MAKE_DIRECTORY ${reflection_out}/grpc/reflection/v1alpha)
+set(reflection_sources
+    ${reflection_out}/grpc/reflection/v1alpha/reflection.pb.cc
+    ${reflection_out}/grpc/reflection/v1alpha/reflection.pb.h
+    ${reflection_out}/grpc/reflection/v1alpha/reflection.grpc.pb.cc
+    ${reflection_out}/grpc/reflection/v1alpha/reflection.grpc.pb.h)
+add_custom_command(
+  OUTPUT ${reflection_sources}
+  COMMAND protobuf::protoc --cpp_out=${reflection_out} --grpc_out=${reflection_out}
+          --plugin=protoc-gen-grpc=${RBPLAN_GRPC_CPP_PLUGIN}
+          -I${CMAKE_CURRENT_SOURCE_DIR}/proto ${CMAKE_CURRENT_SOURCE_DIR}/proto/${reflection_proto}
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/proto/${reflection_proto}
+  COMMENT "protoc ${reflection_proto} (test client)"
+  VERBATIM)
+add_library(rbplan_test_reflection_proto STATIC ${reflection_sources})
+target_include_directories(rbplan_test_reflection_proto SYSTEM PUBLIC ${reflection_out})
+target_link_libraries(rbplan_test_reflection_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
+
+add_library(rbplan_integration_support STATIC server_process.cc http_get.cc)
+target_include_directories(rbplan_integration_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(rbplan_integration_support PUBLIC rbplan_proto rbplan_core gRPC::grpc++
+                      absl::status absl::statusor absl::strings absl::time GTest::gtest)
+target_compile_definitions(rbplan_integration_support
+                           PUBLIC RBPLAN_SERVER_PATH="$<TARGET_FILE:rbplan-server>")
+rbplan_set_warnings(rbplan_integration_support)
+
+set(RBPLAN_INTEGRATION_TESTS
+    deadline_overload_test
+    operations_test
+    run_stream_test
+    session_lifecycle_test)
+foreach(test_name ${RBPLAN_INTEGRATION_TESTS})
+  add_executable(rbplan_integration_${test_name} ${test_name}.cc)
+  target_link_libraries(rbplan_integration_${test_name} PRIVATE rbplan_integration_support
+                        rbplan_test_reflection_proto GTest::gtest GTest::gtest_main)
+  add_dependencies(rbplan_integration_${test_name} rbplan-server)
+  rbplan_set_warnings(rbplan_integration_${test_name})
+  # Each test spawns servers: run them one binary at a time per label so the
+  # overload test is not starved by its neighbours.
+  gtest_discover_tests(rbplan_integration_${test_name} DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 600 LABELS "integration" RUN_SERIAL TRUE)
+endforeach()

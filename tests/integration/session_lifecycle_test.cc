@@ -1,0 +1,346 @@
+// Sessions over the wire: the full life cycle, determinism against an
+// in-process agent, the error table (each bad input gets its code and leaves
+// the belief as it was) and retry-safe updates.
+
+#include <google/protobuf/util/message_differencer.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include "core/agent/planning_agent.h"
+#include "core/quadrature/rule_cache.h"
+#include "tests/integration/server_process.h"
+#include "tests/integration/service_test_util.h"
+#include "tests/integration/test_world.h"
+
+namespace rbplan::testing {
+namespace {
+
+using google::protobuf::util::MessageDifferencer;
+
+class SessionLifecycleTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    absl::StatusOr<std::unique_ptr<ServerProcess>> started =
+        ServerProcess::Start({"--max-particles=5000", "--metrics-port=-1"});
+    ASSERT_TRUE(started.ok()) << started.status();
+    server_ = std::move(*started).release();
+  }
+  static void TearDownTestSuite() {
+    // A clean exit code: under scripts/asan.sh a leak or a sanitizer report
+    // in the server fails the suite here.
+    if (server_ != nullptr) {
+      EXPECT_EQ(server_->Stop(), 0);
+    }
+    delete server_;
+    server_ = nullptr;
+  }
+  void SetUp() override {
+    ASSERT_NE(server_, nullptr);
+    client_ = std::make_unique<PlanningClient>(server_->Channel());
+  }
+
+  static ServerProcess* server_;
+  std::unique_ptr<PlanningClient> client_;
+};
+
+ServerProcess* SessionLifecycleTest::server_ = nullptr;
+
+TEST_F(SessionLifecycleTest, CreateUpdatePlanGetBeliefDelete) {
+  const std::string name = client_->MustCreate(SmallConfig(3));
+  ASSERT_FALSE(name.empty());
+
+  v1::Session session;
+  ASSERT_TRUE(client_->Get(name, &session).ok());
+  EXPECT_EQ(session.step(), 0);
+  EXPECT_EQ(session.actions_size(), 6);
+  EXPECT_EQ(session.actions(0).name(), "forward");
+  EXPECT_EQ(session.observation_dim(), 8);
+  EXPECT_EQ(session.belief().mean_size(), 3);
+  EXPECT_EQ(session.belief().covariance_size(), 9);
+  EXPECT_EQ(session.config().filter().particles(), 64);
+  EXPECT_EQ(session.config().seed(), 3u);
+
+  TestWorld world(99);
+  int action = 0;
+  for (int step = 0; step < 3; ++step) {
+    v1::UpdateBeliefResponse updated;
+    const grpc::Status status = client_->Update(name, action, world.Step(action), step, &updated);
+    ASSERT_TRUE(status.ok()) << status.error_message();
+    EXPECT_EQ(updated.step(), step + 1);
+    EXPECT_GT(updated.normalized_ess(), 0.0);
+    EXPECT_TRUE(std::isfinite(updated.log_marginal_likelihood()));
+    v1::PlanResponse planned;
+    ASSERT_TRUE(client_->PlanIterations(name, 20, &planned).ok());
+    EXPECT_EQ(planned.step(), step + 1);
+    EXPECT_GE(planned.action(), 0);
+    EXPECT_LT(planned.action(), 6);
+    EXPECT_EQ(planned.action_parameters_size(), 2);
+    EXPECT_EQ(planned.action_name(), session.actions(planned.action()).name());
+    EXPECT_GT(planned.statistics().iterations(), 0);
+    EXPECT_LE(planned.statistics().iterations(), 20);
+    EXPECT_GT(planned.statistics().tree_nodes(), 0);
+    EXPECT_FALSE(planned.statistics().actions().empty());
+    action = planned.action();
+  }
+
+  ASSERT_TRUE(client_->Get(name, &session).ok());
+  EXPECT_EQ(session.step(), 3);
+
+  const v1::Belief belief = client_->MustBelief(name);
+  EXPECT_EQ(belief.name(), name + "/belief");
+  EXPECT_EQ(belief.step(), 3);
+  EXPECT_EQ(belief.filter(), v1::FILTER_KIND_RBPF);
+  ASSERT_EQ(belief.particles_size(), 64);
+  double total = 0.0;
+  for (const v1::Particle& particle : belief.particles()) {
+    EXPECT_EQ(particle.sampled_size(), 1);
+    EXPECT_EQ(particle.mean_size(), 2);
+    EXPECT_EQ(particle.covariance_size(), 4);
+    total += particle.weight();
+  }
+  EXPECT_NEAR(total, 1.0, 1e-9);
+
+  grpc::ClientContext context;
+  SetTimeout(&context, kCallTimeout);
+  v1::ListSessionsResponse listed;
+  ASSERT_TRUE(client_->stub().ListSessions(&context, v1::ListSessionsRequest(), &listed).ok());
+  bool found = false;
+  for (const v1::Session& listed_session : listed.sessions()) {
+    found = found || listed_session.name() == name;
+  }
+  EXPECT_TRUE(found);
+
+  ASSERT_TRUE(client_->Delete(name).ok());
+  EXPECT_EQ(client_->Get(name, &session).error_code(), grpc::StatusCode::NOT_FOUND);
+  EXPECT_EQ(client_->Delete(name).error_code(), grpc::StatusCode::NOT_FOUND);
+}
+
+TEST_F(SessionLifecycleTest, SameSeedPlansLikeAnInProcessAgent) {
+  constexpr uint64_t kSeed = 4242;
+  const std::string name = client_->MustCreate(SmallConfig(kSeed));
+
+  AgentConfig config;
+  config.seed = kSeed;
+  config.rbpf.num_particles = 64;
+  config.planner.max_iterations = 20;
+  absl::StatusOr<std::unique_ptr<PlanningAgent>> agent =
+      PlanningAgent::Create(config, std::make_shared<QuadratureRuleCache>());
+  ASSERT_TRUE(agent.ok()) << agent.status();
+
+  TestWorld world(5);
+  int action = 0;
+  for (int step = 0; step < 4; ++step) {
+    const std::vector<double> observation = world.Step(action);
+    v1::UpdateBeliefResponse updated;
+    ASSERT_TRUE(client_->Update(name, action, observation, step, &updated).ok());
+    absl::StatusOr<FilterStepReport> local = (*agent)->UpdateBelief(action, observation);
+    ASSERT_TRUE(local.ok()) << local.status();
+    EXPECT_DOUBLE_EQ(updated.normalized_ess(), local->normalized_ess);
+    const BeliefSummary summary = (*agent)->Summary();
+    for (int i = 0; i < 3; ++i) EXPECT_DOUBLE_EQ(updated.belief().mean(i), summary.mean(i));
+
+    v1::PlanResponse remote;
+    ASSERT_TRUE(client_->PlanIterations(name, 20, &remote).ok());
+    PlannerBudget budget;
+    budget.max_iterations = 20;
+    absl::StatusOr<PlanResult> plan = (*agent)->Plan(budget);
+    ASSERT_TRUE(plan.ok()) << plan.status();
+    EXPECT_EQ(remote.action(), plan->best_action) << "step " << step;
+    EXPECT_DOUBLE_EQ(remote.statistics().q(), plan->best_q);
+    EXPECT_EQ(remote.statistics().iterations(), plan->iterations);
+    action = remote.action();
+  }
+}
+
+// Each bad input of docs/API.md's error table: its status code, and the
+// belief exactly as it was.
+TEST_F(SessionLifecycleTest, ErrorTable) {
+  const std::string name = client_->MustCreate(SmallConfig(8));
+  TestWorld world(8);
+  const std::vector<double> good = world.Step(0);
+  v1::UpdateBeliefResponse updated;
+  ASSERT_TRUE(client_->Update(name, 0, good, 0, &updated).ok());
+  const v1::Belief before = client_->MustBelief(name);
+
+  auto update = [&](int action, std::vector<double> observation, int64_t expected_step) {
+    v1::UpdateBeliefRequest request;
+    request.set_name(name);
+    request.set_action(action);
+    for (const double value : observation) request.add_observation(value);
+    request.set_expected_step(expected_step);
+    return request;
+  };
+  std::vector<double> with_nan = good;
+  with_nan[3] = std::nan("");
+  std::vector<double> with_inf = good;
+  with_inf[0] = std::numeric_limits<double>::infinity();
+  std::vector<double> too_short(good.begin(), good.end() - 1);
+  std::vector<double> too_long = good;
+  too_long.push_back(1.0);
+  v1::UpdateBeliefRequest no_action = update(0, good, 1);
+  no_action.clear_action();
+  v1::UpdateBeliefRequest no_step = update(0, good, 1);
+  no_step.clear_expected_step();
+  v1::UpdateBeliefRequest bad_name = update(0, good, 1);
+  bad_name.set_name("session/oops");
+  v1::UpdateBeliefRequest unknown = update(0, good, 1);
+  unknown.set_name("sessions/0123456789abcdef0123456789abcdef");
+
+  struct Case {
+    std::string what;
+    v1::UpdateBeliefRequest request;
+    grpc::StatusCode code;
+    std::string field;  // the message starts with it
+  };
+  const std::vector<Case> updates = {
+      {"NaN observation", update(0, with_nan, 1), grpc::StatusCode::INVALID_ARGUMENT,
+       "observation[3]"},
+      {"Inf observation", update(0, with_inf, 1), grpc::StatusCode::INVALID_ARGUMENT,
+       "observation[0]"},
+      {"short observation", update(0, too_short, 1), grpc::StatusCode::INVALID_ARGUMENT,
+       "observation"},
+      {"long observation", update(0, too_long, 1), grpc::StatusCode::INVALID_ARGUMENT,
+       "observation"},
+      {"unknown action", update(6, good, 1), grpc::StatusCode::INVALID_ARGUMENT, "action"},
+      {"negative action", update(-1, good, 1), grpc::StatusCode::INVALID_ARGUMENT, "action"},
+      {"missing action", no_action, grpc::StatusCode::INVALID_ARGUMENT, "action"},
+      {"missing expected_step", no_step, grpc::StatusCode::INVALID_ARGUMENT, "expected_step"},
+      {"step ahead", update(0, good, 7), grpc::StatusCode::FAILED_PRECONDITION, "expected_step"},
+      {"step behind, different", update(1, good, 0), grpc::StatusCode::FAILED_PRECONDITION,
+       "expected_step"},
+      {"malformed name", bad_name, grpc::StatusCode::INVALID_ARGUMENT, "name"},
+      {"unknown session", unknown, grpc::StatusCode::NOT_FOUND, "name"},
+  };
+  for (const Case& c : updates) {
+    v1::UpdateBeliefResponse response;
+    const grpc::Status status = client_->Update(c.request, &response);
+    EXPECT_EQ(status.error_code(), c.code) << c.what << ": " << status.error_message();
+    EXPECT_EQ(status.error_message().rfind(c.field, 0), 0u)
+        << c.what << ": \"" << status.error_message() << "\"";
+  }
+
+  struct PlanCase {
+    std::string what;
+    v1::PlanRequest request;
+    grpc::StatusCode code;
+  };
+  v1::PlanRequest zero_budget;
+  zero_budget.set_name(name);
+  zero_budget.mutable_budget();
+  v1::PlanRequest negative_budget;
+  negative_budget.set_name(name);
+  negative_budget.mutable_budget()->set_nanos(-1000);
+  v1::PlanRequest zero_iterations;
+  zero_iterations.set_name(name);
+  zero_iterations.set_max_iterations(0);
+  v1::PlanRequest plan_unknown;
+  plan_unknown.set_name("sessions/nobody-here");
+  for (const PlanCase& c : std::vector<PlanCase>{
+           {"zero budget", zero_budget, grpc::StatusCode::INVALID_ARGUMENT},
+           {"negative budget", negative_budget, grpc::StatusCode::INVALID_ARGUMENT},
+           {"zero iterations", zero_iterations, grpc::StatusCode::INVALID_ARGUMENT},
+           {"unknown session", plan_unknown, grpc::StatusCode::NOT_FOUND}}) {
+    v1::PlanResponse response;
+    EXPECT_EQ(client_->Plan(c.request, &response).error_code(), c.code) << c.what;
+  }
+
+  v1::Belief missing;
+  EXPECT_EQ(client_->Belief("sessions/nobody-here", &missing).error_code(),
+            grpc::StatusCode::NOT_FOUND);
+
+  const v1::Belief after = client_->MustBelief(name);
+  EXPECT_TRUE(MessageDifferencer::Equals(before, after));
+  v1::Session session;
+  ASSERT_TRUE(client_->Get(name, &session).ok());
+  EXPECT_EQ(session.step(), 1);
+}
+
+TEST_F(SessionLifecycleTest, BadConfigsAreInvalidArgumentNamingTheField) {
+  struct Case {
+    std::string what;
+    v1::SessionConfig config;
+    std::string message_start;
+  };
+  v1::SessionConfig over_cap;
+  over_cap.mutable_filter()->set_particles(6000);
+  v1::SessionConfig nan_dt;
+  nan_dt.mutable_localization()->set_dt(std::nan(""));
+  v1::SessionConfig bad_enum;
+  bad_enum.mutable_planner()->set_rollout_policy(static_cast<v1::RolloutPolicy>(77));
+  v1::SessionConfig mismatch;
+  mismatch.mutable_filter()->set_kind(v1::FILTER_KIND_SIRPF);
+  mismatch.mutable_planner()->set_algorithm(v1::PLANNER_ALGORITHM_RB_POMCP);
+  for (const Case& c : std::vector<Case>{
+           {"particles over cap", over_cap,
+            "session_config.filter.particles: must be <= 5000 (server --max-particles)"},
+           {"NaN dt", nan_dt, "session_config.localization.dt"},
+           {"unknown enum", bad_enum, "session_config.planner.rollout_policy"},
+           {"planner needs RBPF", mismatch, "session_config.planner.algorithm"}}) {
+    v1::Session session;
+    const grpc::Status status = client_->Create(c.config, &session);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << c.what;
+    EXPECT_EQ(status.error_message().rfind(c.message_start, 0), 0u)
+        << c.what << ": \"" << status.error_message() << "\"";
+  }
+}
+
+TEST_F(SessionLifecycleTest, ChosenIdAndItsConflict) {
+  v1::Session session;
+  ASSERT_TRUE(client_->Create(SmallConfig(1), &session, "robot-one").ok());
+  EXPECT_EQ(session.name(), "sessions/robot-one");
+  EXPECT_EQ(client_->Create(SmallConfig(1), &session, "robot-one").error_code(),
+            grpc::StatusCode::ALREADY_EXISTS);
+  EXPECT_TRUE(client_->Delete("sessions/robot-one").ok());
+}
+
+TEST_F(SessionLifecycleTest, RepeatedExpectedStepIsNeverAppliedTwice) {
+  const std::string name = client_->MustCreate(SmallConfig(21));
+  TestWorld world(21);
+  const std::vector<double> observation = world.Step(2);
+  v1::UpdateBeliefResponse first;
+  ASSERT_TRUE(client_->Update(name, 2, observation, 0, &first).ok());
+  EXPECT_FALSE(first.replayed());
+  const v1::Belief after_first = client_->MustBelief(name);
+
+  for (int retry = 0; retry < 3; ++retry) {
+    v1::UpdateBeliefResponse again;
+    const grpc::Status status = client_->Update(name, 2, observation, 0, &again);
+    ASSERT_TRUE(status.ok()) << status.error_message();
+    EXPECT_TRUE(again.replayed());
+    v1::UpdateBeliefResponse expected = first;
+    expected.set_replayed(true);
+    EXPECT_TRUE(MessageDifferencer::Equals(again, expected));
+  }
+  EXPECT_TRUE(MessageDifferencer::Equals(client_->MustBelief(name), after_first));
+  v1::Session session;
+  ASSERT_TRUE(client_->Get(name, &session).ok());
+  EXPECT_EQ(session.step(), 1);
+
+  // The next step is applied normally.
+  v1::UpdateBeliefResponse next;
+  ASSERT_TRUE(client_->Update(name, 0, world.Step(0), 1, &next).ok());
+  EXPECT_EQ(next.step(), 2);
+  EXPECT_FALSE(next.replayed());
+}
+
+TEST(SessionCapTest, FullServerIsResourceExhausted) {
+  absl::StatusOr<std::unique_ptr<ServerProcess>> server =
+      ServerProcess::Start({"--max-sessions=1", "--metrics-port=-1"});
+  ASSERT_TRUE(server.ok()) << server.status();
+  PlanningClient client((*server)->Channel());
+  client.MustCreate(SmallConfig(1));
+  v1::Session session;
+  const grpc::Status status = client.Create(SmallConfig(2), &session);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_NE(status.error_message().find("--max-sessions"), std::string::npos);
+  EXPECT_EQ((*server)->Stop(), 0);
+}
+
+}  // namespace
+}  // namespace rbplan::testing

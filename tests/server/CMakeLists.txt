@@ -1,0 +1,21 @@
+# Unit tests of the server's parts (no network): config conversion, the
+# session store, admission, the budget rule, the session manager with fake
+# agents, and the concurrency test scripts/tsan.sh runs under TSan.
+include(GoogleTest)
+
+set(RBPLAN_SERVER_TESTS
+    admission_controller_test
+    config_conversion_test
+    plan_budget_test
+    session_concurrency_test
+    session_manager_test
+    session_store_test
+    worker_pool_test)
+foreach(test_name ${RBPLAN_SERVER_TESTS})
+  add_executable(rbplan_server_${test_name} ${test_name}.cc)
+  target_link_libraries(rbplan_server_${test_name} PRIVATE rbplan_server_lib GTest::gtest
+                        GTest::gmock GTest::gtest_main)
+  rbplan_set_warnings(rbplan_server_${test_name})
+  gtest_discover_tests(rbplan_server_${test_name} DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 300 LABELS "server")
+endforeach()

@@ -1,0 +1,520 @@
+// The session manager with fake agents: life cycle, expected_step, bad
+// input, limits, serialization per session, parallelism across sessions,
+// admission, eviction and stream attachment.
+
+#include "server/session_manager.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "server/in_memory_session_store.h"
+#include "tests/server/fake_agent.h"
+#include "tests/server/manager_test_util.h"
+
+namespace rbplan::server {
+namespace {
+
+using testing::Await;
+using testing::FakeAgentFactory;
+using testing::FakeAgentHooks;
+using ::testing::HasSubstr;
+using testing::PendingReply;
+using testing::UpdateRequest;
+
+class SessionManagerTest : public ::testing::Test {
+ protected:
+  void StartManager(SessionLimits limits) {
+    manager_ = std::make_unique<SessionManager>(limits, std::make_shared<InMemorySessionStore>(),
+                                                FakeAgentFactory(hooks_), nullptr);
+  }
+  void SetUp() override {
+    SessionLimits limits;
+    limits.workers = 2;
+    limits.session_idle_ttl = absl::ZeroDuration();
+    StartManager(limits);
+  }
+
+  std::string Create(const std::string& id = "") {
+    v1::CreateSessionRequest request;
+    request.set_session_id(id);
+    absl::StatusOr<v1::Session> session = Await<v1::Session>(
+        [&](Reply<v1::Session> reply) { manager_->CreateSession(request, {}, reply); });
+    EXPECT_TRUE(session.ok()) << session.status();
+    return session.ok() ? session->name() : "";
+  }
+
+  absl::StatusOr<v1::UpdateBeliefResponse> Update(const v1::UpdateBeliefRequest& request,
+                                                  CallContext call = {}) {
+    return Await<v1::UpdateBeliefResponse>([&](Reply<v1::UpdateBeliefResponse> reply) {
+      manager_->UpdateBelief(request, call, reply);
+    });
+  }
+
+  absl::StatusOr<v1::PlanResponse> Plan(const std::string& name, CallContext call = {},
+                                        std::optional<absl::Duration> budget = std::nullopt) {
+    v1::PlanRequest request;
+    request.set_name(name);
+    if (budget.has_value()) {
+      request.mutable_budget()->set_nanos(static_cast<int32_t>(absl::ToInt64Nanoseconds(*budget)));
+    }
+    return Await<v1::PlanResponse>(
+        [&](Reply<v1::PlanResponse> reply) { manager_->Plan(request, call, reply); });
+  }
+
+  // The fake belief's one number (the sum of every applied observation).
+  double BeliefValue(const std::string& name) {
+    v1::GetBeliefRequest request;
+    request.set_name(name + "/belief");
+    absl::StatusOr<v1::Belief> belief = Await<v1::Belief>(
+        [&](Reply<v1::Belief> reply) { manager_->GetBelief(request, {}, reply); });
+    EXPECT_TRUE(belief.ok()) << belief.status();
+    if (!belief.ok() || belief->particles_size() != 1) return std::nan("");
+    return belief->particles(0).sampled(0);
+  }
+
+  int64_t Step(const std::string& name) {
+    v1::GetSessionRequest request;
+    request.set_name(name);
+    absl::StatusOr<v1::Session> session = manager_->GetSession(request);
+    EXPECT_TRUE(session.ok()) << session.status();
+    return session.ok() ? session->step() : -1;
+  }
+
+  std::shared_ptr<FakeAgentHooks> hooks_ = std::make_shared<FakeAgentHooks>();
+  std::unique_ptr<SessionManager> manager_;
+};
+
+TEST_F(SessionManagerTest, LifeCycle) {
+  const std::string name = Create();
+  EXPECT_THAT(name, ::testing::MatchesRegex("sessions/[0-9a-f]{32}"));
+  EXPECT_EQ(manager_->session_count(), 1);
+
+  v1::GetSessionRequest get;
+  get.set_name(name);
+  absl::StatusOr<v1::Session> session = manager_->GetSession(get);
+  ASSERT_TRUE(session.ok()) << session.status();
+  EXPECT_EQ(session->step(), 0);
+  EXPECT_EQ(session->actions_size(), testing::FakeAgent::kActions);
+  EXPECT_EQ(session->observation_dim(), testing::FakeAgent::kObservationDim);
+  EXPECT_TRUE(session->config().has_seed());
+  EXPECT_GT(session->create_time().seconds(), 0);
+
+  absl::StatusOr<v1::UpdateBeliefResponse> updated = Update(UpdateRequest(name, 1, {2, 3}, 0));
+  ASSERT_TRUE(updated.ok()) << updated.status();
+  EXPECT_EQ(updated->step(), 1);
+  EXPECT_EQ(updated->normalized_ess(), 0.75);
+  EXPECT_EQ(updated->belief().mean(0), 5.0);
+  EXPECT_FALSE(updated->replayed());
+  EXPECT_EQ(Step(name), 1);
+
+  absl::StatusOr<v1::PlanResponse> planned = Plan(name);
+  ASSERT_TRUE(planned.ok()) << planned.status();
+  EXPECT_EQ(planned->action(), 1);  // the fake plans step % 3
+  EXPECT_EQ(planned->action_name(), "action-1");
+  EXPECT_EQ(planned->step(), 1);
+  EXPECT_EQ(planned->statistics().max_iterations(), AgentConfig().planner.max_iterations);
+
+  v1::ListSessionsRequest list;
+  absl::StatusOr<v1::ListSessionsResponse> listed = manager_->ListSessions(list);
+  ASSERT_TRUE(listed.ok());
+  ASSERT_EQ(listed->sessions_size(), 1);
+  EXPECT_EQ(listed->sessions(0).name(), name);
+
+  v1::DeleteSessionRequest remove;
+  remove.set_name(name);
+  EXPECT_TRUE(manager_->DeleteSession(remove).ok());
+  EXPECT_EQ(manager_->GetSession(get).status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(manager_->DeleteSession(remove).code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(manager_->session_count(), 0);
+}
+
+TEST_F(SessionManagerTest, ChosenIdsAndTheirConflicts) {
+  EXPECT_EQ(Create("robot-1"), "sessions/robot-1");
+  v1::CreateSessionRequest again;
+  again.set_session_id("robot-1");
+  absl::StatusOr<v1::Session> duplicate = Await<v1::Session>(
+      [&](Reply<v1::Session> reply) { manager_->CreateSession(again, {}, reply); });
+  EXPECT_EQ(duplicate.status().code(), absl::StatusCode::kAlreadyExists);
+  again.set_session_id("Bad Id");
+  absl::StatusOr<v1::Session> bad = Await<v1::Session>(
+      [&](Reply<v1::Session> reply) { manager_->CreateSession(again, {}, reply); });
+  EXPECT_EQ(bad.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(bad.status().message()), HasSubstr("session_id"));
+}
+
+TEST_F(SessionManagerTest, BadConfigIsInvalidArgumentAndCreatesNothing) {
+  v1::CreateSessionRequest request;
+  request.mutable_session_config()->mutable_filter()->set_particles(1000000);
+  absl::StatusOr<v1::Session> session = Await<v1::Session>(
+      [&](Reply<v1::Session> reply) { manager_->CreateSession(request, {}, reply); });
+  EXPECT_EQ(session.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(session.status().message()),
+              HasSubstr("session_config.filter.particles"));
+  EXPECT_EQ(manager_->session_count(), 0);
+  EXPECT_EQ(hooks_->agents_created.load(), 0);
+}
+
+TEST_F(SessionManagerTest, RetriedUpdateIsAnsweredAgainNotAppliedTwice) {
+  const std::string name = Create();
+  const v1::UpdateBeliefRequest request = UpdateRequest(name, 2, {1.5, 2.5}, 0);
+  absl::StatusOr<v1::UpdateBeliefResponse> first = Update(request);
+  ASSERT_TRUE(first.ok()) << first.status();
+  absl::StatusOr<v1::UpdateBeliefResponse> retry = Update(request);
+  ASSERT_TRUE(retry.ok()) << retry.status();
+  EXPECT_TRUE(retry->replayed());
+  EXPECT_EQ(retry->step(), 1);
+  EXPECT_EQ(retry->belief().mean(0), first->belief().mean(0));
+  EXPECT_EQ(Step(name), 1);
+  EXPECT_EQ(BeliefValue(name), 4.0);
+}
+
+TEST_F(SessionManagerTest, StepMismatchesAreFailedPreconditionAndChangeNothing) {
+  const std::string name = Create();
+  ASSERT_TRUE(Update(UpdateRequest(name, 0, {1, 1}, 0)).ok());
+  // Same step, different observation: not a retry.
+  absl::StatusOr<v1::UpdateBeliefResponse> changed = Update(UpdateRequest(name, 0, {1, 2}, 0));
+  EXPECT_EQ(changed.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_THAT(std::string(changed.status().message()), HasSubstr("expected_step"));
+  // Ahead and behind.
+  EXPECT_EQ(Update(UpdateRequest(name, 0, {1, 1}, 5)).status().code(),
+            absl::StatusCode::kFailedPrecondition);
+  ASSERT_TRUE(Update(UpdateRequest(name, 0, {1, 1}, 1)).ok());
+  EXPECT_EQ(Update(UpdateRequest(name, 0, {1, 1}, 0)).status().code(),
+            absl::StatusCode::kFailedPrecondition);
+  EXPECT_EQ(Step(name), 2);
+  EXPECT_EQ(BeliefValue(name), 4.0);
+}
+
+TEST_F(SessionManagerTest, BadUpdatesAreInvalidArgumentAndLeaveTheBelief) {
+  const std::string name = Create();
+  ASSERT_TRUE(Update(UpdateRequest(name, 0, {1, 1}, 0)).ok());
+  struct Case {
+    v1::UpdateBeliefRequest request;
+    std::string field;
+  };
+  std::vector<Case> cases;
+  cases.push_back({UpdateRequest(name, 3, {1, 1}, 1), "action"});
+  cases.push_back({UpdateRequest(name, -1, {1, 1}, 1), "action"});
+  cases.push_back({UpdateRequest(name, 0, {1}, 1), "observation"});
+  cases.push_back({UpdateRequest(name, 0, {1, 1, 1}, 1), "observation"});
+  cases.push_back({UpdateRequest(name, 0, {1, std::nan("")}, 1), "observation[1]"});
+  cases.push_back({UpdateRequest(name, 0, {HUGE_VAL, 1}, 1), "observation[0]"});
+  cases.push_back({UpdateRequest(name, 0, {1, 1}, std::nullopt), "expected_step"});
+  cases.push_back({UpdateRequest(name, 0, {1, 1}, -2), "expected_step"});
+  v1::UpdateBeliefRequest no_action = UpdateRequest(name, 0, {1, 1}, 1);
+  no_action.clear_action();
+  cases.push_back({no_action, "action"});
+  for (const Case& c : cases) {
+    absl::StatusOr<v1::UpdateBeliefResponse> result = Update(c.request);
+    EXPECT_EQ(result.status().code(), absl::StatusCode::kInvalidArgument)
+        << c.request.ShortDebugString();
+    EXPECT_THAT(std::string(result.status().message()), ::testing::StartsWith(c.field));
+  }
+  EXPECT_EQ(Step(name), 1);
+  EXPECT_EQ(BeliefValue(name), 2.0);
+}
+
+TEST_F(SessionManagerTest, UnknownAndMalformedNames) {
+  EXPECT_EQ(Update(UpdateRequest("sessions/nobody", 0, {1, 1}, 0)).status().code(),
+            absl::StatusCode::kNotFound);
+  EXPECT_EQ(Plan("sessions/nobody").status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(Plan("nobody").status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(Plan("").status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+TEST_F(SessionManagerTest, PlanRequestFieldsAreChecked) {
+  const std::string name = Create();
+  v1::PlanRequest request;
+  request.set_name(name);
+  request.mutable_budget()->set_seconds(-1);
+  absl::StatusOr<v1::PlanResponse> negative = Await<v1::PlanResponse>(
+      [&](Reply<v1::PlanResponse> reply) { manager_->Plan(request, {}, reply); });
+  EXPECT_EQ(negative.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(negative.status().message()), ::testing::StartsWith("budget"));
+  request.clear_budget();
+  request.set_max_iterations(0);
+  absl::StatusOr<v1::PlanResponse> zero = Await<v1::PlanResponse>(
+      [&](Reply<v1::PlanResponse> reply) { manager_->Plan(request, {}, reply); });
+  EXPECT_EQ(zero.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(zero.status().message()), ::testing::StartsWith("max_iterations"));
+}
+
+TEST_F(SessionManagerTest, BudgetIsCappedByTheServerAndReported) {
+  SessionLimits limits;
+  limits.workers = 1;
+  limits.max_budget = absl::Milliseconds(20);
+  limits.session_idle_ttl = absl::ZeroDuration();
+  StartManager(limits);
+  const std::string name = Create();
+  absl::StatusOr<v1::PlanResponse> planned = Plan(name, {}, absl::Milliseconds(500));
+  ASSERT_TRUE(planned.ok()) << planned.status();
+  EXPECT_EQ(planned->statistics().effective_budget().nanos(), 20000000);
+}
+
+TEST_F(SessionManagerTest, DeadlineTooCloseForTheMarginIsDeadlineExceeded) {
+  const std::string name = Create();
+  CallContext call;
+  call.deadline = absl::Now() + absl::Milliseconds(1);  // inside the 5 ms margin
+  EXPECT_EQ(Plan(name, call).status().code(), absl::StatusCode::kDeadlineExceeded);
+}
+
+TEST_F(SessionManagerTest, SessionCapIsResourceExhausted) {
+  SessionLimits limits;
+  limits.workers = 1;
+  limits.max_sessions = 2;
+  limits.session_idle_ttl = absl::ZeroDuration();
+  StartManager(limits);
+  Create();
+  Create();
+  v1::CreateSessionRequest request;
+  absl::StatusOr<v1::Session> third = Await<v1::Session>(
+      [&](Reply<v1::Session> reply) { manager_->CreateSession(request, {}, reply); });
+  EXPECT_EQ(third.status().code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_THAT(std::string(third.status().message()), HasSubstr("--max-sessions"));
+}
+
+TEST_F(SessionManagerTest, CallsOnOneSessionNeverOverlap) {
+  const std::string name = Create();
+  hooks_->plan_uses_whole_budget = true;
+  constexpr int kCalls = 8;
+  std::vector<std::unique_ptr<PendingReply<v1::PlanResponse>>> plans;
+  std::vector<std::unique_ptr<PendingReply<v1::UpdateBeliefResponse>>> updates;
+  for (int i = 0; i < kCalls; ++i) {
+    v1::PlanRequest plan;
+    plan.set_name(name);
+    plan.mutable_budget()->set_nanos(2000000);
+    plans.push_back(std::make_unique<PendingReply<v1::PlanResponse>>());
+    manager_->Plan(plan, {}, plans.back()->callback());
+    updates.push_back(std::make_unique<PendingReply<v1::UpdateBeliefResponse>>());
+    manager_->UpdateBelief(UpdateRequest(name, 0, {1, 0}, i), {}, updates.back()->callback());
+  }
+  for (int i = 0; i < kCalls; ++i) {
+    absl::StatusOr<v1::PlanResponse> planned = plans[i]->Wait();
+    ASSERT_TRUE(planned.ok()) << planned.status();
+    // Arrival order is kept: plan i comes after update i − 1 and before update i.
+    EXPECT_EQ(planned->step(), i);
+    ASSERT_TRUE(updates[i]->Wait().ok());
+  }
+  EXPECT_EQ(hooks_->max_plans_running.load(), 1);
+  EXPECT_EQ(Step(name), kCalls);
+}
+
+TEST_F(SessionManagerTest, DifferentSessionsPlanInParallel) {
+  const std::string a = Create();
+  const std::string b = Create();
+  // Each plan waits until both are running: serialized, they would never meet.
+  std::atomic<int> arrived{0};
+  testing::Notification both;
+  std::atomic<bool> met{true};
+  hooks_->on_plan = [&](int64_t) {
+    if (++arrived == 2) both.Notify();
+    if (!both.WaitForNotificationWithTimeout(testing::kHangTimeout)) met = false;
+  };
+  PendingReply<v1::PlanResponse> first;
+  PendingReply<v1::PlanResponse> second;
+  v1::PlanRequest request;
+  request.set_name(a);
+  manager_->Plan(request, {}, first.callback());
+  request.set_name(b);
+  manager_->Plan(request, {}, second.callback());
+  EXPECT_TRUE(first.Wait().ok());
+  EXPECT_TRUE(second.Wait().ok());
+  EXPECT_TRUE(met.load());
+  EXPECT_EQ(hooks_->max_plans_running.load(), 2);
+}
+
+TEST_F(SessionManagerTest, OverloadIsRefusedAtOnce) {
+  SessionLimits limits;
+  limits.workers = 1;
+  limits.session_idle_ttl = absl::ZeroDuration();
+  StartManager(limits);
+  const std::string busy = Create();
+  const std::string other = Create();
+  hooks_->plan_uses_whole_budget = true;
+  testing::Notification long_plan_running;
+  hooks_->on_plan = [&](int64_t) { long_plan_running.Notify(); };
+  // Occupies the only worker for 2 s (cancelled at the end of the test).
+  auto cancel = std::make_shared<std::atomic<bool>>(false);
+  PendingReply<v1::PlanResponse> long_plan;
+  v1::PlanRequest request;
+  request.set_name(busy);
+  request.mutable_budget()->set_seconds(2);
+  manager_->Plan(request, CallContext{absl::InfiniteFuture(), cancel}, long_plan.callback());
+
+  // Needs to start within ~200 ms: the estimate says 2 s. Refused before
+  // Plan() even returns.
+  PendingReply<v1::PlanResponse> refused;
+  request.set_name(other);
+  request.mutable_budget()->set_seconds(0);
+  request.mutable_budget()->set_nanos(50000000);
+  manager_->Plan(request, CallContext{absl::Now() + absl::Milliseconds(200), nullptr},
+                 refused.callback());
+  EXPECT_TRUE(refused.done());
+  EXPECT_EQ(refused.Wait().status().code(), absl::StatusCode::kResourceExhausted);
+
+  // Cancelled once it runs: it stops early and answers what it found.
+  ASSERT_TRUE(long_plan_running.WaitForNotificationWithTimeout(testing::kHangTimeout));
+  cancel->store(true);
+  absl::StatusOr<v1::PlanResponse> stopped = long_plan.Wait();
+  ASSERT_TRUE(stopped.ok()) << stopped.status();
+  EXPECT_EQ(stopped->statistics().stop_reason(), v1::PLAN_STOP_REASON_CANCELLED);
+}
+
+TEST_F(SessionManagerTest, MeasuredPlanTimeReplacesTheBudgetInAdmission) {
+  SessionLimits limits;
+  limits.workers = 1;
+  limits.session_idle_ttl = absl::ZeroDuration();
+  StartManager(limits);
+  const std::string fresh = Create();
+  const std::string measured = Create();
+  ASSERT_TRUE(Plan(measured).ok());  // stops on its iteration cap: its time is known
+
+  // Hold the only worker so that the calls below queue up.
+  testing::Notification release;
+  testing::Notification entered;
+  std::atomic<bool> blocked_once{false};
+  hooks_->on_plan = [&](int64_t) {
+    if (blocked_once.exchange(true)) return;  // only the first plan blocks
+    entered.Notify();
+    release.WaitForNotificationWithTimeout(testing::kHangTimeout);
+  };
+  const std::string blocker = Create();
+  PendingReply<v1::PlanResponse> blocking;
+  v1::PlanRequest request;
+  request.set_name(blocker);
+  request.mutable_budget()->set_nanos(1000000);  // charged 1 ms
+  manager_->Plan(request, {}, blocking.callback());
+  ASSERT_TRUE(entered.WaitForNotificationWithTimeout(testing::kHangTimeout));
+
+  // No budget asked: each plan may take up to deadline − margin (~1 s).
+  const CallContext due_in_a_second{absl::Now() + absl::Seconds(1), nullptr};
+  request.clear_budget();
+  // With a measured plan time, several queued plans fit before the deadline.
+  request.set_name(measured);
+  std::vector<std::unique_ptr<PendingReply<v1::PlanResponse>>> queued;
+  for (int i = 0; i < 3; ++i) {
+    queued.push_back(std::make_unique<PendingReply<v1::PlanResponse>>());
+    manager_->Plan(request, due_in_a_second, queued.back()->callback());
+    EXPECT_FALSE(queued.back()->done());
+  }
+  // Without history, a plan counts at its whole budget: after one such plan
+  // on a session, a second cannot start in time.
+  request.set_name(fresh);
+  PendingReply<v1::PlanResponse> fresh_first;
+  PendingReply<v1::PlanResponse> fresh_second;
+  manager_->Plan(request, due_in_a_second, fresh_first.callback());
+  EXPECT_FALSE(fresh_first.done());
+  manager_->Plan(request, due_in_a_second, fresh_second.callback());
+  EXPECT_TRUE(fresh_second.done());
+  EXPECT_EQ(fresh_second.Wait().status().code(), absl::StatusCode::kResourceExhausted);
+  release.Notify();
+  EXPECT_TRUE(blocking.Wait().ok());
+  EXPECT_TRUE(fresh_first.Wait().ok());
+  for (auto& pending : queued) EXPECT_TRUE(pending->Wait().ok());
+}
+
+TEST_F(SessionManagerTest, CallQueuedBehindADeleteFindsTheSessionGone) {
+  const std::string name = Create();
+  testing::Notification release;
+  testing::Notification entered;
+  hooks_->on_plan = [&](int64_t) {
+    entered.Notify();
+    release.WaitForNotificationWithTimeout(testing::kHangTimeout);
+  };
+  PendingReply<v1::PlanResponse> running;
+  v1::PlanRequest request;
+  request.set_name(name);
+  manager_->Plan(request, {}, running.callback());
+  ASSERT_TRUE(entered.WaitForNotificationWithTimeout(testing::kHangTimeout));
+  PendingReply<v1::UpdateBeliefResponse> queued;
+  manager_->UpdateBelief(UpdateRequest(name, 0, {1, 1}, 0), {}, queued.callback());
+  v1::DeleteSessionRequest remove;
+  remove.set_name(name);
+  ASSERT_TRUE(manager_->DeleteSession(remove).ok());
+  release.Notify();
+  EXPECT_TRUE(running.Wait().ok());  // already running: it finishes
+  EXPECT_EQ(queued.Wait().status().code(), absl::StatusCode::kNotFound);
+}
+
+TEST_F(SessionManagerTest, OneStreamPerSession) {
+  const std::string name = Create();
+  EXPECT_TRUE(manager_->AttachStream(name).ok());
+  absl::Status second = manager_->AttachStream(name);
+  EXPECT_EQ(second.code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_THAT(std::string(second.message()), HasSubstr("already has an active Run stream"));
+  manager_->DetachStream(name, /*delete_session=*/false);
+  EXPECT_TRUE(manager_->AttachStream(name).ok());
+  manager_->DetachStream(name, /*delete_session=*/true);
+  EXPECT_EQ(manager_->session_count(), 0);
+  EXPECT_EQ(manager_->AttachStream(name).code(), absl::StatusCode::kNotFound);
+}
+
+TEST_F(SessionManagerTest, UpdateAndPlanIsOneStepThenAPlanFromIt) {
+  const std::string name = Create();
+  UpdateInput update;
+  update.action = 1;
+  update.observation = {1, 2};
+  absl::StatusOr<v1::RunResponse> response =
+      Await<v1::RunResponse>([&](Reply<v1::RunResponse> reply) {
+        manager_->UpdateAndPlan(name, update, PlanInput{}, {}, reply);
+      });
+  ASSERT_TRUE(response.ok()) << response.status();
+  EXPECT_EQ(response->update().step(), 1);
+  EXPECT_EQ(response->plan().step(), 1);
+  EXPECT_EQ(response->plan().action(), 1);
+  // A bad observation: the stream's error, nothing applied.
+  update.observation = {1};
+  response = Await<v1::RunResponse>([&](Reply<v1::RunResponse> reply) {
+    manager_->UpdateAndPlan(name, update, PlanInput{}, {}, reply);
+  });
+  EXPECT_EQ(response.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(response.status().message()), ::testing::StartsWith("step.observation"));
+  EXPECT_EQ(Step(name), 1);
+}
+
+TEST_F(SessionManagerTest, IdleSessionsAreEvictedButNotAttachedOnes) {
+  SessionLimits limits;
+  limits.workers = 1;
+  limits.session_idle_ttl = absl::Hours(1);  // the evictor thread never fires in the test
+  StartManager(limits);
+  const std::string idle = Create();
+  const std::string streamed = Create();
+  ASSERT_TRUE(manager_->AttachStream(streamed).ok());
+  EXPECT_EQ(manager_->EvictIdleSessions(absl::Now()), 0);  // not idle long enough
+  EXPECT_EQ(manager_->EvictIdleSessions(absl::Now() + absl::Hours(2)), 1);
+  v1::GetSessionRequest get;
+  get.set_name(idle);
+  EXPECT_EQ(manager_->GetSession(get).status().code(), absl::StatusCode::kNotFound);
+  get.set_name(streamed);
+  EXPECT_TRUE(manager_->GetSession(get).ok());
+}
+
+TEST_F(SessionManagerTest, ListSessionsPages) {
+  for (int i = 0; i < 5; ++i) Create();
+  v1::ListSessionsRequest request;
+  request.set_page_size(2);
+  std::vector<std::string> names;
+  for (int page = 0; page < 10; ++page) {
+    absl::StatusOr<v1::ListSessionsResponse> response = manager_->ListSessions(request);
+    ASSERT_TRUE(response.ok()) << response.status();
+    for (const v1::Session& session : response->sessions()) names.push_back(session.name());
+    if (response->next_page_token().empty()) break;
+    request.set_page_token(response->next_page_token());
+  }
+  EXPECT_EQ(names.size(), 5u);
+  EXPECT_TRUE(std::is_sorted(names.begin(), names.end()));
+  request.set_page_token("garbage!");
+  EXPECT_EQ(manager_->ListSessions(request).status().code(), absl::StatusCode::kInvalidArgument);
+  request.clear_page_token();
+  request.set_page_size(-1);
+  EXPECT_EQ(manager_->ListSessions(request).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace rbplan::server
