@@ -7,3 +7,23 @@ add_executable(rbplan-episode episode_main.cc)
 target_link_libraries(rbplan-episode PRIVATE rbplan_world rbplan_core absl::flags
                       absl::flags_parse absl::flags_usage)
 rbplan_set_warnings(rbplan-episode)
+
+# rbplan-sim: the simulator client (the true world here, the belief and the
+# planner on a server). The library holds everything but main, for tests/sim/.
+add_library(rbplan_sim_lib STATIC
+            remote_episode.cc
+            sim_csv.cc
+            sim_options.cc
+            sim_report.cc
+            sim_runner.cc
+            sim_scenario.cc)
+target_include_directories(rbplan_sim_lib PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(rbplan_sim_lib PUBLIC rbplan_world rbplan_client absl::status
+                      absl::statusor absl::strings absl::str_format absl::synchronization
+                      absl::time)
+rbplan_set_warnings(rbplan_sim_lib)
+
+add_executable(rbplan-sim sim_main.cc)
+target_link_libraries(rbplan-sim PRIVATE rbplan_sim_lib absl::flags absl::flags_parse
+                      absl::flags_usage)
+rbplan_set_warnings(rbplan-sim)

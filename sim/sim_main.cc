@@ -1,0 +1,198 @@
+// rbplan-sim: episodes of the true world against rbplan-server. The world
+// (sim/world.h) holds the true state and makes the observations; the server
+// holds the belief and plans. See docs/SIMULATOR.md.
+//
+//   rbplan-sim --server=127.0.0.1:50051 --episodes=20 --concurrency=2
+//              --iterations=100 --steps_csv=steps.csv --episodes_csv=episodes.csv
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+
+#include "absl/flags/flag.h"
+#include "absl/flags/parse.h"
+#include "absl/flags/usage.h"
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/string_view.h"
+#include "absl/strings/strip.h"
+#include "absl/time/time.h"
+#include "client/planning_client.h"
+#include "client/session_config.h"
+#include "sim/remote_episode.h"
+#include "sim/sim_csv.h"
+#include "sim/sim_options.h"
+#include "sim/sim_report.h"
+#include "sim/sim_runner.h"
+
+ABSL_FLAG(std::string, server, "127.0.0.1:50051", "Server address (a gRPC target).");
+ABSL_FLAG(std::string, mode, "run",
+          "run: one Run stream per episode; unary: Plan, world step, UpdateBelief per step.");
+ABSL_FLAG(int, episodes, 1, "Episodes to play.");
+ABSL_FLAG(uint64_t, seed, 1,
+          "Episode i's world uses seed + i, its session seed + i + 1000 (as rbplan-episode).");
+ABSL_FLAG(int, concurrency, 1, "Episodes played at once, each on its own session and thread.");
+ABSL_FLAG(double, budget_ms, 0.0, "Time budget per plan in ms (0: the session's default).");
+ABSL_FLAG(std::optional<int64_t>, iterations, std::nullopt,
+          "Iteration cap per plan (default: the session's, 50).");
+ABSL_FLAG(std::string, config_json, "",
+          "A SessionConfig as proto3 JSON (as the rbplan CLI's): a file path, @FILE, or the JSON "
+          "itself. Its scenario is also the true world's; its seed is replaced per episode.");
+ABSL_FLAG(std::string, filter, "", "Filter kind: rbpf or sirpf (default: the server's, rbpf).");
+ABSL_FLAG(std::optional<int32_t>, particles, std::nullopt, "Particles of the belief.");
+ABSL_FLAG(std::string, planner, "",
+          "Planner: rb-pomcpow, pomcpow, pomcpow-rb-sampled, rb-pomcp or pomcp.");
+ABSL_FLAG(std::optional<int32_t>, threads, std::nullopt, "Planning threads per plan.");
+ABSL_FLAG(absl::Duration, deadline, absl::Seconds(30), "Deadline of each call (per step).");
+ABSL_FLAG(std::string, steps_csv, "", "Write one row per step to this CSV file.");
+ABSL_FLAG(std::string, episodes_csv, "", "Write one row per episode to this CSV file.");
+ABSL_FLAG(bool, print_steps, false, "Print a line per step.");
+ABSL_FLAG(bool, progress, true, "Print a progress line to stderr (at most once a second).");
+
+namespace rbplan::sim {
+namespace {
+
+absl::StatusOr<std::string> ReadJsonFlag(const std::string& value) {
+  absl::string_view text = absl::StripAsciiWhitespace(value);
+  if (absl::StartsWith(text, "{")) return std::string(text);
+  absl::string_view path = text;
+  absl::ConsumePrefix(&path, "@");
+  std::ifstream file{std::string(path)};
+  if (!file) return absl::NotFoundError(absl::StrCat("config_json: cannot read ", path));
+  std::ostringstream contents;
+  contents << file.rdbuf();
+  return contents.str();
+}
+
+absl::StatusOr<SimOptions> OptionsFromFlags() {
+  SimOptions options;
+  options.server = absl::GetFlag(FLAGS_server);
+  absl::StatusOr<SimMode> mode = ParseSimMode(absl::GetFlag(FLAGS_mode));
+  if (!mode.ok()) return mode.status();
+  options.mode = *mode;
+  options.episodes = absl::GetFlag(FLAGS_episodes);
+  options.seed = absl::GetFlag(FLAGS_seed);
+  options.concurrency = absl::GetFlag(FLAGS_concurrency);
+  if (absl::GetFlag(FLAGS_budget_ms) != 0.0) {
+    options.budget = absl::Microseconds(static_cast<int64_t>(absl::GetFlag(FLAGS_budget_ms) * 1e3));
+    if (*options.budget <= absl::ZeroDuration()) {
+      return absl::InvalidArgumentError("budget_ms: must be >= 0.001 (or 0 for the default)");
+    }
+  }
+  options.iterations = absl::GetFlag(FLAGS_iterations);
+  options.call_deadline = absl::GetFlag(FLAGS_deadline);
+  options.steps_csv = absl::GetFlag(FLAGS_steps_csv);
+  options.episodes_csv = absl::GetFlag(FLAGS_episodes_csv);
+  options.print_steps = absl::GetFlag(FLAGS_print_steps);
+  options.progress = absl::GetFlag(FLAGS_progress);
+
+  options.session_config = client::DefaultSessionConfig();
+  if (!absl::GetFlag(FLAGS_config_json).empty()) {
+    absl::StatusOr<std::string> json = ReadJsonFlag(absl::GetFlag(FLAGS_config_json));
+    if (!json.ok()) return json.status();
+    absl::StatusOr<rbplan::v1::SessionConfig> config = client::SessionConfigFromJson(*json);
+    if (!config.ok()) {
+      return absl::InvalidArgumentError(absl::StrCat("config_json: ", config.status().message()));
+    }
+    options.session_config = *std::move(config);
+  }
+  client::SessionSettings settings;
+  if (!absl::GetFlag(FLAGS_filter).empty()) {
+    absl::StatusOr<rbplan::v1::FilterKind> kind =
+        client::ParseFilterKind(absl::GetFlag(FLAGS_filter));
+    if (!kind.ok()) return kind.status();
+    settings.filter = *kind;
+  }
+  if (!absl::GetFlag(FLAGS_planner).empty()) {
+    absl::StatusOr<rbplan::v1::PlannerAlgorithm> algorithm =
+        client::ParsePlannerAlgorithm(absl::GetFlag(FLAGS_planner));
+    if (!algorithm.ok()) return algorithm.status();
+    settings.planner = *algorithm;
+  }
+  settings.particles = absl::GetFlag(FLAGS_particles);
+  settings.threads = absl::GetFlag(FLAGS_threads);
+  if (absl::Status s = client::ApplySessionSettings(settings, &options.session_config); !s.ok()) {
+    return s;
+  }
+  if (absl::Status s = options.Validate(); !s.ok()) return s;
+  return options;
+}
+
+int Fail(const absl::Status& status) {
+  std::fprintf(stderr, "rbplan-sim: %s\n", status.ToString().c_str());
+  return 1;
+}
+
+int Run() {
+  absl::StatusOr<SimOptions> options = OptionsFromFlags();
+  if (!options.ok()) {
+    std::fprintf(stderr, "rbplan-sim: %s\n", std::string(options.status().message()).c_str());
+    return 2;
+  }
+  client::ClientOptions client_options;
+  client_options.target = options->server;
+  client_options.default_deadline = options->call_deadline;
+  absl::StatusOr<std::unique_ptr<client::PlanningClient>> client =
+      client::PlanningClient::Connect(client_options);
+  if (!client.ok()) return Fail(client.status());
+
+  std::unique_ptr<CsvFile> steps_csv, episodes_csv;
+  if (!options->steps_csv.empty()) {
+    absl::StatusOr<std::unique_ptr<CsvFile>> file =
+        CsvFile::Create(options->steps_csv, StepCsvColumns());
+    if (!file.ok()) return Fail(file.status());
+    steps_csv = *std::move(file);
+  }
+  if (!options->episodes_csv.empty()) {
+    absl::StatusOr<std::unique_ptr<CsvFile>> file =
+        CsvFile::Create(options->episodes_csv, EpisodeCsvColumns());
+    if (!file.ok()) return Fail(file.status());
+    episodes_csv = *std::move(file);
+  }
+
+  std::printf("rbplan-sim: %d episode%s against %s (%s mode), seed %llu, concurrency %d\n",
+              options->episodes, options->episodes == 1 ? "" : "s", options->server.c_str(),
+              SimModeName(options->mode).c_str(), static_cast<unsigned long long>(options->seed),
+              options->concurrency);
+  if (options->print_steps) std::printf("%s\n", StepHeader().c_str());
+  std::fflush(stdout);
+
+  const bool print_steps = options->print_steps;
+  auto on_episode = [&](const EpisodeRecord& episode) -> absl::Status {
+    for (const StepRecord& step : episode.steps_log) {
+      if (print_steps) std::printf("%s\n", FormatStep(step).c_str());
+      if (steps_csv != nullptr) {
+        if (absl::Status s = steps_csv->WriteRow(StepCsvRow(step)); !s.ok()) return s;
+      }
+    }
+    std::printf("%s\n", FormatEpisode(episode).c_str());
+    std::fflush(stdout);
+    if (episodes_csv != nullptr) return episodes_csv->WriteRow(EpisodeCsvRow(episode));
+    return absl::OkStatus();
+  };
+  const RemoteEpisodeDriver driver(client->get(), *options);
+  absl::StatusOr<SimRunResult> result =
+      RunEpisodes(driver, on_episode, options->progress ? stderr : nullptr);
+  // Whatever was written stays readable, also after a failed episode.
+  for (CsvFile* file : {steps_csv.get(), episodes_csv.get()}) {
+    if (file == nullptr) continue;
+    if (absl::Status s = file->Close(); !s.ok() && result.ok()) result = s;
+  }
+  if (!result.ok()) return Fail(result.status());
+  std::printf("%s", FormatSummary(Summarize(result->episodes, result->wall_seconds)).c_str());
+  return 0;
+}
+
+}  // namespace
+}  // namespace rbplan::sim
+
+int main(int argc, char** argv) {
+  absl::SetProgramUsageMessage(
+      "Plays episodes of the true world against rbplan-server. See docs/SIMULATOR.md.");
+  absl::ParseCommandLine(argc, argv);
+  return rbplan::sim::Run();
+}

@@ -1,0 +1,75 @@
+#ifndef RBPLAN_SIM_SIM_OPTIONS_H_
+#define RBPLAN_SIM_SIM_OPTIONS_H_
+
+// rbplan-sim's settings in one struct (the flags only fill it in, in
+// sim_main.cc), with the seed rule that ties an episode to its world and its
+// session. Everything that must be identical between a run over the wire and
+// a replay in process (tests/sim/) is decided here.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/time/time.h"
+#include "rbplan/v1/config.pb.h"
+
+namespace rbplan::sim {
+
+enum class SimMode {
+  kRun,    // one PlanningService.Run stream per episode (the default)
+  kUnary,  // Plan, world step, UpdateBelief(expected_step) per step
+};
+std::string SimModeName(SimMode mode);  // "run", "unary"
+absl::StatusOr<SimMode> ParseSimMode(const std::string& text);
+
+struct SimOptions {
+  std::string server = "127.0.0.1:50051";
+  SimMode mode = SimMode::kRun;
+  int episodes = 1;
+  // Episode i (0-based) uses world seed `seed + i` and the session seed
+  // SessionSeedForWorld(seed + i).
+  uint64_t seed = 1;
+  // Episodes run over this many sessions at once, one thread each.
+  int concurrency = 1;
+  // Per plan; unset fields take the session's defaults (PlannerConfig).
+  std::optional<absl::Duration> budget;
+  std::optional<int64_t> iterations;
+  // The session's configuration before the per-episode seed is set: the
+  // canonical problem, or a --config_json file, with the filter/planner flags
+  // applied (client::ApplySessionSettings). Its own seed, if any, is replaced.
+  rbplan::v1::SessionConfig session_config;
+  // Deadline of each unary call; a Run stream gets this per step times the
+  // scenario's step limit (plus one for the start).
+  absl::Duration call_deadline = absl::Seconds(30);
+  // Empty: not written.
+  std::string steps_csv;
+  std::string episodes_csv;
+  // Print a line per step to stdout (the episode lines and the summary are
+  // always printed).
+  bool print_steps = false;
+  // A progress line on stderr, at most once a second, while episodes run.
+  bool progress = true;
+
+  // OK, or INVALID_ARGUMENT naming the option.
+  absl::Status Validate() const;
+};
+
+// The world seed of episode `episode`.
+uint64_t WorldSeedForEpisode(uint64_t base_seed, int episode);
+
+// The seed of the session (belief and plans) that plays against the world of
+// `world_seed`: world_seed + 1000, the rule rbplan-episode uses, so that an
+// rbplan-sim episode can be replayed in process with rbplan-episode
+// --seed=<world seed> and the same planner settings. Distinct from the world
+// seed so that the belief's draws never mirror the world's.
+uint64_t SessionSeedForWorld(uint64_t world_seed);
+
+// The SessionConfig an episode's session is created with: the options'
+// config with the episode's session seed.
+rbplan::v1::SessionConfig EpisodeSessionConfig(const SimOptions& options, int episode);
+
+}  // namespace rbplan::sim
+
+#endif  // RBPLAN_SIM_SIM_OPTIONS_H_

@@ -1,0 +1,65 @@
+#ifndef RBPLAN_SIM_SIM_RECORDS_H_
+#define RBPLAN_SIM_SIM_RECORDS_H_
+
+// What rbplan-sim records of an episode: one StepRecord per world step and
+// one EpisodeRecord per episode. Plain data, shared by the driver that fills
+// them, the text log and the CSV writers, so that the three cannot disagree
+// on what a column means.
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "sim/world.h"
+
+namespace rbplan::sim {
+
+// Step k (1-based): the action planned from the belief after step k − 1,
+// what the world did with it, and the belief after the update with the
+// observation that followed.
+struct StepRecord {
+  int episode = 0;
+  int step = 0;
+  // The true state after the step (ξ, η, θ).
+  std::array<double, 3> true_state = {0.0, 0.0, 0.0};
+  int action = 0;
+  std::string action_name;
+  double reward = 0.0;
+  // The belief after the update: mean (ξ, η, θ) and covariance, row-major.
+  std::array<double, 3> belief_mean = {0.0, 0.0, 0.0};
+  std::array<double, 9> belief_covariance = {};
+  // Normalized ESS after reweighting, before any resampling.
+  double ess = 1.0;
+  bool resampled = false;
+  // The plan that chose `action`: Q and visits of that action at the root,
+  // iterations, search time on the server and the call's round trip seen by
+  // the client (Run mode: the round trip of the message that returned the
+  // plan, which includes the previous belief update).
+  double plan_q = 0.0;
+  int64_t plan_visits = 0;
+  int64_t plan_iterations = 0;
+  double plan_ms = 0.0;
+  double call_ms = 0.0;
+};
+
+struct EpisodeRecord {
+  int episode = 0;
+  uint64_t world_seed = 0;
+  uint64_t session_seed = 0;
+  std::string session;  // "sessions/{id}", deleted when the episode ended
+  std::array<double, 3> start_state = {0.0, 0.0, 0.0};
+  EpisodeOutcome outcome = EpisodeOutcome::kRunning;
+  int steps = 0;
+  double discounted_return = 0.0;
+  double undiscounted_return = 0.0;
+  double upper_bound = 0.0;
+  // Sum over the steps of StepRecord::plan_ms (server search time).
+  double total_plan_ms = 0.0;
+  double wall_seconds = 0.0;
+  std::vector<StepRecord> steps_log;
+};
+
+}  // namespace rbplan::sim
+
+#endif  // RBPLAN_SIM_SIM_RECORDS_H_

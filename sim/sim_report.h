@@ -1,0 +1,44 @@
+#ifndef RBPLAN_SIM_SIM_REPORT_H_
+#define RBPLAN_SIM_SIM_REPORT_H_
+
+// rbplan-sim's text output: a line per step (optional), a line per episode,
+// and the summary over all episodes. The CSV files carry the same numbers in
+// full (sim_csv.h); these lines are for people.
+
+#include <string>
+#include <vector>
+
+#include "sim/sim_records.h"
+
+namespace rbplan::sim {
+
+struct SimSummary {
+  int episodes = 0;
+  int goal = 0;
+  int obstacle = 0;
+  int step_limit = 0;
+  // Means over episodes and their standard errors (sample stddev / √n; 0
+  // with a single episode).
+  double mean_return = 0.0;
+  double return_stderr = 0.0;
+  double mean_discounted_return = 0.0;
+  double discounted_return_stderr = 0.0;
+  double mean_upper_bound = 0.0;
+  double mean_steps = 0.0;
+  // Server search time per plan, over every step of every episode.
+  double mean_plan_ms = 0.0;
+  double wall_seconds = 0.0;
+};
+
+// Over the episodes' scalar fields (their step logs are not needed).
+SimSummary Summarize(const std::vector<EpisodeRecord>& episodes, double wall_seconds);
+
+std::string StepHeader();
+std::string FormatStep(const StepRecord& step);
+std::string FormatEpisode(const EpisodeRecord& episode);
+// Several lines, each ending in '\n'.
+std::string FormatSummary(const SimSummary& summary);
+
+}  // namespace rbplan::sim
+
+#endif  // RBPLAN_SIM_SIM_REPORT_H_

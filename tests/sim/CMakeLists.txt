@@ -1,0 +1,42 @@
+# rbplan-sim's tests: the true world against the core model (no server), the
+# remote driver against a live rbplan-server (C++), and the binary end to end
+# (a script through tests/clients/with_server.py). Servers are started by the
+# tests on free loopback ports and stopped when done.
+include(GoogleTest)
+
+add_executable(rbplan_sim_world_test world_test.cc)
+target_link_libraries(rbplan_sim_world_test PRIVATE rbplan_sim_lib GTest::gtest GTest::gtest_main)
+rbplan_set_warnings(rbplan_sim_world_test)
+gtest_discover_tests(rbplan_sim_world_test TEST_PREFIX sim. DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 120 LABELS sim)
+
+if(NOT TARGET rbplan-server)
+  message(WARNING "rbplan-server target missing: the simulator tests that need a server fail")
+  add_test(NAME sim.server_missing COMMAND ${CMAKE_COMMAND} -E false)
+  set_tests_properties(sim.server_missing PROPERTIES LABELS sim)
+  return()
+endif()
+
+# The launcher of tests/clients/ is shared, not copied: the C++ one is
+# compiled in from there, the script one run from there.
+add_executable(rbplan_sim_remote_test remote_episode_test.cc
+               ${PROJECT_SOURCE_DIR}/tests/clients/server_process.cc)
+# The server's own config conversion builds the in-process reference agent.
+target_link_libraries(rbplan_sim_remote_test PRIVATE rbplan_sim_lib rbplan_server_lib GTest::gtest
+                      GTest::gtest_main)
+target_compile_definitions(rbplan_sim_remote_test
+                           PRIVATE RBPLAN_SERVER_BINARY="$<TARGET_FILE:rbplan-server>")
+add_dependencies(rbplan_sim_remote_test rbplan-server)
+rbplan_set_warnings(rbplan_sim_remote_test)
+# One server for the whole binary (SetUpTestSuite): run it as one test.
+add_test(NAME sim.remote_episode COMMAND rbplan_sim_remote_test)
+set_tests_properties(sim.remote_episode PROPERTIES TIMEOUT 300 LABELS sim)
+
+add_test(NAME sim.cli
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/clients/with_server.py
+                 --server-binary $<TARGET_FILE:rbplan-server> --server-arg=--metrics-port=-1
+                 --server-arg=--workers=2 --timeout 280
+                 --expect "^[0-9]+ passed, 0 failed$" --
+                 /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/sim_cli_test.py
+                 --rbplan-sim $<TARGET_FILE:rbplan-sim> --server {address})
+set_tests_properties(sim.cli PROPERTIES TIMEOUT 300 LABELS sim)

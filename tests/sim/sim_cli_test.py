@@ -1,0 +1,182 @@
+#!/usr/bin/python3
+"""rbplan-sim end to end against a live server (started by with_server.py).
+
+    sim_cli_test.py --rbplan-sim PATH --server HOST:PORT
+
+Runs the binary in Run and unary modes over a few short episodes, parses the
+CSV files it writes and checks them against each other and against the
+printed summary. Prints "N passed, 0 failed" last (the launcher's --expect).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import os
+import re
+import subprocess
+import sys
+import tempfile
+from typing import Callable, Dict, List, Tuple
+
+STEP_COLUMNS = ["episode", "step", "true_x", "true_y", "true_theta", "action", "action_name",
+                "reward", "mean_x", "mean_y", "mean_theta", "cov_x_x", "cov_x_y", "cov_x_theta",
+                "cov_y_x", "cov_y_y", "cov_y_theta", "cov_theta_x", "cov_theta_y",
+                "cov_theta_theta", "ess", "resampled", "plan_q", "plan_visits",
+                "plan_iterations", "plan_ms", "call_ms"]
+EPISODE_COLUMNS = ["episode", "world_seed", "session_seed", "outcome", "steps", "return",
+                   "discounted_return", "upper_bound", "start_x", "start_y", "start_theta",
+                   "mean_plan_ms", "wall_s", "session"]
+# Columns that measure time: they differ between any two runs.
+TIMING = {"plan_ms", "call_ms", "mean_plan_ms", "wall_s", "session"}
+
+
+def read_csv(path: str, columns: List[str]) -> List[Dict[str, str]]:
+    with open(path, newline="") as f:
+        reader = csv.reader(f)
+        header = next(reader)
+        assert header == columns, f"{path}: header {header}"
+        rows = [dict(zip(header, row)) for row in reader]
+        for row in rows:
+            assert len(row) == len(columns), f"{path}: short row {row}"
+        return rows
+
+
+class Sim:
+    def __init__(self, binary: str, server: str, workdir: str):
+        self.binary, self.server, self.workdir = binary, server, workdir
+        self.runs = 0
+
+    def run(self, *flags: str, expect_code: int = 0) -> Tuple[str, str, str, str]:
+        self.runs += 1
+        steps = os.path.join(self.workdir, f"steps{self.runs}.csv")
+        episodes = os.path.join(self.workdir, f"episodes{self.runs}.csv")
+        command = [self.binary, f"--server={self.server}", f"--steps_csv={steps}",
+                   f"--episodes_csv={episodes}", *flags]
+        done = subprocess.run(command, capture_output=True, text=True, timeout=240)
+        assert done.returncode == expect_code, (
+            f"{' '.join(command)}: exit {done.returncode}\n{done.stdout}\n{done.stderr}")
+        return done.stdout, done.stderr, steps, episodes
+
+
+def check_episode_consistency(steps: List[Dict[str, str]], episodes: List[Dict[str, str]],
+                              seed: int, discount: float = 0.95, max_steps: int = 50) -> None:
+    for e in episodes:
+        index = int(e["episode"])
+        assert int(e["world_seed"]) == seed + index, e
+        assert int(e["session_seed"]) == seed + index + 1000, e
+        assert e["outcome"] in ("goal", "obstacle", "step-limit"), e
+        mine = [s for s in steps if int(s["episode"]) == index]
+        assert len(mine) == int(e["steps"]), (len(mine), e)
+        assert [int(s["step"]) for s in mine] == list(range(1, len(mine) + 1))
+        rewards = [float(s["reward"]) for s in mine]
+        assert math.isclose(sum(rewards), float(e["return"]), rel_tol=1e-9, abs_tol=1e-9)
+        discounted = sum(r * discount ** k for k, r in enumerate(rewards))
+        assert math.isclose(discounted, float(e["discounted_return"]), rel_tol=1e-9,
+                            abs_tol=1e-9)
+        if e["outcome"] == "step-limit":
+            assert int(e["steps"]) == max_steps, e
+        else:
+            assert int(e["steps"]) <= max_steps, e
+        for s in mine:
+            assert 0.0 < float(s["ess"]) <= 1.0, s
+            assert float(s["cov_x_x"]) > 0 and float(s["cov_y_y"]) > 0, s
+            assert math.isclose(float(s["cov_x_y"]), float(s["cov_y_x"]), rel_tol=1e-9), s
+            assert int(s["plan_iterations"]) == 10, s
+            assert 0 <= int(s["action"]) < 6, s
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--rbplan-sim", required=True)
+    parser.add_argument("--server", required=True)
+    args = parser.parse_args()
+    passed, failed = 0, 0
+    with tempfile.TemporaryDirectory() as workdir:
+        sim = Sim(args.rbplan_sim, args.server, workdir)
+        common = ["--episodes=3", "--seed=40", "--iterations=10", "--particles=50",
+                  "--progress=false"]
+        results: Dict[str, Tuple[List[Dict[str, str]], List[Dict[str, str]]]] = {}
+
+        def mode_run(mode: str, concurrency: int) -> None:
+            out, _, steps_path, episodes_path = sim.run(*common, f"--mode={mode}",
+                                                        f"--concurrency={concurrency}",
+                                                        "--print_steps")
+            steps = read_csv(steps_path, STEP_COLUMNS)
+            episodes = read_csv(episodes_path, EPISODE_COLUMNS)
+            assert [int(e["episode"]) for e in episodes] == [0, 1, 2], episodes
+            check_episode_consistency(steps, episodes, seed=40)
+            # The text output says the same as the CSV.
+            assert len(re.findall(r"^episode \d+: outcome=", out, re.M)) == 3, out
+            assert re.search(r"^summary: 3 episodes", out, re.M), out
+            counts = {o: sum(e["outcome"] == o for e in episodes)
+                      for o in ("goal", "obstacle", "step-limit")}
+            match = re.search(r"goal (\d+) .*obstacle (\d+) .*step limit (\d+)", out)
+            assert match, out
+            assert [int(g) for g in match.groups()] == [counts["goal"], counts["obstacle"],
+                                                        counts["step-limit"]], (match, counts)
+            mean_return = sum(float(e["return"]) for e in episodes) / 3
+            match = re.search(r"^  return (-?[\d.]+) ± ([\d.]+)", out, re.M)
+            assert match and math.isclose(float(match.group(1)), mean_return, abs_tol=1e-3), out
+            step_lines = re.findall(r"^\s+\d+\s+\d+\s+\S+\s+-?\d", out, re.M)
+            assert len(step_lines) == len(steps), (len(step_lines), len(steps))
+            results[f"{mode}/{concurrency}"] = (steps, episodes)
+
+        def same_episodes(a: str, b: str) -> None:
+            (steps_a, episodes_a), (steps_b, episodes_b) = results[a], results[b]
+            strip = lambda rows: [{k: v for k, v in r.items() if k not in TIMING} for r in rows]
+            assert strip(episodes_a) == strip(episodes_b), (a, b)
+            assert strip(steps_a) == strip(steps_b), (a, b)
+
+        def bad_flags() -> None:
+            _, err, _, _ = sim.run("--episodes=0", expect_code=2)
+            assert "episodes" in err, err
+            _, err, _, _ = sim.run("--mode=carrier-pigeon", expect_code=2)
+            assert "mode" in err, err
+
+        def config_json_scenario() -> None:
+            config = {"localization": {"maxSteps": 3}, "filter": {"particles": 30}}
+            path = os.path.join(workdir, "config.json")
+            with open(path, "w") as f:
+                json.dump(config, f)
+            out, _, steps_path, episodes_path = sim.run(
+                "--episodes=2", "--seed=3", "--iterations=10", "--progress=false",
+                f"--config_json={path}", "--mode=unary")
+            steps = read_csv(steps_path, STEP_COLUMNS)
+            episodes = read_csv(episodes_path, EPISODE_COLUMNS)
+            check_episode_consistency(steps, episodes, seed=3, max_steps=3)
+            assert all(int(e["steps"]) <= 3 for e in episodes), episodes
+
+        def unreachable_server() -> None:
+            done = subprocess.run([args.rbplan_sim, "--server=127.0.0.1:1", "--deadline=2s",
+                                   "--progress=false"], capture_output=True, text=True,
+                                  timeout=60)
+            assert done.returncode == 1, (done.returncode, done.stderr)
+            assert "UNAVAILABLE" in done.stderr or "DEADLINE" in done.stderr, done.stderr
+
+        checks: List[Tuple[str, Callable[[], None]]] = [
+            ("run mode", lambda: mode_run("run", 1)),
+            ("unary mode", lambda: mode_run("unary", 1)),
+            ("run mode, concurrency 2", lambda: mode_run("run", 2)),
+            ("run and unary play the same episodes", lambda: same_episodes("run/1", "unary/1")),
+            ("concurrency keeps the episodes", lambda: same_episodes("run/1", "run/2")),
+            ("bad flags exit 2", bad_flags),
+            ("--config_json scenario", config_json_scenario),
+            ("unreachable server exits 1", unreachable_server),
+        ]
+        for name, check in checks:
+            try:
+                check()
+                print(f"ok: {name}", flush=True)
+                passed += 1
+            except Exception as error:  # report every failure, not just the first
+                print(f"FAILED: {name}: {error!r}", flush=True)
+                failed += 1
+    print(f"{passed} passed, {failed} failed")
+    return 0 if failed == 0 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
