@@ -11,6 +11,8 @@ packages=(
   prometheus-cpp-dev
   # Clients (client/python, client/node) and their tests.
   python3-grpcio python3-protobuf nodejs
+  # The plots of docs/RESULTS.md (docs/plot_results.py).
+  python3-matplotlib
 )
 # npm: Debian's package, unless npm is already there (NodeSource's nodejs
 # bundles it and conflicts with Debian's npm package).

@@ -8,6 +8,17 @@ target_link_libraries(rbplan-episode PRIVATE rbplan_world rbplan_core absl::flag
                       absl::flags_parse absl::flags_usage)
 rbplan_set_warnings(rbplan-episode)
 
+# rbplan-experiments: the paper's Section IV experiments (docs/RESULTS.md).
+add_library(rbplan_experiments STATIC experiments/experiment_common.cc
+            experiments/closed_loop.cc experiments/filter_experiments.cc
+            experiments/planner_experiments.cc)
+target_link_libraries(rbplan_experiments PUBLIC rbplan_world rbplan_core)
+rbplan_set_warnings(rbplan_experiments)
+add_executable(rbplan-experiments experiments/experiments_main.cc)
+target_link_libraries(rbplan-experiments PRIVATE rbplan_experiments absl::flags absl::flags_parse
+                      absl::flags_usage)
+rbplan_set_warnings(rbplan-experiments)
+
 # rbplan-sim: the simulator client (the true world here, the belief and the
 # planner on a server). The library holds everything but main, for tests/sim/.
 add_library(rbplan_sim_lib STATIC

@@ -1,0 +1,208 @@
+#!/usr/bin/python3
+"""Draws the CSVs of rbplan-experiments (docs/RESULTS.md).
+
+    /usr/bin/python3 docs/plot_results.py [--results=docs/results]
+
+Writes ess.png, reward_vs_iterations.png, reward_vs_time.png, nees.png and
+table1.md beside the CSVs. Needs only Debian's python3-matplotlib.
+"""
+import argparse
+import csv
+import os
+
+import matplotlib
+
+matplotlib.use("Agg")  # files only, no display
+import matplotlib.pyplot as plt  # noqa: E402
+
+COLORS = {"rb-pomcpow q=3": "tab:blue", "pomcpow": "tab:orange",
+          "pomcpow-rb-sampled": "tab:green"}
+
+
+def read(results, name):
+    with open(os.path.join(results, name), newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def f(row, key):
+    return float(row[key])
+
+
+def save(fig, results, name):
+    fig.tight_layout()
+    # Modest DPI keeps every PNG well under 200 KB.
+    fig.savefig(os.path.join(results, name), dpi=110)
+    plt.close(fig)
+
+
+def plot_ess(results):
+    rows = read(results, "ess.csv")
+    steps = [f(r, "step") for r in rows]
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ax.plot(steps, [f(r, "rbpf100_ess") for r in rows], color="tab:blue", alpha=0.25, lw=1)
+    ax.plot(steps, [f(r, "sirpf1000_ess") for r in rows], color="tab:orange", alpha=0.25, lw=1)
+    ax.plot(steps, [f(r, "rbpf100_ess_ma5") for r in rows], color="tab:blue", lw=2,
+            label="RBPF, 100 particles (moving average, 5 steps)")
+    ax.plot(steps, [f(r, "sirpf1000_ess_ma5") for r in rows], color="tab:orange", lw=2,
+            label="SIRPF, 1000 particles (moving average, 5 steps)")
+    ax.axhline(0.5, color="red", ls="--", lw=1.5, label="resampling threshold 0.5")
+    ax.set_xlabel("step")
+    ax.set_ylabel("normalized ESS (before resampling)")
+    ax.set_ylim(0, 1)
+    runs = [f(r, "runs") for r in rows]
+    ax.set_title("Normalized ESS, mean over the %d episodes still running "
+                 "(faint: unsmoothed)" % int(runs[0]), fontsize=10)
+    twin = ax.twinx()
+    twin.plot(steps, runs, color="gray", ls=":", lw=1)
+    twin.set_ylabel("episodes still running (dotted)", color="gray")
+    twin.set_ylim(0, max(runs) * 1.05)
+    ax.legend(loc="upper right", fontsize=8)
+    save(fig, results, "ess.png")
+
+
+def plot_reward_vs_iterations(results):
+    rows = read(results, "reward_vs_iterations.csv")
+    bound = f(rows[0], "upper_bound")
+    fig, (by_q, left, right) = plt.subplots(1, 3, figsize=(15, 4.2),
+                                            gridspec_kw={"width_ratios": [0.8, 1, 1]})
+    rb = [r for r in rows if r["planner"].startswith("rb-pomcpow")]
+    rb50 = [r for r in rb if r["iterations"] == "50"]
+    rb3 = [r for r in rb if r["planner"] == "rb-pomcpow q=3"]
+    # The paper's RB-POMCPOW arm: the sparse-grid level at 50 iterations.
+    levels = [int(r["planner"].split("=")[-1]) for r in rb50]
+    by_q.errorbar(levels, [f(r, "mean_return") for r in rb50],
+                  yerr=[f(r, "se_return") for r in rb50], marker="s", capsize=3,
+                  color="tab:purple", label="mean discounted return")
+    by_q.axhline(bound, color="black", ls="--", lw=1, label="theoretical upper bound")
+    by_q.set_xticks(levels)
+    by_q.set_xlabel("Smolyak level q (Simulate); mean in Rollout")
+    by_q.set_ylabel("mean discounted return (± s.e.)")
+    by_q.set_title("RB-POMCPOW, 50 iterations", fontsize=10)
+    by_q.grid(alpha=0.3)
+    twin = by_q.twinx()
+    twin.plot(levels, [f(r, "mean_plan_ms") for r in rb50], color="gray", ls=":", marker=".")
+    twin.set_ylabel("ms per plan (dotted)", color="gray")
+    twin.set_ylim(bottom=0)
+    by_q.legend(fontsize=7, loc="center right")
+    for planner, label in (("pomcpow", "POMCPOW, SIRPF 1000"),
+                           ("pomcpow-rb-sampled", "POMCPOW, RBPF-100 sampled states")):
+        pts = [r for r in rows if r["planner"] == planner]
+        for ax, x in ((left, "iterations"), (right, "mean_plan_ms")):
+            ax.errorbar([f(r, x) for r in pts], [f(r, "mean_return") for r in pts],
+                        yerr=[f(r, "se_return") for r in pts], marker="o", capsize=3,
+                        color=COLORS[planner], label=label)
+    for ax, x in ((left, "iterations"), (right, "mean_plan_ms")):
+        ax.errorbar([f(r, x) for r in rb3], [f(r, "mean_return") for r in rb3],
+                    yerr=[f(r, "se_return") for r in rb3], marker="^", ls="--", capsize=3,
+                    color=COLORS["rb-pomcpow q=3"], label="RB-POMCPOW q=3, 50/200/1000 it.")
+        ax.axhline(bound, color="black", ls="--", lw=1, label="theoretical upper bound")
+        ax.set_xscale("log")
+        ax.set_ylabel("mean discounted return (± s.e.)")
+        ax.grid(alpha=0.3)
+    if rb50:
+        right.errorbar([f(r, "mean_plan_ms") for r in rb50], [f(r, "mean_return") for r in rb50],
+                       fmt="s", color="tab:purple", ms=4, label="RB-POMCPOW q=1..5, 50 it.")
+    left.set_xlabel("tree iterations per plan")
+    right.set_xlabel("mean planning time per step (ms, loaded 2-core machine)")
+    left.set_title("Cumulative reward against iterations (%s episodes)" % rows[0]["episodes"],
+                   fontsize=10)
+    right.set_title("The same points against planning time", fontsize=10)
+    left.legend(fontsize=7, loc="lower right")
+    right.legend(fontsize=7, loc="lower right")
+    save(fig, results, "reward_vs_iterations.png")
+
+
+def plot_reward_vs_time(results):
+    rows = read(results, "reward_vs_time.csv")
+    bound = f(read(results, "reward_vs_iterations.csv")[0], "upper_bound")
+    fig, ax = plt.subplots(figsize=(7, 4.2))
+    labels = {"rb-pomcpow q=3": "RB-POMCPOW q=3, RBPF 100", "pomcpow": "POMCPOW, SIRPF 1000",
+              "pomcpow-rb-sampled": "POMCPOW, RBPF-100 sampled states"}
+    for planner, label in labels.items():
+        pts = [r for r in rows if r["planner"] == planner]
+        ax.errorbar([f(r, "budget_ms") for r in pts], [f(r, "mean_return") for r in pts],
+                    yerr=[f(r, "se_return") for r in pts], marker="o", capsize=3,
+                    color=COLORS[planner], label=label)
+        for r in pts:
+            ax.annotate("%d it" % round(f(r, "mean_iterations")),
+                        (f(r, "budget_ms"), f(r, "mean_return")), textcoords="offset points",
+                        xytext=(4, -10), fontsize=6, color=COLORS[planner])
+    ax.axhline(bound, color="black", ls="--", lw=1, label="theoretical upper bound")
+    ax.set_xscale("log")
+    ax.set_xticks([5, 10, 20, 50])
+    ax.set_xticklabels(["5", "10", "20", "50"])
+    ax.set_xlabel("wall-clock budget per plan (ms); labels: mean iterations per plan")
+    ax.set_ylabel("mean discounted return (± s.e.)")
+    ax.set_title("Equal-time comparison (%s episodes)" % rows[0]["episodes"], fontsize=10)
+    ax.grid(alpha=0.3)
+    ax.set_xlim(4, 70)  # room for the iteration labels at 50 ms
+    # The band between the curves and the upper bound is empty: the legend goes there.
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(0.01, 0.93))
+    save(fig, results, "reward_vs_time.png")
+
+
+def plot_nees(results):
+    rows = read(results, "nees.csv")
+    steps = [f(r, "step") for r in rows]
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
+    for ax, key, title in ((axes[0], "position", "RBPF position NEES (2 dof)"),
+                           (axes[1], "nis", "RBPF NIS (8 dof)")):
+        mean_key = "position_nees" if key == "position" else "nis"
+        ax.plot(steps, [f(r, mean_key) for r in rows], marker=".", label="mean over runs")
+        ax.plot(steps, [f(r, mean_key + "_median") for r in rows], ls=":",
+                label="median over runs")
+        ax.fill_between(steps, [f(r, key + "_lower") for r in rows],
+                        [f(r, key + "_upper") for r in rows], color="gray", alpha=0.3,
+                        label="95% χ² bounds for the mean")
+        ax.set_title(title, fontsize=10)
+        ax.set_xlabel("step")
+        ax.legend(fontsize=7)
+    ax = axes[2]
+    # Medians: a few steps whose heading particles have collapsed have a
+    # near-singular covariance and NEES values of 1e20 and more, which would
+    # swamp any mean (docs/RESULTS.md).
+    ax.plot(steps, [f(r, "state_nees_median") for r in rows], color="tab:blue",
+            label="RBPF full state (3 dof)")
+    ax.plot(steps, [f(r, "sirpf_position_nees_median") for r in rows], color="tab:orange",
+            label="SIRPF position (2 dof)")
+    ax.axhline(2.366, color="tab:blue", ls="--", lw=1, label="χ²(3) median 2.37")
+    ax.axhline(1.386, color="tab:orange", ls="--", lw=1, label="χ²(2) median 1.39")
+    ax.set_title("Full-state and SIRPF NEES: median over runs", fontsize=10)
+    ax.set_xlabel("step")
+    ax.legend(fontsize=7)
+    runs = [int(f(r, "runs")) for r in rows]
+    fig.suptitle("Consistency over %d runs (fewer at later steps: %d at the last)"
+                 % (runs[0], runs[-1]), fontsize=10)
+    save(fig, results, "nees.png")
+
+
+def write_table1(results):
+    rows = read(results, "table1.csv")
+    by = {(r["filter"], r["particles"]): r for r in rows}
+    lines = ["| particles | RBPF median (ms) | RBPF mean (ms) | RBPF paper (ms) "
+             "| SIRPF median (ms) | SIRPF mean (ms) | SIRPF paper (ms) |",
+             "|---|---|---|---|---|---|---|"]
+    for n in sorted({int(r["particles"]) for r in rows}):
+        rb, sir = by[("rbpf", str(n))], by[("sirpf", str(n))]
+        lines.append("| {:,} | {:.4g} | {:.4g} | {} | {:.4g} | {:.4g} | {} |".format(
+            n, f(rb, "median_ms"), f(rb, "mean_ms"), rb["paper_ms"], f(sir, "median_ms"),
+            f(sir, "mean_ms"), sir["paper_ms"]))
+    lines.append("")
+    lines.append("Per step over %s recorded updates per cell." % rows[0]["updates"])
+    with open(os.path.join(results, "table1.md"), "w") as out:
+        out.write("\n".join(lines) + "\n")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--results", default=os.path.join(os.path.dirname(__file__), "results"))
+    args = parser.parse_args()
+    write_table1(args.results)
+    plot_ess(args.results)
+    plot_reward_vs_iterations(args.results)
+    plot_reward_vs_time(args.results)
+    plot_nees(args.results)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,118 @@
+#include "sim/experiments/closed_loop.h"
+
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+
+namespace rbplan::sim::experiments {
+
+absl::StatusOr<EpisodeRecord> PlayEpisode(const PlannerPoint& point, uint64_t world_seed,
+                                          const std::shared_ptr<QuadratureRuleCache>& rules) {
+  AgentConfig config = point.agent;
+  config.seed = AgentSeed(world_seed);
+  absl::StatusOr<std::unique_ptr<PlanningAgent>> agent = PlanningAgent::Create(config, rules);
+  if (!agent.ok()) return agent.status();
+  absl::StatusOr<LocalizationWorld> world = LocalizationWorld::Create(config.scenario, world_seed);
+  if (!world.ok()) return world.status();
+  EpisodeRecord record;
+  record.upper_bound = world->upper_bound();
+  while (!world->done()) {
+    absl::StatusOr<PlanResult> plan = (*agent)->Plan(point.budget);
+    if (!plan.ok()) return plan.status();
+    record.plan_seconds += static_cast<double>(plan->elapsed_nanos) * 1e-9;
+    record.iterations += plan->iterations;
+    ++record.plans;
+    absl::StatusOr<WorldStep> step = world->Step(plan->best_action);
+    if (!step.ok()) return step.status();
+    if (world->done()) break;  // no plan follows, so the last update is not needed
+    absl::StatusOr<FilterStepReport> report =
+        (*agent)->UpdateBelief(plan->best_action, step->observation);
+    if (!report.ok()) return report.status();
+  }
+  record.discounted_return = world->discounted_return();
+  record.outcome = world->outcome();
+  record.steps = world->steps();
+  return record;
+}
+
+absl::StatusOr<PointSummary> RunPoint(const PlannerPoint& point,
+                                      const ExperimentSettings& settings,
+                                      const std::shared_ptr<QuadratureRuleCache>& rules) {
+  std::vector<EpisodeRecord> records(static_cast<size_t>(settings.episodes));
+  absl::Status status = ParallelFor(settings.episodes, settings.threads, [&](int i) {
+    absl::StatusOr<EpisodeRecord> record = PlayEpisode(point, WorldSeed(settings, i), rules);
+    if (!record.ok()) {
+      return absl::Status(record.status().code(),
+                          absl::StrCat(point.label, ", episode ", i, ": ",
+                                       record.status().message()));
+    }
+    records[static_cast<size_t>(i)] = *record;
+    return absl::OkStatus();
+  });
+  if (!status.ok()) return status;
+  PointSummary summary;
+  summary.episodes = settings.episodes;
+  std::vector<double> returns, bounds;
+  double steps = 0, plan_seconds = 0, iterations = 0, plans = 0, goals = 0, obstacles = 0;
+  for (const EpisodeRecord& r : records) {
+    returns.push_back(r.discounted_return);
+    bounds.push_back(r.upper_bound);
+    steps += r.steps;
+    plan_seconds += r.plan_seconds;
+    iterations += static_cast<double>(r.iterations);
+    plans += r.plans;
+    goals += r.outcome == EpisodeOutcome::kGoal;
+    obstacles += r.outcome == EpisodeOutcome::kObstacle;
+  }
+  const double n = settings.episodes;
+  summary.mean_return = Mean(returns);
+  summary.se_return = StandardError(returns);
+  summary.mean_upper_bound = Mean(bounds);
+  summary.goal_rate = goals / n;
+  summary.obstacle_rate = obstacles / n;
+  summary.mean_steps = steps / n;
+  summary.mean_plan_ms = plans > 0 ? 1e3 * plan_seconds / plans : 0.0;
+  summary.mean_iterations = plans > 0 ? iterations / plans : 0.0;
+  return summary;
+}
+
+PlannerPoint RbPomcpowPoint(int smolyak_level, int iterations) {
+  PlannerPoint point;
+  point.label = absl::StrCat("rb-pomcpow q=", smolyak_level);
+  point.filter_label = "rbpf-100";
+  point.agent.filter = FilterKind::kRbpf;
+  point.agent.rbpf.num_particles = 100;
+  point.agent.planner.algorithm = PlannerAlgorithm::kRbPomcpow;
+  // The paper's setting: the sparse grid in Simulate, the mean in Rollout.
+  point.agent.planner.simulate_quadrature = {QuadratureKind::kSmolyak, smolyak_level};
+  point.agent.planner.rollout_quadrature = {QuadratureKind::kMean, 1};
+  point.agent.planner.max_iterations = iterations;
+  point.budget.max_iterations = iterations;
+  return point;
+}
+
+PlannerPoint PomcpowSirpfPoint(int iterations) {
+  PlannerPoint point;
+  point.label = "pomcpow";
+  point.filter_label = "sirpf-1000";
+  point.agent.filter = FilterKind::kSirpf;
+  point.agent.sirpf.num_particles = 1000;
+  point.agent.planner.algorithm = PlannerAlgorithm::kPomcpow;
+  point.agent.planner.max_iterations = iterations;
+  point.budget.max_iterations = iterations;
+  return point;
+}
+
+PlannerPoint PomcpowRbSampledPoint(int iterations) {
+  PlannerPoint point;
+  point.label = "pomcpow-rb-sampled";
+  point.filter_label = "rbpf-100";
+  point.agent.filter = FilterKind::kRbpf;
+  point.agent.rbpf.num_particles = 100;
+  point.agent.planner.algorithm = PlannerAlgorithm::kPomcpowRbSampled;
+  point.agent.planner.max_iterations = iterations;
+  point.budget.max_iterations = iterations;
+  return point;
+}
+
+}  // namespace rbplan::sim::experiments

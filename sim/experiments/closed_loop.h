@@ -1,0 +1,71 @@
+#ifndef RBPLAN_SIM_EXPERIMENTS_CLOSED_LOOP_H_
+#define RBPLAN_SIM_EXPERIMENTS_CLOSED_LOOP_H_
+
+// Closed-loop episodes through the public agent interface: the true world
+// (sim/world.h) steps, the agent's belief is updated with what it returns,
+// one plan per step. The reward experiments run batches of these.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/agent/planning_agent.h"
+#include "core/planners/planner_budget.h"
+#include "core/quadrature/rule_cache.h"
+#include "sim/experiments/experiment_common.h"
+#include "sim/world.h"
+
+namespace rbplan::sim::experiments {
+
+// One planner configuration of a grid: the agent (filter + planner) and the
+// per-plan budget.
+struct PlannerPoint {
+  std::string label;           // e.g. "rb-pomcpow q=3"
+  AgentConfig agent;           // seed is overwritten per episode
+  PlannerBudget budget;        // iterations and/or wall clock
+  std::string filter_label;    // e.g. "rbpf-100"
+};
+
+struct EpisodeRecord {
+  double discounted_return = 0.0;
+  double upper_bound = 0.0;
+  EpisodeOutcome outcome = EpisodeOutcome::kRunning;
+  int steps = 0;
+  double plan_seconds = 0.0;    // summed over the episode's plans
+  int64_t iterations = 0;       // summed tree iterations
+  int plans = 0;
+};
+
+// Plays one episode of `point` in the world seeded `world_seed`.
+absl::StatusOr<EpisodeRecord> PlayEpisode(const PlannerPoint& point, uint64_t world_seed,
+                                          const std::shared_ptr<QuadratureRuleCache>& rules);
+
+// The aggregate of a batch of episodes of one point.
+struct PointSummary {
+  int episodes = 0;
+  double mean_return = 0.0;
+  double se_return = 0.0;
+  double goal_rate = 0.0;
+  double obstacle_rate = 0.0;
+  double mean_steps = 0.0;
+  double mean_plan_ms = 0.0;     // over every plan of every episode
+  double mean_iterations = 0.0;  // per plan
+  double mean_upper_bound = 0.0;
+};
+
+// Plays settings.episodes episodes of `point` (world seeds base + i) on
+// settings.threads workers and summarizes them.
+absl::StatusOr<PointSummary> RunPoint(const PlannerPoint& point,
+                                      const ExperimentSettings& settings,
+                                      const std::shared_ptr<QuadratureRuleCache>& rules);
+
+// Standard agents of Section IV.
+PlannerPoint RbPomcpowPoint(int smolyak_level, int iterations);
+PlannerPoint PomcpowSirpfPoint(int iterations);
+PlannerPoint PomcpowRbSampledPoint(int iterations);
+
+}  // namespace rbplan::sim::experiments
+
+#endif  // RBPLAN_SIM_EXPERIMENTS_CLOSED_LOOP_H_
