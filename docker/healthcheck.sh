@@ -1,0 +1,29 @@
+#!/bin/sh
+# rbplan-healthcheck: the image's HEALTHCHECK. Asks the server's
+# grpc.health.v1 service (`rbplan health`, one Check call) and exits 0 only
+# on SERVING, 1 otherwise (NOT_SERVING while draining on SIGTERM, no answer,
+# ...): Docker reserves every other exit code.
+#
+#   rbplan-healthcheck [SERVICE]      (default: the server as a whole)
+#
+# Address, first match: $RBPLAN_HEALTH_ADDR (HOST:PORT; e.g. another
+# container waiting for the server: RBPLAN_HEALTH_ADDR=server:50051), the
+# file the entrypoint wrote ($RBPLAN_HEALTH_ADDR_FILE, default
+# /tmp/rbplan-server.addr), 127.0.0.1:$RBPLAN_PORT, 127.0.0.1:50051.
+# RBPLAN_HEALTH_TIMEOUT (default 2s) bounds the call.
+set -u
+addr_file=${RBPLAN_HEALTH_ADDR_FILE:-/tmp/rbplan-server.addr}
+addr=${RBPLAN_HEALTH_ADDR:-}
+if [ -z "$addr" ] && [ -r "$addr_file" ]; then addr=$(head -n 1 "$addr_file"); fi
+[ -n "$addr" ] || addr=127.0.0.1:${RBPLAN_PORT:-50051}
+
+# `rbplan health` exits 0 whenever the call itself succeeds, whatever the
+# status: compare the printed status.
+status=$(rbplan --server="$addr" --deadline="${RBPLAN_HEALTH_TIMEOUT:-2s}" --output=text \
+  health ${1:+"$1"}) || exit 1
+if [ "$status" = SERVING ]; then
+  echo "$addr SERVING"
+  exit 0
+fi
+echo "$addr ${status:-no status}" >&2
+exit 1
