@@ -24,7 +24,8 @@ void OperationStats::Merge(const OperationStats& other) {
   refused.Merge(other.refused);
   failed.Merge(other.failed);
   for (const auto& [code, count] : other.codes) codes[code] += count;
-  for (const auto& [code, message] : other.example_messages) example_messages.emplace(code, message);
+  for (const auto& [code, message] : other.example_messages)
+    example_messages.emplace(code, message);
 }
 
 void PlanServerStats::Merge(const PlanServerStats& other) {
@@ -39,7 +40,8 @@ void PlanServerStats::Merge(const PlanServerStats& other) {
 void CallRecorder::Record(absl::string_view operation, const absl::Status& status,
                           int64_t latency_nanos) {
   auto it = operations_.find(operation);
-  if (it == operations_.end()) it = operations_.emplace(std::string(operation), OperationStats{}).first;
+  if (it == operations_.end())
+    it = operations_.emplace(std::string(operation), OperationStats{}).first;
   it->second.Record(status, latency_nanos);
 }
 

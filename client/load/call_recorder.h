@@ -60,7 +60,9 @@ class CallRecorder {
 
   // Empty stats for an operation never recorded.
   const OperationStats& operation(absl::string_view name) const;
-  const std::map<std::string, OperationStats, std::less<>>& operations() const { return operations_; }
+  const std::map<std::string, OperationStats, std::less<>>& operations() const {
+    return operations_;
+  }
   const PlanServerStats& plan_server() const { return plan_server_; }
 
   // Span of the recorded calls (monotonic ns): the first start and the last

@@ -78,8 +78,8 @@ int64_t LatencyHistogram::Percentile(double p) const {
   if (!(p > 0.0)) return min_;  // also catches NaN
   if (p >= 100.0) return max_;
   // Nearest rank: the ceil(p/100 · n)-th smallest value (1-based).
-  const int64_t rank =
-      std::max<int64_t>(1, static_cast<int64_t>(std::ceil(p / 100.0 * static_cast<double>(count_))));
+  const int64_t rank = std::max<int64_t>(
+      1, static_cast<int64_t>(std::ceil(p / 100.0 * static_cast<double>(count_))));
   int64_t seen = 0;
   for (size_t i = 0; i < counts_.size(); ++i) {
     seen += counts_[i];

@@ -73,8 +73,8 @@ absl::StatusOr<std::vector<std::unique_ptr<client::PlanningClient>>> Connect(
     arguments.SetMaxReceiveMessageSize(client_options.max_receive_message_bytes);
     arguments.SetInt(GRPC_ARG_USE_LOCAL_SUBCHANNEL_POOL, 1);
     arguments.SetInt("rbplan.load.connection", i);
-    std::shared_ptr<grpc::Channel> channel = grpc::CreateCustomChannel(
-        options.server, grpc::InsecureChannelCredentials(), arguments);
+    std::shared_ptr<grpc::Channel> channel =
+        grpc::CreateCustomChannel(options.server, grpc::InsecureChannelCredentials(), arguments);
     if (channel == nullptr) {
       return absl::InvalidArgumentError(absl::StrCat("cannot build a channel to ", options.server));
     }
@@ -114,7 +114,8 @@ int64_t MeasureStart(const LoadOptions& options, RunControl& control, int64_t st
 // Claims a measured call; false when the run's bound is reached.
 bool ClaimMeasured(const LoadOptions& options, RunControl& control, int64_t start) {
   if (options.calls) return control.measured_claimed.fetch_add(1) < *options.calls;
-  return start < MeasureStart(options, control, start) + absl::ToInt64Nanoseconds(*options.duration);
+  return start <
+         MeasureStart(options, control, start) + absl::ToInt64Nanoseconds(*options.duration);
 }
 
 void RunThread(const LoadOptions& options, RunControl& control, ThreadState& state) {

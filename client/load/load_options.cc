@@ -73,8 +73,8 @@ absl::Status LoadOptions::Validate() const {
   }
   if (sessions > 0 && sessions < concurrency) {
     // A thread without a session would have nothing to call.
-    return absl::InvalidArgumentError(absl::StrCat("sessions: ", sessions,
-                                                   " is fewer than the concurrency ", concurrency));
+    return absl::InvalidArgumentError(
+        absl::StrCat("sessions: ", sessions, " is fewer than the concurrency ", concurrency));
   }
   if (connections < 1 || connections > concurrency) {
     return absl::InvalidArgumentError(absl::StrCat(

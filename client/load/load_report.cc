@@ -45,9 +45,9 @@ std::vector<HistogramBin> LinearBins(const LatencyHistogram& histogram, int bins
   };
   int64_t previous = 0;
   for (size_t i = 0; i < out.size(); ++i) {
-    const int64_t cumulative = i + 1 == out.size()
-                                   ? histogram.count()
-                                   : static_cast<int64_t>(std::llround(at_or_below(out[i].upper_nanos)));
+    const int64_t cumulative =
+        i + 1 == out.size() ? histogram.count()
+                            : static_cast<int64_t>(std::llround(at_or_below(out[i].upper_nanos)));
     out[i].count = std::max<int64_t>(0, cumulative - previous);
     previous = std::max(previous, cumulative);
   }
@@ -83,11 +83,12 @@ std::string FormatAsciiHistogram(const LatencyHistogram& histogram, int bins, in
   for (const auto& bin : coarse) fullest = std::max(fullest, bin.count);
   std::string out;
   for (const auto& bin : coarse) {
-    const int bar = fullest == 0 ? 0
-                                 : static_cast<int>((bin.count * width + fullest - 1) / fullest);
+    const int bar =
+        fullest == 0 ? 0 : static_cast<int>((bin.count * width + fullest - 1) / fullest);
     absl::StrAppendFormat(&out, "  %10.3f [%d]%*s|%s\n", report_internal::Ms(bin.upper_nanos),
-                          bin.count, std::max(1, 10 - static_cast<int>(absl::StrCat(bin.count).size())),
-                          "", std::string(static_cast<size_t>(bar), '#'));
+                          bin.count,
+                          std::max(1, 10 - static_cast<int>(absl::StrCat(bin.count).size())), "",
+                          std::string(static_cast<size_t>(bar), '#'));
   }
   return out;
 }

@@ -30,8 +30,7 @@ std::string FormatJsonReport(const LoadResult& result);
 // The ghz-style histogram: `bins` equal-width bins from the fastest to the
 // slowest value, each labelled by its upper bound in ms, with a bar of at most
 // `width` characters scaled to the fullest bin.
-std::string FormatAsciiHistogram(const LatencyHistogram& histogram, int bins = 10,
-                                 int width = 40);
+std::string FormatAsciiHistogram(const LatencyHistogram& histogram, int bins = 10, int width = 40);
 
 }  // namespace rbplan::load
 

@@ -30,8 +30,10 @@ ABSL_FLAG(std::string, server, "127.0.0.1:50051", "Server address (gRPC target).
 ABSL_FLAG(std::string, mode, "plan",
           "What one call is: plan (Plan), step (UpdateBelief with a simulated world's "
           "observation, then Plan) or run (one step of a Run stream).");
-ABSL_FLAG(int, sessions, 0, "Sessions created before and deleted after the run (0: one per thread).");
-ABSL_FLAG(int, concurrency, 1, "Load threads, each keeping one call in flight on its own sessions.");
+ABSL_FLAG(int, sessions, 0,
+          "Sessions created before and deleted after the run (0: one per thread).");
+ABSL_FLAG(int, concurrency, 1,
+          "Load threads, each keeping one call in flight on its own sessions.");
 ABSL_FLAG(int, connections, 1, "gRPC connections the threads are spread over.");
 ABSL_FLAG(std::optional<int64_t>, calls, std::nullopt,
           "Measured calls (after the warmup). Default 200 when --duration is not given.");

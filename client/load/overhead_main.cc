@@ -33,11 +33,16 @@
 ABSL_FLAG(std::string, server, "127.0.0.1:50051", "Server address.");
 ABSL_FLAG(int, calls, 500, "Plans measured each way.");
 ABSL_FLAG(int, warmup, 50, "Plans each way before measuring.");
-ABSL_FLAG(int64_t, iterations, 50, "Iteration cap of every plan (the budget never binds).");
+ABSL_FLAG(int64_t, iterations, 50,
+          "Iteration cap of every plan (with no --budget, the only bound).");
 ABSL_FLAG(std::optional<int32_t>, particles, std::nullopt, "Session particles (default 100).");
 ABSL_FLAG(std::string, filter, "", "Filter kind (default rbpf).");
 ABSL_FLAG(std::string, planner, "", "Planner algorithm (default rb-pomcpow).");
 ABSL_FLAG(uint64_t, seed, 7, "Session seed.");
+ABSL_FLAG(std::optional<absl::Duration>, budget, std::nullopt,
+          "Give every plan this time budget (and raise --iterations so that it binds): then "
+          "the two sides no longer do identical work, but the in-process side shows how far "
+          "the planner itself overruns a budget.");
 
 namespace {
 
@@ -50,8 +55,8 @@ int Fail(const absl::Status& status, int exit_code) {
 
 std::string Line(const char* what, const load::LatencyHistogram& h) {
   return absl::StrFormat("  %-28s p50 %8.3f ms  p90 %8.3f ms  p99 %8.3f ms  mean %8.3f ms\n", what,
-                         h.Percentile(50) * 1e-6, h.Percentile(90) * 1e-6,
-                         h.Percentile(99) * 1e-6, h.mean() * 1e-6);
+                         h.Percentile(50) * 1e-6, h.Percentile(90) * 1e-6, h.Percentile(99) * 1e-6,
+                         h.mean() * 1e-6);
 }
 
 int Run() {
@@ -94,15 +99,20 @@ int Run() {
   if (!agent.ok()) return Fail(agent.status(), 1);
 
   const int64_t iterations = absl::GetFlag(FLAGS_iterations);
+  const std::optional<absl::Duration> time_budget = absl::GetFlag(FLAGS_budget);
   rbplan::PlannerBudget budget;
   budget.max_iterations = iterations;  // no time limit: the cap alone ends the search
   rbplan::client::PlanOptions remote;
   remote.max_iterations = iterations;
   remote.budget = absl::Seconds(5);  // far above any capped plan: never binds
+  if (time_budget) {
+    budget.time_budget_nanos = absl::ToInt64Nanoseconds(*time_budget);
+    remote.budget = *time_budget;
+  }
   rbplan::client::CallOptions call;
   call.deadline = absl::Seconds(10);
 
-  load::LatencyHistogram local, wire, server_search, wire_minus_search;
+  load::LatencyHistogram local, wire, server_search, wire_minus_search, local_search;
   int mismatches = 0;
   const int warmup = absl::GetFlag(FLAGS_warmup);
   const int calls = absl::GetFlag(FLAGS_calls);
@@ -112,7 +122,8 @@ int Run() {
     absl::StatusOr<rbplan::PlanResult> in_process = (*agent)->Plan(budget);
     const int64_t local_nanos = load::MonotonicNanos() - start;
     start = load::MonotonicNanos();
-    absl::StatusOr<rbplan::v1::PlanResponse> over_wire = (*client)->Plan(session->name(), remote, call);
+    absl::StatusOr<rbplan::v1::PlanResponse> over_wire =
+        (*client)->Plan(session->name(), remote, call);
     const int64_t wire_nanos = load::MonotonicNanos() - start;
     if (!in_process.ok() || !over_wire.ok()) {
       std::fprintf(stderr, "plan failed: %s / %s\n", in_process.status().ToString().c_str(),
@@ -120,14 +131,16 @@ int Run() {
       (*client)->DeleteSession(session->name()).IgnoreError();
       return 1;
     }
-    if (in_process->best_action != over_wire->action() ||
-        in_process->iterations != over_wire->statistics().iterations()) {
+    // Identical work is only promised when the iteration cap ends both.
+    if (!time_budget && (in_process->best_action != over_wire->action() ||
+                         in_process->iterations != over_wire->statistics().iterations())) {
       ++mismatches;
     }
     if (!measured) continue;
     const int64_t search = absl::ToInt64Nanoseconds(
         rbplan::client::FromProtoDuration(over_wire->statistics().elapsed()));
     local.Record(local_nanos);
+    local_search.Record(in_process->elapsed_nanos);
     wire.Record(wire_nanos);
     server_search.Record(search);
     wire_minus_search.Record(wire_nanos - search);
@@ -135,17 +148,19 @@ int Run() {
   (*client)->DeleteSession(session->name()).IgnoreError();
 
   std::cout << absl::StrFormat(
-      "rbplan-plan-overhead: %d plans each way, %d iterations, session %s (%s, %d particles)\n",
-      calls, iterations, session->name(),
+      "rbplan-plan-overhead: %d plans each way, %d iterations, budget %s, session %s (%s, %d "
+      "particles)\n",
+      calls, iterations, time_budget ? absl::FormatDuration(*time_budget) : "none", session->name(),
       rbplan::v1::FilterKind_Name(session->config().filter().kind()),
       session->config().filter().particles());
-  std::cout << Line("in process (PlanningAgent)", local) << Line("over gRPC (client latency)", wire)
-            << Line("server search time", server_search)
+  std::cout << Line("in process (PlanningAgent)", local)
+            << Line("in process: search elapsed", local_search)
+            << Line("over gRPC (client latency)", wire) << Line("server search time", server_search)
             << Line("gRPC latency - search", wire_minus_search);
   std::cout << absl::StrFormat("  overhead (p50 gRPC - p50 in process): %.3f ms\n",
                                (wire.Percentile(50) - local.Percentile(50)) * 1e-6);
-  std::cout << absl::StrFormat("  plans that differed (action or iterations): %d of %d\n", mismatches,
-                               warmup + calls);
+  std::cout << absl::StrFormat("  plans that differed (action or iterations): %d of %d\n",
+                               mismatches, warmup + calls);
   return mismatches == 0 ? 0 : 1;
 }
 

@@ -25,7 +25,7 @@ struct PercentileSpec {
 };
 inline const std::vector<PercentileSpec>& ReportedPercentiles() {
   static const auto* const kSpecs = new std::vector<PercentileSpec>{
-      {10, "p10", "10"}, {25, "p25", "25"}, {50, "p50", "50"},   {75, "p75", "75"},
+      {10, "p10", "10"}, {25, "p25", "25"}, {50, "p50", "50"}, {75, "p75", "75"},
       {90, "p90", "90"}, {95, "p95", "95"}, {99, "p99", "99"}, {99.9, "p99_9", "99.9"}};
   return *kSpecs;
 }

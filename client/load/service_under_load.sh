@@ -7,17 +7,28 @@
 #   client/load/service_under_load.sh [BUILD_DIR] [OUT_DIR] [SECONDS]
 #
 # Writes one JSON report per run into OUT_DIR and prints a summary table.
-# Run it on a quiet machine (check `uptime`): the load generator shares the
-# cores with the server.
+# The load generator shares the cores with the server, and on a shared
+# machine other builds would share them too: each run goes through
+# quiet_run.py, which starts it only when no other process has used CPU for
+# 2 s and runs it again if one did meanwhile; the "foreign" column is the
+# load (in cores) other processes put on the machine during the kept run.
 set -euo pipefail
 
 build=${1:-build-load}
 out=${2:-/tmp/rbplan-service-under-load}
-seconds=${3:-20}
+seconds=${3:-10}
 load=$build/client/load/rbplan-load
 overhead=$build/client/load/rbplan-plan-overhead
 server_binary=$build/server/rbplan-server
+quiet="$(dirname "$0")/quiet_run.py"
 mkdir -p "$out"
+
+# quiet NAME COMMAND...: COMMAND under quiet_run.py, its note in NAME.quiet.
+quiet() {
+  local name=$1
+  shift
+  /usr/bin/python3 "$quiet" --wait=240 --attempts=5 --exclude-pid="$server_pid" --note="$out/$name.quiet" -- "$@"
+}
 
 server_pid=""
 stop_server() {
@@ -52,23 +63,28 @@ start_server --max-sessions=10000
 common=(--server="$address" --mode=plan --budget=20ms --iterations=1000000
         --duration="${seconds}s" --warmup=2s --format=json --max-time=5m)
 for concurrency in 2 4 20; do
-  "$load" "${common[@]}" --concurrency=$concurrency --output="$out/closed_c$concurrency.json"
+  quiet closed_c$concurrency "$load" "${common[@]}" --concurrency=$concurrency \
+      --output="$out/closed_c$concurrency.json"
   # More sessions than threads: a call never follows its own session's
   # previous call straight away.
-  "$load" "${common[@]}" --concurrency=$concurrency --sessions=$((4 * concurrency)) \
+  quiet closed_c${concurrency}_s$((4 * concurrency)) "$load" "${common[@]}" \
+      --concurrency=$concurrency --sessions=$((4 * concurrency)) \
       --output="$out/closed_c${concurrency}_s$((4 * concurrency)).json"
 done
 for rate in 100 200 1000; do
-  "$load" "${common[@]}" --concurrency=20 --sessions=80 --rate=$rate --output="$out/open_r$rate.json"
+  quiet open_r$rate "$load" "${common[@]}" --concurrency=20 --sessions=80 --rate=$rate \
+      --output="$out/open_r$rate.json"
 done
 
-"$overhead" --server="$address" --calls=1000 --warmup=100 --iterations=50 | tee "$out/overhead.txt"
+quiet overhead "$overhead" --server="$address" --calls=1000 --warmup=100 --iterations=50 \
+    >"$out/overhead.txt"
+cat "$out/overhead.txt"
 stop_server
 
 # Memory: a fresh server, 10,000 default sessions (RBPF, 100 particles), a
 # few plans, VmRSS before, after creating them and after the plans.
 start_server --max-sessions=10000
-"$load" --server="$address" --mode=plan --sessions=10000 --concurrency=2 --calls=200 \
+quiet memory_10000 "$load" --server="$address" --mode=plan --sessions=10000 --concurrency=2 --calls=200 \
     --iterations=50 --budget=20ms --server-pid="$server_pid" --format=json --max-time=10m \
     --output="$out/memory_10000.json"
 stop_server
@@ -77,15 +93,25 @@ echo "load after: $(uptime)"
 /usr/bin/python3 - "$out" <<'PY'
 import glob, json, os, sys
 out = sys.argv[1]
-print(f"{'run':<22}{'calls/s':>9}{'ok/s':>8}{'p50':>8}{'p99':>8}{'max':>8}{'refused':>9}"
-      f"{'ref p50':>9}{'ref p99':>9}{'other':>7}{'srv ovh p50':>12}")
+def foreign(name):
+    try:
+        note = open(os.path.join(out, name + ".quiet")).read()
+        return note.split()[0].split("=")[1]
+    except (OSError, IndexError):
+        return "?"
+print(f"{'run':<16}{'calls/s':>9}{'ok/s':>8}{'p50':>8}{'p99':>8}{'max':>8}{'refused':>9}"
+      f"{'ref p50':>9}{'ref p99':>9}{'other':>7}{'srch p50':>9}{'srch p99':>9}{'ovh p50':>8}"
+      f"{'foreign':>8}")
 for path in sorted(glob.glob(os.path.join(out, "*.json"))):
     r = json.load(open(path))
-    lat, ref = r["latency_ms"], r["refused_latency_ms"]
-    print(f"{os.path.basename(path)[:-5]:<22}{r['requests_per_sec']:>9.1f}{r['accepted_per_sec']:>8.1f}"
+    name = os.path.basename(path)[:-5]
+    lat, ref, srv = r["latency_ms"], r["refused_latency_ms"], r["server"]
+    print(f"{name:<16}{r['requests_per_sec']:>9.1f}{r['accepted_per_sec']:>8.1f}"
           f"{lat['p50']:>8.2f}{lat['p99']:>8.2f}{lat['slowest']:>8.2f}{r['refused']:>9}"
           f"{ref['p50']:>9.3f}{ref['p99']:>9.3f}{r['failed']:>7}"
-          f"{r['server']['overhead_ms']['p50']:>12.3f}")
+          f"{srv['search_ms']['p50']:>9.2f}{srv['search_ms']['p99']:>9.2f}"
+          f"{srv['overhead_ms']['p50']:>8.3f}{foreign(name):>8}")
+print(f"overhead run: foreign {foreign('overhead')}")
 m = json.load(open(os.path.join(out, "memory_10000.json")))
 create = m["setup"]["rpcs"]["CreateSession"]["latency_ms"]
 mem = m["memory"]

@@ -26,7 +26,8 @@ std::string OptionsLine(const LoadOptions& options) {
     absl::StrAppend(&line, " closed loop");
   }
   if (options.calls) absl::StrAppend(&line, " calls=", *options.calls);
-  if (options.duration) absl::StrAppend(&line, " duration=", absl::FormatDuration(*options.duration));
+  if (options.duration)
+    absl::StrAppend(&line, " duration=", absl::FormatDuration(*options.duration));
   absl::StrAppend(&line, " warmup=", WarmupToString(options.warmup), "\n");
   return line;
 }
@@ -75,7 +76,8 @@ std::string FormatTextReport(const LoadResult& result) {
   absl::StrAppend(&out, "\nResponse time histogram (ms):\n", FormatAsciiHistogram(ok));
   absl::StrAppend(&out, "\nLatency distribution:\n");
   for (const auto& spec : report_internal::ReportedPercentiles()) {
-    absl::StrAppendFormat(&out, "  %s %% in %.3f ms\n", spec.label, Ms(ok.Percentile(spec.percentile)));
+    absl::StrAppendFormat(&out, "  %s %% in %.3f ms\n", spec.label,
+                          Ms(ok.Percentile(spec.percentile)));
   }
 
   absl::StrAppend(&out, "\nRefused (RESOURCE_EXHAUSTED, answered at once by admission control):\n");
@@ -91,8 +93,8 @@ std::string FormatTextReport(const LoadResult& result) {
     absl::StrAppend(&out, "\nError distribution (one example per code):\n");
     for (const auto& [code, message] : calls.example_messages) {
       const auto found = calls.codes.find(code);
-      absl::StrAppendFormat(&out, "  [%d]   %s: %s\n", found == calls.codes.end() ? 0 : found->second,
-                            code, message);
+      absl::StrAppendFormat(&out, "  [%d]   %s: %s\n",
+                            found == calls.codes.end() ? 0 : found->second, code, message);
     }
   }
 
@@ -108,11 +110,10 @@ std::string FormatTextReport(const LoadResult& result) {
                     result.options.mode == LoadMode::kRun
                         ? "  (client latency - search - queue wait; includes the filter step)\n"
                         : "  (client latency - search - queue wait)\n");
-    absl::StrAppendFormat(&out,
-                          "  iterations: %.1f per plan; stopped on budget %d, on iteration cap %d\n",
-                          static_cast<double>(server.iterations) /
-                              static_cast<double>(server.search.count()),
-                          server.stopped_on_deadline, server.stopped_on_iterations);
+    absl::StrAppendFormat(
+        &out, "  iterations: %.1f per plan; stopped on budget %d, on iteration cap %d\n",
+        static_cast<double>(server.iterations) / static_cast<double>(server.search.count()),
+        server.stopped_on_deadline, server.stopped_on_iterations);
   }
 
   absl::StrAppendFormat(&out, "\nSetup: %.1f ms, teardown: %.1f ms, episodes restarted: %d\n",
@@ -139,9 +140,10 @@ std::string FormatTextReport(const LoadResult& result) {
 
   const SloVerdict slo = CheckSlo(result);
   if (slo.checked) {
-    absl::StrAppendFormat(&out, "\nSLO: p99 %s <= %.3f ms: %s\n",
-                          slo.p99_ms ? absl::StrFormat("%.3f ms", *slo.p99_ms) : "(no accepted call)",
-                          slo.limit_ms, slo.met ? "met" : "BREACHED");
+    absl::StrAppendFormat(
+        &out, "\nSLO: p99 %s <= %.3f ms: %s\n",
+        slo.p99_ms ? absl::StrFormat("%.3f ms", *slo.p99_ms) : "(no accepted call)", slo.limit_ms,
+        slo.met ? "met" : "BREACHED");
   }
   return out;
 }

@@ -2,6 +2,8 @@
 // into a google.protobuf.Struct) with the numbers recorded, the text report
 // carries the same figures, and the SLO verdict. No server needed.
 
+#include "client/load/load_report.h"
+
 #include <google/protobuf/struct.pb.h>
 #include <google/protobuf/util/json_util.h>
 
@@ -12,7 +14,6 @@
 #include "absl/status/status.h"
 #include "client/load/json_writer.h"
 #include "client/load/load_driver.h"
-#include "client/load/load_report.h"
 #include "client/load/session_workload.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -125,8 +126,8 @@ TEST(LoadReportTest, JsonParsesBackWithTheRecordedNumbers) {
   EXPECT_NEAR(Number(latency, "p50"), 20.499, 20.499 * 0.01);
   EXPECT_NEAR(Number(latency, "p99"), 20.989, 20.989 * 0.01);
   double previous = 0;
-  for (const char* key : {"fastest", "p10", "p25", "p50", "p75", "p90", "p95", "p99", "p99_9",
-                          "slowest"}) {
+  for (const char* key :
+       {"fastest", "p10", "p25", "p50", "p75", "p90", "p95", "p99", "p99_9", "slowest"}) {
     EXPECT_GE(Number(latency, key), previous) << key;
     previous = Number(latency, key);
   }
