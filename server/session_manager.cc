@@ -56,6 +56,15 @@ std::function<void(absl::Status)> RefuseWith(Reply<T> reply) {
   return [reply = std::move(reply)](absl::Status status) { reply(std::move(status)); };
 }
 
+// Sends `answer` when the scheduler calls it, after the call has released its
+// worker and its admission (SessionScheduler::SendAnswer).
+template <typename T>
+SessionScheduler::SendAnswer AnswerLater(Reply<T> reply, absl::StatusOr<T> answer) {
+  return [reply = std::move(reply), answer = std::move(answer)]() mutable {
+    reply(std::move(answer));
+  };
+}
+
 }  // namespace
 
 SessionManager::AgentFactory SessionManager::DefaultAgentFactory() {
@@ -204,34 +213,36 @@ void SessionManager::CreateSession(const v1::CreateSessionRequest& request, cons
       name, cost, LatestStart(call, cost),
       [this, name, settings = *std::move(settings), reply, release_reservation,
        call](absl::Duration) {
-        if (IsCancelled(call)) {
-          release_reservation();
-          return reply(CancelledBeforeStart());
-        }
-        absl::StatusOr<std::unique_ptr<PlanningAgent>> agent = agent_factory_(settings.agent);
-        if (!agent.ok()) {
-          release_reservation();
-          return reply(agent.status());
-        }
-        auto record = std::make_shared<SessionRecord>();
-        record->resource.set_name(name);
-        *record->resource.mutable_config() = SessionSettingsToProto(settings);
-        FillSessionFromAgent(**agent, &record->resource);
-        const absl::Time now = absl::Now();
-        TimeToProto(now, record->resource.mutable_create_time());
-        TimeToProto(now, record->resource.mutable_update_time());
-        record->settings = settings;
-        record->agent = std::move(*agent);
-        const absl::Status stored = store_->Create(record);
+        absl::StatusOr<v1::Session> created = BuildSession(name, settings, call);
         release_reservation();
-        if (!stored.ok()) return reply(stored);
-        PublishSessionCount();
-        reply(record->resource);
+        if (created.ok()) PublishSessionCount();
+        return AnswerLater(reply, std::move(created));
       },
       [reply, release_reservation](absl::Status status) {
         release_reservation();
         reply(status);
       });
+}
+
+absl::StatusOr<v1::Session> SessionManager::BuildSession(const std::string& name,
+                                                         const SessionSettings& settings,
+                                                         const CallContext& call) {
+  if (IsCancelled(call)) return CancelledBeforeStart();
+  absl::StatusOr<std::unique_ptr<PlanningAgent>> agent = agent_factory_(settings.agent);
+  if (!agent.ok()) return agent.status();
+  auto record = std::make_shared<SessionRecord>();
+  record->resource.set_name(name);
+  *record->resource.mutable_config() = SessionSettingsToProto(settings);
+  FillSessionFromAgent(**agent, &record->resource);
+  const absl::Time now = absl::Now();
+  TimeToProto(now, record->resource.mutable_create_time());
+  TimeToProto(now, record->resource.mutable_update_time());
+  record->settings = settings;
+  record->agent = std::move(*agent);
+  // Stored before the caller releases its reservation, so that the session
+  // is counted against --max-sessions all along.
+  if (absl::Status stored = store_->Create(record); !stored.ok()) return stored;
+  return record->resource;
 }
 
 // ---- belief updates ---------------------------------------------------------
@@ -311,8 +322,10 @@ void SessionManager::UpdateBelief(const v1::UpdateBeliefRequest& request, const 
   scheduler_->Schedule(
       *name, cost, LatestStart(call, cost),
       [this, name = *name, input = *std::move(input), call, reply](absl::Duration) {
-        if (IsCancelled(call)) return reply(CancelledBeforeStart());
-        reply(ApplyUpdate(name, input));
+        if (IsCancelled(call)) {
+          return AnswerLater<v1::UpdateBeliefResponse>(reply, CancelledBeforeStart());
+        }
+        return AnswerLater(reply, ApplyUpdate(name, input));
       },
       RefuseWith(reply));
 }
@@ -375,7 +388,7 @@ void SessionManager::PlanSession(const std::string& name, const PlanInput& input
   scheduler_->Schedule(
       name, cost, LatestStart(call, MinUsefulPlanTime(cost)),
       [this, name, input, call, reply](absl::Duration waited) {
-        reply(RunPlan(name, input, call, waited));
+        return AnswerLater(reply, RunPlan(name, input, call, waited));
       },
       RefuseWith(reply));
 }
@@ -399,15 +412,17 @@ void SessionManager::UpdateAndPlan(const std::string& name, const UpdateInput& u
   scheduler_->Schedule(
       name, update_cost + plan_cost, LatestStart(call, update_cost + MinUsefulPlanTime(plan_cost)),
       [this, name, update, plan, call, reply](absl::Duration waited) {
-        if (IsCancelled(call)) return reply(CancelledBeforeStart());
-        absl::StatusOr<v1::UpdateBeliefResponse> updated = ApplyUpdate(name, update);
-        if (!updated.ok()) return reply(updated.status());
-        absl::StatusOr<v1::PlanResponse> planned = RunPlan(name, plan, call, waited);
-        if (!planned.ok()) return reply(planned.status());
-        v1::RunResponse response;
-        *response.mutable_update() = *std::move(updated);
-        *response.mutable_plan() = *std::move(planned);
-        reply(std::move(response));
+        return AnswerLater(reply, [&]() -> absl::StatusOr<v1::RunResponse> {
+          if (IsCancelled(call)) return CancelledBeforeStart();
+          absl::StatusOr<v1::UpdateBeliefResponse> updated = ApplyUpdate(name, update);
+          if (!updated.ok()) return updated.status();
+          absl::StatusOr<v1::PlanResponse> planned = RunPlan(name, plan, call, waited);
+          if (!planned.ok()) return planned.status();
+          v1::RunResponse response;
+          *response.mutable_update() = *std::move(updated);
+          *response.mutable_plan() = *std::move(planned);
+          return response;
+        }());
       },
       RefuseWith(reply));
 }
@@ -426,10 +441,12 @@ void SessionManager::GetBelief(const v1::GetBeliefRequest& request, const CallCo
   scheduler_->Schedule(
       *name, cost, LatestStart(call, cost),
       [this, name = *name, call, reply](absl::Duration) {
-        if (IsCancelled(call)) return reply(CancelledBeforeStart());
-        absl::StatusOr<VersionedRecord> found = Lookup(name);
-        if (!found.ok()) return reply(found.status());
-        reply(BeliefToProto(name, *found->record->agent));
+        return AnswerLater(reply, [&]() -> absl::StatusOr<v1::Belief> {
+          if (IsCancelled(call)) return CancelledBeforeStart();
+          absl::StatusOr<VersionedRecord> found = Lookup(name);
+          if (!found.ok()) return found.status();
+          return BeliefToProto(name, *found->record->agent);
+        }());
       },
       RefuseWith(reply));
 }

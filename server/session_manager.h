@@ -99,6 +99,9 @@ class SessionManager {
 
  private:
   // The work itself, on a worker.
+  absl::StatusOr<v1::Session> BuildSession(const std::string& name,
+                                           const SessionSettings& settings,
+                                           const CallContext& call);
   absl::StatusOr<v1::UpdateBeliefResponse> ApplyUpdate(const std::string& name,
                                                        const UpdateInput& input);
   absl::StatusOr<v1::PlanResponse> RunPlan(const std::string& name, const PlanInput& input,

@@ -35,13 +35,13 @@ std::shared_ptr<SessionScheduler::Slot> SessionScheduler::Find(const std::string
 
 std::function<void()> SessionScheduler::MakeJob(std::shared_ptr<Slot> slot, absl::Duration cost,
                                                 AdmissionController::Ticket ticket,
-                                                std::function<void(absl::Duration)> work) {
+                                                std::function<SendAnswer(absl::Duration)> work) {
   return [this, slot = std::move(slot), cost, ticket, work = std::move(work)] {
     const absl::Time start = absl::Now();
     admission_.Started(ticket, start);
     const absl::Duration waited = start - ticket.admitted;
     if (metrics_ != nullptr) metrics_->ObserveQueueWait(waited);
-    work(waited);
+    const SendAnswer send_answer = work(waited);
     admission_.Finished(ticket);
     std::function<void()> next;
     {
@@ -58,11 +58,14 @@ std::function<void()> SessionScheduler::MakeJob(std::shared_ptr<Slot> slot, absl
     // The session's next call goes to the back of the pool's queue, so that
     // a busy session cannot starve the others.
     if (next) pool_.Submit(std::move(next));
+    // Last: whoever gets the answer may call again at once (see SendAnswer).
+    if (send_answer) send_answer();
   };
 }
 
 void SessionScheduler::Schedule(const std::string& session, absl::Duration cost,
-                                absl::Time latest_start, std::function<void(absl::Duration)> work,
+                                absl::Time latest_start,
+                                std::function<SendAnswer(absl::Duration)> work,
                                 std::function<void(absl::Status)> refuse) {
   const std::shared_ptr<Slot> slot = FindOrAdd(session);
   const absl::Time now = absl::Now();

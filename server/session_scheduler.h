@@ -35,12 +35,19 @@ class SessionScheduler {
   SessionScheduler(const SessionScheduler&) = delete;
   SessionScheduler& operator=(const SessionScheduler&) = delete;
 
-  // Runs `work` on a worker after the session's earlier calls, or calls
-  // `refuse` at once with RESOURCE_EXHAUSTED when by the estimate it could
-  // not start by `latest_start`. `cost` is the worker time the call may take.
-  // `work` receives how long it waited.
+  // What a call's work hands back: sends the call's answer (may be empty).
+  // The scheduler runs it only after the call has given back its worker, its
+  // admission ticket and its share of the session's backlog: a client that
+  // calls again the moment it has the answer is then admitted against what
+  // is really still queued, not against the call it was just answered.
+  using SendAnswer = std::function<void()>;
+
+  // Runs `work` on a worker after the session's earlier calls, then the
+  // SendAnswer it returns; or calls `refuse` at once with RESOURCE_EXHAUSTED
+  // when by the estimate it could not start by `latest_start`. `cost` is the
+  // worker time the call may take. `work` receives how long it waited.
   void Schedule(const std::string& session, absl::Duration cost, absl::Time latest_start,
-                std::function<void(absl::Duration waited)> work,
+                std::function<SendAnswer(absl::Duration waited)> work,
                 std::function<void(absl::Status)> refuse);
 
   // A call used the session (eviction counts from the last use).
@@ -92,11 +99,11 @@ class SessionScheduler {
   // Null when nothing is known of the session: measurements of a session
   // deleted meanwhile are dropped rather than bring it back.
   std::shared_ptr<Slot> Find(const std::string& session);
-  // The job that runs `work` and then hands the worker to the session's next
-  // call.
+  // The job that runs `work`, hands the worker to the session's next call,
+  // and then sends the answer.
   std::function<void()> MakeJob(std::shared_ptr<Slot> slot, absl::Duration cost,
                                 AdmissionController::Ticket ticket,
-                                std::function<void(absl::Duration)> work);
+                                std::function<SendAnswer(absl::Duration)> work);
 
   ServerMetrics* const metrics_;
   AdmissionController admission_;

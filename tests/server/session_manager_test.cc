@@ -9,7 +9,9 @@
 
 #include <atomic>
 #include <cmath>
+#include <functional>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -364,6 +366,48 @@ TEST_F(SessionManagerTest, OverloadIsRefusedAtOnce) {
   absl::StatusOr<v1::PlanResponse> stopped = long_plan.Wait();
   ASSERT_TRUE(stopped.ok()) << stopped.status();
   EXPECT_EQ(stopped->statistics().stop_reason(), v1::PLAN_STOP_REASON_CANCELLED);
+}
+
+TEST_F(SessionManagerTest, ClosedLoopClientAtCapacityIsNeverRefused) {
+  // One worker, one session, and a client that asks for the next plan the
+  // moment it has the answer, with a deadline that leaves room for the plan
+  // and the margin but not for queueing behind a whole plan: the call it was
+  // just answered must no longer count against it (the load test's closed
+  // loop at 1x capacity, where these were once refused).
+  SessionLimits limits;
+  limits.workers = 1;
+  limits.session_idle_ttl = absl::ZeroDuration();
+  StartManager(limits);
+  const std::string name = Create();
+  hooks_->plan_uses_whole_budget = true;
+  constexpr absl::Duration kBudget = absl::Milliseconds(40);
+  constexpr int kCalls = 10;
+  std::mutex mutex;
+  std::vector<absl::Status> answers;
+  testing::Notification all_answered;
+  std::function<void()> call_next = [&] {
+    v1::PlanRequest request;
+    request.set_name(name);
+    request.mutable_budget()->set_nanos(static_cast<int32_t>(absl::ToInt64Nanoseconds(kBudget)));
+    const CallContext call{absl::Now() + limits.deadline_margin + kBudget, nullptr};
+    manager_->Plan(request, call, [&](absl::StatusOr<v1::PlanResponse> answer) {
+      size_t answered;
+      {
+        std::lock_guard lock(mutex);
+        answers.push_back(answer.status());
+        answered = answers.size();
+      }
+      if (answered == kCalls) {
+        all_answered.Notify();
+      } else {
+        call_next();  // from inside the answer, as a client on loopback
+      }
+    });
+  };
+  call_next();
+  ASSERT_TRUE(all_answered.WaitForNotificationWithTimeout(testing::kHangTimeout));
+  std::lock_guard lock(mutex);
+  for (const absl::Status& status : answers) EXPECT_TRUE(status.ok()) << status;
 }
 
 TEST_F(SessionManagerTest, MeasuredPlanTimeReplacesTheBudgetInAdmission) {
