@@ -32,6 +32,12 @@ ABSL_FLAG(int, max_message_size, 16 * 1024 * 1024, "Largest request or response,
 ABSL_FLAG(absl::Duration, session_idle_ttl, absl::Hours(1),
           "Sessions unused for this long are deleted; 0 keeps them forever.");
 ABSL_FLAG(int, workers, 0, "Worker threads for filter steps and plans; 0: one per core.");
+ABSL_FLAG(absl::Duration, worker_idle_spin, absl::Milliseconds(1),
+          "How long the last idle worker polls for the next call before it sleeps (saves a "
+          "thread wake-up on back-to-back calls); 0 turns it off.");
+ABSL_FLAG(int, worker_nice, 10,
+          "Added to the worker threads' nice value (0-19): above 0, gRPC's threads carrying "
+          "answers get a core at once instead of after a worker's time slice.");
 ABSL_FLAG(absl::Duration, deadline_margin, absl::Milliseconds(5),
           "Time kept free before a call's deadline for the answer to travel back.");
 ABSL_FLAG(absl::Duration, drain_delay, absl::ZeroDuration(),
@@ -71,6 +77,8 @@ rbplan::server::ServerOptions OptionsFromFlags() {
   limits.max_budget = absl::GetFlag(FLAGS_max_budget);
   limits.session_idle_ttl = absl::GetFlag(FLAGS_session_idle_ttl);
   limits.deadline_margin = absl::GetFlag(FLAGS_deadline_margin);
+  limits.worker_idle_spin = absl::GetFlag(FLAGS_worker_idle_spin);
+  limits.worker_nice = absl::GetFlag(FLAGS_worker_nice);
   const int workers = absl::GetFlag(FLAGS_workers);
   limits.workers =
       workers == 0 ? std::max(1, static_cast<int>(std::thread::hardware_concurrency())) : workers;

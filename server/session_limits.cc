@@ -28,6 +28,15 @@ absl::Status SessionLimits::Validate() const {
   if (workers < 1) {
     return absl::InvalidArgumentError(absl::StrCat("--workers: must be >= 1, got ", workers));
   }
+  if (worker_nice < 0 || worker_nice > 19) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--worker-nice: must be between 0 and 19, got ", worker_nice));
+  }
+  if (worker_idle_spin < absl::ZeroDuration() || worker_idle_spin > absl::Milliseconds(100)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--worker-idle-spin: must be between 0 and 100ms, got ",
+                     absl::FormatDuration(worker_idle_spin)));
+  }
   return absl::OkStatus();
 }
 

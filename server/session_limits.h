@@ -23,6 +23,14 @@ struct SessionLimits {
   // Worker threads, already resolved (>= 1). Also the cap on
   // PlannerConfig.threads: one plan may not take more than the whole pool.
   int workers = 1;
+  // How long the last worker to go idle polls for the next call before it
+  // parks (WorkerPool): saves a thread wake-up on calls that follow an
+  // answer at once. Zero: park at once.
+  absl::Duration worker_idle_spin = absl::Milliseconds(1);
+  // Added to the worker threads' nice value (WorkerPool): > 0 lets gRPC's
+  // threads, which carry answers and refusals, take a core from a computing
+  // worker at once. 0 to 19.
+  int worker_nice = 10;
 
   // OK, or INVALID_ARGUMENT naming the flag.
   absl::Status Validate() const;

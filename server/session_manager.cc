@@ -78,7 +78,8 @@ SessionManager::SessionManager(SessionLimits limits, std::shared_ptr<SessionStor
       store_(std::move(store)),
       agent_factory_(std::move(agent_factory)),
       metrics_(metrics),
-      scheduler_(std::make_unique<SessionScheduler>(limits_.workers, metrics)) {
+      scheduler_(std::make_unique<SessionScheduler>(
+          limits_.workers, limits_.worker_idle_spin, limits_.worker_nice, metrics)) {
   if (limits_.session_idle_ttl > absl::ZeroDuration()) {
     evictor_ = std::thread([this] { EvictorLoop(); });
   }

@@ -8,8 +8,9 @@
 
 namespace rbplan::server {
 
-SessionScheduler::SessionScheduler(int workers, ServerMetrics* metrics)
-    : metrics_(metrics), admission_(workers), pool_(workers) {}
+SessionScheduler::SessionScheduler(int workers, absl::Duration idle_spin, int nice,
+                                   ServerMetrics* metrics)
+    : metrics_(metrics), admission_(workers), pool_(workers, idle_spin, nice) {}
 
 SessionScheduler::~SessionScheduler() {
   // Explicitly, before any member goes: the jobs use admission_ and slots.

@@ -27,8 +27,8 @@ namespace rbplan::server {
 // store each have their own. Thread-safe.
 class SessionScheduler {
  public:
-  // `metrics` may be null.
-  SessionScheduler(int workers, ServerMetrics* metrics);
+  // `metrics` may be null. `idle_spin`, `nice`: see WorkerPool.
+  SessionScheduler(int workers, absl::Duration idle_spin, int nice, ServerMetrics* metrics);
   // Runs every queued call (accepted calls must answer), then joins.
   ~SessionScheduler();
 

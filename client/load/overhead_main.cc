@@ -113,6 +113,12 @@ int Run() {
   call.deadline = absl::Seconds(10);
 
   load::LatencyHistogram local, wire, server_search, wire_minus_search, local_search;
+  // The floor under the overhead: a call the server answers on gRPC's own
+  // thread (GetSession: no worker, no search), and a one-iteration plan (the
+  // hand-off to a worker and back, next to no search).
+  load::LatencyHistogram health_check, get_session, tiny_plan;
+  rbplan::client::PlanOptions one_iteration;
+  one_iteration.max_iterations = 1;
   int mismatches = 0;
   const int warmup = absl::GetFlag(FLAGS_warmup);
   const int calls = absl::GetFlag(FLAGS_calls);
@@ -136,7 +142,25 @@ int Run() {
                          in_process->iterations != over_wire->statistics().iterations())) {
       ++mismatches;
     }
+    start = load::MonotonicNanos();
+    const absl::Status healthy = (*client)->CheckHealth("", call).status();
+    const int64_t health_nanos = load::MonotonicNanos() - start;
+    start = load::MonotonicNanos();
+    const absl::Status got = (*client)->GetSession(session->name(), call).status();
+    const int64_t get_nanos = load::MonotonicNanos() - start;
+    start = load::MonotonicNanos();
+    const absl::Status tiny = (*client)->Plan(session->name(), one_iteration, call).status();
+    const int64_t tiny_nanos = load::MonotonicNanos() - start;
+    if (!healthy.ok() || !got.ok() || !tiny.ok()) {
+      std::fprintf(stderr, "floor calls failed: %s / %s / %s\n", healthy.ToString().c_str(),
+                   got.ToString().c_str(), tiny.ToString().c_str());
+      (*client)->DeleteSession(session->name()).IgnoreError();
+      return 1;
+    }
     if (!measured) continue;
+    health_check.Record(health_nanos);
+    get_session.Record(get_nanos);
+    tiny_plan.Record(tiny_nanos);
     const int64_t search = absl::ToInt64Nanoseconds(
         rbplan::client::FromProtoDuration(over_wire->statistics().elapsed()));
     local.Record(local_nanos);
@@ -156,7 +180,10 @@ int Run() {
   std::cout << Line("in process (PlanningAgent)", local)
             << Line("in process: search elapsed", local_search)
             << Line("over gRPC (client latency)", wire) << Line("server search time", server_search)
-            << Line("gRPC latency - search", wire_minus_search);
+            << Line("gRPC latency - search", wire_minus_search)
+            << Line("Health.Check (gRPC's own)", health_check)
+            << Line("GetSession (no worker)", get_session)
+            << Line("Plan, 1 iteration", tiny_plan);
   std::cout << absl::StrFormat("  overhead (p50 gRPC - p50 in process): %.3f ms\n",
                                (wire.Percentile(50) - local.Percentile(50)) * 1e-6);
   std::cout << absl::StrFormat("  plans that differed (action or iterations): %d of %d\n",

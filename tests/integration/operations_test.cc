@@ -64,6 +64,8 @@ TEST(StartupTest, BadFlagsAreRefusedAtStart) {
   EXPECT_FALSE(ServerProcess::Start({"--max-particles=0"}).ok());
   EXPECT_FALSE(ServerProcess::Start({"--max-budget=-1s"}).ok());
   EXPECT_FALSE(ServerProcess::Start({"--metrics-port=-7"}).ok());
+  EXPECT_FALSE(ServerProcess::Start({"--worker-nice=20"}).ok());
+  EXPECT_FALSE(ServerProcess::Start({"--worker-idle-spin=-1ms"}).ok());
 }
 
 TEST(HealthTest, ServingForTheServerAndTheService) {

@@ -8,6 +8,7 @@ set(RBPLAN_SERVER_TESTS
     config_conversion_test
     plan_budget_test
     session_concurrency_test
+    session_limits_test
     session_manager_test
     session_store_test
     worker_pool_test)
