@@ -16,10 +16,11 @@ ARG BASE_IMAGE=docker.io/library/debian:bookworm-slim
 FROM ${BASE_IMAGE} AS build
 ENV DEBIAN_FRONTEND=noninteractive
 WORKDIR /src
-# The -dev packages first, from the one list the host build uses too, so this
-# layer stays cached while the sources change.
+# The -dev packages first, from the one list the host build uses too (its
+# build-only part: no test, client or plot packages), so this layer stays
+# cached while the sources change.
 COPY scripts/install-deps.sh scripts/install-deps.sh
-RUN bash scripts/install-deps.sh && rm -rf /var/lib/apt/lists/*
+RUN bash scripts/install-deps.sh --build-only && rm -rf /var/lib/apt/lists/*
 COPY . .
 # Parallel compile jobs (the build machine has 2 cores, shared).
 ARG RBPLAN_JOBS=2

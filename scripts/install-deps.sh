@@ -1,23 +1,44 @@
 #!/usr/bin/env bash
 # Installs the Debian packages the build and the tests need, only those that
 # are missing. Safe to run again; needs root (or sudo) when something is missing.
+#
+#   scripts/install-deps.sh               everything: build, tests, clients, plots
+#   scripts/install-deps.sh --build-only  only what compiling the programs with
+#                                         tests and benchmarks off needs (the
+#                                         container's build stage)
 set -euo pipefail
 
+build_only=false
+case "${1:-}" in
+  "") ;;
+  --build-only) build_only=true ;;
+  *)
+    echo "install-deps: unknown argument '$1' (use --build-only or nothing)" >&2
+    exit 2
+    ;;
+esac
+
+# Compiling the programs (RBPLAN_BUILD_TESTS=OFF, RBPLAN_BUILD_BENCHMARKS=OFF).
 packages=(
   cmake ninja-build g++ pkg-config
   libeigen3-dev libabsl-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
   libgrpc++-dev libprotobuf-dev protobuf-compiler protobuf-compiler-grpc
   prometheus-cpp-dev
-  # Clients (client/python, client/node) and their tests.
-  python3-grpcio python3-protobuf nodejs
-  # The plots of docs/RESULTS.md (docs/plot_results.py).
-  python3-matplotlib
 )
-# npm: Debian's package, unless npm is already there (NodeSource's nodejs
-# bundles it and conflicts with Debian's npm package).
-if ! command -v npm >/dev/null 2>&1; then
-  packages+=(npm)
+if ! $build_only; then
+  packages+=(
+    # The test suites and the benchmarks.
+    libgtest-dev libgmock-dev libbenchmark-dev
+    # Clients (client/python, client/node) and their tests.
+    python3-grpcio python3-protobuf nodejs
+    # The plots of docs/RESULTS.md (docs/plot_results.py).
+    python3-matplotlib
+  )
+  # npm: Debian's package, unless npm is already there (NodeSource's nodejs
+  # bundles it and conflicts with Debian's npm package).
+  if ! command -v npm >/dev/null 2>&1; then
+    packages+=(npm)
+  fi
 fi
 
 missing=()
