@@ -22,8 +22,8 @@ target_link_libraries(rbplan_cli_commands PUBLIC rbplan_client absl::str_format)
 rbplan_set_warnings(rbplan_cli_commands)
 
 add_executable(rbplan cli/main.cc)
-target_link_libraries(rbplan PRIVATE rbplan_cli_commands absl::flags absl::flags_parse
-                      absl::flags_usage)
+target_link_libraries(rbplan PRIVATE rbplan_cli_commands rbplan_command_line absl::flags
+                      absl::flags_parse absl::flags_usage)
 rbplan_set_warnings(rbplan)
 
 # rbplan-load, the load tester (client/load/).

@@ -13,3 +13,11 @@ target_link_libraries(rbplan_core PUBLIC Eigen3::Eigen absl::status absl::status
                       absl::strings absl::span absl::time absl::synchronization)
 target_compile_features(rbplan_core PUBLIC cxx_std_17)
 rbplan_set_warnings(rbplan_core)
+
+# The flag-name spelling every rbplan program accepts (--max-sessions or
+# --max_sessions). Plain std::string work with no dependency, so that the
+# client programs, which do not link the RB-POMDP library, can share it.
+add_library(rbplan_command_line STATIC ${CMAKE_CURRENT_SOURCE_DIR}/util/command_line.cc)
+target_include_directories(rbplan_command_line PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_features(rbplan_command_line PUBLIC cxx_std_17)
+rbplan_set_warnings(rbplan_command_line)

@@ -29,6 +29,6 @@ target_link_libraries(rbplan_server_lib
 rbplan_set_warnings(rbplan_server_lib)
 
 add_executable(rbplan-server main.cc)
-target_link_libraries(rbplan-server PRIVATE rbplan_server_lib absl::flags absl::flags_parse
+target_link_libraries(rbplan-server PRIVATE rbplan_server_lib rbplan_command_line absl::flags absl::flags_parse
                       absl::flags_usage)
 rbplan_set_warnings(rbplan-server)

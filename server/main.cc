@@ -17,6 +17,7 @@
 #include "absl/flags/usage.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
+#include "core/util/command_line.h"
 #include "server/rbplan_server.h"
 #include "server/server_options.h"
 
@@ -47,22 +48,6 @@ ABSL_FLAG(absl::Duration, shutdown_grace, absl::Seconds(30),
 
 namespace {
 
-// absl flags are C identifiers (max_sessions); the documented spelling is
-// --max-sessions. Accept both by rewriting dashes in flag names.
-std::vector<std::string> NormalizeFlagNames(int argc, char** argv) {
-  std::vector<std::string> args(argv, argv + argc);
-  for (size_t i = 1; i < args.size(); ++i) {
-    std::string& arg = args[i];
-    if (arg == "--") break;
-    if (arg.size() < 3 || arg.compare(0, 2, "--") != 0) continue;
-    const size_t end = std::min(arg.find('='), arg.size());
-    for (size_t j = 2; j < end; ++j) {
-      if (arg[j] == '-') arg[j] = '_';
-    }
-  }
-  return args;
-}
-
 rbplan::server::ServerOptions OptionsFromFlags() {
   rbplan::server::ServerOptions options;
   options.host = absl::GetFlag(FLAGS_host);
@@ -90,10 +75,8 @@ rbplan::server::ServerOptions OptionsFromFlags() {
 int main(int argc, char** argv) {
   absl::SetProgramUsageMessage(
       "rbplan-server: the rbplan planning service (gRPC). See docs/OPERATIONS.md.");
-  std::vector<std::string> args = NormalizeFlagNames(argc, argv);
-  std::vector<char*> arg_pointers;
-  for (std::string& arg : args) arg_pointers.push_back(arg.data());
-  absl::ParseCommandLine(static_cast<int>(arg_pointers.size()), arg_pointers.data());
+  rbplan::UnderscoreFlagArgv args(argc, argv);
+  absl::ParseCommandLine(args.argc(), args.argv());
 
   const rbplan::server::ServerOptions options = OptionsFromFlags();
   if (absl::Status status = options.Validate(); !status.ok()) {

@@ -4,8 +4,8 @@ target_link_libraries(rbplan_world PUBLIC rbplan_core)
 rbplan_set_warnings(rbplan_world)
 
 add_executable(rbplan-episode episode_main.cc)
-target_link_libraries(rbplan-episode PRIVATE rbplan_world rbplan_core absl::flags
-                      absl::flags_parse absl::flags_usage)
+target_link_libraries(rbplan-episode PRIVATE rbplan_world rbplan_core rbplan_command_line
+                      absl::flags absl::flags_parse absl::flags_usage)
 rbplan_set_warnings(rbplan-episode)
 
 # rbplan-experiments: the paper's Section IV experiments (docs/RESULTS.md).
@@ -15,8 +15,8 @@ add_library(rbplan_experiments STATIC experiments/experiment_common.cc
 target_link_libraries(rbplan_experiments PUBLIC rbplan_world rbplan_core)
 rbplan_set_warnings(rbplan_experiments)
 add_executable(rbplan-experiments experiments/experiments_main.cc)
-target_link_libraries(rbplan-experiments PRIVATE rbplan_experiments absl::flags absl::flags_parse
-                      absl::flags_usage)
+target_link_libraries(rbplan-experiments PRIVATE rbplan_experiments rbplan_command_line
+                      absl::flags absl::flags_parse absl::flags_usage)
 rbplan_set_warnings(rbplan-experiments)
 
 # rbplan-sim: the simulator client (the true world here, the belief and the
@@ -35,6 +35,6 @@ target_link_libraries(rbplan_sim_lib PUBLIC rbplan_world rbplan_client absl::sta
 rbplan_set_warnings(rbplan_sim_lib)
 
 add_executable(rbplan-sim sim_main.cc)
-target_link_libraries(rbplan-sim PRIVATE rbplan_sim_lib absl::flags absl::flags_parse
+target_link_libraries(rbplan-sim PRIVATE rbplan_sim_lib rbplan_command_line absl::flags absl::flags_parse
                       absl::flags_usage)
 rbplan_set_warnings(rbplan-sim)

@@ -11,6 +11,7 @@
 #include "absl/flags/parse.h"
 #include "absl/flags/usage.h"
 #include "core/agent/planning_agent.h"
+#include "core/util/command_line.h"
 #include "sim/world.h"
 
 ABSL_FLAG(uint64_t, seed, 1, "Seed of the true world; the agent uses seed + 1000.");
@@ -110,6 +111,7 @@ int Run() {
 
 int main(int argc, char** argv) {
   absl::SetProgramUsageMessage("Runs one in-process episode of the canonical scenario.");
-  absl::ParseCommandLine(argc, argv);
+  rbplan::UnderscoreFlagArgv args(argc, argv);
+  absl::ParseCommandLine(args.argc(), args.argv());
   return rbplan::sim::Run();
 }

@@ -23,6 +23,7 @@
 #include "absl/time/time.h"
 #include "client/planning_client.h"
 #include "client/session_config.h"
+#include "core/util/command_line.h"
 #include "sim/remote_episode.h"
 #include "sim/sim_csv.h"
 #include "sim/sim_options.h"
@@ -193,6 +194,7 @@ int Run() {
 int main(int argc, char** argv) {
   absl::SetProgramUsageMessage(
       "Plays episodes of the true world against rbplan-server. See docs/SIMULATOR.md.");
-  absl::ParseCommandLine(argc, argv);
+  rbplan::UnderscoreFlagArgv args(argc, argv);
+  absl::ParseCommandLine(args.argc(), args.argv());
   return rbplan::sim::Run();
 }

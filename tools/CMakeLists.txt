@@ -6,5 +6,6 @@ target_link_libraries(rbplan_planner_sweep PRIVATE rbplan_core)
 rbplan_set_warnings(rbplan_planner_sweep)
 
 add_executable(rbplan_budget_floor budget_floor.cc)
-target_link_libraries(rbplan_budget_floor PRIVATE rbplan_core absl::flags absl::flags_parse)
+target_link_libraries(rbplan_budget_floor PRIVATE rbplan_core rbplan_command_line absl::flags
+                      absl::flags_parse)
 rbplan_set_warnings(rbplan_budget_floor)

@@ -27,6 +27,7 @@
 #include "absl/time/time.h"
 #include "core/planners/planner_budget.h"
 #include "core/planners/search_terminator.h"
+#include "core/util/command_line.h"
 
 ABSL_FLAG(absl::Duration, budget, absl::Milliseconds(20), "Time budget of each plan.");
 ABSL_FLAG(int, plans, 500, "Plans per thread.");
@@ -82,7 +83,8 @@ double Percentile(const std::vector<double>& sorted, double p) {
 
 int main(int argc, char** argv) {
   absl::SetProgramUsageMessage("rbplan_budget_floor: a perfect planner's overrun on this machine.");
-  absl::ParseCommandLine(argc, argv);
+  rbplan::UnderscoreFlagArgv args(argc, argv);
+  absl::ParseCommandLine(args.argc(), args.argv());
   const int64_t budget_nanos = absl::ToInt64Nanoseconds(absl::GetFlag(FLAGS_budget));
   const int64_t iteration_nanos = absl::ToInt64Nanoseconds(absl::GetFlag(FLAGS_iteration));
   const int plans = absl::GetFlag(FLAGS_plans);

@@ -24,6 +24,7 @@
 #include "client/cli/commands.h"
 #include "client/cli/output.h"
 #include "client/planning_client.h"
+#include "core/util/command_line.h"
 
 ABSL_FLAG(std::string, server, "127.0.0.1:50051", "Server address (a gRPC target).");
 ABSL_FLAG(absl::Duration, deadline, absl::Seconds(30), "Deadline of each call.");
@@ -86,7 +87,8 @@ int main(int argc, char** argv) {
       "  belief NAME                the particles\n"
       "  health [SERVICE]           grpc.health.v1 status\n"
       "NAME is sessions/ID or ID. See docs/CLIENTS.md."));
-  std::vector<char*> positional = absl::ParseCommandLine(argc, argv);
+  rbplan::UnderscoreFlagArgv args(argc, argv);
+  std::vector<char*> positional = absl::ParseCommandLine(args.argc(), args.argv());
   if (positional.size() < 2) {
     std::cerr << absl::ProgramUsageMessage() << "\n";
     return kExitUsage;

@@ -21,8 +21,8 @@ target_link_libraries(rbplan_load_lib PUBLIC rbplan_client rbplan_world absl::st
 rbplan_set_warnings(rbplan_load_lib)
 
 add_executable(rbplan-load main.cc)
-target_link_libraries(rbplan-load PRIVATE rbplan_load_lib absl::flags absl::flags_parse
-                      absl::flags_usage)
+target_link_libraries(rbplan-load PRIVATE rbplan_load_lib rbplan_command_line absl::flags
+                      absl::flags_parse absl::flags_usage)
 rbplan_set_warnings(rbplan-load)
 
 # The gRPC overhead of a plan (docs/PERFORMANCE.md): the same plan in process
@@ -32,6 +32,7 @@ rbplan_set_warnings(rbplan-load)
 if(TARGET rbplan_server_lib)
   add_executable(rbplan-plan-overhead overhead_main.cc)
   target_link_libraries(rbplan-plan-overhead PRIVATE rbplan_load_lib rbplan_server_lib
-                        rbplan_core absl::flags absl::flags_parse absl::flags_usage)
+                        rbplan_core rbplan_command_line absl::flags absl::flags_parse
+                        absl::flags_usage)
   rbplan_set_warnings(rbplan-plan-overhead)
 endif()

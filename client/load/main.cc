@@ -25,6 +25,7 @@
 #include "client/load/load_options.h"
 #include "client/load/load_report.h"
 #include "client/session_config.h"
+#include "core/util/command_line.h"
 
 ABSL_FLAG(std::string, server, "127.0.0.1:50051", "Server address (gRPC target).");
 ABSL_FLAG(std::string, mode, "plan",
@@ -75,23 +76,6 @@ namespace {
 constexpr int kExitFailure = 1;
 constexpr int kExitUsage = 2;
 constexpr int kExitSloBreached = 3;
-
-// absl flags are C identifiers (max_p99); the documented spelling is
-// --max-p99. Accept both by rewriting dashes in flag names, as rbplan-server
-// does.
-std::vector<std::string> NormalizeFlagNames(int argc, char** argv) {
-  std::vector<std::string> args(argv, argv + argc);
-  for (size_t i = 1; i < args.size(); ++i) {
-    std::string& arg = args[i];
-    if (arg == "--") break;
-    if (arg.size() < 3 || arg.compare(0, 2, "--") != 0) continue;
-    const size_t end = std::min(arg.find('='), arg.size());
-    for (size_t j = 2; j < end; ++j) {
-      if (arg[j] == '-') arg[j] = '_';
-    }
-  }
-  return args;
-}
 
 absl::StatusOr<rbplan::load::LoadOptions> OptionsFromFlags() {
   namespace load = rbplan::load;
@@ -160,11 +144,8 @@ bool WriteReport(const std::string& report, const std::string& path) {
 int main(int argc, char** argv) {
   absl::SetProgramUsageMessage(
       "rbplan-load [flags]: load-tests rbplan-server (see docs/LOAD_TESTING.md).");
-  std::vector<std::string> args = NormalizeFlagNames(argc, argv);
-  std::vector<char*> arg_pointers;
-  for (std::string& arg : args) arg_pointers.push_back(arg.data());
-  const std::vector<char*> positional =
-      absl::ParseCommandLine(static_cast<int>(arg_pointers.size()), arg_pointers.data());
+  rbplan::UnderscoreFlagArgv args(argc, argv);
+  const std::vector<char*> positional = absl::ParseCommandLine(args.argc(), args.argv());
   if (positional.size() > 1) {
     std::cerr << "rbplan-load: unexpected argument \"" << positional[1] << "\"\n";
     return kExitUsage;

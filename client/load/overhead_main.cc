@@ -28,6 +28,7 @@
 #include "client/load/session_workload.h"
 #include "client/rbplan_client.h"
 #include "core/agent/planning_agent.h"
+#include "core/util/command_line.h"
 #include "server/config_conversion.h"
 
 ABSL_FLAG(std::string, server, "127.0.0.1:50051", "Server address.");
@@ -195,6 +196,7 @@ int Run() {
 
 int main(int argc, char** argv) {
   absl::SetProgramUsageMessage("rbplan-plan-overhead: the same plan in process and over gRPC.");
-  absl::ParseCommandLine(argc, argv);
+  rbplan::UnderscoreFlagArgv args(argc, argv);
+  absl::ParseCommandLine(args.argc(), args.argv());
   return Run();
 }

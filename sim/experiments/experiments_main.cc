@@ -19,6 +19,7 @@
 #include "absl/flags/parse.h"
 #include "absl/flags/usage.h"
 #include "absl/status/status.h"
+#include "core/util/command_line.h"
 #include "sim/experiments/experiment_common.h"
 #include "sim/experiments/filter_experiments.h"
 #include "sim/experiments/planner_experiments.h"
@@ -110,6 +111,7 @@ int Main() {
 int main(int argc, char** argv) {
   absl::SetProgramUsageMessage(
       "Reproduces the experiments of the paper's Section IV; writes one CSV per experiment.");
-  absl::ParseCommandLine(argc, argv);
+  rbplan::UnderscoreFlagArgv args(argc, argv);
+  absl::ParseCommandLine(args.argc(), args.argv());
   return rbplan::sim::experiments::Main();
 }

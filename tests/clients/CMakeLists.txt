@@ -1,6 +1,6 @@
 # Client tests. Each one that needs a server starts its own rbplan-server on a
 # free loopback port (--port 0) and stops it when done: the C++ suite through
-# server_process.cc, the script-driven ones through with_server.py.
+# tests/support/server_process.cc, the script-driven ones through with_server.py.
 
 # Needs no server: conversions, config helpers, CLI parsing.
 add_executable(rbplan_client_helpers_test client_helpers_test.cc)
@@ -36,11 +36,9 @@ set(launcher ${python} ${CMAKE_CURRENT_SOURCE_DIR}/with_server.py
     --server-arg=--metrics-port=-1 --server-arg=--workers=2 --timeout 120)
 
 # The C++ client library against a live server (one server for the suite).
-add_executable(rbplan_client_library_test client_library_test.cc server_process.cc)
-target_link_libraries(rbplan_client_library_test PRIVATE rbplan_client GTest::gtest
-                      GTest::gmock GTest::gtest_main)
-target_compile_definitions(rbplan_client_library_test
-                           PRIVATE RBPLAN_SERVER_BINARY="$<TARGET_FILE:rbplan-server>")
+add_executable(rbplan_client_library_test client_library_test.cc)
+target_link_libraries(rbplan_client_library_test PRIVATE rbplan_client rbplan_test_server_process
+                      GTest::gtest GTest::gmock GTest::gtest_main)
 add_dependencies(rbplan_client_library_test rbplan-server)
 rbplan_set_warnings(rbplan_client_library_test)
 add_test(NAME clients.cpp_library COMMAND rbplan_client_library_test)

@@ -9,7 +9,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <cstdlib>
 #include <memory>
 #include <numeric>
 #include <string>
@@ -21,23 +20,18 @@
 #include "absl/time/clock.h"
 #include "client/rbplan_client.h"
 #include "tests/clients/localization_observation.h"
-#include "tests/clients/server_process.h"
+#include "tests/support/server_process.h"
 
 namespace rbplan::client {
 namespace {
 
 using ::rbplan::client_tests::CanonicalObservation;
-using ::rbplan::client_tests::ServerProcess;
+using ::rbplan::testing::ServerProcess;
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr int kParticles = 50;
-
-std::string ServerBinary() {
-  const char* from_env = std::getenv("RBPLAN_SERVER_BINARY");
-  return from_env != nullptr ? from_env : RBPLAN_SERVER_BINARY;
-}
 
 // The observation of the initial belief's mean pose.
 std::vector<double> StartObservation() { return CanonicalObservation(-10.0, -10.0, kPi / 4); }
@@ -47,7 +41,7 @@ class ClientLibraryTest : public ::testing::Test {
   // One server for the suite: starting one per test would only add seconds.
   static void SetUpTestSuite() {
     absl::StatusOr<std::unique_ptr<ServerProcess>> server =
-        ServerProcess::Start(ServerBinary(), {"--metrics-port=-1", "--workers=2"});
+        ServerProcess::Start({"--metrics-port=-1"});
     ASSERT_TRUE(server.ok()) << server.status();
     server_ = server->release();
   }

@@ -25,12 +25,11 @@ add_library(rbplan_test_reflection_proto STATIC ${reflection_sources})
 target_include_directories(rbplan_test_reflection_proto SYSTEM PUBLIC ${reflection_out})
 target_link_libraries(rbplan_test_reflection_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
 
-add_library(rbplan_integration_support STATIC server_process.cc http_get.cc)
+add_library(rbplan_integration_support STATIC http_get.cc)
 target_include_directories(rbplan_integration_support PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(rbplan_integration_support PUBLIC rbplan_proto rbplan_core gRPC::grpc++
-                      absl::status absl::statusor absl::strings absl::time GTest::gtest)
-target_compile_definitions(rbplan_integration_support
-                           PUBLIC RBPLAN_SERVER_PATH="$<TARGET_FILE:rbplan-server>")
+target_link_libraries(rbplan_integration_support PUBLIC rbplan_test_server_process rbplan_proto
+                      rbplan_core gRPC::grpc++ absl::status absl::statusor absl::strings
+                      absl::time GTest::gtest)
 rbplan_set_warnings(rbplan_integration_support)
 
 set(RBPLAN_INTEGRATION_TESTS

@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "absl/time/clock.h"
-#include "tests/integration/server_process.h"
 #include "tests/integration/service_test_util.h"
+#include "tests/support/server_process.h"
 
 namespace rbplan::testing {
 namespace {

@@ -18,8 +18,8 @@
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "grpc/reflection/v1alpha/reflection.grpc.pb.h"
 #include "tests/integration/http_get.h"
-#include "tests/integration/server_process.h"
 #include "tests/integration/service_test_util.h"
+#include "tests/support/server_process.h"
 
 namespace rbplan::testing {
 namespace {

@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "tests/integration/server_process.h"
 #include "tests/integration/service_test_util.h"
 #include "tests/integration/test_world.h"
+#include "tests/support/server_process.h"
 
 namespace rbplan::testing {
 namespace {

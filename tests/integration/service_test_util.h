@@ -11,7 +11,7 @@
 
 #include "absl/time/time.h"
 #include "rbplan/v1/planning_service.grpc.pb.h"
-#include "tests/integration/server_process.h"
+#include "tests/support/server_process.h"
 
 namespace rbplan::testing {
 

@@ -14,9 +14,9 @@
 
 #include "core/agent/planning_agent.h"
 #include "core/quadrature/rule_cache.h"
-#include "tests/integration/server_process.h"
 #include "tests/integration/service_test_util.h"
 #include "tests/integration/test_world.h"
+#include "tests/support/server_process.h"
 
 namespace rbplan::testing {
 namespace {

@@ -53,8 +53,10 @@ bool WaitUntilSpinning(const WorkerPool& pool) {
 }
 
 TEST(WorkerPoolTest, IdleWorkerSpinsAndTakesTheNextTaskWithoutAWakeUp) {
-  // A spin far longer than the test: it cannot time out under it.
-  WorkerPool pool(2, absl::Hours(1));
+  // A spin far longer than the test: it cannot time out under it. One
+  // worker: with two, the one that is not spinning may still be on its way
+  // to park and take the task first (harmless, but not what is counted).
+  WorkerPool pool(1, absl::Hours(1));
   testing::Notification first;
   pool.Submit([&first] { first.Notify(); });
   ASSERT_TRUE(first.WaitForNotificationWithTimeout(testing::kHangTimeout));

@@ -17,15 +17,12 @@ if(NOT TARGET rbplan-server)
   return()
 endif()
 
-# The launcher of tests/clients/ is shared, not copied: the C++ one is
-# compiled in from there, the script one run from there.
-add_executable(rbplan_sim_remote_test remote_episode_test.cc
-               ${PROJECT_SOURCE_DIR}/tests/clients/server_process.cc)
+# The launchers are shared, not copied: the C++ one is tests/support/'s, the
+# script one is run from tests/clients/.
+add_executable(rbplan_sim_remote_test remote_episode_test.cc)
 # The server's own config conversion builds the in-process reference agent.
-target_link_libraries(rbplan_sim_remote_test PRIVATE rbplan_sim_lib rbplan_server_lib GTest::gtest
-                      GTest::gtest_main)
-target_compile_definitions(rbplan_sim_remote_test
-                           PRIVATE RBPLAN_SERVER_BINARY="$<TARGET_FILE:rbplan-server>")
+target_link_libraries(rbplan_sim_remote_test PRIVATE rbplan_sim_lib rbplan_server_lib
+                      rbplan_test_server_process GTest::gtest GTest::gtest_main)
 add_dependencies(rbplan_sim_remote_test rbplan-server)
 rbplan_set_warnings(rbplan_sim_remote_test)
 # One server for the whole binary (SetUpTestSuite): run it as one test.

@@ -20,7 +20,7 @@
 #include "sim/sim_options.h"
 #include "sim/sim_runner.h"
 #include "sim/world.h"
-#include "tests/clients/server_process.h"
+#include "tests/support/server_process.h"
 
 namespace rbplan::sim {
 namespace {
@@ -28,9 +28,8 @@ namespace {
 class RemoteEpisodeTest : public ::testing::TestWithParam<SimMode> {
  protected:
   static void SetUpTestSuite() {
-    absl::StatusOr<std::unique_ptr<client_tests::ServerProcess>> server =
-        client_tests::ServerProcess::Start(RBPLAN_SERVER_BINARY,
-                                           {"--metrics-port=-1", "--workers=2"});
+    absl::StatusOr<std::unique_ptr<rbplan::testing::ServerProcess>> server =
+        rbplan::testing::ServerProcess::Start({"--metrics-port=-1"});
     ASSERT_TRUE(server.ok()) << server.status();
     server_ = server->release();
     client::ClientOptions options;
@@ -77,11 +76,11 @@ class RemoteEpisodeTest : public ::testing::TestWithParam<SimMode> {
         << sessions->size() << " sessions left, first " << (*sessions)[0].name();
   }
 
-  static client_tests::ServerProcess* server_;
+  static rbplan::testing::ServerProcess* server_;
   static client::PlanningClient* client_;
 };
 
-client_tests::ServerProcess* RemoteEpisodeTest::server_ = nullptr;
+rbplan::testing::ServerProcess* RemoteEpisodeTest::server_ = nullptr;
 client::PlanningClient* RemoteEpisodeTest::client_ = nullptr;
 
 // The reference: core's PlanningAgent and the world in one process, stepped
@@ -167,7 +166,7 @@ TEST_P(RemoteEpisodeTest, OverTheWireEqualsInProcess) {
     for (size_t k = 0; k < local.steps.size(); ++k) {
       const StepRecord& w = wire->steps_log[k];
       const InProcessStep& l = local.steps[k];
-      SCOPED_TRACE(testing::Message() << "episode " << episode << " step " << k + 1);
+      SCOPED_TRACE(::testing::Message() << "episode " << episode << " step " << k + 1);
       EXPECT_EQ(w.step, static_cast<int>(k) + 1);
       ASSERT_EQ(w.action, l.action);
       EXPECT_EQ(w.reward, l.reward);

@@ -1,0 +1,82 @@
+#ifndef RBPLAN_TESTS_SUPPORT_SERVER_PROCESS_H_
+#define RBPLAN_TESTS_SUPPORT_SERVER_PROCESS_H_
+
+// The real rbplan-server binary as a child process, for the tests that talk
+// to it over loopback gRPC (tests/integration, tests/clients, tests/sim): on
+// 127.0.0.1 with the ports picked by the system (--port=0, --metrics-port=0),
+// found from the lines it prints. Stopped (SIGTERM, then SIGKILL) on
+// destruction if still running.
+
+#include <grpcpp/grpcpp.h>
+#include <sys/types.h>
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "absl/time/time.h"
+
+namespace rbplan::testing {
+
+class ServerProcess {
+ public:
+  // Runs the server with `--host=127.0.0.1 --port=0 --metrics-port=0
+  // --workers=2` and then `flags`, which therefore override the defaults
+  // (`--metrics-port=-1` turns metrics off), and waits at most
+  // `startup_timeout` for its "listening on HOST:PORT" line (and the
+  // "metrics on HOST:PORT" line when metrics are on). The binary is
+  // $RBPLAN_SERVER_BINARY when set, else the build's rbplan-server.
+  static absl::StatusOr<std::unique_ptr<ServerProcess>> Start(
+      const std::vector<std::string>& flags = {},
+      absl::Duration startup_timeout = absl::Seconds(30));
+  ~ServerProcess();
+
+  ServerProcess(const ServerProcess&) = delete;
+  ServerProcess& operator=(const ServerProcess&) = delete;
+
+  // The first line the server printed, "listening on HOST:PORT".
+  const std::string& first_line() const { return first_line_; }
+  // "127.0.0.1:PORT".
+  const std::string& address() const { return address_; }
+  // Empty when metrics are off.
+  const std::string& metrics_address() const { return metrics_address_; }
+  // -1 when metrics are off.
+  int metrics_port() const;
+  // A new insecure channel to address() (64 MiB receive limit).
+  std::shared_ptr<grpc::Channel> Channel() const;
+
+  // Sends `signal_number` unless the process has been reaped.
+  void Signal(int signal_number) const;
+  // SIGTERM, then the exit code (128 + signal when killed by one; nullopt
+  // when it does not exit within `timeout`). A clean shutdown is 0; a
+  // sanitizer report in the server makes it non-zero. Once the process has
+  // exited, returns its exit code again without signalling.
+  std::optional<int> Stop(absl::Duration timeout = absl::Seconds(60));
+  // The exit code once the process has exited, or nullopt after `timeout`.
+  std::optional<int> WaitForExit(absl::Duration timeout);
+
+ private:
+  ServerProcess(pid_t pid, int stdout_fd) : pid_(pid), stdout_fd_(stdout_fd) {}
+  // Reads the startup lines, then drains the rest of stdout in drain_.
+  absl::Status ReadStartupLines(bool metrics_on, absl::Duration timeout);
+
+  pid_t pid_;
+  int stdout_fd_;
+  std::optional<int> exit_code_;
+  std::string first_line_;
+  std::string address_;
+  std::string metrics_address_;
+  // Reads the server's stdout after the startup lines so that it never
+  // blocks on a full pipe; ends at EOF, when the server exits.
+  std::thread drain_;
+};
+
+// A client deadline `timeout` from now.
+void SetTimeout(grpc::ClientContext* context, absl::Duration timeout);
+
+}  // namespace rbplan::testing
+
+#endif  // RBPLAN_TESTS_SUPPORT_SERVER_PROCESS_H_
