@@ -89,6 +89,22 @@ for rate in 100 200 1000; do
       --output="$out/open_r$rate.json"
 done
 
+# Clients that need the answer within budget + 2 ms say so with their
+# deadline: budget + 7 ms, which the server's 5 ms --deadline-margin turns into
+# "end the search by budget + 2 ms after arrival" (docs/API.md, the budget
+# rule). A plan that queued then searches for what is left.
+for concurrency in 2 4 20; do
+  name=tight_c${concurrency}_s$((4 * concurrency))
+  floor $name
+  quiet $name "$load" "${common[@]}" --deadline-margin=7ms --concurrency=$concurrency \
+      --sessions=$((4 * concurrency)) --output="$out/$name.json"
+done
+for rate in 100 200 1000; do
+  floor tight_open_r$rate
+  quiet tight_open_r$rate "$load" "${common[@]}" --deadline-margin=7ms --concurrency=20 \
+      --sessions=80 --rate=$rate --output="$out/tight_open_r$rate.json"
+done
+
 # The overhead five times: its p50 moves by ~0.1 ms from run to run with the
 # machine's state, so the median of the runs is the figure.
 for run in 1 2 3 4 5; do
