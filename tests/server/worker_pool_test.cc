@@ -52,15 +52,19 @@ bool WaitUntilSpinning(const WorkerPool& pool) {
   return pool.spinning();
 }
 
+// Runs one task to its end, then waits until its worker, idle again, spins.
+bool RunOneTaskThenWaitUntilSpinning(WorkerPool& pool) {
+  testing::Notification done;
+  pool.Submit([&done] { done.Notify(); });
+  return done.WaitForNotificationWithTimeout(testing::kHangTimeout) && WaitUntilSpinning(pool);
+}
+
 TEST(WorkerPoolTest, IdleWorkerSpinsAndTakesTheNextTaskWithoutAWakeUp) {
   // A spin far longer than the test: it cannot time out under it. One
   // worker: with two, the one that is not spinning may still be on its way
   // to park and take the task first (harmless, but not what is counted).
   WorkerPool pool(1, absl::Hours(1));
-  testing::Notification first;
-  pool.Submit([&first] { first.Notify(); });
-  ASSERT_TRUE(first.WaitForNotificationWithTimeout(testing::kHangTimeout));
-  ASSERT_TRUE(WaitUntilSpinning(pool));
+  ASSERT_TRUE(RunOneTaskThenWaitUntilSpinning(pool));
   const int64_t taken_before = pool.tasks_taken_while_spinning();
   testing::Notification second;
   pool.Submit([&second] { second.Notify(); });
@@ -76,10 +80,7 @@ TEST(WorkerPoolTest, TasksSubmittedToASpinningWorkerStillRunInParallel) {
   // meanwhile must still reach the parked worker. Each task waits for the
   // other to start: run one after the other, they would never meet.
   WorkerPool pool(2, absl::Hours(1));
-  testing::Notification warmed;
-  pool.Submit([&warmed] { warmed.Notify(); });
-  ASSERT_TRUE(warmed.WaitForNotificationWithTimeout(testing::kHangTimeout));
-  ASSERT_TRUE(WaitUntilSpinning(pool));
+  ASSERT_TRUE(RunOneTaskThenWaitUntilSpinning(pool));
   std::atomic<int> started{0};
   testing::Notification both_started;
   std::atomic<int> met{0};
