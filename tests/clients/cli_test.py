@@ -18,6 +18,8 @@ import subprocess
 import sys
 from typing import List, Sequence, Tuple
 
+from script_checks import ScriptChecks
+
 
 def canonical_observation(x: float, y: float, heading: float) -> List[float]:
     """Noise-free range/bearing to the four default landmarks."""
@@ -30,11 +32,11 @@ def canonical_observation(x: float, y: float, heading: float) -> List[float]:
     return values
 
 
-class Cli:
+class Cli(ScriptChecks):
     def __init__(self, binary: str, server: str):
+        super().__init__()
         self.binary = binary
         self.server = server
-        self.passed = 0
 
     def run(self, *args: str, output: str = "json") -> Tuple[int, str, str]:
         command = [self.binary, f"--server={self.server}", f"--output={output}",
@@ -51,19 +53,6 @@ class Cli:
         except json.JSONDecodeError as error:
             self.fail(f"rbplan {' '.join(args)} printed no JSON ({error}): {out!r}")
             raise
-
-    def check(self, condition: bool, what: str) -> None:
-        if not condition:
-            self.fail(what)
-        self.passed += 1
-
-    def fail(self, what: str) -> None:
-        print(f"FAIL: {what}", flush=True)
-        print(f"{self.passed} passed, 1 failed", flush=True)
-        sys.exit(1)
-
-    def note(self, what: str) -> None:
-        print(f"ok {what}", flush=True)
 
 
 def main(argv: Sequence[str]) -> int:

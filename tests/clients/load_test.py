@@ -21,17 +21,19 @@ import sys
 import tempfile
 from typing import List, Sequence, Tuple
 
+from script_checks import ScriptChecks
+
 PERCENTILES = ("fastest", "p10", "p25", "p50", "p75", "p90", "p95", "p99", "p99_9", "slowest")
 # Small and quick: few particles and iterations, a short budget.
 COMMON = ("--particles=50", "--iterations=20", "--budget=50ms", "--deadline-margin=200ms",
           "--max-time=60s")
 
 
-class LoadTest:
+class LoadTest(ScriptChecks):
     def __init__(self, binary: str, server: str):
+        super().__init__()
         self.binary = binary
         self.server = server
-        self.passed = 0
 
     def run(self, *args: str, server: str = "") -> Tuple[int, str, str]:
         command = [self.binary, f"--server={server or self.server}", *args]
@@ -49,19 +51,6 @@ class LoadTest:
             self.check(out == "", f"--output given, yet stdout has {out!r}")
             with open(path, encoding="utf-8") as file:
                 return json.load(file)
-
-    def check(self, condition: bool, what: str) -> None:
-        if not condition:
-            self.fail(what)
-        self.passed += 1
-
-    def fail(self, what: str) -> None:
-        print(f"FAIL: {what}", flush=True)
-        print(f"{self.passed} passed, 1 failed", flush=True)
-        sys.exit(1)
-
-    def note(self, what: str) -> None:
-        print(f"ok {what}", flush=True)
 
     def check_report(self, report: dict, calls: int, what: str) -> None:
         self.check(report["tool"] == "rbplan-load", f"{what}: tool")
