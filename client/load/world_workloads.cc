@@ -65,19 +65,20 @@ class Episode {
   int next_action_ = 0;
 };
 
-// Step mode: UpdateBelief, then Plan from the new belief, as a robot driven
-// by unary calls does each control period.
-class StepWorkload final : public SessionWorkload {
+// What the step and run modes share: each session plays one episode of the
+// true world at a time, a step per call; a session the server lost is
+// created again, and an ended episode is followed by the next one on a fresh
+// session (a new episode needs a fresh belief).
+class EpisodeWorkload : public SessionWorkload {
  public:
-  StepWorkload(const WorkloadContext& context, int index) : SessionWorkload(context, index) {}
-
-  absl::Status Prepare(CallRecorder* maintenance) override {
+  absl::Status Prepare(CallRecorder* maintenance) final {
     if (lost_) {
+      LeaveSession(/*lost=*/true);
       if (absl::Status created = CreateRemoteSession(maintenance); !created.ok()) return created;
       episode_started_ = false;
     }
     if (episode_started_ && episode_.over()) {
-      // A new episode needs a fresh belief: a new session.
+      LeaveSession(/*lost=*/false);
       DeleteRemoteSession(maintenance).IgnoreError();
       ++episode_number_;
       ++episodes_restarted_;
@@ -91,11 +92,37 @@ class StepWorkload final : public SessionWorkload {
       }
       episode_started_ = true;
     }
+    if (absl::Status ready = ReadyToStep(maintenance); !ready.ok()) return ready;
     absl::StatusOr<const Episode::Step*> next = episode_.Next();
     if (!next.ok()) return next.status();
     next_ = *next;
     return absl::OkStatus();
   }
+
+ protected:
+  using SessionWorkload::SessionWorkload;
+
+  // Before the session is replaced: `lost` when the server no longer has it.
+  virtual void LeaveSession(bool lost) { static_cast<void>(lost); }
+  // Once the session and its episode are ready, before the step is taken.
+  virtual absl::Status ReadyToStep(CallRecorder* maintenance) {
+    static_cast<void>(maintenance);
+    return absl::OkStatus();
+  }
+
+  Episode episode_;
+  // The step the next Call sends.
+  const Episode::Step* next_ = nullptr;
+
+ private:
+  bool episode_started_ = false;
+};
+
+// Step mode: UpdateBelief, then Plan from the new belief, as a robot driven
+// by unary calls does each control period.
+class StepWorkload final : public EpisodeWorkload {
+ public:
+  StepWorkload(const WorkloadContext& context, int index) : EpisodeWorkload(context, index) {}
 
   absl::Status Call(CallRecorder* recorder) override {
     int64_t start = MonotonicNanos();
@@ -120,49 +147,14 @@ class StepWorkload final : public SessionWorkload {
     RecordPlanStatistics(response->statistics(), latency, recorder);
     return absl::OkStatus();
   }
-
- private:
-  Episode episode_;
-  bool episode_started_ = false;
-  const Episode::Step* next_ = nullptr;
 };
 
 // Run mode: the control loop on one stream per session. Streams have one
 // deadline for their whole life (here the end of --max-time), so the server's admission
 // control never refuses a stream step for load: it queues it.
-class RunWorkload final : public SessionWorkload {
+class RunWorkload final : public EpisodeWorkload {
  public:
-  RunWorkload(const WorkloadContext& context, int index) : SessionWorkload(context, index) {}
-
-  absl::Status Prepare(CallRecorder* maintenance) override {
-    if (lost_) {
-      stream_.reset();
-      if (absl::Status created = CreateRemoteSession(maintenance); !created.ok()) return created;
-      episode_started_ = false;
-    }
-    if (episode_started_ && episode_.over()) {
-      CloseStream();
-      DeleteRemoteSession(maintenance).IgnoreError();
-      ++episode_number_;
-      ++episodes_restarted_;
-      if (absl::Status created = CreateRemoteSession(maintenance); !created.ok()) return created;
-      episode_started_ = false;
-    }
-    if (!episode_started_) {
-      if (absl::Status started = episode_.Start(EpisodeSeed(context_.options->world_seed));
-          !started.ok()) {
-        return started;
-      }
-      episode_started_ = true;
-    }
-    if (stream_ == nullptr) {
-      if (absl::Status opened = OpenStream(maintenance); !opened.ok()) return opened;
-    }
-    absl::StatusOr<const Episode::Step*> next = episode_.Next();
-    if (!next.ok()) return next.status();
-    next_ = *next;
-    return absl::OkStatus();
-  }
+  RunWorkload(const WorkloadContext& context, int index) : EpisodeWorkload(context, index) {}
 
   absl::Status Call(CallRecorder* recorder) override {
     rbplan::v1::RunStep step;
@@ -196,6 +188,20 @@ class RunWorkload final : public SessionWorkload {
   }
 
  private:
+  // A lost session took its stream with it; an ended episode's stream is
+  // closed properly.
+  void LeaveSession(bool lost) override {
+    if (lost) {
+      stream_.reset();
+    } else {
+      CloseStream();
+    }
+  }
+
+  absl::Status ReadyToStep(CallRecorder* maintenance) override {
+    return stream_ == nullptr ? OpenStream(maintenance) : absl::OkStatus();
+  }
+
   absl::Status OpenStream(CallRecorder* maintenance) {
     rbplan::v1::RunStart start;
     start.set_name(name_);
@@ -225,10 +231,7 @@ class RunWorkload final : public SessionWorkload {
     stream_.reset();
   }
 
-  Episode episode_;
-  bool episode_started_ = false;
   std::unique_ptr<client::RunStream> stream_;
-  const Episode::Step* next_ = nullptr;
 };
 
 }  // namespace
