@@ -255,12 +255,16 @@ end "rbplan-sim"
 # --- rbplan-load --------------------------------------------------------------
 # Short closed-loop runs at concurrency 2 (the cores) in each mode: every
 # call must succeed; the latencies are reported, not judged (the machine is
-# shared, DESIGN §5's p99 target is a benchmark, not a test).
+# shared, DESIGN §5's p99 target is a benchmark, not a test). So the calls'
+# deadlines are generous (budget + 10 s): on this virtual machine the host
+# stalls a vCPU for up to tens of milliseconds now and then, which the default
+# budget + 10 ms deadline would turn into a DEADLINE_EXCEEDED now and then.
 begin "rbplan-load"
 load_checks() {  # MODE CALLS
   local report
   report=$("$engine" exec "$name" rbplan-load --server="127.0.0.1:$port" --mode="$1" \
-    --concurrency=2 --calls="$2" --budget=20ms --format=json --max_time=60s) || {
+    --concurrency=2 --calls="$2" --budget=20ms --deadline-margin=10s --format=json \
+    --max_time=60s) || {
     echo "  rbplan-load --mode=$1 exited with $?"
     return 1
   }
