@@ -26,7 +26,7 @@ namespace rbplan::client {
 namespace {
 
 using ::rbplan::client_tests::CanonicalObservation;
-using ::rbplan::testing::ServerProcess;
+using ::rbplan::testing::SuiteServer;
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
 
@@ -39,19 +39,11 @@ std::vector<double> StartObservation() { return CanonicalObservation(-10.0, -10.
 class ClientLibraryTest : public ::testing::Test {
  protected:
   // One server for the suite: starting one per test would only add seconds.
-  static void SetUpTestSuite() {
-    absl::StatusOr<std::unique_ptr<ServerProcess>> server =
-        ServerProcess::Start({"--metrics-port=-1"});
-    ASSERT_TRUE(server.ok()) << server.status();
-    server_ = server->release();
-  }
-  static void TearDownTestSuite() {
-    delete server_;
-    server_ = nullptr;
-  }
+  static void SetUpTestSuite() { server_.Start({"--metrics-port=-1"}); }
+  static void TearDownTestSuite() { server_.Stop(); }
 
   void SetUp() override {
-    ASSERT_NE(server_, nullptr) << "the server did not start";
+    ASSERT_NE(server_.get(), nullptr) << "the server did not start";
     ClientOptions options;
     options.target = server_->address();
     options.default_deadline = absl::Seconds(20);
@@ -74,11 +66,11 @@ class ClientLibraryTest : public ::testing::Test {
     return session.ok() ? *session : rbplan::v1::Session();
   }
 
-  static ServerProcess* server_;
+  static SuiteServer server_;
   std::unique_ptr<PlanningClient> client_;
 };
 
-ServerProcess* ClientLibraryTest::server_ = nullptr;
+SuiteServer ClientLibraryTest::server_;
 
 TEST_F(ClientLibraryTest, HealthIsServing) {
   absl::StatusOr<grpc::health::v1::HealthCheckResponse::ServingStatus> status =

@@ -18,23 +18,10 @@ using RunStream = grpc::ClientReaderWriter<v1::RunRequest, v1::RunResponse>;
 
 class RunStreamTest : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    absl::StatusOr<std::unique_ptr<ServerProcess>> started =
-        ServerProcess::Start({"--metrics-port=-1"});
-    ASSERT_TRUE(started.ok()) << started.status();
-    server_ = std::move(*started).release();
-  }
-  static void TearDownTestSuite() {
-    // A clean exit code: under scripts/asan.sh a leak or a sanitizer report
-    // in the server fails the suite here.
-    if (server_ != nullptr) {
-      EXPECT_EQ(server_->Stop(), 0);
-    }
-    delete server_;
-    server_ = nullptr;
-  }
+  static void SetUpTestSuite() { server_.Start({"--metrics-port=-1"}); }
+  static void TearDownTestSuite() { server_.Stop(); }
   void SetUp() override {
-    ASSERT_NE(server_, nullptr);
+    ASSERT_NE(server_.get(), nullptr);
     client_ = std::make_unique<PlanningClient>(server_->Channel());
   }
 
@@ -71,11 +58,11 @@ class RunStreamTest : public ::testing::Test {
     return request;
   }
 
-  static ServerProcess* server_;
+  static SuiteServer server_;
   std::unique_ptr<PlanningClient> client_;
 };
 
-ServerProcess* RunStreamTest::server_ = nullptr;
+SuiteServer RunStreamTest::server_;
 
 TEST_F(RunStreamTest, SeveralStepsOnOneStreamThenAttachAgain) {
   std::unique_ptr<Stream> run = Open();

@@ -25,31 +25,18 @@ using google::protobuf::util::MessageDifferencer;
 
 class SessionLifecycleTest : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    absl::StatusOr<std::unique_ptr<ServerProcess>> started =
-        ServerProcess::Start({"--max-particles=5000", "--metrics-port=-1"});
-    ASSERT_TRUE(started.ok()) << started.status();
-    server_ = std::move(*started).release();
-  }
-  static void TearDownTestSuite() {
-    // A clean exit code: under scripts/asan.sh a leak or a sanitizer report
-    // in the server fails the suite here.
-    if (server_ != nullptr) {
-      EXPECT_EQ(server_->Stop(), 0);
-    }
-    delete server_;
-    server_ = nullptr;
-  }
+  static void SetUpTestSuite() { server_.Start({"--max-particles=5000", "--metrics-port=-1"}); }
+  static void TearDownTestSuite() { server_.Stop(); }
   void SetUp() override {
-    ASSERT_NE(server_, nullptr);
+    ASSERT_NE(server_.get(), nullptr);
     client_ = std::make_unique<PlanningClient>(server_->Channel());
   }
 
-  static ServerProcess* server_;
+  static SuiteServer server_;
   std::unique_ptr<PlanningClient> client_;
 };
 
-ServerProcess* SessionLifecycleTest::server_ = nullptr;
+SuiteServer SessionLifecycleTest::server_;
 
 TEST_F(SessionLifecycleTest, CreateUpdatePlanGetBeliefDelete) {
   const std::string name = client_->MustCreate(SmallConfig(3));

@@ -28,10 +28,8 @@ namespace {
 class RemoteEpisodeTest : public ::testing::TestWithParam<SimMode> {
  protected:
   static void SetUpTestSuite() {
-    absl::StatusOr<std::unique_ptr<rbplan::testing::ServerProcess>> server =
-        rbplan::testing::ServerProcess::Start({"--metrics-port=-1"});
-    ASSERT_TRUE(server.ok()) << server.status();
-    server_ = server->release();
+    server_.Start({"--metrics-port=-1"});
+    ASSERT_NE(server_.get(), nullptr);
     client::ClientOptions options;
     options.target = server_->address();
     absl::StatusOr<std::unique_ptr<client::PlanningClient>> client =
@@ -43,12 +41,11 @@ class RemoteEpisodeTest : public ::testing::TestWithParam<SimMode> {
   static void TearDownTestSuite() {
     delete client_;
     client_ = nullptr;
-    delete server_;
-    server_ = nullptr;
+    server_.Stop();
   }
 
   void SetUp() override {
-    ASSERT_NE(server_, nullptr);
+    ASSERT_NE(server_.get(), nullptr);
     ASSERT_NE(client_, nullptr);
   }
 
@@ -76,11 +73,11 @@ class RemoteEpisodeTest : public ::testing::TestWithParam<SimMode> {
         << sessions->size() << " sessions left, first " << (*sessions)[0].name();
   }
 
-  static rbplan::testing::ServerProcess* server_;
+  static rbplan::testing::SuiteServer server_;
   static client::PlanningClient* client_;
 };
 
-rbplan::testing::ServerProcess* RemoteEpisodeTest::server_ = nullptr;
+rbplan::testing::SuiteServer RemoteEpisodeTest::server_;
 client::PlanningClient* RemoteEpisodeTest::client_ = nullptr;
 
 // The reference: core's PlanningAgent and the world in one process, stepped

@@ -6,8 +6,8 @@ endif()
 
 add_library(rbplan_test_server_process STATIC server_process.cc)
 target_include_directories(rbplan_test_server_process PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(rbplan_test_server_process PUBLIC gRPC::grpc++ absl::status absl::statusor
-                      absl::strings absl::time)
+target_link_libraries(rbplan_test_server_process PUBLIC gRPC::grpc++ GTest::gtest absl::status
+                      absl::statusor absl::strings absl::time)
 # The build's server; $RBPLAN_SERVER_BINARY overrides it at run time.
 target_compile_definitions(rbplan_test_server_process
                            PRIVATE RBPLAN_SERVER_BINARY="$<TARGET_FILE:rbplan-server>")

@@ -1,5 +1,7 @@
 #include "tests/support/server_process.h"
 
+#include <gtest/gtest.h>
+
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -217,6 +219,19 @@ std::optional<int> ServerProcess::WaitForExit(absl::Duration timeout) {
 
 void SetTimeout(grpc::ClientContext* context, absl::Duration timeout) {
   context->set_deadline(absl::ToChronoTime(absl::Now() + timeout));
+}
+
+void SuiteServer::Start(const std::vector<std::string>& flags) {
+  absl::StatusOr<std::unique_ptr<ServerProcess>> started = ServerProcess::Start(flags);
+  ASSERT_TRUE(started.ok()) << started.status();
+  server_ = *std::move(started);
+}
+
+void SuiteServer::Stop() {
+  if (server_ != nullptr) {
+    EXPECT_EQ(server_->Stop(), 0);
+  }
+  server_.reset();
 }
 
 }  // namespace rbplan::testing

@@ -74,6 +74,22 @@ class ServerProcess {
   std::thread drain_;
 };
 
+// The one server a test suite shares (a process launch per suite, not per
+// test): Start() from SetUpTestSuite, Stop() from TearDownTestSuite. Stop()
+// expects a clean exit code, so that a leak or a sanitizer report in the
+// server (scripts/asan.sh) fails the suite.
+class SuiteServer {
+ public:
+  // A failure to start is a test failure; get() then stays null.
+  void Start(const std::vector<std::string>& flags);
+  void Stop();
+  ServerProcess* get() const { return server_.get(); }
+  ServerProcess* operator->() const { return server_.get(); }
+
+ private:
+  std::unique_ptr<ServerProcess> server_;
+};
+
 // A client deadline `timeout` from now.
 void SetTimeout(grpc::ClientContext* context, absl::Duration timeout);
 
