@@ -37,7 +37,18 @@ Planner<LocalizationModel> MakePlanner(const std::shared_ptr<const LocalizationM
                                              std::make_shared<QuadratureRuleCache>());
 }
 
-void ReportIterations(benchmark::State& state, int64_t iterations) {
+// The timed loop of every benchmark here: `plan(seed)` with a new seed per
+// plan (so that no two plans are the same search), and the tree iterations
+// counted as a rate.
+template <typename PlanWithSeed>
+void TimePlans(benchmark::State& state, const PlanWithSeed& plan) {
+  uint64_t seed = 0;
+  int64_t iterations = 0;
+  for (auto _ : state) {
+    absl::StatusOr<PlanResult> result = plan(++seed);
+    iterations += result->iterations;
+    benchmark::DoNotOptimize(result->best_action);
+  }
   state.counters["tree_iterations/s"] =
       benchmark::Counter(static_cast<double>(iterations), benchmark::Counter::kIsRate);
 }
@@ -55,15 +66,10 @@ void BM_RbPomcpowPlan(benchmark::State& state) {
   const auto filter = *RbParticleFilter<LocalizationModel>::Create(model, filter_options, 1);
   PlannerBudget budget;
   budget.max_iterations = 50;
-  uint64_t seed = 0;
-  int64_t iterations = 0;
-  for (auto _ : state) {
-    absl::StatusOr<PlanResult> plan = planner.PlanFromRb(filter.particles(), filter.weights(),
-                                                         filter_options.ukf, budget, ++seed, -1);
-    iterations += plan->iterations;
-    benchmark::DoNotOptimize(plan->best_action);
-  }
-  ReportIterations(state, iterations);
+  TimePlans(state, [&](uint64_t seed) {
+    return planner.PlanFromRb(filter.particles(), filter.weights(), filter_options.ukf, budget,
+                              seed, -1);
+  });
 }
 BENCHMARK(BM_RbPomcpowPlan)
     ->ArgNames({"q", "threads"})
@@ -82,15 +88,9 @@ void BM_PomcpowPlan(benchmark::State& state) {
   const auto filter = *SirParticleFilter<LocalizationModel>::Create(model, filter_options, 1);
   PlannerBudget budget;
   budget.max_iterations = state.range(0);
-  uint64_t seed = 0;
-  int64_t iterations = 0;
-  for (auto _ : state) {
-    absl::StatusOr<PlanResult> plan =
-        planner.PlanFromStates(filter.particles(), filter.weights(), budget, ++seed, -1);
-    iterations += plan->iterations;
-    benchmark::DoNotOptimize(plan->best_action);
-  }
-  ReportIterations(state, iterations);
+  TimePlans(state, [&](uint64_t seed) {
+    return planner.PlanFromStates(filter.particles(), filter.weights(), budget, seed, -1);
+  });
 }
 BENCHMARK(BM_PomcpowPlan)
     ->ArgNames({"iterations", "threads"})
@@ -109,15 +109,10 @@ void BM_PomcpowRbSampledPlan(benchmark::State& state) {
   const auto filter = *RbParticleFilter<LocalizationModel>::Create(model, filter_options, 1);
   PlannerBudget budget;
   budget.max_iterations = state.range(0);
-  uint64_t seed = 0;
-  int64_t iterations = 0;
-  for (auto _ : state) {
-    absl::StatusOr<PlanResult> plan = planner.PlanFromRb(filter.particles(), filter.weights(),
-                                                         filter_options.ukf, budget, ++seed, -1);
-    iterations += plan->iterations;
-    benchmark::DoNotOptimize(plan->best_action);
-  }
-  ReportIterations(state, iterations);
+  TimePlans(state, [&](uint64_t seed) {
+    return planner.PlanFromRb(filter.particles(), filter.weights(), filter_options.ukf, budget,
+                              seed, -1);
+  });
 }
 BENCHMARK(BM_PomcpowRbSampledPlan)
     ->ArgNames({"iterations", "threads"})
