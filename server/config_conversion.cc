@@ -74,13 +74,67 @@ absl::Status ReadPoint(const v1::Point& point, const FieldPath& path, Eigen::Vec
   return absl::OkStatus();
 }
 
+// Unset fields keep *out's values.
 absl::Status ReadDisc(const v1::Disc& disc, const FieldPath& path, Disc* out) {
   if (disc.has_center()) {
     if (absl::Status s = ReadPoint(disc.center(), path / "center", &out->center); !s.ok()) {
       return s;
     }
   }
-  if (disc.has_radius()) out->radius = disc.radius();
+  if (disc.has_radius()) {
+    if (!(disc.radius() >= 0.0) || !std::isfinite(disc.radius())) {
+      return (path / "radius")
+          .Invalid(absl::StrCat("must be a finite number >= 0, got ", disc.radius()));
+    }
+    out->radius = disc.radius();
+  }
+  return absl::OkStatus();
+}
+
+// `obstacles`, the deprecated single `obstacle` and `no_obstacles` → the
+// obstacle list (scenario.proto says which combinations mean what). Each
+// disc's unset fields take the canonical obstacle's values.
+absl::Status ReadObstacles(const v1::LocalizationScenario& in, const FieldPath& path,
+                           LocalizationOptions* out) {
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
+  const bool has_deprecated = in.has_obstacle();
+  const v1::Disc& deprecated = in.obstacle();
+#pragma GCC diagnostic pop
+  const int count = in.obstacles_size();
+  if (has_deprecated && count > 0) {
+    return (path / "obstacle")
+        .Invalid("deprecated, and obstacles is set too: set only obstacles");
+  }
+  if (in.no_obstacles() && (count > 0 || has_deprecated)) {
+    return (path / "no_obstacles")
+        .Invalid(count > 0 ? absl::StrCat("is true, but obstacles lists ", count, " discs")
+                           : std::string("is true, but the deprecated obstacle is set"));
+  }
+  if (count > LocalizationOptions::kMaxObstacles) {
+    return (path / "obstacles")
+        .Invalid(absl::StrCat("at most ", LocalizationOptions::kMaxObstacles,
+                              " obstacles are supported, got ", count));
+  }
+  const Disc canonical = LocalizationOptions::DefaultObstacles().front();
+  if (in.no_obstacles()) {
+    out->obstacles.clear();
+  } else if (has_deprecated) {
+    Disc disc = canonical;
+    if (absl::Status s = ReadDisc(deprecated, path / "obstacle", &disc); !s.ok()) return s;
+    out->obstacles = {disc};
+  } else if (count > 0) {
+    out->obstacles.clear();
+    for (int i = 0; i < count; ++i) {
+      Disc disc = canonical;
+      if (absl::Status s =
+              ReadDisc(in.obstacles(i), path / absl::StrCat("obstacles[", i, "]"), &disc);
+          !s.ok()) {
+        return s;
+      }
+      out->obstacles.push_back(disc);
+    }
+  }
   return absl::OkStatus();
 }
 
@@ -132,12 +186,9 @@ absl::Status ReadLocalization(const v1::LocalizationScenario& in, const FieldPat
     if (absl::Status s = ReadDisc(in.goal(), path / "goal", &out->goal); !s.ok()) return s;
   }
   if (in.has_goal_reward()) out->goal_reward = in.goal_reward();
-  if (in.has_obstacle()) {
-    if (absl::Status s = ReadDisc(in.obstacle(), path / "obstacle", &out->obstacle); !s.ok()) {
-      return s;
-    }
-  }
+  if (absl::Status s = ReadObstacles(in, path, out); !s.ok()) return s;
   if (in.has_obstacle_reward()) out->obstacle_reward = in.obstacle_reward();
+  if (in.has_guidance_clearance()) out->guidance_clearance = in.guidance_clearance();
   if (in.has_state_cost()) {
     const v1::StateCost& cost = in.state_cost();
     if (cost.has_xi()) out->state_cost(0) = cost.xi();
@@ -234,6 +285,15 @@ absl::Status ReadFilter(const v1::FilterConfig& in, const SessionLimits& limits,
       if (ukf.has_beta()) rbpf.ukf.beta = ukf.beta();
       if (ukf.has_kappa()) rbpf.ukf.kappa = ukf.kappa();
       if (ukf.has_min_eigenvalue()) rbpf.ukf.min_eigenvalue = ukf.min_eigenvalue();
+      if (ukf.has_max_relinearizations()) {
+        rbpf.ukf.max_relinearizations = ukf.max_relinearizations();
+      }
+      if (ukf.has_relinearization_trigger()) {
+        rbpf.ukf.relinearization_trigger = ukf.relinearization_trigger();
+      }
+      if (ukf.has_relinearization_tolerance()) {
+        rbpf.ukf.relinearization_tolerance = ukf.relinearization_tolerance();
+      }
     }
     if (in.has_recovery_covariance_inflation()) {
       rbpf.recovery_covariance_inflation = in.recovery_covariance_inflation();

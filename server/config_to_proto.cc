@@ -40,8 +40,12 @@ v1::LocalizationScenario LocalizationToProto(const LocalizationOptions& in) {
   out.set_process_noise_floor(in.process_noise_floor);
   *out.mutable_goal() = DiscToProto(in.goal);
   out.set_goal_reward(in.goal_reward);
-  *out.mutable_obstacle() = DiscToProto(in.obstacle);
+  // Always the list, never the deprecated single `obstacle`; an empty list
+  // must say so, as an unset one means the canonical obstacle.
+  for (const Disc& obstacle : in.obstacles) *out.add_obstacles() = DiscToProto(obstacle);
+  out.set_no_obstacles(in.obstacles.empty());
   out.set_obstacle_reward(in.obstacle_reward);
+  out.set_guidance_clearance(in.guidance_clearance);
   out.mutable_state_cost()->set_xi(in.state_cost(0));
   out.mutable_state_cost()->set_eta(in.state_cost(1));
   out.mutable_state_cost()->set_theta(in.state_cost(2));
@@ -84,6 +88,9 @@ v1::FilterConfig FilterToProto(const AgentConfig& in) {
     out.mutable_ukf()->set_beta(in.rbpf.ukf.beta);
     out.mutable_ukf()->set_kappa(in.rbpf.ukf.kappa);
     out.mutable_ukf()->set_min_eigenvalue(in.rbpf.ukf.min_eigenvalue);
+    out.mutable_ukf()->set_max_relinearizations(in.rbpf.ukf.max_relinearizations);
+    out.mutable_ukf()->set_relinearization_trigger(in.rbpf.ukf.relinearization_trigger);
+    out.mutable_ukf()->set_relinearization_tolerance(in.rbpf.ukf.relinearization_tolerance);
     out.set_recovery_covariance_inflation(in.rbpf.recovery_covariance_inflation);
   } else {
     out.set_kind(v1::FILTER_KIND_SIRPF);

@@ -18,13 +18,64 @@ absl::Status ReadPoint(const rbplan::v1::Point& point, const std::string& field,
   return absl::OkStatus();
 }
 
+// Unset fields keep *out's values.
 absl::Status ReadDisc(const rbplan::v1::Disc& disc, const std::string& field, Disc* out) {
   if (disc.has_center()) {
     if (absl::Status s = ReadPoint(disc.center(), field + ".center", &out->center); !s.ok()) {
       return s;
     }
   }
-  if (disc.has_radius()) out->radius = disc.radius();
+  if (disc.has_radius()) {
+    if (!(disc.radius() >= 0.0) || !std::isfinite(disc.radius())) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("localization.", field, ".radius: must be a finite number >= 0"));
+    }
+    out->radius = disc.radius();
+  }
+  return absl::OkStatus();
+}
+
+// `obstacles`, the deprecated single `obstacle` and `no_obstacles`, as the
+// server reads them (scenario.proto): each disc's unset fields take the
+// canonical obstacle's values; contradicting fields are refused.
+absl::Status ReadObstacles(const rbplan::v1::LocalizationScenario& in, LocalizationOptions* out) {
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
+  const bool has_deprecated = in.has_obstacle();
+  const rbplan::v1::Disc& deprecated = in.obstacle();
+#pragma GCC diagnostic pop
+  const int count = in.obstacles_size();
+  if (has_deprecated && count > 0) {
+    return absl::InvalidArgumentError(
+        "localization.obstacle: deprecated, and obstacles is set too: set only obstacles");
+  }
+  if (in.no_obstacles() && (count > 0 || has_deprecated)) {
+    return absl::InvalidArgumentError(
+        "localization.no_obstacles: is true, but obstacles (or obstacle) is set");
+  }
+  if (count > LocalizationOptions::kMaxObstacles) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("localization.obstacles: at most ", LocalizationOptions::kMaxObstacles,
+                     " obstacles are supported, got ", count));
+  }
+  const Disc canonical = LocalizationOptions::DefaultObstacles().front();
+  if (in.no_obstacles()) {
+    out->obstacles.clear();
+  } else if (has_deprecated) {
+    Disc disc = canonical;
+    if (absl::Status s = ReadDisc(deprecated, "obstacle", &disc); !s.ok()) return s;
+    out->obstacles = {disc};
+  } else if (count > 0) {
+    out->obstacles.clear();
+    for (int i = 0; i < count; ++i) {
+      Disc disc = canonical;
+      if (absl::Status s = ReadDisc(in.obstacles(i), absl::StrCat("obstacles[", i, "]"), &disc);
+          !s.ok()) {
+        return s;
+      }
+      out->obstacles.push_back(disc);
+    }
+  }
   return absl::OkStatus();
 }
 
@@ -76,10 +127,9 @@ absl::StatusOr<LocalizationOptions> ScenarioFromProto(const rbplan::v1::Localiza
     if (absl::Status s = ReadDisc(in.goal(), "goal", &out.goal); !s.ok()) return s;
   }
   if (in.has_goal_reward()) out.goal_reward = in.goal_reward();
-  if (in.has_obstacle()) {
-    if (absl::Status s = ReadDisc(in.obstacle(), "obstacle", &out.obstacle); !s.ok()) return s;
-  }
+  if (absl::Status s = ReadObstacles(in, &out); !s.ok()) return s;
   if (in.has_obstacle_reward()) out.obstacle_reward = in.obstacle_reward();
+  if (in.has_guidance_clearance()) out.guidance_clearance = in.guidance_clearance();
   if (in.has_state_cost()) {
     const rbplan::v1::StateCost& cost = in.state_cost();
     if (cost.has_xi()) out.state_cost(0) = cost.xi();

@@ -56,8 +56,8 @@ absl::StatusOr<WorldStep> LocalizationWorld::Step(int action) {
   step.observation.assign(observation.data(), observation.data() + observation.size());
   step.reward = outcome.reward;
   if (outcome.terminal) {
-    // Which disc ended it (EvaluateStep tests the obstacle first).
-    step.outcome = model_->options().obstacle.Contains(LocalizationModel::AlphaPart(state_))
+    // Which disc ended it (EvaluateStep tests the obstacles first).
+    step.outcome = model_->options().InObstacle(LocalizationModel::AlphaPart(state_))
                        ? EpisodeOutcome::kObstacle
                        : EpisodeOutcome::kGoal;
   } else if (steps_ >= model_->max_steps()) {

@@ -52,7 +52,7 @@ EpisodeSummary RunEpisode(const std::shared_ptr<const LocalizationModel>& model,
     summary.steps = step + 1;
     if (outcome.terminal) {
       summary.end =
-          model->options().obstacle.Contains(position) ? EpisodeEnd::kObstacle : EpisodeEnd::kGoal;
+          model->options().InObstacle(position) ? EpisodeEnd::kObstacle : EpisodeEnd::kGoal;
       break;
     }
     const ObservationVector observation = model->SampleObservation(state, world);

@@ -26,7 +26,7 @@ constexpr int kForwardLeft = 4;  // (v, ω) = (1, π/8) in the default action li
 LocalizationModel QuadraticRewardModel() {
   LocalizationOptions options;
   options.goal.radius = 0.0;
-  options.obstacle.radius = 0.0;
+  options.obstacles.clear();
   absl::StatusOr<LocalizationModel> model = LocalizationModel::Create(options);
   EXPECT_TRUE(model.ok()) << model.status();
   return *model;
@@ -142,7 +142,7 @@ TEST(ExpectedTransitionTest, ExpectedObservationAveragesBearingsAcrossTheBranchC
   LocalizationOptions options;
   options.landmarks = {Eigen::Vector2d(-10.0, 0.0)};
   options.goal.radius = 0.0;
-  options.obstacle.radius = 0.0;
+  options.obstacles.clear();
   absl::StatusOr<LocalizationModel> model = LocalizationModel::Create(options);
   ASSERT_TRUE(model.ok()) << model.status();
   RbParticle<LocalizationModel> particle;
@@ -170,7 +170,7 @@ TEST(ExpectedTransitionTest, ExpectedObservationAveragesBearingsAcrossTheBranchC
 TEST(ExpectedTransitionTest, CertainTerminationGivesProbabilityOneAndTheTerminalReward) {
   LocalizationOptions options;
   options.goal.radius = 1000.0;  // every reachable point is in the goal
-  options.obstacle.radius = 0.0;
+  options.obstacles.clear();
   absl::StatusOr<LocalizationModel> model = LocalizationModel::Create(options);
   ASSERT_TRUE(model.ok()) << model.status();
   const RbParticle<LocalizationModel> particle = SomeParticle();
@@ -194,7 +194,7 @@ TEST(ExpectedTransitionTest, PartialTerminationIsTheProbabilityMassInTheDisc) {
   LocalizationOptions options;
   options.goal.center = particle.mean;                   // v = 0 below: μ' = μ
   options.goal.radius = std::sqrt(2.0 * std::log(2.0));  // half the mass inside
-  options.obstacle.radius = 0.0;
+  options.obstacles.clear();
   absl::StatusOr<LocalizationModel> model = LocalizationModel::Create(options);
   ASSERT_TRUE(model.ok()) << model.status();
   QuadratureRuleCache cache;

@@ -10,6 +10,7 @@
 #include <memory>
 #include <numeric>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "core/agent/planning_agent.h"
@@ -263,18 +264,67 @@ TEST_F(SessionLifecycleTest, BadConfigsAreInvalidArgumentNamingTheField) {
   v1::SessionConfig mismatch;
   mismatch.mutable_filter()->set_kind(v1::FILTER_KIND_SIRPF);
   mismatch.mutable_planner()->set_algorithm(v1::PLANNER_ALGORITHM_RB_POMCP);
+  v1::SessionConfig bad_obstacle;
+  for (int i = 0; i < 3; ++i) bad_obstacle.mutable_localization()->add_obstacles();
+  bad_obstacle.mutable_localization()->mutable_obstacles(2)->set_radius(-1.0);
+  v1::SessionConfig both_obstacles;
+  both_obstacles.mutable_localization()->add_obstacles();
+  both_obstacles.mutable_localization()->set_no_obstacles(true);
   for (const Case& c : std::vector<Case>{
            {"particles over cap", over_cap,
             "session_config.filter.particles: must be <= 5000 (server --max-particles)"},
            {"NaN dt", nan_dt, "session_config.localization.dt"},
            {"unknown enum", bad_enum, "session_config.planner.rollout_policy"},
-           {"planner needs RBPF", mismatch, "session_config.planner.algorithm"}}) {
+           {"planner needs RBPF", mismatch, "session_config.planner.algorithm"},
+           {"negative obstacle radius", bad_obstacle,
+            "session_config.localization.obstacles[2].radius:"},
+           {"no_obstacles with a list", both_obstacles,
+            "session_config.localization.no_obstacles:"}}) {
     v1::Session session;
     const grpc::Status status = client_->Create(c.config, &session);
     EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << c.what;
     EXPECT_EQ(status.error_message().rfind(c.message_start, 0), 0u)
         << c.what << ": \"" << status.error_message() << "\"";
   }
+}
+
+// Several obstacle discs over the wire: Session.config reports them in the
+// list, never in the deprecated field, and a session plans in the map.
+TEST_F(SessionLifecycleTest, SeveralObstaclesAreKeptAndReportedAsAList) {
+  v1::SessionConfig config = SmallConfig(12);
+  v1::LocalizationScenario* scenario = config.mutable_localization();
+  for (const auto& [x, y, radius] : {std::tuple{-5.0, -5.0, 1.5}, std::tuple{-8.0, -2.0, 0.75},
+                                     std::tuple{2.0, -6.0, 1.0}}) {
+    v1::Disc* disc = scenario->add_obstacles();
+    disc->mutable_center()->set_x(x);
+    disc->mutable_center()->set_y(y);
+    disc->set_radius(radius);
+  }
+  v1::Session session;
+  ASSERT_TRUE(client_->Create(config, &session).ok());
+  const v1::LocalizationScenario& resolved = session.config().localization();
+  ASSERT_EQ(resolved.obstacles_size(), 3);
+  EXPECT_EQ(resolved.obstacles(1).center().x(), -8.0);
+  EXPECT_EQ(resolved.obstacles(1).center().y(), -2.0);
+  EXPECT_EQ(resolved.obstacles(1).radius(), 0.75);
+  EXPECT_EQ(resolved.obstacles(2).radius(), 1.0);
+  EXPECT_FALSE(resolved.no_obstacles());
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
+  EXPECT_FALSE(resolved.has_obstacle());
+#pragma GCC diagnostic pop
+  v1::PlanResponse plan;
+  ASSERT_TRUE(client_->PlanIterations(session.name(), 20, &plan).ok());
+  EXPECT_GE(plan.action(), 0);
+  EXPECT_LT(plan.action(), 6);
+  EXPECT_TRUE(client_->Delete(session.name()).ok());
+
+  v1::SessionConfig free_map = SmallConfig(13);
+  free_map.mutable_localization()->set_no_obstacles(true);
+  ASSERT_TRUE(client_->Create(free_map, &session).ok());
+  EXPECT_EQ(session.config().localization().obstacles_size(), 0);
+  EXPECT_TRUE(session.config().localization().no_obstacles());
+  EXPECT_TRUE(client_->Delete(session.name()).ok());
 }
 
 TEST_F(SessionLifecycleTest, ChosenIdAndItsConflict) {

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <vector>
 
 namespace rbplan::server {
 namespace {
@@ -247,6 +248,233 @@ TEST(ConfigConversionTest, NonFinitePointsNameTheirCoordinate) {
   v1::SessionConfig noise;
   noise.mutable_localization()->set_control_noise_speed_mean(std::nan(""));
   EXPECT_THAT(ErrorFor(noise), StartsWith("session_config.localization.control_noise_speed_mean:"));
+}
+
+// ---- obstacles ------------------------------------------------------------
+
+v1::Disc MakeDisc(double x, double y, double radius) {
+  v1::Disc disc;
+  disc.mutable_center()->set_x(x);
+  disc.mutable_center()->set_y(y);
+  disc.set_radius(radius);
+  return disc;
+}
+
+// The deprecated single-obstacle field, set without the deprecation warning
+// (-Werror) in every test that needs it.
+v1::Disc* MutableDeprecatedObstacle(v1::LocalizationScenario* scenario) {
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
+  return scenario->mutable_obstacle();
+#pragma GCC diagnostic pop
+}
+
+bool HasDeprecatedObstacle(const v1::LocalizationScenario& scenario) {
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
+  return scenario.has_obstacle();
+#pragma GCC diagnostic pop
+}
+
+TEST(ConfigConversionTest, EmptyScenarioHasTheCanonicalObstacleAndSaysSoOnTheWire) {
+  absl::StatusOr<SessionSettings> settings = Convert(v1::SessionConfig());
+  ASSERT_TRUE(settings.ok()) << settings.status();
+  ASSERT_EQ(settings->agent.scenario.obstacles.size(), 1u);
+  EXPECT_EQ(settings->agent.scenario.obstacles[0].center, Eigen::Vector2d(-5, -5));
+  EXPECT_EQ(settings->agent.scenario.obstacles[0].radius, 2.0);
+  EXPECT_EQ(settings->agent.scenario.guidance_clearance, 1.0);
+  const v1::LocalizationScenario resolved = SessionSettingsToProto(*settings).localization();
+  ASSERT_EQ(resolved.obstacles_size(), 1);
+  EXPECT_EQ(resolved.obstacles(0).center().x(), -5.0);
+  EXPECT_EQ(resolved.obstacles(0).center().y(), -5.0);
+  EXPECT_EQ(resolved.obstacles(0).radius(), 2.0);
+  EXPECT_FALSE(resolved.no_obstacles());
+  EXPECT_FALSE(HasDeprecatedObstacle(resolved));
+  ASSERT_TRUE(resolved.has_guidance_clearance());
+  EXPECT_EQ(resolved.guidance_clearance(), 1.0);
+}
+
+TEST(ConfigConversionTest, SeveralObstaclesRoundTripWireToCoreToWire) {
+  v1::SessionConfig config;
+  v1::LocalizationScenario* scenario = config.mutable_localization();
+  *scenario->add_obstacles() = MakeDisc(-5, -5, 2);
+  *scenario->add_obstacles() = MakeDisc(3.5, -7.25, 0.5);
+  scenario->add_obstacles()->mutable_center()->set_x(8);  // radius: the canonical 2
+  scenario->mutable_obstacles(2)->mutable_center()->set_y(1);
+  scenario->add_obstacles()->set_radius(0.0);  // centre: the canonical (−5, −5)
+  scenario->set_guidance_clearance(0.25);
+
+  absl::StatusOr<SessionSettings> settings = Convert(config);
+  ASSERT_TRUE(settings.ok()) << settings.status();
+  const std::vector<Disc>& obstacles = settings->agent.scenario.obstacles;
+  ASSERT_EQ(obstacles.size(), 4u);
+  EXPECT_EQ(obstacles[0].center, Eigen::Vector2d(-5, -5));
+  EXPECT_EQ(obstacles[0].radius, 2.0);
+  EXPECT_EQ(obstacles[1].center, Eigen::Vector2d(3.5, -7.25));
+  EXPECT_EQ(obstacles[1].radius, 0.5);
+  EXPECT_EQ(obstacles[2].center, Eigen::Vector2d(8, 1));
+  EXPECT_EQ(obstacles[2].radius, 2.0);
+  EXPECT_EQ(obstacles[3].center, Eigen::Vector2d(-5, -5));
+  EXPECT_EQ(obstacles[3].radius, 0.0);
+  EXPECT_EQ(settings->agent.scenario.guidance_clearance, 0.25);
+
+  // Back to the wire: every disc in full, in order, in the list only.
+  const v1::SessionConfig resolved = SessionSettingsToProto(*settings);
+  const v1::LocalizationScenario& wire = resolved.localization();
+  EXPECT_FALSE(HasDeprecatedObstacle(wire));
+  EXPECT_FALSE(wire.no_obstacles());
+  EXPECT_EQ(wire.guidance_clearance(), 0.25);
+  const double expected[4][3] = {{-5, -5, 2}, {3.5, -7.25, 0.5}, {8, 1, 2}, {-5, -5, 0}};
+  ASSERT_EQ(wire.obstacles_size(), 4);
+  for (int i = 0; i < 4; ++i) {
+    SCOPED_TRACE(i);
+    ASSERT_TRUE(wire.obstacles(i).has_center());
+    ASSERT_TRUE(wire.obstacles(i).has_radius());
+    EXPECT_EQ(wire.obstacles(i).center().x(), expected[i][0]);
+    EXPECT_EQ(wire.obstacles(i).center().y(), expected[i][1]);
+    EXPECT_EQ(wire.obstacles(i).radius(), expected[i][2]);
+  }
+  // And the resolved config reads back to the same discs.
+  absl::StatusOr<SessionSettings> again = Convert(resolved);
+  ASSERT_TRUE(again.ok()) << again.status();
+  ASSERT_EQ(again->agent.scenario.obstacles.size(), 4u);
+  for (size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(again->agent.scenario.obstacles[i].center, obstacles[i].center);
+    EXPECT_EQ(again->agent.scenario.obstacles[i].radius, obstacles[i].radius);
+  }
+  EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(SessionSettingsToProto(*again),
+                                                                 resolved));
+}
+
+TEST(ConfigConversionTest, DeprecatedObstacleAloneIsAOneDiscList) {
+  v1::SessionConfig config;
+  MutableDeprecatedObstacle(config.mutable_localization())->set_radius(4.0);  // centre: default
+  absl::StatusOr<SessionSettings> settings = Convert(config);
+  ASSERT_TRUE(settings.ok()) << settings.status();
+  ASSERT_EQ(settings->agent.scenario.obstacles.size(), 1u);
+  EXPECT_EQ(settings->agent.scenario.obstacles[0].center, Eigen::Vector2d(-5, -5));
+  EXPECT_EQ(settings->agent.scenario.obstacles[0].radius, 4.0);
+  // The resolved config uses the list, never the deprecated field.
+  const v1::LocalizationScenario resolved = SessionSettingsToProto(*settings).localization();
+  EXPECT_FALSE(HasDeprecatedObstacle(resolved));
+  ASSERT_EQ(resolved.obstacles_size(), 1);
+  EXPECT_EQ(resolved.obstacles(0).radius(), 4.0);
+  EXPECT_EQ(resolved.obstacles(0).center().x(), -5.0);
+
+  v1::SessionConfig moved;
+  *MutableDeprecatedObstacle(moved.mutable_localization()) = MakeDisc(1, 2, 0.5);
+  absl::StatusOr<SessionSettings> moved_settings = Convert(moved);
+  ASSERT_TRUE(moved_settings.ok()) << moved_settings.status();
+  ASSERT_EQ(moved_settings->agent.scenario.obstacles.size(), 1u);
+  EXPECT_EQ(moved_settings->agent.scenario.obstacles[0].center, Eigen::Vector2d(1, 2));
+  EXPECT_EQ(moved_settings->agent.scenario.obstacles[0].radius, 0.5);
+
+  v1::SessionConfig bad;
+  MutableDeprecatedObstacle(bad.mutable_localization())->set_radius(-1.0);
+  EXPECT_THAT(ErrorFor(bad), StartsWith("session_config.localization.obstacle.radius:"));
+}
+
+TEST(ConfigConversionTest, DeprecatedObstacleAndObstaclesTogetherAreRefused) {
+  v1::SessionConfig config;
+  MutableDeprecatedObstacle(config.mutable_localization())->set_radius(1.0);
+  *config.mutable_localization()->add_obstacles() = MakeDisc(0, 5, 1);
+  const std::string error = ErrorFor(config);
+  EXPECT_THAT(error, StartsWith("session_config.localization.obstacle:"));
+  EXPECT_THAT(error, HasSubstr("obstacles"));
+}
+
+TEST(ConfigConversionTest, NoObstaclesIsAnObstacleFreeMap) {
+  v1::SessionConfig config;
+  config.mutable_localization()->set_no_obstacles(true);
+  absl::StatusOr<SessionSettings> settings = Convert(config);
+  ASSERT_TRUE(settings.ok()) << settings.status();
+  EXPECT_TRUE(settings->agent.scenario.obstacles.empty());
+  const v1::SessionConfig resolved = SessionSettingsToProto(*settings);
+  EXPECT_TRUE(resolved.localization().no_obstacles());
+  EXPECT_EQ(resolved.localization().obstacles_size(), 0);
+  EXPECT_FALSE(HasDeprecatedObstacle(resolved.localization()));
+  // Read back, it is still obstacle-free (not the canonical obstacle).
+  absl::StatusOr<SessionSettings> again = Convert(resolved);
+  ASSERT_TRUE(again.ok()) << again.status();
+  EXPECT_TRUE(again->agent.scenario.obstacles.empty());
+
+  // An obstacle list cleared in the core (not from the wire) says so too.
+  SessionSettings core_side = *Convert(v1::SessionConfig());
+  core_side.agent.scenario.obstacles.clear();
+  EXPECT_TRUE(SessionSettingsToProto(core_side).localization().no_obstacles());
+}
+
+TEST(ConfigConversionTest, NoObstaclesWithObstaclesIsRefused) {
+  v1::SessionConfig with_list;
+  with_list.mutable_localization()->set_no_obstacles(true);
+  *with_list.mutable_localization()->add_obstacles() = MakeDisc(0, 5, 1);
+  EXPECT_THAT(ErrorFor(with_list), StartsWith("session_config.localization.no_obstacles:"));
+
+  v1::SessionConfig with_deprecated;
+  with_deprecated.mutable_localization()->set_no_obstacles(true);
+  MutableDeprecatedObstacle(with_deprecated.mutable_localization())->set_radius(1.0);
+  EXPECT_THAT(ErrorFor(with_deprecated), StartsWith("session_config.localization.no_obstacles:"));
+}
+
+TEST(ConfigConversionTest, BadObstacleNamesItsIndex) {
+  auto three_good = [] {
+    v1::SessionConfig config;
+    for (int i = 0; i < 3; ++i) {
+      *config.mutable_localization()->add_obstacles() = MakeDisc(4.0 * i, 6, 1);
+    }
+    return config;
+  };
+  ASSERT_TRUE(Convert(three_good()).ok());
+
+  v1::SessionConfig negative = three_good();
+  negative.mutable_localization()->mutable_obstacles(2)->set_radius(-0.5);
+  EXPECT_THAT(ErrorFor(negative), StartsWith("session_config.localization.obstacles[2].radius:"));
+
+  v1::SessionConfig infinite = three_good();
+  infinite.mutable_localization()->mutable_obstacles(2)->set_radius(
+      std::numeric_limits<double>::infinity());
+  EXPECT_THAT(ErrorFor(infinite), StartsWith("session_config.localization.obstacles[2].radius:"));
+
+  v1::SessionConfig nan_radius = three_good();
+  nan_radius.mutable_localization()->mutable_obstacles(2)->set_radius(std::nan(""));
+  EXPECT_THAT(ErrorFor(nan_radius), StartsWith("session_config.localization.obstacles[2].radius:"));
+
+  v1::SessionConfig nan_centre = three_good();
+  nan_centre.mutable_localization()->mutable_obstacles(2)->mutable_center()->set_y(std::nan(""));
+  EXPECT_THAT(ErrorFor(nan_centre),
+              StartsWith("session_config.localization.obstacles[2].center.y:"));
+}
+
+TEST(ConfigConversionTest, AtMost64Obstacles) {
+  v1::SessionConfig config;
+  for (int i = 0; i < 64; ++i) {
+    *config.mutable_localization()->add_obstacles() = MakeDisc(10.0 + i, 20, 0.25);
+  }
+  absl::StatusOr<SessionSettings> settings = Convert(config);
+  ASSERT_TRUE(settings.ok()) << settings.status();
+  EXPECT_EQ(settings->agent.scenario.obstacles.size(), 64u);
+
+  *config.mutable_localization()->add_obstacles() = MakeDisc(0, 20, 0.25);
+  const std::string error = ErrorFor(config);
+  EXPECT_THAT(error, StartsWith("session_config.localization.obstacles:"));
+  EXPECT_THAT(error, HasSubstr("64"));
+  EXPECT_THAT(error, HasSubstr("65"));
+}
+
+TEST(ConfigConversionTest, GuidanceClearanceIsReadAndRangeChecked) {
+  v1::SessionConfig zero;
+  zero.mutable_localization()->set_guidance_clearance(0.0);
+  absl::StatusOr<SessionSettings> settings = Convert(zero);
+  ASSERT_TRUE(settings.ok()) << settings.status();
+  EXPECT_EQ(settings->agent.scenario.guidance_clearance, 0.0);
+
+  v1::SessionConfig negative;
+  negative.mutable_localization()->set_guidance_clearance(-1.0);
+  EXPECT_THAT(ErrorFor(negative), StartsWith("session_config.localization.guidance_clearance:"));
+
+  v1::SessionConfig nan;
+  nan.mutable_localization()->set_guidance_clearance(std::nan(""));
+  EXPECT_THAT(ErrorFor(nan), StartsWith("session_config.localization.guidance_clearance:"));
 }
 
 TEST(ConfigConversionTest, FieldPathPrefixIsTheCallersChoice) {

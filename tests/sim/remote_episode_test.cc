@@ -211,7 +211,8 @@ rbplan::v1::SessionConfig ForcedConfig(const SimOptions& base, double goal_radiu
     }
   };
   place(s.mutable_goal(), goal_radius);
-  place(s.mutable_obstacle(), obstacle_radius);
+  s.clear_obstacles();
+  place(s.add_obstacles(), obstacle_radius);
   s.set_max_steps(max_steps);
   return config;
 }

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "core/math/rng.h"
@@ -81,7 +82,7 @@ constexpr double kReach = 3.0;
 TEST(LocalizationWorldTest, EndsOnTheGoalWhenTheFirstStepReachesIt) {
   LocalizationOptions scenario = PinnedStart();
   scenario.goal = {Eigen::Vector2d(-10.0, -10.0), kReach};
-  scenario.obstacle = {Eigen::Vector2d(20.0, 20.0), 1.0};
+  scenario.obstacles = {{Eigen::Vector2d(20.0, 20.0), 1.0}};
   for (uint64_t seed = 1; seed <= 20; ++seed) {
     absl::StatusOr<LocalizationWorld> world = LocalizationWorld::Create(scenario, seed);
     ASSERT_TRUE(world.ok());
@@ -101,7 +102,7 @@ TEST(LocalizationWorldTest, EndsOnTheGoalWhenTheFirstStepReachesIt) {
 
 TEST(LocalizationWorldTest, EndsOnTheObstacleWhenTheFirstStepHitsIt) {
   LocalizationOptions scenario = PinnedStart();
-  scenario.obstacle = {Eigen::Vector2d(-10.0, -10.0), kReach};
+  scenario.obstacles = {{Eigen::Vector2d(-10.0, -10.0), kReach}};
   scenario.goal = {Eigen::Vector2d(20.0, 20.0), 1.0};
   for (uint64_t seed = 1; seed <= 20; ++seed) {
     absl::StatusOr<LocalizationWorld> world = LocalizationWorld::Create(scenario, seed);
@@ -119,7 +120,7 @@ TEST(LocalizationWorldTest, EndsOnTheObstacleWhenTheFirstStepHitsIt) {
 // EvaluateStep tests it first.
 TEST(LocalizationWorldTest, ObstacleWinsOverAnOverlappingGoal) {
   LocalizationOptions scenario = PinnedStart();
-  scenario.obstacle = {Eigen::Vector2d(-10.0, -10.0), kReach};
+  scenario.obstacles = {{Eigen::Vector2d(-10.0, -10.0), kReach}};
   scenario.goal = {Eigen::Vector2d(-10.0, -10.0), kReach};
   absl::StatusOr<LocalizationWorld> world = LocalizationWorld::Create(scenario, 5);
   ASSERT_TRUE(world.ok());
@@ -128,10 +129,61 @@ TEST(LocalizationWorldTest, ObstacleWinsOverAnOverlappingGoal) {
   EXPECT_EQ(step->outcome, EpisodeOutcome::kObstacle);
 }
 
+// Every disc of the list counts, not only the first: the start is inside the
+// second of two (the first is far away), and the goal is far too.
+TEST(LocalizationWorldTest, EndsOnTheObstacleWhenTheFirstStepHitsTheSecondDisc) {
+  LocalizationOptions scenario = PinnedStart();
+  scenario.obstacles = {{Eigen::Vector2d(20.0, -20.0), 1.0},
+                        {Eigen::Vector2d(-10.0, -10.0), kReach}};
+  scenario.goal = {Eigen::Vector2d(20.0, 20.0), 1.0};
+  for (uint64_t seed = 1; seed <= 20; ++seed) {
+    absl::StatusOr<LocalizationWorld> world = LocalizationWorld::Create(scenario, seed);
+    ASSERT_TRUE(world.ok());
+    absl::StatusOr<WorldStep> step = world->Step(0);
+    ASSERT_TRUE(step.ok());
+    EXPECT_EQ(step->outcome, EpisodeOutcome::kObstacle) << "seed " << seed;
+    EXPECT_EQ(world->outcome(), EpisodeOutcome::kObstacle);
+    EXPECT_EQ(world->steps(), 1);
+    EXPECT_GT(step->reward, scenario.obstacle_reward - 5.0);
+    EXPECT_LT(step->reward, scenario.obstacle_reward);
+  }
+}
+
+// The second disc overlaps the goal: the obstacle still wins.
+TEST(LocalizationWorldTest, SecondObstacleWinsOverAnOverlappingGoal) {
+  LocalizationOptions scenario = PinnedStart();
+  scenario.obstacles = {{Eigen::Vector2d(20.0, -20.0), 1.0},
+                        {Eigen::Vector2d(-10.0, -10.0), kReach}};
+  scenario.goal = {Eigen::Vector2d(-10.0, -10.0), kReach};
+  absl::StatusOr<LocalizationWorld> world = LocalizationWorld::Create(scenario, 5);
+  ASSERT_TRUE(world.ok());
+  absl::StatusOr<WorldStep> step = world->Step(0);
+  ASSERT_TRUE(step.ok());
+  EXPECT_EQ(step->outcome, EpisodeOutcome::kObstacle);
+}
+
+// No obstacles at all: a start inside the canonical obstacle's disc is just
+// a position, and only the step limit ends the episode.
+TEST(LocalizationWorldTest, AnObstacleFreeMapEndsOnlyOnGoalOrStepLimit) {
+  LocalizationOptions scenario = PinnedStart();
+  scenario.initial_position_mean = Eigen::Vector2d(-5.0, -5.0);  // the canonical disc's centre
+  scenario.obstacles.clear();
+  scenario.goal = {Eigen::Vector2d(20.0, 20.0), 1.0};
+  scenario.max_steps = 2;
+  absl::StatusOr<LocalizationWorld> world = LocalizationWorld::Create(scenario, 9);
+  ASSERT_TRUE(world.ok());
+  absl::StatusOr<WorldStep> first = world->Step(2);  // turns in place
+  ASSERT_TRUE(first.ok());
+  EXPECT_EQ(first->outcome, EpisodeOutcome::kRunning);
+  absl::StatusOr<WorldStep> second = world->Step(2);
+  ASSERT_TRUE(second.ok());
+  EXPECT_EQ(second->outcome, EpisodeOutcome::kStepLimit);
+}
+
 TEST(LocalizationWorldTest, EndsAtTheStepLimit) {
   LocalizationOptions scenario = PinnedStart();
   scenario.goal = {Eigen::Vector2d(100.0, 100.0), 1.0};
-  scenario.obstacle = {Eigen::Vector2d(-100.0, 100.0), 1.0};
+  scenario.obstacles = {{Eigen::Vector2d(-100.0, 100.0), 1.0}};
   scenario.max_steps = 3;
   for (uint64_t seed = 1; seed <= 10; ++seed) {
     absl::StatusOr<LocalizationWorld> world = LocalizationWorld::Create(scenario, seed);
@@ -157,7 +209,10 @@ TEST(SimScenarioTest, EmptyConfigIsTheCanonicalScenario) {
   const LocalizationOptions canonical;
   EXPECT_EQ(scenario->max_steps, canonical.max_steps);
   EXPECT_EQ(scenario->goal.center, canonical.goal.center);
-  EXPECT_EQ(scenario->obstacle.radius, canonical.obstacle.radius);
+  ASSERT_EQ(scenario->obstacles.size(), 1u);
+  EXPECT_EQ(scenario->obstacles[0].center, Eigen::Vector2d(-5.0, -5.0));
+  EXPECT_EQ(scenario->obstacles[0].radius, 2.0);
+  EXPECT_EQ(scenario->guidance_clearance, canonical.guidance_clearance);
   EXPECT_EQ(scenario->landmarks.size(), canonical.landmarks.size());
   EXPECT_EQ(scenario->actions.size(), canonical.actions.size());
 }
@@ -169,7 +224,12 @@ TEST(SimScenarioTest, SetFieldsReplaceTheDefaults) {
   in.mutable_goal()->mutable_center()->set_x(2.0);
   in.mutable_goal()->mutable_center()->set_y(-1.0);
   in.mutable_goal()->set_radius(0.5);
-  in.mutable_obstacle()->set_radius(4.0);  // centre stays the default
+  rbplan::v1::Disc* far = in.add_obstacles();
+  far->mutable_center()->set_x(30.0);
+  far->mutable_center()->set_y(-20.0);
+  far->set_radius(0.5);
+  in.add_obstacles()->set_radius(4.0);  // centre takes the canonical obstacle's
+  in.set_guidance_clearance(2.5);
   in.set_discount(0.9);
   in.mutable_initial_position_covariance()->set_xx(2.0);
   in.mutable_initial_position_covariance()->set_xy(0.5);
@@ -182,8 +242,12 @@ TEST(SimScenarioTest, SetFieldsReplaceTheDefaults) {
   EXPECT_EQ(scenario->max_steps, 3);
   EXPECT_EQ(scenario->goal.center, Eigen::Vector2d(2.0, -1.0));
   EXPECT_EQ(scenario->goal.radius, 0.5);
-  EXPECT_EQ(scenario->obstacle.center, Eigen::Vector2d(-5.0, -5.0));
-  EXPECT_EQ(scenario->obstacle.radius, 4.0);
+  ASSERT_EQ(scenario->obstacles.size(), 2u);
+  EXPECT_EQ(scenario->obstacles[0].center, Eigen::Vector2d(30.0, -20.0));
+  EXPECT_EQ(scenario->obstacles[0].radius, 0.5);
+  EXPECT_EQ(scenario->obstacles[1].center, Eigen::Vector2d(-5.0, -5.0));
+  EXPECT_EQ(scenario->obstacles[1].radius, 4.0);
+  EXPECT_EQ(scenario->guidance_clearance, 2.5);
   EXPECT_EQ(scenario->discount, 0.9);
   EXPECT_EQ(scenario->initial_position_covariance(0, 1), 0.5);
   EXPECT_EQ(scenario->initial_position_covariance(1, 1), 3.0);
@@ -191,6 +255,69 @@ TEST(SimScenarioTest, SetFieldsReplaceTheDefaults) {
   EXPECT_EQ(scenario->state_cost(0), 0.01);
   ASSERT_EQ(scenario->actions.size(), 1u);
   EXPECT_EQ(scenario->actions[0].name, "stop");
+}
+
+// The deprecated single obstacle is still read, as a one-disc list whose
+// unset fields are the canonical obstacle's.
+TEST(SimScenarioTest, DeprecatedObstacleIsAOneDiscList) {
+  rbplan::v1::LocalizationScenario in;
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
+  in.mutable_obstacle()->set_radius(4.0);
+#pragma GCC diagnostic pop
+  absl::StatusOr<LocalizationOptions> scenario = ScenarioFromProto(in);
+  ASSERT_TRUE(scenario.ok()) << scenario.status();
+  ASSERT_EQ(scenario->obstacles.size(), 1u);
+  EXPECT_EQ(scenario->obstacles[0].center, Eigen::Vector2d(-5.0, -5.0));
+  EXPECT_EQ(scenario->obstacles[0].radius, 4.0);
+}
+
+TEST(SimScenarioTest, NoObstaclesIsAnEmptyList) {
+  rbplan::v1::LocalizationScenario in;
+  in.set_no_obstacles(true);
+  absl::StatusOr<LocalizationOptions> scenario = ScenarioFromProto(in);
+  ASSERT_TRUE(scenario.ok()) << scenario.status();
+  EXPECT_TRUE(scenario->obstacles.empty());
+}
+
+TEST(SimScenarioTest, RefusesContradictoryOrBadObstacles) {
+  auto error = [](const rbplan::v1::LocalizationScenario& in) {
+    absl::StatusOr<LocalizationOptions> scenario = ScenarioFromProto(in);
+    EXPECT_FALSE(scenario.ok());
+    if (scenario.ok()) return std::string();
+    EXPECT_EQ(scenario.status().code(), absl::StatusCode::kInvalidArgument);
+    return std::string(scenario.status().message());
+  };
+  rbplan::v1::LocalizationScenario both;
+  both.add_obstacles()->set_radius(1.0);
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
+  both.mutable_obstacle()->set_radius(1.0);
+#pragma GCC diagnostic pop
+  EXPECT_EQ(error(both).rfind("localization.obstacle:", 0), 0u) << error(both);
+
+  rbplan::v1::LocalizationScenario none_and_list;
+  none_and_list.set_no_obstacles(true);
+  none_and_list.add_obstacles();
+  EXPECT_EQ(error(none_and_list).rfind("localization.no_obstacles:", 0), 0u);
+
+  rbplan::v1::LocalizationScenario negative;
+  for (int i = 0; i < 3; ++i) negative.add_obstacles()->set_radius(1.0);
+  negative.mutable_obstacles(2)->set_radius(-1.0);
+  EXPECT_EQ(error(negative).rfind("localization.obstacles[2].radius:", 0), 0u)
+      << error(negative);
+
+  rbplan::v1::LocalizationScenario nan_centre;
+  for (int i = 0; i < 3; ++i) nan_centre.add_obstacles()->set_radius(1.0);
+  nan_centre.mutable_obstacles(2)->mutable_center()->set_x(std::nan(""));
+  EXPECT_EQ(error(nan_centre).rfind("localization.obstacles[2].center:", 0), 0u)
+      << error(nan_centre);
+
+  rbplan::v1::LocalizationScenario too_many;
+  for (int i = 0; i <= LocalizationOptions::kMaxObstacles; ++i) too_many.add_obstacles();
+  EXPECT_EQ(error(too_many).rfind("localization.obstacles:", 0), 0u) << error(too_many);
+  too_many.mutable_obstacles()->RemoveLast();  // exactly the maximum is fine
+  EXPECT_TRUE(ScenarioFromProto(too_many).ok());
 }
 
 TEST(SimScenarioTest, RefusesAnInvalidScenario) {

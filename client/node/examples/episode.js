@@ -52,7 +52,7 @@ function scenarioFrom(session) {
     rangeNoiseVariance: 0.25, bearingNoiseVariance: 0.01,
     controlNoiseSpeedMean: 1, controlNoiseTurnRateMean: 1, controlNoiseVariance: 0.1,
     goal: { center: [0, 0], radius: 1 }, goalReward: 100,
-    obstacle: { center: [-5, -5], radius: 2 }, obstacleReward: -100,
+    obstacles: [{ center: [-5, -5], radius: 2 }], obstacleReward: -100,
     stateCost: [0.01, 0.01, 0], actionCost: [0.01, 0.01], discount: 0.95,
     initialHeadingMean: Math.PI / 4, initialHeadingStddev: 0.2,
     initialPositionMean: [-10, -10], initialPositionCovariance: [1, 0, 1], maxSteps: 50,
@@ -65,11 +65,19 @@ function scenarioFrom(session) {
     if (has(field)) s[field] = Number(p[field]);
   }
   if (p.landmarks && p.landmarks.length > 0) s.landmarks = p.landmarks.map((l) => [l.x, l.y]);
-  for (const disc of ['goal', 'obstacle']) {
-    if (has(disc)) {
-      if (p[disc].center) s[disc].center = [p[disc].center.x, p[disc].center.y];
-      if (p[disc].radius !== undefined && p[disc].radius !== null) s[disc].radius = p[disc].radius;
-    }
+  // Unset parts of a disc keep `into`'s values.
+  const readDisc = (disc, into) => {
+    if (disc.center) into.center = [disc.center.x, disc.center.y];
+    if (disc.radius !== undefined && disc.radius !== null) into.radius = disc.radius;
+    return into;
+  };
+  if (has('goal')) readDisc(p.goal, s.goal);
+  // The server always sends the list (noObstacles when it is empty); an unset
+  // entry field would be the canonical obstacle's.
+  if (p.obstacles && p.obstacles.length > 0) {
+    s.obstacles = p.obstacles.map((d) => readDisc(d, { center: [-5, -5], radius: 2 }));
+  } else if (p.noObstacles) {
+    s.obstacles = [];
   }
   if (has('initialPositionMean')) {
     s.initialPositionMean = [p.initialPositionMean.x, p.initialPositionMean.y];
@@ -124,7 +132,7 @@ class LocalizationWorld {
     const inside = (disc) => Math.hypot(this.xi - disc.center[0], this.eta - disc.center[1]) <=
       disc.radius;
     // Obstacle first: where the discs overlap a collision is what happens.
-    if (inside(s.obstacle)) return [reward + s.obstacleReward, 'obstacle'];
+    if (s.obstacles.some(inside)) return [reward + s.obstacleReward, 'obstacle'];
     if (inside(s.goal)) return [reward + s.goalReward, 'goal'];
     return [reward, null];
   }

@@ -51,8 +51,9 @@ class Scenario:
     goal_center: Point = (0.0, 0.0)
     goal_radius: float = 1.0
     goal_reward: float = 100.0
-    obstacle_center: Point = (-5.0, -5.0)
-    obstacle_radius: float = 2.0
+    # (centre, radius) of each obstacle disc.
+    obstacles: List[Tuple[Point, float]] = dataclasses.field(
+        default_factory=lambda: [((-5.0, -5.0), 2.0)])
     obstacle_reward: float = -100.0
     state_cost: Tuple[float, float, float] = (0.01, 0.01, 0.0)
     action_cost: Tuple[float, float] = (0.01, 0.01)
@@ -82,10 +83,14 @@ class Scenario:
             scenario.goal_center = (proto.goal.center.x, proto.goal.center.y)
             if proto.goal.HasField("radius"):
                 scenario.goal_radius = proto.goal.radius
-        if proto.HasField("obstacle"):
-            scenario.obstacle_center = (proto.obstacle.center.x, proto.obstacle.center.y)
-            if proto.obstacle.HasField("radius"):
-                scenario.obstacle_radius = proto.obstacle.radius
+        # The server always sends the list (no_obstacles when it is empty);
+        # an unset entry field would be the canonical obstacle's.
+        if proto.obstacles:
+            scenario.obstacles = [
+                ((d.center.x, d.center.y) if d.HasField("center") else (-5.0, -5.0),
+                 d.radius if d.HasField("radius") else 2.0) for d in proto.obstacles]
+        elif proto.no_obstacles:
+            scenario.obstacles = []
         if proto.HasField("initial_position_mean"):
             scenario.initial_position_mean = (proto.initial_position_mean.x,
                                               proto.initial_position_mean.y)
@@ -145,7 +150,7 @@ class LocalizationWorld:
                    s.action_cost[1] * turn_rate ** 2)
         position = (self.xi, self.eta)
         # Obstacle first: where the discs overlap a collision is what happens.
-        if self._inside(position, s.obstacle_center, s.obstacle_radius):
+        if any(self._inside(position, center, radius) for center, radius in s.obstacles):
             return reward + s.obstacle_reward, "obstacle"
         if self._inside(position, s.goal_center, s.goal_radius):
             return reward + s.goal_reward, "goal"
