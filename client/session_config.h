@@ -30,11 +30,33 @@ struct SessionSettings {
   std::optional<absl::Duration> default_budget;
   std::optional<int32_t> threads;
   std::optional<uint64_t> seed;
+  // PlannerConfig.rollout_policy, .leaf_value, .condition_on_survival.
+  std::optional<rbplan::v1::RolloutPolicy> rollout_policy;
+  std::optional<rbplan::v1::LeafValue> leaf_value;
+  std::optional<bool> condition_on_survival;
+  // PlannerConfig.preset ("default", "paper"): the server knows the names and
+  // refuses others; the fields above and the config's own override it.
+  std::optional<std::string> planner_preset;
 
   // OK, or the first reason the server would refuse these settings for
   // (non-positive counts or budget, an UNSPECIFIED enum set explicitly).
   absl::Status Validate() const;
 };
+
+// The planner flags rbplan, rbplan-sim and rbplan-load share, as typed:
+// --rollout-policy, --leaf-value, --condition-on-survival, --planner-preset.
+// Empty (or unset) means "not given".
+struct PlannerFlags {
+  std::string rollout_policy;  // random, heuristic, guided
+  std::string leaf_value;      // rollout, zero, heuristic
+  std::optional<bool> condition_on_survival;
+  std::string preset;  // default, paper
+};
+
+// Parses the flags that are given into `settings`; INVALID_ARGUMENT naming
+// the flag (--leaf-value: unknown leaf value "x"; ...) otherwise. The preset's
+// name is passed on as typed, for the server to check.
+absl::Status ApplyPlannerFlags(const PlannerFlags& flags, SessionSettings* settings);
 
 // The canonical problem: the localization scenario (an empty message, so every
 // number is DESIGN §3.2's) and nothing else set, which the server reads as an
@@ -58,6 +80,8 @@ absl::StatusOr<rbplan::v1::SessionConfig> SessionConfigFromJson(absl::string_vie
 // "FILTER_KIND_RBPF" all name the same kind; '-' and '_' are interchangeable.
 absl::StatusOr<rbplan::v1::FilterKind> ParseFilterKind(absl::string_view text);
 absl::StatusOr<rbplan::v1::PlannerAlgorithm> ParsePlannerAlgorithm(absl::string_view text);
+absl::StatusOr<rbplan::v1::RolloutPolicy> ParseRolloutPolicy(absl::string_view text);
+absl::StatusOr<rbplan::v1::LeafValue> ParseLeafValue(absl::string_view text);
 
 }  // namespace rbplan::client
 

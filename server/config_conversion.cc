@@ -12,6 +12,7 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/strip.h"
 #include "core/models/localization_model.h"
 #include "server/proto_time.h"
 
@@ -341,21 +342,63 @@ absl::StatusOr<PlannerAlgorithm> ReadAlgorithm(v1::PlannerAlgorithm algorithm, F
   }
 }
 
-absl::StatusOr<RolloutPolicyKind> ReadRolloutPolicy(v1::RolloutPolicy policy,
-                                                    const FieldPath& path) {
+// UNSPECIFIED keeps *out: the preset's (or the default) policy.
+absl::Status ReadRolloutPolicy(v1::RolloutPolicy policy, const FieldPath& path,
+                               RolloutPolicyKind* out) {
   switch (policy) {
     case v1::ROLLOUT_POLICY_UNSPECIFIED:
-    case v1::ROLLOUT_POLICY_HEURISTIC:
-      return RolloutPolicyKind::kHeuristic;
+      return absl::OkStatus();
     case v1::ROLLOUT_POLICY_RANDOM:
-      return RolloutPolicyKind::kRandom;
+      *out = RolloutPolicyKind::kRandom;
+      return absl::OkStatus();
+    case v1::ROLLOUT_POLICY_HEURISTIC:
+      *out = RolloutPolicyKind::kHeuristic;
+      return absl::OkStatus();
+    case v1::ROLLOUT_POLICY_GUIDED:
+      *out = RolloutPolicyKind::kGuided;
+      return absl::OkStatus();
     default:
       return path.Invalid(absl::StrCat("unknown RolloutPolicy value ", static_cast<int>(policy)));
   }
 }
 
-// Unset kind keeps the field's default kind; unset order keeps the default
-// order when the kind is the default one, else 3.
+// UNSPECIFIED keeps *out: the preset's (or the default) leaf value.
+absl::Status ReadLeafValue(v1::LeafValue value, const FieldPath& path, LeafValueKind* out) {
+  switch (value) {
+    case v1::LEAF_VALUE_UNSPECIFIED:
+      return absl::OkStatus();
+    case v1::LEAF_VALUE_ROLLOUT:
+      *out = LeafValueKind::kRollout;
+      return absl::OkStatus();
+    case v1::LEAF_VALUE_ZERO:
+      *out = LeafValueKind::kZero;
+      return absl::OkStatus();
+    case v1::LEAF_VALUE_HEURISTIC:
+      *out = LeafValueKind::kHeuristic;
+      return absl::OkStatus();
+    default:
+      return path.Invalid(absl::StrCat("unknown LeafValue value ", static_cast<int>(value)));
+  }
+}
+
+// "" keeps *out (PlannerOptions(), the tuned defaults); a name replaces it
+// with that preset, on which the other fields are then written.
+absl::Status ReadPreset(const std::string& name, const FieldPath& path, PlannerOptions* out) {
+  if (name.empty()) return absl::OkStatus();
+  absl::StatusOr<PlannerOptions> preset = PlannerPreset(name);
+  if (!preset.ok()) {
+    // The core says "planner.preset: <reason>"; the path is ours to give.
+    absl::string_view reason = preset.status().message();
+    absl::ConsumePrefix(&reason, "planner.preset: ");
+    return path.Invalid(reason);
+  }
+  *out = *std::move(preset);
+  return absl::OkStatus();
+}
+
+// Unset kind keeps the field's rule (the preset's, or the default), whose
+// order an unset order keeps too; a kind that is set has order 3 unless
+// `order` says otherwise.
 absl::Status ReadQuadrature(const v1::QuadratureRule& in, const FieldPath& path,
                             QuadratureSpec* out) {
   switch (in.kind()) {
@@ -385,6 +428,9 @@ absl::Status ReadQuadrature(const v1::QuadratureRule& in, const FieldPath& path,
 absl::Status ReadPlanner(const v1::PlannerConfig& in, const SessionLimits& limits,
                          const FieldPath& path, SessionSettings* out) {
   PlannerOptions& planner = out->agent.planner;
+  // The preset first: every field set below overrides its value. The
+  // algorithm is not part of it (unset, it follows the filter).
+  if (absl::Status s = ReadPreset(in.preset(), path / "preset", &planner); !s.ok()) return s;
   absl::StatusOr<PlannerAlgorithm> algorithm =
       ReadAlgorithm(in.algorithm(), out->agent.filter, path / "algorithm");
   if (!algorithm.ok()) return algorithm.status();
@@ -427,10 +473,18 @@ absl::Status ReadPlanner(const v1::PlannerConfig& in, const SessionLimits& limit
       return s;
     }
   }
-  absl::StatusOr<RolloutPolicyKind> policy =
-      ReadRolloutPolicy(in.rollout_policy(), path / "rollout_policy");
-  if (!policy.ok()) return policy.status();
-  planner.rollout_policy = *policy;
+  if (absl::Status s =
+          ReadRolloutPolicy(in.rollout_policy(), path / "rollout_policy", &planner.rollout_policy);
+      !s.ok()) {
+    return s;
+  }
+  if (absl::Status s = ReadLeafValue(in.leaf_value(), path / "leaf_value", &planner.leaf_value);
+      !s.ok()) {
+    return s;
+  }
+  if (in.has_condition_on_survival()) {
+    planner.condition_on_survival = in.condition_on_survival();
+  }
   if (in.has_max_rollout_depth()) planner.max_rollout_depth = in.max_rollout_depth();
   if (in.has_observation_key_resolution()) {
     planner.observation_key_resolution = in.observation_key_resolution();

@@ -139,6 +139,32 @@ v1::QuadratureRule QuadratureToProto(const QuadratureSpec& spec) {
   return out;
 }
 
+v1::RolloutPolicy RolloutPolicyToProto(RolloutPolicyKind kind) {
+  switch (kind) {
+    case RolloutPolicyKind::kRandom:
+      return v1::ROLLOUT_POLICY_RANDOM;
+    case RolloutPolicyKind::kHeuristic:
+      return v1::ROLLOUT_POLICY_HEURISTIC;
+    case RolloutPolicyKind::kGuided:
+      return v1::ROLLOUT_POLICY_GUIDED;
+  }
+  return v1::ROLLOUT_POLICY_UNSPECIFIED;
+}
+
+v1::LeafValue LeafValueToProto(LeafValueKind kind) {
+  switch (kind) {
+    case LeafValueKind::kRollout:
+      return v1::LEAF_VALUE_ROLLOUT;
+    case LeafValueKind::kZero:
+      return v1::LEAF_VALUE_ZERO;
+    case LeafValueKind::kHeuristic:
+      return v1::LEAF_VALUE_HEURISTIC;
+  }
+  return v1::LEAF_VALUE_UNSPECIFIED;
+}
+
+// `preset` stays empty: the values a preset would have set are all spelled
+// out, so the config reads back to the same settings without it.
 v1::PlannerConfig PlannerToProto(const SessionSettings& settings) {
   const PlannerOptions& in = settings.agent.planner;
   v1::PlannerConfig out;
@@ -154,12 +180,12 @@ v1::PlannerConfig PlannerToProto(const SessionSettings& settings) {
   out.set_discount_epsilon(in.discount_epsilon);
   *out.mutable_simulate_quadrature() = QuadratureToProto(in.simulate_quadrature);
   *out.mutable_rollout_quadrature() = QuadratureToProto(in.rollout_quadrature);
-  out.set_rollout_policy(in.rollout_policy == RolloutPolicyKind::kRandom
-                             ? v1::ROLLOUT_POLICY_RANDOM
-                             : v1::ROLLOUT_POLICY_HEURISTIC);
+  out.set_rollout_policy(RolloutPolicyToProto(in.rollout_policy));
   out.set_max_rollout_depth(in.max_rollout_depth);
   out.set_observation_key_resolution(in.observation_key_resolution);
   out.set_threads(in.threads);
+  out.set_leaf_value(LeafValueToProto(in.leaf_value));
+  out.set_condition_on_survival(in.condition_on_survival);
   return out;
 }
 

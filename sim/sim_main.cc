@@ -48,6 +48,18 @@ ABSL_FLAG(std::optional<int32_t>, particles, std::nullopt, "Particles of the bel
 ABSL_FLAG(std::string, planner, "",
           "Planner: rb-pomcpow, pomcpow, pomcpow-rb-sampled, rb-pomcp or pomcp.");
 ABSL_FLAG(std::optional<int32_t>, threads, std::nullopt, "Planning threads per plan.");
+ABSL_FLAG(std::string, rollout_policy, "",
+          "Rollout policy: random, heuristic (goal-seeking) or guided (steers around the "
+          "obstacles). Default: the server's.");
+ABSL_FLAG(std::string, leaf_value, "",
+          "How a new tree leaf is valued: rollout, zero or heuristic (the model's cost-to-go "
+          "estimate). Default: the server's.");
+ABSL_FLAG(std::optional<bool>, condition_on_survival, std::nullopt,
+          "true or false: continue a step that may end the episode with the surviving mass. "
+          "Default: the server's.");
+ABSL_FLAG(std::string, planner_preset, "",
+          "Planner preset to start from: default (the tuned defaults) or paper (the paper's "
+          "configuration); the other planner flags and --config_json's fields override it.");
 ABSL_FLAG(absl::Duration, deadline, absl::Seconds(30), "Deadline of each call (per step).");
 ABSL_FLAG(std::string, steps_csv, "", "Write one row per step to this CSV file.");
 ABSL_FLAG(std::string, episodes_csv, "", "Write one row per episode to this CSV file.");
@@ -116,6 +128,12 @@ absl::StatusOr<SimOptions> OptionsFromFlags() {
   }
   settings.particles = absl::GetFlag(FLAGS_particles);
   settings.threads = absl::GetFlag(FLAGS_threads);
+  client::PlannerFlags planner_flags;
+  planner_flags.rollout_policy = absl::GetFlag(FLAGS_rollout_policy);
+  planner_flags.leaf_value = absl::GetFlag(FLAGS_leaf_value);
+  planner_flags.condition_on_survival = absl::GetFlag(FLAGS_condition_on_survival);
+  planner_flags.preset = absl::GetFlag(FLAGS_planner_preset);
+  if (absl::Status s = client::ApplyPlannerFlags(planner_flags, &settings); !s.ok()) return s;
   if (absl::Status s = client::ApplySessionSettings(settings, &options.session_config); !s.ok()) {
     return s;
   }

@@ -91,6 +91,9 @@ absl::StatusOr<rbplan::v1::SessionConfig> BuildConfig(const CommandOptions& opti
   settings.default_budget = options.budget;
   settings.threads = options.threads;
   settings.seed = options.seed;
+  if (absl::Status parsed = ApplyPlannerFlags(options.planner_flags, &settings); !parsed.ok()) {
+    return parsed;
+  }
   if (absl::Status applied = ApplySessionSettings(settings, &config); !applied.ok()) {
     return applied;
   }

@@ -17,6 +17,7 @@
 #include "absl/time/time.h"
 #include "client/cli/output.h"
 #include "client/planning_client.h"
+#include "client/session_config.h"
 
 namespace rbplan::client::cli {
 
@@ -32,6 +33,8 @@ struct CommandOptions {
   std::optional<int32_t> particles;
   std::optional<int32_t> threads;
   std::optional<uint64_t> seed;
+  // --rollout-policy, --leaf-value, --condition-on-survival, --planner-preset.
+  PlannerFlags planner_flags;
 
   // create: the session's defaults; plan: this plan's budget and cap.
   std::optional<absl::Duration> budget;

@@ -46,6 +46,18 @@ ABSL_FLAG(std::optional<int64_t>, iterations, std::nullopt,
 ABSL_FLAG(std::optional<absl::Duration>, budget, std::nullopt,
           "create: the session's default plan budget; plan: this plan's budget (e.g. 50ms).");
 ABSL_FLAG(std::optional<int32_t>, threads, std::nullopt, "create: planning threads per plan.");
+ABSL_FLAG(std::string, rollout_policy, "",
+          "create: rollout policy: random, heuristic (goal-seeking) or guided (steers around "
+          "the obstacles).");
+ABSL_FLAG(std::string, leaf_value, "",
+          "create: how a new tree leaf is valued: rollout, zero or heuristic (the model's "
+          "cost-to-go estimate).");
+ABSL_FLAG(std::optional<bool>, condition_on_survival, std::nullopt,
+          "create: true or false: continue a step that may end the episode with the surviving "
+          "mass.");
+ABSL_FLAG(std::string, planner_preset, "",
+          "create: planner preset to start from: default (the tuned defaults) or paper (the "
+          "paper's configuration); the other planner flags override it.");
 ABSL_FLAG(std::optional<uint64_t>, seed, std::nullopt, "create: seed of the belief and plans.");
 
 ABSL_FLAG(std::optional<int32_t>, action, std::nullopt, "update: index of the action taken.");
@@ -79,7 +91,8 @@ int main(int argc, char** argv) {
   absl::SetProgramUsageMessage(absl::StrCat(
       "rbplan [flags] COMMAND [ARGS]\n\ncommands: ", absl::StrJoin(cli::CommandNames(), ", "),
       "\n  create                     new session (--filter, --particles, --planner, "
-      "--iterations, --budget, --seed, --config_json)\n"
+      "--iterations, --budget, --seed, --rollout_policy, --leaf_value, "
+      "--condition_on_survival, --planner_preset, --config_json)\n"
       "  get NAME | delete NAME     one session\n"
       "  list                       sessions in name order (--page_size, --all)\n"
       "  update NAME               one belief step (--action, --observation, --expected_step)\n"
@@ -115,6 +128,10 @@ int main(int argc, char** argv) {
   options.particles = absl::GetFlag(FLAGS_particles);
   options.threads = absl::GetFlag(FLAGS_threads);
   options.seed = absl::GetFlag(FLAGS_seed);
+  options.planner_flags.rollout_policy = absl::GetFlag(FLAGS_rollout_policy);
+  options.planner_flags.leaf_value = absl::GetFlag(FLAGS_leaf_value);
+  options.planner_flags.condition_on_survival = absl::GetFlag(FLAGS_condition_on_survival);
+  options.planner_flags.preset = absl::GetFlag(FLAGS_planner_preset);
   options.budget = absl::GetFlag(FLAGS_budget);
   options.iterations = absl::GetFlag(FLAGS_iterations);
   options.action = absl::GetFlag(FLAGS_action);

@@ -76,6 +76,15 @@ void WriteOptions(const LoadOptions& options, JsonWriter& json) {
   session.planner ? json.String(rbplan::v1::PlannerAlgorithm_Name(*session.planner)) : json.Null();
   json.Key("planner_threads");
   session.threads ? json.Int(*session.threads) : json.Null();
+  json.Key("planner_preset");
+  session.planner_preset ? json.String(*session.planner_preset) : json.Null();
+  json.Key("rollout_policy");
+  session.rollout_policy ? json.String(rbplan::v1::RolloutPolicy_Name(*session.rollout_policy))
+                         : json.Null();
+  json.Key("leaf_value");
+  session.leaf_value ? json.String(rbplan::v1::LeafValue_Name(*session.leaf_value)) : json.Null();
+  json.Key("condition_on_survival");
+  session.condition_on_survival ? json.Bool(*session.condition_on_survival) : json.Null();
   json.Key("seed");
   session.seed ? json.Int(static_cast<int64_t>(*session.seed)) : json.Null();
   json.Key("max_p99_ms");

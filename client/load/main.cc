@@ -58,6 +58,16 @@ ABSL_FLAG(std::optional<int32_t>, particles, std::nullopt, "Session particles.")
 ABSL_FLAG(std::string, planner, "",
           "Session planner: rb-pomcpow, pomcpow, pomcpow-rb-sampled, rb-pomcp, pomcp.");
 ABSL_FLAG(std::optional<int32_t>, planner_threads, std::nullopt, "Planning threads per plan.");
+ABSL_FLAG(std::string, rollout_policy, "",
+          "Session rollout policy: random, heuristic (goal-seeking) or guided (steers around the "
+          "obstacles). Default: the server's.");
+ABSL_FLAG(std::string, leaf_value, "",
+          "Session leaf value: rollout, zero or heuristic (the model's cost-to-go estimate). "
+          "Default: the server's.");
+ABSL_FLAG(std::optional<bool>, condition_on_survival, std::nullopt,
+          "Session survival conditioning, true or false. Default: the server's.");
+ABSL_FLAG(std::string, planner_preset, "",
+          "Session planner preset: default or paper; the other planner flags override it.");
 ABSL_FLAG(std::optional<uint64_t>, seed, std::nullopt,
           "Session seeds: session i gets seed + i (default: drawn by the server).");
 ABSL_FLAG(uint64_t, world_seed, 1, "Seed of the simulated true worlds (step and run modes).");
@@ -110,6 +120,15 @@ absl::StatusOr<rbplan::load::LoadOptions> OptionsFromFlags() {
   }
   options.session.particles = absl::GetFlag(FLAGS_particles);
   options.session.threads = absl::GetFlag(FLAGS_planner_threads);
+  rbplan::client::PlannerFlags planner_flags;
+  planner_flags.rollout_policy = absl::GetFlag(FLAGS_rollout_policy);
+  planner_flags.leaf_value = absl::GetFlag(FLAGS_leaf_value);
+  planner_flags.condition_on_survival = absl::GetFlag(FLAGS_condition_on_survival);
+  planner_flags.preset = absl::GetFlag(FLAGS_planner_preset);
+  if (absl::Status s = rbplan::client::ApplyPlannerFlags(planner_flags, &options.session);
+      !s.ok()) {
+    return s;
+  }
   options.session.seed = absl::GetFlag(FLAGS_seed);
   options.world_seed = absl::GetFlag(FLAGS_world_seed);
   options.max_p99_ms = absl::GetFlag(FLAGS_max_p99);

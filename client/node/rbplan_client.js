@@ -77,6 +77,16 @@ const PLANNERS = {
   'rb-pomcp': 'PLANNER_ALGORITHM_RB_POMCP',
   pomcp: 'PLANNER_ALGORITHM_POMCP',
 };
+const ROLLOUT_POLICIES = {
+  random: 'ROLLOUT_POLICY_RANDOM',
+  heuristic: 'ROLLOUT_POLICY_HEURISTIC',
+  guided: 'ROLLOUT_POLICY_GUIDED',
+};
+const LEAF_VALUES = {
+  rollout: 'LEAF_VALUE_ROLLOUT',
+  zero: 'LEAF_VALUE_ZERO',
+  heuristic: 'LEAF_VALUE_HEURISTIC',
+};
 
 function lookup(table, what, value) {
   const found = table[String(value).toLowerCase().replace(/_/g, '-')];
@@ -86,8 +96,11 @@ function lookup(table, what, value) {
 
 // The canonical localization problem with only the given fields set; the
 // server fills in everything else (config.proto documents each default).
+// rolloutPolicy: random, heuristic, guided; leafValue: rollout, zero,
+// heuristic; plannerPreset: default or paper (checked by the server; the
+// other planner fields override the preset's values).
 function sessionConfig({ filterKind, particles, planner, iterations, budgetSeconds, threads,
-  seed } = {}) {
+  seed, rolloutPolicy, leafValue, conditionOnSurvival, plannerPreset } = {}) {
   const config = { localization: {}, filter: {}, planner: {} };
   if (filterKind !== undefined) config.filter.kind = lookup(FILTERS, 'filter kind', filterKind);
   if (particles !== undefined) config.filter.particles = particles;
@@ -95,6 +108,12 @@ function sessionConfig({ filterKind, particles, planner, iterations, budgetSecon
   if (iterations !== undefined) config.planner.maxIterations = iterations;
   if (budgetSeconds !== undefined) config.planner.defaultBudget = duration(budgetSeconds);
   if (threads !== undefined) config.planner.threads = threads;
+  if (rolloutPolicy !== undefined) {
+    config.planner.rolloutPolicy = lookup(ROLLOUT_POLICIES, 'rollout policy', rolloutPolicy);
+  }
+  if (leafValue !== undefined) config.planner.leafValue = lookup(LEAF_VALUES, 'leaf value', leafValue);
+  if (conditionOnSurvival !== undefined) config.planner.conditionOnSurvival = conditionOnSurvival;
+  if (plannerPreset !== undefined) config.planner.preset = plannerPreset;
   if (seed !== undefined) config.seed = String(seed);
   return config;
 }

@@ -95,18 +95,41 @@ _PLANNERS = {
     "rb-pomcp": config_pb2.PLANNER_ALGORITHM_RB_POMCP,
     "pomcp": config_pb2.PLANNER_ALGORITHM_POMCP,
 }
+_ROLLOUT_POLICIES = {
+    "random": config_pb2.ROLLOUT_POLICY_RANDOM,
+    "heuristic": config_pb2.ROLLOUT_POLICY_HEURISTIC,
+    "guided": config_pb2.ROLLOUT_POLICY_GUIDED,
+}
+_LEAF_VALUES = {
+    "rollout": config_pb2.LEAF_VALUE_ROLLOUT,
+    "zero": config_pb2.LEAF_VALUE_ZERO,
+    "heuristic": config_pb2.LEAF_VALUE_HEURISTIC,
+}
+
+
+def _lookup(table: dict, what: str, value: str) -> int:
+    try:
+        return table[value.lower().replace("_", "-")]
+    except KeyError:
+        raise ValueError(f"unknown {what} {value!r}; expected one of {', '.join(table)}") from None
 
 
 def session_config(*, filter_kind: Optional[str] = None, particles: Optional[int] = None,
                    planner: Optional[str] = None, iterations: Optional[int] = None,
                    budget: Optional[float] = None, threads: Optional[int] = None,
-                   seed: Optional[int] = None) -> config_pb2.SessionConfig:
+                   seed: Optional[int] = None, rollout_policy: Optional[str] = None,
+                   leaf_value: Optional[str] = None,
+                   condition_on_survival: Optional[bool] = None,
+                   planner_preset: Optional[str] = None) -> config_pb2.SessionConfig:
     """The canonical localization problem with only the given fields set.
 
     Everything left None keeps the server's default (config.proto documents
     each), so the client holds no second copy of them. `filter_kind` is "rbpf" or
     "sirpf"; `planner` one of "rb-pomcpow", "pomcpow", "pomcpow-rb-sampled",
-    "rb-pomcp", "pomcp"; `budget` the default plan budget in seconds.
+    "rb-pomcp", "pomcp"; `budget` the default plan budget in seconds;
+    `rollout_policy` "random", "heuristic" or "guided"; `leaf_value` "rollout",
+    "zero" or "heuristic"; `planner_preset` "default" or "paper" (the server
+    checks the name; the other planner fields override the preset's values).
     """
     message = config_pb2.SessionConfig()
     message.localization.SetInParent()  # the empty scenario is the canonical one
@@ -122,6 +145,15 @@ def session_config(*, filter_kind: Optional[str] = None, particles: Optional[int
         message.planner.default_budget.CopyFrom(duration(budget))
     if threads is not None:
         message.planner.threads = threads
+    if rollout_policy is not None:
+        message.planner.rollout_policy = _lookup(_ROLLOUT_POLICIES, "rollout policy",
+                                                 rollout_policy)
+    if leaf_value is not None:
+        message.planner.leaf_value = _lookup(_LEAF_VALUES, "leaf value", leaf_value)
+    if condition_on_survival is not None:
+        message.planner.condition_on_survival = condition_on_survival
+    if planner_preset is not None:
+        message.planner.preset = planner_preset
     if seed is not None:
         message.seed = seed
     return message

@@ -60,7 +60,10 @@ if(TARGET rbplan_python_stubs)
   foreach(mode unary stream)
     set(mode_flag)
     if(mode STREQUAL "stream")
-      set(mode_flag --stream)
+      # The stream run also passes the planner options (the server refuses
+      # a session config it cannot read, so a wrong enum fails the test).
+      set(mode_flag --stream --planner-preset paper --leaf-value zero --rollout-policy guided
+          --condition-on-survival false)
     endif()
     add_test(NAME clients.python_episode_${mode}
              COMMAND ${launcher} ${episode_expect} --
@@ -85,7 +88,8 @@ set(node_episode ${PROJECT_SOURCE_DIR}/client/node/examples/episode.js)
 foreach(mode unary stream)
   set(mode_flag)
   if(mode STREQUAL "stream")
-    set(mode_flag --stream)
+    set(mode_flag --stream --planner-preset paper --leaf-value zero --rollout-policy guided
+        --condition-on-survival false)
   endif()
   add_test(NAME clients.node_episode_${mode}
            COMMAND ${launcher} ${episode_expect} --

@@ -126,6 +126,42 @@ def main(argv: Sequence[str]) -> int:
     cli.check(cli.ok("delete", sirpf["name"]) == {}, "delete the SIRPF session")
     cli.note("create --config_json")
 
+    # The planner flags: a preset, then fields over it; Session.config spells
+    # out what is in force and names no preset.
+    paper = cli.ok("create", "--particles=40", "--seed=6", "--planner-preset=paper")
+    planner = paper["config"]["planner"]
+    cli.check(planner.get("preset", "") == "", f"preset not echoed: {planner.get('preset')!r}")
+    cli.check(planner["conditionOnSurvival"] is False, "paper preset: no survival conditioning")
+    cli.check(planner["rolloutPolicy"] == "ROLLOUT_POLICY_HEURISTIC",
+              f"paper preset: goal-seeking rollout, got {planner['rolloutPolicy']}")
+    cli.check(planner["leafValue"] == "LEAF_VALUE_ROLLOUT",
+              f"paper preset: rollout leaves, got {planner['leafValue']}")
+    mixed = cli.ok("create", "--particles=40", "--seed=6", "--planner-preset=paper",
+                   "--leaf-value=zero", "--rollout-policy=guided", "--condition-on-survival=true",
+                   "--iterations=12")
+    planner = mixed["config"]["planner"]
+    cli.check(planner["leafValue"] == "LEAF_VALUE_ZERO", f"--leaf-value: {planner['leafValue']}")
+    cli.check(planner["rolloutPolicy"] == "ROLLOUT_POLICY_GUIDED",
+              f"--rollout-policy: {planner['rolloutPolicy']}")
+    cli.check(planner["conditionOnSurvival"] is True, "--condition-on-survival=true over paper")
+    cli.check(planner["maxIterations"] == 12, "--iterations over the preset")
+    for key in ("explorationConstant", "actionWideningK", "observationWideningAlpha",
+                "simulateQuadrature", "rolloutQuadrature"):
+        cli.check(planner[key] == paper["config"]["planner"][key], f"preset's {key} kept")
+    plan = cli.ok("plan", mixed["name"], "--iterations=8")
+    cli.check(0 < int(plan["statistics"]["iterations"]) <= 8, "plan with the preset session")
+    for session_name in (paper["name"], mixed["name"]):
+        cli.check(cli.ok("delete", session_name) == {}, "delete a preset session")
+    code, _, err = cli.run("create", "--planner-preset=fastest")
+    cli.check(code == 1 and "INVALID_ARGUMENT" in err and "session_config.planner.preset" in err,
+              f"unknown preset: {code} {err!r}")
+    code, _, err = cli.run("create", "--leaf-value=greedy")
+    cli.check(code == 1 and "INVALID_ARGUMENT" in err and "--leaf-value" in err,
+              f"bad --leaf-value: {code} {err!r}")
+    code, _, err = cli.run("create", "--rollout-policy=greedy")
+    cli.check(code == 1 and "--rollout-policy" in err, f"bad --rollout-policy: {code} {err!r}")
+    cli.note("create --planner-preset, --leaf-value, --rollout-policy, --condition-on-survival")
+
     cli.check(cli.ok("delete", name) == {}, "delete: prints {}")
     code, _, err = cli.run("get", name)
     cli.check(code == 1 and err.startswith("rbplan: NOT_FOUND: "), f"get deleted: {code} {err!r}")

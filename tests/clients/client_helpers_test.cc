@@ -1,7 +1,10 @@
 // The client library's pieces that need no server: status and duration
 // conversions, session names, SessionConfig helpers and the CLI's parsers.
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <string>
 
 #include "absl/status/status.h"
 #include "client/cli/commands.h"
@@ -10,6 +13,8 @@
 
 namespace rbplan::client {
 namespace {
+
+using ::testing::HasSubstr;
 
 TEST(StatusConversionTest, KeepsEveryCanonicalCodeAndTheMessage) {
   for (int code = 1; code <= 16; ++code) {
@@ -78,6 +83,67 @@ TEST(SessionConfigTest, SettingsSetOnlyWhatIsGiven) {
   EXPECT_FALSE(config->filter().has_ess_threshold());
 }
 
+TEST(SessionConfigTest, PlannerChoicesAreSetOnlyWhenGiven) {
+  absl::StatusOr<rbplan::v1::SessionConfig> none = MakeSessionConfig(SessionSettings());
+  ASSERT_TRUE(none.ok()) << none.status();
+  EXPECT_EQ(none->planner().rollout_policy(), rbplan::v1::ROLLOUT_POLICY_UNSPECIFIED);
+  EXPECT_EQ(none->planner().leaf_value(), rbplan::v1::LEAF_VALUE_UNSPECIFIED);
+  EXPECT_FALSE(none->planner().has_condition_on_survival());
+  EXPECT_EQ(none->planner().preset(), "");
+
+  SessionSettings settings;
+  settings.rollout_policy = rbplan::v1::ROLLOUT_POLICY_GUIDED;
+  settings.leaf_value = rbplan::v1::LEAF_VALUE_HEURISTIC;
+  settings.condition_on_survival = false;  // false is a value, not "unset"
+  settings.planner_preset = "paper";
+  absl::StatusOr<rbplan::v1::SessionConfig> config = MakeSessionConfig(settings);
+  ASSERT_TRUE(config.ok()) << config.status();
+  EXPECT_EQ(config->planner().rollout_policy(), rbplan::v1::ROLLOUT_POLICY_GUIDED);
+  EXPECT_EQ(config->planner().leaf_value(), rbplan::v1::LEAF_VALUE_HEURISTIC);
+  ASSERT_TRUE(config->planner().has_condition_on_survival());
+  EXPECT_FALSE(config->planner().condition_on_survival());
+  EXPECT_EQ(config->planner().preset(), "paper");
+  EXPECT_FALSE(config->planner().has_max_iterations());
+}
+
+TEST(SessionConfigTest, PlannerFlagsParseIntoTheSettings) {
+  PlannerFlags flags;
+  flags.rollout_policy = "guided";
+  flags.leaf_value = "ZERO";
+  flags.condition_on_survival = false;
+  flags.preset = "paper";
+  SessionSettings settings;
+  ASSERT_TRUE(ApplyPlannerFlags(flags, &settings).ok());
+  EXPECT_EQ(settings.rollout_policy, rbplan::v1::ROLLOUT_POLICY_GUIDED);
+  EXPECT_EQ(settings.leaf_value, rbplan::v1::LEAF_VALUE_ZERO);
+  EXPECT_EQ(settings.condition_on_survival, false);
+  EXPECT_EQ(settings.planner_preset, "paper");
+
+  // Flags not given leave the settings alone.
+  SessionSettings untouched;
+  ASSERT_TRUE(ApplyPlannerFlags(PlannerFlags(), &untouched).ok());
+  EXPECT_FALSE(untouched.rollout_policy.has_value());
+  EXPECT_FALSE(untouched.leaf_value.has_value());
+  EXPECT_FALSE(untouched.condition_on_survival.has_value());
+  EXPECT_FALSE(untouched.planner_preset.has_value());
+
+  // A bad value names the flag and what it accepts.
+  PlannerFlags bad_leaf;
+  bad_leaf.leaf_value = "greedy";
+  const absl::Status leaf_status = ApplyPlannerFlags(bad_leaf, &untouched);
+  EXPECT_TRUE(absl::IsInvalidArgument(leaf_status));
+  EXPECT_THAT(std::string(leaf_status.message()), HasSubstr("--leaf-value: "));
+  EXPECT_THAT(std::string(leaf_status.message()), HasSubstr("rollout, zero, heuristic"));
+  PlannerFlags bad_policy;
+  bad_policy.rollout_policy = "unspecified";
+  const absl::Status policy_status = ApplyPlannerFlags(bad_policy, &untouched);
+  EXPECT_TRUE(absl::IsInvalidArgument(policy_status));
+  EXPECT_THAT(std::string(policy_status.message()), HasSubstr("--rollout-policy: "));
+  EXPECT_THAT(std::string(policy_status.message()), HasSubstr("random, heuristic, guided"));
+  EXPECT_FALSE(untouched.leaf_value.has_value());
+  EXPECT_FALSE(untouched.rollout_policy.has_value());
+}
+
 TEST(SessionConfigTest, ValidateRefusesWhatTheServerWould) {
   SessionSettings settings;
   settings.particles = 0;
@@ -88,6 +154,12 @@ TEST(SessionConfigTest, ValidateRefusesWhatTheServerWould) {
   settings = {};
   settings.planner = rbplan::v1::PLANNER_ALGORITHM_UNSPECIFIED;
   EXPECT_TRUE(absl::IsInvalidArgument(settings.Validate()));
+  settings = {};
+  settings.leaf_value = rbplan::v1::LEAF_VALUE_UNSPECIFIED;
+  EXPECT_TRUE(absl::IsInvalidArgument(settings.Validate()));
+  settings = {};
+  settings.rollout_policy = rbplan::v1::ROLLOUT_POLICY_UNSPECIFIED;
+  EXPECT_TRUE(absl::IsInvalidArgument(MakeSessionConfig(settings).status()));
 }
 
 TEST(SessionConfigTest, ApplyOverridesAJsonConfig) {
@@ -123,6 +195,23 @@ TEST(EnumParsingTest, AcceptsShortAndFullNames) {
   }
   EXPECT_EQ(*ParsePlannerAlgorithm("pomcpow-rb-sampled"),
             rbplan::v1::PLANNER_ALGORITHM_POMCPOW_RB_SAMPLED);
+  for (const char* text : {"guided", "GUIDED", "ROLLOUT_POLICY_GUIDED"}) {
+    absl::StatusOr<rbplan::v1::RolloutPolicy> policy = ParseRolloutPolicy(text);
+    ASSERT_TRUE(policy.ok()) << text;
+    EXPECT_EQ(*policy, rbplan::v1::ROLLOUT_POLICY_GUIDED);
+  }
+  EXPECT_EQ(*ParseRolloutPolicy("random"), rbplan::v1::ROLLOUT_POLICY_RANDOM);
+  EXPECT_EQ(*ParseRolloutPolicy("heuristic"), rbplan::v1::ROLLOUT_POLICY_HEURISTIC);
+  for (const char* text : {"zero", "Zero", "LEAF_VALUE_ZERO", "leaf-value-zero"}) {
+    absl::StatusOr<rbplan::v1::LeafValue> leaf = ParseLeafValue(text);
+    ASSERT_TRUE(leaf.ok()) << text;
+    EXPECT_EQ(*leaf, rbplan::v1::LEAF_VALUE_ZERO);
+  }
+  EXPECT_EQ(*ParseLeafValue("rollout"), rbplan::v1::LEAF_VALUE_ROLLOUT);
+  EXPECT_EQ(*ParseLeafValue("heuristic"), rbplan::v1::LEAF_VALUE_HEURISTIC);
+  EXPECT_FALSE(ParseLeafValue("unspecified").ok());
+  EXPECT_FALSE(ParseRolloutPolicy("").ok());
+  EXPECT_FALSE(ParseRolloutPolicy("greedy").ok());
   EXPECT_FALSE(ParseFilterKind("kalman").ok());
   EXPECT_FALSE(ParseFilterKind("unspecified").ok());
   EXPECT_FALSE(ParsePlannerAlgorithm("").ok());

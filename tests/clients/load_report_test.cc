@@ -169,11 +169,30 @@ TEST(LoadReportTest, JsonParsesBackWithTheRecordedNumbers) {
   EXPECT_EQ(Number(options, "iterations"), 1000000);
   EXPECT_TRUE(Field(options, "duration_s").has_null_value());
   EXPECT_EQ(Number(options, "deadline_ms"), 30);
+  // Planner settings not given are null (the server's defaults), not guessed.
+  for (const char* key :
+       {"planner", "planner_preset", "rollout_policy", "leaf_value", "condition_on_survival"}) {
+    EXPECT_TRUE(Field(options, key).has_null_value()) << key;
+  }
 
   const Struct& slo = Object(report, "slo");
   EXPECT_TRUE(Field(slo, "met").bool_value());
   EXPECT_EQ(Number(slo, "max_p99_ms"), 25);
   EXPECT_EQ(report.fields().count("memory"), 0u);  // no --server-pid
+}
+
+TEST(LoadReportTest, OptionsNameThePlannerSettingsGiven) {
+  LoadResult result = SyntheticResult();
+  result.options.session.planner_preset = "paper";
+  result.options.session.rollout_policy = rbplan::v1::ROLLOUT_POLICY_GUIDED;
+  result.options.session.leaf_value = rbplan::v1::LEAF_VALUE_ZERO;
+  result.options.session.condition_on_survival = false;
+  const Struct options = Object(ParseJson(FormatJsonReport(result)), "options");
+  EXPECT_EQ(Field(options, "planner_preset").string_value(), "paper");
+  EXPECT_EQ(Field(options, "rollout_policy").string_value(), "ROLLOUT_POLICY_GUIDED");
+  EXPECT_EQ(Field(options, "leaf_value").string_value(), "LEAF_VALUE_ZERO");
+  ASSERT_EQ(Field(options, "condition_on_survival").kind_case(), Value::kBoolValue);
+  EXPECT_FALSE(Field(options, "condition_on_survival").bool_value());
 }
 
 TEST(LoadReportTest, SloVerdicts) {

@@ -120,6 +120,22 @@ def main(argv: Sequence[str]) -> int:
     test.check(report["slo"]["met"] is True, f"easy SLO: {report['slo']}")
     test.note("--max-p99: exit 3 when breached, 0 when met")
 
+    # The planner flags reach the sessions: they plan, and the report names them.
+    report = test.report("--mode=plan", "--calls=10", "--planner-preset=paper",
+                         "--leaf-value=zero", "--rollout-policy=guided",
+                         "--condition-on-survival=true", *COMMON)
+    test.check_report(report, 10, "planner flags")
+    options = report["options"]
+    test.check(options["planner_preset"] == "paper" and options["leaf_value"] == "LEAF_VALUE_ZERO"
+               and options["rollout_policy"] == "ROLLOUT_POLICY_GUIDED"
+               and options["condition_on_survival"] is True, f"planner flags echoed: {options}")
+    code, _, err = test.run("--mode=plan", "--calls=1", "--planner-preset=fastest", *COMMON)
+    test.check(code == 1 and "session_config.planner.preset" in err,
+               f"unknown preset: the server's refusal: {code} {err!r}")
+    code, _, err = test.run("--leaf-value=greedy")
+    test.check(code == 2 and "--leaf-value" in err, f"bad leaf value: {code} {err!r}")
+    test.note("--planner-preset, --leaf-value, --rollout-policy, --condition-on-survival")
+
     code, out, err = test.run("--mode=plan", "--calls=5", *COMMON)
     test.check(code == 0 and "Summary:" in out and "Latency distribution:" in out
                and "Status code distribution:" in out and "[OK]" in out,

@@ -249,6 +249,69 @@ TEST_F(SessionLifecycleTest, ErrorTable) {
   EXPECT_EQ(session.step(), 1);
 }
 
+// A planner preset with fields on top: Session.config spells out the values
+// in force (the preset's, the overrides) and names no preset, and the plans
+// are those of an in-process agent given the same options.
+TEST_F(SessionLifecycleTest, PaperPresetWithAnOverrideIsResolvedAndPlans) {
+  constexpr uint64_t kSeed = 515;
+  v1::SessionConfig config = SmallConfig(kSeed);  // its max_iterations 20 overrides the preset's
+  config.mutable_planner()->set_preset("paper");
+  config.mutable_planner()->set_leaf_value(v1::LEAF_VALUE_ZERO);
+  v1::Session session;
+  const grpc::Status created = client_->Create(config, &session);
+  ASSERT_TRUE(created.ok()) << created.error_message();
+
+  absl::StatusOr<PlannerOptions> paper = PlannerPreset("paper");
+  ASSERT_TRUE(paper.ok()) << paper.status();
+  const v1::PlannerConfig& resolved = session.config().planner();
+  EXPECT_EQ(resolved.preset(), "");
+  EXPECT_EQ(resolved.leaf_value(), v1::LEAF_VALUE_ZERO);
+  EXPECT_EQ(resolved.max_iterations(), 20);
+  EXPECT_EQ(resolved.algorithm(), v1::PLANNER_ALGORITHM_RB_POMCPOW);
+  ASSERT_TRUE(resolved.has_condition_on_survival());
+  EXPECT_EQ(resolved.condition_on_survival(), paper->condition_on_survival);
+  EXPECT_EQ(resolved.exploration_constant(), paper->exploration_constant);
+  EXPECT_EQ(resolved.action_widening_k(), paper->action_widening_k);
+  EXPECT_EQ(resolved.observation_widening_alpha(), paper->observation_widening_alpha);
+  EXPECT_EQ(resolved.simulate_quadrature().order(), paper->simulate_quadrature.order);
+  ASSERT_EQ(paper->rollout_policy, RolloutPolicyKind::kHeuristic);  // the paper's goal-seeking one
+  EXPECT_EQ(resolved.rollout_policy(), v1::ROLLOUT_POLICY_HEURISTIC);
+  // GetSession reports the same.
+  v1::Session got;
+  ASSERT_TRUE(client_->Get(session.name(), &got).ok());
+  EXPECT_TRUE(MessageDifferencer::Equals(got.config(), session.config()));
+
+  AgentConfig local_config;
+  local_config.seed = kSeed;
+  local_config.rbpf.num_particles = 64;
+  local_config.planner = *paper;
+  local_config.planner.max_iterations = 20;
+  local_config.planner.leaf_value = LeafValueKind::kZero;
+  absl::StatusOr<std::unique_ptr<PlanningAgent>> agent =
+      PlanningAgent::Create(local_config, std::make_shared<QuadratureRuleCache>());
+  ASSERT_TRUE(agent.ok()) << agent.status();
+  TestWorld world(8);
+  int action = 0;
+  for (int step = 0; step < 2; ++step) {
+    const std::vector<double> observation = world.Step(action);
+    v1::UpdateBeliefResponse updated;
+    ASSERT_TRUE(client_->Update(session.name(), action, observation, step, &updated).ok());
+    ASSERT_TRUE((*agent)->UpdateBelief(action, observation).ok());
+    v1::PlanResponse remote;
+    const grpc::Status planned = client_->PlanIterations(session.name(), 20, &remote);
+    ASSERT_TRUE(planned.ok()) << planned.error_message();
+    EXPECT_GT(remote.statistics().iterations(), 0);
+    PlannerBudget budget;
+    budget.max_iterations = 20;
+    absl::StatusOr<PlanResult> plan = (*agent)->Plan(budget);
+    ASSERT_TRUE(plan.ok()) << plan.status();
+    EXPECT_EQ(remote.action(), plan->best_action) << "step " << step;
+    EXPECT_DOUBLE_EQ(remote.statistics().q(), plan->best_q) << "step " << step;
+    action = remote.action();
+  }
+  EXPECT_TRUE(client_->Delete(session.name()).ok());
+}
+
 TEST_F(SessionLifecycleTest, BadConfigsAreInvalidArgumentNamingTheField) {
   struct Case {
     std::string what;
@@ -261,6 +324,10 @@ TEST_F(SessionLifecycleTest, BadConfigsAreInvalidArgumentNamingTheField) {
   nan_dt.mutable_localization()->set_dt(std::nan(""));
   v1::SessionConfig bad_enum;
   bad_enum.mutable_planner()->set_rollout_policy(static_cast<v1::RolloutPolicy>(77));
+  v1::SessionConfig bad_leaf;
+  bad_leaf.mutable_planner()->set_leaf_value(static_cast<v1::LeafValue>(77));
+  v1::SessionConfig bad_preset;
+  bad_preset.mutable_planner()->set_preset("fastest");
   v1::SessionConfig mismatch;
   mismatch.mutable_filter()->set_kind(v1::FILTER_KIND_SIRPF);
   mismatch.mutable_planner()->set_algorithm(v1::PLANNER_ALGORITHM_RB_POMCP);
@@ -275,6 +342,8 @@ TEST_F(SessionLifecycleTest, BadConfigsAreInvalidArgumentNamingTheField) {
             "session_config.filter.particles: must be <= 5000 (server --max-particles)"},
            {"NaN dt", nan_dt, "session_config.localization.dt"},
            {"unknown enum", bad_enum, "session_config.planner.rollout_policy"},
+           {"unknown leaf value", bad_leaf, "session_config.planner.leaf_value: unknown"},
+           {"unknown preset", bad_preset, "session_config.planner.preset: "},
            {"planner needs RBPF", mismatch, "session_config.planner.algorithm"},
            {"negative obstacle radius", bad_obstacle,
             "session_config.localization.obstacles[2].radius:"},

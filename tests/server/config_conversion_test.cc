@@ -7,12 +7,14 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace rbplan::server {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 using ::testing::StartsWith;
 
 SessionLimits TestLimits() {
@@ -114,7 +116,9 @@ TEST(ConfigConversionTest, SetFieldsReachTheAgentConfig) {
   EXPECT_EQ(agent.planner.exploration_constant, 7.5);
   EXPECT_EQ(agent.planner.simulate_quadrature.kind, QuadratureKind::kGaussHermite);
   EXPECT_EQ(agent.planner.simulate_quadrature.order, 4);
-  EXPECT_EQ(agent.planner.rollout_quadrature.kind, QuadratureKind::kMean);
+  // Unset: the default rule (being tuned, so read from the core).
+  EXPECT_EQ(agent.planner.rollout_quadrature.ToString(),
+            PlannerOptions().rollout_quadrature.ToString());
   EXPECT_EQ(agent.planner.rollout_policy, RolloutPolicyKind::kRandom);
   EXPECT_EQ(agent.planner.threads, 2);
   EXPECT_EQ(settings->default_budget, absl::Milliseconds(20));
@@ -217,6 +221,22 @@ TEST(ConfigConversionTest, UnknownEnumValuesAreRefused) {
   v1::SessionConfig resampling;
   resampling.mutable_filter()->set_resampling(static_cast<v1::ResamplingScheme>(-3));
   EXPECT_THAT(ErrorFor(resampling), StartsWith("session_config.filter.resampling: unknown"));
+
+  // One past the last value of each planner enum: a newer client's value
+  // this server does not know is refused, not read as the default.
+  v1::SessionConfig policy;
+  policy.mutable_planner()->set_rollout_policy(static_cast<v1::RolloutPolicy>(4));
+  EXPECT_EQ(ErrorFor(policy),
+            "session_config.planner.rollout_policy: unknown RolloutPolicy value 4");
+
+  v1::SessionConfig leaf;
+  leaf.mutable_planner()->set_leaf_value(static_cast<v1::LeafValue>(4));
+  EXPECT_EQ(ErrorFor(leaf), "session_config.planner.leaf_value: unknown LeafValue value 4");
+
+  v1::SessionConfig negative_leaf;
+  negative_leaf.mutable_planner()->set_leaf_value(static_cast<v1::LeafValue>(-1));
+  EXPECT_EQ(ErrorFor(negative_leaf),
+            "session_config.planner.leaf_value: unknown LeafValue value -1");
 }
 
 TEST(ConfigConversionTest, FieldsOfTheOtherFilterAreRefused) {
@@ -475,6 +495,269 @@ TEST(ConfigConversionTest, GuidanceClearanceIsReadAndRangeChecked) {
   v1::SessionConfig nan;
   nan.mutable_localization()->set_guidance_clearance(std::nan(""));
   EXPECT_THAT(ErrorFor(nan), StartsWith("session_config.localization.guidance_clearance:"));
+}
+
+// ---- planner: leaf value, rollout policy, survival, presets ---------------
+
+// What the resolved config must say for each core value. Written out here
+// rather than taken from config_to_proto.cc, so that a wrong mapping there
+// fails.
+v1::RolloutPolicy ExpectedWirePolicy(RolloutPolicyKind kind) {
+  switch (kind) {
+    case RolloutPolicyKind::kRandom:
+      return v1::ROLLOUT_POLICY_RANDOM;
+    case RolloutPolicyKind::kHeuristic:
+      return v1::ROLLOUT_POLICY_HEURISTIC;
+    case RolloutPolicyKind::kGuided:
+      return v1::ROLLOUT_POLICY_GUIDED;
+  }
+  ADD_FAILURE() << "unknown RolloutPolicyKind " << static_cast<int>(kind);
+  return v1::ROLLOUT_POLICY_UNSPECIFIED;
+}
+
+v1::LeafValue ExpectedWireLeafValue(LeafValueKind kind) {
+  switch (kind) {
+    case LeafValueKind::kRollout:
+      return v1::LEAF_VALUE_ROLLOUT;
+    case LeafValueKind::kZero:
+      return v1::LEAF_VALUE_ZERO;
+    case LeafValueKind::kHeuristic:
+      return v1::LEAF_VALUE_HEURISTIC;
+  }
+  ADD_FAILURE() << "unknown LeafValueKind " << static_cast<int>(kind);
+  return v1::LEAF_VALUE_UNSPECIFIED;
+}
+
+// Every field of PlannerOptions that a preset sets (all but the algorithm).
+void ExpectSamePlannerKnobs(const PlannerOptions& actual, const PlannerOptions& expected) {
+  EXPECT_EQ(actual.max_iterations, expected.max_iterations);
+  EXPECT_EQ(actual.max_depth, expected.max_depth);
+  EXPECT_EQ(actual.exploration_constant, expected.exploration_constant);
+  EXPECT_EQ(actual.action_widening_k, expected.action_widening_k);
+  EXPECT_EQ(actual.action_widening_alpha, expected.action_widening_alpha);
+  EXPECT_EQ(actual.observation_widening_k, expected.observation_widening_k);
+  EXPECT_EQ(actual.observation_widening_alpha, expected.observation_widening_alpha);
+  EXPECT_EQ(actual.discount_epsilon, expected.discount_epsilon);
+  EXPECT_EQ(actual.simulate_quadrature.ToString(), expected.simulate_quadrature.ToString());
+  EXPECT_EQ(actual.rollout_quadrature.ToString(), expected.rollout_quadrature.ToString());
+  EXPECT_EQ(actual.rollout_policy, expected.rollout_policy);
+  EXPECT_EQ(actual.leaf_value, expected.leaf_value);
+  EXPECT_EQ(actual.condition_on_survival, expected.condition_on_survival);
+  EXPECT_EQ(actual.max_rollout_depth, expected.max_rollout_depth);
+  EXPECT_EQ(actual.observation_key_resolution, expected.observation_key_resolution);
+  EXPECT_EQ(actual.threads, expected.threads);
+}
+
+bool SamePlannerKnobs(const PlannerOptions& a, const PlannerOptions& b) {
+  return a.max_iterations == b.max_iterations && a.max_depth == b.max_depth &&
+         a.exploration_constant == b.exploration_constant &&
+         a.action_widening_k == b.action_widening_k &&
+         a.action_widening_alpha == b.action_widening_alpha &&
+         a.observation_widening_k == b.observation_widening_k &&
+         a.observation_widening_alpha == b.observation_widening_alpha &&
+         a.discount_epsilon == b.discount_epsilon &&
+         a.simulate_quadrature.ToString() == b.simulate_quadrature.ToString() &&
+         a.rollout_quadrature.ToString() == b.rollout_quadrature.ToString() &&
+         a.rollout_policy == b.rollout_policy && a.leaf_value == b.leaf_value &&
+         a.condition_on_survival == b.condition_on_survival &&
+         a.max_rollout_depth == b.max_rollout_depth &&
+         a.observation_key_resolution == b.observation_key_resolution && a.threads == b.threads;
+}
+
+PlannerOptions PaperPreset() {
+  absl::StatusOr<PlannerOptions> paper = PlannerPreset("paper");
+  EXPECT_TRUE(paper.ok()) << paper.status();
+  return paper.ok() ? *paper : PlannerOptions();
+}
+
+// Resolved → settings → resolved again is the identity.
+void ExpectResolvedReadsBack(const v1::SessionConfig& resolved) {
+  absl::StatusOr<SessionSettings> again = Convert(resolved);
+  ASSERT_TRUE(again.ok()) << again.status();
+  EXPECT_TRUE(
+      google::protobuf::util::MessageDifferencer::Equals(SessionSettingsToProto(*again), resolved))
+      << SessionSettingsToProto(*again).planner().DebugString() << "\nvs\n"
+      << resolved.planner().DebugString();
+}
+
+TEST(PlannerConfigConversionTest, EmptyPlannerResolvesToTheCoreDefaultsSpelledOut) {
+  absl::StatusOr<SessionSettings> settings = Convert(v1::SessionConfig());
+  ASSERT_TRUE(settings.ok()) << settings.status();
+  const PlannerOptions defaults;
+  ExpectSamePlannerKnobs(settings->agent.planner, defaults);
+  const v1::PlannerConfig resolved = SessionSettingsToProto(*settings).planner();
+  EXPECT_EQ(resolved.rollout_policy(), ExpectedWirePolicy(defaults.rollout_policy));
+  EXPECT_EQ(resolved.leaf_value(), ExpectedWireLeafValue(defaults.leaf_value));
+  ASSERT_TRUE(resolved.has_condition_on_survival());
+  EXPECT_EQ(resolved.condition_on_survival(), defaults.condition_on_survival);
+  EXPECT_EQ(resolved.preset(), "");
+  EXPECT_EQ(resolved.max_iterations(), defaults.max_iterations);
+  EXPECT_EQ(resolved.exploration_constant(), defaults.exploration_constant);
+}
+
+TEST(PlannerConfigConversionTest, EveryRolloutPolicyRoundTripsWireToCoreToWire) {
+  const std::pair<v1::RolloutPolicy, RolloutPolicyKind> cases[] = {
+      {v1::ROLLOUT_POLICY_RANDOM, RolloutPolicyKind::kRandom},
+      {v1::ROLLOUT_POLICY_HEURISTIC, RolloutPolicyKind::kHeuristic},
+      {v1::ROLLOUT_POLICY_GUIDED, RolloutPolicyKind::kGuided},
+  };
+  for (const auto& [wire, core] : cases) {
+    SCOPED_TRACE(v1::RolloutPolicy_Name(wire));
+    v1::SessionConfig config;
+    config.mutable_planner()->set_rollout_policy(wire);
+    absl::StatusOr<SessionSettings> settings = Convert(config);
+    ASSERT_TRUE(settings.ok()) << settings.status();
+    EXPECT_EQ(settings->agent.planner.rollout_policy, core);
+    const v1::SessionConfig resolved = SessionSettingsToProto(*settings);
+    EXPECT_EQ(resolved.planner().rollout_policy(), wire);
+    ExpectResolvedReadsBack(resolved);
+  }
+}
+
+TEST(PlannerConfigConversionTest, EveryLeafValueRoundTripsWireToCoreToWire) {
+  const std::pair<v1::LeafValue, LeafValueKind> cases[] = {
+      {v1::LEAF_VALUE_ROLLOUT, LeafValueKind::kRollout},
+      {v1::LEAF_VALUE_ZERO, LeafValueKind::kZero},
+      {v1::LEAF_VALUE_HEURISTIC, LeafValueKind::kHeuristic},
+  };
+  for (const auto& [wire, core] : cases) {
+    SCOPED_TRACE(v1::LeafValue_Name(wire));
+    v1::SessionConfig config;
+    config.mutable_planner()->set_leaf_value(wire);
+    absl::StatusOr<SessionSettings> settings = Convert(config);
+    ASSERT_TRUE(settings.ok()) << settings.status();
+    EXPECT_EQ(settings->agent.planner.leaf_value, core);
+    const v1::SessionConfig resolved = SessionSettingsToProto(*settings);
+    EXPECT_EQ(resolved.planner().leaf_value(), wire);
+    ExpectResolvedReadsBack(resolved);
+  }
+}
+
+TEST(PlannerConfigConversionTest, ConditionOnSurvivalRoundTripsBothWays) {
+  for (const bool value : {false, true}) {
+    SCOPED_TRACE(value);
+    v1::SessionConfig config;
+    config.mutable_planner()->set_condition_on_survival(value);
+    absl::StatusOr<SessionSettings> settings = Convert(config);
+    ASSERT_TRUE(settings.ok()) << settings.status();
+    EXPECT_EQ(settings->agent.planner.condition_on_survival, value);
+    const v1::SessionConfig resolved = SessionSettingsToProto(*settings);
+    ASSERT_TRUE(resolved.planner().has_condition_on_survival());
+    EXPECT_EQ(resolved.planner().condition_on_survival(), value);
+    ExpectResolvedReadsBack(resolved);
+  }
+}
+
+TEST(PlannerConfigConversionTest, PaperPresetGivesThePapersConfiguration) {
+  const PlannerOptions paper = PaperPreset();
+  // Otherwise this test could not tell a preset applied from one ignored.
+  ASSERT_FALSE(SamePlannerKnobs(paper, PlannerOptions()))
+      << "the paper preset equals the defaults; this test needs them to differ";
+  v1::SessionConfig config;
+  config.mutable_planner()->set_preset("paper");
+  absl::StatusOr<SessionSettings> settings = Convert(config);
+  ASSERT_TRUE(settings.ok()) << settings.status();
+  ExpectSamePlannerKnobs(settings->agent.planner, paper);
+  // The algorithm is not the preset's: unset, it follows the filter.
+  EXPECT_EQ(settings->agent.planner.algorithm, PlannerAlgorithm::kRbPomcpow);
+  v1::SessionConfig sirpf = config;
+  sirpf.mutable_filter()->set_kind(v1::FILTER_KIND_SIRPF);
+  absl::StatusOr<SessionSettings> sirpf_settings = Convert(sirpf);
+  ASSERT_TRUE(sirpf_settings.ok()) << sirpf_settings.status();
+  EXPECT_EQ(sirpf_settings->agent.planner.algorithm, PlannerAlgorithm::kPomcpow);
+  ExpectSamePlannerKnobs(sirpf_settings->agent.planner, paper);
+
+  // The resolved config spells the values out and names no preset, and it
+  // reads back to the same settings.
+  const v1::SessionConfig resolved = SessionSettingsToProto(*settings);
+  const v1::PlannerConfig& wire = resolved.planner();
+  EXPECT_EQ(wire.preset(), "");
+  EXPECT_EQ(wire.max_iterations(), paper.max_iterations);
+  EXPECT_EQ(wire.exploration_constant(), paper.exploration_constant);
+  EXPECT_EQ(wire.action_widening_k(), paper.action_widening_k);
+  EXPECT_EQ(wire.action_widening_alpha(), paper.action_widening_alpha);
+  EXPECT_EQ(wire.observation_widening_k(), paper.observation_widening_k);
+  EXPECT_EQ(wire.observation_widening_alpha(), paper.observation_widening_alpha);
+  EXPECT_EQ(wire.rollout_policy(), ExpectedWirePolicy(paper.rollout_policy));
+  EXPECT_EQ(wire.leaf_value(), ExpectedWireLeafValue(paper.leaf_value));
+  ASSERT_TRUE(wire.has_condition_on_survival());
+  EXPECT_EQ(wire.condition_on_survival(), paper.condition_on_survival);
+  EXPECT_EQ(wire.simulate_quadrature().order(), paper.simulate_quadrature.order);
+  EXPECT_EQ(wire.rollout_quadrature().order(), paper.rollout_quadrature.order);
+  ExpectResolvedReadsBack(resolved);
+  absl::StatusOr<SessionSettings> again = Convert(resolved);
+  ASSERT_TRUE(again.ok()) << again.status();
+  ExpectSamePlannerKnobs(again->agent.planner, paper);
+}
+
+TEST(PlannerConfigConversionTest, SetFieldsOverrideThePreset) {
+  const PlannerOptions paper = PaperPreset();
+  v1::SessionConfig config;
+  v1::PlannerConfig* planner = config.mutable_planner();
+  planner->set_preset("paper");
+  planner->set_max_iterations(paper.max_iterations + 7);
+  planner->set_exploration_constant(paper.exploration_constant + 2.5);
+  planner->set_leaf_value(v1::LEAF_VALUE_ZERO);
+  planner->set_rollout_policy(v1::ROLLOUT_POLICY_GUIDED);
+  planner->set_condition_on_survival(!paper.condition_on_survival);
+  // Only the order: the kind stays the preset's.
+  planner->mutable_simulate_quadrature()->set_order(2);
+  absl::StatusOr<SessionSettings> settings = Convert(config);
+  ASSERT_TRUE(settings.ok()) << settings.status();
+
+  PlannerOptions expected = paper;
+  expected.max_iterations = paper.max_iterations + 7;
+  expected.exploration_constant = paper.exploration_constant + 2.5;
+  expected.leaf_value = LeafValueKind::kZero;
+  expected.rollout_policy = RolloutPolicyKind::kGuided;
+  expected.condition_on_survival = !paper.condition_on_survival;
+  expected.simulate_quadrature.order = 2;
+  ExpectSamePlannerKnobs(settings->agent.planner, expected);
+  EXPECT_EQ(settings->agent.planner.simulate_quadrature.kind, paper.simulate_quadrature.kind);
+
+  const v1::SessionConfig resolved = SessionSettingsToProto(*settings);
+  EXPECT_EQ(resolved.planner().preset(), "");
+  EXPECT_EQ(resolved.planner().leaf_value(), v1::LEAF_VALUE_ZERO);
+  EXPECT_EQ(resolved.planner().rollout_policy(), v1::ROLLOUT_POLICY_GUIDED);
+  EXPECT_EQ(resolved.planner().condition_on_survival(), !paper.condition_on_survival);
+  ExpectResolvedReadsBack(resolved);
+}
+
+TEST(PlannerConfigConversionTest, DefaultPresetIsTheSameAsNone) {
+  absl::StatusOr<SessionSettings> none = Convert(v1::SessionConfig());
+  ASSERT_TRUE(none.ok()) << none.status();
+  v1::SessionConfig named;
+  named.mutable_planner()->set_preset("default");
+  absl::StatusOr<SessionSettings> settings = Convert(named);
+  ASSERT_TRUE(settings.ok()) << settings.status();
+  ExpectSamePlannerKnobs(settings->agent.planner, none->agent.planner);
+  EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(SessionSettingsToProto(*settings),
+                                                                 SessionSettingsToProto(*none)));
+}
+
+TEST(PlannerConfigConversionTest, UnknownPresetNamesTheFieldAndTheName) {
+  v1::SessionConfig config;
+  config.mutable_planner()->set_preset("fastest");
+  const std::string error = ErrorFor(config);
+  EXPECT_THAT(error, StartsWith("session_config.planner.preset: "));
+  EXPECT_THAT(error, HasSubstr("\"fastest\""));
+  // Once, not "planner.preset: planner.preset: ...".
+  EXPECT_THAT(error, Not(HasSubstr("preset: planner.preset")));
+
+  // Inside a Run stream the caller's prefix leads the path.
+  absl::StatusOr<SessionSettings> settings =
+      SessionSettingsFromProto(config, TestLimits(), 1, "start.create.session_config");
+  ASSERT_FALSE(settings.ok());
+  EXPECT_THAT(std::string(settings.status().message()),
+              StartsWith("start.create.session_config.planner.preset: "));
+}
+
+TEST(PlannerConfigConversionTest, PresetValuesAreStillRangeChecked) {
+  // A field set over the preset goes through the core's checks like any other.
+  v1::SessionConfig config;
+  config.mutable_planner()->set_preset("paper");
+  config.mutable_planner()->set_action_widening_alpha(1.5);
+  EXPECT_THAT(ErrorFor(config), StartsWith("session_config.planner.action_widening_alpha:"));
 }
 
 TEST(ConfigConversionTest, FieldPathPrefixIsTheCallersChoice) {

@@ -149,6 +149,39 @@ def main() -> int:
             check_episode_consistency(steps, episodes, seed=3, max_steps=3)
             assert all(int(e["steps"]) <= 3 for e in episodes), episodes
 
+        def planner_flags() -> None:
+            # Episodes play with a preset and fields over it; in Run mode and
+            # unary mode alike (the same session config).
+            flags = ("--episodes=1", "--seed=5", "--iterations=10", "--particles=30",
+                     "--progress=false", "--planner-preset=paper", "--leaf-value=zero",
+                     "--rollout-policy=guided", "--condition-on-survival=true")
+            runs = {}
+            for mode in ("run", "unary"):
+                out, _, steps_path, episodes_path = sim.run(*flags, f"--mode={mode}")
+                steps = read_csv(steps_path, STEP_COLUMNS)
+                episodes = read_csv(episodes_path, EPISODE_COLUMNS)
+                check_episode_consistency(steps, episodes, seed=5)
+                runs[mode] = (steps, episodes)
+            strip = lambda rows: [{k: v for k, v in r.items() if k not in TIMING} for r in rows]
+            assert strip(runs["run"][0]) == strip(runs["unary"][0]), "modes differ"
+            # --leaf-value reaches the planner: rollout leaves value the first
+            # plan differently from zero leaves (same seeds, same everything else).
+            rollout_flags = [f if not f.startswith("--leaf-value=") else "--leaf-value=rollout"
+                             for f in flags]
+            _, _, steps_path, _ = sim.run(*rollout_flags, "--mode=run")
+            rollout_steps = read_csv(steps_path, STEP_COLUMNS)
+            assert rollout_steps[0]["plan_q"] != runs["run"][0][0]["plan_q"], (
+                rollout_steps[0], runs["run"][0][0])
+            # The server sees the preset: an unknown one is its refusal (exit 1).
+            _, err, _, _ = sim.run("--episodes=1", "--progress=false",
+                                   "--planner-preset=fastest", expect_code=1)
+            assert "session_config.planner.preset" in err, err
+            # Bad values are bad flags (exit 2), named.
+            _, err, _, _ = sim.run("--leaf-value=greedy", expect_code=2)
+            assert "--leaf-value" in err, err
+            _, err, _, _ = sim.run("--rollout-policy=greedy", expect_code=2)
+            assert "--rollout-policy" in err, err
+
         def unreachable_server() -> None:
             done = subprocess.run([args.rbplan_sim, "--server=127.0.0.1:1", "--deadline=2s",
                                    "--progress=false"], capture_output=True, text=True,
@@ -164,6 +197,7 @@ def main() -> int:
             ("concurrency keeps the episodes", lambda: same_episodes("run/1", "run/2")),
             ("bad flags exit 2", bad_flags),
             ("--config_json scenario", config_json_scenario),
+            ("planner flags", planner_flags),
             ("unreachable server exits 1", unreachable_server),
         ]
         for name, check in checks:

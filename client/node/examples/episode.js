@@ -245,13 +245,19 @@ function parseCommandLine(argv) {
       iterations: { type: 'string', default: '50' },
       budget: { type: 'string', default: '1.0' },
       timeout: { type: 'string', default: '30' },
+      'planner-preset': { type: 'string' },
+      'rollout-policy': { type: 'string' },
+      'leaf-value': { type: 'string' },
+      'condition-on-survival': { type: 'string' },
       stream: { type: 'boolean', default: false },
       help: { type: 'boolean', default: false },
     },
   });
   if (values.help) {
     console.log('usage: episode.js [--server HOST:PORT] [--steps N] [--seed N] [--particles N]' +
-      ' [--iterations N] [--budget SECONDS] [--timeout SECONDS] [--stream]');
+      ' [--iterations N] [--budget SECONDS] [--timeout SECONDS] [--planner-preset default|paper]' +
+      ' [--rollout-policy random|heuristic|guided] [--leaf-value rollout|zero|heuristic]' +
+      ' [--condition-on-survival true|false] [--stream]');
     process.exit(0);
   }
   const integer = (name) => {
@@ -264,8 +270,16 @@ function parseCommandLine(argv) {
     if (!(value > 0)) throw new Error(`--${name} must be > 0`);
     return value;
   };
+  const survival = values['condition-on-survival'];
+  if (survival !== undefined && survival !== 'true' && survival !== 'false') {
+    throw new Error('--condition-on-survival must be true or false');
+  }
   return {
     server: values.server,
+    plannerPreset: values['planner-preset'],
+    rolloutPolicy: values['rollout-policy'],
+    leafValue: values['leaf-value'],
+    conditionOnSurvival: survival === undefined ? undefined : survival === 'true',
     steps: integer('steps'),
     seed: integer('seed'),
     particles: values.particles === undefined ? undefined : integer('particles'),
@@ -285,8 +299,16 @@ async function main() {
     return 2;
   }
   const client = new RbplanClient(args.server, { defaultTimeoutMs: args.timeoutMs });
-  const config = sessionConfig({ particles: args.particles, iterations: args.iterations,
-    budgetSeconds: args.budget, seed: args.seed });
+  let config;
+  try {
+    config = sessionConfig({ particles: args.particles, iterations: args.iterations,
+      budgetSeconds: args.budget, seed: args.seed, plannerPreset: args.plannerPreset,
+      rolloutPolicy: args.rolloutPolicy, leafValue: args.leafValue,
+      conditionOnSurvival: args.conditionOnSurvival });
+  } catch (error) {
+    console.error(`error: ${error.message}`);
+    return 2;
+  }
   try {
     if (args.stream) await streamEpisode(client, config, args);
     else await unaryEpisode(client, config, args);

@@ -185,6 +185,14 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
     parser.add_argument("--iterations", type=int, default=50, help="iteration cap per plan")
     parser.add_argument("--budget", type=float, default=1.0, help="time budget per plan, s")
     parser.add_argument("--timeout", type=float, default=30.0, help="deadline per call, s")
+    parser.add_argument("--planner-preset", default=None,
+                        help="planner preset: default or paper (the flags below override it)")
+    parser.add_argument("--rollout-policy", default=None, choices=("random", "heuristic", "guided"),
+                        help="rollout policy (default: the server's)")
+    parser.add_argument("--leaf-value", default=None, choices=("rollout", "zero", "heuristic"),
+                        help="how a new tree leaf is valued (default: the server's)")
+    parser.add_argument("--condition-on-survival", default=None, choices=("true", "false"),
+                        help="continue a step that may end the episode with the surviving mass")
     parser.add_argument("--stream", action="store_true",
                         help="use one Run stream instead of unary Plan/UpdateBelief calls")
     args = parser.parse_args(argv)
@@ -201,8 +209,12 @@ def main(argv: Sequence[str]) -> int:
         os.environ["RBPLAN_PYTHON_STUBS"] = args.stubs
     import rbplan_client as rb  # after the paths are set
 
+    survival = None if args.condition_on_survival is None else args.condition_on_survival == "true"
     config = rb.session_config(particles=args.particles, iterations=args.iterations,
-                               budget=args.budget, seed=args.seed)
+                               budget=args.budget, seed=args.seed,
+                               planner_preset=args.planner_preset,
+                               rollout_policy=args.rollout_policy, leaf_value=args.leaf_value,
+                               condition_on_survival=survival)
     try:
         with rb.RbplanClient(args.server, default_timeout=args.timeout) as client:
             if args.stream:
