@@ -1,5 +1,6 @@
 #include "core/models/localization_model.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -23,6 +24,17 @@ std::vector<LocalizationAction> LocalizationOptions::DefaultActions() {
   return {{"forward", 1.0, 0.0},        {"backward", -1.0, 0.0},
           {"left", 0.0, kPi / 4.0},     {"right", 0.0, -kPi / 4.0},
           {"forward-left", 1.0, kPi / 8.0}, {"forward-right", 1.0, -kPi / 8.0}};
+}
+
+std::vector<Disc> LocalizationOptions::DefaultObstacles() {
+  return {Disc{Eigen::Vector2d(-5.0, -5.0), 2.0}};
+}
+
+bool LocalizationOptions::InObstacle(const Eigen::Vector2d& point) const {
+  for (const Disc& obstacle : obstacles) {
+    if (obstacle.Contains(point)) return true;
+  }
+  return false;
 }
 
 std::vector<Eigen::Vector2d> LocalizationOptions::DefaultLandmarks() {
@@ -64,9 +76,19 @@ absl::Status LocalizationOptions::Validate() const {
   if (!IsFinite(goal.center) || !(goal.radius >= 0.0) || !std::isfinite(goal.radius)) {
     return Invalid("goal", "center must be finite and radius a finite number >= 0");
   }
-  if (!IsFinite(obstacle.center) || !(obstacle.radius >= 0.0) ||
-      !std::isfinite(obstacle.radius)) {
-    return Invalid("obstacle", "center must be finite and radius a finite number >= 0");
+  if (obstacles.size() > static_cast<size_t>(kMaxObstacles)) {
+    return Invalid("obstacles", absl::StrCat("at most ", kMaxObstacles, " obstacles are supported, got ",
+                                             obstacles.size()));
+  }
+  for (size_t i = 0; i < obstacles.size(); ++i) {
+    if (!IsFinite(obstacles[i].center) || !(obstacles[i].radius >= 0.0) ||
+        !std::isfinite(obstacles[i].radius)) {
+      return Invalid(absl::StrCat("obstacles[", i, "]"),
+                     "center must be finite and radius a finite number >= 0");
+    }
+  }
+  if (!(guidance_clearance >= 0.0) || !std::isfinite(guidance_clearance)) {
+    return Invalid("guidance_clearance", "must be a finite number >= 0");
   }
   if (!std::isfinite(goal_reward)) return Invalid("goal_reward", "must be finite");
   if (!std::isfinite(obstacle_reward)) return Invalid("obstacle_reward", "must be finite");
@@ -115,6 +137,35 @@ LocalizationModel::LocalizationModel(const LocalizationOptions& options)
     log_det += std::log(variance);
   }
   observation_log_normalizer_ = -0.5 * (log_det + m * kLog2Pi);
+
+  const std::vector<Disc>& obstacles = options_.obstacles;
+  const size_t n = obstacles.size();
+  for (const Disc& obstacle : obstacles) {
+    grown_radius_.push_back(
+        std::min(obstacle.radius + options_.guidance_clearance,
+                 std::max(obstacle.radius, (options_.goal.center - obstacle.center).norm())));
+  }
+  // Connected components of the overlap graph (a few discs: quadratic is fine).
+  obstacle_cluster_.assign(n, -1);
+  int clusters = 0;
+  for (size_t seed = 0; seed < n; ++seed) {
+    if (obstacle_cluster_[seed] >= 0) continue;
+    std::vector<size_t> stack = {seed};
+    obstacle_cluster_[seed] = clusters;
+    while (!stack.empty()) {
+      const size_t i = stack.back();
+      stack.pop_back();
+      for (size_t j = 0; j < n; ++j) {
+        if (obstacle_cluster_[j] >= 0) continue;
+        if ((obstacles[i].center - obstacles[j].center).norm() <
+            grown_radius_[i] + grown_radius_[j]) {
+          obstacle_cluster_[j] = clusters;
+          stack.push_back(j);
+        }
+      }
+    }
+    ++clusters;
+  }
 }
 
 LocalizationModel::PiState LocalizationModel::SamplePiTransition(const PiState& pi, int action,
@@ -164,20 +215,21 @@ StepOutcome LocalizationModel::EvaluateStep(const PiState& pi_next, const AlphaS
                                             int action) const {
   const LocalizationAction& a = options_.actions[action];
   StepOutcome outcome;
-  outcome.reward = -(options_.state_cost(0) * alpha_next(0) * alpha_next(0) +
-                     options_.state_cost(1) * alpha_next(1) * alpha_next(1) +
-                     options_.state_cost(2) * pi_next(0) * pi_next(0) +
-                     options_.action_cost(0) * a.speed * a.speed +
-                     options_.action_cost(1) * a.turn_rate * a.turn_rate);
-  // The obstacle is tested first: where the two discs overlap, a collision
-  // is what the robot gets.
-  if (options_.obstacle.Contains(alpha_next)) {
-    outcome.reward += options_.obstacle_reward;
-    outcome.terminal = true;
+  outcome.running_reward = -(options_.state_cost(0) * alpha_next(0) * alpha_next(0) +
+                             options_.state_cost(1) * alpha_next(1) * alpha_next(1) +
+                             options_.state_cost(2) * pi_next(0) * pi_next(0) +
+                             options_.action_cost(0) * a.speed * a.speed +
+                             options_.action_cost(1) * a.turn_rate * a.turn_rate);
+  // The obstacles are tested first: where an obstacle and the goal overlap,
+  // a collision is what the robot gets.
+  if (options_.InObstacle(alpha_next)) {
+    outcome.terminal_event = kObstacleEvent;
   } else if (options_.goal.Contains(alpha_next)) {
-    outcome.reward += options_.goal_reward;
-    outcome.terminal = true;
+    outcome.terminal_event = kGoalEvent;
   }
+  outcome.terminal = outcome.terminal_event >= 0;
+  outcome.reward = outcome.running_reward +
+                   (outcome.terminal ? terminal_event_reward(outcome.terminal_event) : 0.0);
   return outcome;
 }
 
@@ -207,6 +259,194 @@ int LocalizationModel::HeuristicAction(const PiState& pi, const AlphaState& alph
     }
   }
   return best_action;
+}
+
+namespace {
+
+// The direction of `angle`.
+Eigen::Vector2d Direction(double angle) { return Eigen::Vector2d(std::cos(angle), std::sin(angle)); }
+
+}  // namespace
+
+// A tangent-point ("visibility") guide around discs: head for the goal; if
+// an obstacle disc, grown by guidance_clearance, blocks the straight segment,
+// head instead for a tangent point of the cluster of overlapping grown discs
+// it belongs to (the outermost tangent on either side, so that a wall of
+// discs is gone around as a whole), on the side with the shorter path
+// |p − t| + |t − goal|; repeat for the segment to that point. Recomputed at
+// every step from the current position, it wraps around a cluster and then
+// leaves it for the goal. Inside a grown disc (but outside the obstacle), it
+// moves along that circle and outwards, on the goal's side.
+LocalizationModel::GuidancePath LocalizationModel::Guidance(const Eigen::Vector2d& position) const {
+  const Eigen::Vector2d goal = options_.goal.center;
+  const std::vector<Disc>& obstacles = options_.obstacles;
+  // Tangent points lie a little outside the grown disc, so that the segment
+  // to one does not count as blocked by the same disc.
+  constexpr double kTangentMargin = 1.02;
+  Eigen::Vector2d target = goal;
+  const int rounds = 2 * static_cast<int>(obstacles.size()) + 1;
+  for (int round = 0; round < rounds; ++round) {
+    const Eigen::Vector2d segment = target - position;
+    const double segment_squared = segment.squaredNorm();
+    int blocker = -1;
+    double blocker_along = std::numeric_limits<double>::infinity();
+    for (size_t i = 0; i < obstacles.size(); ++i) {
+      const double radius = grown_radius_[i];
+      const Eigen::Vector2d to_center = obstacles[i].center - position;
+      const double along = segment_squared > 0.0 ? to_center.dot(segment) / segment_squared : 0.0;
+      if (along <= 0.0 && to_center.norm() > radius) continue;  // behind, and not around us
+      const double t = std::clamp(along, 0.0, 1.0);
+      if ((position + t * segment - obstacles[i].center).norm() >= radius) continue;
+      if (along < blocker_along) {
+        blocker = static_cast<int>(i);
+        blocker_along = along;
+      }
+    }
+    if (blocker < 0) break;
+    const size_t b = static_cast<size_t>(blocker);
+    const Eigen::Vector2d to_blocker = obstacles[b].center - position;
+    const double blocker_distance = to_blocker.norm();
+    if (blocker_distance <= grown_radius_[b] * kTangentMargin) {
+      // Inside the clearance zone: along the circle (the turn that points
+      // more towards the goal) and outwards.
+      const Eigen::Vector2d outward = blocker_distance > 0.0
+                                          ? Eigen::Vector2d(-to_blocker / blocker_distance)
+                                          : Eigen::Vector2d(1.0, 0.0);
+      const Eigen::Vector2d left(-outward(1), outward(0));
+      const Eigen::Vector2d along_circle = left.dot(goal - position) >= 0.0 ? left : -left;
+      target = position + grown_radius_[b] * (along_circle + 0.5 * outward).normalized();
+      break;
+    }
+    // The outermost tangents of the blocker's cluster, as angles relative to
+    // the direction of the segment.
+    const double reference = std::atan2(segment(1), segment(0));
+    double left_angle = -std::numeric_limits<double>::infinity();
+    double right_angle = std::numeric_limits<double>::infinity();
+    double left_length = 0.0, right_length = 0.0;
+    for (size_t j = 0; j < obstacles.size(); ++j) {
+      if (obstacle_cluster_[j] != obstacle_cluster_[b]) continue;
+      const Eigen::Vector2d to_center = obstacles[j].center - position;
+      const double distance = to_center.norm();
+      const double grown = grown_radius_[j] * kTangentMargin;
+      if (distance <= grown) continue;  // around us: its neighbours bound the way out
+      const double relative = WrapAngle(std::atan2(to_center(1), to_center(0)) - reference);
+      const double half_angle = std::asin(grown / distance);
+      const double length = std::sqrt(distance * distance - grown * grown);
+      if (relative + half_angle > left_angle) {
+        left_angle = relative + half_angle;
+        left_length = length;
+      }
+      if (relative - half_angle < right_angle) {
+        right_angle = relative - half_angle;
+        right_length = length;
+      }
+    }
+    const Eigen::Vector2d left_point = position + left_length * Direction(reference + left_angle);
+    const Eigen::Vector2d right_point =
+        position + right_length * Direction(reference + right_angle);
+    const double left_path = left_length + (goal - left_point).norm();
+    const double right_path = right_length + (goal - right_point).norm();
+    target = left_path <= right_path ? left_point : right_point;
+  }
+  GuidancePath path;
+  path.waypoint = target;
+  path.length = (target - position).norm() + (goal - target).norm();
+  return path;
+}
+
+// The greedy one-step score of HeuristicAction with the guided path length
+// in place of the straight distance, and a collision ruled out.
+int LocalizationModel::GuidedAction(const PiState& pi, const AlphaState& alpha_mean) const {
+  constexpr double kCollisionPenalty = 1e6;
+  int best_action = 0;
+  double best_score = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < num_actions(); ++i) {
+    const LocalizationAction& a = options_.actions[i];
+    const double step = options_.dt * a.speed * options_.control_noise_mean(0);
+    const Eigen::Vector2d position = alpha_mean + step * Direction(pi(0));
+    const double heading = pi(0) + options_.dt * a.turn_rate * options_.control_noise_mean(1);
+    const GuidancePath path = Guidance(position);
+    const Eigen::Vector2d to_waypoint = path.waypoint - position;
+    const double heading_error =
+        path.length > options_.goal.radius && to_waypoint.squaredNorm() > 0.0
+            ? std::abs(WrapAngle(std::atan2(to_waypoint(1), to_waypoint(0)) - heading))
+            : 0.0;
+    double score = path.length + heading_error;
+    if (options_.InObstacle(position)) score += kCollisionPenalty;
+    if (score < best_score) {
+      best_score = score;
+      best_action = i;
+    }
+  }
+  return best_action;
+}
+
+// Turn in place towards the guided path at the fastest turn rate, then drive
+// along it at the fastest forward speed with the noise at its mean, paying
+// the running cost of each step, and collect the goal reward on arrival.
+// Optimistic: no noise, no re-planning, the turns cost no time when they can
+// be made while driving is ignored.
+double LocalizationModel::HeuristicValue(const PiState& pi, const AlphaState& alpha) const {
+  double max_speed = 0.0;
+  double max_turn = 0.0;
+  int fastest = -1;
+  int turning = -1;
+  for (int i = 0; i < num_actions(); ++i) {
+    const LocalizationAction& a = options_.actions[i];
+    if (a.turn_rate == 0.0 && a.speed > max_speed) {
+      max_speed = a.speed;
+      fastest = i;
+    }
+    if (a.speed == 0.0 && std::abs(a.turn_rate) > max_turn) {
+      max_turn = std::abs(a.turn_rate);
+      turning = i;
+    }
+  }
+  const double stride = options_.dt * max_speed * options_.control_noise_mean(0);
+  if (fastest < 0 || !(stride > 0.0)) return 0.0;
+  const auto action_cost = [&](int index) {
+    const LocalizationAction& a = options_.actions[index];
+    return options_.action_cost(0) * a.speed * a.speed +
+           options_.action_cost(1) * a.turn_rate * a.turn_rate;
+  };
+  const auto state_cost = [&](const Eigen::Vector2d& p, double heading) {
+    return options_.state_cost(0) * p(0) * p(0) + options_.state_cost(1) * p(1) * p(1) +
+           options_.state_cost(2) * heading * heading;
+  };
+  const GuidancePath path = Guidance(alpha);
+  const Eigen::Vector2d to_waypoint = path.waypoint - alpha;
+  const double path_heading = to_waypoint.squaredNorm() > 0.0
+                                  ? std::atan2(to_waypoint(1), to_waypoint(0))
+                                  : pi(0);
+  const double heading_error = std::abs(WrapAngle(path_heading - pi(0)));
+  const double turn_per_step = options_.dt * max_turn * std::abs(options_.control_noise_mean(1));
+  const int turn_steps =
+      turning >= 0 && turn_per_step > 0.0 ? static_cast<int>(heading_error / turn_per_step) : 0;
+  const int drive_steps = std::max(
+      1, static_cast<int>(std::ceil((path.length - options_.goal.radius) / stride - 1e-9)));
+  constexpr int kMaxValueSteps = 500;
+  double value = 0.0;
+  double weight = 1.0;
+  int t = 0;
+  for (; t < turn_steps && t < kMaxValueSteps; ++t) {
+    value -= weight * (state_cost(alpha, pi(0)) + action_cost(turning));
+    weight *= options_.discount;
+  }
+  // Along the polyline alpha → waypoint → goal, one stride per step.
+  const Eigen::Vector2d goal = options_.goal.center;
+  const double first_leg = to_waypoint.norm();
+  for (int k = 1; k <= drive_steps && t < kMaxValueSteps; ++k, ++t) {
+    const double s = std::min(k * stride, path.length);
+    const Eigen::Vector2d p =
+        s <= first_leg || path.length <= first_leg
+            ? Eigen::Vector2d(alpha + (first_leg > 0.0 ? s / first_leg : 0.0) * to_waypoint)
+            : Eigen::Vector2d(path.waypoint + ((s - first_leg) / (path.length - first_leg)) *
+                                                  (goal - path.waypoint));
+    value -= weight * (state_cost(p, path_heading) + action_cost(fastest));
+    if (k == drive_steps) value += weight * options_.goal_reward;
+    weight *= options_.discount;
+  }
+  return value;
 }
 
 LocalizationModel::PiState LocalizationModel::SampleInitialPi(Rng& rng) const {

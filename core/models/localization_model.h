@@ -46,7 +46,9 @@ struct LocalizationOptions {
   double process_noise_floor = 1e-6;
   Disc goal = {Eigen::Vector2d(0.0, 0.0), 1.0};
   double goal_reward = 100.0;
-  Disc obstacle = {Eigen::Vector2d(-5.0, -5.0), 2.0};
+  // Touching any obstacle disc ends the episode with obstacle_reward. The
+  // canonical scenario has one, on the straight line from start to goal.
+  std::vector<Disc> obstacles = DefaultObstacles();
   double obstacle_reward = -100.0;
   // Running reward −(sᵀΨs + aᵀΦa): Ψ's diagonal over (ξ, η, θ), Φ's over (v, ω).
   Eigen::Vector3d state_cost = Eigen::Vector3d(0.01, 0.01, 0.0);
@@ -57,9 +59,18 @@ struct LocalizationOptions {
   Eigen::Vector2d initial_position_mean = Eigen::Vector2d(-10.0, -10.0);
   Eigen::Matrix2d initial_position_covariance = Eigen::Matrix2d::Identity();
   int max_steps = 50;
+  // The guided rollout policy and the heuristic leaf value steer this far
+  // clear of every obstacle disc (m). A planning aid, not part of the world.
+  double guidance_clearance = 1.0;
 
   static std::vector<LocalizationAction> DefaultActions();
   static std::vector<Eigen::Vector2d> DefaultLandmarks();
+  static std::vector<Disc> DefaultObstacles();
+
+  static constexpr int kMaxObstacles = 64;
+
+  // True if `point` lies in any obstacle disc.
+  bool InObstacle(const Eigen::Vector2d& point) const;
 
   // OK, or INVALID_ARGUMENT naming the first field that is out of range.
   absl::Status Validate() const;
@@ -101,7 +112,29 @@ class LocalizationModel {
                                         const ObservationVector& b) const;
   StepOutcome EvaluateStep(const PiState& pi_next, const AlphaState& alpha_next,
                            int action) const;
+  // Terminal events: 0 = an obstacle (tested first), 1 = the goal.
+  static constexpr int kObstacleEvent = 0;
+  static constexpr int kGoalEvent = 1;
+  int num_terminal_events() const { return 2; }
+  double terminal_event_reward(int event) const {
+    return event == kObstacleEvent ? options_.obstacle_reward : options_.goal_reward;
+  }
+  // Obstacle-blind: the one-step greedy move towards the goal.
   int HeuristicAction(const PiState& pi, const AlphaState& alpha_mean) const;
+  // Obstacle-aware: the same greedy move towards the first waypoint of
+  // GuidancePath (around the obstacles), never into an obstacle when another
+  // action avoids it.
+  int GuidedAction(const PiState& pi, const AlphaState& alpha_mean) const;
+  double HeuristicValue(const PiState& pi, const AlphaState& alpha) const;
+
+  // The guided path from `position`: the point to head for now (the goal, or
+  // a tangent point of the first obstacle disc, grown by guidance_clearance,
+  // that blocks the way) and the length of the path through it to the goal.
+  struct GuidancePath {
+    Eigen::Vector2d waypoint;
+    double length = 0.0;
+  };
+  GuidancePath Guidance(const Eigen::Vector2d& position) const;
 
   PiState SampleInitialPi(Rng& rng) const;
   const AlphaState& initial_alpha_mean() const { return options_.initial_position_mean; }
@@ -135,6 +168,11 @@ class LocalizationModel {
       inverse_noise_variance_;
   double observation_log_normalizer_ = 0.0;
   double control_noise_stddev_ = 0.0;
+  // Guidance: each obstacle's radius grown by the clearance (never over the
+  // goal's centre), and the cluster of grown discs it overlaps with
+  // (connected components), which the guide goes around as one.
+  std::vector<double> grown_radius_;
+  std::vector<int> obstacle_cluster_;
 };
 
 }  // namespace rbplan

@@ -30,11 +30,25 @@
 //   const ObservationMatrix& observation_noise_covariance() const;
 //   ObservationVector ObservationResidual(const ObservationVector& a,
 //                                         const ObservationVector& b) const;
-//   // Reward of landing in s' after action a, and whether s' ends the episode.
+//   // Reward of landing in s' after action a, and whether s' ends the episode:
+//   // the smooth running reward, and which terminal event (if any) s' is in.
+//   // reward = running_reward + terminal_event_reward(terminal_event).
 //   StepOutcome EvaluateStep(const PiState& pi_next, const AlphaState& alpha_next,
 //                            int action) const;
-//   // A rollout action that heads for the model's goal from a point estimate.
+//   // The ways an episode can end (goal, collision, ...), each with a fixed
+//   // reward: planners integrate a terminal reward as P(event) × reward, so
+//   // that a rule with negative weights can never make it impossible.
+//   int num_terminal_events() const;               // ≤ kMaxTerminalEvents
+//   double terminal_event_reward(int event) const;
+//   // Rollout policies from a point estimate: one that heads for the goal
+//   // and ignores what could end the episode badly (cheap, certainty
+//   // equivalent), and one that steers around it.
 //   int HeuristicAction(const PiState& pi, const AlphaState& alpha_mean) const;
+//   int GuidedAction(const PiState& pi, const AlphaState& alpha_mean) const;
+//   // An analytic leaf value: the discounted return of following the guided
+//   // path from a known state with the noise at its mean (an optimistic
+//   // cost-to-go estimate, cheap: no sampling).
+//   double HeuristicValue(const PiState& pi, const AlphaState& alpha) const;
 //
 //   // The initial belief: s^π sampled, s^α | s^π Gaussian.
 //   PiState SampleInitialPi(Rng&) const;
@@ -73,9 +87,15 @@ struct LinearGaussianTransition {
   Eigen::Matrix<double, N, N> Q;
 };
 
+// At most this many terminal events per model (fixed-size accumulators in
+// the planners' expected transitions).
+inline constexpr int kMaxTerminalEvents = 4;
+
 struct StepOutcome {
-  double reward = 0.0;
+  double reward = 0.0;  // running_reward + the terminal event's reward
   bool terminal = false;
+  double running_reward = 0.0;
+  int terminal_event = -1;  // in [0, num_terminal_events()), or -1
 };
 
 }  // namespace rbplan

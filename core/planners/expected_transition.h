@@ -12,16 +12,28 @@
 //   ô        = h(s'^π, μ') ⊕ Σ_k w_k [h(s'^π, x_k) ⊖ h(s'^π, μ')]
 //              (residuals about the mean, so that angles average on the
 //              right branch; the sum is wrapped at the end),
-//   r̂        = Σ_k w_k R(s'^π, x_k, a),
-//   p_term   = clamp(Σ_k w_k [x_k is terminal], 0, 1),
+//   r̂        = Σ_k w_k r_run(x_k) + Σ_e p_e R_e,
+//   p_e      = clamp(Σ_k w_k [x_k ends the episode by event e], 0, 1),
+//   p_term   = Σ_e p_e (scaled down to 1 if the clamped sum exceeds it),
 //   ŝ'       = (s'^π, μ', Σ'), the predicted particle.
 //
-// Terminal states (the paper is silent on them): p_term is the probability
-// that s' ends the episode. A planner backs up r̂ + γ (1 − p_term) V(next),
-// i.e. the continuation is weighted by the probability of not having
-// terminated (the continuing Gaussian is not re-conditioned on survival), and
-// a branch whose continuation 1 − p_term is below kMinContinuation is treated
-// as terminal. Smolyak weights can be negative, hence the clamp.
+// Terminal states (the paper is silent on them, DESIGN §3.5). The running
+// reward is smooth and integrated as it is; each terminal event's reward
+// (goal, collision) is a constant R_e times the indicator of a region, and is
+// integrated as P(event) × R_e with the clamped probability that the back-up
+// uses, so that no rule, not even a Smolyak grid with negative weights, can
+// produce an impossible r̂ (a terminal bonus on a branch that goes on, or a
+// probability outside [0, 1]). A planner backs up r̂ + γ (1 − p_term) V(next);
+// below kMinContinuation the step is treated as terminal.
+//
+// Survival conditioning: the step's continuation is the surviving mass, so
+// the next particle should describe the state given that the episode did
+// not end. With `condition_on_survival`, ŝ' and ô are the moments of the
+// non-terminal quadrature points (μ_s = Σ_{k∈S} w_k x_k / W_S, Σ_s the same
+// for the second moment, W_S = Σ_{k∈S} w_k): a Gaussian moment-matched to
+// the predicted Gaussian restricted to the surviving region. Without it, the
+// unconditioned Gaussian goes on and the same mass can end the episode again
+// at the next step.
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -41,23 +53,32 @@ inline constexpr double kMinContinuation = 1e-3;
 
 template <typename Model>
 struct ExpectedTransition {
-  RbParticle<Model> predicted;           // ŝ' = (s'^π, μ', Σ')
+  RbParticle<Model> predicted;           // ŝ' = (s'^π, μ', Σ'), survival-conditioned if asked
   ObservationVector observation;         // ô = E[h(s'^π, s'^α)]
   double reward = 0.0;                   // r̂ = E[R(s'^π, s'^α, a)]
   double termination_probability = 0.0;  // p_term
   double continuation() const { return 1.0 - termination_probability; }
 };
 
+// What a caller of ComputeExpectedTransition needs computed.
+struct ExpectationRequest {
+  // ô; a rollout that skips the analytical update (mean rule) does not read it.
+  bool observation = true;
+  // ŝ' and ô given survival (see the top of this file).
+  bool condition_on_survival = true;
+};
+
 // E[G(p, a)] given the sampled s'^π: deterministic in its inputs.
 template <typename Model>
 ExpectedTransition<Model> ComputeExpectedTransition(
     const Model& model, const RbParticle<Model>& particle, int action,
-    const typename Model::PiState& pi_next, const FixedQuadratureRule<Model::kAlphaDim>& rule) {
+    const typename Model::PiState& pi_next, const FixedQuadratureRule<Model::kAlphaDim>& rule,
+    const ExpectationRequest& request = ExpectationRequest()) {
   using AlphaState = typename Model::AlphaState;
   using AlphaCovariance = typename Model::AlphaCovariance;
   ExpectedTransition<Model> result;
   result.predicted = PredictRbParticle(model, particle, pi_next, action);
-  const AlphaState& mean = result.predicted.mean;
+  const AlphaState mean = result.predicted.mean;
 
   // L with L Lᵀ = Σ'. Σ' = F Σ Fᵀ + Q is positive definite whenever Σ is and
   // Q has its floor; a covariance that is not (corrupt input) is repaired on
@@ -70,27 +91,84 @@ ExpectedTransition<Model> ComputeExpectedTransition(
   }
   const AlphaCovariance factor = llt.matrixL();
 
-  const ObservationVector centre = model.Measure(pi_next, mean);
-  const int m = static_cast<int>(centre.size());
+  ObservationVector centre;
+  int m = 0;
+  if (request.observation) {
+    centre = model.Measure(pi_next, mean);
+    m = static_cast<int>(centre.size());
+  }
   ObservationVector offset_sum = ObservationVector::Zero(m);
-  double reward = 0.0;
-  double termination = 0.0;
+  ObservationVector survivor_offset_sum = ObservationVector::Zero(m);
+  double running_reward = 0.0;
+  double event_mass[kMaxTerminalEvents] = {};
+  bool any_terminal = false;
+  // Moments of the surviving points, about μ' (so that a rule's points
+  // enter as L z_k and the sums stay well scaled).
+  double survivor_weight = 0.0;
+  AlphaState survivor_first = AlphaState::Zero();
+  AlphaCovariance survivor_second = AlphaCovariance::Zero();
   for (int k = 0; k < rule.size(); ++k) {
     const double w = rule.weights(k);
-    const AlphaState x =
-        k == rule.mean_point ? mean : AlphaState(mean + factor * rule.points.col(k));
-    if (k != rule.mean_point) {
-      offset_sum.noalias() += w * model.ObservationResidual(model.Measure(pi_next, x), centre);
-    }
+    const bool at_mean = k == rule.mean_point;
+    const AlphaState delta = at_mean ? AlphaState::Zero().eval()
+                                     : AlphaState(factor * rule.points.col(k));
+    const AlphaState x = mean + delta;
     const StepOutcome outcome = model.EvaluateStep(pi_next, x, action);
-    reward += w * outcome.reward;
-    if (outcome.terminal) termination += w;
+    running_reward += w * outcome.running_reward;
+    ObservationVector residual;
+    if (request.observation && !at_mean) {
+      residual = model.ObservationResidual(model.Measure(pi_next, x), centre);
+      offset_sum.noalias() += w * residual;
+    }
+    if (outcome.terminal) {
+      event_mass[outcome.terminal_event] += w;
+      any_terminal = true;
+      continue;
+    }
+    survivor_weight += w;
+    survivor_first.noalias() += w * delta;
+    survivor_second.noalias() += w * delta * delta.transpose();
+    if (request.observation && !at_mean) survivor_offset_sum.noalias() += w * residual;
   }
-  // Residual against zero wraps the angular components of the sum.
-  result.observation =
-      model.ObservationResidual(centre + offset_sum, ObservationVector::Zero(m).eval());
+
+  // Terminal rewards as clamped probability × reward.
+  double reward = running_reward;
+  double termination = 0.0;
+  double clamped[kMaxTerminalEvents] = {};
+  for (int e = 0; e < model.num_terminal_events(); ++e) {
+    clamped[e] = std::clamp(event_mass[e], 0.0, 1.0);
+    termination += clamped[e];
+  }
+  const double scale = termination > 1.0 ? 1.0 / termination : 1.0;
+  for (int e = 0; e < model.num_terminal_events(); ++e) {
+    reward += scale * clamped[e] * model.terminal_event_reward(e);
+  }
   result.reward = reward;
-  result.termination_probability = std::clamp(termination, 0.0, 1.0);
+  result.termination_probability = std::min(termination, 1.0);
+
+  bool conditioned = false;
+  if (request.condition_on_survival && any_terminal &&
+      result.continuation() >= kMinContinuation && survivor_weight > 0.0) {
+    const AlphaState shift = survivor_first / survivor_weight;
+    AlphaCovariance covariance =
+        survivor_second / survivor_weight - shift * shift.transpose();
+    // Too few survivors (or negative weights) can leave a covariance that is
+    // not positive definite: keep it symmetric with a small floor, as the
+    // filter does, rather than continue with a broken Gaussian.
+    if (covariance.allFinite() && shift.allFinite()) {
+      RepairCovariance(covariance, 1e-9);
+      result.predicted.mean = mean + shift;
+      result.predicted.covariance = covariance;
+      conditioned = true;
+    }
+  }
+  if (request.observation) {
+    const ObservationVector& offsets =
+        conditioned ? ObservationVector(survivor_offset_sum / survivor_weight) : offset_sum;
+    // Residual against zero wraps the angular components of the sum.
+    result.observation =
+        model.ObservationResidual(centre + offsets, ObservationVector::Zero(m).eval());
+  }
   return result;
 }
 
@@ -98,9 +176,10 @@ ExpectedTransition<Model> ComputeExpectedTransition(
 template <typename Model>
 ExpectedTransition<Model> SampleExpectedTransition(
     const Model& model, const RbParticle<Model>& particle, int action,
-    const FixedQuadratureRule<Model::kAlphaDim>& rule, Rng& rng) {
+    const FixedQuadratureRule<Model::kAlphaDim>& rule, Rng& rng,
+    const ExpectationRequest& request = ExpectationRequest()) {
   const typename Model::PiState pi_next = model.SamplePiTransition(particle.pi, action, rng);
-  return ComputeExpectedTransition(model, particle, action, pi_next, rule);
+  return ComputeExpectedTransition(model, particle, action, pi_next, rule, request);
 }
 
 // The unscented prediction of the measurement of a predicted particle: the

@@ -185,7 +185,9 @@ class Planner {
 
   planner_internal::RolloutSettings RolloutSettingsFromOptions() const {
     planner_internal::RolloutSettings settings;
+    settings.leaf = options_.leaf_value;
     settings.policy = options_.rollout_policy;
+    settings.condition_on_survival = options_.condition_on_survival;
     settings.max_steps = options_.max_rollout_depth;
     settings.discount = model_->discount();
     settings.epsilon = options_.discount_epsilon;

@@ -27,8 +27,18 @@ constexpr PlannerAlgorithm kAllAlgorithms[] = {
     PlannerAlgorithm::kRbPomcpow, PlannerAlgorithm::kPomcpow, PlannerAlgorithm::kPomcpowRbSampled,
     PlannerAlgorithm::kRbPomcp, PlannerAlgorithm::kPomcp};
 
-constexpr RolloutPolicyKind kAllRolloutPolicies[] = {RolloutPolicyKind::kRandom,
-                                                     RolloutPolicyKind::kHeuristic};
+constexpr RolloutPolicyKind kAllRolloutPolicies[] = {
+    RolloutPolicyKind::kRandom, RolloutPolicyKind::kHeuristic, RolloutPolicyKind::kGuided};
+
+constexpr LeafValueKind kAllLeafValues[] = {LeafValueKind::kRollout, LeafValueKind::kZero,
+                                            LeafValueKind::kHeuristic};
+
+bool IsKnownLeafValue(LeafValueKind kind) {
+  for (const LeafValueKind known : kAllLeafValues) {
+    if (known == kind) return true;
+  }
+  return false;
+}
 
 bool IsKnownAlgorithm(PlannerAlgorithm algorithm) {
   for (const PlannerAlgorithm known : kAllAlgorithms) {
@@ -114,6 +124,8 @@ std::string RolloutPolicyName(RolloutPolicyKind kind) {
       return "random";
     case RolloutPolicyKind::kHeuristic:
       return "heuristic";
+    case RolloutPolicyKind::kGuided:
+      return "guided";
   }
   return absl::StrCat("invalid-rollout-policy(", static_cast<int>(kind), ")");
 }
@@ -124,7 +136,54 @@ absl::StatusOr<RolloutPolicyKind> ParseRolloutPolicy(const std::string& name) {
     if (normalized == RolloutPolicyName(kind)) return kind;
   }
   return Invalid("rollout_policy", absl::StrCat("unknown rollout policy \"", name,
-                                                "\"; expected random or heuristic"));
+                                                "\"; expected random, heuristic or guided"));
+}
+
+std::string LeafValueName(LeafValueKind kind) {
+  switch (kind) {
+    case LeafValueKind::kRollout:
+      return "rollout";
+    case LeafValueKind::kZero:
+      return "zero";
+    case LeafValueKind::kHeuristic:
+      return "heuristic";
+  }
+  return absl::StrCat("invalid-leaf-value(", static_cast<int>(kind), ")");
+}
+
+absl::StatusOr<LeafValueKind> ParseLeafValue(const std::string& name) {
+  const std::string normalized = NormalizeName(name);
+  for (const LeafValueKind kind : kAllLeafValues) {
+    if (normalized == LeafValueName(kind)) return kind;
+  }
+  return Invalid("leaf_value", absl::StrCat("unknown leaf value \"", name,
+                                            "\"; expected rollout, zero or heuristic"));
+}
+
+absl::StatusOr<PlannerOptions> PlannerPreset(const std::string& name) {
+  const std::string normalized = NormalizeName(name);
+  PlannerOptions options;
+  if (normalized == "default") return options;
+  if (normalized == "paper") {
+    options.simulate_quadrature = {QuadratureKind::kSmolyak, 3};
+    options.rollout_quadrature = {QuadratureKind::kMean, 1};
+    options.rollout_policy = RolloutPolicyKind::kHeuristic;
+    options.leaf_value = LeafValueKind::kRollout;
+    options.condition_on_survival = false;
+    options.max_iterations = 50;
+    // The search constants of the first tuning (canonical scenario only).
+    options.exploration_constant = 100.0;
+    options.action_widening_k = 6.0;
+    options.action_widening_alpha = 0.5;
+    options.observation_widening_k = 4.0;
+    options.observation_widening_alpha = 0.1;
+    options.max_depth = 20;
+    options.max_rollout_depth = 50;
+    options.discount_epsilon = 0.01;
+    return options;
+  }
+  return absl::InvalidArgumentError(
+      absl::StrCat("planner.preset: unknown preset \"", name, "\"; expected default or paper"));
 }
 
 absl::Status PlannerOptions::Validate() const {
@@ -173,6 +232,10 @@ absl::Status PlannerOptions::Validate() const {
   if (!IsKnownRolloutPolicy(rollout_policy)) {
     return Invalid("rollout_policy",
                    absl::StrCat(static_cast<int>(rollout_policy), " is not a RolloutPolicyKind"));
+  }
+  if (!IsKnownLeafValue(leaf_value)) {
+    return Invalid("leaf_value",
+                   absl::StrCat(static_cast<int>(leaf_value), " is not a LeafValueKind"));
   }
   if (max_rollout_depth < 0 || max_rollout_depth > kMaxDepth) {
     return Invalid("max_rollout_depth",

@@ -27,22 +27,38 @@ bool NeedsRbBelief(PlannerAlgorithm algorithm);
 
 enum class RolloutPolicyKind {
   kRandom,     // uniform over the model's actions
-  kHeuristic,  // the model's HeuristicAction from the particle's mean
+  kHeuristic,  // the model's HeuristicAction from the particle's mean (goal-seeking,
+               // blind to what ends an episode badly)
+  kGuided,     // the model's GuidedAction from the particle's mean (steers around it)
 };
 std::string RolloutPolicyName(RolloutPolicyKind kind);
 absl::StatusOr<RolloutPolicyKind> ParseRolloutPolicy(const std::string& name);
 
-// Every knob of the tree search. The defaults are the values tuned for the
-// canonical scenario (docs/PLANNER_TUNING.md) and are shared by every
-// algorithm so that comparisons are fair.
+// How a new leaf of the tree is valued (Algorithm 2, line 40).
+enum class LeafValueKind {
+  kRollout,    // Rollout(p', hao, d − 1) with rollout_policy and rollout_quadrature
+  kZero,       // 0: the tree alone estimates values
+  kHeuristic,  // the model's HeuristicValue (an analytic cost-to-go estimate),
+               // integrated over the leaf Gaussian with rollout_quadrature
+};
+std::string LeafValueName(LeafValueKind kind);
+absl::StatusOr<LeafValueKind> ParseLeafValue(const std::string& name);
+
+// Every knob of the tree search. The defaults are the values tuned on the
+// tuning maps of the map family (sim/maps/map_family.h) at matched cost and
+// reported on every map (docs/PLANNER_TUNING.md); they are shared by every
+// algorithm (each planner's best, as it happens), so that comparisons are
+// fair. PlannerPreset("paper") keeps the paper's own configuration.
 struct PlannerOptions {
   PlannerAlgorithm algorithm = PlannerAlgorithm::kRbPomcpow;
   // Iteration cap when the caller gives none (Algorithm 2, line 2: N).
   int max_iterations = 50;
   // d_max: the depth of the tree part of a simulation.
   int max_depth = 20;
-  // UCB exploration constant c (Algorithm 2, line 10).
-  double exploration_constant = 100.0;
+  // UCB exploration constant c (Algorithm 2, line 10). With heuristic leaf
+  // values the Q estimates are already close; POMCPOW wants c ≤ 30, the
+  // RB-POMCPOW returns are flat from 10 to 300.
+  double exploration_constant = 10.0;
   // Action progressive widening |C(h)| ≤ k_a N(h)^α_a (Algorithm 2, line 7).
   double action_widening_k = 6.0;
   double action_widening_alpha = 0.5;
@@ -52,10 +68,19 @@ struct PlannerOptions {
   // Rollouts and POMCP simulations stop when γ^depth < ε.
   double discount_epsilon = 0.01;
   // Independent rules for E[G(p, a)] in Simulate and in Rollout (the paper
-  // uses the sparse grid in Simulate and the mean in Rollout).
-  QuadratureSpec simulate_quadrature = {QuadratureKind::kSmolyak, 3};
-  QuadratureSpec rollout_quadrature = {QuadratureKind::kMean, 1};
-  RolloutPolicyKind rollout_policy = RolloutPolicyKind::kHeuristic;
+  // uses the sparse grid in Simulate and the mean in Rollout). Gauss–Hermite
+  // 3×3 in Simulate: positive weights, so that the goal and obstacle
+  // indicators integrate to possible values (DESIGN §3.5); the rollout rule
+  // also integrates the heuristic leaf value over the leaf's Gaussian
+  // (2×2 points: the uncertainty of the leaf lowers its value).
+  QuadratureSpec simulate_quadrature = {QuadratureKind::kGaussHermite, 3};
+  QuadratureSpec rollout_quadrature = {QuadratureKind::kGaussHermite, 2};
+  // Used when leaf_value is kRollout.
+  RolloutPolicyKind rollout_policy = RolloutPolicyKind::kGuided;
+  LeafValueKind leaf_value = LeafValueKind::kHeuristic;
+  // Continue a step that may end the episode with the Gaussian of the
+  // surviving mass (expected_transition.h); false: the unconditioned one.
+  bool condition_on_survival = true;
   // Longest rollout, on top of the γ^depth < ε test.
   int max_rollout_depth = 50;
   // POMCP and RB-POMCP key continuous observations by rounding each component
@@ -71,6 +96,14 @@ struct PlannerOptions {
   // OK, or INVALID_ARGUMENT naming the field and the reason.
   absl::Status Validate() const;
 };
+
+// Named configurations. "default": PlannerOptions() as tuned on the map
+// family (docs/PLANNER_TUNING.md). "paper": the paper's own RB-POMCPOW setup
+// (Smolyak q = 3 in Simulate, the mean in Rollout, a goal-seeking rollout,
+// 50 iterations, no survival conditioning), kept so that both stories can
+// be rerun (docs/RESULTS.md).
+absl::StatusOr<PlannerOptions> PlannerPreset(const std::string& name);
+
 
 }  // namespace rbplan
 

@@ -42,7 +42,7 @@ class PomcpStepper {
   }
 
   double Rollout(const Particle& state, int depth, Rng& rng) {
-    return StateRollout(*model_, state, depth, rollout_, rng);
+    return StateLeafValue(*model_, state, depth, rollout_, rng);
   }
 
  private:

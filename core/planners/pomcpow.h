@@ -58,8 +58,9 @@ class PomcpowStepper {
     return entry.state;
   }
 
-  double Rollout(const Particle& state, int depth, Rng& rng) {
-    return StateRollout(*model_, state, depth, rollout_, rng);
+  double LeafValue(const Entry& entry, const ObservationVector& /*observation*/, int depth,
+                   Rng& rng) {
+    return StateLeafValue(*model_, entry.state, depth, rollout_, rng);
   }
 
   static double Reward(const Entry& entry) { return entry.reward; }

@@ -17,7 +17,10 @@
 //   // AnalyticalUpdate (lines 39, 43). `reuses_last_weight`: the entry and o
 //   // are those of the last LogWeight call, whose work may be reused.
 //   Particle Update(const Entry&, const ObservationVector& o, bool reuses_last_weight);
-//   double Rollout(const Particle& p, int depth, Rng&);          // line 40
+//   // Line 40 for a new node (after line 39's update, which the stepper
+//   // does or skips): the leaf value of p'. Entry and o are those of the
+//   // last LogWeight call.
+//   double LeafValue(const Entry&, const ObservationVector& o, int depth, Rng&);
 //   static double Reward(const Entry&);        // r̂
 //   static double Continuation(const Entry&);  // 1 − p_term (0 or 1 when sampled)
 //
@@ -124,8 +127,7 @@ class PomcpowSearch {
         const double continuation = Stepper::Continuation(entry);
         path_.push_back({node, action_node, Stepper::Reward(entry), continuation});
         if (continuation >= kMinContinuation) {
-          const Particle next = stepper_.Update(entry, observation, /*reuses_last_weight=*/true);
-          leaf_value = stepper_.Rollout(next, tree_.belief(child).depth, rng);
+          leaf_value = stepper_.LeafValue(entry, observation, tree_.belief(child).depth, rng);
         }
         break;
       }

@@ -93,6 +93,12 @@ class QuadratureSource {
 
   const QuadratureSpec& spec() const { return spec_; }
   bool is_monte_carlo() const { return monte_carlo_samples_ > 0; }
+  // The deterministic single point at the mean (the "mean" rule, or a
+  // one-point Gauss–Hermite or Smolyak rule).
+  bool is_mean() const {
+    return monte_carlo_samples_ == 0 && rule_ != nullptr && rule_->size() == 1 &&
+           rule_->mean_point == 0;
+  }
 
  private:
   QuadratureSpec spec_;

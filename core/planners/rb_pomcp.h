@@ -42,19 +42,28 @@ class RbPomcpStepper {
         rollout_(rollout) {}
 
   Step Advance(const Particle& particle, int action, Rng& rng) {
-    // Line 12.
-    const ExpectedTransition<Model> expected =
-        SampleExpectedTransition(*model_, particle, action, simulate_rule_.Draw(rng), rng);
-    Step step{expected.predicted, expected.observation, expected.reward, expected.continuation()};
+    // Line 12: r̂, p_term and ŝ' with the Simulate rule; ô = ẑ, the UKF's
+    // predicted measurement of ŝ' (as in RB-POMCPOW, rb_pomcpow.h).
+    ExpectationRequest request;
+    request.observation = false;
+    request.condition_on_survival = rollout_.condition_on_survival;
+    ExpectedTransition<Model> expected = SampleExpectedTransition(
+        *model_, particle, action, simulate_rule_.Draw(rng), rng, request);
+    const UkfMeasurementPrediction<Model::kAlphaDim> prediction =
+        PredictParticleMeasurement(*model_, *ukf_, expected.predicted);
+    const ObservationVector zero = ObservationVector::Zero(prediction.mean.size());
+    Step step{expected.predicted, model_->ObservationResidual(prediction.mean, zero),
+              expected.reward, expected.continuation()};
     // Line 13 (skipped when the step is terminal: nothing uses p' then).
     if (step.continuation >= kMinContinuation) {
-      step.next = AnalyticalUpdate(*model_, *ukf_, expected.predicted, expected.observation);
+      step.next = AnalyticalUpdateFromPrediction(*model_, *ukf_, expected.predicted, prediction,
+                                                 step.observation);
     }
     return step;
   }
 
   double Rollout(const Particle& particle, int depth, Rng& rng) {
-    return RbRollout(*model_, *ukf_, particle, depth, rollout_, rollout_rule_, rng);
+    return RbLeafValue(*model_, *ukf_, particle, depth, rollout_, rollout_rule_, rng);
   }
 
  private:

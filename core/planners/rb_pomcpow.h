@@ -4,13 +4,19 @@
 // RB-POMCPOW (Algorithm 2): the POMCPOW control flow of pomcpow_search.h
 // over Rao-Blackwellized particles, with the blue lines of the pseudocode
 // implemented here:
-//   line 28      (ŝ', ô, r̂) ← E[G(p, a)] with the Simulate quadrature rule;
+//   line 28      (ŝ', ô, r̂) ← E[G(p, a)]: r̂, p_term and the survival-
+//                conditioned ŝ' with the Simulate quadrature rule; ô with the
+//                UKF's sigma points (its predicted measurement ẑ of ŝ'), the
+//                rule the analytical update of ŝ' uses anyway, so that the
+//                measurement function is evaluated at the sigma points only
+//                and not again at every node of the Simulate rule;
 //   lines 35–36  B(hao) holds the predicted particle ŝ' and r̂; W(hao) the
 //                Rao-Blackwellized weight Z(o | ŝ, a, ŝ') = N(o; ẑ, S), the
 //                UKF innovation likelihood of o under the predicted Gaussian;
 //   lines 39, 43 AnalyticalUpdate = the UKF update of the predicted particle
 //                with the node's observation;
-//   line 40      Rollout with the Rollout quadrature rule (rollout.h).
+//   line 40      the leaf value (rollout.h): Rollout with the Rollout
+//                quadrature rule, zero, or the model's heuristic value.
 
 #include <memory>
 #include <utility>
@@ -50,21 +56,35 @@ class RbPomcpowStepper {
         rollout_(rollout),
         last_weight_(std::make_unique<LastWeight>()) {}
 
-  // Line 28.
+  // Line 28. The measurement prediction N(ẑ, S) of ŝ' is kept: it gives ô
+  // here, the weight of line 36 (always asked next, for this entry), and the
+  // first half of the update when the next update is of this entry (always
+  // for a new node, often otherwise).
   Generated Generate(const Particle& particle, int action, Rng& rng) {
-    ExpectedTransition<Model> expected =
-        SampleExpectedTransition(*model_, particle, action, simulate_rule_.Draw(rng), rng);
-    return Generated{Entry{expected.predicted, expected.reward, expected.continuation()},
-                     expected.observation};
+    ExpectationRequest request;
+    request.observation = false;
+    request.condition_on_survival = rollout_.condition_on_survival;
+    ExpectedTransition<Model> expected = SampleExpectedTransition(
+        *model_, particle, action, simulate_rule_.Draw(rng), rng, request);
+    LastWeight& last = *last_weight_;
+    last.predicted = expected.predicted;
+    last.prediction = PredictParticleMeasurement(*model_, *ukf_, last.predicted);
+    // ẑ wrapped like an observation (a residual against zero wraps angles).
+    const ObservationVector zero = ObservationVector::Zero(last.prediction.mean.size());
+    return Generated{Entry{last.predicted, expected.reward, expected.continuation()},
+                     model_->ObservationResidual(last.prediction.mean, zero)};
   }
 
-  // Line 36: log N(o; ẑ, S) under ŝ'. The measurement prediction is kept:
-  // when the next update is of the same entry with the same o (always for a
-  // new node, often otherwise), it is the first half of that update.
+  // Line 36: log N(o; ẑ, S) under ŝ', from the prediction Generate kept (the
+  // search asks for the weight of the entry it has just generated; another
+  // entry gets its own prediction).
   double LogWeight(const ObservationVector& observation, const Entry& entry) {
     LastWeight& last = *last_weight_;
-    last.predicted = entry.predicted;
-    last.prediction = PredictParticleMeasurement(*model_, *ukf_, last.predicted);
+    if (!(entry.predicted.pi == last.predicted.pi && entry.predicted.mean == last.predicted.mean &&
+          entry.predicted.covariance == last.predicted.covariance)) {
+      last.predicted = entry.predicted;
+      last.prediction = PredictParticleMeasurement(*model_, *ukf_, last.predicted);
+    }
     return ObservationLogWeight(*model_, last.prediction, observation);
   }
 
@@ -78,9 +98,19 @@ class RbPomcpowStepper {
     return AnalyticalUpdate(*model_, *ukf_, entry.predicted, observation);
   }
 
-  // Line 40.
-  double Rollout(const Particle& particle, int depth, Rng& rng) {
-    return RbRollout(*model_, *ukf_, particle, depth, rollout_, rollout_rule_, rng);
+  // Lines 39–40 for a new node: p' ← AnalyticalUpdate(p, ŝ', ô, a), then
+  // the value of p'. The entry and o are those of the last LogWeight call.
+  // The update is skipped where nothing reads it: a zero leaf value, and a
+  // heuristic value at the mean (o = ô moves the mean only by the sigma
+  // points' second-order term).
+  double LeafValue(const Entry& entry, const ObservationVector& observation, int depth,
+                   Rng& rng) {
+    if (rollout_.leaf == LeafValueKind::kZero) return 0.0;
+    if (rollout_.leaf == LeafValueKind::kHeuristic && rollout_rule_.is_mean()) {
+      return model_->HeuristicValue(entry.predicted.pi, entry.predicted.mean);
+    }
+    const Particle next = Update(entry, observation, /*reuses_last_weight=*/true);
+    return RbLeafValue(*model_, *ukf_, next, depth, rollout_, rollout_rule_, rng);
   }
 
   static double Reward(const Entry& entry) { return entry.reward; }

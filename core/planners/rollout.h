@@ -1,8 +1,9 @@
 #ifndef RBPLAN_CORE_PLANNERS_ROLLOUT_H_
 #define RBPLAN_CORE_PLANNERS_ROLLOUT_H_
 
-// Rollout(p, h, d) (Algorithm 2, lines 12–20): the value estimate of a new
-// leaf, by running a fixed policy from it.
+// The value of a new leaf (Algorithm 2, line 40): Rollout(p, h, d) (lines
+// 12–20), a fixed policy run from the leaf, or a cheaper estimate
+// (LeafValueKind: zero, or the model's analytic HeuristicValue).
 //
 // One definition serves every algorithm. `depth` is the depth of the leaf
 // counted from the root (the root is 0). A rollout stops
@@ -14,7 +15,9 @@
 // tree's depth limit d_max belongs to the tree, and the rollout estimates the
 // value beyond it. Written as a loop: value = Σ_t γ^t Π_{j<t} (1 − p_term,j) r̂_t.
 
+#include <Eigen/Cholesky>
 #include <cmath>
+#include <utility>
 
 #include "core/filters/rb_particle.h"
 #include "core/filters/ukf.h"
@@ -27,20 +30,38 @@ namespace rbplan {
 namespace planner_internal {
 
 struct RolloutSettings {
+  LeafValueKind leaf = LeafValueKind::kRollout;
   RolloutPolicyKind policy = RolloutPolicyKind::kHeuristic;
   int max_steps = 0;
   double discount = 1.0;
   double epsilon = 0.0;
+  bool condition_on_survival = true;
 };
 
-// a ~ π_rollout(h, ·) (line 16): uniform, or the model's heuristic from the
-// particle's point estimate of the tractable part.
+// a ~ π_rollout(h, ·) (line 16): uniform, or one of the model's policies
+// from the particle's point estimate of the tractable part.
 template <typename Model>
 int ChooseRolloutAction(const Model& model, RolloutPolicyKind policy,
                         const typename Model::PiState& pi,
                         const typename Model::AlphaState& alpha_estimate, Rng& rng) {
-  if (policy == RolloutPolicyKind::kHeuristic) return model.HeuristicAction(pi, alpha_estimate);
+  switch (policy) {
+    case RolloutPolicyKind::kHeuristic:
+      return model.HeuristicAction(pi, alpha_estimate);
+    case RolloutPolicyKind::kGuided:
+      return model.GuidedAction(pi, alpha_estimate);
+    case RolloutPolicyKind::kRandom:
+      break;
+  }
   return static_cast<int>(rng.UniformInt(static_cast<uint64_t>(model.num_actions())));
+}
+
+// True for a rule that is the single point at the mean: a rollout under it
+// reads only the particle's mean, so its analytical updates (whose mean
+// change with ô = h(μ') is only the sigma points' second-order term) and its
+// ô are skipped — the work no one reads (issue: cheaper RB iterations).
+template <int D>
+bool IsMeanOnlyRule(const FixedQuadratureRule<D>& rule) {
+  return rule.size() == 1 && rule.mean_point == 0;
 }
 
 // The Rao-Blackwellized rollout: each step is the expected transition under
@@ -56,8 +77,13 @@ double RbRollout(const Model& model, const UnscentedKalmanFilter<Model::kAlphaDi
     if (discount_power < settings.epsilon) break;  // lines 13–14
     const int action =
         ChooseRolloutAction(model, settings.policy, particle.pi, particle.mean, rng);  // 16
-    const ExpectedTransition<Model> expected =
-        SampleExpectedTransition(model, particle, action, rule.Draw(rng), rng);  // line 17
+    const FixedQuadratureRule<Model::kAlphaDim>& points = rule.Draw(rng);
+    const bool mean_only = IsMeanOnlyRule(points);
+    ExpectationRequest request;
+    request.observation = !mean_only;
+    request.condition_on_survival = settings.condition_on_survival;
+    ExpectedTransition<Model> expected =
+        SampleExpectedTransition(model, particle, action, points, rng, request);  // line 17
     value += weight * expected.reward;  // line 19: r̂ + γ · Rollout(...)
     const double continuation = expected.continuation();
     weight *= settings.discount * continuation;
@@ -67,9 +93,47 @@ double RbRollout(const Model& model, const UnscentedKalmanFilter<Model::kAlphaDi
         discount_power < settings.epsilon) {
       break;
     }
-    particle = AnalyticalUpdate(model, ukf, expected.predicted, expected.observation);  // 18
+    if (mean_only) {
+      particle = std::move(expected.predicted);
+    } else {
+      particle = AnalyticalUpdate(model, ukf, expected.predicted, expected.observation);  // 18
+    }
   }
   return value;
+}
+
+// The analytic leaf value of an RB particle: E[HeuristicValue(s^π, s^α)]
+// over the particle's Gaussian, by the rollout rule.
+template <typename Model>
+double RbHeuristicValue(const Model& model, const RbParticle<Model>& particle,
+                        QuadratureSource<Model::kAlphaDim>& rule, Rng& rng) {
+  const FixedQuadratureRule<Model::kAlphaDim>& points = rule.Draw(rng);
+  if (IsMeanOnlyRule(points)) return model.HeuristicValue(particle.pi, particle.mean);
+  Eigen::LLT<typename Model::AlphaCovariance> llt(particle.covariance);
+  if (llt.info() != Eigen::Success) return model.HeuristicValue(particle.pi, particle.mean);
+  const typename Model::AlphaCovariance factor = llt.matrixL();
+  double value = 0.0;
+  for (int k = 0; k < points.size(); ++k) {
+    value += points.weights(k) *
+             model.HeuristicValue(particle.pi, particle.mean + factor * points.points.col(k));
+  }
+  return value;
+}
+
+// The value of a new leaf (line 40) for an RB particle.
+template <typename Model>
+double RbLeafValue(const Model& model, const UnscentedKalmanFilter<Model::kAlphaDim>& ukf,
+                   const RbParticle<Model>& particle, int depth, const RolloutSettings& settings,
+                   QuadratureSource<Model::kAlphaDim>& rule, Rng& rng) {
+  switch (settings.leaf) {
+    case LeafValueKind::kZero:
+      return 0.0;
+    case LeafValueKind::kHeuristic:
+      return RbHeuristicValue(model, particle, rule, rng);
+    case LeafValueKind::kRollout:
+      break;
+  }
+  return RbRollout(model, ukf, particle, depth, settings, rule, rng);
 }
 
 // The full-state rollout of POMCP and POMCPOW: sampled transitions; no
@@ -93,6 +157,21 @@ double StateRollout(const Model& model, typename Model::State state, int depth,
     discount_power *= settings.discount;
   }
   return value;
+}
+
+// The value of a new leaf for a full state: the same three choices.
+template <typename Model>
+double StateLeafValue(const Model& model, const typename Model::State& state, int depth,
+                      const RolloutSettings& settings, Rng& rng) {
+  switch (settings.leaf) {
+    case LeafValueKind::kZero:
+      return 0.0;
+    case LeafValueKind::kHeuristic:
+      return model.HeuristicValue(Model::PiPart(state), Model::AlphaPart(state));
+    case LeafValueKind::kRollout:
+      break;
+  }
+  return StateRollout(model, state, depth, settings, rng);
 }
 
 }  // namespace planner_internal

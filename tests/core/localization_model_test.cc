@@ -124,6 +124,90 @@ TEST(LocalizationModelTest, GoalAndObstacleEndTheEpisode) {
   EXPECT_NEAR(running.reward, -(0.01 * 100 + 0.01 * 100 + 0.01), 1e-12);
 }
 
+TEST(LocalizationModelTest, StepOutcomeSeparatesTheRunningRewardFromTheTerminalEvent) {
+  const LocalizationModel model = CanonicalModel();
+  const LocalizationModel::PiState heading(0.0);
+  const StepOutcome goal = model.EvaluateStep(heading, Eigen::Vector2d(0.5, 0.5), 0);
+  EXPECT_EQ(goal.terminal_event, LocalizationModel::kGoalEvent);
+  EXPECT_NEAR(goal.running_reward, -(0.01 * 0.25 + 0.01 * 0.25 + 0.01), 1e-12);
+  EXPECT_DOUBLE_EQ(goal.reward, goal.running_reward + 100.0);
+  const StepOutcome crash = model.EvaluateStep(heading, Eigen::Vector2d(-5.5, -4.0), 2);
+  EXPECT_EQ(crash.terminal_event, LocalizationModel::kObstacleEvent);
+  EXPECT_DOUBLE_EQ(crash.reward, crash.running_reward - 100.0);
+  const StepOutcome running = model.EvaluateStep(heading, Eigen::Vector2d(-10, -10), 1);
+  EXPECT_EQ(running.terminal_event, -1);
+  EXPECT_DOUBLE_EQ(running.reward, running.running_reward);
+  EXPECT_EQ(model.num_terminal_events(), 2);
+  EXPECT_EQ(model.terminal_event_reward(LocalizationModel::kGoalEvent), 100.0);
+  EXPECT_EQ(model.terminal_event_reward(LocalizationModel::kObstacleEvent), -100.0);
+}
+
+TEST(LocalizationModelTest, SeveralObstaclesEachEndTheEpisode) {
+  LocalizationOptions options;
+  options.obstacles = {Disc{Eigen::Vector2d(-5.0, -5.0), 1.0}, Disc{Eigen::Vector2d(3.0, -2.0), 0.5}};
+  const LocalizationModel model = *LocalizationModel::Create(options);
+  const LocalizationModel::PiState heading(0.0);
+  EXPECT_EQ(model.EvaluateStep(heading, Eigen::Vector2d(3.2, -2.1), 0).terminal_event,
+            LocalizationModel::kObstacleEvent);
+  EXPECT_EQ(model.EvaluateStep(heading, Eigen::Vector2d(-5.5, -5.5), 0).terminal_event,
+            LocalizationModel::kObstacleEvent);
+  EXPECT_FALSE(model.EvaluateStep(heading, Eigen::Vector2d(-3.0, -2.0), 0).terminal);
+}
+
+TEST(LocalizationModelTest, GuidanceGoesAroundABlockingObstacleAndStraightOtherwise) {
+  const LocalizationModel model = CanonicalModel();
+  // From the canonical start the straight line to the goal passes through
+  // the obstacle (centre on the line): the waypoint is a tangent point of the
+  // disc grown by the clearance (radius 3), off the line, and the path is
+  // longer than the straight distance.
+  const Eigen::Vector2d start(-10.0, -10.0);
+  const LocalizationModel::GuidancePath around = model.Guidance(start);
+  const Eigen::Vector2d centre(-5.0, -5.0);
+  EXPECT_NEAR((around.waypoint - centre).norm(), 3.0 * 1.02, 1e-9);
+  // Tangent: the radius to the waypoint is perpendicular to the way there.
+  EXPECT_NEAR((around.waypoint - centre).dot(around.waypoint - start), 0.0, 1e-9);
+  EXPECT_GT(around.length, start.norm());
+  // Beside the obstacle, with the goal in clear view, the path is straight.
+  const Eigen::Vector2d clear(-2.0, -6.0);
+  const LocalizationModel::GuidancePath straight = model.Guidance(clear);
+  EXPECT_EQ(straight.waypoint, Eigen::Vector2d(0.0, 0.0));
+  EXPECT_NEAR(straight.length, clear.norm(), 1e-12);
+  // With no obstacle the guided action is the goal-seeking heuristic's.
+  LocalizationOptions open;
+  open.obstacles.clear();
+  const LocalizationModel open_model = *LocalizationModel::Create(open);
+  for (const double theta : {0.0, 0.7, 2.0, -2.5}) {
+    const LocalizationModel::PiState pi(theta);
+    EXPECT_EQ(open_model.GuidedAction(pi, start), open_model.HeuristicAction(pi, start));
+  }
+}
+
+TEST(LocalizationModelTest, HeuristicValueIsTheDiscountedReturnOfDrivingStraightIn) {
+  // No obstacle, facing the goal from (−5, 0): the value drives 1 m a step
+  // along the ξ axis and reaches the goal disc (radius 1) at ξ = −1 after 4
+  // steps. Closed form from DESIGN §3.2's reward: each step costs
+  // 0.01 ξ² + 0.01 (the forward action), the 4th step also pays +100.
+  LocalizationOptions open;
+  open.obstacles.clear();
+  const LocalizationModel model = *LocalizationModel::Create(open);
+  double expected = 0.0, weight = 1.0;
+  for (int k = 1; k <= 4; ++k) {
+    const double xi = -5.0 + k;
+    expected -= weight * (0.01 * xi * xi + 0.01);
+    if (k == 4) expected += weight * 100.0;
+    weight *= 0.95;
+  }
+  EXPECT_NEAR(model.HeuristicValue(LocalizationModel::PiState(0.0), Eigen::Vector2d(-5.0, 0.0)),
+              expected, 1e-9);
+  // Facing away costs turning steps first (π at π/4 a step: 4 turns), so
+  // the value is lower; an obstacle in the way lowers it too.
+  EXPECT_LT(model.HeuristicValue(LocalizationModel::PiState(kPi), Eigen::Vector2d(-5.0, 0.0)),
+            expected - 1.0);
+  const LocalizationModel canonical = CanonicalModel();
+  EXPECT_LT(canonical.HeuristicValue(LocalizationModel::PiState(kPi / 4), Eigen::Vector2d(-8, -8)),
+            model.HeuristicValue(LocalizationModel::PiState(kPi / 4), Eigen::Vector2d(-8, -8)));
+}
+
 TEST(LocalizationModelTest, HeuristicActionHeadsForTheGoal) {
   const LocalizationModel model = CanonicalModel();
   // Facing the goal: drive forward.

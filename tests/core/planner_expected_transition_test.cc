@@ -141,6 +141,9 @@ TEST(ExpectedTransitionTest, ExpectedObservationAveragesBearingsAcrossTheBranchC
   // residual average about h(μ') stays near ±π.
   LocalizationOptions options;
   options.landmarks = {Eigen::Vector2d(-10.0, 0.0)};
+  // Nothing ends the episode near the particle (a goal of radius 0 at the
+  // origin would be hit by the rule's centre point exactly).
+  options.goal.center = Eigen::Vector2d(1000.0, 1000.0);
   options.goal.radius = 0.0;
   options.obstacles.clear();
   absl::StatusOr<LocalizationModel> model = LocalizationModel::Create(options);

@@ -138,16 +138,57 @@ TEST(PlannerAlgorithmTest, Classification) {
 }
 
 TEST(RolloutPolicyTest, NamesRoundTripAndUnknownIsRejected) {
-  for (const RolloutPolicyKind kind : {RolloutPolicyKind::kRandom, RolloutPolicyKind::kHeuristic}) {
+  for (const RolloutPolicyKind kind :
+       {RolloutPolicyKind::kRandom, RolloutPolicyKind::kHeuristic, RolloutPolicyKind::kGuided}) {
     absl::StatusOr<RolloutPolicyKind> parsed = ParseRolloutPolicy(RolloutPolicyName(kind));
     ASSERT_TRUE(parsed.ok());
     EXPECT_EQ(*parsed, kind);
   }
   EXPECT_EQ(RolloutPolicyName(RolloutPolicyKind::kRandom), "random");
   EXPECT_EQ(RolloutPolicyName(RolloutPolicyKind::kHeuristic), "heuristic");
+  EXPECT_EQ(RolloutPolicyName(RolloutPolicyKind::kGuided), "guided");
   absl::StatusOr<RolloutPolicyKind> bad = ParseRolloutPolicy("greedy");
   ASSERT_FALSE(bad.ok());
   EXPECT_THAT(std::string(bad.status().message()), HasSubstr("planner.rollout_policy"));
+}
+
+TEST(LeafValueTest, NamesRoundTripAndUnknownIsRejected) {
+  for (const LeafValueKind kind :
+       {LeafValueKind::kRollout, LeafValueKind::kZero, LeafValueKind::kHeuristic}) {
+    absl::StatusOr<LeafValueKind> parsed = ParseLeafValue(LeafValueName(kind));
+    ASSERT_TRUE(parsed.ok());
+    EXPECT_EQ(*parsed, kind);
+  }
+  EXPECT_EQ(*ParseLeafValue(" Zero "), LeafValueKind::kZero);
+  absl::StatusOr<LeafValueKind> bad = ParseLeafValue("oracle");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_THAT(std::string(bad.status().message()), HasSubstr("planner.leaf_value"));
+  PlannerOptions options;
+  options.leaf_value = static_cast<LeafValueKind>(17);
+  EXPECT_THAT(std::string(options.Validate().message()), HasSubstr("planner.leaf_value"));
+}
+
+TEST(PlannerPresetTest, PaperPresetIsThePapersConfiguration) {
+  absl::StatusOr<PlannerOptions> paper = PlannerPreset("paper");
+  ASSERT_TRUE(paper.ok());
+  EXPECT_TRUE(paper->Validate().ok());
+  // Section IV: the sparse grid of level 3 in Simulate, the mean in Rollout,
+  // 50 iterations; and none of this additions.
+  EXPECT_EQ(paper->simulate_quadrature.kind, QuadratureKind::kSmolyak);
+  EXPECT_EQ(paper->simulate_quadrature.order, 3);
+  EXPECT_EQ(paper->rollout_quadrature.kind, QuadratureKind::kMean);
+  EXPECT_EQ(paper->max_iterations, 50);
+  EXPECT_EQ(paper->rollout_policy, RolloutPolicyKind::kHeuristic);
+  EXPECT_EQ(paper->leaf_value, LeafValueKind::kRollout);
+  EXPECT_FALSE(paper->condition_on_survival);
+  absl::StatusOr<PlannerOptions> defaults = PlannerPreset("Default");
+  ASSERT_TRUE(defaults.ok());
+  EXPECT_EQ(defaults->simulate_quadrature.kind, PlannerOptions().simulate_quadrature.kind);
+  EXPECT_EQ(defaults->leaf_value, PlannerOptions().leaf_value);
+  absl::StatusOr<PlannerOptions> unknown = PlannerPreset("fastest");
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_EQ(unknown.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(unknown.status().message()), HasSubstr("planner.preset"));
 }
 
 }  // namespace

@@ -49,7 +49,12 @@ class ScriptedStepper {
     updated_->push_back(entry.id);
     return entry.id;
   }
-  double Rollout(const Particle&, int, Rng&) { return 0.0; }
+  // A new node's update (line 39) is the stepper's to do: this one does it,
+  // so that the updates it records are every one of Algorithm 2's.
+  double LeafValue(const Entry& entry, const ObservationVector& o, int, Rng&) {
+    Update(entry, o, true);
+    return 0.0;
+  }
   static double Reward(const Entry&) { return 1.0; }
   static double Continuation(const Entry&) { return 1.0; }
 

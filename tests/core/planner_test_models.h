@@ -64,12 +64,23 @@ class OneStepModel {
   }
   StepOutcome EvaluateStep(const PiState& /*pi_next*/, const AlphaState& alpha_next,
                            int action) const {
-    if (action == kCashIn) return {kCashInReward, true};
-    return {-1.0 - 0.1 * alpha_next(0) * alpha_next(0), false};
+    // Cashing in is the model's one terminal event (event 0), worth
+    // kCashInReward with no running part.
+    if (action == kCashIn) return {kCashInReward, true, 0.0, 0};
+    const double running = -1.0 - 0.1 * alpha_next(0) * alpha_next(0);
+    return {running, false, running, -1};
   }
+  int num_terminal_events() const { return 1; }
+  double terminal_event_reward(int /*event*/) const { return kCashInReward; }
   // Deliberately not the best action: the test must not pass through the
   // rollout policy alone.
   int HeuristicAction(const PiState& /*pi*/, const AlphaState& /*alpha*/) const { return 0; }
+  int GuidedAction(const PiState& /*pi*/, const AlphaState& /*alpha*/) const { return 0; }
+  // Never cashing in: −1 per step forever, discounted (the mean's own cost
+  // term left out), so that a test cannot pass through the leaf value alone.
+  double HeuristicValue(const PiState& /*pi*/, const AlphaState& /*alpha*/) const {
+    return -1.0 / (1.0 - discount());
+  }
 
   PiState SampleInitialPi(Rng& rng) const { return PiState(rng.Normal()); }
   const AlphaState& initial_alpha_mean() const { return initial_mean_; }
