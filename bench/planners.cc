@@ -8,8 +8,13 @@
 //       SIRPF belief at the canonical start.
 //   BM_PomcpowRbSampledPlan/<iterations>/<threads>: POMCPOW fed from the
 //       100-particle RBPF (the paper's third arm), for comparison.
+//   BM_IterationCost/<algorithm>/<leaf>: the cost of one tree iteration
+//       (`time/iteration`) of each planner at its defaults (PlannerOptions())
+//       over 500 iterations, with each leaf value (0 rollout, 1 zero,
+//       2 heuristic): DESIGN §5's "RB-POMCPOW iteration ≤ 2× a POMCPOW one".
 // Time is wall-clock (UseRealTime), so that two threads show their speed-up;
-// `tree_iterations/s` counts tree iterations over all threads.
+// `tree_iterations/s` counts tree iterations over all threads. Freed heap
+// memory is kept for reuse, as in the programs (core/util/heap_retention.h).
 
 #include <benchmark/benchmark.h>
 
@@ -22,6 +27,7 @@
 #include "core/planners/planner.h"
 #include "core/planners/planner_options.h"
 #include "core/quadrature/rule_cache.h"
+#include "core/util/heap_retention.h"
 
 namespace rbplan {
 namespace {
@@ -120,7 +126,52 @@ BENCHMARK(BM_PomcpowRbSampledPlan)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 
+// algorithm: 0 RB-POMCPOW (RBPF-100), 1 POMCPOW (SIRPF-1000); leaf: 0 rollout,
+// 1 zero, 2 heuristic. Every other option at its default.
+void BM_IterationCost(benchmark::State& state) {
+  const auto model = CanonicalModel();
+  PlannerOptions options;
+  const bool rb = state.range(0) == 0;
+  options.algorithm = rb ? PlannerAlgorithm::kRbPomcpow : PlannerAlgorithm::kPomcpow;
+  constexpr LeafValueKind kLeaves[] = {LeafValueKind::kRollout, LeafValueKind::kZero,
+                                       LeafValueKind::kHeuristic};
+  options.leaf_value = kLeaves[state.range(1)];
+  const Planner<LocalizationModel> planner = MakePlanner(model, options);
+  RbpfOptions rb_options;
+  rb_options.num_particles = 100;
+  const auto rbpf = *RbParticleFilter<LocalizationModel>::Create(model, rb_options, 1);
+  SirpfOptions sir_options;
+  sir_options.num_particles = 1000;
+  const auto sirpf = *SirParticleFilter<LocalizationModel>::Create(model, sir_options, 1);
+  PlannerBudget budget;
+  budget.max_iterations = 500;
+  int64_t iterations = 0;
+  uint64_t seed = 0;
+  for (auto _ : state) {
+    absl::StatusOr<PlanResult> result =
+        rb ? planner.PlanFromRb(rbpf.particles(), rbpf.weights(), rb_options.ukf, budget, ++seed,
+                                -1)
+           : planner.PlanFromStates(sirpf.particles(), sirpf.weights(), budget, ++seed, -1);
+    iterations += result->iterations;
+    benchmark::DoNotOptimize(result->best_action);
+  }
+  state.counters["time/iteration"] = benchmark::Counter(
+      static_cast<double>(iterations), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_IterationCost)
+    ->ArgNames({"rb0_pomcpow1", "leaf"})
+    ->ArgsProduct({{0, 1}, {0, 1, 2}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
 }  // namespace
 }  // namespace rbplan
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  rbplan::RetainFreedHeapMemory();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

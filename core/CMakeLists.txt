@@ -17,7 +17,8 @@ rbplan_set_warnings(rbplan_core)
 # The flag-name spelling every rbplan program accepts (--max-sessions or
 # --max_sessions). Plain std::string work with no dependency, so that the
 # client programs, which do not link the RB-POMDP library, can share it.
-add_library(rbplan_command_line STATIC ${CMAKE_CURRENT_SOURCE_DIR}/util/command_line.cc)
+add_library(rbplan_command_line STATIC ${CMAKE_CURRENT_SOURCE_DIR}/util/command_line.cc
+            ${CMAKE_CURRENT_SOURCE_DIR}/util/heap_retention.cc)
 target_include_directories(rbplan_command_line PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_features(rbplan_command_line PUBLIC cxx_std_17)
 rbplan_set_warnings(rbplan_command_line)

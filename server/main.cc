@@ -18,6 +18,7 @@
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
 #include "core/util/command_line.h"
+#include "core/util/heap_retention.h"
 #include "server/rbplan_server.h"
 #include "server/server_options.h"
 
@@ -75,6 +76,7 @@ rbplan::server::ServerOptions OptionsFromFlags() {
 int main(int argc, char** argv) {
   absl::SetProgramUsageMessage(
       "rbplan-server: the rbplan planning service (gRPC). See docs/OPERATIONS.md.");
+  rbplan::RetainFreedHeapMemory();
   rbplan::UnderscoreFlagArgv args(argc, argv);
   absl::ParseCommandLine(args.argc(), args.argv());
 

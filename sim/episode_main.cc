@@ -2,7 +2,7 @@
 // (the RBPF belief and the planner linked in, no server). It is the README's
 // first demo until the service lands, and a quick way to try planner settings.
 //
-//   rbplan-episode --seed=3 --planner=rb-pomcpow --iterations=50 --quadrature=smolyak:3
+//   rbplan-episode --seed=3 --planner=rb-pomcpow --iterations=50 --quadrature=gh:3
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -12,6 +12,7 @@
 #include "absl/flags/usage.h"
 #include "core/agent/planning_agent.h"
 #include "core/util/command_line.h"
+#include "core/util/heap_retention.h"
 #include "sim/world.h"
 
 ABSL_FLAG(uint64_t, seed, 1, "Seed of the true world; the agent uses seed + 1000.");
@@ -21,8 +22,9 @@ ABSL_FLAG(std::string, planner, "rb-pomcpow",
           "rb-pomcpow, pomcpow, pomcpow-rb-sampled, rb-pomcp or pomcp.");
 ABSL_FLAG(int, iterations, 50, "Tree iterations per plan.");
 ABSL_FLAG(double, budget_ms, 0.0, "Wall-clock budget per plan in ms (0: iterations only).");
-ABSL_FLAG(std::string, quadrature, "smolyak:3",
-          "Rule in Simulate: mean, mc:<n>, gh:<n> or smolyak:<q>.");
+ABSL_FLAG(std::string, quadrature, "",
+          "Rule in Simulate: mean, mc:<n>, gh:<n> or smolyak:<q> (empty: the planner's "
+          "default).");
 ABSL_FLAG(bool, quiet, false, "Print only the summary line.");
 
 namespace rbplan::sim {
@@ -32,7 +34,10 @@ int Run() {
   AgentConfig config;
   absl::StatusOr<FilterKind> filter = ParseFilterKind(absl::GetFlag(FLAGS_filter));
   absl::StatusOr<PlannerAlgorithm> algorithm = ParsePlannerAlgorithm(absl::GetFlag(FLAGS_planner));
-  absl::StatusOr<QuadratureSpec> quadrature = ParseQuadratureSpec(absl::GetFlag(FLAGS_quadrature));
+  const std::string quadrature_text = absl::GetFlag(FLAGS_quadrature);
+  absl::StatusOr<QuadratureSpec> quadrature =
+      quadrature_text.empty() ? absl::StatusOr<QuadratureSpec>(PlannerOptions().simulate_quadrature)
+                              : ParseQuadratureSpec(quadrature_text);
   for (const absl::Status& status : {filter.status(), algorithm.status(), quadrature.status()}) {
     if (!status.ok()) {
       std::fprintf(stderr, "rbplan-episode: %s\n", std::string(status.message()).c_str());
@@ -111,6 +116,7 @@ int Run() {
 
 int main(int argc, char** argv) {
   absl::SetProgramUsageMessage("Runs one in-process episode of the canonical scenario.");
+  rbplan::RetainFreedHeapMemory();
   rbplan::UnderscoreFlagArgv args(argc, argv);
   absl::ParseCommandLine(args.argc(), args.argv());
   return rbplan::sim::Run();
