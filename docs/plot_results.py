@@ -3,8 +3,9 @@
 
     /usr/bin/python3 docs/plot_results.py [--results=docs/results]
 
-Writes ess.png, reward_vs_iterations.png, reward_vs_time.png, nees.png and
-table1.md beside the CSVs. Needs only Debian's python3-matplotlib.
+Writes ess.png, reward_vs_iterations.png, reward_vs_time.png, nees.png,
+table1.md and, when their CSVs exist, equal_time_maps.png, speedup_curves.png,
+root_q.png and maps.md (the map-family tables) beside the CSVs. Needs only Debian's python3-matplotlib.
 """
 import argparse
 import csv
@@ -193,6 +194,148 @@ def write_table1(results):
         out.write("\n".join(lines) + "\n")
 
 
+def plot_equal_time_maps(results):
+    """One panel per map: return against the per-plan budget, both planners,
+    with the paired difference RB-POMCPOW − POMCPOW (± s.e.) below it."""
+    rows = read(results, "equal_time_maps.csv")
+    maps = []
+    for r in rows:
+        if r["map"] not in maps:
+            maps.append(r["map"])
+    cols = 4
+    nrows = (len(maps) + cols - 1) // cols
+    fig, axes = plt.subplots(nrows, cols, figsize=(3.2 * cols, 2.8 * nrows), squeeze=False)
+    for i, name in enumerate(maps):
+        ax = axes[i // cols][i % cols]
+        for planner, color in (("pomcpow", "tab:orange"), ("rb-pomcpow", "tab:blue")):
+            pts = sorted((f(r, "budget_ms"), f(r, "mean_return"), f(r, "se_return"))
+                         for r in rows if r["map"] == name and r["planner"] == planner)
+            if not pts:
+                continue
+            ax.errorbar([p[0] for p in pts], [p[1] for p in pts], yerr=[p[2] for p in pts],
+                        color=color, marker="o", ms=3, capsize=2, label=planner)
+        diffs = sorted((f(r, "budget_ms"), f(r, "diff_vs_reference"), f(r, "se_diff"))
+                       for r in rows if r["map"] == name and r["planner"] == "rb-pomcpow")
+        tuning = any(r["tuning_map"] == "1" for r in rows if r["map"] == name)
+        ax.set_xscale("log")
+        ticks = sorted({d[0] for d in diffs})
+        ax.set_xticks(ticks)
+        ax.set_xticklabels(["%g" % t for t in ticks])
+        ax.minorticks_off()
+        ax.set_title("%s (%s)\npaired diff: %s" % (
+            name, "tuning" if tuning else "held out",
+            ", ".join("%+.1f±%.1f" % (d[1], d[2]) for d in diffs)), fontsize=7)
+        ax.set_xlabel("budget per plan (ms)", fontsize=7)
+        ax.set_ylabel("discounted return", fontsize=7)
+        ax.tick_params(labelsize=7)
+        if i == 0:
+            ax.legend(fontsize=7)
+    for j in range(len(maps), nrows * cols):
+        axes[j // cols][j % cols].axis("off")
+    save(fig, results, "equal_time_maps.png")
+
+
+def plot_speedup_curves(results):
+    rows = read(results, "speedup_curves.csv")
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for planner, color in (("rb-pomcpow", "tab:blue"), ("pomcpow", "tab:orange")):
+        pts = sorted((f(r, "mean_plan_ms"), f(r, "mean_return"), f(r, "se_return"),
+                      int(f(r, "iterations"))) for r in rows if r["planner"] == planner)
+        ax.errorbar([p[0] for p in pts], [p[1] for p in pts], yerr=[p[2] for p in pts],
+                    color=color, marker="o", ms=3, capsize=2, label=planner)
+        for p in pts:
+            ax.annotate(str(p[3]), (p[0], p[1]), fontsize=6, xytext=(2, -8),
+                        textcoords="offset points")
+    ax.set_xscale("log")
+    ax.set_xlabel("time per plan (ms), labels: iterations")
+    ax.set_ylabel("discounted return (canonical map)")
+    ax.legend(fontsize=8)
+    save(fig, results, "speedup_curves.png")
+
+
+def plot_root_q(results):
+    rows = read(results, "root_q_actions.csv")
+    planners = []
+    for r in rows:
+        if r["planner"] not in planners:
+            planners.append(r["planner"])
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for i, planner in enumerate(planners):
+        pts = [(f(r, "true_q"), f(r, "mean_q"), f(r, "spread_q")) for r in rows
+               if r["planner"] == planner and f(r, "visited_share") > 0]
+        ax.errorbar([p[0] for p in pts], [p[1] for p in pts], yerr=[p[2] for p in pts],
+                    marker="os^v<>dP*X"[i % 10], ls="none", ms=4, capsize=2, label=planner)
+    lo = min(min(f(r, "true_q"), f(r, "mean_q")) for r in rows)
+    hi = max(max(f(r, "true_q"), f(r, "mean_q")) for r in rows)
+    ax.plot([lo, hi], [lo, hi], color="gray", ls="--", lw=1)
+    ax.set_xlabel("true action value from the canonical start")
+    ax.set_ylabel("root Q at 50 iterations (mean ± spread over plan seeds)")
+    ax.legend(fontsize=6, ncol=2)
+    save(fig, results, "root_q.png")
+
+
+def write_map_tables(results):
+    """maps.md: the equal-time paired differences (map × budget), the speed-up
+    rows, the root-Q summary and the preset comparison, as Markdown."""
+    out = []
+    rows = read(results, "equal_time_maps.csv")
+    budgets = sorted({f(r, "budget_ms") for r in rows})
+    maps = []
+    for r in rows:
+        if r["map"] not in maps:
+            maps.append(r["map"])
+    out.append("| map | set | " + " | ".join("%g ms" % b for b in budgets) + " |")
+    out.append("|---|---|" + "---|" * len(budgets))
+    for name in maps:
+        cells = []
+        for b in budgets:
+            rb = [r for r in rows if r["map"] == name and f(r, "budget_ms") == b
+                  and r["planner"] == "rb-pomcpow"]
+            pc = [r for r in rows if r["map"] == name and f(r, "budget_ms") == b
+                  and r["planner"] == "pomcpow"]
+            if not rb or not pc:
+                cells.append("")
+                continue
+            cells.append("%+.2f ± %.2f (%.1f / %.1f)" % (
+                f(rb[0], "diff_vs_reference"), f(rb[0], "se_diff"),
+                f(rb[0], "mean_return"), f(pc[0], "mean_return")))
+        tuning = rows[[r["map"] for r in rows].index(name)]["tuning_map"] == "1"
+        out.append("| %s | %s | %s |" % (name, "tuning" if tuning else "held out",
+                                         " | ".join(cells)))
+    out.append("")
+    out.append("| budget | mean ms / plan (POMCPOW, RB-POMCPOW) | iterations / plan "
+               "(POMCPOW, RB-POMCPOW) |")
+    out.append("|---|---|---|")
+    for b in budgets:
+        pc = [r for r in rows if f(r, "budget_ms") == b and r["planner"] == "pomcpow"]
+        rb = [r for r in rows if f(r, "budget_ms") == b and r["planner"] == "rb-pomcpow"]
+        mean = lambda rs, k: sum(f(r, k) for r in rs) / len(rs)  # noqa: E731
+        out.append("| %g ms | %.2f, %.2f | %.0f, %.0f |" % (
+            b, mean(pc, "mean_plan_ms"), mean(rb, "mean_plan_ms"),
+            mean(pc, "mean_iterations"), mean(rb, "mean_iterations")))
+    for name, title in (("speedup_equal_reward.csv", "speed-up"),
+                        ("root_q_summary.csv", "root Q"), ("presets_maps.csv", "presets")):
+        path = os.path.join(results, name)
+        if not os.path.exists(path):
+            continue
+        data = read(results, name)
+        out.append("")
+        out.append("<!-- %s -->" % title)
+        keys = list(data[0].keys())
+        out.append("| " + " | ".join(keys) + " |")
+        out.append("|" + "---|" * len(keys))
+        for r in data:
+            cells = []
+            for k in keys:
+                try:
+                    cells.append("%.3g" % float(r[k]))
+                except ValueError:
+                    cells.append(r[k])
+            out.append("| " + " | ".join(cells) + " |")
+    with open(os.path.join(results, "maps.md"), "w") as fh:
+        fh.write("\n".join(out) + "\n")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--results", default=os.path.join(os.path.dirname(__file__), "results"))
@@ -202,6 +345,14 @@ def main():
     plot_reward_vs_iterations(args.results)
     plot_reward_vs_time(args.results)
     plot_nees(args.results)
+    # The map-family experiments (issue 10), when their CSVs are there.
+    for name, plot in (("equal_time_maps.csv", plot_equal_time_maps),
+                       ("speedup_curves.csv", plot_speedup_curves),
+                       ("root_q_actions.csv", plot_root_q)):
+        if os.path.exists(os.path.join(args.results, name)):
+            plot(args.results)
+    if os.path.exists(os.path.join(args.results, "equal_time_maps.csv")):
+        write_map_tables(args.results)
 
 
 if __name__ == "__main__":

@@ -1,5 +1,5 @@
 # The true world of a scenario and the tools that drive planners with it.
-add_library(rbplan_world STATIC world.cc)
+add_library(rbplan_world STATIC world.cc maps/map_family.cc)
 target_link_libraries(rbplan_world PUBLIC rbplan_core)
 rbplan_set_warnings(rbplan_world)
 
@@ -11,7 +11,8 @@ rbplan_set_warnings(rbplan-episode)
 # rbplan-experiments: the paper's Section IV experiments (docs/RESULTS.md).
 add_library(rbplan_experiments STATIC experiments/experiment_common.cc
             experiments/closed_loop.cc experiments/filter_experiments.cc
-            experiments/planner_experiments.cc)
+            experiments/planner_experiments.cc experiments/planner_spec.cc
+            experiments/map_experiments.cc)
 target_link_libraries(rbplan_experiments PUBLIC rbplan_world rbplan_core)
 rbplan_set_warnings(rbplan_experiments)
 add_executable(rbplan-experiments experiments/experiments_main.cc)

@@ -76,8 +76,18 @@ absl::StatusOr<PointSummary> RunPoint(const PlannerPoint& point,
   return summary;
 }
 
+namespace {
+
+// Section IV's points keep the paper's configuration (PlannerPreset
+// ("paper")), so that they measure what the paper describes whatever the
+// tuned defaults are (those are map_experiments.h's).
+PlannerOptions PaperOptions() { return *PlannerPreset("paper"); }
+
+}  // namespace
+
 PlannerPoint RbPomcpowPoint(int smolyak_level, int iterations) {
   PlannerPoint point;
+  point.agent.planner = PaperOptions();
   point.label = absl::StrCat("rb-pomcpow q=", smolyak_level);
   point.filter_label = "rbpf-100";
   point.agent.filter = FilterKind::kRbpf;
@@ -93,6 +103,7 @@ PlannerPoint RbPomcpowPoint(int smolyak_level, int iterations) {
 
 PlannerPoint PomcpowSirpfPoint(int iterations) {
   PlannerPoint point;
+  point.agent.planner = PaperOptions();
   point.label = "pomcpow";
   point.filter_label = "sirpf-1000";
   point.agent.filter = FilterKind::kSirpf;
@@ -105,6 +116,7 @@ PlannerPoint PomcpowSirpfPoint(int iterations) {
 
 PlannerPoint PomcpowRbSampledPoint(int iterations) {
   PlannerPoint point;
+  point.agent.planner = PaperOptions();
   point.label = "pomcpow-rb-sampled";
   point.filter_label = "rbpf-100";
   point.agent.filter = FilterKind::kRbpf;

@@ -61,7 +61,8 @@ absl::StatusOr<PointSummary> RunPoint(const PlannerPoint& point,
                                       const ExperimentSettings& settings,
                                       const std::shared_ptr<QuadratureRuleCache>& rules);
 
-// Standard agents of Section IV.
+// Standard agents of Section IV, with the paper's configuration
+// (PlannerPreset("paper")) for every planner.
 PlannerPoint RbPomcpowPoint(int smolyak_level, int iterations);
 PlannerPoint PomcpowSirpfPoint(int iterations);
 PlannerPoint PomcpowRbSampledPoint(int iterations);

@@ -165,4 +165,20 @@ std::string OutputPath(const ExperimentSettings& settings, const std::string& fi
   return absl::StrCat(settings.out_dir, "/", file);
 }
 
+std::pair<double, std::string> TimeToReach(std::vector<CurvePoint> curve, double target) {
+  std::sort(curve.begin(), curve.end(),
+            [](const CurvePoint& a, const CurvePoint& b) { return a.ms < b.ms; });
+  if (curve.empty()) return {0.0, "never"};
+  if (curve.front().reward >= target) return {curve.front().ms, "below-first-point"};
+  for (size_t i = 1; i < curve.size(); ++i) {
+    const CurvePoint& a = curve[i - 1];
+    const CurvePoint& b = curve[i];
+    if (a.reward < target && b.reward >= target) {
+      const double t = (target - a.reward) / (b.reward - a.reward);
+      return {a.ms + t * (b.ms - a.ms), "interpolated"};
+    }
+  }
+  return {0.0, "never"};
+}
+
 }  // namespace rbplan::sim::experiments

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/status/status.h"
@@ -84,6 +85,19 @@ absl::Status CheckCsv(const std::string& path, int expected_rows,
                       const std::vector<std::string>& numeric_columns);
 
 std::string OutputPath(const ExperimentSettings& settings, const std::string& file);
+
+// A point of a reward-against-planning-time curve of one planner.
+struct CurvePoint {
+  double ms = 0.0;
+  double reward = 0.0;
+  std::string source;
+};
+
+// The smallest planning time at which the curve (points sorted by time,
+// joined by straight lines) reaches `target`. Returns the time and how it
+// was found: "interpolated", "below-first-point" (the cheapest point already
+// reaches it: the time is an upper bound) or "never".
+std::pair<double, std::string> TimeToReach(std::vector<CurvePoint> curve, double target);
 
 }  // namespace rbplan::sim::experiments
 

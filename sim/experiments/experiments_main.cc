@@ -6,7 +6,9 @@
 //
 //   rbplan-experiments [--out=docs/results] [--threads=2] [--episodes=100]
 //                      [--seed=1] [--quick] [--only=table1|ess|nees|
-//                      reward_vs_iterations|reward_vs_time|speedup]
+//                      reward_vs_iterations|reward_vs_time|speedup|equal_time|
+//                      speedup_eq|root_q|presets]
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -19,9 +21,12 @@
 #include "absl/flags/parse.h"
 #include "absl/flags/usage.h"
 #include "absl/status/status.h"
+#include "absl/strings/str_split.h"
 #include "core/util/command_line.h"
+#include "core/util/heap_retention.h"
 #include "sim/experiments/experiment_common.h"
 #include "sim/experiments/filter_experiments.h"
+#include "sim/experiments/map_experiments.h"
 #include "sim/experiments/planner_experiments.h"
 
 ABSL_FLAG(std::string, out, "docs/results", "Directory the CSVs are written to (created).");
@@ -31,8 +36,9 @@ ABSL_FLAG(uint64_t, seed, 1, "World seed of episode 0; episode i plays seed + i.
 ABSL_FLAG(bool, quick, false,
           "CI mode: few episodes and reduced grids; checks the outputs as always.");
 ABSL_FLAG(std::string, only, "",
-          "Run one experiment: table1, ess, nees, reward_vs_iterations, reward_vs_time or "
-          "speedup (which reads the two reward tables from --out).");
+          "Run these experiments only (comma-separated): table1, ess, nees, reward_vs_iterations, reward_vs_time, "
+          "speedup (which reads the two reward tables from --out), equal_time, speedup_eq, "
+          "root_q or presets.");
 
 namespace rbplan::sim::experiments {
 namespace {
@@ -63,14 +69,25 @@ int Main() {
       {"reward_vs_iterations", RunRewardVsIterations},
       {"reward_vs_time", RunRewardVsTime},
       {"speedup", RunSpeedup},
+      // Issue 10: the paper's idea tested on the map family.
+      {"equal_time", RunEqualTimeOnMaps},
+      {"speedup_eq", RunSpeedupAtEqualReward},
+      {"root_q", RunRootQuality},
+      {"presets", RunPresetsOnMaps},
   };
-  const std::string only = absl::GetFlag(FLAGS_only);
-  bool known = only.empty();
-  for (const Experiment& e : experiments) known = known || e.name == only;
-  if (!known) {
-    std::fprintf(stderr, "rbplan-experiments: --only=%s is not an experiment\n", only.c_str());
-    return 2;
+  const std::vector<std::string> only =
+      absl::StrSplit(absl::GetFlag(FLAGS_only), ',', absl::SkipWhitespace());
+  for (const std::string& name : only) {
+    bool known = false;
+    for (const Experiment& e : experiments) known = known || e.name == name;
+    if (!known) {
+      std::fprintf(stderr, "rbplan-experiments: --only: %s is not an experiment\n", name.c_str());
+      return 2;
+    }
   }
+  const auto selected = [&](const std::string& name) {
+    return only.empty() || std::find(only.begin(), only.end(), name) != only.end();
+  };
   std::error_code error;
   std::filesystem::create_directories(settings.out_dir, error);
   if (error) {
@@ -85,7 +102,7 @@ int Main() {
               settings.quick ? " (quick)" : "");
   const auto all_start = std::chrono::steady_clock::now();
   for (const Experiment& e : experiments) {
-    if (!only.empty() && e.name != only) continue;
+    if (!selected(e.name)) continue;
     std::printf("== %s\n", e.name.c_str());
     std::fflush(stdout);
     const auto start = std::chrono::steady_clock::now();
@@ -111,6 +128,7 @@ int Main() {
 int main(int argc, char** argv) {
   absl::SetProgramUsageMessage(
       "Reproduces the experiments of the paper's Section IV; writes one CSV per experiment.");
+  rbplan::RetainFreedHeapMemory();
   rbplan::UnderscoreFlagArgv args(argc, argv);
   absl::ParseCommandLine(args.argc(), args.argv());
   return rbplan::sim::experiments::Main();

@@ -56,13 +56,6 @@ absl::Status RunGrid(const std::vector<PlannerPoint>& points, const ExperimentSe
   return CheckCsv(path, static_cast<int>(points.size()), kRewardNumeric);
 }
 
-// A reward-against-planning-time curve of one planner.
-struct CurvePoint {
-  double ms = 0.0;
-  double reward = 0.0;
-  std::string source;
-};
-
 }  // namespace
 
 absl::Status RunRewardVsIterations(const ExperimentSettings& settings) {
@@ -97,30 +90,6 @@ absl::Status RunRewardVsTime(const ExperimentSettings& settings) {
   }
   return RunGrid(points, settings, "reward_vs_time.csv");
 }
-
-namespace {
-
-// The smallest planning time at which the curve (points sorted by time,
-// joined by straight lines) reaches `target`. Returns the time and how it
-// was found: "interpolated", "below-first-point" (the cheapest point already
-// reaches it: the time is an upper bound) or "never".
-std::pair<double, std::string> TimeToReach(std::vector<CurvePoint> curve, double target) {
-  std::sort(curve.begin(), curve.end(),
-            [](const CurvePoint& a, const CurvePoint& b) { return a.ms < b.ms; });
-  if (curve.empty()) return {0.0, "never"};
-  if (curve.front().reward >= target) return {curve.front().ms, "below-first-point"};
-  for (size_t i = 1; i < curve.size(); ++i) {
-    const CurvePoint& a = curve[i - 1];
-    const CurvePoint& b = curve[i];
-    if (a.reward < target && b.reward >= target) {
-      const double t = (target - a.reward) / (b.reward - a.reward);
-      return {a.ms + t * (b.ms - a.ms), "interpolated"};
-    }
-  }
-  return {0.0, "never"};
-}
-
-}  // namespace
 
 absl::Status RunSpeedup(const ExperimentSettings& settings) {
   // Every row of both tables, keyed by planner, as (time per plan, reward).

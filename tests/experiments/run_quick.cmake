@@ -4,7 +4,9 @@ execute_process(COMMAND ${TOOL} --quick --out=${OUT} RESULT_VARIABLE result)
 if(NOT result EQUAL 0)
   message(FATAL_ERROR "rbplan-experiments --quick failed: ${result}")
 endif()
-foreach(name table1 ess nees nees_summary reward_vs_iterations reward_vs_time speedup)
+foreach(name table1 ess nees nees_summary reward_vs_iterations reward_vs_time speedup
+        equal_time_maps speedup_curves speedup_equal_reward root_q_actions root_q_summary
+        presets_maps)
   set(path ${OUT}/${name}.csv)
   if(NOT EXISTS ${path})
     message(FATAL_ERROR "missing ${path}")

@@ -10,6 +10,13 @@ rbplan_set_warnings(rbplan_sim_world_test)
 gtest_discover_tests(rbplan_sim_world_test TEST_PREFIX sim. DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 120 LABELS sim)
 
+# The map family of the planner experiments (sim/maps) and the guided policy.
+add_executable(rbplan_sim_map_family_test map_family_test.cc)
+target_link_libraries(rbplan_sim_map_family_test PRIVATE rbplan_world GTest::gtest GTest::gtest_main)
+rbplan_set_warnings(rbplan_sim_map_family_test)
+gtest_discover_tests(rbplan_sim_map_family_test TEST_PREFIX sim. DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 300 LABELS sim)
+
 if(NOT TARGET rbplan-server)
   message(WARNING "rbplan-server target missing: the simulator tests that need a server fail")
   add_test(NAME sim.server_missing COMMAND ${CMAKE_COMMAND} -E false)
