@@ -13,7 +13,8 @@
 //       over 500 iterations, with each leaf value (0 rollout, 1 zero,
 //       2 heuristic): DESIGN §5's "RB-POMCPOW iteration ≤ 2× a POMCPOW one".
 // Time is wall-clock (UseRealTime), so that two threads show their speed-up;
-// `tree_iterations/s` counts tree iterations over all threads. Freed heap
+// `tree_iterations/s` counts tree iterations over all threads and
+// `time/iteration` is its inverse. Freed heap
 // memory is kept for reuse, as in the programs (core/util/heap_retention.h).
 
 #include <benchmark/benchmark.h>
@@ -57,6 +58,8 @@ void TimePlans(benchmark::State& state, const PlanWithSeed& plan) {
   }
   state.counters["tree_iterations/s"] =
       benchmark::Counter(static_cast<double>(iterations), benchmark::Counter::kIsRate);
+  state.counters["time/iteration"] = benchmark::Counter(
+      static_cast<double>(iterations), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
 void BM_RbPomcpowPlan(benchmark::State& state) {
@@ -145,18 +148,11 @@ void BM_IterationCost(benchmark::State& state) {
   const auto sirpf = *SirParticleFilter<LocalizationModel>::Create(model, sir_options, 1);
   PlannerBudget budget;
   budget.max_iterations = 500;
-  int64_t iterations = 0;
-  uint64_t seed = 0;
-  for (auto _ : state) {
-    absl::StatusOr<PlanResult> result =
-        rb ? planner.PlanFromRb(rbpf.particles(), rbpf.weights(), rb_options.ukf, budget, ++seed,
-                                -1)
-           : planner.PlanFromStates(sirpf.particles(), sirpf.weights(), budget, ++seed, -1);
-    iterations += result->iterations;
-    benchmark::DoNotOptimize(result->best_action);
-  }
-  state.counters["time/iteration"] = benchmark::Counter(
-      static_cast<double>(iterations), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  TimePlans(state, [&](uint64_t seed) {
+    return rb ? planner.PlanFromRb(rbpf.particles(), rbpf.weights(), rb_options.ukf, budget,
+                                   seed, -1)
+              : planner.PlanFromStates(sirpf.particles(), sirpf.weights(), budget, seed, -1);
+  });
 }
 BENCHMARK(BM_IterationCost)
     ->ArgNames({"rb0_pomcpow1", "leaf"})
