@@ -47,6 +47,7 @@ void RunFilterBenchmark(benchmark::State& state, Options options) {
   auto filter = *Filter::Create(model, options, 7);
   size_t k = 0;
   int64_t resamples = 0;
+  int64_t relinearized = 0;
   for (auto _ : state) {
     if (k == recording.actions.size()) {
       state.PauseTiming();
@@ -57,11 +58,15 @@ void RunFilterBenchmark(benchmark::State& state, Options options) {
     auto report = filter.Update(recording.actions[k], recording.observations[k]);
     benchmark::DoNotOptimize(report);
     resamples += report->resampled;
+    relinearized += report->relinearized_particles;
     ++k;
   }
   state.counters["particles"] = static_cast<double>(options.num_particles);
   state.counters["resample_rate"] =
       benchmark::Counter(static_cast<double>(resamples) / state.iterations());
+  // RBPF: the fraction of particle updates that iterated (UkfOptions).
+  state.counters["relinearized"] = benchmark::Counter(
+      static_cast<double>(relinearized) / (state.iterations() * options.num_particles));
   state.SetItemsProcessed(state.iterations() * options.num_particles);
 }
 
@@ -70,12 +75,23 @@ void BM_RbpfUpdate(benchmark::State& state) {
 }
 BENCHMARK(BM_RbpfUpdate)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond);
 
+// The RBPF with the iterated measurement update turned off
+// (ukf.max_relinearizations = 0): every particle gets the single pass.
+void BM_RbpfUpdateSinglePass(benchmark::State& state) {
+  RbpfOptions options;
+  options.ukf.max_relinearizations = 0;
+  RunFilterBenchmark<RbParticleFilter<Model>>(state, options);
+}
+BENCHMARK(BM_RbpfUpdateSinglePass)->Arg(100)->Unit(benchmark::kMicrosecond);
+
 void BM_SirpfUpdate(benchmark::State& state) {
   RunFilterBenchmark<SirParticleFilter<Model>>(state, SirpfOptions());
 }
 BENCHMARK(BM_SirpfUpdate)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond);
 
-// One predict + unscented update of one particle: the RBPF's inner loop.
+// One predict + unscented update of one particle: the RBPF's inner loop (the
+// iterated update, which on this canonical particle is the single pass plus
+// the trigger test).
 void BM_UkfUpdate(benchmark::State& state) {
   const Model model = *Model::Create(LocalizationOptions());
   const UnscentedKalmanFilter<2> ukf;

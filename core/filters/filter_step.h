@@ -22,6 +22,9 @@ struct FilterStepReport {
   bool recovered = false;
   // Covariances that needed more than symmetrizing (UKF repairs).
   int covariance_repairs = 0;
+  // RBPF: particles whose measurement update iterated (UkfOptions'
+  // relinearization trigger fired).
+  int relinearized_particles = 0;
   // log p(o_k | o_{1:k−1}, a_{1:k}) as estimated by the filter; -inf when
   // `recovered`.
   double log_marginal_likelihood = 0.0;

@@ -28,17 +28,21 @@ RbParticle<Model> PredictRbParticle(const Model& model, const RbParticle<Model>&
 }
 
 // The unscented measurement update of a predicted particle with observation o:
-// the posterior Θ' and the innovation likelihood Λ (Algorithm 1, line 3).
+// the posterior Θ' and the innovation likelihood Λ (Algorithm 1, line 3). It
+// is the iterated update (UnscentedKalmanFilter::IteratedUpdate), which is the
+// single pass unless h is strongly nonlinear over the particle's prior.
 template <typename Model>
 UkfUpdateResult<Model::kAlphaDim> CorrectRbParticle(
     const Model& model, const UnscentedKalmanFilter<Model::kAlphaDim>& ukf,
-    const RbParticle<Model>& predicted, const ObservationVector& observation) {
-  return ukf.Update(
+    const RbParticle<Model>& predicted, const ObservationVector& observation,
+    UkfIterationReport* iteration = nullptr) {
+  return ukf.IteratedUpdate(
       predicted.mean, predicted.covariance, observation, model.observation_noise_covariance(),
       [&](const typename Model::AlphaState& alpha) { return model.Measure(predicted.pi, alpha); },
       [&](const ObservationVector& a, const ObservationVector& b) {
         return model.ObservationResidual(a, b);
-      });
+      },
+      iteration);
 }
 
 }  // namespace rbplan

@@ -83,8 +83,11 @@ class RbParticleFilter {
       const PiState pi_next = model_->SamplePiTransition(particles_[i].pi, action, rng_);
       // Line 3: AnalytUpd — exact Kalman predict, unscented update, Λ.
       const Particle predicted = PredictRbParticle(*model_, particles_[i], pi_next, action);
-      const auto corrected = CorrectRbParticle(*model_, ukf_, predicted, observation);
+      UkfIterationReport iteration;
+      const auto corrected =
+          CorrectRbParticle(*model_, ukf_, predicted, observation, &iteration);
       report.covariance_repairs += corrected.repairs;
+      report.relinearized_particles += iteration.relinearizations > 0;
       next_particles_[i] = Particle{pi_next, corrected.mean, corrected.covariance};
       // Line 4: reweight by Λ, in log space.
       const bool usable = corrected.mean.allFinite() && std::isfinite(corrected.log_likelihood);

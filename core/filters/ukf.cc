@@ -19,6 +19,21 @@ absl::Status UkfOptions::Validate(int n) const {
   if (!(min_eigenvalue > 0.0) || !std::isfinite(min_eigenvalue)) {
     return absl::InvalidArgumentError("ukf.min_eigenvalue: must be a finite number > 0");
   }
+  if (max_relinearizations < 0 || max_relinearizations > kMaxRelinearizations) {
+    return absl::InvalidArgumentError(absl::StrCat("ukf.max_relinearizations: must be in [0, ",
+                                                   kMaxRelinearizations, "], got ",
+                                                   max_relinearizations));
+  }
+  if (!(relinearization_trigger >= 0.0) || !std::isfinite(relinearization_trigger)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("ukf.relinearization_trigger: must be a finite number >= 0, got ",
+                     relinearization_trigger));
+  }
+  if (!(relinearization_tolerance > 0.0) || !std::isfinite(relinearization_tolerance)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("ukf.relinearization_tolerance: must be a finite number > 0, got ",
+                     relinearization_tolerance));
+  }
   return absl::OkStatus();
 }
 

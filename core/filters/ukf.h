@@ -1,11 +1,13 @@
 #ifndef RBPLAN_CORE_FILTERS_UKF_H_
 #define RBPLAN_CORE_FILTERS_UKF_H_
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <Eigen/LU>
 
 #include "absl/status/status.h"
 #include "core/math/gaussian.h"
@@ -23,6 +25,38 @@ struct UkfOptions {
   double kappa = 1.0;
   // Eigenvalue floor used when a covariance must be repaired.
   double min_eigenvalue = 1e-9;
+
+  // The RBPF's measurement update (UnscentedKalmanFilter::IteratedUpdate):
+  // after the ordinary single pass, which linearizes h over the prior, it
+  // re-linearizes h over the current posterior estimate and redoes the
+  // Kalman update from the prior (the iterated posterior linearization
+  // filter, IPLF), when h is strongly nonlinear over the prior. The trigger
+  // is the first pass's own statistical linear regression: Ω = Cov[h] −
+  // P_xzᵀ P⁻¹ P_xz is the covariance of h's departure from its best linear
+  // fit over the prior, and the update iterates when max_i Ω_ii / R_ii (that
+  // departure in units of the measurement noise variance) reaches
+  // `relinearization_trigger`. On the canonical scenario it is 0.05 at the
+  // start (prior σ = 1 m, landmarks ≥ 10 m away) and mostly below 0.01 later;
+  // 0.07 % of the particle updates of bench/belief_update's drive reach 1
+  // (0.6 % of the tests' 50-step drives). A landmark 1.25 m from a 1 m prior
+  // gives about 25, 3 m about 1.4, 4 m about 0.4, 6 m about 0.1. The default
+  // trigger 1 catches landmarks within about 3 m of such a prior (first-
+  // posterior bias over eight seeds: single pass 0.7–1.7 σ on average,
+  // iterated 0.07–0.23 σ, worst seed 1.0 σ with the landmark at 2 m); at 4–6 m
+  // the single pass is still 0.2–0.4 σ off on average, which a trigger of
+  // 0.1 would fix at the price of iterating 3 % of the canonical drives'
+  // particle updates instead of 0.6 %. The planner's single-pass Update and
+  // UpdateFromPrediction ignore these fields.
+  //
+  // Re-linearizations after the first pass (0: never iterate).
+  int max_relinearizations = 5;
+  // Iterate when the first pass's max_i Ω_ii / R_ii is at least this (≥ 0;
+  // 0 always iterates).
+  double relinearization_trigger = 1.0;
+  // Stop when an iteration moves the posterior mean by less than this in the
+  // new posterior's Mahalanobis norm, sqrt(δᵀ Σ⁺⁻¹ δ) (> 0).
+  double relinearization_tolerance = 0.05;
+  static constexpr int kMaxRelinearizations = 100;
 
   // OK for a tractable state of dimension `n`, or INVALID_ARGUMENT with the
   // reason (the scaling must keep n + λ > 0).
@@ -52,6 +86,16 @@ struct UkfUpdateResult {
   ObservationVector innovation;  // ν = z ⊖ ẑ (angles wrapped)
   double normalized_innovation_squared = 0.0;  // νᵀ S⁻¹ ν (NIS)
   int repairs = 0;  // covariances that needed more than symmetrizing
+};
+
+// What the iterated update did (UnscentedKalmanFilter::IteratedUpdate).
+struct UkfIterationReport {
+  // max_i Ω_ii / R_ii of the first pass (the trigger statistic); when the
+  // cheaper upper bound max_i Cov[h]_ii / R_ii is already below the trigger,
+  // that bound.
+  double nonlinearity = 0.0;
+  // Re-linearizations done (0: the single-pass result).
+  int relinearizations = 0;
 };
 
 // Exact Kalman predict through s' = F s + b + w, w ~ N(0, Q).
@@ -161,6 +205,120 @@ class UnscentedKalmanFilter {
     return UpdateFromPrediction(mean, prior_covariance, prediction, observation, residual);
   }
 
+  // The RBPF's measurement update: the single-pass Update, then, if the
+  // first pass shows h strongly nonlinear over the prior (UkfOptions), the
+  // iterated posterior linearization filter (García-Fernández, Svensson,
+  // Morelande & Särkkä, "Posterior linearization filter: principles and
+  // implementation using sigma points", IEEE TSP 2015): the statistical
+  // linear regression h(x) ≈ A x + b, with residual covariance Ω, of h over
+  // the current posterior estimate N(μ_j, Σ_j), and the exact Kalman update
+  // of the prior N(μ, Σ) through z = A x + b + e, e ~ N(0, Ω + R), repeated.
+  // The first pass is the ordinary update (the SLR over the prior gives it
+  // exactly), so a linear h gives the plain Kalman update and never iterates.
+  // The posterior, the innovation and Λ all come from the final
+  // linearization. An iteration that returns anything non-finite is
+  // discarded and the previous one kept. `iteration`, if not null, receives
+  // the trigger statistic and the number of re-linearizations.
+  template <typename MeasureFn, typename ResidualFn>
+  UkfUpdateResult<N> IteratedUpdate(const Vector& mean, const Matrix& covariance,
+                                    const ObservationVector& observation,
+                                    const ObservationMatrix& noise_covariance,
+                                    MeasureFn&& measure, ResidualFn&& residual,
+                                    UkfIterationReport* iteration = nullptr) const {
+    UkfIterationReport unused;
+    UkfIterationReport& report = iteration != nullptr ? *iteration : unused;
+    report = UkfIterationReport();
+    Matrix prior_covariance = covariance;
+    const UkfMeasurementPrediction<N> prediction =
+        PredictMeasurement(mean, prior_covariance, noise_covariance, measure, residual);
+    // One named result, returned from every exit, so that it is built in
+    // place (no copy on the common single-pass path).
+    UkfUpdateResult<N> result =
+        UpdateFromPrediction(mean, prior_covariance, prediction, observation, residual);
+    if (options_.max_relinearizations <= 0) return result;
+    // The trigger statistic max_i Ω_ii / R_ii, Ω_ii = Cov[h]_ii − (P_xzᵀ P⁻¹
+    // P_xz)_ii with Cov[h]_ii = S_ii − R_ii. Since Ω_ii ≤ Cov[h]_ii, the
+    // cheap bound max_i Cov[h]_ii / R_ii settles most updates without
+    // forming Ω (99 % of those of bench/belief_update's canonical drive).
+    const int m = static_cast<int>(noise_covariance.rows());
+    double nonlinearity = 0.0;
+    for (int i = 0; i < m; ++i) {
+      const double noise = noise_covariance(i, i);
+      nonlinearity = std::max(nonlinearity, (prediction.innovation_covariance(i, i) - noise) /
+                                                std::max(noise, options_.min_eigenvalue));
+    }
+    report.nonlinearity = nonlinearity;
+    if (!(nonlinearity >= options_.relinearization_trigger)) return result;
+    // The N × N inverses and the lazy products here and below keep this path
+    // off the dynamic triangular-solve and matrix-product kernels of the
+    // single pass: sharing them cost it its specialized clones (measured +10 %
+    // instructions per RBPF update).
+    // PredictMeasurement has made prior_covariance positive definite.
+    const Matrix prior_information = prior_covariance.inverse();
+    if (!prior_information.allFinite()) return result;
+    nonlinearity = 0.0;
+    for (int i = 0; i < m; ++i) {
+      const double noise = noise_covariance(i, i);
+      const Vector cross = prediction.cross_covariance.col(i);
+      const double departure =
+          prediction.innovation_covariance(i, i) - noise - cross.dot(prior_information * cross);
+      nonlinearity = std::max(nonlinearity, departure / std::max(noise, options_.min_eigenvalue));
+    }
+    report.nonlinearity = nonlinearity;
+    if (!(nonlinearity >= options_.relinearization_trigger)) return result;
+
+    for (int j = 0; j < options_.max_relinearizations; ++j) {
+      // SLR of h over the current posterior estimate N(μ_j, Σ_j).
+      const Vector linearization_mean = result.mean;
+      Matrix linearization_covariance = result.covariance;
+      const UkfMeasurementPrediction<N> slr = PredictMeasurement(
+          linearization_mean, linearization_covariance, noise_covariance, measure, residual);
+      Matrix linearization_information;
+      if (!Invert(linearization_covariance, &linearization_information)) break;
+      // Aᵀ = Σ_j⁻¹ P_xz,j (N × m).
+      const auto gain_basis = linearization_information.lazyProduct(slr.cross_covariance).eval();
+      // The linear model at the prior: ẑ = z̄_j + A (μ − μ_j), S = A Σ Aᵀ +
+      // Ω_j + R = S_j + A (Σ − Σ_j) Aᵀ (S_j = Cov_j[h] + R), P_xz = Σ Aᵀ.
+      UkfMeasurementPrediction<N> linearized;
+      linearized.repairs = slr.repairs;
+      linearized.mean = residual(
+          (slr.mean + gain_basis.transpose().lazyProduct(mean - linearization_mean)).eval(),
+          ObservationVector::Zero(m).eval());
+      const Matrix covariance_change = prior_covariance - linearization_covariance;
+      linearized.innovation_covariance = slr.innovation_covariance;
+      linearized.innovation_covariance +=
+          gain_basis.transpose().lazyProduct(covariance_change.lazyProduct(gain_basis).eval());
+      linearized.innovation_covariance =
+          0.5 * (linearized.innovation_covariance + linearized.innovation_covariance.transpose())
+                    .eval();
+      linearized.cross_covariance = prior_covariance.lazyProduct(gain_basis);
+      linearized.innovation_llt.compute(linearized.innovation_covariance);
+      if (linearized.innovation_llt.info() != Eigen::Success) {
+        RepairCovariance(linearized.innovation_covariance, options_.min_eigenvalue);
+        ++linearized.repairs;
+        linearized.innovation_llt.compute(linearized.innovation_covariance);
+      }
+      const UkfUpdateResult<N> next =
+          UpdateFromPrediction(mean, prior_covariance, linearized, observation, residual);
+      if (!next.mean.allFinite() || !next.covariance.allFinite() ||
+          !std::isfinite(next.log_likelihood)) {
+        break;
+      }
+      const Vector step = next.mean - result.mean;
+      const int repairs = result.repairs;
+      result = next;
+      result.repairs += repairs;
+      ++report.relinearizations;
+      Matrix posterior_information;
+      if (Invert(result.covariance, &posterior_information) &&
+          step.dot(posterior_information.lazyProduct(step)) <
+              options_.relinearization_tolerance * options_.relinearization_tolerance) {
+        break;
+      }
+    }
+    return result;
+  }
+
   template <typename ResidualFn>
   UkfUpdateResult<N> UpdateFromPrediction(const Vector& mean, const Matrix& covariance,
                                           const UkfMeasurementPrediction<N>& prediction,
@@ -193,6 +351,14 @@ class UnscentedKalmanFilter {
   }
 
  private:
+  // The inverse of a positive definite N × N matrix, or false if it is not
+  // positive definite (closed form for N ≤ 4).
+  static bool Invert(const Matrix& covariance, Matrix* information) {
+    if (Eigen::LLT<Matrix>(covariance).info() != Eigen::Success) return false;
+    *information = covariance.inverse();
+    return information->allFinite();
+  }
+
   UkfOptions options_;
   double spread_ = 0.0;
   Eigen::Matrix<double, kSigmaPoints, 1> mean_weights_;

@@ -2,7 +2,9 @@
 
 #include <cmath>
 #include <cstring>
+#include <algorithm>
 #include <memory>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -288,6 +290,140 @@ TEST(RbParticleFilterTest, SameSeedSameBeliefBitForBit) {
   EXPECT_NE(a.particles()[0].pi, c.particles()[0].pi);
 }
 
+// The near-landmark map of issue 10 (item 8): the canonical scenario with
+// the first landmark about one prior standard deviation from the start, where
+// the bearing to it is strongly nonlinear over the prior N((−10, −10), I).
+LocalizationOptions NearLandmarkOptions() {
+  LocalizationOptions options;
+  options.landmarks = {Eigen::Vector2d(-10.5, -9.0), Eigen::Vector2d(0.0, -10.0),
+                       Eigen::Vector2d(5.0, 5.0), Eigen::Vector2d(-5.0, 5.0)};
+  options.obstacles.clear();
+  return options;
+}
+
+// The first posterior p(s_1 | a_0, o_0) by self-normalized importance sampling
+// of the prior: s_0 from the initial distribution, s_1 from the transition,
+// weight p(o_0 | s_1). Exact in the limit and independent of the UKF.
+struct ImportanceSampledPosterior {
+  Eigen::Vector3d mean;
+  Eigen::Matrix3d covariance;
+  double ess = 0.0;  // Kish effective sample size Σw² / Σw² (unnormalized)
+};
+
+ImportanceSampledPosterior FirstPosteriorByImportanceSampling(const Model& model, int action,
+                                                              const ObservationVector& o,
+                                                              int samples, uint64_t seed) {
+  Rng rng(seed);
+  std::vector<Eigen::Vector3d> states(samples);
+  std::vector<double> log_weights(samples);
+  for (int i = 0; i < samples; ++i) {
+    states[i] = model.SampleTransition(model.SampleInitialState(rng), action, rng);
+    log_weights[i] = model.ObservationLogLikelihood(o, states[i]);
+  }
+  std::vector<double> weights;
+  NormalizeLogWeights(log_weights, &weights);
+  ImportanceSampledPosterior posterior;
+  posterior.mean.setZero();
+  double sum_squares = 0.0;
+  for (int i = 0; i < samples; ++i) {
+    posterior.mean += weights[i] * states[i];
+    sum_squares += weights[i] * weights[i];
+  }
+  posterior.covariance.setZero();
+  for (int i = 0; i < samples; ++i) {
+    const Eigen::Vector3d d = states[i] - posterior.mean;
+    posterior.covariance += weights[i] * d * d.transpose();
+  }
+  posterior.ess = 1.0 / sum_squares;
+  return posterior;
+}
+
+struct FirstPosteriorError {
+  double bias = 0.0;          // max over ξ, η of |mean − reference| / reference std
+  double spread_error = 0.0;  // max over ξ, η of |log(std / reference std)|
+  double worst_ratio = 1.0;   // the std ratio that gave spread_error
+};
+
+FirstPosteriorError CompareFirstPosterior(const Eigen::Vector3d& mean,
+                                          const Eigen::Matrix3d& covariance,
+                                          const ImportanceSampledPosterior& reference) {
+  FirstPosteriorError error;
+  for (int axis = 0; axis < 2; ++axis) {
+    const double reference_std = std::sqrt(reference.covariance(axis, axis));
+    const double ratio = std::sqrt(covariance(axis, axis)) / reference_std;
+    error.bias = std::max(error.bias, std::abs(mean(axis) - reference.mean(axis)) / reference_std);
+    if (std::abs(std::log(ratio)) > error.spread_error) {
+      error.spread_error = std::abs(std::log(ratio));
+      error.worst_ratio = ratio;
+    }
+  }
+  return error;
+}
+
+// Issue 10 (item 8): on the near-landmark map the single-pass UKF update
+// linearizes the bearing to the near landmark over the wide prior, and the
+// RBPF's first posterior comes out about a posterior standard deviation off
+// and about twice too wide. With the default (iterated) update it must agree
+// with a 2,000,000-sample importance-sampling reference over eight seeded
+// true starts; with the iteration off it must not, so that the test can tell
+// them apart.
+//
+// Tolerances: the reference's Monte Carlo error is at most σ/sqrt(ESS) with
+// ESS >= 2000 (asserted), under 0.03 σ; the 4,000-particle RBPF's own under
+// about 0.06 σ. What is left is the Gaussian approximation of each particle's
+// posterior, measured at 0.1–0.3 σ (bias) and 0.92–1.06 (spread ratio) per
+// seed; the bounds below give that some room and stay far from the single
+// pass (1.7 σ mean bias, 1.6–3.0 worst spread ratio).
+TEST(RbParticleFilterTest, NearLandmarkFirstPosteriorMatchesImportanceSampling) {
+  const auto model = MakeModel(NearLandmarkOptions());
+  const int action = CanonicalActionSequence(1)[0];
+  RbpfOptions iterated;  // the defaults
+  iterated.num_particles = 4000;
+  RbpfOptions single_pass = iterated;
+  single_pass.ukf.max_relinearizations = 0;
+  const int seeds = 8;
+  double iterated_bias_sum = 0.0;
+  double single_bias_sum = 0.0;
+  double single_min_ratio = INFINITY;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    const auto trajectory = SimulateTrajectory(*model, {action}, 100 + seed);
+    const auto reference = FirstPosteriorByImportanceSampling(
+        *model, action, trajectory.observations[0], 2000000, 200 + seed);
+    ASSERT_GE(reference.ess, 2000.0) << "seed " << seed;
+    auto new_filter = *RbParticleFilter<Model>::Create(model, iterated, 300 + seed);
+    auto old_filter = *RbParticleFilter<Model>::Create(model, single_pass, 300 + seed);
+    const auto new_report = new_filter.Update(action, trajectory.observations[0]);
+    const auto old_report = old_filter.Update(action, trajectory.observations[0]);
+    ASSERT_TRUE(new_report.ok()) << new_report.status();
+    ASSERT_TRUE(old_report.ok()) << old_report.status();
+    EXPECT_EQ(new_report->relinearized_particles, iterated.num_particles) << "seed " << seed;
+    EXPECT_EQ(old_report->relinearized_particles, 0) << "seed " << seed;
+    EXPECT_EQ(new_report->covariance_repairs, 0) << "seed " << seed;
+    const auto new_moments = new_filter.Moments();
+    const auto old_moments = old_filter.Moments();
+    ASSERT_TRUE(new_moments.mean.allFinite() && new_moments.covariance.allFinite());
+    const FirstPosteriorError new_error =
+        CompareFirstPosterior(new_moments.mean, new_moments.covariance, reference);
+    const FirstPosteriorError old_error =
+        CompareFirstPosterior(old_moments.mean, old_moments.covariance, reference);
+    std::printf("seed %d (reference ESS %.0f): iterated bias %.3f σ, spread ratio %.3f; "
+                "single pass bias %.3f σ, spread ratio %.3f\n",
+                seed, reference.ess, new_error.bias, new_error.worst_ratio, old_error.bias,
+                old_error.worst_ratio);
+    EXPECT_LE(new_error.bias, 0.5) << "seed " << seed;
+    EXPECT_GE(new_error.worst_ratio, 0.8) << "seed " << seed;
+    EXPECT_LE(new_error.worst_ratio, 1.25) << "seed " << seed;
+    iterated_bias_sum += new_error.bias;
+    single_bias_sum += old_error.bias;
+    single_min_ratio = std::min(single_min_ratio, old_error.worst_ratio);
+  }
+  EXPECT_LE(iterated_bias_sum / seeds, 0.35);
+  // The single pass fails the same comparison: on average more than a
+  // posterior standard deviation off, and too wide on every seed.
+  EXPECT_GE(single_bias_sum / seeds, 1.0);
+  EXPECT_GE(single_min_ratio, 1.4);
+}
+
 TEST(RbParticleFilterTest, OptionsAreValidated) {
   const auto model = MakeModel();
   RbpfOptions options;
@@ -301,6 +437,11 @@ TEST(RbParticleFilterTest, OptionsAreValidated) {
   options = RbpfOptions();
   options.ukf.kappa = -3.0;
   EXPECT_FALSE(RbParticleFilter<Model>::Create(model, options, 1).ok());
+  options = RbpfOptions();
+  options.ukf.max_relinearizations = -1;
+  filter = RbParticleFilter<Model>::Create(model, options, 1);
+  EXPECT_EQ(filter.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(filter.status().message().find("ukf.max_relinearizations"), std::string::npos);
   EXPECT_FALSE(RbParticleFilter<Model>::Create(nullptr, RbpfOptions(), 1).ok());
 }
 

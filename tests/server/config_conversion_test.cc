@@ -140,6 +140,43 @@ TEST(ConfigConversionTest, ResolvedConfigConvertsBackToTheSameSettings) {
                                                                  resolved));
 }
 
+TEST(ConfigConversionTest, UkfRelinearizationFieldsReachTheFilterAndComeBack) {
+  absl::StatusOr<SessionSettings> defaults = Convert(v1::SessionConfig());
+  ASSERT_TRUE(defaults.ok()) << defaults.status();
+  const v1::UkfConfig resolved_defaults = SessionSettingsToProto(*defaults).filter().ukf();
+  EXPECT_EQ(resolved_defaults.max_relinearizations(), UkfOptions().max_relinearizations);
+  EXPECT_EQ(resolved_defaults.relinearization_trigger(), UkfOptions().relinearization_trigger);
+  EXPECT_EQ(resolved_defaults.relinearization_tolerance(),
+            UkfOptions().relinearization_tolerance);
+
+  v1::SessionConfig config;
+  v1::UkfConfig* ukf = config.mutable_filter()->mutable_ukf();
+  ukf->set_max_relinearizations(0);
+  ukf->set_relinearization_trigger(0.25);
+  ukf->set_relinearization_tolerance(0.01);
+  absl::StatusOr<SessionSettings> settings = Convert(config);
+  ASSERT_TRUE(settings.ok()) << settings.status();
+  EXPECT_EQ(settings->agent.rbpf.ukf.max_relinearizations, 0);
+  EXPECT_EQ(settings->agent.rbpf.ukf.relinearization_trigger, 0.25);
+  EXPECT_EQ(settings->agent.rbpf.ukf.relinearization_tolerance, 0.01);
+  const v1::UkfConfig resolved = SessionSettingsToProto(*settings).filter().ukf();
+  ASSERT_TRUE(resolved.has_max_relinearizations());
+  EXPECT_EQ(resolved.max_relinearizations(), 0);
+  EXPECT_EQ(resolved.relinearization_trigger(), 0.25);
+  EXPECT_EQ(resolved.relinearization_tolerance(), 0.01);
+
+  v1::SessionConfig negative;
+  negative.mutable_filter()->mutable_ukf()->set_max_relinearizations(-1);
+  EXPECT_THAT(ErrorFor(negative), StartsWith("session_config.filter.ukf.max_relinearizations:"));
+  v1::SessionConfig trigger;
+  trigger.mutable_filter()->mutable_ukf()->set_relinearization_trigger(std::nan(""));
+  EXPECT_THAT(ErrorFor(trigger), StartsWith("session_config.filter.ukf.relinearization_trigger:"));
+  v1::SessionConfig tolerance;
+  tolerance.mutable_filter()->mutable_ukf()->set_relinearization_tolerance(0.0);
+  EXPECT_THAT(ErrorFor(tolerance),
+              StartsWith("session_config.filter.ukf.relinearization_tolerance:"));
+}
+
 TEST(ConfigConversionTest, ParticlesOverTheServerCapNameTheFieldAndTheFlag) {
   v1::SessionConfig config;
   config.mutable_filter()->set_particles(50000);
