@@ -45,11 +45,19 @@ uint64_t NewRandomSeed() {
   return (static_cast<uint64_t>(RandomWord(device)) << 32) | RandomWord(device);
 }
 
+std::string QuotedInput(absl::string_view value) {
+  constexpr size_t kShown = 64;
+  if (value.size() <= kShown) return absl::StrCat("\"", value, "\"");
+  size_t cut = kShown;
+  while (cut > 0 && (static_cast<unsigned char>(value[cut]) & 0xC0) == 0x80) --cut;
+  return absl::StrCat("\"", value.substr(0, cut), "…\" (", value.size(), " characters)");
+}
+
 absl::Status ValidateSessionId(absl::string_view id, absl::string_view field) {
   if (!IsWellFormedId(id) || !absl::ascii_islower(id.front())) {
     return absl::InvalidArgumentError(absl::StrCat(
-        field, ": \"", id,
-        "\" is not a valid id: 4 to 63 characters of [a-z0-9-], starting with a letter"));
+        field, ": ", QuotedInput(id),
+        " is not a valid id: 4 to 63 characters of [a-z0-9-], starting with a letter"));
   }
   return absl::OkStatus();
 }
@@ -61,7 +69,7 @@ absl::StatusOr<std::string> ParseSessionName(absl::string_view name, absl::strin
   if (!absl::StartsWith(name, kSessionCollection) ||
       !IsWellFormedId(name.substr(kSessionCollection.size()))) {
     return absl::InvalidArgumentError(
-        absl::StrCat(field, ": \"", name, "\" is not a session name \"sessions/{id}\""));
+        absl::StrCat(field, ": ", QuotedInput(name), " is not a session name \"sessions/{id}\""));
   }
   return std::string(name);
 }

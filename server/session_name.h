@@ -15,6 +15,11 @@ namespace rbplan::server {
 inline constexpr absl::string_view kSessionCollection = "sessions/";
 inline constexpr absl::string_view kBeliefSuffix = "/belief";
 
+// A caller's string as an error message quotes it: in quotes, and if longer
+// than 64 characters, its start and its length (error messages stay small
+// whatever the input; status_conversion.h bounds them again at the edge).
+std::string QuotedInput(absl::string_view value);
+
 // 128 bits from the operating system's random source, as 32 lowercase hex
 // digits: unguessable, so that knowing one session's name tells nothing of
 // another's.

@@ -249,6 +249,23 @@ TEST_F(SessionLifecycleTest, ErrorTable) {
   EXPECT_EQ(session.step(), 1);
 }
 
+// A 1 MB session name: INVALID_ARGUMENT naming the field, with a message a
+// client with default settings can read (before: the whole name came back,
+// and such a client saw RESOURCE_EXHAUSTED instead).
+TEST_F(SessionLifecycleTest, AHugeNameGetsASmallInvalidArgument) {
+  v1::GetSessionRequest request;
+  request.set_name("sessions/" + std::string(1 << 20, 'z'));
+  v1::Session session;
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+  const grpc::Status status = client_->stub().GetSession(&context, request, &session);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << status.error_message();
+  EXPECT_EQ(status.error_message().rfind("name: ", 0), 0u) << status.error_message();
+  EXPECT_LT(status.error_message().size(), 600u);
+  EXPECT_NE(status.error_message().find("(1048585 characters)"), std::string::npos)
+      << status.error_message();
+}
+
 // A planner preset with fields on top: Session.config spells out the values
 // in force (the preset's, the overrides) and names no preset, and the plans
 // are those of an in-process agent given the same options.

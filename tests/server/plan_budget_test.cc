@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include "absl/strings/str_cat.h"
 #include "server/proto_time.h"
 #include "server/session_name.h"
+#include "server/status_conversion.h"
 
 namespace rbplan::server {
 namespace {
@@ -80,6 +82,54 @@ TEST(SessionNameTest, NamesAreChecked) {
             absl::StatusCode::kInvalidArgument);
   EXPECT_EQ(*ParseBeliefName("sessions/robot-7/belief", "name"), "sessions/robot-7");
   EXPECT_EQ(*ParseBeliefName("sessions/robot-7", "name"), "sessions/robot-7");
+}
+
+TEST(SessionNameTest, AHugeNameIsQuotedByItsStartAndLength) {
+  const std::string huge = "sessions/" + std::string(1 << 20, 'x');
+  const absl::Status status = ParseSessionName(huge, "name").status();
+  EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(status.message().rfind("name: \"sessions/xxx", 0), 0u) << status.message();
+  EXPECT_NE(status.message().find(absl::StrCat("(", huge.size(), " characters)")),
+            std::string::npos)
+      << status.message();
+  EXPECT_LT(status.message().size(), 200u);
+  // A short bad name is quoted whole, as before.
+  EXPECT_EQ(ParseSessionName("session/oops", "name").status().message(),
+            "name: \"session/oops\" is not a session name \"sessions/{id}\"");
+  // Multi-byte characters are never split: 70 two-byte characters are cut to
+  // whole ones (64 bytes = 32 characters).
+  std::string accents;
+  for (int i = 0; i < 70; ++i) accents += "\xc3\xa9";  // é
+  const std::string quoted = QuotedInput(accents);
+  EXPECT_EQ(quoted.rfind("\"" + accents.substr(0, 64) + "…\" (140 characters)", 0), 0u)
+      << quoted;
+}
+
+TEST(StatusMessageTest, MessagesAreBoundedAndKeepTheirFieldPath) {
+  const std::string short_message = "observation[3]: must be finite, got nan";
+  EXPECT_EQ(BoundedStatusMessage(short_message), short_message);
+  const std::string exact(kMaxStatusMessageLength, 'a');
+  EXPECT_EQ(BoundedStatusMessage(exact), exact);
+  const std::string long_message = "session_config.planner.preset: unknown preset \"" +
+                                   std::string(100000, 'p') + "\"";
+  const std::string bounded = BoundedStatusMessage(long_message);
+  EXPECT_LE(bounded.size(), kMaxStatusMessageLength);
+  EXPECT_EQ(bounded.rfind("session_config.planner.preset: unknown preset \"ppp", 0), 0u);
+  EXPECT_NE(bounded.find(absl::StrCat(long_message.size(), " characters in all")),
+            std::string::npos)
+      << bounded;
+  // Through the edge conversion, with the code unchanged.
+  const grpc::Status status = ToGrpcStatus(absl::InvalidArgumentError(long_message));
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(status.error_message(), bounded);
+  // A cut never splits a UTF-8 character (the byte at the cut is not a
+  // continuation byte, and the kept part is whole characters).
+  std::string wide;
+  while (wide.size() < 2000) wide += "\xe2\x80\x94";  // — (3 bytes)
+  const std::string cut = BoundedStatusMessage(wide);
+  const size_t kept = cut.find("… [message cut");
+  ASSERT_NE(kept, std::string::npos);
+  EXPECT_EQ(kept % 3, 0u);
 }
 
 TEST(SessionNameTest, ChosenIdsStartWithALetter) {
