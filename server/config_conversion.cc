@@ -252,6 +252,11 @@ absl::StatusOr<FilterKind> ReadFilterKind(v1::FilterKind kind, const FieldPath& 
 }
 
 absl::Status CheckParticleCap(int particles, const SessionLimits& limits, const FieldPath& path) {
+  // The range the caller can use is this server's, not the core's wider one.
+  if (particles < 1) {
+    return path.Invalid(absl::StrCat("must be in [1, ", limits.max_particles,
+                                     "] (server --max-particles), got ", particles));
+  }
   if (particles > limits.max_particles) {
     return path.Invalid(absl::StrCat("must be <= ", limits.max_particles,
                                      " (server --max-particles), got ", particles));

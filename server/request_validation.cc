@@ -1,5 +1,7 @@
 #include "server/request_validation.h"
 
+#include <algorithm>
+
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
@@ -32,7 +34,8 @@ absl::StatusOr<PlanInput> ReadPlanInput(const google::protobuf::Duration* budget
       return absl::InvalidArgumentError(absl::StrCat(
           prefix, "tree_depth: must be <= ", PlannerOptions::kMaxDepth, ", got ", *tree_depth));
     }
-    input.tree_depth = *tree_depth;
+    // Negative: no trees, as the proto says (the core takes -1 for that).
+    input.tree_depth = std::max(*tree_depth, -1);
   }
   return input;
 }

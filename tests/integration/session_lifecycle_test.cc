@@ -266,6 +266,22 @@ TEST_F(SessionLifecycleTest, AHugeNameGetsASmallInvalidArgument) {
       << status.error_message();
 }
 
+// PlanRequest.tree_depth: "Unset or negative: no trees" — any negative value
+// plans and returns no tree; 0 returns the roots.
+TEST_F(SessionLifecycleTest, NegativeTreeDepthPlansWithoutTrees) {
+  const std::string name = client_->MustCreate(SmallConfig(8));
+  for (const int depth : {-7, 0}) {
+    v1::PlanRequest request;
+    request.set_name(name);
+    request.set_max_iterations(20);
+    request.set_tree_depth(depth);
+    v1::PlanResponse response;
+    const grpc::Status status = client_->Plan(request, &response);
+    ASSERT_TRUE(status.ok()) << depth << ": " << status.error_message();
+    EXPECT_EQ(response.statistics().trees_size() > 0, depth >= 0) << depth;
+  }
+}
+
 // A planner preset with fields on top: Session.config spells out the values
 // in force (the preset's, the overrides) and names no preset, and the plans
 // are those of an in-process agent given the same options.

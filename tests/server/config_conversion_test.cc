@@ -183,6 +183,15 @@ TEST(ConfigConversionTest, ParticlesOverTheServerCapNameTheFieldAndTheFlag) {
   EXPECT_EQ(ErrorFor(config),
             "session_config.filter.particles: must be <= 20000 (server --max-particles), got "
             "50000");
+  // Too few: the range stated is this server's, not the core's [1, 1000000].
+  for (const int particles : {0, -3}) {
+    v1::SessionConfig few;
+    few.mutable_filter()->set_particles(particles);
+    EXPECT_EQ(ErrorFor(few),
+              absl::StrCat("session_config.filter.particles: must be in [1, 20000] (server "
+                           "--max-particles), got ",
+                           particles));
+  }
 }
 
 TEST(ConfigConversionTest, CoreRangeErrorsAreRewrittenToProtoPaths) {

@@ -4,6 +4,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "server/proto_time.h"
+#include "server/request_validation.h"
 #include "server/session_name.h"
 #include "server/status_conversion.h"
 
@@ -130,6 +131,19 @@ TEST(StatusMessageTest, MessagesAreBoundedAndKeepTheirFieldPath) {
   const size_t kept = cut.find("… [message cut");
   ASSERT_NE(kept, std::string::npos);
   EXPECT_EQ(kept % 3, 0u);
+}
+
+TEST(PlanInputTest, AnyNegativeTreeDepthMeansNoTrees) {
+  // The proto: "Unset or negative: no trees" — so -5 is no trees, not an error.
+  for (const int depth : {-1, -2, -1000}) {
+    const absl::StatusOr<PlanInput> input = ReadPlanInput(nullptr, std::nullopt, depth, "");
+    ASSERT_TRUE(input.ok()) << depth << ": " << input.status();
+    EXPECT_EQ(input->tree_depth, -1);
+  }
+  EXPECT_EQ(ReadPlanInput(nullptr, std::nullopt, 3, "")->tree_depth, 3);
+  EXPECT_EQ(ReadPlanInput(nullptr, std::nullopt, std::nullopt, "")->tree_depth, -1);
+  EXPECT_EQ(ReadPlanInput(nullptr, std::nullopt, 100000, "step.").status().code(),
+            absl::StatusCode::kInvalidArgument);
 }
 
 TEST(SessionNameTest, ChosenIdsStartWithALetter) {
