@@ -3,6 +3,8 @@
 #include <optional>
 #include <utility>
 
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
 #include "server/call_reactors.h"
 #include "server/request_validation.h"
 #include "server/session_name.h"
@@ -49,6 +51,22 @@ void RunStreamReactor::OnReadDone(bool ok) {
   HandleStep(request_.step());
 }
 
+namespace {
+
+// The session manager's errors name the unary request's field ("name: …",
+// "expected_step: …"); on the stream that field is start.name or
+// step.expected_step, and every field path starts with start. or step.
+// (docs/API.md).
+absl::Status InStreamField(const absl::Status& status, absl::string_view field,
+                           absl::string_view prefix) {
+  if (status.ok() || !absl::StartsWith(status.message(), absl::StrCat(field, ":"))) {
+    return status;
+  }
+  return absl::Status(status.code(), absl::StrCat(prefix, status.message()));
+}
+
+}  // namespace
+
 void RunStreamReactor::HandleStart(const v1::RunStart& start) {
   absl::StatusOr<PlanInput> plan =
       ReadPlanInput(start.has_budget() ? &start.budget() : nullptr,
@@ -82,14 +100,14 @@ void RunStreamReactor::HandleStart(const v1::RunStart& start) {
       if (!name.ok()) return End(name.status());
       session_name_ = *name;
       if (absl::Status status = sessions_->AttachStream(session_name_); !status.ok()) {
-        return End(status);
+        return End(InStreamField(status, "name", "start."));
       }
       {
         std::lock_guard lock(mutex_);
         attached_ = true;
       }
       absl::StatusOr<v1::Session> session = sessions_->SessionResource(session_name_);
-      if (!session.ok()) return End(session.status());
+      if (!session.ok()) return End(InStreamField(session.status(), "name", "start."));
       PlanFirst(*std::move(session), *plan);
       return;
     }
@@ -123,7 +141,12 @@ void RunStreamReactor::HandleStep(const v1::RunStep& step) {
   if (!plan.ok()) return End(plan.status());
   sessions_->UpdateAndPlan(
       session_name_, *update, *plan, call_,
-      [this](absl::StatusOr<v1::RunResponse> response) { Answer(std::move(response)); });
+      [this](absl::StatusOr<v1::RunResponse> response) {
+        if (!response.ok()) {
+          return Answer(InStreamField(response.status(), "expected_step", "step."));
+        }
+        Answer(std::move(response));
+      });
 }
 
 void RunStreamReactor::Answer(absl::StatusOr<v1::RunResponse> response) {

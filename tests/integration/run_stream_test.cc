@@ -152,7 +152,24 @@ TEST_F(RunStreamTest, AttachingAnUnknownSessionIsNotFound) {
   ASSERT_TRUE(run->stream->Write(StartAttach("sessions/nobody-here")));
   v1::RunResponse response;
   EXPECT_FALSE(run->stream->Read(&response));
-  EXPECT_EQ(run->stream->Finish().error_code(), grpc::StatusCode::NOT_FOUND);
+  const grpc::Status status = run->stream->Finish();
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::NOT_FOUND);
+  // The field is the stream's: start.name (docs/API.md), not the unary "name".
+  EXPECT_EQ(status.error_message().rfind("start.name: ", 0), 0u) << status.error_message();
+}
+
+TEST_F(RunStreamTest, StepMismatchNamesTheStepField) {
+  std::unique_ptr<Stream> run = Open();
+  ASSERT_TRUE(run->stream->Write(StartCreate(SmallConfig(9))));
+  v1::RunResponse response;
+  ASSERT_TRUE(run->stream->Read(&response));
+  v1::RunRequest ahead = Step(0, std::vector<double>(8, 5.0));
+  ahead.mutable_step()->set_expected_step(7);  // the session is at step 0
+  ASSERT_TRUE(run->stream->Write(ahead));
+  EXPECT_FALSE(run->stream->Read(&response));
+  const grpc::Status status = run->stream->Finish();
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::FAILED_PRECONDITION) << status.error_message();
+  EXPECT_EQ(status.error_message().rfind("step.expected_step: ", 0), 0u) << status.error_message();
 }
 
 TEST_F(RunStreamTest, BadStepEndsTheStreamAndLeavesTheBelief) {
