@@ -7,6 +7,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "server/status_conversion.h"
 
 namespace rbplan::server {
 namespace {
@@ -48,9 +49,7 @@ uint64_t NewRandomSeed() {
 std::string QuotedInput(absl::string_view value) {
   constexpr size_t kShown = 64;
   if (value.size() <= kShown) return absl::StrCat("\"", value, "\"");
-  size_t cut = kShown;
-  while (cut > 0 && (static_cast<unsigned char>(value[cut]) & 0xC0) == 0x80) --cut;
-  return absl::StrCat("\"", value.substr(0, cut), "…\" (", value.size(), " characters)");
+  return absl::StrCat("\"", Utf8Prefix(value, kShown), "…\" (", value.size(), " characters)");
 }
 
 absl::Status ValidateSessionId(absl::string_view id, absl::string_view field) {

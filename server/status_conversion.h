@@ -17,16 +17,23 @@ namespace rbplan::server {
 // default settings cannot read it at all and sees RESOURCE_EXHAUSTED.
 inline constexpr size_t kMaxStatusMessageLength = 512;
 
+// The longest prefix of `text` of at most `max_bytes` bytes that does not end
+// inside a UTF-8 character.
+inline absl::string_view Utf8Prefix(absl::string_view text, size_t max_bytes) {
+  if (text.size() <= max_bytes) return text;
+  size_t cut = max_bytes;
+  // Back up over UTF-8 continuation bytes (10xxxxxx) to a character start.
+  while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;
+  return text.substr(0, cut);
+}
+
 // `message` if it fits kMaxStatusMessageLength, else its start (which holds
 // the field path, as every message of the service begins with it), cut on a
 // UTF-8 character boundary, and the length it had.
 inline std::string BoundedStatusMessage(absl::string_view message) {
   if (message.size() <= kMaxStatusMessageLength) return std::string(message);
   constexpr size_t kKept = 400;
-  size_t cut = kKept;
-  // Back up over UTF-8 continuation bytes (10xxxxxx) to a character start.
-  while (cut > 0 && (static_cast<unsigned char>(message[cut]) & 0xC0) == 0x80) --cut;
-  return absl::StrCat(message.substr(0, cut), "… [message cut: ", message.size(),
+  return absl::StrCat(Utf8Prefix(message, kKept), "… [message cut: ", message.size(),
                       " characters in all]");
 }
 

@@ -47,49 +47,18 @@ ABSL_FLAG(std::string, csv, "", "write one row per episode to this CSV file");
 namespace rbplan::sim::experiments {
 namespace {
 
-struct Row {
-  double mean = 0.0, se = 0.0, goal = 0.0, collision = 0.0, plan_ms = 0.0, iterations = 0.0;
-  double diff = 0.0, diff_se = 0.0;
-};
-
-Row Summarize(const std::vector<const EpisodeRecord*>& records,
-              const std::vector<const EpisodeRecord*>& reference) {
-  Row row;
-  std::vector<double> returns, diffs;
-  double plans = 0.0, plan_seconds = 0.0, iterations = 0.0;
-  for (size_t i = 0; i < records.size(); ++i) {
-    const EpisodeRecord& r = *records[i];
-    returns.push_back(r.discounted_return);
-    diffs.push_back(r.discounted_return - reference[i]->discounted_return);
-    row.goal += r.outcome == EpisodeOutcome::kGoal;
-    row.collision += r.outcome == EpisodeOutcome::kObstacle;
-    plans += r.plans;
-    plan_seconds += r.plan_seconds;
-    iterations += static_cast<double>(r.iterations);
-  }
-  const double n = static_cast<double>(records.size());
-  row.mean = Mean(returns);
-  row.se = StandardError(returns);
-  row.diff = Mean(diffs);
-  row.diff_se = StandardError(diffs);
-  row.goal /= n;
-  row.collision /= n;
-  row.plan_ms = plans > 0 ? 1e3 * plan_seconds / plans : 0.0;
-  row.iterations = plans > 0 ? iterations / plans : 0.0;
-  return row;
-}
-
 void PrintTable(const std::string& title, const std::vector<PlannerPoint>& points,
-                const std::vector<std::vector<const EpisodeRecord*>>& by_point) {
+                const std::vector<std::vector<EpisodeRecord>>& by_point) {
   std::printf("\n### %s (%zu episodes)\n\n", title.c_str(), by_point[0].size());
   std::printf("| configuration | return ± s.e. | paired diff vs %s ± s.e. | goal | collision | "
               "ms / plan | iterations / plan |\n|---|---|---|---|---|---|---|\n",
               points[0].label.c_str());
   for (size_t p = 0; p < points.size(); ++p) {
-    const Row row = Summarize(by_point[p], by_point[0]);
+    const PointSummary row = SummarizeEpisodes(by_point[p]);
+    const auto [diff, diff_se] = PairedReturnDifference(by_point[p], by_point[0]);
     std::printf("| %s | %.2f ± %.2f | %+.2f ± %.2f | %.3f | %.3f | %.3f | %.0f |\n",
-                points[p].label.c_str(), row.mean, row.se, row.diff, row.diff_se, row.goal,
-                row.collision, row.plan_ms, row.iterations);
+                points[p].label.c_str(), row.mean_return, row.se_return, diff, diff_se,
+                row.goal_rate, row.obstacle_rate, row.mean_plan_ms, row.mean_iterations);
   }
   std::fflush(stdout);
 }
@@ -148,12 +117,12 @@ int Main() {
     std::fprintf(stderr, "rbplan_planner_sweep: %s\n", status.ToString().c_str());
     return 1;
   }
-  std::vector<std::vector<const EpisodeRecord*>> pooled(static_cast<size_t>(num_points));
+  std::vector<std::vector<EpisodeRecord>> pooled(static_cast<size_t>(num_points));
   for (int m = 0; m < num_maps; ++m) {
-    std::vector<std::vector<const EpisodeRecord*>> by_point(static_cast<size_t>(num_points));
+    std::vector<std::vector<EpisodeRecord>> by_point(static_cast<size_t>(num_points));
     for (int e = 0; e < episodes; ++e) {
       for (int p = 0; p < num_points; ++p) {
-        const EpisodeRecord* r = &records[static_cast<size_t>(index(m, e, p))];
+        const EpisodeRecord& r = records[static_cast<size_t>(index(m, e, p))];
         by_point[static_cast<size_t>(p)].push_back(r);
         pooled[static_cast<size_t>(p)].push_back(r);
       }

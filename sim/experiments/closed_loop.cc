@@ -1,5 +1,6 @@
 #include "sim/experiments/closed_loop.h"
 
+#include <algorithm>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -35,6 +36,42 @@ absl::StatusOr<EpisodeRecord> PlayEpisode(const PlannerPoint& point, uint64_t wo
   return record;
 }
 
+PointSummary SummarizeEpisodes(const std::vector<EpisodeRecord>& records) {
+  PointSummary summary;
+  summary.episodes = static_cast<int>(records.size());
+  std::vector<double> returns, bounds;
+  double steps = 0, plan_seconds = 0, iterations = 0, plans = 0, goals = 0, obstacles = 0;
+  for (const EpisodeRecord& r : records) {
+    returns.push_back(r.discounted_return);
+    bounds.push_back(r.upper_bound);
+    steps += r.steps;
+    plan_seconds += r.plan_seconds;
+    iterations += static_cast<double>(r.iterations);
+    plans += r.plans;
+    goals += r.outcome == EpisodeOutcome::kGoal;
+    obstacles += r.outcome == EpisodeOutcome::kObstacle;
+  }
+  const double n = std::max<double>(1.0, static_cast<double>(records.size()));
+  summary.mean_return = Mean(returns);
+  summary.se_return = StandardError(returns);
+  summary.mean_upper_bound = Mean(bounds);
+  summary.goal_rate = goals / n;
+  summary.obstacle_rate = obstacles / n;
+  summary.mean_steps = steps / n;
+  summary.mean_plan_ms = plans > 0 ? 1e3 * plan_seconds / plans : 0.0;
+  summary.mean_iterations = plans > 0 ? iterations / plans : 0.0;
+  return summary;
+}
+
+std::pair<double, double> PairedReturnDifference(const std::vector<EpisodeRecord>& a,
+                                                 const std::vector<EpisodeRecord>& b) {
+  std::vector<double> d;
+  for (size_t i = 0; i < a.size() && i < b.size(); ++i) {
+    d.push_back(a[i].discounted_return - b[i].discounted_return);
+  }
+  return {Mean(d), StandardError(d)};
+}
+
 absl::StatusOr<PointSummary> RunPoint(const PlannerPoint& point,
                                       const ExperimentSettings& settings,
                                       const std::shared_ptr<QuadratureRuleCache>& rules) {
@@ -50,30 +87,7 @@ absl::StatusOr<PointSummary> RunPoint(const PlannerPoint& point,
     return absl::OkStatus();
   });
   if (!status.ok()) return status;
-  PointSummary summary;
-  summary.episodes = settings.episodes;
-  std::vector<double> returns, bounds;
-  double steps = 0, plan_seconds = 0, iterations = 0, plans = 0, goals = 0, obstacles = 0;
-  for (const EpisodeRecord& r : records) {
-    returns.push_back(r.discounted_return);
-    bounds.push_back(r.upper_bound);
-    steps += r.steps;
-    plan_seconds += r.plan_seconds;
-    iterations += static_cast<double>(r.iterations);
-    plans += r.plans;
-    goals += r.outcome == EpisodeOutcome::kGoal;
-    obstacles += r.outcome == EpisodeOutcome::kObstacle;
-  }
-  const double n = settings.episodes;
-  summary.mean_return = Mean(returns);
-  summary.se_return = StandardError(returns);
-  summary.mean_upper_bound = Mean(bounds);
-  summary.goal_rate = goals / n;
-  summary.obstacle_rate = obstacles / n;
-  summary.mean_steps = steps / n;
-  summary.mean_plan_ms = plans > 0 ? 1e3 * plan_seconds / plans : 0.0;
-  summary.mean_iterations = plans > 0 ? iterations / plans : 0.0;
-  return summary;
+  return SummarizeEpisodes(records);
 }
 
 namespace {

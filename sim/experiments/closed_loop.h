@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -54,6 +55,14 @@ struct PointSummary {
   double mean_iterations = 0.0;  // per plan
   double mean_upper_bound = 0.0;
 };
+
+// The aggregate of `records` (one point's episodes).
+PointSummary SummarizeEpisodes(const std::vector<EpisodeRecord>& records);
+
+// Mean and standard error of the discounted return of a minus that of b over
+// common episodes (a[i] and b[i] played the same world seed).
+std::pair<double, double> PairedReturnDifference(const std::vector<EpisodeRecord>& a,
+                                                 const std::vector<EpisodeRecord>& b);
 
 // Plays settings.episodes episodes of `point` (world seeds base + i) on
 // settings.threads workers and summarizes them.

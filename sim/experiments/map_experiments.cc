@@ -47,41 +47,6 @@ absl::StatusOr<std::vector<std::vector<EpisodeRecord>>> PlayPaired(
   return records;
 }
 
-PointSummary Summarize(const std::vector<EpisodeRecord>& records) {
-  PointSummary s;
-  s.episodes = static_cast<int>(records.size());
-  std::vector<double> returns;
-  double plans = 0, plan_seconds = 0, iterations = 0, steps = 0;
-  for (const EpisodeRecord& r : records) {
-    returns.push_back(r.discounted_return);
-    s.goal_rate += r.outcome == EpisodeOutcome::kGoal;
-    s.obstacle_rate += r.outcome == EpisodeOutcome::kObstacle;
-    plans += r.plans;
-    plan_seconds += r.plan_seconds;
-    iterations += static_cast<double>(r.iterations);
-    steps += r.steps;
-    s.mean_upper_bound += r.upper_bound;
-  }
-  const double n = std::max<double>(1.0, static_cast<double>(records.size()));
-  s.mean_return = Mean(returns);
-  s.se_return = StandardError(returns);
-  s.goal_rate /= n;
-  s.obstacle_rate /= n;
-  s.mean_steps = steps / n;
-  s.mean_upper_bound /= n;
-  s.mean_plan_ms = plans > 0 ? 1e3 * plan_seconds / plans : 0.0;
-  s.mean_iterations = plans > 0 ? iterations / plans : 0.0;
-  return s;
-}
-
-// Mean and standard error of a − b over common episodes.
-std::pair<double, double> PairedDifference(const std::vector<EpisodeRecord>& a,
-                                           const std::vector<EpisodeRecord>& b) {
-  std::vector<double> d;
-  for (size_t i = 0; i < a.size(); ++i) d.push_back(a[i].discounted_return - b[i].discounted_return);
-  return {Mean(d), StandardError(d)};
-}
-
 PlannerPoint WithBudget(PlannerPoint point, int iterations, double budget_ms) {
   point.budget.max_iterations = iterations;
   point.budget.time_budget_nanos = static_cast<int64_t>(budget_ms * 1e6);
@@ -108,8 +73,8 @@ absl::Status CompareOnMaps(const std::vector<PlannerPoint>& points,
         PlayPaired(points, map, settings, rules);
     if (!records.ok()) return records.status();
     for (size_t p = 0; p < points.size(); ++p) {
-      const PointSummary s = Summarize((*records)[p]);
-      const auto [diff, se] = PairedDifference((*records)[p], (*records)[0]);
+      const PointSummary s = SummarizeEpisodes((*records)[p]);
+      const auto [diff, se] = PairedReturnDifference((*records)[p], (*records)[0]);
       const PlannerPoint& point = points[p];
       const double budget_ms = static_cast<double>(point.budget.time_budget_nanos) * 1e-6;
       table->AddRow({map.name, map.tuning ? "1" : "0", Cell(budget_ms),
@@ -220,7 +185,7 @@ absl::Status RunSpeedupAtEqualReward(const ExperimentSettings& settings) {
   std::vector<CurvePoint> pomcpow_curve;
   std::vector<std::pair<std::string, CurvePoint>> rb_points;
   for (size_t p = 0; p < points.size(); ++p) {
-    const PointSummary s = Summarize((*records)[p]);
+    const PointSummary s = SummarizeEpisodes((*records)[p]);
     const bool rb = p < rb_iterations.size();
     curve_table.AddRow({rb ? "rb-pomcpow" : "pomcpow", Cell(points[p].budget.max_iterations),
                         Cell(s.episodes), Cell(s.mean_return), Cell(s.se_return),
