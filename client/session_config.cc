@@ -59,8 +59,9 @@ absl::Status SessionSettings::Validate() const {
   if (particles && *particles <= 0) {
     return absl::InvalidArgumentError(absl::StrCat("particles must be > 0, got ", *particles));
   }
-  if (iterations && *iterations <= 0) {
-    return absl::InvalidArgumentError(absl::StrCat("iterations must be > 0, got ", *iterations));
+  if (iterations && *iterations < 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("iterations must be >= 0 (0: no cap), got ", *iterations));
   }
   if (default_budget && *default_budget <= absl::ZeroDuration()) {
     return absl::InvalidArgumentError(

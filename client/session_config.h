@@ -24,9 +24,11 @@ struct SessionSettings {
   std::optional<rbplan::v1::FilterKind> filter;
   std::optional<int32_t> particles;
   std::optional<rbplan::v1::PlannerAlgorithm> planner;
-  // PlannerConfig.max_iterations: the iteration cap of a plan that asks for none.
+  // PlannerConfig.max_iterations: the iteration cap of a plan that asks for
+  // none (0: no cap; unset: the server's default, none).
   std::optional<int32_t> iterations;
-  // PlannerConfig.default_budget: the time budget of a plan that asks for none.
+  // PlannerConfig.default_budget: the time budget of a plan that names
+  // neither a budget nor a cap.
   std::optional<absl::Duration> default_budget;
   std::optional<int32_t> threads;
   std::optional<uint64_t> seed;

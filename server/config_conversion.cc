@@ -6,6 +6,7 @@
 
 #include "server/config_conversion.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <utility>
@@ -445,8 +446,20 @@ absl::Status ReadPlanner(const v1::PlannerConfig& in, const SessionLimits& limit
         .Invalid(absl::StrCat(PlannerAlgorithmName(planner.algorithm),
                               " needs an RBPF belief (filter.kind FILTER_KIND_RBPF)"));
   }
-  if (in.has_max_iterations()) planner.max_iterations = in.max_iterations();
-  out->default_budget = limits.max_budget;
+  // The budget rule (docs/API.md): no cap unless one is asked for, here or
+  // by a preset that defines one; a plan then searches until its budget.
+  out->iteration_cap = PresetFixesIterationCap(in.preset()) ? planner.max_iterations : 0;
+  if (in.has_max_iterations()) {
+    if (in.max_iterations() < 0) {
+      return (path / "max_iterations")
+          .Invalid(absl::StrCat("must be >= 0 (0: no cap), got ", in.max_iterations()));
+    }
+    out->iteration_cap = in.max_iterations();
+  }
+  // The core's own fallback cap follows, so that the agent alone agrees
+  // (it is checked against PlannerOptions::kMaxIterations below).
+  if (out->iteration_cap > 0) planner.max_iterations = static_cast<int>(out->iteration_cap);
+  out->default_budget = std::min(limits.default_budget, limits.max_budget);
   if (in.has_default_budget()) {
     absl::StatusOr<absl::Duration> budget =
         PositiveDurationFromProto(in.default_budget(), (path / "default_budget").str());

@@ -17,7 +17,12 @@ namespace rbplan::server {
 // plus what only the service knows (the budget of a plan that names none).
 struct SessionSettings {
   AgentConfig agent;
-  absl::Duration default_budget = absl::Seconds(1);
+  // PlannerConfig.default_budget: the budget of a plan that names neither a
+  // budget nor an iteration cap.
+  absl::Duration default_budget = absl::Milliseconds(100);
+  // PlannerConfig.max_iterations: the iteration cap of a plan that names
+  // none; 0: no cap, such a plan searches until its budget.
+  int64_t iteration_cap = 0;
 };
 
 // SessionConfig → SessionSettings. Unset fields take the core's defaults

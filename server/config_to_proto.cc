@@ -169,7 +169,7 @@ v1::PlannerConfig PlannerToProto(const SessionSettings& settings) {
   const PlannerOptions& in = settings.agent.planner;
   v1::PlannerConfig out;
   out.set_algorithm(AlgorithmToProto(in.algorithm));
-  out.set_max_iterations(in.max_iterations);
+  out.set_max_iterations(static_cast<int32_t>(settings.iteration_cap));
   DurationToProto(settings.default_budget, out.mutable_default_budget());
   out.set_max_depth(in.max_depth);
   out.set_exploration_constant(in.exploration_constant);

@@ -29,7 +29,11 @@ ABSL_FLAG(int, metrics_port, 9464,
 ABSL_FLAG(int, max_sessions, 10000, "Most sessions held at once.");
 ABSL_FLAG(int, max_particles, 20000, "Most particles a session's filter may have.");
 ABSL_FLAG(absl::Duration, max_budget, absl::Seconds(10),
-          "Longest time budget of one plan (and the budget of a plan that names none).");
+          "Longest time budget of one plan (and the budget of a plan that names an iteration "
+          "cap but no budget).");
+ABSL_FLAG(absl::Duration, default_budget, absl::Milliseconds(100),
+          "Budget of a plan that names neither a budget nor an iteration cap, in a session "
+          "whose planner.default_budget is unset (at most --max-budget).");
 ABSL_FLAG(int, max_message_size, 16 * 1024 * 1024, "Largest request or response, in bytes.");
 ABSL_FLAG(absl::Duration, session_idle_ttl, absl::Hours(1),
           "Sessions unused for this long are deleted; 0 keeps them forever.");
@@ -61,6 +65,7 @@ rbplan::server::ServerOptions OptionsFromFlags() {
   limits.max_sessions = absl::GetFlag(FLAGS_max_sessions);
   limits.max_particles = absl::GetFlag(FLAGS_max_particles);
   limits.max_budget = absl::GetFlag(FLAGS_max_budget);
+  limits.default_budget = absl::GetFlag(FLAGS_default_budget);
   limits.session_idle_ttl = absl::GetFlag(FLAGS_session_idle_ttl);
   limits.deadline_margin = absl::GetFlag(FLAGS_deadline_margin);
   limits.worker_idle_spin = absl::GetFlag(FLAGS_worker_idle_spin);

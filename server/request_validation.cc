@@ -22,10 +22,10 @@ absl::StatusOr<PlanInput> ReadPlanInput(const google::protobuf::Duration* budget
     input.budget = *duration;
   }
   if (max_iterations.has_value()) {
-    if (*max_iterations < 1 || *max_iterations > PlannerOptions::kMaxIterations) {
-      return absl::InvalidArgumentError(absl::StrCat(prefix, "max_iterations: must be in [1, ",
-                                                     PlannerOptions::kMaxIterations, "], got ",
-                                                     *max_iterations));
+    if (*max_iterations < 0 || *max_iterations > PlannerOptions::kMaxIterations) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(prefix, "max_iterations: must be in [0, ", PlannerOptions::kMaxIterations,
+                       "] (0: no cap), got ", *max_iterations));
     }
     input.max_iterations = *max_iterations;
   }

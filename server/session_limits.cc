@@ -17,6 +17,11 @@ absl::Status SessionLimits::Validate() const {
     return absl::InvalidArgumentError(absl::StrCat("--max-budget: must be finite and > 0, got ",
                                                    absl::FormatDuration(max_budget)));
   }
+  if (default_budget <= absl::ZeroDuration() || default_budget == absl::InfiniteDuration()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--default-budget: must be finite and > 0, got ",
+                     absl::FormatDuration(default_budget)));
+  }
   if (deadline_margin < absl::ZeroDuration() || deadline_margin == absl::InfiniteDuration()) {
     return absl::InvalidArgumentError(absl::StrCat(
         "--deadline-margin: must be finite and >= 0, got ", absl::FormatDuration(deadline_margin)));

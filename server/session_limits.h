@@ -12,9 +12,14 @@ struct SessionLimits {
   int max_sessions = 10000;
   // Cap on FilterConfig.particles, whatever the filter.
   int max_particles = 20000;
-  // Cap on a plan's time budget, and the budget of a plan that asks for none
-  // in a session that sets no default.
+  // Cap on a plan's time budget; also the budget of a plan that names an
+  // iteration cap but no budget (the cap bounds it; docs/API.md, the budget
+  // rule).
   absl::Duration max_budget = absl::Seconds(10);
+  // PlannerConfig.default_budget of a session that sets none: the budget of
+  // a plan that names neither a budget nor a cap. Used as
+  // min(default_budget, max_budget).
+  absl::Duration default_budget = absl::Milliseconds(100);
   // Kept free between the end of a plan and the call's deadline, for the
   // answer to travel back.
   absl::Duration deadline_margin = absl::Milliseconds(5);

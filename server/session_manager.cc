@@ -113,14 +113,25 @@ absl::Time SessionManager::LatestStart(const CallContext& call, absl::Duration w
   return call.deadline - limits_.deadline_margin - work;
 }
 
+// The budget rule (docs/API.md): a plan that names no budget takes the
+// session's default — unless it names an iteration cap, which then bounds it
+// alone (within --max-budget), so that a capped plan is repeatable.
 BudgetInputs SessionManager::PlanBudgetInputs(const SessionRecord& record, const PlanInput& input,
                                               const CallContext& call) const {
-  return BudgetInputs{input.budget, record.settings.default_budget, limits_.max_budget,
-                      call.deadline, limits_.deadline_margin};
+  const bool capped_by_request = input.max_iterations.value_or(0) > 0;
+  return BudgetInputs{input.budget,
+                      capped_by_request ? limits_.max_budget : record.settings.default_budget,
+                      limits_.max_budget, call.deadline, limits_.deadline_margin};
 }
 
 int64_t SessionManager::PlanIterations(const SessionRecord& record, const PlanInput& input) const {
-  return input.max_iterations.value_or(record.settings.agent.planner.max_iterations);
+  return input.max_iterations.value_or(record.settings.iteration_cap);
+}
+
+int64_t SessionManager::SearchIterations(int64_t iteration_cap) {
+  // No cap: the budget stops the search; the largest cap a caller may ask
+  // for still bounds it.
+  return iteration_cap > 0 ? iteration_cap : PlannerOptions::kMaxIterations;
 }
 
 // ---- reads ----------------------------------------------------------------
@@ -348,7 +359,7 @@ absl::StatusOr<v1::PlanResponse> SessionManager::RunPlan(const std::string& name
   const int64_t max_iterations = PlanIterations(record, input);
 
   PlannerBudget planner_budget;
-  planner_budget.max_iterations = max_iterations;
+  planner_budget.max_iterations = SearchIterations(max_iterations);
   planner_budget.time_budget_nanos = absl::ToInt64Nanoseconds(*budget);
   planner_budget.cancelled = call.cancelled.get();
   absl::StatusOr<PlanResult> result = record.agent->Plan(planner_budget, input.tree_depth);
@@ -356,7 +367,7 @@ absl::StatusOr<v1::PlanResponse> SessionManager::RunPlan(const std::string& name
   const absl::Duration took = absl::Nanoseconds(result->elapsed_nanos);
   if (metrics_ != nullptr) metrics_->ObservePlan(took, result->iterations);
   if (result->stop_reason == PlanStopReason::kIterations) {
-    scheduler_->RecordCappedPlan(name, max_iterations, took);
+    scheduler_->RecordCappedPlan(name, planner_budget.max_iterations, took);
   }
   return PlanResponseFromResult(*result, *record.agent,
                                 {record.agent->step(), *budget, max_iterations, queue_wait});
@@ -385,7 +396,7 @@ void SessionManager::PlanSession(const std::string& name, const PlanInput& input
       EffectiveBudget(PlanBudgetInputs(*found->record, input, call), absl::Now());
   if (!budget.ok()) return reply(budget.status());
   const absl::Duration cost =
-      scheduler_->PlanCost(name, *budget, PlanIterations(*found->record, input));
+      scheduler_->PlanCost(name, *budget, SearchIterations(PlanIterations(*found->record, input)));
   scheduler_->Schedule(
       name, cost, LatestStart(call, MinUsefulPlanTime(cost)),
       [this, name, input, call, reply](absl::Duration waited) {
@@ -409,7 +420,8 @@ void SessionManager::UpdateAndPlan(const std::string& name, const UpdateInput& u
   absl::StatusOr<absl::Duration> plan_budget = EffectiveBudget(budget_inputs, plan_start);
   if (!plan_budget.ok()) return reply(plan_budget.status());
   const absl::Duration plan_cost =
-      scheduler_->PlanCost(name, *plan_budget, PlanIterations(*found->record, plan));
+      scheduler_->PlanCost(name, *plan_budget,
+                           SearchIterations(PlanIterations(*found->record, plan)));
   scheduler_->Schedule(
       name, update_cost + plan_cost, LatestStart(call, update_cost + MinUsefulPlanTime(plan_cost)),
       [this, name, update, plan, call, reply](absl::Duration waited) {

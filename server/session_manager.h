@@ -112,7 +112,10 @@ class SessionManager {
   // The budget rule's inputs for a plan on `record` in `call`.
   BudgetInputs PlanBudgetInputs(const SessionRecord& record, const PlanInput& input,
                                 const CallContext& call) const;
+  // The iteration cap in force (0: none), as PlanStatistics reports it.
   int64_t PlanIterations(const SessionRecord& record, const PlanInput& input) const;
+  // What the search is given for a cap in force.
+  static int64_t SearchIterations(int64_t iteration_cap);
   // When a call that needs `work` of worker time must start at the latest.
   absl::Time LatestStart(const CallContext& call, absl::Duration work) const;
   void PublishSessionCount();

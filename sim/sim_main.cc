@@ -39,7 +39,8 @@ ABSL_FLAG(uint64_t, seed, 1,
 ABSL_FLAG(int, concurrency, 1, "Episodes played at once, each on its own session and thread.");
 ABSL_FLAG(double, budget_ms, 0.0, "Time budget per plan in ms (0: the session's default).");
 ABSL_FLAG(std::optional<int64_t>, iterations, std::nullopt,
-          "Iteration cap per plan (default: the session's, 50).");
+          "Iteration cap per plan; 0: none (default: the session's, none: each plan uses its "
+          "budget).");
 ABSL_FLAG(std::string, config_json, "",
           "A SessionConfig as proto3 JSON (as the rbplan CLI's): a file path, @FILE, or the JSON "
           "itself. Its scenario is also the true world's; its seed is replaced per episode.");

@@ -42,7 +42,8 @@ ABSL_FLAG(std::optional<int32_t>, particles, std::nullopt, "create: number of pa
 ABSL_FLAG(std::string, planner, "",
           "create: planner algorithm: rb-pomcpow, pomcpow, pomcpow-rb-sampled, rb-pomcp, pomcp.");
 ABSL_FLAG(std::optional<int64_t>, iterations, std::nullopt,
-          "create: the session's iteration cap per plan; plan: this plan's cap.");
+          "create: the session's iteration cap per plan; plan: this plan's cap (0: no cap; "
+          "default: none, a plan uses its budget).");
 ABSL_FLAG(std::optional<absl::Duration>, budget, std::nullopt,
           "create: the session's default plan budget; plan: this plan's budget (e.g. 50ms).");
 ABSL_FLAG(std::optional<int32_t>, threads, std::nullopt, "create: planning threads per plan.");

@@ -72,8 +72,11 @@ std::string SessionText(const rbplan::v1::Session& session) {
   absl::StrAppend(&text, "planner      ",
                   EnumShortName(rbplan::v1::PlannerAlgorithm_Name(config.planner().algorithm()),
                                 "PLANNER_ALGORITHM_"),
-                  ", ", config.planner().max_iterations(), " iterations, default budget ",
-                  DurationText(config.planner().default_budget()), "\n");
+                  ", ",
+                  config.planner().max_iterations() > 0
+                      ? absl::StrCat(config.planner().max_iterations(), " iterations")
+                      : std::string("no iteration cap"),
+                  ", default budget ", DurationText(config.planner().default_budget()), "\n");
   absl::StrAppend(&text, "seed         ", config.seed(), "\n");
   absl::StrAppend(&text, "observation  ", session.observation_dim(), " values\n");
   for (const rbplan::v1::Action& action : session.actions()) {

@@ -4,7 +4,7 @@
 // histogram and status codes as text or JSON. See docs/LOAD_TESTING.md.
 //
 //   rbplan-load --server=127.0.0.1:50051 --mode=plan --concurrency=2
-//               --calls=1000 --budget=20ms --iterations=1000000 --max-p99=22
+//               --calls=1000 --budget=20ms --max-p99=22
 //
 // Exit status: 0 done, 1 the load could not run (server unreachable, a
 // session could not be made, --max-time ran out), 2 bad flags, 3 the --max-p99
@@ -51,8 +51,8 @@ ABSL_FLAG(absl::Duration, deadline_margin, absl::Milliseconds(10),
           "Added to the budget for the gRPC deadline; keep it above the server's "
           "--deadline-margin (5ms) for plans to get their whole budget.");
 ABSL_FLAG(std::optional<int64_t>, iterations, std::nullopt,
-          "Iteration cap of each plan (default: the session's, 50). Set it high (1000000) for "
-          "plans that use their whole budget.");
+          "Iteration cap of each plan; 0: none (default: the session's, none: each plan uses "
+          "its whole budget).");
 ABSL_FLAG(std::string, filter, "", "Session filter kind: rbpf or sirpf (default: server's, rbpf).");
 ABSL_FLAG(std::optional<int32_t>, particles, std::nullopt, "Session particles.");
 ABSL_FLAG(std::string, planner, "",

@@ -186,6 +186,8 @@ absl::StatusOr<PlannerOptions> PlannerPreset(const std::string& name) {
       absl::StrCat("planner.preset: unknown preset \"", name, "\"; expected default or paper"));
 }
 
+bool PresetFixesIterationCap(const std::string& name) { return NormalizeName(name) == "paper"; }
+
 absl::Status PlannerOptions::Validate() const {
   if (!IsKnownAlgorithm(algorithm)) {
     return Invalid("algorithm",

@@ -104,6 +104,11 @@ struct PlannerOptions {
 // be rerun (docs/RESULTS.md).
 absl::StatusOr<PlannerOptions> PlannerPreset(const std::string& name);
 
+// Whether a preset's max_iterations is part of its definition ("paper": the
+// paper's N = 50) rather than the fallback cap every PlannerOptions carries.
+// False for unknown names.
+bool PresetFixesIterationCap(const std::string& name);
+
 
 }  // namespace rbplan
 

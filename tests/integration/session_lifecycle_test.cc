@@ -224,15 +224,15 @@ TEST_F(SessionLifecycleTest, ErrorTable) {
   v1::PlanRequest negative_budget;
   negative_budget.set_name(name);
   negative_budget.mutable_budget()->set_nanos(-1000);
-  v1::PlanRequest zero_iterations;
-  zero_iterations.set_name(name);
-  zero_iterations.set_max_iterations(0);
+  v1::PlanRequest negative_iterations;
+  negative_iterations.set_name(name);
+  negative_iterations.set_max_iterations(-1);
   v1::PlanRequest plan_unknown;
   plan_unknown.set_name("sessions/nobody-here");
   for (const PlanCase& c : std::vector<PlanCase>{
            {"zero budget", zero_budget, grpc::StatusCode::INVALID_ARGUMENT},
            {"negative budget", negative_budget, grpc::StatusCode::INVALID_ARGUMENT},
-           {"zero iterations", zero_iterations, grpc::StatusCode::INVALID_ARGUMENT},
+           {"negative iterations", negative_iterations, grpc::StatusCode::INVALID_ARGUMENT},
            {"unknown session", plan_unknown, grpc::StatusCode::NOT_FOUND}}) {
     v1::PlanResponse response;
     EXPECT_EQ(client_->Plan(c.request, &response).error_code(), c.code) << c.what;

@@ -50,7 +50,41 @@ TEST(ConfigConversionTest, EmptyConfigIsTheCanonicalScenarioWithCoreDefaults) {
   EXPECT_EQ(settings->agent.scenario.landmarks.size(), 4u);
   EXPECT_EQ(settings->agent.scenario.discount, 0.95);
   EXPECT_EQ(settings->agent.seed, 77u);
-  EXPECT_EQ(settings->default_budget, absl::Seconds(10));  // the server's maximum
+  // The budget rule: no iteration cap, and the server's --default-budget.
+  EXPECT_EQ(settings->iteration_cap, 0);
+  EXPECT_EQ(settings->default_budget, SessionLimits().default_budget);
+  EXPECT_EQ(settings->default_budget, absl::Milliseconds(100));
+}
+
+TEST(ConfigConversionTest, DefaultBudgetIsTheServerDefaultAtMostItsMaximum) {
+  SessionLimits limits = TestLimits();
+  limits.default_budget = absl::Milliseconds(300);
+  limits.max_budget = absl::Milliseconds(40);
+  absl::StatusOr<SessionSettings> settings =
+      SessionSettingsFromProto(v1::SessionConfig(), limits, 1);
+  ASSERT_TRUE(settings.ok()) << settings.status();
+  EXPECT_EQ(settings->default_budget, absl::Milliseconds(40));
+  limits.max_budget = absl::Seconds(1);
+  settings = SessionSettingsFromProto(v1::SessionConfig(), limits, 1);
+  ASSERT_TRUE(settings.ok()) << settings.status();
+  EXPECT_EQ(settings->default_budget, absl::Milliseconds(300));
+}
+
+TEST(ConfigConversionTest, IterationCapZeroIsNoneAndAPositiveCapIsKept) {
+  v1::SessionConfig none;
+  none.mutable_planner()->set_max_iterations(0);
+  absl::StatusOr<SessionSettings> uncapped = Convert(none);
+  ASSERT_TRUE(uncapped.ok()) << uncapped.status();
+  EXPECT_EQ(uncapped->iteration_cap, 0);
+  EXPECT_EQ(SessionSettingsToProto(*uncapped).planner().max_iterations(), 0);
+
+  v1::SessionConfig capped;
+  capped.mutable_planner()->set_max_iterations(75);
+  absl::StatusOr<SessionSettings> settings = Convert(capped);
+  ASSERT_TRUE(settings.ok()) << settings.status();
+  EXPECT_EQ(settings->iteration_cap, 75);
+  EXPECT_EQ(settings->agent.planner.max_iterations, 75);
+  EXPECT_EQ(SessionSettingsToProto(*settings).planner().max_iterations(), 75);
 }
 
 TEST(ConfigConversionTest, SirpfDefaultsToPomcpowAndItsOwnParticleCount) {
@@ -221,7 +255,10 @@ TEST(ConfigConversionTest, CoreRangeErrorsAreRewrittenToProtoPaths) {
               StartsWith("session_config.localization.initial_position_covariance:"));
 
   v1::SessionConfig iterations;
-  iterations.mutable_planner()->set_max_iterations(0);
+  iterations.mutable_planner()->set_max_iterations(-3);
+  EXPECT_THAT(ErrorFor(iterations),
+              StartsWith("session_config.planner.max_iterations: must be >= 0 (0: no cap)"));
+  iterations.mutable_planner()->set_max_iterations(PlannerOptions::kMaxIterations + 1);
   EXPECT_THAT(ErrorFor(iterations), StartsWith("session_config.planner.max_iterations:"));
 
   v1::SessionConfig widening;
@@ -637,7 +674,7 @@ TEST(PlannerConfigConversionTest, EmptyPlannerResolvesToTheCoreDefaultsSpelledOu
   ASSERT_TRUE(resolved.has_condition_on_survival());
   EXPECT_EQ(resolved.condition_on_survival(), defaults.condition_on_survival);
   EXPECT_EQ(resolved.preset(), "");
-  EXPECT_EQ(resolved.max_iterations(), defaults.max_iterations);
+  EXPECT_EQ(resolved.max_iterations(), 0);  // the defaults set no cap
   EXPECT_EQ(resolved.exploration_constant(), defaults.exploration_constant);
 }
 

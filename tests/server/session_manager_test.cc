@@ -59,9 +59,11 @@ class SessionManagerTest : public ::testing::Test {
   }
 
   absl::StatusOr<v1::PlanResponse> Plan(const std::string& name, CallContext call = {},
-                                        std::optional<absl::Duration> budget = std::nullopt) {
+                                        std::optional<absl::Duration> budget = std::nullopt,
+                                        std::optional<int64_t> max_iterations = std::nullopt) {
     v1::PlanRequest request;
     request.set_name(name);
+    if (max_iterations.has_value()) request.set_max_iterations(*max_iterations);
     if (budget.has_value()) {
       request.mutable_budget()->set_nanos(static_cast<int32_t>(absl::ToInt64Nanoseconds(*budget)));
     }
@@ -120,7 +122,7 @@ TEST_F(SessionManagerTest, LifeCycle) {
   EXPECT_EQ(planned->action(), 1);  // the fake plans step % 3
   EXPECT_EQ(planned->action_name(), "action-1");
   EXPECT_EQ(planned->step(), 1);
-  EXPECT_EQ(planned->statistics().max_iterations(), AgentConfig().planner.max_iterations);
+  EXPECT_EQ(planned->statistics().max_iterations(), 0);  // no cap: the budget rule
 
   v1::ListSessionsRequest list;
   absl::StatusOr<v1::ListSessionsResponse> listed = manager_->ListSessions(list);
@@ -240,11 +242,12 @@ TEST_F(SessionManagerTest, PlanRequestFieldsAreChecked) {
   EXPECT_EQ(negative.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_THAT(std::string(negative.status().message()), ::testing::StartsWith("budget"));
   request.clear_budget();
-  request.set_max_iterations(0);
-  absl::StatusOr<v1::PlanResponse> zero = Await<v1::PlanResponse>(
+  request.set_max_iterations(-1);
+  absl::StatusOr<v1::PlanResponse> negative_cap = Await<v1::PlanResponse>(
       [&](Reply<v1::PlanResponse> reply) { manager_->Plan(request, {}, reply); });
-  EXPECT_EQ(zero.status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_THAT(std::string(zero.status().message()), ::testing::StartsWith("max_iterations"));
+  EXPECT_EQ(negative_cap.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(negative_cap.status().message()),
+              ::testing::StartsWith("max_iterations: must be in [0, "));
 }
 
 TEST_F(SessionManagerTest, BudgetIsCappedByTheServerAndReported) {
@@ -417,7 +420,9 @@ TEST_F(SessionManagerTest, MeasuredPlanTimeReplacesTheBudgetInAdmission) {
   StartManager(limits);
   const std::string fresh = Create();
   const std::string measured = Create();
-  ASSERT_TRUE(Plan(measured).ok());  // stops on its iteration cap: its time is known
+  constexpr int64_t kCap = 50;
+  // Stops on its iteration cap: its time is known.
+  ASSERT_TRUE(Plan(measured, {}, std::nullopt, kCap).ok());
 
   // Hold the only worker so that the calls below queue up.
   testing::Notification release;
@@ -436,9 +441,10 @@ TEST_F(SessionManagerTest, MeasuredPlanTimeReplacesTheBudgetInAdmission) {
   manager_->Plan(request, {}, blocking.callback());
   ASSERT_TRUE(entered.WaitForNotificationWithTimeout(testing::kHangTimeout));
 
-  // No budget asked: each plan may take up to deadline − margin (~1 s).
+  // A cap and no budget: each plan may take up to deadline − margin (~1 s).
   const CallContext due_in_a_second{absl::Now() + absl::Seconds(1), nullptr};
   request.clear_budget();
+  request.set_max_iterations(kCap);
   // With a measured plan time, several queued plans fit before the deadline.
   request.set_name(measured);
   std::vector<std::unique_ptr<PendingReply<v1::PlanResponse>>> queued;
