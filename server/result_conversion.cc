@@ -47,6 +47,13 @@ v1::BeliefSummary BeliefSummaryToProto(const BeliefSummary& summary) {
       out.add_covariance(summary.covariance(r, c));
     }
   }
+  for (size_t i = 0; i < summary.angles.size(); ++i) {
+    v1::AngleSummary* angle = out.add_angles();
+    angle->set_component(summary.angle_components[i]);
+    angle->set_circular_mean(summary.angles[i].mean);
+    angle->set_mean_resultant_length(summary.angles[i].mean_resultant_length);
+    angle->set_circular_stddev(summary.angles[i].stddev);
+  }
   return out;
 }
 
@@ -57,6 +64,7 @@ v1::UpdateBeliefResponse UpdateBeliefResponseFromReport(const FilterStepReport& 
   out.set_normalized_ess(report.normalized_ess);
   out.set_resampled(report.resampled);
   out.set_recovered(report.recovered);
+  out.set_ess_collapsed(EssCollapsed(report, summary.num_particles));
   out.set_covariance_repairs(report.covariance_repairs);
   out.set_log_marginal_likelihood(report.log_marginal_likelihood);
   *out.mutable_belief() = BeliefSummaryToProto(summary);

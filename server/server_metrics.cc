@@ -40,6 +40,12 @@ ServerMetrics::ServerMetrics() : registry_(std::make_shared<prometheus::Registry
                                 .Help("Time spent in one belief update (filter step)")
                                 .Register(*registry_)
                                 .Add({}, LatencyBuckets());
+  ess_collapses_ = &prometheus::BuildCounter()
+                       .Name("rbplan_filter_ess_collapses_total")
+                       .Help("Belief updates whose weights collapsed (fewer than 2 effective "
+                             "particles, or a recovery)")
+                       .Register(*registry_)
+                       .Add({});
   queue_wait_ = &prometheus::BuildHistogram()
                      .Name("rbplan_queue_wait_seconds")
                      .Help("Time an admitted call waited for a worker and its session")
@@ -74,6 +80,8 @@ void ServerMetrics::ObservePlan(absl::Duration latency, int64_t iterations) {
 void ServerMetrics::ObserveFilterUpdate(absl::Duration latency) {
   filter_update_latency_->Observe(absl::ToDoubleSeconds(latency));
 }
+
+void ServerMetrics::CountEssCollapse() { ess_collapses_->Increment(); }
 
 void ServerMetrics::ObserveQueueWait(absl::Duration wait) {
   queue_wait_->Observe(absl::ToDoubleSeconds(wait));

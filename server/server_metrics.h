@@ -27,6 +27,8 @@ class ServerMetrics {
 
   void ObservePlan(absl::Duration latency, int64_t iterations);
   void ObserveFilterUpdate(absl::Duration latency);
+  // An update whose weights collapsed (UpdateBeliefResponse.ess_collapsed).
+  void CountEssCollapse();
   void ObserveQueueWait(absl::Duration wait);
   void SetSessions(int64_t count);
   void CountEviction();
@@ -39,6 +41,7 @@ class ServerMetrics {
   prometheus::Histogram* plan_iterations_histogram_;
   prometheus::Counter* plan_iterations_total_;
   prometheus::Histogram* filter_update_latency_;
+  prometheus::Counter* ess_collapses_;
   prometheus::Histogram* queue_wait_;
   prometheus::Gauge* sessions_;
   prometheus::Counter* evictions_;

@@ -302,6 +302,7 @@ absl::StatusOr<v1::UpdateBeliefResponse> SessionManager::ApplyUpdate(const std::
 
   const BeliefSummary summary = next->Summary();
   v1::UpdateBeliefResponse response = UpdateBeliefResponseFromReport(*report, summary);
+  if (metrics_ != nullptr && response.ess_collapsed()) metrics_->CountEssCollapse();
   auto updated = std::make_shared<SessionRecord>(record);
   updated->resource.set_step(next->step());
   *updated->resource.mutable_belief() = response.belief();

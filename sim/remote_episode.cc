@@ -10,6 +10,7 @@
 #include "absl/strings/string_view.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
+#include "core/math/angles.h"
 #include "client/conversions.h"
 #include "client/run_stream.h"
 #include "sim/sim_scenario.h"
@@ -26,8 +27,10 @@ absl::Status Annotate(const absl::Status& status, absl::string_view what) {
 
 double Milliseconds(absl::Duration duration) { return absl::ToDoubleMilliseconds(duration); }
 
+// The heading wrapped to (−π, π], as the server reports the belief's: the
+// world carries it unwrapped, like the filters.
 std::array<double, 3> StateArray(const LocalizationModel::State& state) {
-  return {state(0), state(1), state(2)};
+  return {state(0), state(1), WrapAngle(state(2))};
 }
 
 void FillPlan(const rbplan::v1::PlanResponse& plan, double call_ms, StepRecord* record) {

@@ -21,7 +21,7 @@ namespace rbplan::sim {
 struct StepRecord {
   int episode = 0;
   int step = 0;
-  // The true state after the step (ξ, η, θ).
+  // The true state after the step (ξ, η, θ), θ wrapped to (−π, π].
   std::array<double, 3> true_state = {0.0, 0.0, 0.0};
   int action = 0;
   std::string action_name;

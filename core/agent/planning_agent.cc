@@ -23,6 +23,13 @@ ActionInfo DescribeAction(const Model& model, int index) {
   return ActionInfo{a.name, {a.speed, a.turn_rate}};
 }
 
+// `values` holds at most kMaxObservationDim values.
+ObservationVector ToObservationVector(absl::Span<const double> values) {
+  ObservationVector z(static_cast<int>(values.size()));
+  for (int i = 0; i < z.size(); ++i) z(i) = values[i];
+  return z;
+}
+
 template <typename Vector>
 std::vector<double> ToStdVector(const Vector& v) {
   return std::vector<double>(v.data(), v.data() + v.size());
@@ -40,6 +47,13 @@ class FilterAgent : public PlanningAgent {
   ActionInfo action(int index) const override { return DescribeAction(filter_.model(), index); }
   int observation_dim() const override { return filter_.model().observation_dim(); }
   int state_dim() const override { return Model::kStateDim; }
+  absl::Status CheckObservation(absl::Span<const double> observation) const override {
+    if (static_cast<int>(observation.size()) != observation_dim()) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "observation: expected ", observation_dim(), " values, got ", observation.size()));
+    }
+    return filter_.model().CheckObservation(ToObservationVector(observation));
+  }
   int64_t step() const override { return filter_.step(); }
 
   absl::StatusOr<FilterStepReport> UpdateBelief(int action,
@@ -49,23 +63,42 @@ class FilterAgent : public PlanningAgent {
                                                      observation_dim(), " values, got ",
                                                      observation.size()));
     }
-    ObservationVector z(static_cast<int>(observation.size()));
-    for (int i = 0; i < z.size(); ++i) z(i) = observation[i];
-    return filter_.Update(action, z);
+    return filter_.Update(action, ToObservationVector(observation));
   }
 
   BeliefSummary Summary() const override {
-    const auto moments = filter_.Moments();
+    const std::vector<State> states = ParticleStates();
+    const AngleAwareMoments<Model::kStateDim> moments = AngleAwareBeliefMoments<Model::kStateDim>(
+        states, filter_.weights(), WithinParticleCovariance(), Model::kAngleStateComponents);
     BeliefSummary summary;
     summary.step = filter_.step();
     summary.num_particles = filter_.num_particles();
     summary.normalized_ess = filter_.normalized_ess();
     summary.mean = moments.mean;
     summary.covariance = moments.covariance;
+    summary.angle_components.assign(Model::kAngleStateComponents.begin(),
+                                    Model::kAngleStateComponents.end());
+    summary.angles = moments.angles;
     return summary;
   }
 
  protected:
+  using State = typename Model::State;
+  using StateCovariance = Eigen::Matrix<double, Model::kStateDim, Model::kStateDim>;
+
+  // Each particle's full-state mean, and Σ wᵢ Cᵢ of their own covariances.
+  virtual std::vector<State> ParticleStates() const = 0;
+  virtual StateCovariance WithinParticleCovariance() const = 0;
+
+  // A copy of `values` with the listed components wrapped to (−π, π].
+  template <typename Vector, size_t N>
+  static std::vector<double> WrappedAngles(const Vector& values,
+                                           const std::array<int, N>& angle_components) {
+    std::vector<double> out = ToStdVector(values);
+    for (const int component : angle_components) out[component] = WrapAngle(out[component]);
+    return out;
+  }
+
   AgentConfig config_;
   Filter filter_;
   Planner<Model> planner_;
@@ -92,10 +125,30 @@ class RbpfAgent final : public FilterAgent<Model, RbParticleFilter<Model>> {
       const auto& particle = this->filter_.particles()[i];
       const Eigen::Matrix<double, Model::kAlphaDim, Model::kAlphaDim, Eigen::RowMajor>
           row_major = particle.covariance;
-      views.push_back(ParticleView{ToStdVector(particle.pi), this->filter_.weights()[i],
-                                   ToStdVector(particle.mean), ToStdVector(row_major)});
+      views.push_back(ParticleView{Base::WrappedAngles(particle.pi, Model::kAnglePiComponents),
+                                   this->filter_.weights()[i], ToStdVector(particle.mean),
+                                   ToStdVector(row_major)});
     }
     return views;
+  }
+
+ private:
+  std::vector<typename Base::State> ParticleStates() const override {
+    std::vector<typename Base::State> states;
+    states.reserve(this->filter_.num_particles());
+    for (const auto& particle : this->filter_.particles()) {
+      states.push_back(Model::Compose(particle.pi, particle.mean));
+    }
+    return states;
+  }
+
+  typename Base::StateCovariance WithinParticleCovariance() const override {
+    typename Base::StateCovariance within = Base::StateCovariance::Zero();
+    for (int i = 0; i < this->filter_.num_particles(); ++i) {
+      within += this->filter_.weights()[i] *
+                RbParticleFilter<Model>::AlphaBlock(this->filter_.particles()[i].covariance);
+    }
+    return within;
   }
 
   std::unique_ptr<PlanningAgent> Clone() const override {
@@ -121,10 +174,23 @@ class SirpfAgent final : public FilterAgent<Model, SirParticleFilter<Model>> {
     std::vector<ParticleView> views;
     views.reserve(this->filter_.num_particles());
     for (int i = 0; i < this->filter_.num_particles(); ++i) {
-      views.push_back(
-          ParticleView{ToStdVector(this->filter_.particles()[i]), this->filter_.weights()[i], {}, {}});
+      views.push_back(ParticleView{
+          Base::WrappedAngles(this->filter_.particles()[i], Model::kAngleStateComponents),
+          this->filter_.weights()[i],
+          {},
+          {}});
     }
     return views;
+  }
+
+ private:
+  std::vector<typename Base::State> ParticleStates() const override {
+    return std::vector<typename Base::State>(this->filter_.particles().begin(),
+                                             this->filter_.particles().end());
+  }
+
+  typename Base::StateCovariance WithinParticleCovariance() const override {
+    return Base::StateCovariance::Zero();  // a full-state particle is a point
   }
 
   std::unique_ptr<PlanningAgent> Clone() const override {

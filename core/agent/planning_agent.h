@@ -14,6 +14,7 @@
 #include "core/filters/filter_step.h"
 #include "core/filters/rb_particle_filter.h"
 #include "core/filters/sir_particle_filter.h"
+#include "core/math/circular_statistics.h"
 #include "core/models/localization_model.h"
 #include "core/planners/plan_result.h"
 #include "core/planners/planner_budget.h"
@@ -45,17 +46,24 @@ struct AgentConfig {
 
 // A point summary of the belief over the full state, in the model's state
 // order (for the canonical scenario: ξ, η, θ).
+// Angle components (the heading) have their circular mean, wrapped to
+// (−π, π], in `mean`, and their covariance entries are taken with deviations
+// wrapped around it (core/math/circular_statistics.h).
 struct BeliefSummary {
   int64_t step = 0;
   int num_particles = 0;
   double normalized_ess = 1.0;
   Eigen::VectorXd mean;
   Eigen::MatrixXd covariance;
+  // The state components that are angles, and their circular moments.
+  std::vector<int> angle_components;
+  std::vector<CircularMoments> angles;
 };
 
 // One particle as the outside world sees it. RBPF: `sampled` is s^π and
 // (`mean`, `covariance`) the Gaussian over s^α, covariance row-major. SIRPF:
-// `sampled` is the full state and the Gaussian is empty.
+// `sampled` is the full state and the Gaussian is empty. Angles (the
+// heading) are wrapped to (−π, π].
 struct ParticleView {
   std::vector<double> sampled;
   double weight = 0.0;
@@ -86,6 +94,11 @@ class PlanningAgent {
   virtual ActionInfo action(int index) const = 0;
   virtual int observation_dim() const = 0;
   virtual int state_dim() const = 0;
+  // Whether `observation` (of observation_dim() finite values) is one the
+  // model's sensors could give: INVALID_ARGUMENT naming observation[i] when
+  // not (localization: a negative range, a bearing beyond ±2π). UpdateBelief
+  // makes the same check; this lets a caller refuse before queueing.
+  virtual absl::Status CheckObservation(absl::Span<const double> observation) const = 0;
 
   // One filter step with the action taken and the observation that followed.
   // INVALID_ARGUMENT for an unknown action or a bad observation (wrong length,

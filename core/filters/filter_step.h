@@ -30,6 +30,19 @@ struct FilterStepReport {
   double log_marginal_likelihood = 0.0;
 };
 
+// Fewer than this many effective particles (normalized ESS × N) carried an
+// update: its weights collapsed onto one or two particles.
+inline constexpr double kCollapsedEffectiveParticles = 2.0;
+
+// Whether an update's weights collapsed (or it had to recover): the
+// observation was very unlikely under the belief — a sensor fault, a wrong
+// observation order or model, or an overconfident belief — and the belief
+// after it rests on at most two particles' histories.
+inline bool EssCollapsed(const FilterStepReport& report, int num_particles) {
+  return report.recovered ||
+         report.normalized_ess * num_particles < kCollapsedEffectiveParticles;
+}
+
 // Weighted mean and covariance of a belief over the full state.
 template <int D>
 struct BeliefMoments {
@@ -38,8 +51,9 @@ struct BeliefMoments {
 };
 
 // The checks every filter step makes before touching its belief: a known
-// action and a finite observation of the model's length. INVALID_ARGUMENT
-// names the offending field.
+// action and a finite observation of the model's length that the model's
+// sensors could give (Model::CheckObservation). INVALID_ARGUMENT names the
+// offending field.
 template <typename Model>
 absl::Status ValidateFilterStepInput(const Model& model, int action,
                                      const ObservationVector& observation) {
@@ -58,7 +72,7 @@ absl::Status ValidateFilterStepInput(const Model& model, int action,
           absl::StrCat("observation[", i, "]: must be finite, got ", observation(i)));
     }
   }
-  return absl::OkStatus();
+  return model.CheckObservation(observation);
 }
 
 }  // namespace rbplan

@@ -151,6 +151,20 @@ class RbParticleFilter {
     return moments;
   }
 
+  // A particle's s^α covariance placed in the full state (zero elsewhere).
+  static Eigen::Matrix<double, kStateDim, kStateDim> AlphaBlock(
+      const typename Model::AlphaCovariance& covariance) {
+    // Compose places s^α and s^π somewhere in the state; find the s^α block by
+    // composing unit vectors, which keeps this independent of the layout.
+    Eigen::Matrix<double, kStateDim, Model::kAlphaDim> embed;
+    for (int j = 0; j < Model::kAlphaDim; ++j) {
+      typename Model::AlphaState unit = Model::AlphaState::Zero();
+      unit(j) = 1.0;
+      embed.col(j) = Model::Compose(PiState::Zero(), unit);
+    }
+    return embed * covariance * embed.transpose();
+  }
+
   // The Gaussian mixture marginal of s^α: its mean and covariance.
   BeliefMoments<Model::kAlphaDim> AlphaMoments() const {
     BeliefMoments<Model::kAlphaDim> moments;
@@ -176,19 +190,6 @@ class RbParticleFilter {
     }
     weights_.assign(n, 1.0 / n);
     log_weights_.assign(n, -std::log(static_cast<double>(n)));
-  }
-
-  static Eigen::Matrix<double, kStateDim, kStateDim> AlphaBlock(
-      const typename Model::AlphaCovariance& covariance) {
-    // Compose places s^α and s^π somewhere in the state; find the s^α block by
-    // composing unit vectors, which keeps this independent of the layout.
-    Eigen::Matrix<double, kStateDim, Model::kAlphaDim> embed;
-    for (int j = 0; j < Model::kAlphaDim; ++j) {
-      typename Model::AlphaState unit = Model::AlphaState::Zero();
-      unit(j) = 1.0;
-      embed.col(j) = Model::Compose(PiState::Zero(), unit);
-    }
-    return embed * covariance * embed.transpose();
   }
 
   // Documented recovery for total degeneracy (DESIGN §3.3): the observation is

@@ -45,6 +45,10 @@ std::vector<Eigen::Vector2d> LocalizationOptions::DefaultLandmarks() {
 absl::Status LocalizationOptions::Validate() const {
   if (!(dt > 0.0) || !std::isfinite(dt)) return Invalid("dt", "must be a finite number > 0");
   if (actions.empty()) return Invalid("actions", "at least one action is required");
+  if (actions.size() > static_cast<size_t>(kMaxActions)) {
+    return Invalid("actions", absl::StrCat("at most ", kMaxActions, " actions are supported, got ",
+                                           actions.size()));
+  }
   for (size_t i = 0; i < actions.size(); ++i) {
     if (!std::isfinite(actions[i].speed) || !std::isfinite(actions[i].turn_rate)) {
       return Invalid(absl::StrCat("actions[", i, "]"), "speed and turn rate must be finite");
@@ -70,8 +74,11 @@ absl::Status LocalizationOptions::Validate() const {
   if (!(control_noise_variance >= 0.0) || !std::isfinite(control_noise_variance)) {
     return Invalid("control_noise_variance", "must be a finite number >= 0");
   }
-  if (!(process_noise_floor > 0.0) || !std::isfinite(process_noise_floor)) {
-    return Invalid("process_noise_floor", "must be a finite number > 0");
+  // 0 is allowed: the predict P' = P + Q then adds a rank-one Q (none when
+  // v = 0), and P stays positive definite because the initial covariance is
+  // (checked below) and every update keeps it so (R > 0).
+  if (!(process_noise_floor >= 0.0) || !std::isfinite(process_noise_floor)) {
+    return Invalid("process_noise_floor", "must be a finite number >= 0");
   }
   if (!IsFinite(goal.center) || !(goal.radius >= 0.0) || !std::isfinite(goal.radius)) {
     return Invalid("goal", "center must be finite and radius a finite number >= 0");
@@ -204,6 +211,31 @@ ObservationVector LocalizationModel::Measure(const PiState& pi, const AlphaState
   return observation;
 }
 
+absl::Status LocalizationModel::CheckObservation(const ObservationVector& observation) const {
+  // The range noise is Gaussian, so near a landmark the model itself reads
+  // slightly negative ranges (the simulator's world does); five noise
+  // standard deviations below zero has probability < 3e-7 even at the
+  // landmark, and is where a reading stops being one of this sensor's.
+  const double lowest_range = -kImplausibleNoiseSigmas * std::sqrt(options_.range_noise_variance);
+  for (int i = 0; i < observation.size(); ++i) {
+    const int landmark = i / 2;
+    if (IsAngleComponent(i)) {
+      if (std::abs(observation(i)) > 2.0 * kPi) {
+        return absl::InvalidArgumentError(absl::StrCat(
+            "observation[", i, "]: the bearing to landmark ", landmark,
+            " must be in radians within [-2π, 2π] (it is wrapped to (-π, π]), got ",
+            observation(i)));
+      }
+    } else if (observation(i) < lowest_range) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "observation[", i, "]: the range to landmark ", landmark, " must be >= ", lowest_range,
+          " (", kImplausibleNoiseSigmas, " range-noise standard deviations below 0), got ",
+          observation(i)));
+    }
+  }
+  return absl::OkStatus();
+}
+
 ObservationVector LocalizationModel::ObservationResidual(const ObservationVector& a,
                                                          const ObservationVector& b) const {
   ObservationVector residual = a - b;
@@ -217,7 +249,10 @@ StepOutcome LocalizationModel::EvaluateStep(const PiState& pi_next, const AlphaS
   StepOutcome outcome;
   outcome.running_reward = -(options_.state_cost(0) * alpha_next(0) * alpha_next(0) +
                              options_.state_cost(1) * alpha_next(1) * alpha_next(1) +
-                             options_.state_cost(2) * pi_next(0) * pi_next(0) +
+                             // The heading's cost is of the wrapped angle:
+                             // a full turn costs nothing.
+                             options_.state_cost(2) * WrapAngle(pi_next(0)) *
+                                 WrapAngle(pi_next(0)) +
                              options_.action_cost(0) * a.speed * a.speed +
                              options_.action_cost(1) * a.turn_rate * a.turn_rate);
   // The obstacles are tested first: where an obstacle and the goal overlap,

@@ -1,6 +1,7 @@
 #ifndef RBPLAN_CORE_MODELS_LOCALIZATION_MODEL_H_
 #define RBPLAN_CORE_MODELS_LOCALIZATION_MODEL_H_
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -68,6 +69,9 @@ struct LocalizationOptions {
   static std::vector<Disc> DefaultObstacles();
 
   static constexpr int kMaxObstacles = 64;
+  // A bound on the action set, so that one session cannot make the search's
+  // per-node action statistics arbitrarily large.
+  static constexpr int kMaxActions = 256;
 
   // True if `point` lies in any obstacle disc.
   bool InObstacle(const Eigen::Vector2d& point) const;
@@ -86,6 +90,13 @@ class LocalizationModel {
   static constexpr int kPiDim = 1;
   static constexpr int kAlphaDim = 2;
   static constexpr int kStateDim = 3;
+  // The state's angles: the heading θ, component 2 of the state and 0 of
+  // s^π. The filters carry it unwrapped (θ' = θ + ω dt, continuous, so that
+  // their linear moments stay right); only the bearing residuals are wrapped.
+  // What the belief reports outside is wrapped, with circular moments
+  // (PlanningAgent::Summary, Particles).
+  static constexpr std::array<int, 1> kAngleStateComponents = {2};
+  static constexpr std::array<int, 1> kAnglePiComponents = {0};
   using PiState = Eigen::Matrix<double, 1, 1>;
   using AlphaState = Eigen::Vector2d;
   using AlphaCovariance = Eigen::Matrix2d;
@@ -101,6 +112,15 @@ class LocalizationModel {
   const LocalizationAction& action(int index) const { return options_.actions[index]; }
   // Indices of the observation vector that are angles (wrapped residuals).
   bool IsAngleComponent(int index) const { return index % 2 == 1; }
+  // Whether a finite observation of the right length can come from the
+  // sensors (docs/API.md): ranges >= −5σ_ρ (the Gaussian range noise reads
+  // slightly below 0 near a landmark; further below, no reading of this
+  // sensor model); bearings in radians within [−2π, 2π] — both the (−π, π]
+  // and the [0, 2π) conventions, which the filter wraps — beyond which a
+  // value cannot be a bearing in radians (degrees, or a wrong order).
+  // INVALID_ARGUMENT naming observation[i] otherwise.
+  absl::Status CheckObservation(const ObservationVector& observation) const;
+  static constexpr double kImplausibleNoiseSigmas = 5.0;
 
   PiState SamplePiTransition(const PiState& pi, int action, Rng& rng) const;
   LinearGaussianTransition<kAlphaDim> TractableTransition(const PiState& pi,

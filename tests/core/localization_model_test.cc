@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include <Eigen/LU>
 #include <gtest/gtest.h>
 
 #include "core/math/angles.h"
@@ -260,6 +261,77 @@ TEST(LocalizationModelTest, ValidateNamesTheField) {
   options.dt = NAN;
   EXPECT_FALSE(options.Validate().ok());
   EXPECT_TRUE(LocalizationOptions().Validate().ok());
+}
+
+TEST(LocalizationModelTest, ObservationsTheSensorsCannotGiveAreRefusedByIndex) {
+  const LocalizationModel model = CanonicalModel();
+  Rng rng(3);
+  const ObservationVector good = model.SampleObservation(model.SampleInitialState(rng), rng);
+  EXPECT_TRUE(model.CheckObservation(good).ok());
+
+  // σ_ρ = 0.5 m: ranges down to −2.5 m are readings of the Gaussian sensor
+  // near a landmark; below, not.
+  ObservationVector bad = good;
+  bad(4) = -2.51;
+  absl::Status status = model.CheckObservation(bad);
+  EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(status.message().rfind("observation[4]: the range to landmark 2 must be >= -2.5", 0),
+            0u)
+      << status.message();
+
+  bad = good;
+  bad(3) = 2.0 * kPi + 1e-6;
+  status = model.CheckObservation(bad);
+  EXPECT_EQ(status.message().rfind("observation[3]: the bearing to landmark 1", 0), 0u)
+      << status.message();
+
+  // Both bearing conventions, and a slightly negative range, are possible
+  // readings.
+  ObservationVector edge = good;
+  edge(0) = -2.49;
+  edge(1) = 2.0 * kPi - 0.01;
+  edge(3) = -2.0 * kPi;
+  EXPECT_TRUE(model.CheckObservation(edge).ok());
+}
+
+// The heading's state cost is of the wrapped angle: turning a full circle
+// costs nothing (before, −ψ θ² grew with the unwrapped θ).
+TEST(LocalizationModelTest, HeadingCostIsOfTheWrappedHeading) {
+  LocalizationOptions options;
+  options.state_cost(2) = 0.5;
+  const LocalizationModel model = *LocalizationModel::Create(options);
+  const Eigen::Vector2d position(-10, -10);
+  const double theta = 0.3;
+  const double reward = model.EvaluateStep(LocalizationModel::PiState(theta), position, 0)
+                            .running_reward;
+  for (const double turns : {1.0, -1.0, 3.0}) {
+    EXPECT_NEAR(model
+                    .EvaluateStep(LocalizationModel::PiState(theta + 2 * kPi * turns), position, 0)
+                    .running_reward,
+                reward, 1e-9)
+        << turns;
+  }
+  // And it is −ψ θ² for a θ inside (−π, π]: the cost did not vanish.
+  const double without = model.EvaluateStep(LocalizationModel::PiState(0.0), position, 0)
+                             .running_reward;
+  EXPECT_NEAR(without - reward, 0.5 * theta * theta, 1e-12);
+}
+
+TEST(LocalizationModelTest, AZeroNoiseFloorIsAllowedAndANegativeOneIsNot) {
+  LocalizationOptions options;
+  options.process_noise_floor = 0.0;
+  EXPECT_TRUE(options.Validate().ok());
+  const LocalizationModel model = *LocalizationModel::Create(options);
+  // v = 0: no position noise at all; v > 0: the rank-one control noise alone.
+  const LocalizationModel::PiState heading(0.4);
+  EXPECT_EQ(model.TractableTransition(heading, heading, 2).Q.norm(), 0.0);
+  const Eigen::Matrix2d q = model.TractableTransition(heading, heading, 0).Q;
+  EXPECT_GT(q.trace(), 0.0);
+  EXPECT_NEAR(q.determinant(), 0.0, 1e-15);
+  options.process_noise_floor = -1e-12;
+  EXPECT_NE(options.Validate().message().find("process_noise_floor: must be a finite number >= 0"),
+            std::string::npos)
+      << options.Validate().message();
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/math/angles.h"
 #include "core/math/rng.h"
 #include "tests/core/trajectory_fixture.h"
 
@@ -127,8 +128,15 @@ TEST(PlanningAgentTest, ViewsDescribeTheBelief) {
     ASSERT_EQ(particles.size(), kind == FilterKind::kRbpf ? 50u : 300u);
     double total = 0.0;
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    double heading_cos = 0.0;
+    double heading_sin = 0.0;
     for (const ParticleView& p : particles) {
       total += p.weight;
+      const double heading = p.sampled.back();  // θ: last of s^π and of the state
+      EXPECT_GT(heading, -M_PI);
+      EXPECT_LE(heading, M_PI);
+      heading_cos += p.weight * std::cos(heading);
+      heading_sin += p.weight * std::sin(heading);
       if (kind == FilterKind::kRbpf) {
         ASSERT_EQ(p.sampled.size(), 1u);
         ASSERT_EQ(p.mean.size(), 2u);
@@ -145,11 +153,61 @@ TEST(PlanningAgentTest, ViewsDescribeTheBelief) {
     const BeliefSummary summary = agent->Summary();
     EXPECT_EQ(summary.num_particles, static_cast<int>(particles.size()));
     ASSERT_EQ(summary.mean.size(), 3);
-    for (int i = 0; i < 3; ++i) EXPECT_NEAR(summary.mean(i), mean(i), 1e-12);
+    for (int i = 0; i < 2; ++i) EXPECT_NEAR(summary.mean(i), mean(i), 1e-12);
+    // The heading's is the circular mean.
+    EXPECT_NEAR(summary.mean(2), std::atan2(heading_sin, heading_cos), 1e-12);
+    ASSERT_EQ(summary.angles.size(), 1u);
+    EXPECT_EQ(summary.angle_components, std::vector<int>{2});
+    EXPECT_NEAR(summary.angles[0].mean_resultant_length, std::hypot(heading_cos, heading_sin),
+                1e-12);
     EXPECT_EQ(agent->num_actions(), 6);
     EXPECT_EQ(agent->action(0).name, "forward");
     EXPECT_EQ(agent->action(2).parameters[1], M_PI / 4);
     EXPECT_EQ(agent->observation_dim(), 8);
+  }
+}
+
+// Three left turns from a heading of π − 0.05 take the belief across ±π.
+// The filters carry θ unwrapped (about 5.4 here); the summary and the
+// particles report it wrapped, with the circular mean, and the heading
+// variance stays that of a concentrated belief (a linear mean over wrapped
+// particles would put it near 0 with a variance of several rad²).
+TEST(PlanningAgentTest, HeadingAcrossPiIsReportedWrappedWithCircularMoments) {
+  for (FilterKind kind : {FilterKind::kRbpf, FilterKind::kSirpf}) {
+    SCOPED_TRACE(FilterKindName(kind));
+    AgentConfig config;
+    config.filter = kind;
+    config.planner.algorithm = PlannerAlgorithm::kPomcpow;
+    config.rbpf.num_particles = 400;
+    config.sirpf.num_particles = 2000;
+    config.scenario.initial_heading_mean = M_PI - 0.05;
+    config.scenario.initial_heading_stddev = 0.05;
+    config.scenario.control_noise_variance = 0.001;
+    auto agent = MakeAgent(config);
+    ASSERT_NE(agent, nullptr);
+    absl::StatusOr<LocalizationModel> model = LocalizationModel::Create(config.scenario);
+    ASSERT_TRUE(model.ok());
+    Rng rng(21);
+    LocalizationModel::State truth = model->SampleInitialState(rng);
+    constexpr int kLeft = 2;
+    for (int step = 0; step < 3; ++step) {
+      truth = model->SampleTransition(truth, kLeft, rng);
+      ASSERT_TRUE(agent->UpdateBelief(kLeft, ToStd(model->SampleObservation(truth, rng))).ok());
+    }
+    ASSERT_GT(truth(2), M_PI);  // the true heading went past π (unwrapped)
+
+    const BeliefSummary summary = agent->Summary();
+    EXPECT_GT(summary.mean(2), -M_PI);
+    EXPECT_LE(summary.mean(2), M_PI);
+    EXPECT_NEAR(summary.mean(2), WrapAngle(truth(2)), 0.15);
+    EXPECT_LT(summary.covariance(2, 2), 0.05);
+    ASSERT_EQ(summary.angles.size(), 1u);
+    EXPECT_NEAR(summary.angles[0].stddev, std::sqrt(summary.covariance(2, 2)),
+                0.1 * std::sqrt(summary.covariance(2, 2)));
+    for (const ParticleView& particle : agent->Particles()) {
+      EXPECT_GT(particle.sampled.back(), -M_PI);
+      EXPECT_LE(particle.sampled.back(), M_PI);
+    }
   }
 }
 

@@ -77,6 +77,52 @@ TEST(RbParticleFilterTest, KnownHeadingEqualsSingleUkf) {
   }
 }
 
+// A zero process-noise floor (allowed, docs/API.md): with no control noise
+// either, Q = 0 for every action, turning in place included, and the RBPF of
+// a known heading must still be the exact single UKF — its covariance
+// positive definite at every step, though the predict adds nothing.
+TEST(RbParticleFilterTest, ZeroNoiseFloorStaysTheExactSingleUkf) {
+  LocalizationOptions options;
+  options.initial_heading_stddev = 0.0;
+  options.process_noise_floor = 0.0;
+  options.control_noise_variance = 0.0;
+  const auto model = MakeModel(options);
+  const std::vector<int> actions = {2, 2, 0, 3, 0, 0, 2, 0, 2, 2, 0, 0};  // v = 0 on the turns
+  const auto trajectory = SimulateTrajectory(*model, actions, 23);
+  auto rbpf = MakeRbpf(model, 20, 5);
+
+  const UnscentedKalmanFilter<2> ukf;
+  Model::PiState heading(options.initial_heading_mean);
+  Eigen::Vector2d mean = options.initial_position_mean;
+  Eigen::Matrix2d covariance = options.initial_position_covariance;
+  for (size_t k = 0; k < actions.size(); ++k) {
+    const Model::PiState next(heading(0) + options.dt * model->action(actions[k]).turn_rate *
+                                               options.control_noise_mean(1));
+    const auto transition = model->TractableTransition(heading, next, actions[k]);
+    EXPECT_EQ(transition.Q.norm(), 0.0);
+    KalmanPredict(transition, mean, covariance);
+    heading = next;
+    const auto reference = ukf.Update(
+        mean, covariance, trajectory.observations[k], model->observation_noise_covariance(),
+        [&](const Eigen::Vector2d& alpha) { return model->Measure(heading, alpha); },
+        [&](const ObservationVector& a, const ObservationVector& b) {
+          return model->ObservationResidual(a, b);
+        });
+    mean = reference.mean;
+    covariance = reference.covariance;
+
+    const auto report = rbpf.Update(actions[k], trajectory.observations[k]);
+    ASSERT_TRUE(report.ok()) << report.status();
+    EXPECT_EQ(report->covariance_repairs, 0);
+    EXPECT_NEAR(report->log_marginal_likelihood, reference.log_likelihood, 1e-9);
+    for (const auto& particle : rbpf.particles()) {
+      EXPECT_NEAR(particle.pi(0), heading(0), 1e-12);
+      for (int i = 0; i < 2; ++i) EXPECT_NEAR(particle.mean(i), mean(i), 1e-9);
+      EXPECT_EQ(Eigen::LLT<Eigen::Matrix2d>(particle.covariance).info(), Eigen::Success);
+    }
+  }
+}
+
 struct PosteriorEstimate {
   Eigen::Vector3d mean;
   Eigen::Matrix3d covariance;

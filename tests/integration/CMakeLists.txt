@@ -33,6 +33,7 @@ target_link_libraries(rbplan_integration_support PUBLIC rbplan_test_server_proce
 rbplan_set_warnings(rbplan_integration_support)
 
 set(RBPLAN_INTEGRATION_TESTS
+    belief_contract_test
     budget_rule_test
     deadline_overload_test
     operations_test

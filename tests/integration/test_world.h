@@ -13,8 +13,8 @@ namespace rbplan::testing {
 // for feeding a session real data (the simulator's job, in miniature).
 class TestWorld {
  public:
-  explicit TestWorld(uint64_t seed)
-      : model_(*LocalizationModel::Create(LocalizationOptions())),
+  explicit TestWorld(uint64_t seed, const LocalizationOptions& options = LocalizationOptions())
+      : model_(*LocalizationModel::Create(options)),
         rng_(seed),
         state_(model_.SampleInitialState(rng_)) {}
 
@@ -26,6 +26,8 @@ class TestWorld {
   }
 
   int observation_dim() const { return model_.observation_dim(); }
+  // The true state (ξ, η, θ), θ unwrapped as the model carries it.
+  const LocalizationModel::State& state() const { return state_; }
 
  private:
   LocalizationModel model_;

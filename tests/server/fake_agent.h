@@ -104,6 +104,10 @@ class FakeAgent final : public PlanningAgent {
     summary.covariance = Eigen::MatrixXd::Identity(1, 1);
     return summary;
   }
+  // The fake's one-number "sensor" can read anything finite.
+  absl::Status CheckObservation(absl::Span<const double> /*observation*/) const override {
+    return absl::OkStatus();
+  }
   std::vector<ParticleView> Particles() const override {
     return {ParticleView{{value_}, 1.0, {}, {}}};
   }

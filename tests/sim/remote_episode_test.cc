@@ -169,7 +169,7 @@ TEST_P(RemoteEpisodeTest, OverTheWireEqualsInProcess) {
       EXPECT_EQ(w.reward, l.reward);
       EXPECT_EQ(w.true_state[0], l.state(0));
       EXPECT_EQ(w.true_state[1], l.state(1));
-      EXPECT_EQ(w.true_state[2], l.state(2));
+      EXPECT_EQ(w.true_state[2], WrapAngle(l.state(2)));  // reported wrapped
       // Doubles travel bit for bit in protobuf: the belief must match exactly.
       EXPECT_EQ(w.belief_mean[0], l.mean(0));
       EXPECT_EQ(w.belief_mean[1], l.mean(1));
