@@ -20,5 +20,6 @@ rbplan_set_warnings(rbplan_core)
 add_library(rbplan_command_line STATIC ${CMAKE_CURRENT_SOURCE_DIR}/util/command_line.cc
             ${CMAKE_CURRENT_SOURCE_DIR}/util/heap_retention.cc)
 target_include_directories(rbplan_command_line PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(rbplan_command_line PUBLIC absl::flags_usage absl::strings)
 target_compile_features(rbplan_command_line PUBLIC cxx_std_17)
 rbplan_set_warnings(rbplan_command_line)

@@ -82,6 +82,7 @@ int main(int argc, char** argv) {
   absl::SetProgramUsageMessage(
       "rbplan-server: the rbplan planning service (gRPC). See docs/OPERATIONS.md.");
   rbplan::RetainFreedHeapMemory();
+  rbplan::ListOwnFlagsInHelp();
   rbplan::UnderscoreFlagArgv args(argc, argv);
   absl::ParseCommandLine(args.argc(), args.argv());
 

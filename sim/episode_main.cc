@@ -117,6 +117,7 @@ int Run() {
 int main(int argc, char** argv) {
   absl::SetProgramUsageMessage("Runs one in-process episode of the canonical scenario.");
   rbplan::RetainFreedHeapMemory();
+  rbplan::ListOwnFlagsInHelp();
   rbplan::UnderscoreFlagArgv args(argc, argv);
   absl::ParseCommandLine(args.argc(), args.argv());
   return rbplan::sim::Run();

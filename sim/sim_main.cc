@@ -213,6 +213,7 @@ int Run() {
 int main(int argc, char** argv) {
   absl::SetProgramUsageMessage(
       "Plays episodes of the true world against rbplan-server. See docs/SIMULATOR.md.");
+  rbplan::ListOwnFlagsInHelp();
   rbplan::UnderscoreFlagArgv args(argc, argv);
   absl::ParseCommandLine(args.argc(), args.argv());
   return rbplan::sim::Run();

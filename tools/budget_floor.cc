@@ -83,6 +83,7 @@ double Percentile(const std::vector<double>& sorted, double p) {
 
 int main(int argc, char** argv) {
   absl::SetProgramUsageMessage("rbplan_budget_floor: a perfect planner's overrun on this machine.");
+  rbplan::ListOwnFlagsInHelp();
   rbplan::UnderscoreFlagArgv args(argc, argv);
   absl::ParseCommandLine(args.argc(), args.argv());
   const int64_t budget_nanos = absl::ToInt64Nanoseconds(absl::GetFlag(FLAGS_budget));

@@ -164,6 +164,7 @@ int main(int argc, char** argv) {
       "closed-loop comparisons of planner configurations on the map family; see "
       "docs/PLANNER_TUNING.md");
   rbplan::RetainFreedHeapMemory();
+  rbplan::ListOwnFlagsInHelp();
   rbplan::UnderscoreFlagArgv args(argc, argv);
   absl::ParseCommandLine(args.argc(), args.argv());
   return rbplan::sim::experiments::Main();

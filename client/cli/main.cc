@@ -101,6 +101,7 @@ int main(int argc, char** argv) {
       "  belief NAME                the particles\n"
       "  health [SERVICE]           grpc.health.v1 status\n"
       "NAME is sessions/ID or ID. See docs/CLIENTS.md."));
+  rbplan::ListOwnFlagsInHelp();
   rbplan::UnderscoreFlagArgv args(argc, argv);
   std::vector<char*> positional = absl::ParseCommandLine(args.argc(), args.argv());
   if (positional.size() < 2) {

@@ -163,6 +163,7 @@ bool WriteReport(const std::string& report, const std::string& path) {
 int main(int argc, char** argv) {
   absl::SetProgramUsageMessage(
       "rbplan-load [flags]: load-tests rbplan-server (see docs/LOAD_TESTING.md).");
+  rbplan::ListOwnFlagsInHelp();
   rbplan::UnderscoreFlagArgv args(argc, argv);
   const std::vector<char*> positional = absl::ParseCommandLine(args.argc(), args.argv());
   if (positional.size() > 1) {

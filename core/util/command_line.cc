@@ -2,8 +2,33 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <string>
+
+#include "absl/flags/usage_config.h"
+#include "absl/strings/match.h"
 
 namespace rbplan {
+
+void ListOwnFlagsInHelp() {
+  absl::FlagsUsageConfig config;
+  const auto own = [](absl::string_view filename) { return !absl::StrContains(filename, "absl/"); };
+  config.contains_helpshort_flags = own;
+  config.contains_help_flags = own;
+  // "Flags from server/main.cc", not the build machine's absolute path; absl's
+  // own files keep their "absl/" (the filters see the normalized name).
+  config.normalize_filename = [](absl::string_view filename) {
+    if (const size_t absl_dir = filename.find("absl/"); absl_dir != absl::string_view::npos) {
+      return std::string(filename.substr(absl_dir));
+    }
+    const size_t last = filename.rfind('/');
+    const size_t before = last == absl::string_view::npos || last == 0
+                              ? absl::string_view::npos
+                              : filename.rfind('/', last - 1);
+    return std::string(before == absl::string_view::npos ? filename
+                                                         : filename.substr(before + 1));
+  };
+  absl::SetFlagsUsageConfig(config);
+}
 
 std::vector<std::string> WithUnderscoreFlagNames(int argc, const char* const* argv) {
   std::vector<std::string> args(argv, argv + argc);

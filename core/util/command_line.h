@@ -17,6 +17,13 @@ namespace rbplan {
 // are kept as they are.
 std::vector<std::string> WithUnderscoreFlagNames(int argc, const char* const* argv);
 
+// Makes --help and --helpshort list the program's own flags, i.e. every flag
+// not defined inside absl (--helpfull adds absl's). absl's default keeps only
+// flags defined in a file named after the program ("rbplan-server.cc"),
+// which none of ours is, and so printed "No flags matched". Call before
+// absl::ParseCommandLine.
+void ListOwnFlagsInHelp();
+
 // WithUnderscoreFlagNames as an (argc, argv) pair that absl::ParseCommandLine
 // takes:
 //   rbplan::UnderscoreFlagArgv args(argc, argv);

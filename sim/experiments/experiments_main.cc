@@ -129,6 +129,7 @@ int main(int argc, char** argv) {
   absl::SetProgramUsageMessage(
       "Reproduces the experiments of the paper's Section IV; writes one CSV per experiment.");
   rbplan::RetainFreedHeapMemory();
+  rbplan::ListOwnFlagsInHelp();
   rbplan::UnderscoreFlagArgv args(argc, argv);
   absl::ParseCommandLine(args.argc(), args.argv());
   return rbplan::sim::experiments::Main();
