@@ -4,6 +4,7 @@ find_package(prometheus-cpp CONFIG REQUIRED)
 
 add_library(rbplan_server_lib STATIC
   admission_controller.cc
+  byte_buffer_conversion.cc
   config_conversion.cc
   config_to_proto.cc
   in_memory_session_store.cc
@@ -20,6 +21,8 @@ add_library(rbplan_server_lib STATIC
   session_manager.cc
   session_name.cc
   session_scheduler.cc
+  utf8_validation.cc
+  wire_decoding.cc
   worker_pool.cc)
 target_include_directories(rbplan_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rbplan_server_lib

@@ -13,6 +13,7 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "absl/time/time.h"
+#include "server/byte_buffer_conversion.h"
 #include "server/server_metrics.h"
 #include "server/session_manager.h"
 #include "server/status_conversion.h"
@@ -29,13 +30,17 @@ inline absl::Time CallDeadline(const grpc::CallbackServerContext& context) {
 
 // A unary call whose answer comes from a worker: the handler hands the work
 // over and returns at once; the work Finish()es the call from the pool. Owns
-// the cancellation flag the work polls, and counts the call's outcome.
+// the typed request, which the work reads until the call is finished, and
+// the cancellation flag the work polls; counts the call's outcome.
+template <typename Request>
 class WorkerUnaryReactor final : public grpc::ServerUnaryReactor {
  public:
   WorkerUnaryReactor(std::string method, ServerMetrics* metrics)
       : method_(std::move(method)),
         metrics_(metrics),
         cancelled_(std::make_shared<std::atomic<bool>>(false)) {}
+
+  Request& request() { return request_; }
 
   CallContext Context(const grpc::CallbackServerContext& context) const {
     return CallContext{CallDeadline(context), cancelled_};
@@ -54,26 +59,48 @@ class WorkerUnaryReactor final : public grpc::ServerUnaryReactor {
   const std::string method_;
   ServerMetrics* const metrics_;
   const std::shared_ptr<std::atomic<bool>> cancelled_;
+  Request request_;
 };
 
-// Starts `start(call, reply)` for a unary RPC whose work runs on the pool;
-// `reply` fills `response` and finishes the call.
-template <typename Response, typename Start>
-grpc::ServerUnaryReactor* AnswerFromWorker(grpc::CallbackServerContext* context, Response* response,
-                                           absl::string_view method, ServerMetrics* metrics,
-                                           Start start) {
-  auto* reactor = new WorkerUnaryReactor(std::string(method), metrics);
-  start(reactor->Context(*context), [reactor, response](absl::StatusOr<Response> result) {
-    if (result.ok()) *response = *std::move(result);
-    reactor->FinishWith(result.status());
-  });
+// The status to finish a call with: `result`'s, once its answer is
+// serialized into `raw_response`.
+template <typename Response>
+absl::Status SerializedAnswer(const absl::StatusOr<Response>& result,
+                              grpc::ByteBuffer* raw_response) {
+  if (!result.ok()) return result.status();
+  return ToByteBuffer(*result, raw_response);
+}
+
+// Starts `start(request, call, reply)` for a unary RPC whose work runs on the
+// pool, once `raw_request` has parsed as a Request (else the call ends with
+// INVALID_ARGUMENT); `reply` fills `raw_response` and finishes the call.
+template <typename Request, typename Response, typename Start>
+grpc::ServerUnaryReactor* AnswerFromWorker(grpc::CallbackServerContext* context,
+                                           const grpc::ByteBuffer* raw_request,
+                                           grpc::ByteBuffer* raw_response, absl::string_view method,
+                                           ServerMetrics* metrics, Start start) {
+  auto* reactor = new WorkerUnaryReactor<Request>(std::string(method), metrics);
+  if (absl::Status parsed = ParseByteBuffer(*raw_request, &reactor->request(), ""); !parsed.ok()) {
+    reactor->FinishWith(parsed);
+    return reactor;
+  }
+  start(reactor->request(), reactor->Context(*context),
+        [reactor, raw_response](absl::StatusOr<Response> result) {
+          reactor->FinishWith(SerializedAnswer(result, raw_response));
+        });
   return reactor;
 }
 
-// Answers a unary RPC that is quick enough for gRPC's thread (a map lookup).
-inline grpc::ServerUnaryReactor* AnswerNow(grpc::CallbackServerContext* context,
-                                           absl::string_view method, ServerMetrics* metrics,
-                                           const absl::Status& status) {
+// Answers a unary RPC that is quick enough for gRPC's thread (a map lookup):
+// `answer(request)` returns an absl::StatusOr of the response.
+template <typename Request, typename Answer>
+grpc::ServerUnaryReactor* AnswerNow(grpc::CallbackServerContext* context,
+                                    const grpc::ByteBuffer* raw_request,
+                                    grpc::ByteBuffer* raw_response, absl::string_view method,
+                                    ServerMetrics* metrics, Answer answer) {
+  Request request;
+  absl::Status status = ParseByteBuffer(*raw_request, &request, "");
+  if (status.ok()) status = SerializedAnswer(answer(request), raw_response);
   if (metrics != nullptr) metrics->CountRpc(method, status.code());
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
   reactor->Finish(ToGrpcStatus(status));

@@ -1,5 +1,7 @@
 #include "server/planning_service.h"
 
+#include <google/protobuf/empty.pb.h>
+
 #include <utility>
 
 #include "server/call_reactors.h"
@@ -7,66 +9,74 @@
 
 namespace rbplan::server {
 
-grpc::ServerUnaryReactor* PlanningServiceImpl::CreateSession(
-    grpc::CallbackServerContext* context, const v1::CreateSessionRequest* request,
-    v1::Session* response) {
-  return AnswerFromWorker(context, response, "CreateSession", metrics_,
-                          [this, request](const CallContext& call, Reply<v1::Session> reply) {
-                            sessions_->CreateSession(*request, call, std::move(reply));
-                          });
+grpc::ServerUnaryReactor* PlanningServiceImpl::CreateSession(grpc::CallbackServerContext* context,
+                                                             const grpc::ByteBuffer* raw_request,
+                                                             grpc::ByteBuffer* raw_response) {
+  return AnswerFromWorker<v1::CreateSessionRequest, v1::Session>(
+      context, raw_request, raw_response, "CreateSession", metrics_,
+      [this](const v1::CreateSessionRequest& request, const CallContext& call,
+             Reply<v1::Session> reply) {
+        sessions_->CreateSession(request, call, std::move(reply));
+      });
 }
 
 grpc::ServerUnaryReactor* PlanningServiceImpl::GetSession(grpc::CallbackServerContext* context,
-                                                          const v1::GetSessionRequest* request,
-                                                          v1::Session* response) {
-  absl::StatusOr<v1::Session> session = sessions_->GetSession(*request);
-  if (session.ok()) *response = *std::move(session);
-  return AnswerNow(context, "GetSession", metrics_, session.status());
+                                                          const grpc::ByteBuffer* raw_request,
+                                                          grpc::ByteBuffer* raw_response) {
+  return AnswerNow<v1::GetSessionRequest>(
+      context, raw_request, raw_response, "GetSession", metrics_,
+      [this](const v1::GetSessionRequest& request) { return sessions_->GetSession(request); });
 }
 
 grpc::ServerUnaryReactor* PlanningServiceImpl::ListSessions(grpc::CallbackServerContext* context,
-                                                            const v1::ListSessionsRequest* request,
-                                                            v1::ListSessionsResponse* response) {
-  absl::StatusOr<v1::ListSessionsResponse> page = sessions_->ListSessions(*request);
-  if (page.ok()) *response = *std::move(page);
-  return AnswerNow(context, "ListSessions", metrics_, page.status());
+                                                            const grpc::ByteBuffer* raw_request,
+                                                            grpc::ByteBuffer* raw_response) {
+  return AnswerNow<v1::ListSessionsRequest>(
+      context, raw_request, raw_response, "ListSessions", metrics_,
+      [this](const v1::ListSessionsRequest& request) { return sessions_->ListSessions(request); });
 }
 
-grpc::ServerUnaryReactor* PlanningServiceImpl::DeleteSession(
-    grpc::CallbackServerContext* context, const v1::DeleteSessionRequest* request,
-    google::protobuf::Empty* /*response*/) {
-  return AnswerNow(context, "DeleteSession", metrics_, sessions_->DeleteSession(*request));
+grpc::ServerUnaryReactor* PlanningServiceImpl::DeleteSession(grpc::CallbackServerContext* context,
+                                                             const grpc::ByteBuffer* raw_request,
+                                                             grpc::ByteBuffer* raw_response) {
+  return AnswerNow<v1::DeleteSessionRequest>(
+      context, raw_request, raw_response, "DeleteSession", metrics_,
+      [this](const v1::DeleteSessionRequest& request) -> absl::StatusOr<google::protobuf::Empty> {
+        if (absl::Status status = sessions_->DeleteSession(request); !status.ok()) return status;
+        return google::protobuf::Empty();
+      });
 }
 
 grpc::ServerUnaryReactor* PlanningServiceImpl::UpdateBelief(grpc::CallbackServerContext* context,
-                                                            const v1::UpdateBeliefRequest* request,
-                                                            v1::UpdateBeliefResponse* response) {
-  return AnswerFromWorker(
-      context, response, "UpdateBelief", metrics_,
-      [this, request](const CallContext& call, Reply<v1::UpdateBeliefResponse> reply) {
-        sessions_->UpdateBelief(*request, call, std::move(reply));
+                                                            const grpc::ByteBuffer* raw_request,
+                                                            grpc::ByteBuffer* raw_response) {
+  return AnswerFromWorker<v1::UpdateBeliefRequest, v1::UpdateBeliefResponse>(
+      context, raw_request, raw_response, "UpdateBelief", metrics_,
+      [this](const v1::UpdateBeliefRequest& request, const CallContext& call,
+             Reply<v1::UpdateBeliefResponse> reply) {
+        sessions_->UpdateBelief(request, call, std::move(reply));
       });
 }
 
 grpc::ServerUnaryReactor* PlanningServiceImpl::Plan(grpc::CallbackServerContext* context,
-                                                    const v1::PlanRequest* request,
-                                                    v1::PlanResponse* response) {
-  return AnswerFromWorker(context, response, "Plan", metrics_,
-                          [this, request](const CallContext& call, Reply<v1::PlanResponse> reply) {
-                            sessions_->Plan(*request, call, std::move(reply));
-                          });
+                                                    const grpc::ByteBuffer* raw_request,
+                                                    grpc::ByteBuffer* raw_response) {
+  return AnswerFromWorker<v1::PlanRequest, v1::PlanResponse>(
+      context, raw_request, raw_response, "Plan", metrics_,
+      [this](const v1::PlanRequest& request, const CallContext& call,
+             Reply<v1::PlanResponse> reply) { sessions_->Plan(request, call, std::move(reply)); });
 }
 
 grpc::ServerUnaryReactor* PlanningServiceImpl::GetBelief(grpc::CallbackServerContext* context,
-                                                         const v1::GetBeliefRequest* request,
-                                                         v1::Belief* response) {
-  return AnswerFromWorker(context, response, "GetBelief", metrics_,
-                          [this, request](const CallContext& call, Reply<v1::Belief> reply) {
-                            sessions_->GetBelief(*request, call, std::move(reply));
-                          });
+                                                         const grpc::ByteBuffer* raw_request,
+                                                         grpc::ByteBuffer* raw_response) {
+  return AnswerFromWorker<v1::GetBeliefRequest, v1::Belief>(
+      context, raw_request, raw_response, "GetBelief", metrics_,
+      [this](const v1::GetBeliefRequest& request, const CallContext& call,
+             Reply<v1::Belief> reply) { sessions_->GetBelief(request, call, std::move(reply)); });
 }
 
-grpc::ServerBidiReactor<v1::RunRequest, v1::RunResponse>* PlanningServiceImpl::Run(
+grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>* PlanningServiceImpl::Run(
     grpc::CallbackServerContext* context) {
   return new RunStreamReactor(*context, sessions_, metrics_);
 }

@@ -9,37 +9,54 @@
 
 namespace rbplan::server {
 
-// rbplan.v1.PlanningService on gRPC's callback API: each handler checks
-// nothing itself, hands the request to the session manager and finishes the
-// call with what comes back (see docs/API.md for the behaviour).
-class PlanningServiceImpl final : public v1::PlanningService::CallbackService {
+// Every method of rbplan.v1.PlanningService on gRPC's callback API, taking
+// and giving raw bytes. Raw because gRPC's typed handlers answer a request
+// that does not parse with UNIMPLEMENTED and no message (and protobuf logs a
+// line for each one whose string fields are not UTF-8); parsed here, such a
+// request gets INVALID_ARGUMENT naming the field (wire_decoding.h).
+using RawPlanningService = v1::PlanningService::WithRawCallbackMethod_CreateSession<
+    v1::PlanningService::WithRawCallbackMethod_GetSession<
+        v1::PlanningService::WithRawCallbackMethod_ListSessions<
+            v1::PlanningService::WithRawCallbackMethod_DeleteSession<
+                v1::PlanningService::WithRawCallbackMethod_UpdateBelief<
+                    v1::PlanningService::WithRawCallbackMethod_Plan<
+                        v1::PlanningService::WithRawCallbackMethod_GetBelief<
+                            v1::PlanningService::WithRawCallbackMethod_Run<
+                                v1::PlanningService::Service>>>>>>>>;
+
+// The service: each handler parses the request, checks nothing itself,
+// hands it to the session manager and finishes the call with what comes
+// back (see docs/API.md for the behaviour).
+class PlanningServiceImpl final : public RawPlanningService {
  public:
   // Neither is owned; `metrics` may be null.
   PlanningServiceImpl(SessionManager* sessions, ServerMetrics* metrics)
       : sessions_(sessions), metrics_(metrics) {}
 
+  // Each request is the serialized XRequest of the method's name; each
+  // response gets the serialized answer.
   grpc::ServerUnaryReactor* CreateSession(grpc::CallbackServerContext* context,
-                                          const v1::CreateSessionRequest* request,
-                                          v1::Session* response) override;
+                                          const grpc::ByteBuffer* request,
+                                          grpc::ByteBuffer* response) override;
   grpc::ServerUnaryReactor* GetSession(grpc::CallbackServerContext* context,
-                                       const v1::GetSessionRequest* request,
-                                       v1::Session* response) override;
+                                       const grpc::ByteBuffer* request,
+                                       grpc::ByteBuffer* response) override;
   grpc::ServerUnaryReactor* ListSessions(grpc::CallbackServerContext* context,
-                                         const v1::ListSessionsRequest* request,
-                                         v1::ListSessionsResponse* response) override;
+                                         const grpc::ByteBuffer* request,
+                                         grpc::ByteBuffer* response) override;
   grpc::ServerUnaryReactor* DeleteSession(grpc::CallbackServerContext* context,
-                                          const v1::DeleteSessionRequest* request,
-                                          google::protobuf::Empty* response) override;
+                                          const grpc::ByteBuffer* request,
+                                          grpc::ByteBuffer* response) override;
   grpc::ServerUnaryReactor* UpdateBelief(grpc::CallbackServerContext* context,
-                                         const v1::UpdateBeliefRequest* request,
-                                         v1::UpdateBeliefResponse* response) override;
+                                         const grpc::ByteBuffer* request,
+                                         grpc::ByteBuffer* response) override;
   grpc::ServerUnaryReactor* Plan(grpc::CallbackServerContext* context,
-                                 const v1::PlanRequest* request,
-                                 v1::PlanResponse* response) override;
+                                 const grpc::ByteBuffer* request,
+                                 grpc::ByteBuffer* response) override;
   grpc::ServerUnaryReactor* GetBelief(grpc::CallbackServerContext* context,
-                                      const v1::GetBeliefRequest* request,
-                                      v1::Belief* response) override;
-  grpc::ServerBidiReactor<v1::RunRequest, v1::RunResponse>* Run(
+                                      const grpc::ByteBuffer* request,
+                                      grpc::ByteBuffer* response) override;
+  grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>* Run(
       grpc::CallbackServerContext* context) override;
 
  private:

@@ -5,6 +5,7 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "server/byte_buffer_conversion.h"
 #include "server/call_reactors.h"
 #include "server/request_validation.h"
 #include "server/session_name.h"
@@ -25,13 +26,18 @@ RunStreamReactor::RunStreamReactor(const grpc::CallbackServerContext& context,
     : sessions_(sessions),
       metrics_(metrics),
       call_{CallDeadline(context), std::make_shared<std::atomic<bool>>(false)} {
-  StartRead(&request_);
+  StartRead(&read_buffer_);
 }
 
 void RunStreamReactor::OnReadDone(bool ok) {
   if (!ok) {
     // The client closed its side (or the call broke): the loop is over.
     End(absl::OkStatus());
+    return;
+  }
+  // Field paths from the RunRequest itself read "start.…" and "step.…".
+  if (absl::Status parsed = ParseByteBuffer(read_buffer_, &request_, ""); !parsed.ok()) {
+    End(parsed);
     return;
   }
   if (session_name_.empty()) {
@@ -151,8 +157,10 @@ void RunStreamReactor::HandleStep(const v1::RunStep& step) {
 
 void RunStreamReactor::Answer(absl::StatusOr<v1::RunResponse> response) {
   if (!response.ok()) return End(response.status());
-  response_ = *std::move(response);
-  StartWrite(&response_);
+  if (absl::Status serialized = ToByteBuffer(*response, &write_buffer_); !serialized.ok()) {
+    return End(serialized);
+  }
+  StartWrite(&write_buffer_);
 }
 
 void RunStreamReactor::OnWriteDone(bool ok) {
@@ -160,7 +168,7 @@ void RunStreamReactor::OnWriteDone(bool ok) {
     End(absl::CancelledError("the stream broke while writing the answer"));
     return;
   }
-  StartRead(&request_);
+  StartRead(&read_buffer_);
 }
 
 void RunStreamReactor::OnCancel() { call_.cancelled->store(true); }

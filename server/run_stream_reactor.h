@@ -23,8 +23,11 @@ namespace rbplan::server {
 // with the update and the next plan. One message is in flight at a time:
 // read → work on the pool → write → read. The stream owns the session's
 // stream attachment until it ends; any error ends the stream with that
-// status, the belief as the last successful step left it.
-class RunStreamReactor final : public grpc::ServerBidiReactor<v1::RunRequest, v1::RunResponse> {
+// status, the belief as the last successful step left it. Messages travel
+// as raw bytes (planning_service.h): a request that does not parse ends the
+// stream with INVALID_ARGUMENT naming the field ("start.name: not valid
+// UTF-8 …") where gRPC would only report the read as failed.
+class RunStreamReactor final : public grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer> {
  public:
   RunStreamReactor(const grpc::CallbackServerContext& context, SessionManager* sessions,
                    ServerMetrics* metrics);
@@ -47,8 +50,11 @@ class RunStreamReactor final : public grpc::ServerBidiReactor<v1::RunRequest, v1
   SessionManager* const sessions_;
   ServerMetrics* const metrics_;
   const CallContext call_;
+  // The message being read, then parsed into request_; the answer being
+  // written. One of each is in flight at a time.
+  grpc::ByteBuffer read_buffer_;
   v1::RunRequest request_;
-  v1::RunResponse response_;
+  grpc::ByteBuffer write_buffer_;
   // Set by the first message (on a gRPC thread, before any work is queued).
   std::string session_name_;
   bool delete_on_close_ = false;

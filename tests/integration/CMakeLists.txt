@@ -37,6 +37,7 @@ set(RBPLAN_INTEGRATION_TESTS
     budget_rule_test
     deadline_overload_test
     operations_test
+    request_decoding_test
     run_stream_test
     session_lifecycle_test)
 foreach(test_name ${RBPLAN_INTEGRATION_TESTS})

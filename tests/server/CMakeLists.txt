@@ -1,6 +1,7 @@
 # Unit tests of the server's parts (no network): config conversion, the
 # session store, admission, the budget rule, the session manager with fake
-# agents, and the concurrency test scripts/tsan.sh runs under TSan.
+# agents, request decoding (UTF-8, malformed bytes), and the concurrency test
+# scripts/tsan.sh runs under TSan.
 include(GoogleTest)
 
 set(RBPLAN_SERVER_TESTS
@@ -11,6 +12,8 @@ set(RBPLAN_SERVER_TESTS
     session_limits_test
     session_manager_test
     session_store_test
+    utf8_validation_test
+    wire_decoding_test
     worker_pool_test)
 foreach(test_name ${RBPLAN_SERVER_TESTS})
   add_executable(rbplan_server_${test_name} ${test_name}.cc)

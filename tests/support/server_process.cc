@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
@@ -102,33 +103,71 @@ absl::StatusOr<std::unique_ptr<ServerProcess>> ServerProcess::Start(
   for (std::string& arg : args) argv.push_back(arg.data());
   argv.push_back(nullptr);
 
-  // O_CLOEXEC: servers started later must not hold this one's pipe open.
+  // O_CLOEXEC: servers started later must not hold this one's pipes open.
   int pipe_fds[2];
+  int stderr_fds[2];
   if (pipe2(pipe_fds, O_CLOEXEC) != 0) {
+    return absl::InternalError(absl::StrCat("pipe: ", std::strerror(errno)));
+  }
+  if (pipe2(stderr_fds, O_CLOEXEC) != 0) {
+    close(pipe_fds[0]);
+    close(pipe_fds[1]);
     return absl::InternalError(absl::StrCat("pipe: ", std::strerror(errno)));
   }
   const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid < 0) {
-    close(pipe_fds[0]);
-    close(pipe_fds[1]);
+    for (const int fd : {pipe_fds[0], pipe_fds[1], stderr_fds[0], stderr_fds[1]}) close(fd);
     return absl::InternalError(absl::StrCat("fork: ", std::strerror(errno)));
   }
   if (pid == 0) {
     // The server must not outlive a test killed on a timeout.
     prctl(PR_SET_PDEATHSIG, SIGKILL);
     if (getppid() != parent) _exit(127);
-    dup2(pipe_fds[1], STDOUT_FILENO);  // the copy does not inherit O_CLOEXEC
+    // The copies do not inherit O_CLOEXEC.
+    dup2(pipe_fds[1], STDOUT_FILENO);
+    dup2(stderr_fds[1], STDERR_FILENO);
     execv(argv[0], argv.data());
     _exit(127);
   }
   close(pipe_fds[1]);
-  std::unique_ptr<ServerProcess> process(new ServerProcess(pid, pipe_fds[0]));
+  close(stderr_fds[1]);
+  std::unique_ptr<ServerProcess> process(new ServerProcess(pid, pipe_fds[0], stderr_fds[0]));
   if (absl::Status read = process->ReadStartupLines(metrics_on, startup_timeout); !read.ok()) {
     return read;
   }
   std::cerr << "server_process: rbplan-server " << process->first_line_ << "\n";
   return process;
+}
+
+ServerProcess::ServerProcess(pid_t pid, int stdout_fd, int stderr_fd)
+    : pid_(pid), stdout_fd_(stdout_fd), stderr_fd_(stderr_fd) {
+  // From the start, so that the server never blocks on a full stderr pipe.
+  stderr_reader_ = std::thread([this] {
+    constexpr size_t kKept = 1 << 20;
+    char buffer[4096];
+    while (true) {
+      const ssize_t got = read(stderr_fd_, buffer, sizeof buffer);
+      if (got < 0 && errno == EINTR) continue;
+      if (got <= 0) break;
+      // Passed on whole, as when the server wrote to the test's stderr
+      // itself: its logs and sanitizer reports belong in the test's log.
+      for (ssize_t written = 0; written < got;) {
+        const ssize_t put = write(STDERR_FILENO, buffer + written, got - written);
+        if (put < 0 && errno == EINTR) continue;
+        if (put <= 0) break;
+        written += put;
+      }
+      std::lock_guard lock(stderr_mutex_);
+      const size_t room = kKept - std::min(kKept, stderr_text_.size());
+      stderr_text_.append(buffer, std::min(room, static_cast<size_t>(got)));
+    }
+  });
+}
+
+std::string ServerProcess::stderr_text() const {
+  std::lock_guard lock(stderr_mutex_);
+  return stderr_text_;
 }
 
 absl::Status ServerProcess::ReadStartupLines(bool metrics_on, absl::Duration timeout) {
@@ -168,7 +207,9 @@ ServerProcess::~ServerProcess() {
   }
   // EOF once the server has exited.
   if (drain_.joinable()) drain_.join();
+  if (stderr_reader_.joinable()) stderr_reader_.join();
   close(stdout_fd_);
+  close(stderr_fd_);
 }
 
 int ServerProcess::metrics_port() const {

@@ -4,13 +4,15 @@
 // The real rbplan-server binary as a child process, for the tests that talk
 // to it over loopback gRPC (tests/integration, tests/clients, tests/sim): on
 // 127.0.0.1 with the ports picked by the system (--port=0, --metrics-port=0),
-// found from the lines it prints. Stopped (SIGTERM, then SIGKILL) on
-// destruction if still running.
+// found from the lines it prints. Its stderr is passed on to the test's and
+// kept for inspection. Stopped (SIGTERM, then SIGKILL) on destruction if
+// still running.
 
 #include <grpcpp/grpcpp.h>
 #include <sys/types.h>
 
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <thread>
@@ -45,6 +47,9 @@ class ServerProcess {
   const std::string& metrics_address() const { return metrics_address_; }
   // -1 when metrics are off.
   int metrics_port() const;
+  // What the server has written to stderr so far (its first MiB), e.g. to
+  // check that a request made it log nothing.
+  std::string stderr_text() const;
   // A new insecure channel to address() (64 MiB receive limit).
   std::shared_ptr<grpc::Channel> Channel() const;
 
@@ -59,7 +64,7 @@ class ServerProcess {
   std::optional<int> WaitForExit(absl::Duration timeout);
 
  private:
-  ServerProcess(pid_t pid, int stdout_fd) : pid_(pid), stdout_fd_(stdout_fd) {}
+  ServerProcess(pid_t pid, int stdout_fd, int stderr_fd);
   // Reads the startup lines, then drains the rest of stdout in drain_.
   absl::Status ReadStartupLines(bool metrics_on, absl::Duration timeout);
 
@@ -72,6 +77,12 @@ class ServerProcess {
   // Reads the server's stdout after the startup lines so that it never
   // blocks on a full pipe; ends at EOF, when the server exits.
   std::thread drain_;
+  int stderr_fd_;
+  mutable std::mutex stderr_mutex_;
+  std::string stderr_text_;  // guarded by stderr_mutex_
+  // Copies the server's stderr to the test's and into stderr_text_ from the
+  // start; ends at EOF.
+  std::thread stderr_reader_;
 };
 
 // The one server a test suite shares (a process launch per suite, not per
