@@ -28,6 +28,10 @@ ABSL_FLAG(int, metrics_port, 9464,
           "Prometheus /metrics port; 0 picks a free one, -1 turns it off.");
 ABSL_FLAG(int, max_sessions, 10000, "Most sessions held at once.");
 ABSL_FLAG(int, max_particles, 20000, "Most particles a session's filter may have.");
+ABSL_FLAG(int64_t, session_memory_budget_mib, 4096,
+          "Memory the sessions may hold together, in MiB (estimated per session from its filter "
+          "and particle count); a session that does not fit is refused with "
+          "RESOURCE_EXHAUSTED.");
 ABSL_FLAG(absl::Duration, max_budget, absl::Seconds(10),
           "Longest time budget of one plan (and the budget of a plan that names an iteration "
           "cap but no budget).");
@@ -64,6 +68,8 @@ rbplan::server::ServerOptions OptionsFromFlags() {
   rbplan::server::SessionLimits& limits = options.limits;
   limits.max_sessions = absl::GetFlag(FLAGS_max_sessions);
   limits.max_particles = absl::GetFlag(FLAGS_max_particles);
+  limits.session_memory_budget_bytes =
+      absl::GetFlag(FLAGS_session_memory_budget_mib) * int64_t{1024} * 1024;
   limits.max_budget = absl::GetFlag(FLAGS_max_budget);
   limits.default_budget = absl::GetFlag(FLAGS_default_budget);
   limits.session_idle_ttl = absl::GetFlag(FLAGS_session_idle_ttl);

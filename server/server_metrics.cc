@@ -56,6 +56,17 @@ ServerMetrics::ServerMetrics() : registry_(std::make_shared<prometheus::Registry
                    .Help("Sessions currently stored")
                    .Register(*registry_)
                    .Add({});
+  session_memory_reserved_ = &prometheus::BuildGauge()
+                                  .Name("rbplan_session_memory_reserved_bytes")
+                                  .Help("Estimated memory of the stored and pending sessions")
+                                  .Register(*registry_)
+                                  .Add({});
+  session_memory_budget_ = &prometheus::BuildGauge()
+                                .Name("rbplan_session_memory_budget_bytes")
+                                .Help("The budget sessions are admitted against "
+                                      "(--session-memory-budget-mib)")
+                                .Register(*registry_)
+                                .Add({});
   evictions_ = &prometheus::BuildCounter()
                     .Name("rbplan_sessions_evicted_total")
                     .Help("Sessions deleted after --session-idle-ttl without use")
@@ -90,6 +101,14 @@ void ServerMetrics::ObserveQueueWait(absl::Duration wait) {
 void ServerMetrics::SetSessions(int64_t count) { sessions_->Set(static_cast<double>(count)); }
 
 void ServerMetrics::CountEviction() { evictions_->Increment(); }
+
+void ServerMetrics::SetReservedSessionMemory(int64_t bytes) {
+  session_memory_reserved_->Set(static_cast<double>(bytes));
+}
+
+void ServerMetrics::SetSessionMemoryBudget(int64_t bytes) {
+  session_memory_budget_->Set(static_cast<double>(bytes));
+}
 
 void ServerMetrics::CountRpc(absl::string_view method, absl::StatusCode code) {
   const prometheus::Labels labels{{"method", std::string(method)},

@@ -31,6 +31,9 @@ class ServerMetrics {
   void CountEssCollapse();
   void ObserveQueueWait(absl::Duration wait);
   void SetSessions(int64_t count);
+  // The sessions' estimated memory, and the budget it is admitted against.
+  void SetReservedSessionMemory(int64_t bytes);
+  void SetSessionMemoryBudget(int64_t bytes);
   void CountEviction();
   // One finished call of `method` ("Plan", "Run", ...) with its status code.
   void CountRpc(absl::string_view method, absl::StatusCode code);
@@ -44,6 +47,8 @@ class ServerMetrics {
   prometheus::Counter* ess_collapses_;
   prometheus::Histogram* queue_wait_;
   prometheus::Gauge* sessions_;
+  prometheus::Gauge* session_memory_reserved_;
+  prometheus::Gauge* session_memory_budget_;
   prometheus::Counter* evictions_;
   prometheus::Family<prometheus::Counter>* rpcs_;
   prometheus::Family<prometheus::Counter>* errors_;

@@ -9,6 +9,11 @@ absl::Status SessionLimits::Validate() const {
     return absl::InvalidArgumentError(
         absl::StrCat("--max-sessions: must be >= 1, got ", max_sessions));
   }
+  if (session_memory_budget_bytes < 1024 * 1024) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--session-memory-budget-mib: must be >= 1, got ",
+                     session_memory_budget_bytes / (1024 * 1024)));
+  }
   if (max_particles < 1) {
     return absl::InvalidArgumentError(
         absl::StrCat("--max-particles: must be >= 1, got ", max_particles));

@@ -10,6 +10,9 @@ namespace rbplan::server {
 // Every limit travels in this struct; nothing reads the flags but main.
 struct SessionLimits {
   int max_sessions = 10000;
+  // Sessions are admitted while the estimated memory of all of them
+  // (EstimatedAgentMemoryBytes) fits in this (--session-memory-budget-mib).
+  int64_t session_memory_budget_bytes = int64_t{4096} * 1024 * 1024;
   // Cap on FilterConfig.particles, whatever the filter.
   int max_particles = 20000;
   // Cap on a plan's time budget; also the budget of a plan that names an

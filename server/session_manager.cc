@@ -7,6 +7,7 @@
 
 #include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "core/quadrature/rule_cache.h"
 #include "server/config_conversion.h"
 #include "server/proto_time.h"
@@ -29,10 +30,18 @@ absl::Duration MinUsefulPlanTime(absl::Duration cost) {
 
 // First guess of the worker time to build an agent (admission only needs the
 // order of magnitude).
+int ParticleCount(const AgentConfig& config) {
+  return config.filter == FilterKind::kRbpf ? config.rbpf.num_particles
+                                            : config.sirpf.num_particles;
+}
+
 absl::Duration EstimatedBuildCost(const AgentConfig& config) {
-  const int particles =
-      config.filter == FilterKind::kRbpf ? config.rbpf.num_particles : config.sirpf.num_particles;
-  return absl::Microseconds(100) + particles * absl::Microseconds(2);
+  return absl::Microseconds(100) + ParticleCount(config) * absl::Microseconds(2);
+}
+
+// "1.5" for 1.5 MiB: one decimal is what an operator reads.
+std::string Mebibytes(int64_t bytes) {
+  return absl::StrFormat("%.1f", static_cast<double>(bytes) / (1024.0 * 1024.0));
 }
 
 bool SameObservation(const std::vector<double>& a, const std::vector<double>& b) {
@@ -80,6 +89,25 @@ SessionManager::SessionManager(SessionLimits limits, std::shared_ptr<SessionStor
       metrics_(metrics),
       scheduler_(std::make_unique<SessionScheduler>(
           limits_.workers, limits_.worker_idle_spin, limits_.worker_nice, metrics)) {
+  // Sessions a store already holds count against the memory budget too.
+  int64_t reserved = 0;
+  std::string after;
+  for (SessionPage page = store_->List(kMaxPageSize, after); !page.records.empty();
+       page = store_->List(kMaxPageSize, after)) {
+    for (const std::shared_ptr<const SessionRecord>& record : page.records) {
+      reserved += EstimatedAgentMemoryBytes(record->settings.agent);
+    }
+    if (!page.more) break;
+    after = page.records.back()->resource.name();
+  }
+  {
+    std::lock_guard lock(create_mutex_);
+    reserved_memory_bytes_ = reserved;
+  }
+  if (metrics_ != nullptr) {
+    metrics_->SetSessionMemoryBudget(limits_.session_memory_budget_bytes);
+    metrics_->SetReservedSessionMemory(reserved);
+  }
   if (limits_.session_idle_ttl > absl::ZeroDuration()) {
     evictor_ = std::thread([this] { EvictorLoop(); });
   }
@@ -180,10 +208,29 @@ absl::StatusOr<v1::ListSessionsResponse> SessionManager::ListSessions(
 absl::Status SessionManager::DeleteSession(const v1::DeleteSessionRequest& request) {
   absl::StatusOr<std::string> name = ParseSessionName(request.name(), "name");
   if (!name.ok()) return name.status();
-  if (absl::Status status = store_->Delete(*name); !status.ok()) return status;
+  if (absl::Status status = RemoveStoredSession(*name); !status.ok()) return status;
   scheduler_->Forget(*name);
   PublishSessionCount();
   return absl::OkStatus();
+}
+
+absl::Status SessionManager::RemoveStoredSession(const std::string& name) {
+  absl::StatusOr<VersionedRecord> found = Lookup(name);
+  if (!found.ok()) return found.status();
+  // Of two concurrent deletes only one succeeds, and only it releases.
+  if (absl::Status status = store_->Delete(name); !status.ok()) return status;
+  ReleaseMemory(EstimatedAgentMemoryBytes(found->record->settings.agent));
+  return absl::OkStatus();
+}
+
+void SessionManager::ReleaseMemory(int64_t bytes) {
+  int64_t reserved;
+  {
+    std::lock_guard lock(create_mutex_);
+    reserved_memory_bytes_ -= bytes;
+    reserved = reserved_memory_bytes_;
+  }
+  if (metrics_ != nullptr) metrics_->SetReservedSessionMemory(reserved);
 }
 
 // ---- create ---------------------------------------------------------------
@@ -206,6 +253,7 @@ void SessionManager::CreateSession(const v1::CreateSessionRequest& request, cons
           absl::StrCat("session_id: session \"", name, "\" already exists")));
     }
   }
+  const int64_t memory = EstimatedAgentMemoryBytes(settings->agent);
   {
     std::lock_guard lock(create_mutex_);
     if (store_->Count() + pending_creates_ >= limits_.max_sessions) {
@@ -214,11 +262,27 @@ void SessionManager::CreateSession(const v1::CreateSessionRequest& request, cons
                        " sessions (--max-sessions); delete sessions or wait for idle ones to "
                        "expire (--session-idle-ttl)")));
     }
+    if (reserved_memory_bytes_ + memory > limits_.session_memory_budget_bytes) {
+      return reply(absl::ResourceExhaustedError(absl::StrCat(
+          "session_config: a session of ", ParticleCount(settings->agent), " ",
+          FilterKindName(settings->agent.filter), " particles needs about ", Mebibytes(memory),
+          " MiB, and ", Mebibytes(reserved_memory_bytes_), " of the server's ",
+          Mebibytes(limits_.session_memory_budget_bytes),
+          " MiB session memory budget are reserved (--session-memory-budget-mib); delete "
+          "sessions, use fewer particles or wait for idle ones to expire")));
+    }
     ++pending_creates_;
+    reserved_memory_bytes_ += memory;
+    if (metrics_ != nullptr) metrics_->SetReservedSessionMemory(reserved_memory_bytes_);
   }
-  auto release_reservation = [this] {
-    std::lock_guard lock(create_mutex_);
-    --pending_creates_;
+  // The count comes off once the session is stored (or not); the memory only
+  // if it was not.
+  auto release_reservation = [this, memory](bool stored) {
+    {
+      std::lock_guard lock(create_mutex_);
+      --pending_creates_;
+    }
+    if (!stored) ReleaseMemory(memory);
   };
   const absl::Duration cost = EstimatedBuildCost(settings->agent);
   scheduler_->Schedule(
@@ -226,12 +290,12 @@ void SessionManager::CreateSession(const v1::CreateSessionRequest& request, cons
       [this, name, settings = *std::move(settings), reply, release_reservation,
        call](absl::Duration) {
         absl::StatusOr<v1::Session> created = BuildSession(name, settings, call);
-        release_reservation();
+        release_reservation(created.ok());
         if (created.ok()) PublishSessionCount();
         return AnswerLater(reply, std::move(created));
       },
       [reply, release_reservation](absl::Status status) {
-        release_reservation();
+        release_reservation(false);
         reply(status);
       });
 }
@@ -488,7 +552,7 @@ int SessionManager::EvictIdleSessions(absl::Time now) {
   if (limits_.session_idle_ttl <= absl::ZeroDuration()) return 0;
   const int evicted =
       scheduler_->EvictIdle(now - limits_.session_idle_ttl, [this](const std::string& name) {
-        if (!store_->Delete(name).ok()) return false;
+        if (!RemoveStoredSession(name).ok()) return false;
         if (metrics_ != nullptr) metrics_->CountEviction();
         return true;
       });

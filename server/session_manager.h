@@ -120,6 +120,11 @@ class SessionManager {
   absl::Time LatestStart(const CallContext& call, absl::Duration work) const;
   void PublishSessionCount();
   void EvictorLoop();
+  // Deletes a stored session and returns its memory reservation; the store's
+  // error (NOT_FOUND) when it was not there.
+  absl::Status RemoveStoredSession(const std::string& name);
+  // Gives `bytes` of reserved session memory back and publishes the total.
+  void ReleaseMemory(int64_t bytes);
 
   const SessionLimits limits_;
   const std::shared_ptr<SessionStore> store_;
@@ -129,6 +134,9 @@ class SessionManager {
   std::mutex create_mutex_;
   // Sessions being built, counted against --max-sessions until stored.
   int pending_creates_ ABSL_GUARDED_BY(create_mutex_) = 0;
+  // EstimatedAgentMemoryBytes of every stored and pending session, against
+  // --session-memory-budget-mib.
+  int64_t reserved_memory_bytes_ ABSL_GUARDED_BY(create_mutex_) = 0;
 
   std::mutex evictor_mutex_;
   std::condition_variable evictor_wake_;

@@ -27,19 +27,17 @@ endforeach()
 set(RBPLAN_HELP_CASES
     "rbplan-server:--max_budget" "rbplan-sim:--budget_ms" "rbplan:--iterations"
     "rbplan-load:--concurrency" "rbplan-episode:--seed" "rbplan-experiments:--out"
-    "rbplan_planner_sweep:--config" "rbplan_budget_floor:--budget")
-if(TARGET rbplan-plan-overhead)
-  list(APPEND RBPLAN_HELP_CASES "rbplan-plan-overhead:--calls")
-endif()
+    "rbplan_planner_sweep:--config" "rbplan_budget_floor:--budget"
+    "rbplan-plan-overhead:--calls")
+# The programs are defined in directories configured after this one: the
+# tests name them by generator expression, resolved once all exist.
 foreach(help_case ${RBPLAN_HELP_CASES})
   string(REPLACE ":" ";" help_parts ${help_case})
   list(GET help_parts 0 help_program)
   list(GET help_parts 1 help_flag)
-  if(TARGET ${help_program})
-    add_test(NAME help.${help_program} COMMAND $<TARGET_FILE:${help_program}> --help)
-    # absl exits with 1 after printing help: the output alone decides.
-    set_tests_properties(help.${help_program} PROPERTIES
-                         PASS_REGULAR_EXPRESSION "${help_flag} \\("
-                         FAIL_REGULAR_EXPRESSION "No flags matched" LABELS help TIMEOUT 30)
-  endif()
+  add_test(NAME help.${help_program} COMMAND $<TARGET_FILE:${help_program}> --help)
+  # absl exits with 1 after printing help: the output alone decides.
+  set_tests_properties(help.${help_program} PROPERTIES
+                       PASS_REGULAR_EXPRESSION "${help_flag} \\("
+                       FAIL_REGULAR_EXPRESSION "No flags matched" LABELS help TIMEOUT 30)
 endforeach()

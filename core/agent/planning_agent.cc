@@ -200,6 +200,20 @@ class SirpfAgent final : public FilterAgent<Model, SirParticleFilter<Model>> {
 
 }  // namespace
 
+int64_t EstimatedAgentMemoryBytes(const AgentConfig& config) {
+  // The model, the planner and its options, the session record and its
+  // protobuf resource: about 28 KiB in-process for the canonical scenario
+  // (PlanningAgentTest.MemoryEstimateBoundsWhatAnAgentAllocates), kept with a
+  // margin for the service's record and larger scenarios.
+  constexpr int64_t kFixedBytes = 64 * 1024;
+  if (config.filter == FilterKind::kRbpf) {
+    return kFixedBytes + static_cast<int64_t>(config.rbpf.num_particles) *
+                             RbParticleFilter<LocalizationModel>::kBytesPerParticle;
+  }
+  return kFixedBytes + static_cast<int64_t>(config.sirpf.num_particles) *
+                           SirParticleFilter<LocalizationModel>::kBytesPerParticle;
+}
+
 std::string FilterKindName(FilterKind kind) {
   switch (kind) {
     case FilterKind::kRbpf:

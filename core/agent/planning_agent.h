@@ -76,6 +76,14 @@ struct ActionInfo {
   std::vector<double> parameters;  // canonical scenario: (speed, turn rate)
 };
 
+// Bytes an agent of `config` holds once it has updated its belief: the
+// filter's particle buffers plus a fixed allowance for the model, the
+// planner and the service's record of the session (measured,
+// docs/PERFORMANCE.md). An estimate for admission against a memory budget,
+// not an accounting of every allocation; a plan's search tree is transient
+// and not included.
+int64_t EstimatedAgentMemoryBytes(const AgentConfig& config);
+
 // An agent: one model, one belief, one planner. The type-erasure boundary
 // between the templated core and the service (DESIGN §3.1): the server and
 // the simulator hold agents, never a model type.

@@ -217,6 +217,13 @@ class RbParticleFilter {
     log_weights_.assign(n, -std::log(static_cast<double>(n)));
   }
 
+  // The buffers below, per particle, once the first update has sized the
+  // scratch ones (memory admission counts with this).
+ public:
+  static constexpr int64_t kBytesPerParticle =
+      2 * sizeof(Particle) + 3 * sizeof(double) + sizeof(int);
+
+ private:
   std::shared_ptr<const Model> model_;
   RbpfOptions options_;
   UnscentedKalmanFilter<Model::kAlphaDim> ukf_;

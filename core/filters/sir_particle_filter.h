@@ -174,6 +174,13 @@ class SirParticleFilter {
     }
   }
 
+  // The buffers below, per particle, once the first update has sized the
+  // scratch ones (memory admission counts with this).
+ public:
+  static constexpr int64_t kBytesPerParticle =
+      2 * sizeof(State) + 3 * sizeof(double) + sizeof(int);
+
+ private:
   std::shared_ptr<const Model> model_;
   SirpfOptions options_;
   Rng rng_;

@@ -1,5 +1,7 @@
 #include "core/agent/planning_agent.h"
 
+#include <malloc.h>
+
 #include <cmath>
 #include <memory>
 #include <numeric>
@@ -208,6 +210,38 @@ TEST(PlanningAgentTest, HeadingAcrossPiIsReportedWrappedWithCircularMoments) {
       EXPECT_GT(particle.sampled.back(), -M_PI);
       EXPECT_LE(particle.sampled.back(), M_PI);
     }
+  }
+}
+
+// The memory estimate used for admission against the server's budget is an
+// upper bound of what an agent really allocates once it has updated (glibc's
+// own count of allocated heap bytes), and not a wild one.
+TEST(PlanningAgentTest, MemoryEstimateBoundsWhatAnAgentAllocates) {
+  for (FilterKind kind : {FilterKind::kRbpf, FilterKind::kSirpf}) {
+    SCOPED_TRACE(FilterKindName(kind));
+    AgentConfig config;
+    config.filter = kind;
+    config.planner.algorithm = PlannerAlgorithm::kPomcpow;
+    config.rbpf.num_particles = 20000;
+    config.sirpf.num_particles = 20000;
+    auto rules = std::make_shared<QuadratureRuleCache>();
+    // In use: small chunks plus mmap()ed large ones (the particle vectors).
+    const auto heap_in_use = [] {
+      const struct mallinfo2 info = mallinfo2();
+      return static_cast<int64_t>(info.uordblks + info.hblkhd);
+    };
+    const int64_t before = heap_in_use();
+    auto agent = PlanningAgent::Create(config, rules);
+    ASSERT_TRUE(agent.ok()) << agent.status();
+    absl::StatusOr<LocalizationModel> model = LocalizationModel::Create(config.scenario);
+    ASSERT_TRUE(model.ok());
+    Rng rng(2);
+    const auto truth = model->SampleTransition(model->SampleInitialState(rng), 0, rng);
+    ASSERT_TRUE((*agent)->UpdateBelief(0, ToStd(model->SampleObservation(truth, rng))).ok());
+    const int64_t allocated = heap_in_use() - before;
+    const int64_t estimate = EstimatedAgentMemoryBytes(config);
+    EXPECT_LE(allocated, estimate);
+    EXPECT_GE(allocated, estimate / 2);
   }
 }
 

@@ -284,6 +284,51 @@ TEST_F(SessionManagerTest, SessionCapIsResourceExhausted) {
   EXPECT_THAT(std::string(third.status().message()), HasSubstr("--max-sessions"));
 }
 
+// Sessions are admitted against the memory budget, refused with
+// RESOURCE_EXHAUSTED naming it when they do not fit, and a delete or an
+// eviction gives the memory back.
+TEST_F(SessionManagerTest, MemoryBudgetAdmitsWhatFitsAndDeletesGiveItBack) {
+  const int64_t per_session = EstimatedAgentMemoryBytes(AgentConfig());  // RBPF, 100 particles
+  SessionLimits limits;
+  limits.workers = 1;
+  limits.session_idle_ttl = absl::ZeroDuration();
+  limits.session_memory_budget_bytes = 3 * per_session + per_session / 2;
+  StartManager(limits);
+  const std::string first = Create();
+  Create();
+  Create();
+  v1::CreateSessionRequest request;
+  absl::StatusOr<v1::Session> fourth = Await<v1::Session>(
+      [&](Reply<v1::Session> reply) { manager_->CreateSession(request, {}, reply); });
+  EXPECT_EQ(fourth.status().code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_THAT(std::string(fourth.status().message()),
+              ::testing::StartsWith("session_config: a session of 100 rbpf particles needs about"));
+  EXPECT_THAT(std::string(fourth.status().message()), HasSubstr("--session-memory-budget-mib"));
+  EXPECT_EQ(manager_->session_count(), 3);
+
+  v1::DeleteSessionRequest remove;
+  remove.set_name(first);
+  ASSERT_TRUE(manager_->DeleteSession(remove).ok());
+  EXPECT_EQ(manager_->DeleteSession(remove).code(), absl::StatusCode::kNotFound);  // no double give-back
+  Create();  // fits again
+  absl::StatusOr<v1::Session> over = Await<v1::Session>(
+      [&](Reply<v1::Session> reply) { manager_->CreateSession(request, {}, reply); });
+  EXPECT_EQ(over.status().code(), absl::StatusCode::kResourceExhausted);
+
+  // A session larger than the whole budget is refused even on an empty server.
+  limits.session_memory_budget_bytes = int64_t{1} << 20;
+  StartManager(limits);
+  v1::CreateSessionRequest large;
+  large.mutable_session_config()->mutable_filter()->set_particles(20000);
+  absl::StatusOr<v1::Session> refused = Await<v1::Session>(
+      [&](Reply<v1::Session> reply) { manager_->CreateSession(large, {}, reply); });
+  EXPECT_EQ(refused.status().code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_THAT(std::string(refused.status().message()), HasSubstr("20000 rbpf particles"));
+  EXPECT_TRUE(Await<v1::Session>([&](Reply<v1::Session> reply) {
+                manager_->CreateSession(request, {}, reply);
+              }).ok());
+}
+
 TEST_F(SessionManagerTest, CallsOnOneSessionNeverOverlap) {
   const std::string name = Create();
   hooks_->plan_uses_whole_budget = true;
