@@ -21,6 +21,7 @@ add_library(rbplan_server_lib STATIC
   session_manager.cc
   session_name.cc
   session_scheduler.cc
+  stream_watchdog.cc
   utf8_validation.cc
   wire_decoding.cc
   worker_pool.cc)

@@ -39,6 +39,12 @@ ABSL_FLAG(absl::Duration, default_budget, absl::Milliseconds(100),
           "Budget of a plan that names neither a budget nor an iteration cap, in a session "
           "whose planner.default_budget is unset (at most --max-budget).");
 ABSL_FLAG(int, max_message_size, 16 * 1024 * 1024, "Largest request or response, in bytes.");
+ABSL_FLAG(absl::Duration, stream_idle_timeout, absl::Minutes(2),
+          "A Run stream waiting this long for its client's next message ends with "
+          "DEADLINE_EXCEEDED (the session is kept).");
+ABSL_FLAG(absl::Duration, stream_send_timeout, absl::Seconds(20),
+          "A Run stream whose client does not take an answer for this long is cancelled (the "
+          "session is kept).");
 ABSL_FLAG(absl::Duration, session_idle_ttl, absl::Hours(1),
           "Sessions unused for this long are deleted; 0 keeps them forever.");
 ABSL_FLAG(int, workers, 0, "Worker threads for filter steps and plans; 0: one per core.");
@@ -73,6 +79,8 @@ rbplan::server::ServerOptions OptionsFromFlags() {
   limits.max_budget = absl::GetFlag(FLAGS_max_budget);
   limits.default_budget = absl::GetFlag(FLAGS_default_budget);
   limits.session_idle_ttl = absl::GetFlag(FLAGS_session_idle_ttl);
+  limits.stream_idle_timeout = absl::GetFlag(FLAGS_stream_idle_timeout);
+  limits.stream_send_timeout = absl::GetFlag(FLAGS_stream_send_timeout);
   limits.deadline_margin = absl::GetFlag(FLAGS_deadline_margin);
   limits.worker_idle_spin = absl::GetFlag(FLAGS_worker_idle_spin);
   limits.worker_nice = absl::GetFlag(FLAGS_worker_nice);

@@ -78,7 +78,7 @@ grpc::ServerUnaryReactor* PlanningServiceImpl::GetBelief(grpc::CallbackServerCon
 
 grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>* PlanningServiceImpl::Run(
     grpc::CallbackServerContext* context) {
-  return new RunStreamReactor(*context, sessions_, metrics_);
+  return new RunStreamReactor(context, sessions_, metrics_);
 }
 
 }  // namespace rbplan::server

@@ -21,15 +21,51 @@ std::optional<T> Optional(bool present, T value) {
 
 }  // namespace
 
-RunStreamReactor::RunStreamReactor(const grpc::CallbackServerContext& context,
+RunStreamReactor::RunStreamReactor(grpc::CallbackServerContext* context,
                                    SessionManager* sessions, ServerMetrics* metrics)
-    : sessions_(sessions),
+    : context_(context),
+      sessions_(sessions),
       metrics_(metrics),
-      call_{CallDeadline(context), std::make_shared<std::atomic<bool>>(false)} {
+      watchdog_(sessions->stream_watchdog()),
+      call_{CallDeadline(*context), std::make_shared<std::atomic<bool>>(false)} {
+  ReadNext();
+}
+
+void RunStreamReactor::ReadNext() {
+  watchdog_->Arm(this, Wait::kRead, absl::Now() + sessions_->limits().stream_idle_timeout);
   StartRead(&read_buffer_);
 }
 
+bool RunStreamReactor::Finished() {
+  std::lock_guard lock(mutex_);
+  return finished_;
+}
+
+void RunStreamReactor::OnWatchdogExpired(Wait wait) {
+  const SessionLimits& limits = sessions_->limits();
+  if (wait == Wait::kRead) {
+    // Finish while the read is pending: gRPC then fails the read.
+    End(absl::DeadlineExceededError(absl::StrCat(
+        "the stream was idle for ", absl::FormatDuration(limits.stream_idle_timeout),
+        " (--stream-idle-timeout): no RunRequest came after the last answer; the session is "
+        "kept: attach it again with start.name")));
+    return;
+  }
+  // A write that the client never takes cannot be finished after: cancel.
+  {
+    std::lock_guard lock(mutex_);
+    cancelled_by_watchdog_ = absl::DeadlineExceededError(absl::StrCat(
+        "the client did not take an answer within ",
+        absl::FormatDuration(limits.stream_send_timeout),
+        " (--stream-send-timeout); the session is kept"));
+  }
+  context_->TryCancel();
+}
+
 void RunStreamReactor::OnReadDone(bool ok) {
+  watchdog_->Disarm(this);
+  // Ended meanwhile (the idle timeout fired as the message arrived).
+  if (Finished()) return;
   if (!ok) {
     // The client closed its side (or the call broke): the loop is over.
     End(absl::OkStatus());
@@ -156,19 +192,27 @@ void RunStreamReactor::HandleStep(const v1::RunStep& step) {
 }
 
 void RunStreamReactor::Answer(absl::StatusOr<v1::RunResponse> response) {
+  if (Finished()) return;
   if (!response.ok()) return End(response.status());
   if (absl::Status serialized = ToByteBuffer(*response, &write_buffer_); !serialized.ok()) {
     return End(serialized);
   }
+  watchdog_->Arm(this, Wait::kWrite, absl::Now() + sessions_->limits().stream_send_timeout);
   StartWrite(&write_buffer_);
 }
 
 void RunStreamReactor::OnWriteDone(bool ok) {
+  watchdog_->Disarm(this);
   if (!ok) {
-    End(absl::CancelledError("the stream broke while writing the answer"));
+    absl::Status status = absl::CancelledError("the stream broke while writing the answer");
+    {
+      std::lock_guard lock(mutex_);
+      if (!cancelled_by_watchdog_.ok()) status = cancelled_by_watchdog_;
+    }
+    End(status);
     return;
   }
-  StartRead(&read_buffer_);
+  ReadNext();
 }
 
 void RunStreamReactor::OnCancel() { call_.cancelled->store(true); }
@@ -187,6 +231,9 @@ void RunStreamReactor::End(const absl::Status& status) {
   Finish(ToGrpcStatus(status));
 }
 
-void RunStreamReactor::OnDone() { delete this; }
+void RunStreamReactor::OnDone() {
+  watchdog_->Disarm(this);
+  delete this;
+}
 
 }  // namespace rbplan::server

@@ -14,6 +14,7 @@
 #include "rbplan/v1/planning_service.pb.h"
 #include "server/server_metrics.h"
 #include "server/session_manager.h"
+#include "server/stream_watchdog.h"
 
 namespace rbplan::server {
 
@@ -27,17 +28,28 @@ namespace rbplan::server {
 // as raw bytes (planning_service.h): a request that does not parse ends the
 // stream with INVALID_ARGUMENT naming the field ("start.name: not valid
 // UTF-8 …") where gRPC would only report the read as failed.
-class RunStreamReactor final : public grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer> {
+//
+// A client that goes quiet cannot pin the stream or its session: waiting
+// longer than --stream-idle-timeout for the next message ends the stream
+// with DEADLINE_EXCEEDED, and an answer the client does not take (a receive
+// window that never opens) within --stream-send-timeout cancels it; either
+// way the session is released, kept for a later attach and evictable.
+class RunStreamReactor final : public grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>,
+                               public WatchedStream {
  public:
-  RunStreamReactor(const grpc::CallbackServerContext& context, SessionManager* sessions,
+  RunStreamReactor(grpc::CallbackServerContext* context, SessionManager* sessions,
                    ServerMetrics* metrics);
 
   void OnReadDone(bool ok) override;
   void OnWriteDone(bool ok) override;
   void OnCancel() override;
   void OnDone() override;
+  void OnWatchdogExpired(Wait wait) override;
 
  private:
+  // Reads the next message, armed with the idle timeout.
+  void ReadNext();
+  bool Finished();
   void HandleStart(const v1::RunStart& start);
   void HandleStep(const v1::RunStep& step);
   // Plans the first answer once the session is known and attached.
@@ -47,8 +59,10 @@ class RunStreamReactor final : public grpc::ServerBidiReactor<grpc::ByteBuffer, 
   // Finishes the stream once, releasing the session.
   void End(const absl::Status& status);
 
+  grpc::CallbackServerContext* const context_;
   SessionManager* const sessions_;
   ServerMetrics* const metrics_;
+  StreamWatchdog* const watchdog_;
   const CallContext call_;
   // The message being read, then parsed into request_; the answer being
   // written. One of each is in flight at a time.
@@ -62,6 +76,8 @@ class RunStreamReactor final : public grpc::ServerBidiReactor<grpc::ByteBuffer, 
   std::mutex mutex_;
   bool attached_ ABSL_GUARDED_BY(mutex_) = false;
   bool finished_ ABSL_GUARDED_BY(mutex_) = false;
+  // Why the watchdog cancelled the stream, for the status it ends with.
+  absl::Status cancelled_by_watchdog_ ABSL_GUARDED_BY(mutex_);
 };
 
 }  // namespace rbplan::server

@@ -31,6 +31,14 @@ absl::Status SessionLimits::Validate() const {
     return absl::InvalidArgumentError(absl::StrCat(
         "--deadline-margin: must be finite and >= 0, got ", absl::FormatDuration(deadline_margin)));
   }
+  for (const auto& [flag, value] :
+       {std::pair<const char*, absl::Duration>{"--stream-idle-timeout", stream_idle_timeout},
+        {"--stream-send-timeout", stream_send_timeout}}) {
+    if (value <= absl::ZeroDuration() || value == absl::InfiniteDuration()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(flag, ": must be finite and > 0, got ", absl::FormatDuration(value)));
+    }
+  }
   if (session_idle_ttl < absl::ZeroDuration()) {
     return absl::InvalidArgumentError(absl::StrCat("--session-idle-ttl: must be >= 0, got ",
                                                    absl::FormatDuration(session_idle_ttl)));

@@ -26,6 +26,12 @@ struct SessionLimits {
   // Kept free between the end of a plan and the call's deadline, for the
   // answer to travel back.
   absl::Duration deadline_margin = absl::Milliseconds(5);
+  // A Run stream waiting this long for its client's next message ends with
+  // DEADLINE_EXCEEDED (--stream-idle-timeout); one whose client does not take
+  // an answer this long is cancelled (--stream-send-timeout). Either way the
+  // session is released.
+  absl::Duration stream_idle_timeout = absl::Minutes(2);
+  absl::Duration stream_send_timeout = absl::Seconds(20);
   // Sessions unused for this long are deleted. Zero: never.
   absl::Duration session_idle_ttl = absl::Hours(1);
   // Worker threads, already resolved (>= 1). Also the cap on

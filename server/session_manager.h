@@ -21,6 +21,7 @@
 #include "server/session_limits.h"
 #include "server/session_scheduler.h"
 #include "server/session_store.h"
+#include "server/stream_watchdog.h"
 
 namespace rbplan::server {
 
@@ -94,6 +95,7 @@ class SessionManager {
 
   const SessionLimits& limits() const { return limits_; }
   int64_t session_count() const { return store_->Count(); }
+  StreamWatchdog* stream_watchdog() { return &stream_watchdog_; }
   // Estimated queue wait of a call arriving now on an idle session.
   absl::Duration EstimatedWait() const { return scheduler_->EstimatedWait(); }
 
@@ -137,6 +139,9 @@ class SessionManager {
   // EstimatedAgentMemoryBytes of every stored and pending session, against
   // --session-memory-budget-mib.
   int64_t reserved_memory_bytes_ ABSL_GUARDED_BY(create_mutex_) = 0;
+
+  // Times out Run streams whose client went quiet (run_stream_reactor.h).
+  StreamWatchdog stream_watchdog_;
 
   std::mutex evictor_mutex_;
   std::condition_variable evictor_wake_;

@@ -39,7 +39,8 @@ set(RBPLAN_INTEGRATION_TESTS
     operations_test
     request_decoding_test
     run_stream_test
-    session_lifecycle_test)
+    session_lifecycle_test
+    stream_timeouts_test)
 foreach(test_name ${RBPLAN_INTEGRATION_TESTS})
   add_executable(rbplan_integration_${test_name} ${test_name}.cc)
   target_link_libraries(rbplan_integration_${test_name} PRIVATE rbplan_integration_support

@@ -12,6 +12,7 @@ set(RBPLAN_SERVER_TESTS
     session_limits_test
     session_manager_test
     session_store_test
+    stream_watchdog_test
     utf8_validation_test
     wire_decoding_test
     worker_pool_test)
