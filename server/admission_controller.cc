@@ -9,7 +9,8 @@
 
 namespace rbplan::server {
 
-AdmissionController::AdmissionController(int workers) : workers_(std::max(1, workers)) {}
+AdmissionController::AdmissionController(int workers, int max_outstanding)
+    : workers_(std::max(1, workers)), max_outstanding_(std::max(1, max_outstanding)) {}
 
 absl::Duration AdmissionController::EstimatedWaitLocked(absl::Time now) const {
   // When each worker becomes free, relative to now: running tasks free theirs
@@ -38,13 +39,21 @@ absl::Duration AdmissionController::EstimatedWaitLocked(absl::Time now) const {
 absl::StatusOr<AdmissionController::Ticket> AdmissionController::Admit(
     absl::Duration cost, absl::Duration session_backlog, absl::Time latest_start, absl::Time now) {
   std::lock_guard lock(mutex_);
+  // First and cheap: a full queue refuses without an estimate, so that a
+  // flood is shed in constant time.
+  if (static_cast<int>(tasks_.size()) >= max_outstanding_) {
+    return absl::ResourceExhaustedError(absl::StrCat(
+        "server overloaded: ", tasks_.size(),
+        " calls are queued or running, the most it admits (--max-queued-calls); retry later"));
+  }
   const absl::Duration wait = std::max(EstimatedWaitLocked(now), session_backlog);
   if (now + wait > latest_start) {
-    return absl::ResourceExhaustedError(
-        absl::StrCat("server overloaded: the call would wait about ", absl::FormatDuration(wait),
-                     " for a worker but must start within ",
-                     absl::FormatDuration(std::max(absl::ZeroDuration(), latest_start - now)),
-                     " to meet its deadline; retry later or with a longer deadline"));
+    return absl::ResourceExhaustedError(absl::StrCat(
+        "server overloaded: the call would wait about ", absl::FormatDuration(wait),
+        " for a worker but must start within ",
+        absl::FormatDuration(std::max(absl::ZeroDuration(), latest_start - now)),
+        " (its deadline, or --max-queue-wait for a call without one); retry later or with a "
+        "longer deadline"));
   }
   Ticket ticket{next_id_++, now, wait};
   tasks_.emplace(ticket.id, Task{cost, std::nullopt});

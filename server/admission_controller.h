@@ -28,11 +28,13 @@ class AdmissionController {
     absl::Duration estimated_wait;
   };
 
-  explicit AdmissionController(int workers);
+  // At most `max_outstanding` tasks are admitted and not finished at once
+  // (a bounded queue: past it, Admit refuses without estimating).
+  explicit AdmissionController(int workers, int max_outstanding = 1024);
 
   // Admits a task of `cost` that has to wait at least `session_backlog` for
   // earlier calls on its session, unless its estimated start is later than
-  // `latest_start`: then RESOURCE_EXHAUSTED with the estimate in the message.
+  // `latest_start` or the queue is full: then RESOURCE_EXHAUSTED saying why.
   absl::StatusOr<Ticket> Admit(absl::Duration cost, absl::Duration session_backlog,
                                absl::Time latest_start, absl::Time now);
   // The task got a worker / gave it back. Every admitted ticket must finish.
@@ -51,6 +53,7 @@ class AdmissionController {
   absl::Duration EstimatedWaitLocked(absl::Time now) const ABSL_SHARED_LOCKS_REQUIRED(mutex_);
 
   const int workers_;
+  const int max_outstanding_;
   mutable std::mutex mutex_;
   uint64_t next_id_ ABSL_GUARDED_BY(mutex_) = 1;
   // Ordered by id, which is the admission (and so the queue) order.

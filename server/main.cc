@@ -39,6 +39,11 @@ ABSL_FLAG(absl::Duration, default_budget, absl::Milliseconds(100),
           "Budget of a plan that names neither a budget nor an iteration cap, in a session "
           "whose planner.default_budget is unset (at most --max-budget).");
 ABSL_FLAG(int, max_message_size, 16 * 1024 * 1024, "Largest request or response, in bytes.");
+ABSL_FLAG(absl::Duration, max_queue_wait, absl::Seconds(2),
+          "How long a call without a deadline may wait for a worker; one that would wait longer "
+          "is refused at once with RESOURCE_EXHAUSTED.");
+ABSL_FLAG(int, max_queued_calls, 1024,
+          "Most calls queued or running at once; past it calls are refused at once.");
 ABSL_FLAG(absl::Duration, stream_idle_timeout, absl::Minutes(2),
           "A Run stream waiting this long for its client's next message ends with "
           "DEADLINE_EXCEEDED (the session is kept).");
@@ -79,6 +84,8 @@ rbplan::server::ServerOptions OptionsFromFlags() {
   limits.max_budget = absl::GetFlag(FLAGS_max_budget);
   limits.default_budget = absl::GetFlag(FLAGS_default_budget);
   limits.session_idle_ttl = absl::GetFlag(FLAGS_session_idle_ttl);
+  limits.max_queue_wait = absl::GetFlag(FLAGS_max_queue_wait);
+  limits.max_queued_calls = absl::GetFlag(FLAGS_max_queued_calls);
   limits.stream_idle_timeout = absl::GetFlag(FLAGS_stream_idle_timeout);
   limits.stream_send_timeout = absl::GetFlag(FLAGS_stream_send_timeout);
   limits.deadline_margin = absl::GetFlag(FLAGS_deadline_margin);

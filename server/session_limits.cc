@@ -39,6 +39,14 @@ absl::Status SessionLimits::Validate() const {
           absl::StrCat(flag, ": must be finite and > 0, got ", absl::FormatDuration(value)));
     }
   }
+  if (max_queue_wait < absl::ZeroDuration() || max_queue_wait == absl::InfiniteDuration()) {
+    return absl::InvalidArgumentError(absl::StrCat("--max-queue-wait: must be finite and >= 0, got ",
+                                                   absl::FormatDuration(max_queue_wait)));
+  }
+  if (max_queued_calls < 1) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--max-queued-calls: must be >= 1, got ", max_queued_calls));
+  }
   if (session_idle_ttl < absl::ZeroDuration()) {
     return absl::InvalidArgumentError(absl::StrCat("--session-idle-ttl: must be >= 0, got ",
                                                    absl::FormatDuration(session_idle_ttl)));

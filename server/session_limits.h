@@ -32,6 +32,11 @@ struct SessionLimits {
   // session is released.
   absl::Duration stream_idle_timeout = absl::Minutes(2);
   absl::Duration stream_send_timeout = absl::Seconds(20);
+  // How long a call without a deadline may wait for a worker: one that would
+  // wait longer is refused at once (--max-queue-wait). And the most calls
+  // queued or running at once (--max-queued-calls).
+  absl::Duration max_queue_wait = absl::Seconds(2);
+  int max_queued_calls = 1024;
   // Sessions unused for this long are deleted. Zero: never.
   absl::Duration session_idle_ttl = absl::Hours(1);
   // Worker threads, already resolved (>= 1). Also the cap on

@@ -87,8 +87,9 @@ SessionManager::SessionManager(SessionLimits limits, std::shared_ptr<SessionStor
       store_(std::move(store)),
       agent_factory_(std::move(agent_factory)),
       metrics_(metrics),
-      scheduler_(std::make_unique<SessionScheduler>(
-          limits_.workers, limits_.worker_idle_spin, limits_.worker_nice, metrics)) {
+      scheduler_(std::make_unique<SessionScheduler>(limits_.workers, limits_.worker_idle_spin,
+                                                    limits_.worker_nice, metrics,
+                                                    limits_.max_queued_calls)) {
   // Sessions a store already holds count against the memory budget too.
   int64_t reserved = 0;
   std::string after;
@@ -137,7 +138,10 @@ void SessionManager::PublishSessionCount() {
 }
 
 absl::Time SessionManager::LatestStart(const CallContext& call, absl::Duration work) const {
-  if (call.deadline == absl::InfiniteFuture()) return absl::InfiniteFuture();
+  // A call without a deadline may queue for --max-queue-wait: a flood of
+  // them would otherwise hold every later caller back for as long as it
+  // pleased (issue 12).
+  if (call.deadline == absl::InfiniteFuture()) return absl::Now() + limits_.max_queue_wait;
   return call.deadline - limits_.deadline_margin - work;
 }
 
@@ -431,6 +435,7 @@ absl::StatusOr<v1::PlanResponse> SessionManager::RunPlan(const std::string& name
   if (!result.ok()) return result.status();
   const absl::Duration took = absl::Nanoseconds(result->elapsed_nanos);
   if (metrics_ != nullptr) metrics_->ObservePlan(took, result->iterations);
+  scheduler_->RecordIterationTime(result->iterations, took);
   if (result->stop_reason == PlanStopReason::kIterations) {
     scheduler_->RecordCappedPlan(name, planner_budget.max_iterations, took);
   }

@@ -9,8 +9,10 @@
 namespace rbplan::server {
 
 SessionScheduler::SessionScheduler(int workers, absl::Duration idle_spin, int nice,
-                                   ServerMetrics* metrics)
-    : metrics_(metrics), admission_(workers), pool_(workers, idle_spin, nice) {}
+                                   ServerMetrics* metrics, int max_queued_calls)
+    : metrics_(metrics),
+      admission_(workers, max_queued_calls),
+      pool_(workers, idle_spin, nice) {}
 
 SessionScheduler::~SessionScheduler() {
   // Explicitly, before any member goes: the jobs use admission_ and slots.
@@ -147,15 +149,31 @@ void SessionScheduler::RecordUpdate(const std::string& session, absl::Duration t
 
 absl::Duration SessionScheduler::PlanCost(const std::string& session, absl::Duration budget,
                                           int64_t max_iterations) {
+  // Without the session's own measurement, a capped plan is priced at twice
+  // the server's time per iteration (a cap without a budget runs within
+  // --max-budget, which would otherwise be its price, and refuse every
+  // deadline-less call behind it).
+  absl::Duration by_iterations;
+  {
+    std::lock_guard lock(iteration_mutex_);
+    by_iterations = 2 * iteration_cost_ * std::min<int64_t>(max_iterations, int64_t{1} << 40) +
+                    absl::Milliseconds(1);
+  }
   const std::shared_ptr<Slot> slot = Find(session);
-  if (slot == nullptr) return budget;
+  if (slot == nullptr) return std::min(budget, by_iterations);
   std::lock_guard lock(slot->mutex);
   // A plan capped by iterations takes about as long whatever its budget;
   // 1.5 times the measured time and 1 ms absorb the noise.
   if (slot->capped_plan_iterations > 0 && max_iterations <= slot->capped_plan_iterations) {
     return std::min(budget, 1.5 * slot->capped_plan_time + absl::Milliseconds(1));
   }
-  return budget;
+  return std::min(budget, by_iterations);
+}
+
+void SessionScheduler::RecordIterationTime(int64_t iterations, absl::Duration took) {
+  if (iterations <= 0) return;
+  std::lock_guard lock(iteration_mutex_);
+  iteration_cost_ = 0.9 * iteration_cost_ + 0.1 * (took / iterations);
 }
 
 void SessionScheduler::RecordCappedPlan(const std::string& session, int64_t max_iterations,

@@ -28,7 +28,9 @@ namespace rbplan::server {
 class SessionScheduler {
  public:
   // `metrics` may be null. `idle_spin`, `nice`: see WorkerPool.
-  SessionScheduler(int workers, absl::Duration idle_spin, int nice, ServerMetrics* metrics);
+  // `max_queued_calls`: see AdmissionController.
+  SessionScheduler(int workers, absl::Duration idle_spin, int nice, ServerMetrics* metrics,
+                   int max_queued_calls = 1024);
   // Runs every queued call (accepted calls must answer), then joins.
   ~SessionScheduler();
 
@@ -68,6 +70,9 @@ class SessionScheduler {
   absl::Duration PlanCost(const std::string& session, absl::Duration budget,
                           int64_t max_iterations);
   void RecordCappedPlan(const std::string& session, int64_t max_iterations, absl::Duration took);
+  // Any plan's time per iteration, for the server-wide estimate that prices
+  // a capped plan of a session that has not run one yet.
+  void RecordIterationTime(int64_t iterations, absl::Duration took);
 
   // For every session idle since before `cutoff` (nothing queued or running,
   // no stream attached), calls `remove(session)` while no call can reach it,
@@ -80,6 +85,10 @@ class SessionScheduler {
  private:
   // The guess for a session's first filter step, before any was measured.
   static constexpr absl::Duration kFirstUpdateCost = absl::Milliseconds(1);
+  // The guess for one search iteration before any plan was measured: several
+  // times what the canonical scenario takes (docs/PERFORMANCE.md), so that an
+  // unmeasured capped plan is priced high rather than low.
+  static constexpr absl::Duration kFirstIterationCost = absl::Microseconds(100);
 
   struct Slot {
     std::mutex mutex;
@@ -107,6 +116,9 @@ class SessionScheduler {
 
   ServerMetrics* const metrics_;
   AdmissionController admission_;
+  std::mutex iteration_mutex_;
+  // Moving average over all plans of the time per iteration.
+  absl::Duration iteration_cost_ ABSL_GUARDED_BY(iteration_mutex_) = kFirstIterationCost;
   std::mutex slots_mutex_;
   std::unordered_map<std::string, std::shared_ptr<Slot>> slots_ ABSL_GUARDED_BY(slots_mutex_);
   // Last: stopped first, while everything its jobs touch is alive.

@@ -10,6 +10,24 @@ constexpr absl::Time kNever = absl::InfiniteFuture();
 
 absl::Duration Ms(int64_t ms) { return absl::Milliseconds(ms); }
 
+// A bounded queue: past max_outstanding admitted-and-unfinished tasks a call
+// is refused whatever its deadline, and a finished task makes room.
+TEST(AdmissionControllerTest, AFullQueueRefusesAtOnceAndAFinishedTaskMakesRoom) {
+  AdmissionController admission(1, /*max_outstanding=*/3);
+  std::vector<AdmissionController::Ticket> tickets;
+  for (int i = 0; i < 3; ++i) {
+    absl::StatusOr<AdmissionController::Ticket> ticket = admission.Admit(Ms(1), {}, kNever, kStart);
+    ASSERT_TRUE(ticket.ok()) << ticket.status();
+    tickets.push_back(*ticket);
+  }
+  absl::StatusOr<AdmissionController::Ticket> full = admission.Admit(Ms(1), {}, kNever, kStart);
+  EXPECT_EQ(full.status().code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_NE(full.status().message().find("--max-queued-calls"), absl::string_view::npos)
+      << full.status().message();
+  admission.Finished(tickets.front());
+  EXPECT_TRUE(admission.Admit(Ms(1), {}, kNever, kStart).ok());
+}
+
 TEST(AdmissionControllerTest, IdleWorkersMeanNoWait) {
   AdmissionController admission(2);
   EXPECT_EQ(admission.EstimatedWait(kStart), absl::ZeroDuration());

@@ -379,6 +379,55 @@ TEST_F(SessionManagerTest, DifferentSessionsPlanInParallel) {
   EXPECT_EQ(hooks_->max_plans_running.load(), 2);
 }
 
+// A call without a deadline may wait at most --max-queue-wait: behind a
+// flood of long deadline-less plans, further ones are refused at once, so
+// that a caller with a deadline is not locked out for the whole flood.
+TEST_F(SessionManagerTest, ACallWithoutADeadlineWaitsAtMostTheMaxQueueWait) {
+  SessionLimits limits;
+  limits.workers = 1;
+  limits.session_idle_ttl = absl::ZeroDuration();
+  limits.max_queue_wait = absl::Milliseconds(500);
+  StartManager(limits);
+  hooks_->plan_uses_whole_budget = true;
+  testing::Notification first_plan_running;
+  std::atomic<bool> notified{false};
+  hooks_->on_plan = [&](int64_t) {
+    if (!notified.exchange(true)) first_plan_running.Notify();
+  };
+  auto cancel = std::make_shared<std::atomic<bool>>(false);
+  v1::PlanRequest request;
+  request.mutable_budget()->set_seconds(2);
+  // The first runs (2 s on the only worker); every later one would wait
+  // about 2 s or more, over the 500 ms allowed: refused before Plan() returns.
+  std::vector<std::string> names;
+  for (int i = 0; i < 5; ++i) names.push_back(Create());
+  std::vector<std::unique_ptr<PendingReply<v1::PlanResponse>>> flood;
+  for (int i = 0; i < 5; ++i) {
+    request.set_name(names[i]);
+    flood.push_back(std::make_unique<PendingReply<v1::PlanResponse>>());
+    manager_->Plan(request, CallContext{absl::InfiniteFuture(), cancel}, flood.back()->callback());
+  }
+  EXPECT_FALSE(flood[0]->done());
+  for (int i = 1; i < 5; ++i) {
+    ASSERT_TRUE(flood[i]->done()) << i;
+    const absl::Status refused = flood[i]->Wait().status();
+    EXPECT_EQ(refused.code(), absl::StatusCode::kResourceExhausted);
+    EXPECT_NE(refused.message().find("--max-queue-wait"), absl::string_view::npos)
+        << refused.message();
+  }
+  // A caller with a deadline that allows for the running plan is served.
+  PendingReply<v1::PlanResponse> patient;
+  request.set_name(names[1]);
+  request.mutable_budget()->set_seconds(0);
+  request.mutable_budget()->set_nanos(10000000);
+  manager_->Plan(request, CallContext{absl::Now() + absl::Seconds(30), nullptr},
+                 patient.callback());
+  ASSERT_TRUE(first_plan_running.WaitForNotificationWithTimeout(testing::kHangTimeout));
+  cancel->store(true);
+  EXPECT_TRUE(flood[0]->Wait().ok());
+  EXPECT_TRUE(patient.Wait().ok());
+}
+
 TEST_F(SessionManagerTest, OverloadIsRefusedAtOnce) {
   SessionLimits limits;
   limits.workers = 1;
@@ -498,9 +547,11 @@ TEST_F(SessionManagerTest, MeasuredPlanTimeReplacesTheBudgetInAdmission) {
     manager_->Plan(request, due_in_a_second, queued.back()->callback());
     EXPECT_FALSE(queued.back()->done());
   }
-  // Without history, a plan counts at its whole budget: after one such plan
+  // Without a cap, a plan counts at its whole budget: after one such plan
   // on a session, a second cannot start in time.
   request.set_name(fresh);
+  request.clear_max_iterations();
+  request.mutable_budget()->set_nanos(900000000);
   PendingReply<v1::PlanResponse> fresh_first;
   PendingReply<v1::PlanResponse> fresh_second;
   manager_->Plan(request, due_in_a_second, fresh_first.callback());
