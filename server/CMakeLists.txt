@@ -7,7 +7,10 @@ add_library(rbplan_server_lib STATIC
   byte_buffer_conversion.cc
   config_conversion.cc
   config_to_proto.cc
+  connection_listener.cc
+  in_flight_calls.cc
   in_memory_session_store.cc
+  open_files_limit.cc
   plan_budget.cc
   planning_service.cc
   proto_time.cc

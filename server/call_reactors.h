@@ -35,10 +35,13 @@ inline absl::Time CallDeadline(const grpc::CallbackServerContext& context) {
 template <typename Request>
 class WorkerUnaryReactor final : public grpc::ServerUnaryReactor {
  public:
-  WorkerUnaryReactor(std::string method, ServerMetrics* metrics)
+  // `cancelled`: the call's cancellation flag (InFlightCalls); null: its own.
+  WorkerUnaryReactor(std::string method, ServerMetrics* metrics,
+                     std::shared_ptr<std::atomic<bool>> cancelled = nullptr)
       : method_(std::move(method)),
         metrics_(metrics),
-        cancelled_(std::make_shared<std::atomic<bool>>(false)) {}
+        cancelled_(cancelled != nullptr ? std::move(cancelled)
+                                        : std::make_shared<std::atomic<bool>>(false)) {}
 
   Request& request() { return request_; }
 
@@ -74,12 +77,16 @@ absl::Status SerializedAnswer(const absl::StatusOr<Response>& result,
 // Starts `start(request, call, reply)` for a unary RPC whose work runs on the
 // pool, once `raw_request` has parsed as a Request (else the call ends with
 // INVALID_ARGUMENT); `reply` fills `raw_response` and finishes the call.
+// `cancelled` is the call's cancellation flag (see WorkerUnaryReactor).
 template <typename Request, typename Response, typename Start>
 grpc::ServerUnaryReactor* AnswerFromWorker(grpc::CallbackServerContext* context,
                                            const grpc::ByteBuffer* raw_request,
                                            grpc::ByteBuffer* raw_response, absl::string_view method,
-                                           ServerMetrics* metrics, Start start) {
-  auto* reactor = new WorkerUnaryReactor<Request>(std::string(method), metrics);
+                                           ServerMetrics* metrics,
+                                           std::shared_ptr<std::atomic<bool>> cancelled,
+                                           Start start) {
+  auto* reactor =
+      new WorkerUnaryReactor<Request>(std::string(method), metrics, std::move(cancelled));
   if (absl::Status parsed = ParseByteBuffer(*raw_request, &reactor->request(), ""); !parsed.ok()) {
     reactor->FinishWith(parsed);
     return reactor;

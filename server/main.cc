@@ -6,6 +6,7 @@
 #include <pthread.h>
 #include <signal.h>
 
+#include <atomic>
 #include <cstring>
 #include <iostream>
 #include <string>
@@ -15,10 +16,12 @@
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
 #include "absl/flags/usage.h"
+#include "absl/synchronization/notification.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
 #include "core/util/command_line.h"
 #include "core/util/heap_retention.h"
+#include "server/open_files_limit.h"
 #include "server/rbplan_server.h"
 #include "server/server_options.h"
 
@@ -61,10 +64,31 @@ ABSL_FLAG(int, worker_nice, 10,
           "answers get a core at once instead of after a worker's time slice.");
 ABSL_FLAG(absl::Duration, deadline_margin, absl::Milliseconds(5),
           "Time kept free before a call's deadline for the answer to travel back.");
-ABSL_FLAG(absl::Duration, drain_delay, absl::ZeroDuration(),
-          "On SIGTERM, time spent reporting NOT_SERVING before refusing new calls.");
-ABSL_FLAG(absl::Duration, shutdown_grace, absl::Seconds(30),
-          "On SIGTERM, time in-flight calls get to finish before they are cancelled.");
+// The defaults of the connection and shutdown flags are ServerOptions'.
+ABSL_FLAG(absl::Duration, drain_delay, rbplan::server::ServerOptions().drain_delay,
+          "On SIGTERM, time spent reporting NOT_SERVING (while still serving) before refusing "
+          "new calls, so that load balancers move away first; idle Run streams close at once.");
+ABSL_FLAG(absl::Duration, shutdown_grace, rbplan::server::ServerOptions().shutdown_grace,
+          "Then, time in-flight calls get to finish; after it running plans stop and answer "
+          "with what they found (stop reason CANCELLED), queued calls answer CANCELLED.");
+ABSL_FLAG(absl::Duration, keepalive_time, rbplan::server::ServerOptions().keepalive_time,
+          "A connection silent this long gets an HTTP/2 ping; inf: no pings.");
+ABSL_FLAG(absl::Duration, keepalive_timeout, rbplan::server::ServerOptions().keepalive_timeout,
+          "A connection whose ping is not answered within this is closed.");
+ABSL_FLAG(absl::Duration, keepalive_min_ping_interval,
+          rbplan::server::ServerOptions().keepalive_min_ping_interval,
+          "Clients may ping at most this often; the third earlier ping closes the connection "
+          "(GOAWAY too_many_pings). 0: any rate.");
+ABSL_FLAG(absl::Duration, max_connection_idle, rbplan::server::ServerOptions().max_connection_idle,
+          "A connection without calls for this long is closed (GOAWAY); 0: never.");
+ABSL_FLAG(absl::Duration, max_connection_age, rbplan::server::ServerOptions().max_connection_age,
+          "A connection older than this (±10 % jitter) is asked to reconnect (GOAWAY); 0: never.");
+ABSL_FLAG(absl::Duration, max_connection_age_grace,
+          rbplan::server::ServerOptions().max_connection_age_grace,
+          "Time calls in flight on a connection past --max-connection-age get before it is "
+          "closed; inf: as long as they last.");
+ABSL_FLAG(int, max_concurrent_streams, rbplan::server::ServerOptions().max_concurrent_streams,
+          "Calls (streams) one connection may have open at once.");
 
 namespace {
 
@@ -76,6 +100,13 @@ rbplan::server::ServerOptions OptionsFromFlags() {
   options.max_message_size = absl::GetFlag(FLAGS_max_message_size);
   options.drain_delay = absl::GetFlag(FLAGS_drain_delay);
   options.shutdown_grace = absl::GetFlag(FLAGS_shutdown_grace);
+  options.keepalive_time = absl::GetFlag(FLAGS_keepalive_time);
+  options.keepalive_timeout = absl::GetFlag(FLAGS_keepalive_timeout);
+  options.keepalive_min_ping_interval = absl::GetFlag(FLAGS_keepalive_min_ping_interval);
+  options.max_connection_idle = absl::GetFlag(FLAGS_max_connection_idle);
+  options.max_connection_age = absl::GetFlag(FLAGS_max_connection_age);
+  options.max_connection_age_grace = absl::GetFlag(FLAGS_max_connection_age_grace);
+  options.max_concurrent_streams = absl::GetFlag(FLAGS_max_concurrent_streams);
   rbplan::server::SessionLimits& limits = options.limits;
   limits.max_sessions = absl::GetFlag(FLAGS_max_sessions);
   limits.max_particles = absl::GetFlag(FLAGS_max_particles);
@@ -113,32 +144,61 @@ int main(int argc, char** argv) {
     return 2;
   }
 
+  // Every connection holds a descriptor: take what the hard limit allows.
+  if (absl::StatusOr<rbplan::server::OpenFilesLimit> limit = rbplan::server::RaiseOpenFilesLimit();
+      limit.ok()) {
+    std::cerr << "rbplan-server: " << limit->Describe() << "\n";
+  } else {
+    std::cerr << "rbplan-server: " << limit.status().message() << "\n";
+  }
+
   // Block the shutdown signals before any thread exists, so that every thread
-  // inherits the mask and main alone receives them through sigwait: no
-  // handler, no global state.
+  // inherits the mask and they are only ever taken by sigwait: no handler,
+  // no global state.
   sigset_t shutdown_signals;
   sigemptyset(&shutdown_signals);
   sigaddset(&shutdown_signals, SIGTERM);
   sigaddset(&shutdown_signals, SIGINT);
   pthread_sigmask(SIG_BLOCK, &shutdown_signals, nullptr);
 
-  absl::StatusOr<std::unique_ptr<rbplan::server::RbplanServer>> server =
+  absl::StatusOr<std::unique_ptr<rbplan::server::RbplanServer>> started =
       rbplan::server::RbplanServer::Start(options);
-  if (!server.ok()) {
-    std::cerr << "rbplan-server: " << server.status().message() << "\n";
+  if (!started.ok()) {
+    std::cerr << "rbplan-server: " << started.status().message() << "\n";
     return 1;
   }
-  std::cout << "listening on " << (*server)->address() << std::endl;
-  if ((*server)->metrics_address().has_value()) {
-    std::cout << "metrics on " << *(*server)->metrics_address() << std::endl;
+  rbplan::server::RbplanServer& server = **started;
+  std::cout << "listening on " << server.address() << std::endl;
+  if (server.metrics_address().has_value()) {
+    std::cout << "metrics on " << *server.metrics_address() << std::endl;
   }
 
   int signal_number = 0;
   sigwait(&shutdown_signals, &signal_number);
-  std::cerr << "rbplan-server: " << strsignal(signal_number) << ", draining\n";
-  (*server)->BeginDrain();
-  absl::SleepFor(options.drain_delay);
-  (*server)->Shutdown(options.shutdown_grace);
+  std::cerr << "rbplan-server: " << strsignal(signal_number) << ": NOT_SERVING, draining for "
+            << absl::FormatDuration(options.drain_delay) << ", then "
+            << absl::FormatDuration(options.shutdown_grace)
+            << " of grace for the calls in flight (a second signal cuts both short)\n";
+  server.BeginDrain();
+
+  // A second signal ends the drain delay and the grace at once.
+  absl::Notification hurry;
+  std::atomic<bool> stopped{false};
+  std::thread second_signal([&] {
+    const timespec poll_period{0, 100 * 1000 * 1000};
+    while (!stopped.load()) {
+      if (sigtimedwait(&shutdown_signals, nullptr, &poll_period) > 0) {
+        std::cerr << "rbplan-server: second signal: cancelling the calls in flight now\n";
+        server.CancelCallsNow();
+        hurry.Notify();
+        return;
+      }
+    }
+  });
+  hurry.WaitForNotificationWithTimeout(options.drain_delay);
+  server.Shutdown(options.shutdown_grace);
+  stopped.store(true);
+  second_signal.join();
   std::cerr << "rbplan-server: stopped\n";
   return 0;
 }

@@ -9,11 +9,15 @@
 
 namespace rbplan::server {
 
+std::shared_ptr<std::atomic<bool>> PlanningServiceImpl::NewCallFlag() {
+  return calls_ != nullptr ? calls_->NewCallFlag() : nullptr;
+}
+
 grpc::ServerUnaryReactor* PlanningServiceImpl::CreateSession(grpc::CallbackServerContext* context,
                                                              const grpc::ByteBuffer* raw_request,
                                                              grpc::ByteBuffer* raw_response) {
   return AnswerFromWorker<v1::CreateSessionRequest, v1::Session>(
-      context, raw_request, raw_response, "CreateSession", metrics_,
+      context, raw_request, raw_response, "CreateSession", metrics_, NewCallFlag(),
       [this](const v1::CreateSessionRequest& request, const CallContext& call,
              Reply<v1::Session> reply) {
         sessions_->CreateSession(request, call, std::move(reply));
@@ -51,7 +55,7 @@ grpc::ServerUnaryReactor* PlanningServiceImpl::UpdateBelief(grpc::CallbackServer
                                                             const grpc::ByteBuffer* raw_request,
                                                             grpc::ByteBuffer* raw_response) {
   return AnswerFromWorker<v1::UpdateBeliefRequest, v1::UpdateBeliefResponse>(
-      context, raw_request, raw_response, "UpdateBelief", metrics_,
+      context, raw_request, raw_response, "UpdateBelief", metrics_, NewCallFlag(),
       [this](const v1::UpdateBeliefRequest& request, const CallContext& call,
              Reply<v1::UpdateBeliefResponse> reply) {
         sessions_->UpdateBelief(request, call, std::move(reply));
@@ -62,7 +66,7 @@ grpc::ServerUnaryReactor* PlanningServiceImpl::Plan(grpc::CallbackServerContext*
                                                     const grpc::ByteBuffer* raw_request,
                                                     grpc::ByteBuffer* raw_response) {
   return AnswerFromWorker<v1::PlanRequest, v1::PlanResponse>(
-      context, raw_request, raw_response, "Plan", metrics_,
+      context, raw_request, raw_response, "Plan", metrics_, NewCallFlag(),
       [this](const v1::PlanRequest& request, const CallContext& call,
              Reply<v1::PlanResponse> reply) { sessions_->Plan(request, call, std::move(reply)); });
 }
@@ -71,14 +75,14 @@ grpc::ServerUnaryReactor* PlanningServiceImpl::GetBelief(grpc::CallbackServerCon
                                                          const grpc::ByteBuffer* raw_request,
                                                          grpc::ByteBuffer* raw_response) {
   return AnswerFromWorker<v1::GetBeliefRequest, v1::Belief>(
-      context, raw_request, raw_response, "GetBelief", metrics_,
+      context, raw_request, raw_response, "GetBelief", metrics_, NewCallFlag(),
       [this](const v1::GetBeliefRequest& request, const CallContext& call,
              Reply<v1::Belief> reply) { sessions_->GetBelief(request, call, std::move(reply)); });
 }
 
 grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>* PlanningServiceImpl::Run(
     grpc::CallbackServerContext* context) {
-  return new RunStreamReactor(context, sessions_, metrics_);
+  return new RunStreamReactor(context, sessions_, metrics_, NewCallFlag());
 }
 
 }  // namespace rbplan::server

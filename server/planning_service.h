@@ -3,7 +3,11 @@
 
 #include <grpcpp/grpcpp.h>
 
+#include <atomic>
+#include <memory>
+
 #include "rbplan/v1/planning_service.grpc.pb.h"
+#include "server/in_flight_calls.h"
 #include "server/server_metrics.h"
 #include "server/session_manager.h"
 
@@ -29,9 +33,12 @@ using RawPlanningService = v1::PlanningService::WithRawCallbackMethod_CreateSess
 // back (see docs/API.md for the behaviour).
 class PlanningServiceImpl final : public RawPlanningService {
  public:
-  // Neither is owned; `metrics` may be null.
-  PlanningServiceImpl(SessionManager* sessions, ServerMetrics* metrics)
-      : sessions_(sessions), metrics_(metrics) {}
+  // None is owned; `metrics` and `calls` may be null. `calls` hands out the
+  // cancellation flags of the calls that run on workers (a shutdown cancels
+  // them from the inside when its grace ends).
+  PlanningServiceImpl(SessionManager* sessions, ServerMetrics* metrics,
+                      InFlightCalls* calls = nullptr)
+      : sessions_(sessions), metrics_(metrics), calls_(calls) {}
 
   // Each request is the serialized XRequest of the method's name; each
   // response gets the serialized answer.
@@ -60,8 +67,13 @@ class PlanningServiceImpl final : public RawPlanningService {
       grpc::CallbackServerContext* context) override;
 
  private:
+  // A new call's cancellation flag; null (the call makes its own) without
+  // calls_.
+  std::shared_ptr<std::atomic<bool>> NewCallFlag();
+
   SessionManager* const sessions_;
   ServerMetrics* const metrics_;
+  InFlightCalls* const calls_;
 };
 
 }  // namespace rbplan::server

@@ -5,10 +5,13 @@
 #include <prometheus/exposer.h>
 
 #include <exception>
+#include <limits>
+#include <thread>
 #include <utility>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "absl/time/clock.h"
 #include "server/in_memory_session_store.h"
 
 namespace rbplan::server {
@@ -26,40 +29,97 @@ absl::StatusOr<std::unique_ptr<prometheus::Exposer>> StartExposer(const std::str
   }
 }
 
+// gRPC takes the connection settings as int milliseconds, INT_MAX meaning
+// "unlimited" (ServerOptions::Validate keeps finite ones below it).
+int Milliseconds(absl::Duration value) {
+  if (value == absl::InfiniteDuration()) return std::numeric_limits<int>::max();
+  return static_cast<int>(absl::ToInt64Milliseconds(value));
+}
+
+// 0 means never for these two.
+int NeverIfZero(absl::Duration value) {
+  return value == absl::ZeroDuration() ? std::numeric_limits<int>::max() : Milliseconds(value);
+}
+
+// Keepalive, ping enforcement, connection idle and age, streams per
+// connection (docs/OPERATIONS.md, "Connections").
+void AddConnectionSettings(const ServerOptions& options, grpc::ServerBuilder& builder) {
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS, Milliseconds(options.keepalive_time));
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIMEOUT_MS,
+                             Milliseconds(options.keepalive_timeout));
+  // Clients may ping between calls too (at the permitted rate); and the
+  // server pings idle connections, which finds dead ones before
+  // --max-connection-idle does.
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
+  // The server's own pings are not limited by the data it sends: by
+  // default gRPC stops pinging after two pings without data, and then a
+  // stream waiting for its client would never be probed again.
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MAX_PINGS_WITHOUT_DATA, 0);
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS,
+                             Milliseconds(options.keepalive_min_ping_interval));
+  // gRPC's default, stated: the third early ping closes the connection.
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MAX_PING_STRIKES, 2);
+  builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_IDLE_MS,
+                             NeverIfZero(options.max_connection_idle));
+  builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_MS,
+                             NeverIfZero(options.max_connection_age));
+  builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_GRACE_MS,
+                             Milliseconds(options.max_connection_age_grace));
+  builder.AddChannelArgument(GRPC_ARG_MAX_CONCURRENT_STREAMS, options.max_concurrent_streams);
+}
+
 }  // namespace
 
 absl::StatusOr<std::unique_ptr<RbplanServer>> RbplanServer::Start(
     const ServerOptions& options, SessionManager::AgentFactory agent_factory) {
   if (absl::Status status = options.Validate(); !status.ok()) return status;
+  absl::StatusOr<std::unique_ptr<ConnectionListener>> listener =
+      ConnectionListener::Bind(options.host, options.port);
+  if (!listener.ok()) return listener.status();
+
   std::unique_ptr<RbplanServer> server(new RbplanServer());
   server->options_ = options;
   server->metrics_ = std::make_unique<ServerMetrics>();
   server->sessions_ =
       std::make_unique<SessionManager>(options.limits, std::make_shared<InMemorySessionStore>(),
                                        std::move(agent_factory), server->metrics_.get());
-  server->service_ =
-      std::make_unique<PlanningServiceImpl>(server->sessions_.get(), server->metrics_.get());
+  server->service_ = std::make_unique<PlanningServiceImpl>(
+      server->sessions_.get(), server->metrics_.get(), &server->calls_);
 
   // Both are process-wide switches of gRPC, read when a server is built.
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
 
   grpc::ServerBuilder builder;
-  int bound_port = 0;
-  builder.AddListeningPort(JoinHostPort(options.host, options.port),
-                           grpc::InsecureServerCredentials(), &bound_port);
+  // Connections come from rbplan's listener, not gRPC's (see
+  // connection_listener.h for why).
+  server->acceptor_ = builder.experimental().AddExternalConnectionAcceptor(
+      grpc::ServerBuilder::experimental_type::ExternalConnectionType::FROM_FD,
+      grpc::InsecureServerCredentials());
   builder.SetMaxReceiveMessageSize(options.max_message_size);
   builder.SetMaxSendMessageSize(options.max_message_size);
+  AddConnectionSettings(options, builder);
   builder.RegisterService(server->service_.get());
   server->server_ = builder.BuildAndStart();
-  if (server->server_ == nullptr || bound_port == 0) {
-    return absl::UnavailableError(
-        absl::StrCat("--host/--port: cannot listen on ", JoinHostPort(options.host, options.port)));
+  if (server->server_ == nullptr) {
+    return absl::UnavailableError(absl::StrCat("cannot start the gRPC server on ",
+                                               JoinHostPort(options.host, options.port)));
   }
-  server->address_ = JoinHostPort(options.host, bound_port);
-  grpc::HealthCheckServiceInterface* health = server->server_->GetHealthCheckService();
-  health->SetServingStatus(true);
-  health->SetServingStatus(kServiceName, true);
+  server->address_ = JoinHostPort(options.host, (*listener)->port());
+  {
+    std::lock_guard lock(server->health_mutex_);
+    server->PublishHealth();
+  }
+  server->listener_ = *std::move(listener);
+  RbplanServer* self = server.get();
+  server->listener_->Start(
+      [self](int listener_fd, int connection_fd) {
+        grpc::experimental::ExternalConnectionAcceptor::NewConnectionParameters connection;
+        connection.listener_fd = listener_fd;
+        connection.fd = connection_fd;
+        self->acceptor_->HandleNewConnection(&connection);
+      },
+      [self](bool refusing) { self->SetRefusingConnections(refusing); });
 
   if (options.metrics_port >= 0) {
     absl::StatusOr<std::unique_ptr<prometheus::Exposer>> exposer =
@@ -81,11 +141,36 @@ RbplanServer::~RbplanServer() {
   if (!shut_down_) Shutdown(options_.shutdown_grace);
 }
 
-void RbplanServer::BeginDrain() {
+void RbplanServer::PublishHealth() {
   if (server_ == nullptr) return;
+  const bool serving = !draining_ && !refusing_connections_;
   grpc::HealthCheckServiceInterface* health = server_->GetHealthCheckService();
-  health->SetServingStatus(false);
-  health->SetServingStatus(kServiceName, false);
+  health->SetServingStatus(serving);
+  health->SetServingStatus(kServiceName, serving);
+}
+
+void RbplanServer::SetRefusingConnections(bool refusing) {
+  std::lock_guard lock(health_mutex_);
+  refusing_connections_ = refusing;
+  PublishHealth();
+}
+
+void RbplanServer::BeginDrain() {
+  {
+    std::lock_guard lock(health_mutex_);
+    if (draining_) return;
+    draining_ = true;
+    PublishHealth();
+  }
+  if (sessions_ != nullptr) sessions_->stream_watchdog()->BeginDrain();
+}
+
+void RbplanServer::CancelCallsNow() {
+  {
+    std::lock_guard lock(grace_mutex_);
+    grace_cut_ = true;
+  }
+  grace_changed_.notify_all();
 }
 
 void RbplanServer::Shutdown(absl::Duration grace) {
@@ -93,9 +178,29 @@ void RbplanServer::Shutdown(absl::Duration grace) {
   shut_down_ = true;
   if (server_ != nullptr) {
     BeginDrain();
-    server_->Shutdown(absl::ToChronoTime(absl::Now() + grace));
+    // New connections are refused by the system from now on; gRPC refuses
+    // new calls on the open ones and sends them GOAWAY.
+    if (listener_ != nullptr) listener_->Stop();
+    const absl::Time grace_end = absl::Now() + grace;
+    std::thread canceller([this, grace_end] {
+      std::unique_lock lock(grace_mutex_);
+      grace_changed_.wait_until(lock, absl::ToChronoTime(grace_end),
+                                [this] { return grace_cut_ || calls_done_; });
+      if (calls_done_) return;
+      lock.unlock();
+      // Every call still in flight stops from the inside and answers.
+      calls_.CancelAll();
+    });
+    server_->Shutdown(absl::ToChronoTime(grace_end + ServerOptions::kShutdownAnswerTime));
     server_->Wait();
+    {
+      std::lock_guard lock(grace_mutex_);
+      calls_done_ = true;
+    }
+    grace_changed_.notify_all();
+    canceller.join();
   }
+  if (listener_ != nullptr) listener_->Stop();
   // Every call has answered; the manager's destructor finishes the workers'
   // bookkeeping and joins them.
   sessions_.reset();

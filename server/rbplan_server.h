@@ -3,12 +3,17 @@
 
 #include <grpcpp/grpcpp.h>
 
+#include <condition_variable>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 
+#include "absl/base/thread_annotations.h"
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
+#include "server/connection_listener.h"
+#include "server/in_flight_calls.h"
 #include "server/planning_service.h"
 #include "server/server_metrics.h"
 #include "server/server_options.h"
@@ -21,9 +26,9 @@ class Exposer;
 namespace rbplan::server {
 
 // The whole service in one object: the gRPC server (planning service,
-// grpc.health.v1, reflection), the session manager with its worker pool, and
-// the Prometheus exposer. Life cycle: Start → (serve) → BeginDrain →
-// Shutdown.
+// grpc.health.v1, reflection) behind rbplan's own listener
+// (connection_listener.h), the session manager with its worker pool, and the
+// Prometheus exposer. Life cycle: Start → (serve) → BeginDrain → Shutdown.
 class RbplanServer {
  public:
   static absl::StatusOr<std::unique_ptr<RbplanServer>> Start(
@@ -40,25 +45,51 @@ class RbplanServer {
   // Unset when metrics are off.
   const std::optional<std::string>& metrics_address() const { return metrics_address_; }
 
-  // Health checks answer NOT_SERVING from now on; calls are still served.
+  // Health checks answer NOT_SERVING from now on, and Run streams end with
+  // UNAVAILABLE whenever they wait for their client (the idle ones at once);
+  // other calls are still served.
   void BeginDrain();
-  // Stops taking calls, lets those in flight finish for up to `grace`, then
-  // cancels what is left (plans stop at once and answer); returns when every
-  // call has ended and the workers are idle.
+  // Stops taking connections and calls, lets those in flight run for up to
+  // `grace`, then cancels what is left from the inside — a running plan
+  // stops and answers with what it found (stop reason CANCELLED), queued
+  // work answers CANCELLED — and gives it ServerOptions::kShutdownAnswerTime
+  // to answer before gRPC cuts the rest (a client that does not read its
+  // answer); returns when every call has ended and the workers are idle.
   void Shutdown(absl::Duration grace);
+  // Ends the grace of a Shutdown now (or the next Shutdown's, at once); from
+  // any thread.
+  void CancelCallsNow();
 
  private:
   RbplanServer() = default;
+  // The health both names report: SERVING unless draining or refusing
+  // connections.
+  void PublishHealth() ABSL_EXCLUSIVE_LOCKS_REQUIRED(health_mutex_);
+  void SetRefusingConnections(bool refusing);
 
   ServerOptions options_;
   std::string address_;
   std::optional<std::string> metrics_address_;
   std::unique_ptr<ServerMetrics> metrics_;
   std::unique_ptr<SessionManager> sessions_;
+  InFlightCalls calls_;
   std::unique_ptr<PlanningServiceImpl> service_;
   std::unique_ptr<grpc::Server> server_;
+  std::unique_ptr<grpc::experimental::ExternalConnectionAcceptor> acceptor_;
+  // Declared after what its thread uses (acceptor_, the health service):
+  // destroyed, and its thread stopped, first.
+  std::unique_ptr<ConnectionListener> listener_;
   std::unique_ptr<prometheus::Exposer> exposer_;
   bool shut_down_ = false;
+
+  std::mutex health_mutex_;
+  bool draining_ ABSL_GUARDED_BY(health_mutex_) = false;
+  bool refusing_connections_ ABSL_GUARDED_BY(health_mutex_) = false;
+
+  std::mutex grace_mutex_;
+  std::condition_variable grace_changed_;
+  bool grace_cut_ ABSL_GUARDED_BY(grace_mutex_) = false;
+  bool calls_done_ ABSL_GUARDED_BY(grace_mutex_) = false;
 };
 
 }  // namespace rbplan::server

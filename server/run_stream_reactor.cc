@@ -22,12 +22,15 @@ std::optional<T> Optional(bool present, T value) {
 }  // namespace
 
 RunStreamReactor::RunStreamReactor(grpc::CallbackServerContext* context,
-                                   SessionManager* sessions, ServerMetrics* metrics)
+                                   SessionManager* sessions, ServerMetrics* metrics,
+                                   std::shared_ptr<std::atomic<bool>> cancelled)
     : context_(context),
       sessions_(sessions),
       metrics_(metrics),
       watchdog_(sessions->stream_watchdog()),
-      call_{CallDeadline(*context), std::make_shared<std::atomic<bool>>(false)} {
+      call_{CallDeadline(*context), cancelled != nullptr
+                                        ? std::move(cancelled)
+                                        : std::make_shared<std::atomic<bool>>(false)} {
   ReadNext();
 }
 
@@ -45,6 +48,13 @@ void RunStreamReactor::OnWatchdogExpired(Wait wait) {
   const SessionLimits& limits = sessions_->limits();
   if (wait == Wait::kRead) {
     // Finish while the read is pending: gRPC then fails the read.
+    if (watchdog_->draining()) {
+      End(absl::UnavailableError(
+          "the server is shutting down; the session is kept until it exits: attach it again "
+          "with start.name (on this server while it drains, or on a replica that shares its "
+          "store)"));
+      return;
+    }
     End(absl::DeadlineExceededError(absl::StrCat(
         "the stream was idle for ", absl::FormatDuration(limits.stream_idle_timeout),
         " (--stream-idle-timeout): no RunRequest came after the last answer; the session is "

@@ -34,11 +34,15 @@ namespace rbplan::server {
 // with DEADLINE_EXCEEDED, and an answer the client does not take (a receive
 // window that never opens) within --stream-send-timeout cancels it; either
 // way the session is released, kept for a later attach and evictable.
+// Once the server drains (StreamWatchdog::BeginDrain) a stream ends with
+// UNAVAILABLE whenever it waits for its client: at once when idle, else
+// right after the answer in progress.
 class RunStreamReactor final : public grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>,
                                public WatchedStream {
  public:
+  // `cancelled`: the call's cancellation flag (InFlightCalls); null: its own.
   RunStreamReactor(grpc::CallbackServerContext* context, SessionManager* sessions,
-                   ServerMetrics* metrics);
+                   ServerMetrics* metrics, std::shared_ptr<std::atomic<bool>> cancelled = nullptr);
 
   void OnReadDone(bool ok) override;
   void OnWriteDone(bool ok) override;

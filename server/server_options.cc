@@ -4,6 +4,13 @@
 #include "absl/strings/str_cat.h"
 
 namespace rbplan::server {
+namespace {
+
+// The longest connection setting gRPC can take (INT_MAX milliseconds is its
+// "unlimited").
+constexpr absl::Duration kLongestConnectionSetting = absl::Hours(24 * 24);
+
+}  // namespace
 
 absl::Status ServerOptions::Validate() const {
   if (host.empty()) return absl::InvalidArgumentError("--host: must not be empty");
@@ -25,7 +32,47 @@ absl::Status ServerOptions::Validate() const {
   if (shutdown_grace < absl::ZeroDuration() || shutdown_grace == absl::InfiniteDuration()) {
     return absl::InvalidArgumentError("--shutdown-grace: must be finite and >= 0");
   }
+  struct Checked {
+    const char* flag;
+    absl::Duration value;
+    bool zero_allowed;
+    bool infinite_allowed;
+    const char* zero_means;
+  };
+  for (const Checked& c : {
+           Checked{"--keepalive-time", keepalive_time, false, true, ""},
+           Checked{"--keepalive-timeout", keepalive_timeout, false, false, ""},
+           Checked{"--keepalive-min-ping-interval", keepalive_min_ping_interval, true, false,
+                   " (0 allows any rate)"},
+           Checked{"--max-connection-idle", max_connection_idle, true, true, " (0: never)"},
+           Checked{"--max-connection-age", max_connection_age, true, true, " (0: never)"},
+           Checked{"--max-connection-age-grace", max_connection_age_grace, true, true, ""},
+       }) {
+    if (c.value < absl::ZeroDuration() || (c.value == absl::ZeroDuration() && !c.zero_allowed)) {
+      return absl::InvalidArgumentError(absl::StrCat(c.flag, ": must be ",
+                                                     c.zero_allowed ? ">= 0" : "> 0", c.zero_means,
+                                                     ", got ", absl::FormatDuration(c.value)));
+    }
+    if (c.value == absl::InfiniteDuration()) {
+      if (c.infinite_allowed) continue;
+      return absl::InvalidArgumentError(absl::StrCat(c.flag, ": must be finite"));
+    }
+    // gRPC takes these as int milliseconds.
+    if (c.value > kLongestConnectionSetting) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          c.flag, ": must be at most ", absl::FormatDuration(kLongestConnectionSetting),
+          c.infinite_allowed ? " (or inf)" : "", ", got ", absl::FormatDuration(c.value)));
+    }
+  }
+  if (max_concurrent_streams < 1) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--max-concurrent-streams: must be >= 1, got ", max_concurrent_streams));
+  }
   return limits.Validate();
+}
+
+absl::Duration ServerOptions::LongestShutdown() const {
+  return drain_delay + shutdown_grace + kShutdownAnswerTime;
 }
 
 std::string JoinHostPort(const std::string& host, int port) {

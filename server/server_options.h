@@ -20,15 +20,56 @@ struct ServerOptions {
   // Largest request or response, in bytes (a GetBelief of many particles is
   // the largest answer).
   int max_message_size = 16 * 1024 * 1024;
-  // On SIGTERM: time spent answering health checks with NOT_SERVING while
-  // still serving, so that load balancers move away before the port closes.
-  absl::Duration drain_delay = absl::ZeroDuration();
-  // Then: time in-flight calls get to finish before they are cancelled.
-  absl::Duration shutdown_grace = absl::Seconds(30);
+
+  // Connections (gRPC channel arguments; docs/OPERATIONS.md, "Connections").
+  // The defaults suit clients that ping every 20 s or more while calls are
+  // in flight (rbplan's own), and load balancers that drop connections idle
+  // for 350 s (AWS NLB) or more.
+  //
+  // A connection silent for keepalive_time gets an HTTP/2 ping; one that
+  // does not answer within keepalive_timeout is closed (a vanished client
+  // holding a Run stream or a half-open connection). Infinite: no pings.
+  absl::Duration keepalive_time = absl::Minutes(1);
+  absl::Duration keepalive_timeout = absl::Seconds(20);
+  // Client pings closer together than this are strikes; after two the
+  // connection is closed with GOAWAY ENHANCE_YOUR_CALM "too_many_pings"
+  // (gRPC's rule; data sent by the server clears the strikes). Pings are
+  // allowed with or without calls in flight. 0: any rate.
+  absl::Duration keepalive_min_ping_interval = absl::Seconds(10);
+  // A connection without calls for this long is closed (GOAWAY: its client
+  // reconnects when it next calls). 0 or infinite: never.
+  absl::Duration max_connection_idle = absl::Minutes(5);
+  // A connection older than this (gRPC adds up to ±10 % jitter) gets GOAWAY,
+  // so that clients spread over replicas added since; its calls in flight
+  // get max_connection_age_grace to end before it is closed (a Run stream
+  // still open then ends UNAVAILABLE and can attach again). 0 or infinite:
+  // never.
+  absl::Duration max_connection_age = absl::Minutes(30);
+  absl::Duration max_connection_age_grace = absl::Minutes(5);
+  // Calls one connection may have open at once (HTTP/2
+  // SETTINGS_MAX_CONCURRENT_STREAMS). A gRPC client queues calls beyond it
+  // rather than opening a second connection, so it must exceed what one
+  // client channel runs at once.
+  int max_concurrent_streams = 1000;
+
+  // Shutdown (SIGTERM; docs/OPERATIONS.md, "Shutdown"). First drain_delay
+  // answering health checks with NOT_SERVING while still serving, so that
+  // load balancers move away before the port closes (idle Run streams close
+  // at once); then shutdown_grace for the calls in flight, after which the
+  // rest is cancelled from the inside (running plans answer with what they
+  // found, queued work with CANCELLED) and gets kShutdownAnswerTime to
+  // answer. With the defaults the whole drain fits in a container runtime's
+  // usual 10 s stop timeout.
+  absl::Duration drain_delay = absl::Seconds(3);
+  absl::Duration shutdown_grace = absl::Seconds(5);
+  static constexpr absl::Duration kShutdownAnswerTime = absl::Seconds(1);
   SessionLimits limits;
 
-  // OK, or INVALID_ARGUMENT naming the flag.
+  // OK, or INVALID_ARGUMENT naming the flag and the reason.
   absl::Status Validate() const;
+  // The longest a shutdown takes, from SIGTERM to the last call's end:
+  // drain_delay + shutdown_grace + kShutdownAnswerTime.
+  absl::Duration LongestShutdown() const;
 };
 
 // "host:port", with IPv6 literals in brackets.

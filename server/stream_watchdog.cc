@@ -20,8 +20,13 @@ StreamWatchdog::~StreamWatchdog() {
 }
 
 void StreamWatchdog::Arm(WatchedStream* stream, WatchedStream::Wait wait, absl::Time deadline) {
-  std::lock_guard lock(mutex_);
-  armed_[stream] = Entry{wait, deadline};
+  bool now;
+  {
+    std::lock_guard lock(mutex_);
+    now = draining_ && wait == WatchedStream::Wait::kRead;
+    armed_[stream] = Entry{wait, now ? absl::InfinitePast() : deadline};
+  }
+  if (now) changed_.notify_all();
 }
 
 void StreamWatchdog::Disarm(WatchedStream* stream) {
@@ -45,6 +50,19 @@ int StreamWatchdog::ExpireAllReads() {
   lock.unlock();
   changed_.notify_all();
   return expired;
+}
+
+void StreamWatchdog::BeginDrain() {
+  {
+    std::lock_guard lock(mutex_);
+    draining_ = true;
+  }
+  ExpireAllReads();
+}
+
+bool StreamWatchdog::draining() const {
+  std::lock_guard lock(mutex_);
+  return draining_;
 }
 
 int StreamWatchdog::armed() const {

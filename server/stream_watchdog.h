@@ -46,6 +46,10 @@ class StreamWatchdog {
   // Expires now every stream waiting for a read (shutdown: idle streams
   // close at once). Returns how many.
   int ExpireAllReads();
+  // Shutdown: ExpireAllReads, and from now on a read expires as soon as it
+  // is armed, so that a stream closes whenever it waits for its client.
+  void BeginDrain();
+  bool draining() const;
 
   int armed() const;
 
@@ -65,6 +69,7 @@ class StreamWatchdog {
   std::map<WatchedStream*, Entry> armed_ ABSL_GUARDED_BY(mutex_);
   WatchedStream* firing_ ABSL_GUARDED_BY(mutex_) = nullptr;
   bool stopping_ ABSL_GUARDED_BY(mutex_) = false;
+  bool draining_ ABSL_GUARDED_BY(mutex_) = false;
   std::thread thread_;
 };
 

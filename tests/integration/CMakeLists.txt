@@ -25,7 +25,7 @@ add_library(rbplan_test_reflection_proto STATIC ${reflection_sources})
 target_include_directories(rbplan_test_reflection_proto SYSTEM PUBLIC ${reflection_out})
 target_link_libraries(rbplan_test_reflection_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
 
-add_library(rbplan_integration_support STATIC http_get.cc)
+add_library(rbplan_integration_support STATIC http_get.cc raw_http2.cc)
 target_include_directories(rbplan_integration_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rbplan_integration_support PUBLIC rbplan_test_server_process rbplan_proto
                       rbplan_core gRPC::grpc++ absl::status absl::statusor absl::strings
@@ -35,11 +35,13 @@ rbplan_set_warnings(rbplan_integration_support)
 set(RBPLAN_INTEGRATION_TESTS
     belief_contract_test
     budget_rule_test
+    connection_hygiene_test
     deadline_overload_test
     operations_test
     request_decoding_test
     run_stream_test
     session_lifecycle_test
+    shutdown_test
     stream_timeouts_test)
 foreach(test_name ${RBPLAN_INTEGRATION_TESTS})
   add_executable(rbplan_integration_${test_name} ${test_name}.cc)
@@ -52,3 +54,10 @@ foreach(test_name ${RBPLAN_INTEGRATION_TESTS})
   gtest_discover_tests(rbplan_integration_${test_name} DISCOVERY_TIMEOUT 60
                        PROPERTIES TIMEOUT 600 LABELS "integration" RUN_SERIAL TRUE)
 endforeach()
+
+# The container's health check script, run with the build's rbplan CLI.
+target_compile_definitions(
+  rbplan_integration_connection_hygiene_test
+  PRIVATE RBPLAN_HEALTHCHECK_SCRIPT="${PROJECT_SOURCE_DIR}/docker/healthcheck.sh"
+          RBPLAN_CLI_BINARY="$<TARGET_FILE:rbplan>")
+add_dependencies(rbplan_integration_connection_hygiene_test rbplan)

@@ -66,6 +66,9 @@ TEST(StartupTest, BadFlagsAreRefusedAtStart) {
   EXPECT_FALSE(ServerProcess::Start({"--metrics-port=-7"}).ok());
   EXPECT_FALSE(ServerProcess::Start({"--worker-nice=20"}).ok());
   EXPECT_FALSE(ServerProcess::Start({"--worker-idle-spin=-1ms"}).ok());
+  EXPECT_FALSE(ServerProcess::Start({"--max-concurrent-streams=0"}).ok());
+  EXPECT_FALSE(ServerProcess::Start({"--keepalive-timeout=inf"}).ok());
+  EXPECT_FALSE(ServerProcess::Start({"--max-connection-idle=-1s"}).ok());
 }
 
 TEST(HealthTest, ServingForTheServerAndTheService) {

@@ -7,7 +7,9 @@ include(GoogleTest)
 set(RBPLAN_SERVER_TESTS
     admission_controller_test
     config_conversion_test
+    in_flight_calls_test
     plan_budget_test
+    server_options_test
     session_concurrency_test
     session_limits_test
     session_manager_test

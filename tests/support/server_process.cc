@@ -6,6 +6,7 @@
 #include <poll.h>
 #include <signal.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -84,6 +85,15 @@ absl::StatusOr<std::string> ReadLine(int fd, absl::Time deadline) {
 
 absl::StatusOr<std::unique_ptr<ServerProcess>> ServerProcess::Start(
     const std::vector<std::string>& flags, absl::Duration startup_timeout) {
+  Options options;
+  options.flags = flags;
+  options.startup_timeout = startup_timeout;
+  return Start(options);
+}
+
+absl::StatusOr<std::unique_ptr<ServerProcess>> ServerProcess::Start(const Options& options) {
+  const std::vector<std::string>& flags = options.flags;
+  const absl::Duration startup_timeout = options.startup_timeout;
   // An idle client channel is polled only by gRPC's backup poller (every 5 s
   // by default), and a stopping server waits for its clients to acknowledge
   // the GOAWAY ping: poll often so that each test's shutdown is quick. Read
@@ -95,6 +105,7 @@ absl::StatusOr<std::unique_ptr<ServerProcess>> ServerProcess::Start(
   }
   std::vector<std::string> args = {binary, "--host=127.0.0.1", "--port=0", "--metrics-port=0",
                                    "--workers=2"};
+  if (!options.server_default_drain) args.push_back("--drain-delay=0");
   args.insert(args.end(), flags.begin(), flags.end());
   const bool metrics_on = MetricsOn(args);
   // argv is built before fork: the child may only call async-signal-safe
@@ -124,6 +135,10 @@ absl::StatusOr<std::unique_ptr<ServerProcess>> ServerProcess::Start(
     // The server must not outlive a test killed on a timeout.
     prctl(PR_SET_PDEATHSIG, SIGKILL);
     if (getppid() != parent) _exit(127);
+    if (options.open_files_limit.has_value()) {
+      const rlimit limit{*options.open_files_limit, *options.open_files_limit};
+      if (setrlimit(RLIMIT_NOFILE, &limit) != 0) _exit(126);
+    }
     // The copies do not inherit O_CLOEXEC.
     dup2(pipe_fds[1], STDOUT_FILENO);
     dup2(stderr_fds[1], STDERR_FILENO);

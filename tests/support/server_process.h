@@ -11,6 +11,7 @@
 #include <grpcpp/grpcpp.h>
 #include <sys/types.h>
 
+#include <cstdint>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -31,9 +32,24 @@ class ServerProcess {
   // `startup_timeout` for its "listening on HOST:PORT" line (and the
   // "metrics on HOST:PORT" line when metrics are on). The binary is
   // $RBPLAN_SERVER_BINARY when set, else the build's rbplan-server.
+  //
+  // Unless the flags say otherwise, the server gets `--drain-delay=0`: a
+  // test's server has no load balancer to wait for on SIGTERM.
   static absl::StatusOr<std::unique_ptr<ServerProcess>> Start(
       const std::vector<std::string>& flags = {},
       absl::Duration startup_timeout = absl::Seconds(30));
+
+  // Start with more control.
+  struct Options {
+    std::vector<std::string> flags;
+    absl::Duration startup_timeout = absl::Seconds(30);
+    // The shutdown flags as the server has them (no --drain-delay=0).
+    bool server_default_drain = false;
+    // Set before exec: RLIMIT_NOFILE (soft and hard) of the server, e.g. to
+    // exhaust its descriptors with a few dozen connections.
+    std::optional<uint64_t> open_files_limit;
+  };
+  static absl::StatusOr<std::unique_ptr<ServerProcess>> Start(const Options& options);
   ~ServerProcess();
 
   ServerProcess(const ServerProcess&) = delete;
