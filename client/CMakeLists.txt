@@ -6,6 +6,7 @@
 add_library(rbplan_client STATIC
             conversions.cc
             planning_client.cc
+            retry_policy.cc
             run_stream.cc
             session_config.cc)
 # Headers are included as "client/...".

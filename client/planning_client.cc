@@ -3,7 +3,9 @@
 #include <grpcpp/create_channel.h>
 #include <grpcpp/support/channel_arguments.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdint>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
@@ -30,6 +32,24 @@ std::chrono::system_clock::time_point DeadlineFromNow(absl::Duration timeout) {
 
 }  // namespace
 
+absl::Status KeepaliveOptions::Validate() const {
+  if (time < absl::ZeroDuration() || time == absl::InfiniteDuration()) {
+    return absl::InvalidArgumentError("keepalive.time: must be finite and >= 0 (0: off)");
+  }
+  if (time > absl::ZeroDuration() &&
+      (timeout <= absl::ZeroDuration() || timeout == absl::InfiniteDuration())) {
+    return absl::InvalidArgumentError("keepalive.timeout: must be finite and > 0");
+  }
+  if (max_pings_without_data < 0) {
+    return absl::InvalidArgumentError("keepalive.max_pings_without_data: must be >= 0 (0: any)");
+  }
+  if (max_reconnect_backoff <= absl::ZeroDuration() ||
+      max_reconnect_backoff == absl::InfiniteDuration()) {
+    return absl::InvalidArgumentError("keepalive.max_reconnect_backoff: must be finite and > 0");
+  }
+  return absl::OkStatus();
+}
+
 absl::Status ClientOptions::Validate() const {
   if (target.empty()) return absl::InvalidArgumentError("target: empty server address");
   if (default_deadline <= absl::ZeroDuration()) {
@@ -38,16 +58,37 @@ absl::Status ClientOptions::Validate() const {
   if (default_stream_deadline <= absl::ZeroDuration()) {
     return absl::InvalidArgumentError("default_stream_deadline must be > 0");
   }
+  if (default_step_deadline <= absl::ZeroDuration()) {
+    return absl::InvalidArgumentError("default_step_deadline must be > 0");
+  }
   if (max_receive_message_bytes <= 0) {
     return absl::InvalidArgumentError("max_receive_message_bytes must be > 0");
   }
-  return absl::OkStatus();
+  return keepalive.Validate();
+}
+
+grpc::ChannelArguments ClientChannelArguments(const ClientOptions& options) {
+  grpc::ChannelArguments arguments;
+  arguments.SetMaxReceiveMessageSize(options.max_receive_message_bytes);
+  const KeepaliveOptions& keepalive = options.keepalive;
+  auto milliseconds = [](absl::Duration d) {
+    return static_cast<int>(std::min<int64_t>(absl::ToInt64Milliseconds(d), INT32_MAX));
+  };
+  if (keepalive.time > absl::ZeroDuration()) {
+    arguments.SetInt(GRPC_ARG_KEEPALIVE_TIME_MS, milliseconds(keepalive.time));
+    arguments.SetInt(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, milliseconds(keepalive.timeout));
+    arguments.SetInt(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS,
+                     keepalive.permit_without_calls ? 1 : 0);
+    arguments.SetInt(GRPC_ARG_HTTP2_MAX_PINGS_WITHOUT_DATA, keepalive.max_pings_without_data);
+  }
+  arguments.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS,
+                   milliseconds(keepalive.max_reconnect_backoff));
+  return arguments;
 }
 
 absl::StatusOr<std::unique_ptr<PlanningClient>> PlanningClient::Connect(ClientOptions options) {
   if (absl::Status valid = options.Validate(); !valid.ok()) return valid;
-  grpc::ChannelArguments arguments;
-  arguments.SetMaxReceiveMessageSize(options.max_receive_message_bytes);
+  const grpc::ChannelArguments arguments = ClientChannelArguments(options);
   const std::shared_ptr<grpc::ChannelCredentials> credentials =
       options.credentials ? options.credentials : grpc::InsecureChannelCredentials();
   std::shared_ptr<grpc::Channel> channel =
@@ -207,18 +248,12 @@ absl::StatusOr<rbplan::v1::Belief> PlanningClient::GetBelief(absl::string_view n
 
 absl::StatusOr<std::unique_ptr<RunStream>> PlanningClient::StartRun(
     const rbplan::v1::RunStart& start, const CallOptions& call) {
-  std::unique_ptr<grpc::ClientContext> context =
-      MakeContext(call, options_.default_stream_deadline);
-  std::unique_ptr<RunStream::ReaderWriter> stream = stub_->Run(context.get());
-  rbplan::v1::RunRequest request;
-  *request.mutable_start() = start;
-  rbplan::v1::RunResponse first;
-  if (!stream->Write(request) || !stream->Read(&first)) {
-    const absl::Status status = FromGrpcStatus(stream->Finish());
-    if (!status.ok()) return status;
-    return absl::InternalError("the server closed the Run stream without answering the start");
+  const absl::Duration step_deadline = call.step_deadline.value_or(options_.default_step_deadline);
+  if (step_deadline <= absl::ZeroDuration()) {
+    return absl::InvalidArgumentError("step_deadline: must be > 0");
   }
-  return std::make_unique<RunStream>(std::move(context), std::move(stream), std::move(first));
+  return RunStream::Open(stub_.get(), MakeContext(call, options_.default_stream_deadline), start,
+                         step_deadline);
 }
 
 }  // namespace rbplan::client

@@ -9,6 +9,7 @@
 #include <grpcpp/channel.h>
 #include <grpcpp/client_context.h>
 #include <grpcpp/security/credentials.h>
+#include <grpcpp/support/channel_arguments.h>
 
 #include <cstdint>
 #include <memory>
@@ -28,6 +29,30 @@
 
 namespace rbplan::client {
 
+// HTTP/2 keepalive of the client's channel: a ping every `time` while calls
+// are in flight, and the connection is closed (the calls fail with
+// UNAVAILABLE) when a ping is not acknowledged within `timeout`. So a server
+// that froze or a connection that died silently is noticed even by a call
+// with a long deadline or an idle Run stream.
+//
+// The values suit a gRPC server with default enforcement (it accepts a ping
+// every 5 minutes at most on a connection it sends nothing on, and closes the
+// connection with GOAWAY "too_many_pings" after more): no pings without calls,
+// and at most `max_pings_without_data` pings until the client sends data
+// again (gRPC's own default), so a quiet stream never collects strikes.
+// docs/CLIENTS.md lists them for the server side to match.
+struct KeepaliveOptions {
+  absl::Duration time = absl::Seconds(30);     // GRPC_ARG_KEEPALIVE_TIME_MS
+  absl::Duration timeout = absl::Seconds(10);  // GRPC_ARG_KEEPALIVE_TIMEOUT_MS
+  bool permit_without_calls = false;           // GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS
+  int max_pings_without_data = 2;              // GRPC_ARG_HTTP2_MAX_PINGS_WITHOUT_DATA
+  // Longest wait between two attempts to reconnect to a server that went
+  // away (gRPC's default is 2 minutes); GRPC_ARG_MAX_RECONNECT_BACKOFF_MS.
+  absl::Duration max_reconnect_backoff = absl::Seconds(10);
+  // Zero `time` turns keepalive off.
+  absl::Status Validate() const;
+};
+
 struct ClientOptions {
   // gRPC target: "host:port", "dns:///host:port", "unix:/path", ...
   std::string target = "127.0.0.1:50051";
@@ -37,20 +62,36 @@ struct ClientOptions {
   // an episode, so this is long, but finite: a stuck server must not hold a
   // client forever.
   absl::Duration default_stream_deadline = absl::Hours(1);
+  // Each message of a Run stream (the start and every step) must be answered
+  // within this, or the stream is cancelled and the call returns
+  // DEADLINE_EXCEEDED naming the step: a frozen server is noticed within a
+  // step's deadline, not the stream's. Per stream: CallOptions::step_deadline;
+  // per step: RunStepOptions::deadline.
+  absl::Duration default_step_deadline = absl::Seconds(30);
   // Null: plaintext (loopback, or behind a TLS-terminating proxy).
   std::shared_ptr<grpc::ChannelCredentials> credentials;
   // Sent as "authorization: Bearer <token>" on every call when not empty.
   std::string bearer_token;
   // Largest response accepted, in bytes (beliefs of many particles are big).
   int max_receive_message_bytes = 64 << 20;
+  KeepaliveOptions keepalive;
 
   absl::Status Validate() const;
 };
 
+// The channel arguments every client channel of this project is built with
+// (Connect, the CLI, rbplan-sim, rbplan-load): the receive limit, keepalive
+// and the reconnect back-off of `options`. Callers may add their own.
+grpc::ChannelArguments ClientChannelArguments(const ClientOptions& options);
+
 // Per-call choices; the defaults come from ClientOptions.
 struct CallOptions {
-  // Relative to the call's start. Unset: ClientOptions' default deadline.
+  // Relative to the call's start. Unset: ClientOptions' default deadline
+  // (for StartRun: the whole stream's, default_stream_deadline).
   std::optional<absl::Duration> deadline;
+  // StartRun only: the deadline of each message of the stream (the start
+  // and every step). Unset: ClientOptions::default_step_deadline.
+  std::optional<absl::Duration> step_deadline;
   // Queue the call until the channel is ready instead of failing at once with
   // UNAVAILABLE while the server is unreachable (bounded by the deadline).
   bool wait_for_ready = false;
@@ -123,7 +164,8 @@ class PlanningClient {
                                                const CallOptions& call = {});
 
   // Opens a Run stream: sends `start` and waits for the first response (the
-  // session and the first plan). The stream's deadline covers all of it.
+  // session and the first plan), within the step deadline. The stream's
+  // deadline (call.deadline, default_stream_deadline) bounds its whole life.
   absl::StatusOr<std::unique_ptr<RunStream>> StartRun(const rbplan::v1::RunStart& start,
                                                       const CallOptions& call = {});
 

@@ -7,6 +7,7 @@
 
 #include "client/conversions.h"      // IWYU pragma: export
 #include "client/planning_client.h"  // IWYU pragma: export
+#include "client/retry_policy.h"     // IWYU pragma: export
 #include "client/run_stream.h"       // IWYU pragma: export
 #include "client/session_config.h"   // IWYU pragma: export
 

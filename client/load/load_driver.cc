@@ -69,8 +69,9 @@ absl::StatusOr<std::vector<std::unique_ptr<client::PlanningClient>>> Connect(
     client::ClientOptions client_options;
     client_options.target = options.server;
     if (absl::Status valid = client_options.Validate(); !valid.ok()) return valid;
-    grpc::ChannelArguments arguments;
-    arguments.SetMaxReceiveMessageSize(client_options.max_receive_message_bytes);
+    // The library's arguments (keepalive, receive limit, reconnect back-off)
+    // and the two that keep the connections apart.
+    grpc::ChannelArguments arguments = client::ClientChannelArguments(client_options);
     arguments.SetInt(GRPC_ARG_USE_LOCAL_SUBCHANNEL_POOL, 1);
     arguments.SetInt("rbplan.load.connection", i);
     std::shared_ptr<grpc::Channel> channel =

@@ -11,7 +11,12 @@
 // Messages are plain objects with lowerCamelCase field names (as in proto3
 // JSON), enums as their names, and 64-bit integers as decimal strings (a
 // uint64 seed does not fit a JS number). Every call has a deadline and
-// rejects with an RbplanError carrying the canonical status code.
+// rejects with an RbplanError carrying the canonical status code. Every
+// message of a Run stream has one too (stepTimeoutMs): a step not answered in
+// time cancels the stream and rejects with DEADLINE_EXCEEDED naming the step.
+// The channel pings the server while calls are in flight (keepalive, see
+// channelOptions), so a dead connection fails the calls instead of hanging
+// them.
 
 const path = require('path');
 const grpc = require('@grpc/grpc-js');
@@ -19,6 +24,33 @@ const protoLoader = require('@grpc/proto-loader');
 
 const DEFAULT_TARGET = '127.0.0.1:50051';
 const DEFAULT_PROTO_DIR = path.resolve(__dirname, '..', '..', 'proto');
+
+// Keepalive (docs/CLIENTS.md): a ping every 30 s while calls are in flight,
+// none without calls, and the connection dropped when a ping is not
+// acknowledged within 10 s. (grpc-js has no grpc.http2.max_pings_without_data:
+// it pings every 30 s for as long as a call is open, so a stream the server
+// sends nothing on for 2 minutes collects ping strikes on a server with
+// default enforcement; the server's keepalive flags are meant to match.)
+const KEEPALIVE_TIME_MS = 30000;
+const KEEPALIVE_TIMEOUT_MS = 10000;
+// Longest wait between two reconnection attempts (gRPC's default: 120 s).
+const MAX_RECONNECT_BACKOFF_MS = 10000;
+
+// The @grpc/grpc-js channel options RbplanClient builds its stubs with;
+// keepaliveTimeMs 0 turns keepalive off.
+function channelOptions({ maxReceiveMessageBytes = 64 << 20, keepaliveTimeMs = KEEPALIVE_TIME_MS,
+  keepaliveTimeoutMs = KEEPALIVE_TIMEOUT_MS } = {}) {
+  const options = {
+    'grpc.max_receive_message_length': maxReceiveMessageBytes,
+    'grpc.max_reconnect_backoff_ms': MAX_RECONNECT_BACKOFF_MS,
+  };
+  if (keepaliveTimeMs > 0) {
+    options['grpc.keepalive_time_ms'] = keepaliveTimeMs;
+    options['grpc.keepalive_timeout_ms'] = keepaliveTimeoutMs;
+    options['grpc.keepalive_permit_without_calls'] = 0;
+  }
+  return options;
+}
 
 const LOADER_OPTIONS = {
   keepCase: false,
@@ -118,10 +150,16 @@ function sessionConfig({ filterKind, particles, planner, iterations, budgetSecon
   return config;
 }
 
-// The client side of the Run stream: one step in, one response out.
+// The client side of the Run stream: one step in, one response out. Each
+// answer must come within stepTimeoutMs (0: only the stream's deadline);
+// if not, the stream is cancelled and the step rejects with
+// DEADLINE_EXCEEDED. The step may or may not have been applied: send it
+// again with the same expectedStep on a new stream (start { name }), and the
+// server replays an applied step instead of applying it twice.
 class RunStream {
-  constructor(call) {
+  constructor(call, { stepTimeoutMs = 0 } = {}) {
     this.call = call;
+    this.stepTimeoutMs = stepTimeoutMs;
     this.waiting = [];   // resolvers of steps sent and not answered yet
     this.buffered = [];  // answers that came before anyone asked
     this.error = null;
@@ -131,33 +169,59 @@ class RunStream {
     this.firstPlan = null;
     call.on('data', (response) => {
       const next = this.waiting.shift();
-      if (next) next.resolve(response); else this.buffered.push(response);
+      if (next) {
+        clearTimeout(next.timer);
+        next.resolve(response);
+      } else {
+        this.buffered.push(response);
+      }
     });
     call.on('error', (error) => {
-      this.error = RbplanError.fromServiceError(error, 'Run');
-      for (const pending of this.waiting.splice(0)) pending.reject(this.error);
+      // After the watchdog cancelled the call, its error stays the stream's.
+      if (!this.error) this.error = RbplanError.fromServiceError(error, 'Run');
+      this.rejectWaiting(this.error);
     });
     call.on('end', () => {
       this.ended = true;
       const closed = new RbplanError(grpc.status.INTERNAL,
         'the server closed the Run stream without answering', 'Run');
-      for (const pending of this.waiting.splice(0)) pending.reject(this.error || closed);
+      this.rejectWaiting(this.error || closed);
     });
   }
 
-  next() {
+  rejectWaiting(error) {
+    for (const pending of this.waiting.splice(0)) {
+      clearTimeout(pending.timer);
+      pending.reject(error);
+    }
+  }
+
+  next(what, timeoutMs) {
     if (this.buffered.length > 0) return Promise.resolve(this.buffered.shift());
     if (this.error) return Promise.reject(this.error);
     if (this.ended) {
       return Promise.reject(new RbplanError(grpc.status.FAILED_PRECONDITION,
         'the Run stream is closed', 'Run'));
     }
-    return new Promise((resolve, reject) => this.waiting.push({ resolve, reject }));
+    return new Promise((resolve, reject) => {
+      const pending = { resolve, reject, timer: null };
+      if (timeoutMs > 0) {
+        // The watchdog: no answer in time cancels the whole stream.
+        pending.timer = setTimeout(() => {
+          this.error = new RbplanError(grpc.status.DEADLINE_EXCEEDED,
+            `${what}: no answer within ${timeoutMs} ms (the step deadline); the Run stream was `
+            + 'cancelled', 'Run');
+          this.rejectWaiting(this.error);
+          this.call.cancel();
+        }, timeoutMs);
+      }
+      this.waiting.push(pending);
+    });
   }
 
   async start(start) {
     this.call.write({ start });
-    const first = await this.next();
+    const first = await this.next('Run(start)', this.stepTimeoutMs);
     this.session = first.session;
     this.firstPlan = first.plan;
     this.stepCount = Number(first.session.step);
@@ -165,24 +229,46 @@ class RunStream {
   }
 
   // Reports the action taken and the observation; resolves to {update, plan}.
-  async step(action, observation, { budgetSeconds, maxIterations, checkStep = true } = {}) {
+  // expectedStep is sent when checkStep (default: stepCount; give the step a
+  // resent step was first sent with). timeoutMs bounds this step's answer
+  // (default: the stream's stepTimeoutMs).
+  async step(action, observation, { budgetSeconds, maxIterations, checkStep = true, expectedStep,
+    timeoutMs } = {}) {
     const step = { action, observation };
-    if (checkStep) step.expectedStep = String(this.stepCount);
+    const expected = expectedStep === undefined ? this.stepCount : Number(expectedStep);
+    if (checkStep) step.expectedStep = String(expected);
     if (budgetSeconds !== undefined) step.budget = duration(budgetSeconds);
     if (maxIterations !== undefined) step.maxIterations = String(maxIterations);
     if (this.error) throw this.error;
     this.call.write({ step });
-    const response = await this.next();
+    const what = checkStep
+      ? `Run(step ${expected + 1}, expectedStep ${expected})`
+      : `Run(step ${this.stepCount + 1})`;
+    const response = await this.next(what, timeoutMs === undefined ? this.stepTimeoutMs : timeoutMs);
     if (response.update) this.stepCount = Number(response.update.step);
     return response;
   }
 
-  // Half-closes and waits for the server to end the stream.
+  // Half-closes and waits (at most the step deadline) for the server to end
+  // the stream.
   close() {
     if (this.ended || this.error) return Promise.resolve();
     return new Promise((resolve, reject) => {
-      this.call.once('end', resolve);
-      this.call.once('error', (error) => reject(RbplanError.fromServiceError(error, 'Run')));
+      let timer = null;
+      if (this.stepTimeoutMs > 0) {
+        timer = setTimeout(() => {
+          this.error = new RbplanError(grpc.status.DEADLINE_EXCEEDED,
+            `Run(close): the stream did not end within ${this.stepTimeoutMs} ms (the step `
+            + 'deadline); it was cancelled', 'Run');
+          this.call.cancel();
+          reject(this.error);
+        }, this.stepTimeoutMs);
+      }
+      this.call.once('end', () => { clearTimeout(timer); resolve(); });
+      this.call.once('error', (error) => {
+        clearTimeout(timer);
+        reject(this.error || RbplanError.fromServiceError(error, 'Run'));
+      });
       this.call.end();
     });
   }
@@ -192,15 +278,18 @@ class RunStream {
 
 class RbplanClient {
   constructor(target = DEFAULT_TARGET, { defaultTimeoutMs = 30000, streamTimeoutMs = 3600000,
-    token, protoDir, credentials } = {}) {
+    stepTimeoutMs = 30000, token, protoDir, credentials, keepaliveTimeMs = KEEPALIVE_TIME_MS,
+    keepaliveTimeoutMs = KEEPALIVE_TIMEOUT_MS } = {}) {
     const { v1, health } = loadProtos(protoDir);
     this.v1 = v1;
     const channelCredentials = credentials || grpc.credentials.createInsecure();
-    const channelOptions = { 'grpc.max_receive_message_length': 64 << 20 };
-    this.stub = new v1.PlanningService(target, channelCredentials, channelOptions);
-    this.health = new health.Health(target, channelCredentials, channelOptions);
+    // What the stubs' channels are built with.
+    this.channelOptions = channelOptions({ keepaliveTimeMs, keepaliveTimeoutMs });
+    this.stub = new v1.PlanningService(target, channelCredentials, this.channelOptions);
+    this.health = new health.Health(target, channelCredentials, this.channelOptions);
     this.defaultTimeoutMs = defaultTimeoutMs;
     this.streamTimeoutMs = streamTimeoutMs;
+    this.stepTimeoutMs = stepTimeoutMs;
     this.token = token;
   }
 
@@ -287,10 +376,13 @@ class RbplanClient {
   }
 
   // Opens a Run stream (start is a RunStart); resolves once the first
-  // response (session and first plan) is in. The timeout covers the stream.
-  async run(start, { timeoutMs } = {}) {
+  // response (session and first plan) is in. timeoutMs covers the whole
+  // stream, stepTimeoutMs each answer.
+  async run(start, { timeoutMs, stepTimeoutMs } = {}) {
     const deadline = Date.now() + (timeoutMs === undefined ? this.streamTimeoutMs : timeoutMs);
-    const stream = new RunStream(this.stub.Run(this.metadata(), { deadline }));
+    const stream = new RunStream(this.stub.Run(this.metadata(), { deadline }), {
+      stepTimeoutMs: stepTimeoutMs === undefined ? this.stepTimeoutMs : stepTimeoutMs,
+    });
     try {
       await stream.start(start);
     } catch (error) {
@@ -307,6 +399,6 @@ class RbplanClient {
 }
 
 module.exports = {
-  DEFAULT_TARGET, RbplanClient, RbplanError, RunStream, duration, loadProtos, sessionConfig,
-  sessionName,
+  DEFAULT_TARGET, KEEPALIVE_TIME_MS, KEEPALIVE_TIMEOUT_MS, MAX_RECONNECT_BACKOFF_MS, RbplanClient,
+  RbplanError, RunStream, channelOptions, duration, loadProtos, sessionConfig, sessionName,
 };

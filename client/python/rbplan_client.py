@@ -14,7 +14,11 @@ add_stubs_path() before importing this module's users' code).
 
 Every call has a deadline (the client's default_timeout unless a call names
 its own) and raises RbplanError, which carries the canonical status code and
-the server's message, instead of a bare grpc.RpcError.
+the server's message, instead of a bare grpc.RpcError. Every message of a Run
+stream has one too (step_timeout): a step not answered in time cancels the
+stream and raises RbplanError(DEADLINE_EXCEEDED) naming the step. The channel
+pings the server while calls are in flight (keepalive, see channel_options),
+so a dead connection fails the calls instead of hanging them.
 """
 
 from __future__ import annotations
@@ -22,6 +26,7 @@ from __future__ import annotations
 import os
 import queue
 import sys
+import threading
 from typing import Iterable, Iterator, List, Optional, Sequence
 
 
@@ -51,6 +56,35 @@ except ImportError as error:  # pragma: no cover - environment problem
 pb = planning_service_pb2
 
 DEFAULT_TARGET = "127.0.0.1:50051"
+
+# Keepalive (docs/CLIENTS.md): a ping every 30 s while calls are in flight,
+# none without calls, at most 2 until the client sends data again, and the
+# connection dropped when a ping is not acknowledged within 10 s. A gRPC
+# server with default enforcement (at most one ping per 5 minutes on a
+# connection it sends nothing on) accepts this.
+KEEPALIVE_TIME_S = 30.0
+KEEPALIVE_TIMEOUT_S = 10.0
+MAX_PINGS_WITHOUT_DATA = 2
+# Longest wait between two reconnection attempts (gRPC's default: 120 s).
+MAX_RECONNECT_BACKOFF_S = 10.0
+
+
+def channel_options(*, max_receive_message_bytes: int = 64 << 20,
+                    keepalive_time: float = KEEPALIVE_TIME_S,
+                    keepalive_timeout: float = KEEPALIVE_TIMEOUT_S) -> List[tuple]:
+    """The grpc channel options RbplanClient builds its channel with.
+
+    keepalive_time 0 turns keepalive off. Use them for a channel of your own
+    (RbplanClient(channel=grpc.insecure_channel(target, options=channel_options()))).
+    """
+    options = [("grpc.max_receive_message_length", max_receive_message_bytes),
+               ("grpc.max_reconnect_backoff_ms", int(MAX_RECONNECT_BACKOFF_S * 1000))]
+    if keepalive_time > 0:
+        options += [("grpc.keepalive_time_ms", int(round(keepalive_time * 1000))),
+                    ("grpc.keepalive_timeout_ms", int(round(keepalive_timeout * 1000))),
+                    ("grpc.keepalive_permit_without_calls", 0),
+                    ("grpc.http2.max_pings_without_data", MAX_PINGS_WITHOUT_DATA)]
+    return options
 
 
 class RbplanError(Exception):
@@ -159,25 +193,58 @@ def session_config(*, filter_kind: Optional[str] = None, particles: Optional[int
     return message
 
 
+class _Watchdog:
+    """Cancels `call` unless the with-block ends within `timeout` s (None: never).
+
+    A stream's blocking read has no timeout of its own; this bounds it.
+    """
+
+    def __init__(self, call, timeout: Optional[float]):
+        self.fired = threading.Event()
+        self._timer = None
+        if timeout is not None:
+            self._timer = threading.Timer(timeout, self._expire, args=(call,))
+            self._timer.daemon = True
+
+    def _expire(self, call) -> None:
+        self.fired.set()
+        call.cancel()
+
+    def __enter__(self) -> "_Watchdog":
+        if self._timer is not None:
+            self._timer.start()
+        return self
+
+    def __exit__(self, *exc_info) -> None:
+        if self._timer is not None:
+            self._timer.cancel()
+
+
 class RunStream:
     """The client side of the Run stream: one step in, one response out.
 
     Made by RbplanClient.run(), which has already sent the start message and
-    read its answer (the session and the first plan).
+    read its answer (the session and the first plan). Each answer must come
+    within `step_timeout` seconds (None: only the stream's `timeout` bounds
+    it); if not, the stream is cancelled and RbplanError(DEADLINE_EXCEEDED)
+    names the step. The step may or may not have been applied: send it again
+    with the same expected_step on a new stream (RunStart(name=...)), and the
+    server replays an applied step instead of applying it twice.
     """
 
     _CLOSE = object()
 
     def __init__(self, stub: planning_service_pb2_grpc.PlanningServiceStub,
                  start: planning_service_pb2.RunStart, timeout: Optional[float],
-                 metadata: Sequence[tuple]):
+                 metadata: Sequence[tuple], step_timeout: Optional[float] = None):
         # gRPC Python's synchronous bidi calls read requests from an iterator
         # on their own thread; a queue lets us feed it one step at a time.
         self._requests: "queue.Queue[object]" = queue.Queue()
         self._requests.put(planning_service_pb2.RunRequest(start=start))
         self._call = stub.Run(self._request_iterator(), timeout=timeout, metadata=metadata)
         self._closed = False
-        first = self._next("Run(start)")
+        self.step_timeout = step_timeout
+        first = self._next("Run(start)", step_timeout)
         self.session = first.session
         self.first_plan = first.plan
         self.step_count = first.session.step
@@ -189,16 +256,32 @@ class RunStream:
                 return
             yield item
 
-    def _next(self, what: str) -> planning_service_pb2.RunResponse:
+    def _next(self, what: str, timeout: Optional[float]) -> planning_service_pb2.RunResponse:
+        watchdog = _Watchdog(self._call, timeout)
         try:
-            return next(self._call)
+            with watchdog:
+                response = next(self._call)
         except grpc.RpcError as error:
             self._end_requests()
+            if watchdog.fired.is_set():
+                raise self._watchdog_error(what, timeout) from None
             raise RbplanError.from_rpc_error(error, what) from None
         except StopIteration:
             self._end_requests()
             raise RbplanError(grpc.StatusCode.INTERNAL,
                               "the server closed the Run stream without answering", what) from None
+        if watchdog.fired.is_set():
+            # The answer came as the timer cancelled the stream: too late,
+            # and the stream is over all the same.
+            self._end_requests()
+            raise self._watchdog_error(what, timeout)
+        return response
+
+    @staticmethod
+    def _watchdog_error(what: str, timeout: Optional[float]) -> RbplanError:
+        return RbplanError(grpc.StatusCode.DEADLINE_EXCEEDED,
+                           f"{what}: no answer within {timeout:g} s (the step deadline); the Run "
+                           "stream was cancelled", what)
 
     def _end_requests(self) -> None:
         # Releases gRPC's request thread, which would otherwise wait on the
@@ -208,32 +291,47 @@ class RunStream:
 
     def step(self, action: int, observation: Iterable[float], *,
              budget: Optional[float] = None, max_iterations: Optional[int] = None,
-             check_step: bool = True) -> planning_service_pb2.RunResponse:
-        """Reports the action taken and what followed; returns update and next plan."""
+             check_step: bool = True, expected_step: Optional[int] = None,
+             timeout: Optional[float] = None) -> planning_service_pb2.RunResponse:
+        """Reports the action taken and what followed; returns update and next plan.
+
+        expected_step is sent when check_step (default: the stream's step_count;
+        give the step a resent step was first sent with). `timeout` (seconds)
+        bounds this step's answer; None: the stream's step_timeout.
+        """
         if self._closed:
             raise RbplanError(grpc.StatusCode.FAILED_PRECONDITION, "the Run stream is closed")
         message = planning_service_pb2.RunStep(action=action, observation=list(observation))
         if check_step:
-            message.expected_step = self.step_count
+            message.expected_step = self.step_count if expected_step is None else expected_step
         if budget is not None:
             message.budget.CopyFrom(duration(budget))
         if max_iterations is not None:
             message.max_iterations = max_iterations
         self._requests.put(planning_service_pb2.RunRequest(step=message))
-        response = self._next("Run(step)")
+        what = (f"Run(step {message.expected_step + 1}, expected_step {message.expected_step})"
+                if check_step else f"Run(step {self.step_count + 1})")
+        response = self._next(what, self.step_timeout if timeout is None else timeout)
         if response.HasField("update"):
             self.step_count = response.update.step
         return response
 
     def close(self) -> None:
-        """Half-closes the stream and waits for the server's status."""
+        """Half-closes the stream and waits (at most step_timeout) for the server's status."""
         if self._closed:
             return
         self._end_requests()
+        watchdog = _Watchdog(self._call, self.step_timeout)
         try:
-            for _ in self._call:  # nothing is expected; drain until the status
-                pass
+            with watchdog:
+                for _ in self._call:  # nothing is expected; drain until the status
+                    pass
         except grpc.RpcError as error:
+            if watchdog.fired.is_set():
+                raise RbplanError(grpc.StatusCode.DEADLINE_EXCEEDED,
+                                  f"Run(close): the stream did not end within "
+                                  f"{self.step_timeout:g} s (the step deadline); it was cancelled",
+                                  "Run(close)") from None
             if error.code() != grpc.StatusCode.CANCELLED:
                 raise RbplanError.from_rpc_error(error, "Run(close)") from None
 
@@ -255,15 +353,21 @@ class RbplanClient:
     """The unary calls of rbplan.v1.PlanningService, with deadlines and typed errors."""
 
     def __init__(self, target: str = DEFAULT_TARGET, *, default_timeout: float = 30.0,
-                 stream_timeout: float = 3600.0, token: Optional[str] = None,
-                 channel: Optional[grpc.Channel] = None,
-                 max_receive_message_bytes: int = 64 << 20):
-        self._channel = channel or grpc.insecure_channel(
-            target, options=[("grpc.max_receive_message_length", max_receive_message_bytes)])
+                 stream_timeout: float = 3600.0, step_timeout: Optional[float] = 30.0,
+                 token: Optional[str] = None, channel: Optional[grpc.Channel] = None,
+                 max_receive_message_bytes: int = 64 << 20,
+                 keepalive_time: float = KEEPALIVE_TIME_S,
+                 keepalive_timeout: float = KEEPALIVE_TIMEOUT_S):
+        # What the channel is built with (ignored when a channel is given).
+        self.channel_options = channel_options(
+            max_receive_message_bytes=max_receive_message_bytes, keepalive_time=keepalive_time,
+            keepalive_timeout=keepalive_timeout)
+        self._channel = channel or grpc.insecure_channel(target, options=self.channel_options)
         self._stub = planning_service_pb2_grpc.PlanningServiceStub(self._channel)
         self._health = health_pb2_grpc.HealthStub(self._channel)
         self.default_timeout = default_timeout
         self.stream_timeout = stream_timeout
+        self.step_timeout = step_timeout
         self._metadata = (("authorization", f"Bearer {token}"),) if token else ()
 
     def _call(self, method: str, request, timeout: Optional[float]):
@@ -357,11 +461,12 @@ class RbplanClient:
             full += "/belief"
         return self._call("GetBelief", planning_service_pb2.GetBeliefRequest(name=full), timeout)
 
-    def run(self, start: planning_service_pb2.RunStart, *,
-            timeout: Optional[float] = None) -> RunStream:
-        """Opens a Run stream; the timeout covers the whole stream."""
+    def run(self, start: planning_service_pb2.RunStart, *, timeout: Optional[float] = None,
+            step_timeout: Optional[float] = None) -> RunStream:
+        """Opens a Run stream; `timeout` covers the whole stream, `step_timeout` each answer."""
         return RunStream(self._stub, start, self.stream_timeout if timeout is None else timeout,
-                         self._metadata)
+                         self._metadata,
+                         self.step_timeout if step_timeout is None else step_timeout)
 
     def close(self) -> None:
         self._channel.close()

@@ -71,6 +71,12 @@ if(TARGET rbplan_python_stubs)
                      --particles 50 --stubs ${RBPLAN_PYTHON_STUBS_DIR} ${mode_flag})
     set_tests_properties(clients.python_episode_${mode} PROPERTIES TIMEOUT 180 LABELS clients)
   endforeach()
+  # Keepalive options passed, the Run step watchdog and keepalive against a
+  # frozen server (the script starts and SIGSTOPs its own server).
+  add_test(NAME clients.python_client
+           COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/python_client_test.py
+                   --server-binary $<TARGET_FILE:rbplan-server> --stubs ${RBPLAN_PYTHON_STUBS_DIR})
+  set_tests_properties(clients.python_client PROPERTIES TIMEOUT 180 LABELS clients)
 endif()
 
 # Node: packages installed from package-lock.json into the build tree by a
@@ -99,6 +105,13 @@ foreach(mode unary stream)
                        FIXTURES_REQUIRED node_modules LABELS clients
                        ENVIRONMENT "NODE_PATH=${node_prefix}/node_modules")
 endforeach()
+
+# The same for the Node client (its own server, SIGSTOPped).
+add_test(NAME clients.node_client
+         COMMAND ${RBPLAN_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/node_client_test.js
+                 --server-binary $<TARGET_FILE:rbplan-server>)
+set_tests_properties(clients.node_client PROPERTIES TIMEOUT 180 FIXTURES_REQUIRED node_modules
+                     LABELS clients ENVIRONMENT "NODE_PATH=${node_prefix}/node_modules")
 
 # rbplan-load end to end: a bounded call count in each mode, the JSON report
 # checked, and the exit code of a breached --max-p99 SLO.

@@ -1,9 +1,13 @@
 // The client library's pieces that need no server: status and duration
-// conversions, session names, SessionConfig helpers and the CLI's parsers.
+// conversions, session names, SessionConfig helpers, the channel arguments,
+// the retry back-off and the CLI's parsers.
 
 #include <gmock/gmock.h>
+#include <grpc/grpc.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <map>
 #include <string>
 
 #include "absl/status/status.h"
@@ -48,6 +52,116 @@ TEST(DurationConversionTest, RoundTripsExactly) {
   }
   EXPECT_EQ(ToProtoDuration(absl::Milliseconds(50)).nanos(), 50'000'000);
   EXPECT_EQ(ToProtoDuration(absl::InfiniteDuration()).seconds(), 315'576'000'000);
+}
+
+// The integer arguments of a channel, by name.
+std::map<std::string, int> IntArguments(const grpc::ChannelArguments& arguments) {
+  std::map<std::string, int> ints;
+  const grpc_channel_args c_args = arguments.c_channel_args();
+  for (size_t i = 0; i < c_args.num_args; ++i) {
+    if (c_args.args[i].type == GRPC_ARG_INTEGER) {
+      ints[c_args.args[i].key] = c_args.args[i].value.integer;
+    }
+  }
+  return ints;
+}
+
+TEST(ChannelArgumentsTest, EveryChannelGetsKeepaliveAServerWithDefaultEnforcementAccepts) {
+  const std::map<std::string, int> ints = IntArguments(ClientChannelArguments(ClientOptions{}));
+  // A ping every 30 s while calls are in flight, none without calls, at most
+  // 2 until data is sent: a default gRPC server (5 minutes between pings on
+  // a connection it sends nothing on) never sees too many.
+  EXPECT_EQ(ints.at(GRPC_ARG_KEEPALIVE_TIME_MS), 30'000);
+  EXPECT_EQ(ints.at(GRPC_ARG_KEEPALIVE_TIMEOUT_MS), 10'000);
+  EXPECT_EQ(ints.at(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS), 0);
+  EXPECT_EQ(ints.at(GRPC_ARG_HTTP2_MAX_PINGS_WITHOUT_DATA), 2);
+  EXPECT_EQ(ints.at(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS), 10'000);
+  EXPECT_EQ(ints.at(GRPC_ARG_MAX_RECEIVE_MESSAGE_LENGTH), 64 << 20);
+
+  ClientOptions mine;
+  mine.keepalive.time = absl::Seconds(45);
+  mine.keepalive.timeout = absl::Milliseconds(2500);
+  mine.max_receive_message_bytes = 1 << 20;
+  const std::map<std::string, int> custom = IntArguments(ClientChannelArguments(mine));
+  EXPECT_EQ(custom.at(GRPC_ARG_KEEPALIVE_TIME_MS), 45'000);
+  EXPECT_EQ(custom.at(GRPC_ARG_KEEPALIVE_TIMEOUT_MS), 2'500);
+  EXPECT_EQ(custom.at(GRPC_ARG_MAX_RECEIVE_MESSAGE_LENGTH), 1 << 20);
+
+  ClientOptions off;
+  off.keepalive.time = absl::ZeroDuration();
+  EXPECT_EQ(IntArguments(ClientChannelArguments(off)).count(GRPC_ARG_KEEPALIVE_TIME_MS), 0u);
+}
+
+TEST(ChannelArgumentsTest, ValidationNamesTheField) {
+  ClientOptions options;
+  options.keepalive.timeout = absl::ZeroDuration();
+  EXPECT_THAT(options.Validate().message(), HasSubstr("keepalive.timeout"));
+  options = ClientOptions{};
+  options.default_step_deadline = absl::ZeroDuration();
+  EXPECT_THAT(options.Validate().message(), HasSubstr("default_step_deadline"));
+  options = ClientOptions{};
+  options.keepalive.max_pings_without_data = -1;
+  EXPECT_THAT(options.Validate().message(), HasSubstr("max_pings_without_data"));
+  EXPECT_TRUE(ClientOptions{}.Validate().ok());
+}
+
+TEST(RetryPolicyTest, CeilingDoublesUpToTheCap) {
+  RetryPolicy policy;
+  policy.max_retries = 10;
+  policy.initial_backoff = absl::Milliseconds(100);
+  policy.max_backoff = absl::Milliseconds(700);
+  EXPECT_EQ(policy.Ceiling(1), absl::Milliseconds(100));
+  EXPECT_EQ(policy.Ceiling(2), absl::Milliseconds(200));
+  EXPECT_EQ(policy.Ceiling(3), absl::Milliseconds(400));
+  EXPECT_EQ(policy.Ceiling(4), absl::Milliseconds(700));
+  EXPECT_EQ(policy.Ceiling(1000), absl::Milliseconds(700));  // no overflow
+}
+
+TEST(RetryPolicyTest, FullJitterStaysUnderTheCeilingAndSpreads) {
+  RetryPolicy policy;
+  policy.max_retries = 3;
+  policy.initial_backoff = absl::Milliseconds(100);
+  policy.max_backoff = absl::Seconds(1);
+  absl::Duration lowest = absl::InfiniteDuration(), highest = absl::ZeroDuration();
+  for (uint64_t seed = 1; seed <= 200; ++seed) {
+    Backoff backoff(policy, seed);
+    for (int retry = 1; retry <= 3; ++retry) {
+      ASSERT_TRUE(backoff.CanRetry());
+      const absl::Duration wait = backoff.Next();
+      EXPECT_GE(wait, absl::ZeroDuration());
+      EXPECT_LE(wait, policy.Ceiling(retry));
+      if (retry == 1) {
+        lowest = std::min(lowest, wait);
+        highest = std::max(highest, wait);
+      }
+    }
+    EXPECT_FALSE(backoff.CanRetry());
+    EXPECT_EQ(backoff.retries(), 3);
+    backoff.Reset();
+    EXPECT_TRUE(backoff.CanRetry());
+  }
+  // Uniform over [0, 100 ms]: 200 draws reach both ends of it.
+  EXPECT_LT(lowest, absl::Milliseconds(10));
+  EXPECT_GT(highest, absl::Milliseconds(90));
+}
+
+TEST(RetryPolicyTest, ValidationNamesTheFlag) {
+  RetryPolicy policy;
+  policy.max_retries = -1;
+  EXPECT_THAT(policy.Validate().message(), HasSubstr("max_retries"));
+  policy = RetryPolicy{};
+  policy.initial_backoff = absl::Seconds(2);
+  policy.max_backoff = absl::Seconds(1);
+  EXPECT_THAT(policy.Validate().message(), HasSubstr("retry_max_backoff"));
+  policy = RetryPolicy{};
+  policy.initial_backoff = -absl::Seconds(1);
+  EXPECT_THAT(policy.Validate().message(), HasSubstr("retry_initial_backoff"));
+  // 0 is allowed: retries at once, the storm rbplan-load compares with.
+  policy = RetryPolicy{};
+  policy.initial_backoff = absl::ZeroDuration();
+  policy.max_backoff = absl::ZeroDuration();
+  EXPECT_TRUE(policy.Validate().ok());
+  EXPECT_EQ(Backoff(policy, 1).Next(), absl::ZeroDuration());
 }
 
 TEST(SessionNameTest, AcceptsIdsAndNames) {

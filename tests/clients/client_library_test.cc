@@ -1,16 +1,22 @@
 // The C++ client library against a live rbplan-server (a child process on a
 // free loopback port): every RPC, the status mapping, deadlines and the Run
-// stream.
+// stream; and against a server of its own that it freezes (SIGSTOP): the Run
+// stream's per-step watchdog and keepalive.
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>
+#include <signal.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <memory>
 #include <numeric>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -26,6 +32,7 @@ namespace rbplan::client {
 namespace {
 
 using ::rbplan::client_tests::CanonicalObservation;
+using ::rbplan::testing::ServerProcess;
 using ::rbplan::testing::SuiteServer;
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
@@ -271,6 +278,201 @@ TEST_F(ClientLibraryTest, RunStreamReportsAStepMismatch) {
   EXPECT_EQ((*stream)->Step(0, StartObservation()).status(), response.status());
   stream->reset();
   EXPECT_TRUE(client_->DeleteSession(session.name()).ok());
+}
+
+// Against a server of its own, which the tests freeze with SIGSTOP (and
+// always thaw again).
+class FrozenServerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    absl::StatusOr<std::unique_ptr<ServerProcess>> server =
+        ServerProcess::Start({"--metrics-port=-1"});
+    ASSERT_TRUE(server.ok()) << server.status();
+    server_ = *std::move(server);
+  }
+  void TearDown() override {
+    if (server_ == nullptr) return;
+    server_->Signal(SIGCONT);
+    server_->Stop();
+  }
+
+  std::unique_ptr<PlanningClient> Connect(ClientOptions options) {
+    options.target = server_->address();
+    absl::StatusOr<std::unique_ptr<PlanningClient>> client = PlanningClient::Connect(options);
+    EXPECT_TRUE(client.ok()) << client.status();
+    return client.ok() ? *std::move(client) : nullptr;
+  }
+
+  // SIGSTOP now, SIGCONT when the guard goes. kill() returns before every
+  // thread of the server has stopped (one may still answer a call for a
+  // moment), so the guard waits until /proc shows them all stopped.
+  struct Frozen {
+    explicit Frozen(ServerProcess* frozen) : server(frozen) {
+      server->Signal(SIGSTOP);
+      WaitUntilServerStopped();
+    }
+    ~Frozen() { server->Signal(SIGCONT); }
+    ServerProcess* server;
+  };
+
+  // Every thread of this test's rbplan-server children in state T, or 5 s.
+  static void WaitUntilServerStopped() {
+    const absl::Time deadline = absl::Now() + absl::Seconds(5);
+    while (absl::Now() < deadline) {
+      bool all_stopped = true;
+      for (const auto& process : std::filesystem::directory_iterator("/proc")) {
+        const std::string name = process.path().filename().string();
+        if (name.empty() || name.find_first_not_of("0123456789") != std::string::npos) continue;
+        const std::string stat = ReadFile(process.path() / "stat");
+        // "pid (comm) state ppid ...": comm may hold spaces, so split at ')'.
+        const size_t close = stat.rfind(')');
+        if (close == std::string::npos || stat.find("(rbplan-server)") == std::string::npos) {
+          continue;
+        }
+        std::istringstream rest(stat.substr(close + 1));
+        char state = 0;
+        pid_t parent = 0;
+        rest >> state >> parent;
+        if (parent != getpid() || state == 'Z') continue;
+        std::error_code error;
+        for (const auto& task :
+             std::filesystem::directory_iterator(process.path() / "task", error)) {
+          const std::string task_stat = ReadFile(task.path() / "stat");
+          const size_t task_close = task_stat.rfind(')');
+          if (task_close == std::string::npos || task_close + 2 >= task_stat.size()) continue;
+          if (task_stat[task_close + 2] != 'T') all_stopped = false;
+        }
+      }
+      if (all_stopped) return;
+      absl::SleepFor(absl::Milliseconds(5));
+    }
+  }
+
+  static std::string ReadFile(const std::filesystem::path& path) {
+    std::ifstream file(path);
+    return std::string(std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>());
+  }
+
+  std::unique_ptr<ServerProcess> server_;
+};
+
+TEST_F(FrozenServerTest, RunStepWatchdogCancelsTheStreamAndTheStepCanBeResent) {
+  ClientOptions options;
+  options.default_step_deadline = absl::Seconds(1);
+  std::unique_ptr<PlanningClient> client = Connect(options);
+  ASSERT_NE(client, nullptr);
+  SessionSettings settings;
+  settings.particles = kParticles;
+  settings.seed = 9;
+  absl::StatusOr<rbplan::v1::SessionConfig> config = MakeSessionConfig(settings);
+  ASSERT_TRUE(config.ok());
+  rbplan::v1::RunStart start;
+  *start.mutable_create()->mutable_session_config() = *config;
+  start.set_max_iterations(10);
+  absl::StatusOr<std::unique_ptr<RunStream>> stream = client->StartRun(start);
+  ASSERT_TRUE(stream.ok()) << stream.status();
+  const std::string name = (*stream)->session().name();
+  RunStepOptions step_options;
+  step_options.max_iterations = 10;
+  absl::StatusOr<rbplan::v1::RunResponse> first =
+      (*stream)->Step((*stream)->first_plan().action(), StartObservation(), step_options);
+  ASSERT_TRUE(first.ok()) << first.status();
+  const int action = first->plan().action();
+
+  {
+    Frozen frozen(server_.get());
+    const absl::Time began = absl::Now();
+    absl::StatusOr<rbplan::v1::RunResponse> lost =
+        (*stream)->Step(action, StartObservation(), step_options);
+    const absl::Duration waited = absl::Now() - began;
+    EXPECT_TRUE(absl::IsDeadlineExceeded(lost.status())) << lost.status();
+    EXPECT_THAT(lost.status().message(), HasSubstr("step 2 (expected_step 1)"));
+    EXPECT_THAT(lost.status().message(), HasSubstr("no answer within 1s"));
+    EXPECT_GE(waited, absl::Milliseconds(900));
+    EXPECT_LT(waited, absl::Seconds(3)) << "the step deadline is 1 s";
+    EXPECT_TRUE((*stream)->finished());
+  }
+  stream->reset();
+
+  // The server is back: the same step with the same expected_step on a new
+  // stream. The cancelled stream may hold the session until the server has
+  // seen the cancellation.
+  std::unique_ptr<RunStream> resumed;
+  for (int attempt = 0; attempt < 100 && resumed == nullptr; ++attempt) {
+    rbplan::v1::RunStart attach;
+    attach.set_name(name);
+    attach.set_max_iterations(1);
+    absl::StatusOr<std::unique_ptr<RunStream>> opened = client->StartRun(attach);
+    if (opened.ok()) {
+      resumed = *std::move(opened);
+    } else {
+      ASSERT_EQ(opened.status().code(), absl::StatusCode::kFailedPrecondition) << opened.status();
+      absl::SleepFor(absl::Milliseconds(100));
+    }
+  }
+  ASSERT_NE(resumed, nullptr);
+  const int64_t at = resumed->session().step();
+  ASSERT_TRUE(at == 1 || at == 2) << at;
+  rbplan::v1::RunStep again;
+  again.set_action(action);
+  for (double value : StartObservation()) again.add_observation(value);
+  again.set_expected_step(1);
+  again.set_max_iterations(10);
+  absl::StatusOr<rbplan::v1::RunResponse> answer = resumed->Step(again);
+  ASSERT_TRUE(answer.ok()) << answer.status();
+  EXPECT_EQ(answer->update().step(), 2);
+  // Applied before the freeze cut the answer off: replayed, not applied twice.
+  EXPECT_EQ(answer->update().replayed(), at == 2);
+  EXPECT_TRUE(resumed->Finish().ok());
+  EXPECT_TRUE(client->DeleteSession(name).ok());
+}
+
+TEST_F(FrozenServerTest, FinishWaitsAtMostTheStepDeadline) {
+  ClientOptions options;
+  options.default_step_deadline = absl::Seconds(1);
+  std::unique_ptr<PlanningClient> client = Connect(options);
+  ASSERT_NE(client, nullptr);
+  rbplan::v1::RunStart start;
+  *start.mutable_create()->mutable_session_config() = DefaultSessionConfig();
+  start.set_max_iterations(5);
+  start.set_delete_on_close(true);
+  absl::StatusOr<std::unique_ptr<RunStream>> stream = client->StartRun(start);
+  ASSERT_TRUE(stream.ok()) << stream.status();
+  Frozen frozen(server_.get());
+  const absl::Time began = absl::Now();
+  const absl::Status finished = (*stream)->Finish();
+  EXPECT_TRUE(absl::IsDeadlineExceeded(finished)) << finished;
+  EXPECT_LT(absl::Now() - began, absl::Seconds(3));
+}
+
+TEST_F(FrozenServerTest, KeepaliveFailsACallToAFrozenServerLongBeforeItsDeadline) {
+  ClientOptions options;
+  options.default_deadline = absl::Seconds(60);
+  options.keepalive.time = absl::Seconds(1);
+  options.keepalive.timeout = absl::Seconds(1);
+  std::unique_ptr<PlanningClient> client = Connect(options);
+  ASSERT_NE(client, nullptr);
+  absl::StatusOr<rbplan::v1::Session> session = client->CreateSession(DefaultSessionConfig());
+  ASSERT_TRUE(session.ok()) << session.status();
+  {
+    Frozen frozen(server_.get());
+    const absl::Time began = absl::Now();
+    absl::StatusOr<rbplan::v1::Session> got = client->GetSession(session->name());
+    const absl::Duration waited = absl::Now() - began;
+    EXPECT_EQ(got.status().code(), absl::StatusCode::kUnavailable)
+        << got.status() << " after " << waited;
+    // About keepalive time + timeout (2 s), far below the 60 s deadline.
+    EXPECT_LT(waited, absl::Seconds(15)) << waited;
+  }
+  // Cleaned up on a client with the default keepalive: this one's 1 s
+  // timeout is too short for a server catching up after the freeze on a
+  // busy machine.
+  std::unique_ptr<PlanningClient> cleaner = Connect(ClientOptions{});
+  ASSERT_NE(cleaner, nullptr);
+  CallOptions reconnect;
+  reconnect.wait_for_ready = true;
+  const absl::Status deleted = cleaner->DeleteSession(session->name(), reconnect);
+  EXPECT_TRUE(deleted.ok()) << deleted;
 }
 
 // Not against the suite's server: a port nobody listens on.

@@ -1,12 +1,16 @@
-"""The pass/fail bookkeeping of the script tests (cli_test.py, load_test.py).
+"""The pass/fail bookkeeping of the script tests.
 
-A script test checks one thing after another and stops at the first failure,
-printing what failed and how many checks had passed; ctest reads its exit code.
+ScriptChecks (cli_test.py, load_test.py): one thing after another, stopping
+at the first failure, printing what failed and how many checks had passed.
+run_named_checks (sim_cli_test.py, sim_resilience_test.py,
+python_client_test.py): named checks that each run whatever the others did.
+ctest reads the exit code.
 """
 
 from __future__ import annotations
 
 import sys
+from typing import Callable, Sequence, Tuple
 
 
 class ScriptChecks:
@@ -25,3 +29,19 @@ class ScriptChecks:
 
     def note(self, what: str) -> None:
         print(f"ok {what}", flush=True)
+
+
+def run_named_checks(checks: Sequence[Tuple[str, Callable[[], None]]]) -> int:
+    """Runs every check, prints "ok: NAME" or "FAILED: NAME: error" for each and
+    "N passed, M failed" last; returns the exit code (0 when none failed)."""
+    passed, failed = 0, 0
+    for name, check in checks:
+        try:
+            check()
+            print(f"ok: {name}", flush=True)
+            passed += 1
+        except Exception as error:  # report every failure, not just the first
+            print(f"FAILED: {name}: {error!r}", flush=True)
+            failed += 1
+    print(f"{passed} passed, {failed} failed", flush=True)
+    return 0 if failed == 0 else 1

@@ -85,6 +85,31 @@ class Server:
         for raw in iter(self.process.stdout.readline, b""):
             print(f"[server] {raw.decode(errors='replace').rstrip()}", flush=True)
 
+    def freeze(self, timeout: float = 5.0) -> None:
+        """SIGSTOP, then waits until every thread shows stopped in /proc.
+
+        kill() returns before the last thread has stopped: one may still
+        answer a call for a moment. Pair with thaw().
+        """
+        self.process.send_signal(signal.SIGSTOP)
+        deadline = time.monotonic() + timeout
+        tasks = f"/proc/{self.process.pid}/task"
+        while time.monotonic() < deadline:
+            states = []
+            for task in os.listdir(tasks):
+                try:
+                    with open(os.path.join(tasks, task, "stat")) as stat:
+                        # "tid (comm) state ...": comm may hold spaces.
+                        states.append(stat.read().rsplit(")", 1)[1].split()[0])
+                except (OSError, IndexError):
+                    continue  # a thread that just ended
+            if states and all(state in ("T", "t") for state in states):
+                return
+            time.sleep(0.005)
+
+    def thaw(self) -> None:
+        self.process.send_signal(signal.SIGCONT)
+
     def stop(self, grace: float = 10.0) -> Optional[int]:
         if self.process.poll() is None:
             self.process.send_signal(signal.SIGTERM)
