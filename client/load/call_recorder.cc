@@ -26,6 +26,7 @@ void OperationStats::Merge(const OperationStats& other) {
   for (const auto& [code, count] : other.codes) codes[code] += count;
   for (const auto& [code, message] : other.example_messages)
     example_messages.emplace(code, message);
+  retries += other.retries;
 }
 
 void PlanServerStats::Merge(const PlanServerStats& other) {
@@ -37,12 +38,24 @@ void PlanServerStats::Merge(const PlanServerStats& other) {
   stopped_on_iterations += other.stopped_on_iterations;
 }
 
-void CallRecorder::Record(absl::string_view operation, const absl::Status& status,
-                          int64_t latency_nanos) {
+OperationStats& CallRecorder::Find(absl::string_view operation) {
   auto it = operations_.find(operation);
   if (it == operations_.end())
     it = operations_.emplace(std::string(operation), OperationStats{}).first;
-  it->second.Record(status, latency_nanos);
+  return it->second;
+}
+
+void CallRecorder::Record(absl::string_view operation, const absl::Status& status,
+                          int64_t latency_nanos) {
+  Find(operation).Record(status, latency_nanos);
+}
+
+void CallRecorder::RecordRetry(absl::string_view operation) { ++Find(operation).retries; }
+
+int64_t CallRecorder::total_retries() const {
+  int64_t total = 0;
+  for (const auto& [name, stats] : operations_) total += stats.retries;
+  return total;
 }
 
 void CallRecorder::RecordPlanServerSide(int64_t latency_nanos, int64_t search_nanos,

@@ -28,6 +28,9 @@ struct OperationStats {
   std::map<std::string, int64_t> codes;
   // The first message seen for each failing code.
   std::map<std::string, std::string> example_messages;
+  // Attempts that were retries of a refused one (each attempt is also
+  // counted above with its own status).
+  int64_t retries = 0;
 
   int64_t count() const { return ok.count() + refused.count() + failed.count(); }
   void Record(const absl::Status& status, int64_t latency_nanos);
@@ -52,6 +55,10 @@ struct PlanServerStats {
 class CallRecorder {
  public:
   void Record(absl::string_view operation, const absl::Status& status, int64_t latency_nanos);
+  // `operation` is about to be tried again after a refusal.
+  void RecordRetry(absl::string_view operation);
+  // Retries over every operation.
+  int64_t total_retries() const;
   // One accepted plan's server statistics (its client latency included).
   void RecordPlanServerSide(int64_t latency_nanos, int64_t search_nanos, int64_t queue_wait_nanos,
                             int64_t iterations, bool stopped_on_deadline,
@@ -73,6 +80,8 @@ class CallRecorder {
   bool has_span() const { return has_span_; }
 
  private:
+  OperationStats& Find(absl::string_view operation);
+
   // std::less<> lets string_view names look up without a copy.
   std::map<std::string, OperationStats, std::less<>> operations_;
   PlanServerStats plan_server_;

@@ -38,6 +38,7 @@ void WriteOperations(const CallRecorder& recorder, JsonWriter& json) {
     if (name == kCallOp) continue;
     json.Key(name).BeginObject();
     json.Key("count").Int(stats.count());
+    json.Key("retries").Int(stats.retries);
     json.Key("status_codes");
     WriteCodes(stats, json);
     json.Key("latency_ms");
@@ -89,6 +90,9 @@ void WriteOptions(const LoadOptions& options, JsonWriter& json) {
   session.seed ? json.Int(static_cast<int64_t>(*session.seed)) : json.Null();
   json.Key("max_p99_ms");
   options.max_p99_ms ? json.Number(*options.max_p99_ms) : json.Null();
+  json.Key("max_retries").Int(options.retry.max_retries);
+  json.Key("retry_initial_backoff_ms").Number(Ms(options.retry.initial_backoff));
+  json.Key("retry_max_backoff_ms").Number(Ms(options.retry.max_backoff));
   json.EndObject();
 }
 
@@ -146,6 +150,7 @@ std::string FormatJsonReport(const LoadResult& result) {
   json.Key("ok").Int(calls.ok.count());
   json.Key("refused").Int(calls.refused.count());
   json.Key("failed").Int(calls.failed.count());
+  json.Key("retries").Int(result.measured.total_retries());
   json.Key("warmup_calls").Int(result.warmup_calls);
   json.Key("total_ms").Number(Ms(total));
   json.Key("requests_per_sec").Number(report_internal::PerSecond(calls.count(), total));

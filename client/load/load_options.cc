@@ -102,6 +102,7 @@ absl::Status LoadOptions::Validate() const {
     return absl::InvalidArgumentError(absl::StrCat("iterations: must be >= 1, got ", *iterations));
   }
   if (absl::Status valid = session.Validate(); !valid.ok()) return valid;
+  if (absl::Status valid = retry.Validate(); !valid.ok()) return valid;
   if (max_p99_ms && !(*max_p99_ms > 0.0 && std::isfinite(*max_p99_ms))) {
     return absl::InvalidArgumentError("max_p99: must be a finite number of ms > 0");
   }

@@ -13,6 +13,7 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "absl/time/time.h"
+#include "client/retry_policy.h"
 #include "client/session_config.h"
 
 namespace rbplan::load {
@@ -73,6 +74,13 @@ struct LoadOptions {
   // Seed of the simulated true worlds (step and run modes): session i's world
   // starts from world_seed + i, episode e of it from a seed derived from both.
   uint64_t world_seed = 1;
+  // Client back-off: an RPC refused with RESOURCE_EXHAUSTED or UNAVAILABLE
+  // is retried up to retry.max_retries times, each after a wait drawn from
+  // [0, min(max_backoff, initial_backoff × 2^(r−1))] (full jitter). An
+  // initial_backoff of 0 retries at once: the retry storm to compare with.
+  // The waits count in the call's latency. max_retries 0 (the default): a
+  // refusal ends the call, as without this option.
+  client::RetryPolicy retry;
   // SLO on the p99 latency of accepted calls; breached: exit code 3.
   std::optional<double> max_p99_ms;
   ReportFormat format = ReportFormat::kText;

@@ -71,6 +71,14 @@ ABSL_FLAG(std::string, planner_preset, "",
 ABSL_FLAG(std::optional<uint64_t>, seed, std::nullopt,
           "Session seeds: session i gets seed + i (default: drawn by the server).");
 ABSL_FLAG(uint64_t, world_seed, 1, "Seed of the simulated true worlds (step and run modes).");
+ABSL_FLAG(int, max_retries, 0,
+          "Client back-off: retry an RPC refused with RESOURCE_EXHAUSTED or UNAVAILABLE up to this "
+          "many times (0: never; a refusal ends the call).");
+ABSL_FLAG(absl::Duration, retry_initial_backoff, absl::Milliseconds(10),
+          "Ceiling of the first retry's wait; retry r waits a uniform draw from [0, "
+          "min(--retry_max_backoff, this x 2^(r-1))]. 0: retry at once (a retry storm).");
+ABSL_FLAG(absl::Duration, retry_max_backoff, absl::Seconds(1),
+          "Cap on the retry wait's ceiling (>= --retry_initial_backoff).");
 ABSL_FLAG(std::optional<double>, max_p99, std::nullopt,
           "SLO in ms on the p99 of accepted calls; breached: exit code 3.");
 ABSL_FLAG(std::string, format, "text", "Report format: text or json.");
@@ -131,6 +139,9 @@ absl::StatusOr<rbplan::load::LoadOptions> OptionsFromFlags() {
   }
   options.session.seed = absl::GetFlag(FLAGS_seed);
   options.world_seed = absl::GetFlag(FLAGS_world_seed);
+  options.retry.max_retries = absl::GetFlag(FLAGS_max_retries);
+  options.retry.initial_backoff = absl::GetFlag(FLAGS_retry_initial_backoff);
+  options.retry.max_backoff = absl::GetFlag(FLAGS_retry_max_backoff);
   options.max_p99_ms = absl::GetFlag(FLAGS_max_p99);
   absl::StatusOr<load::ReportFormat> format = load::ParseReportFormat(absl::GetFlag(FLAGS_format));
   if (!format.ok()) return format.status();

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <utility>
 
+#include "absl/time/clock.h"
 #include "client/load/world_workloads.h"
 
 namespace rbplan::load {
@@ -24,19 +25,7 @@ class PlanWorkload final : public SessionWorkload {
     return absl::OkStatus();
   }
 
-  absl::Status Call(CallRecorder* recorder) override {
-    client::PlanOptions plan;
-    plan.budget = context_.options->budget;
-    plan.max_iterations = context_.options->iterations;
-    const int64_t start = MonotonicNanos();
-    absl::StatusOr<rbplan::v1::PlanResponse> response =
-        context_.client->Plan(name_, plan, PerCallOptions());
-    const int64_t latency = MonotonicNanos() - start;
-    recorder->Record(kPlanOp, response.status(), latency);
-    NoteStatus(response.status());
-    if (response.ok()) RecordPlanStatistics(response->statistics(), latency, recorder);
-    return response.status();
-  }
+  absl::Status Call(CallRecorder* recorder) override { return PlanWithRetries(recorder).status(); }
 };
 
 }  // namespace
@@ -120,6 +109,39 @@ void SessionWorkload::RecordPlanStatistics(const rbplan::v1::PlanStatistics& sta
 
 void SessionWorkload::NoteStatus(const absl::Status& status) {
   if (absl::IsNotFound(status)) lost_ = true;
+}
+
+absl::StatusOr<rbplan::v1::PlanResponse> SessionWorkload::PlanWithRetries(CallRecorder* recorder) {
+  client::PlanOptions plan;
+  plan.budget = context_.options->budget;
+  plan.max_iterations = context_.options->iterations;
+  absl::StatusOr<rbplan::v1::PlanResponse> response;
+  int64_t latency = 0;
+  const absl::Status status = WithRetries(kPlanOp, recorder, [&] {
+    const int64_t start = MonotonicNanos();
+    response = context_.client->Plan(name_, plan, PerCallOptions());
+    latency = MonotonicNanos() - start;
+    recorder->Record(kPlanOp, response.status(), latency);
+    NoteStatus(response.status());
+    return response.status();
+  });
+  if (status.ok()) RecordPlanStatistics(response->statistics(), latency, recorder);
+  return response;
+}
+
+absl::Status SessionWorkload::WithRetries(absl::string_view operation, CallRecorder* recorder,
+                                          const std::function<absl::Status()>& attempt) {
+  backoff_.Reset();
+  absl::Status status = attempt();
+  while ((absl::IsResourceExhausted(status) || absl::IsUnavailable(status)) &&
+         backoff_.CanRetry()) {
+    const absl::Duration wait = backoff_.Next();
+    if (absl::Now() + wait >= context_.run_deadline) break;  // --max-time comes first
+    absl::SleepFor(wait);
+    recorder->RecordRetry(operation);
+    status = attempt();
+  }
+  return status;
 }
 
 }  // namespace rbplan::load

@@ -11,6 +11,7 @@
 // ends. Each workload belongs to one load thread: not thread-safe.
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -69,7 +70,8 @@ class SessionWorkload {
   int64_t episodes_restarted() const { return episodes_restarted_; }
 
  protected:
-  SessionWorkload(const WorkloadContext& context, int index) : context_(context), index_(index) {}
+  SessionWorkload(const WorkloadContext& context, int index)
+      : context_(context), index_(index), backoff_(context.options->retry) {}
 
   // CreateSession for the current episode (the seed depends on it).
   absl::Status CreateRemoteSession(CallRecorder* recorder);
@@ -82,6 +84,15 @@ class SessionWorkload {
                             CallRecorder* recorder) const;
   // A lost session (NOT_FOUND, e.g. evicted) is made again before the next call.
   void NoteStatus(const absl::Status& status);
+  // Runs `attempt` (one RPC, which records itself into `recorder`) and, while
+  // it is refused (RESOURCE_EXHAUSTED or UNAVAILABLE), tries it again as the
+  // options' retry policy allows, after the back-off (never past the end of
+  // the run), counting each retry for `operation`. The last status.
+  absl::Status WithRetries(absl::string_view operation, CallRecorder* recorder,
+                           const std::function<absl::Status()>& attempt);
+  // One Plan on the session with the options' budget and cap (retried as
+  // above), recorded with, when accepted, its server-side figures.
+  absl::StatusOr<rbplan::v1::PlanResponse> PlanWithRetries(CallRecorder* recorder);
 
   const WorkloadContext context_;
   const int index_;
@@ -89,6 +100,9 @@ class SessionWorkload {
   int64_t episode_number_ = 0;
   int64_t episodes_restarted_ = 0;
   bool lost_ = false;
+
+ private:
+  client::Backoff backoff_;
 };
 
 // Monotonic clock in ns, for latencies.

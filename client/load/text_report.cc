@@ -28,7 +28,13 @@ std::string OptionsLine(const LoadOptions& options) {
   if (options.calls) absl::StrAppend(&line, " calls=", *options.calls);
   if (options.duration)
     absl::StrAppend(&line, " duration=", absl::FormatDuration(*options.duration));
-  absl::StrAppend(&line, " warmup=", WarmupToString(options.warmup), "\n");
+  absl::StrAppend(&line, " warmup=", WarmupToString(options.warmup));
+  if (options.retry.max_retries > 0) {
+    absl::StrAppend(&line, " retries=", options.retry.max_retries,
+                    " backoff=", absl::FormatDuration(options.retry.initial_backoff), "..",
+                    absl::FormatDuration(options.retry.max_backoff));
+  }
+  absl::StrAppend(&line, "\n");
   return line;
 }
 
@@ -42,9 +48,10 @@ std::string Brief(const LatencyHistogram& histogram) {
 void AppendOperations(const CallRecorder& recorder, std::string* out) {
   for (const auto& [name, stats] : recorder.operations()) {
     if (name == kCallOp) continue;
-    absl::StrAppendFormat(out, "  %-14s count %-7d ok %-7d refused %-6d failed %-6d  %s\n", name,
+    absl::StrAppendFormat(out, "  %-14s count %-7d ok %-7d refused %-6d failed %-6d  %s%s\n", name,
                           stats.count(), stats.ok.count(), stats.refused.count(),
-                          stats.failed.count(), Brief(stats.ok));
+                          stats.failed.count(), Brief(stats.ok),
+                          stats.retries > 0 ? absl::StrCat("  (", stats.retries, " retries)") : "");
   }
 }
 
@@ -67,6 +74,12 @@ std::string FormatTextReport(const LoadResult& result) {
                         report_internal::PerSecond(ok.count(), total));
   absl::StrAppend(&out, "  (latencies of accepted calls; ", result.warmup_calls,
                   " warmup calls not counted)\n");
+  if (result.options.retry.max_retries > 0) {
+    absl::StrAppend(
+        &out, "  Retries:      ", result.measured.total_retries(),
+        " (RPCs tried again after RESOURCE_EXHAUSTED or UNAVAILABLE; the waits count in "
+        "the latency)\n");
+  }
   if (result.truncated) absl::StrAppend(&out, "  STOPPED EARLY: --max-time ran out\n");
   if (result.options.rate > 0.0) {
     absl::StrAppend(&out, "  Late starts:  ", result.late_starts,

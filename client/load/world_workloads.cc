@@ -125,26 +125,23 @@ class StepWorkload final : public EpisodeWorkload {
   StepWorkload(const WorkloadContext& context, int index) : EpisodeWorkload(context, index) {}
 
   absl::Status Call(CallRecorder* recorder) override {
-    int64_t start = MonotonicNanos();
-    absl::StatusOr<rbplan::v1::UpdateBeliefResponse> update = context_.client->UpdateBelief(
-        name_, next_->action, next_->observation, episode_.session_step(), PerCallOptions());
-    recorder->Record(kUpdateBeliefOp, update.status(), MonotonicNanos() - start);
-    NoteStatus(update.status());
-    if (!update.ok()) return update.status();
+    // A retried update carries the same expected_step: if a refused-looking
+    // attempt was in fact applied, the server replays it.
+    absl::StatusOr<rbplan::v1::UpdateBeliefResponse> update;
+    const absl::Status status = WithRetries(kUpdateBeliefOp, recorder, [&] {
+      const int64_t start = MonotonicNanos();
+      update = context_.client->UpdateBelief(name_, next_->action, next_->observation,
+                                             episode_.session_step(), PerCallOptions());
+      recorder->Record(kUpdateBeliefOp, update.status(), MonotonicNanos() - start);
+      NoteStatus(update.status());
+      return update.status();
+    });
+    if (!status.ok()) return status;
     episode_.Applied(update->step());
 
-    client::PlanOptions plan;
-    plan.budget = context_.options->budget;
-    plan.max_iterations = context_.options->iterations;
-    start = MonotonicNanos();
-    absl::StatusOr<rbplan::v1::PlanResponse> response =
-        context_.client->Plan(name_, plan, PerCallOptions());
-    const int64_t latency = MonotonicNanos() - start;
-    recorder->Record(kPlanOp, response.status(), latency);
-    NoteStatus(response.status());
+    absl::StatusOr<rbplan::v1::PlanResponse> response = PlanWithRetries(recorder);
     if (!response.ok()) return response.status();
     episode_.Planned(response->action());
-    RecordPlanStatistics(response->statistics(), latency, recorder);
     return absl::OkStatus();
   }
 };
@@ -166,15 +163,22 @@ class RunWorkload final : public EpisodeWorkload {
     step.set_expected_step(episode_.session_step());
     *step.mutable_budget() = client::ToProtoDuration(context_.options->budget);
     if (context_.options->iterations) step.set_max_iterations(*context_.options->iterations);
-    const int64_t start = MonotonicNanos();
-    absl::StatusOr<rbplan::v1::RunResponse> response = stream_->Step(step);
-    const int64_t latency = MonotonicNanos() - start;
-    recorder->Record(kRunStepOp, response.status(), latency);
-    NoteStatus(response.status());
-    if (!response.ok()) {
-      stream_.reset();  // the stream ended with this status; reopened by Prepare
+    absl::StatusOr<rbplan::v1::RunResponse> response;
+    int64_t latency = 0;
+    const absl::Status status = WithRetries(kRunStepOp, recorder, [&]() -> absl::Status {
+      // A failed step ended its stream: a retry attaches a new one first.
+      if (stream_ == nullptr) {
+        if (absl::Status opened = OpenStream(recorder); !opened.ok()) return opened;
+      }
+      const int64_t start = MonotonicNanos();
+      response = stream_->Step(step);
+      latency = MonotonicNanos() - start;
+      recorder->Record(kRunStepOp, response.status(), latency);
+      NoteStatus(response.status());
+      if (!response.ok()) stream_.reset();  // ended with this status; reopened by Prepare
       return response.status();
-    }
+    });
+    if (!status.ok()) return status;
     episode_.Applied(response->update().step());
     episode_.Planned(response->plan().action());
     // The latency also covers the filter step here, so "overhead" does too.

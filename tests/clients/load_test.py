@@ -136,6 +136,45 @@ def main(argv: Sequence[str]) -> int:
     test.check(code == 2 and "--leaf-value" in err, f"bad leaf value: {code} {err!r}")
     test.note("--planner-preset, --leaf-value, --rollout-policy, --condition-on-survival")
 
+    # Client back-off: 16 threads on the server's 2 workers, 20 ms plans and
+    # 5 ms of slack, so that admission control refuses some calls; each
+    # refused attempt but a call's last is retried, at once (the retry storm)
+    # or after a jittered back-off. Whatever the server's figures, the
+    # accounting must add up exactly.
+    overload = ("--mode=plan", "--concurrency=16", "--sessions=16", "--calls=160",
+                "--budget=20ms", "--deadline-margin=5ms", "--particles=50", "--max-time=60s")
+    baseline = test.report(*overload)
+    test.check(baseline["retries"] == 0 and baseline["rpcs"]["Plan"]["retries"] == 0
+               and baseline["rpcs"]["Plan"]["count"] == 160, f"no retries asked: {baseline}")
+    refused = {"baseline": baseline["refused"]}
+    for label, flags in (("storm", ("--max_retries=3", "--retry_initial_backoff=0",
+                                    "--retry_max_backoff=0")),
+                         ("back-off", ("--max_retries=3", "--retry_initial_backoff=5ms",
+                                       "--retry_max_backoff=50ms"))):
+        report = test.report(*overload, *flags)
+        plan = report["rpcs"]["Plan"]
+        test.check(report["count"] == 160, f"{label}: count {report['count']}")
+        test.check(report["retries"] == plan["retries"] <= 3 * 160,
+                   f"{label}: retries {report['retries']} vs Plan's {plan['retries']}")
+        test.check(plan["count"] == 160 + plan["retries"],
+                   f"{label}: every retry is one more Plan: {plan['count']} != 160 + "
+                   f"{plan['retries']}")
+        refused_attempts = plan["status_codes"].get("RESOURCE_EXHAUSTED", 0)
+        refused_calls = report["status_codes"].get("RESOURCE_EXHAUSTED", 0)
+        test.check(refused_attempts == plan["retries"] + refused_calls,
+                   f"{label}: {refused_attempts} refused attempts != {plan['retries']} retries "
+                   f"+ {refused_calls} calls refused in the end")
+        options = report["options"]
+        test.check(options["max_retries"] == 3, f"{label}: options echoed: {options}")
+        refused[label] = f"{refused_calls} calls refused after {plan['retries']} retries"
+    code, out, _ = test.run(*overload, "--max_retries=2")
+    test.check(code == 0 and "Retries:" in out, f"text report names the retries: {out!r}")
+    code, _, err = test.run("--max_retries=-1")
+    test.check(code == 2 and "max_retries" in err, f"bad --max_retries: {code} {err!r}")
+    code, _, err = test.run("--retry_initial_backoff=1s", "--retry_max_backoff=10ms")
+    test.check(code == 2 and "retry_max_backoff" in err, f"bad back-off: {code} {err!r}")
+    test.note(f"--max_retries with and without back-off ({refused})")
+
     code, out, err = test.run("--mode=plan", "--calls=5", *COMMON)
     test.check(code == 0 and "Summary:" in out and "Latency distribution:" in out
                and "Status code distribution:" in out and "[OK]" in out,
