@@ -1,18 +1,27 @@
 #include "sim/remote_episode.h"
 
+#include <algorithm>
+#include <array>
 #include <cstdint>
+#include <limits>
+#include <memory>
 #include <optional>
+#include <random>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "absl/status/status.h"
+#include "absl/status/statusor.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "absl/strings/string_view.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
-#include "core/math/angles.h"
 #include "client/conversions.h"
+#include "client/retry_policy.h"
 #include "client/run_stream.h"
+#include "core/math/angles.h"
 #include "sim/sim_scenario.h"
 #include "sim/world.h"
 
@@ -56,188 +65,523 @@ absl::Status FillUpdate(const rbplan::v1::UpdateBeliefResponse& update, StepReco
   for (int i = 0; i < 9; ++i) record->belief_covariance[i] = belief.covariance(i);
   record->ess = update.normalized_ess();
   record->resampled = update.resampled();
+  record->update = update.replayed() ? StepUpdate::kReplayed : StepUpdate::kApplied;
   return absl::OkStatus();
+}
+
+// A step whose update never came back: its belief is unknown.
+void MarkUnconfirmed(StepRecord* record) {
+  constexpr double kUnknown = std::numeric_limits<double>::quiet_NaN();
+  record->belief_mean.fill(kUnknown);
+  record->belief_covariance.fill(kUnknown);
+  record->ess = kUnknown;
+  record->resampled = false;
+  record->update = StepUpdate::kUnconfirmed;
 }
 
 // The world of the session the server made: its scenario as the server
 // reports it (every field filled in), and the episode's own seed.
 absl::StatusOr<LocalizationWorld> WorldForSession(const rbplan::v1::Session& session,
-                                                  uint64_t world_seed,
-                                                  uint64_t expected_session_seed) {
-  // A server that overrode the seed would break the replay rule of
-  // SessionSeedForWorld; say so rather than record an unreplayable episode.
-  if (session.config().seed() != expected_session_seed) {
-    return absl::FailedPreconditionError(absl::StrCat("the server gave the session seed ",
-                                                      session.config().seed(), ", asked for ",
-                                                      expected_session_seed));
-  }
+                                                  uint64_t world_seed) {
   absl::StatusOr<LocalizationOptions> scenario = ScenarioFromSessionConfig(session.config());
   if (!scenario.ok()) return Annotate(scenario.status(), "the session's scenario");
   return LocalizationWorld::Create(*scenario, world_seed);
 }
 
-EpisodeRecord StartRecord(int episode, uint64_t world_seed, uint64_t session_seed,
-                          const std::string& session, const LocalizationWorld& world) {
-  EpisodeRecord record;
-  record.episode = episode;
-  record.world_seed = world_seed;
-  record.session_seed = session_seed;
-  record.session = session;
-  record.start_state = StateArray(world.state());
-  record.upper_bound = world.upper_bound();
-  record.steps_log.reserve(static_cast<size_t>(world.model().max_steps()));
-  return record;
+// A server that overrode the seed would break the replay rule of
+// SessionSeedForWorld; say so rather than record an unreplayable episode.
+absl::Status CheckSeed(const rbplan::v1::Session& session, uint64_t expected_session_seed) {
+  if (session.config().seed() == expected_session_seed) return absl::OkStatus();
+  return absl::FailedPreconditionError(absl::StrCat("the server gave the session seed ",
+                                                    session.config().seed(), ", asked for ",
+                                                    expected_session_seed));
 }
 
-void FinishRecord(const LocalizationWorld& world, absl::Time start, EpisodeRecord* record) {
-  record->outcome = world.outcome();
-  record->steps = world.steps();
-  record->discounted_return = world.discounted_return();
-  record->undiscounted_return = world.undiscounted_return();
+void StartRecord(const std::string& session, const LocalizationWorld& world,
+                 EpisodeRecord* record) {
+  record->session = session;
+  record->start_state = StateArray(world.state());
+  record->upper_bound = world.upper_bound();
+  record->steps_log.reserve(static_cast<size_t>(world.model().max_steps()));
+}
+
+void FinishRecord(const LocalizationWorld* world, absl::Time start, EpisodeRecord* record) {
+  if (world != nullptr) {
+    record->outcome = world->outcome();
+    record->steps = world->steps();
+    record->discounted_return = world->discounted_return();
+    record->undiscounted_return = world->undiscounted_return();
+  }
   record->total_plan_ms = 0.0;
   for (const StepRecord& step : record->steps_log) record->total_plan_ms += step.plan_ms;
   record->wall_seconds = absl::ToDoubleSeconds(absl::Now() - start);
 }
 
-// Steps the world with the planned action and starts the step's record.
-absl::StatusOr<WorldStep> StepWorld(LocalizationWorld& world, int episode,
-                                    const rbplan::v1::PlanResponse& plan, double call_ms,
-                                    StepRecord* record) {
-  absl::StatusOr<WorldStep> step = world.Step(plan.action());
-  if (!step.ok()) return Annotate(step.status(), "world");
-  record->episode = episode;
-  record->step = world.steps();
-  record->true_state = StateArray(world.state());
-  record->reward = step->reward;
-  FillPlan(plan, call_ms, record);
-  return step;
+// 128 random bits, as a server-drawn id, behind a letter as the id rule asks.
+std::string NewSessionId() {
+  std::random_device device;
+  std::string id = "sim-";
+  for (int word = 0; word < 4; ++word) absl::StrAppendFormat(&id, "%08x", device());
+  return id;
 }
+
+// Worth another attempt: the server may be back, or less busy, by then.
+bool IsTransient(const absl::Status& status) {
+  return absl::IsUnavailable(status) || absl::IsDeadlineExceeded(status) ||
+         absl::IsResourceExhausted(status);
+}
+
+// The step the world played and the server has not confirmed yet. Resent
+// unchanged (the same expected_step, action and bit-identical observation)
+// until it is answered, so that the server applies it exactly once.
+struct PendingStep {
+  int action = 0;
+  std::vector<double> observation;
+  int64_t expected_step = 0;
+  // The last step of the episode: its answer's plan is never used.
+  bool last = false;
+  StepRecord record;
+};
+
+struct OpenedSession {
+  rbplan::v1::Session session;
+  // Run mode: planned from the session's current belief.
+  std::optional<rbplan::v1::PlanResponse> plan;
+  double call_ms = 0.0;
+};
+
+struct StepAnswer {
+  rbplan::v1::UpdateBeliefResponse update;
+  // Run mode: the next plan, from the updated belief.
+  std::optional<rbplan::v1::PlanResponse> plan;
+  double call_ms = 0.0;
+};
+
+// The wire side of one episode, Run stream or unary calls. Each method is
+// one attempt; the driver's loop decides about retries.
+class EpisodeChannel {
+ public:
+  EpisodeChannel(client::PlanningClient* client, const SimOptions& options,
+                 rbplan::v1::SessionConfig config)
+      : client_(client), options_(options), config_(std::move(config)), id_(NewSessionId()) {}
+  virtual ~EpisodeChannel() = default;
+
+  // Opens the session: creates it the first time, opens it again after a
+  // failure. `plan_unused`: the plan that comes with it (Run mode) is not
+  // needed, so it is made as cheap as the protocol allows.
+  virtual absl::StatusOr<OpenedSession> Open(bool plan_unused) = 0;
+  // Unary mode: the next action from the session's current belief.
+  virtual absl::StatusOr<rbplan::v1::PlanResponse> Plan() = 0;
+  virtual absl::StatusOr<StepAnswer> Report(const PendingStep& step) = 0;
+  // After a failure: lets go of what is open (a stream is cancelled).
+  virtual void Drop() {}
+  // The episode is over: closes what is open and deletes the session. Best
+  // effort: a session left behind goes with the server's idle TTL.
+  virtual void Close(bool failed) {
+    Drop();
+    if (!create_attempted_ || lost_) return;
+    client::CallOptions call = Call();
+    // After a failure the server may well be gone: do not wait long for it.
+    if (failed) call.deadline = std::min(options_.call_deadline, absl::Seconds(2));
+    client_->DeleteSession(name(), call).IgnoreError();
+  }
+
+  // Whether a failure of the last attempt may pass with time.
+  virtual bool Retryable(const absl::Status& status) const { return IsTransient(status); }
+  // NOT_FOUND for a session that was there: the server lost it.
+  bool IsLost(const absl::Status& status) const { return confirmed_ && absl::IsNotFound(status); }
+  void MarkLost() { lost_ = true; }
+
+  // Attempts after a failure wait for the channel to be ready (within their
+  // deadline) instead of failing at once while the server is unreachable.
+  void SetRetrying(bool retrying) { retrying_ = retrying; }
+  std::string name() const { return client::SessionName(id_); }
+
+ protected:
+  client::CallOptions Call() const {
+    client::CallOptions call;
+    call.deadline = options_.call_deadline;
+    call.wait_for_ready = retrying_;
+    return call;
+  }
+  // Whether to create the session (true) or open the existing one. A create
+  // refused with ALREADY_EXISTS after an earlier attempt of ours means that
+  // attempt made it: the session is ours, open it.
+  bool ShouldCreate() const { return !confirmed_; }
+  bool CreatedEarlier(const absl::Status& status) const {
+    return absl::IsAlreadyExists(status) && create_attempts_ > 1;
+  }
+  void NoteCreateAttempt() {
+    create_attempted_ = true;
+    ++create_attempts_;
+  }
+  void Confirm() { confirmed_ = true; }
+
+  client::PlanningClient* const client_;
+  const SimOptions& options_;
+  const rbplan::v1::SessionConfig config_;
+  const std::string id_;
+
+ private:
+  bool retrying_ = false;
+  bool create_attempted_ = false;
+  int create_attempts_ = 0;
+  bool confirmed_ = false;  // the server has shown us the session
+  bool lost_ = false;
+};
+
+// Run mode: the session's control loop on a stream. The session is not
+// delete_on_close: a stream cut by the watchdog or a dropped connection must
+// leave it for the next stream to attach.
+class StreamChannel final : public EpisodeChannel {
+ public:
+  using EpisodeChannel::EpisodeChannel;
+
+  absl::StatusOr<OpenedSession> Open(bool plan_unused) override {
+    attaching_ = !ShouldCreate();
+    rbplan::v1::RunStart start;
+    if (attaching_) {
+      start.set_name(name());
+    } else {
+      NoteCreateAttempt();
+      *start.mutable_create()->mutable_session_config() = config_;
+      start.mutable_create()->set_session_id(id_);
+    }
+    if (plan_unused) {
+      start.set_max_iterations(1);
+    } else {
+      if (options_.budget.has_value()) {
+        *start.mutable_budget() = client::ToProtoDuration(*options_.budget);
+      }
+      if (options_.iterations.has_value()) start.set_max_iterations(*options_.iterations);
+    }
+    client::CallOptions call = Call();
+    call.step_deadline = options_.call_deadline;
+    // The step limit bounds the stream's length, so it bounds its deadline
+    // too; each message has the step deadline besides.
+    absl::StatusOr<LocalizationOptions> scenario = ScenarioFromSessionConfig(config_);
+    const int max_steps = scenario.ok() ? scenario->max_steps : LocalizationOptions{}.max_steps;
+    call.deadline = options_.call_deadline * (max_steps + 1);
+    const absl::Time sent = absl::Now();
+    absl::StatusOr<std::unique_ptr<client::RunStream>> stream = client_->StartRun(start, call);
+    if (!attaching_ && CreatedEarlier(stream.status())) {
+      Confirm();
+      return Open(plan_unused);
+    }
+    if (!stream.ok()) return Annotate(stream.status(), attaching_ ? "run attach" : "run start");
+    Confirm();
+    stream_ = *std::move(stream);
+    OpenedSession opened;
+    opened.session = stream_->session();
+    opened.plan = stream_->first_plan();
+    opened.call_ms = Milliseconds(absl::Now() - sent);
+    return opened;
+  }
+
+  absl::StatusOr<rbplan::v1::PlanResponse> Plan() override {
+    // The plan comes with every answer on a stream.
+    return absl::InternalError("Run mode: no plan to ask for outside the stream");
+  }
+
+  absl::StatusOr<StepAnswer> Report(const PendingStep& pending) override {
+    attaching_ = false;
+    if (stream_ == nullptr) return absl::InternalError("Run mode: no stream open");
+    rbplan::v1::RunStep step;
+    step.set_action(pending.action);
+    step.mutable_observation()->Add(pending.observation.begin(), pending.observation.end());
+    // The driver's count, not the stream's: a step resent on a new stream
+    // must carry the step it was first sent with, to be replayed rather than
+    // applied again.
+    step.set_expected_step(pending.expected_step);
+    if (options_.budget.has_value())
+      *step.mutable_budget() = client::ToProtoDuration(*options_.budget);
+    if (options_.iterations.has_value()) step.set_max_iterations(*options_.iterations);
+    // The answer to the last step carries a plan nobody will use: make it
+    // the cheapest one the protocol allows (it still brings the final belief).
+    if (pending.last) {
+      step.clear_budget();
+      step.set_max_iterations(1);
+    }
+    const absl::Time sent = absl::Now();
+    absl::StatusOr<rbplan::v1::RunResponse> response = stream_->Step(step);
+    if (!response.ok()) {
+      stream_.reset();  // the stream is over; a retry attaches a new one
+      return Annotate(response.status(), absl::StrCat("run step ", pending.record.step));
+    }
+    StepAnswer answer;
+    answer.update = response->update();
+    answer.plan = response->plan();
+    answer.call_ms = Milliseconds(absl::Now() - sent);
+    return answer;
+  }
+
+  void Drop() override { stream_.reset(); }  // ~RunStream cancels an unfinished stream
+
+  void Close(bool failed) override {
+    // A half-close and the server's OK; then the session is deleted.
+    if (stream_ != nullptr && !failed) stream_->Finish().IgnoreError();
+    EpisodeChannel::Close(failed);
+  }
+
+  bool Retryable(const absl::Status& status) const override {
+    // The stream the watchdog cut may still hold the session on the server
+    // for a moment (until the server sees the cancellation): the attachment
+    // is released when that stream ends, so a later attach succeeds.
+    if (attaching_ && absl::IsFailedPrecondition(status)) return true;
+    return EpisodeChannel::Retryable(status);
+  }
+
+ private:
+  std::unique_ptr<client::RunStream> stream_;
+  bool attaching_ = false;
+};
+
+// Unary mode: CreateSession, then Plan and UpdateBelief per step.
+class UnaryChannel final : public EpisodeChannel {
+ public:
+  using EpisodeChannel::EpisodeChannel;
+
+  absl::StatusOr<OpenedSession> Open(bool /*plan_unused*/) override {
+    OpenedSession opened;
+    if (ShouldCreate()) {
+      NoteCreateAttempt();
+      absl::StatusOr<rbplan::v1::Session> session = client_->CreateSession(config_, id_, Call());
+      if (session.ok()) {
+        Confirm();
+        opened.session = *std::move(session);
+        return opened;
+      }
+      if (!CreatedEarlier(session.status())) return Annotate(session.status(), "create session");
+      Confirm();
+    }
+    // After a failure: is the session still there, and at which step?
+    absl::StatusOr<rbplan::v1::Session> session = client_->GetSession(name(), Call());
+    if (!session.ok()) return Annotate(session.status(), "get session");
+    opened.session = *std::move(session);
+    return opened;
+  }
+
+  absl::StatusOr<rbplan::v1::PlanResponse> Plan() override {
+    client::PlanOptions plan;
+    plan.budget = options_.budget;
+    plan.max_iterations = options_.iterations;
+    return client_->Plan(name(), plan, Call());
+  }
+
+  absl::StatusOr<StepAnswer> Report(const PendingStep& pending) override {
+    const absl::Time sent = absl::Now();
+    absl::StatusOr<rbplan::v1::UpdateBeliefResponse> update = client_->UpdateBelief(
+        name(), pending.action, pending.observation, pending.expected_step, Call());
+    if (!update.ok()) {
+      return Annotate(update.status(), absl::StrCat("update at step ", pending.expected_step));
+    }
+    StepAnswer answer;
+    answer.update = *std::move(update);
+    answer.call_ms = Milliseconds(absl::Now() - sent);
+    return answer;
+  }
+};
+
+// One episode: the world, the step in flight, and the loop that retries.
+class EpisodePlayer {
+ public:
+  EpisodePlayer(client::PlanningClient* client, const SimOptions& options, int episode,
+                const EpisodeEventLog& log)
+      : options_(options),
+        log_(log),
+        world_seed_(WorldSeedForEpisode(options.seed, episode)),
+        config_(EpisodeSessionConfig(options, episode)),
+        backoff_(options.retry) {
+    record_.episode = episode;
+    record_.world_seed = world_seed_;
+    record_.session_seed = config_.seed();
+    if (options.mode == SimMode::kRun) {
+      channel_ = std::make_unique<StreamChannel>(client, options_, config_);
+    } else {
+      channel_ = std::make_unique<UnaryChannel>(client, options_, config_);
+    }
+    record_.session = channel_->name();
+  }
+
+  EpisodeRecord Play() {
+    const absl::Time start = absl::Now();
+    absl::Status failure = Loop();
+    if (!failure.ok()) {
+      // The step the world played and the server never confirmed is part of
+      // the episode all the same (its reward counts in the world's returns).
+      if (pending_.has_value()) {
+        MarkUnconfirmed(&pending_->record);
+        record_.steps_log.push_back(std::move(pending_->record));
+        pending_.reset();
+      }
+      if (channel_->IsLost(failure)) {
+        record_.session_lost = true;
+        channel_->MarkLost();
+        failure = absl::NotFoundError(absl::StrCat(
+            "the session ", channel_->name(), " is gone from the server (", failure.message(),
+            "): the server lost it (restarted, with its sessions in memory?); the episode ends "
+            "failed after ",
+            world_ ? world_->steps() : 0, " steps"));
+      }
+      record_.status = Annotate(failure, absl::StrCat("episode ", record_.episode));
+    }
+    channel_->Close(/*failed=*/!failure.ok());
+    FinishRecord(world_ ? &*world_ : nullptr, start, &record_);
+    return std::move(record_);
+  }
+
+ private:
+  // Until the world is done and every step of it confirmed, or a failure
+  // that retrying cannot mend (returned).
+  absl::Status Loop() {
+    // Bounded: each pass either moves the episode on (at most max_steps
+    // world steps, each confirmed once) or counts a retry, and retries are
+    // capped in a row.
+    while (true) {
+      absl::Status status;
+      if (!open_) {
+        status = OpenSession();
+      } else if (pending_.has_value()) {
+        status = ReportPending();
+      } else if (world_->done()) {
+        return absl::OkStatus();
+      } else if (!plan_.has_value()) {
+        status = PlanNext();
+      } else {
+        // The world itself never fails for a reason time could mend.
+        if (absl::Status played = PlayStep(); !played.ok()) return played;
+        continue;
+      }
+      if (status.ok()) {
+        if (backoff_.retries() > 0) {
+          Log(absl::StrCat(done_, " after ", Retries()));
+        }
+        backoff_.Reset();
+        channel_->SetRetrying(false);
+        continue;
+      }
+      if (!channel_->Retryable(status) || channel_->IsLost(status)) return status;
+      if (!backoff_.CanRetry()) {
+        return absl::Status(status.code(),
+                            absl::StrCat(status.message(), " (gave up after ", Retries(), ")"));
+      }
+      // Open the session again before the next attempt: a new stream in Run
+      // mode; in unary mode a look at whether it is still there.
+      channel_->Drop();
+      open_ = false;
+      ++record_.retries;
+      const absl::Duration wait = backoff_.Next();
+      Log(absl::StrCat("retry ", backoff_.retries(), " of ", options_.retry.max_retries, " in ",
+                       absl::FormatDuration(wait), " after ", status.ToString()));
+      absl::SleepFor(wait);
+      channel_->SetRetrying(true);
+    }
+  }
+
+  absl::Status OpenSession() {
+    absl::StatusOr<OpenedSession> opened = channel_->Open(/*plan_unused=*/pending_.has_value());
+    if (!opened.ok()) return opened.status();
+    if (absl::Status s = CheckSeed(opened->session, config_.seed()); !s.ok()) return s;
+    if (!world_.has_value()) {
+      absl::StatusOr<LocalizationWorld> world = WorldForSession(opened->session, world_seed_);
+      if (!world.ok()) return world.status();
+      world_.emplace(*std::move(world));
+      StartRecord(opened->session.name(), *world_, &record_);
+      session_step_ = opened->session.step();
+    }
+    open_ = true;
+    done_ =
+        absl::StrCat("session ", opened->session.name(), " open at step ", opened->session.step());
+    // A plan from the belief the next world step must be chosen from: the
+    // session's step is ours when no step is in flight.
+    if (opened->plan.has_value() && !pending_.has_value()) {
+      plan_ = *std::move(opened->plan);
+      plan_call_ms_ = opened->call_ms;
+    }
+    return absl::OkStatus();
+  }
+
+  absl::Status PlanNext() {
+    const absl::Time sent = absl::Now();
+    absl::StatusOr<rbplan::v1::PlanResponse> plan = channel_->Plan();
+    if (!plan.ok()) return Annotate(plan.status(), absl::StrCat("plan at step ", session_step_));
+    plan_ = *std::move(plan);
+    plan_call_ms_ = Milliseconds(absl::Now() - sent);
+    done_ = absl::StrCat("planned at step ", session_step_);
+    return absl::OkStatus();
+  }
+
+  absl::Status PlayStep() {
+    PendingStep pending;
+    absl::StatusOr<WorldStep> step = world_->Step(plan_->action());
+    if (!step.ok()) return Annotate(step.status(), "world");
+    StepRecord& record = pending.record;
+    record.episode = record_.episode;
+    record.step = world_->steps();
+    record.true_state = StateArray(world_->state());
+    record.reward = step->reward;
+    FillPlan(*plan_, plan_call_ms_, &record);
+    pending.action = plan_->action();
+    pending.observation = std::move(step->observation);
+    pending.expected_step = session_step_;
+    pending.last = world_->done();
+    pending_ = std::move(pending);
+    plan_.reset();
+    return absl::OkStatus();
+  }
+
+  absl::Status ReportPending() {
+    absl::StatusOr<StepAnswer> answer = channel_->Report(*pending_);
+    if (!answer.ok()) return answer.status();
+    StepRecord record = std::move(pending_->record);
+    pending_.reset();
+    // A malformed answer is no reason to retry.
+    if (absl::Status s = FillUpdate(answer->update, &record); !s.ok()) return s;
+    session_step_ = answer->update.step();
+    done_ = absl::StrCat("step ", record.step, " confirmed (", StepUpdateName(record.update), ")");
+    record_.steps_log.push_back(std::move(record));
+    if (answer->plan.has_value()) {
+      plan_ = *std::move(answer->plan);
+      plan_call_ms_ = answer->call_ms;
+    }
+    return absl::OkStatus();
+  }
+
+  // "1 retry", "3 retries": the retries in a row so far.
+  std::string Retries() const {
+    return absl::StrCat(backoff_.retries(), backoff_.retries() == 1 ? " retry" : " retries");
+  }
+  // Tells `log_` (when set) what happened.
+  void Log(const std::string& what) const {
+    if (log_) log_(absl::StrCat("episode ", record_.episode, ": ", what));
+  }
+
+  const SimOptions& options_;
+  const EpisodeEventLog& log_;
+  const uint64_t world_seed_;
+  const rbplan::v1::SessionConfig config_;
+  std::unique_ptr<EpisodeChannel> channel_;
+  client::Backoff backoff_;
+  EpisodeRecord record_;
+  std::optional<LocalizationWorld> world_;
+  bool open_ = false;
+  // The session's step as the last confirmed answer left it.
+  int64_t session_step_ = 0;
+  std::optional<rbplan::v1::PlanResponse> plan_;
+  double plan_call_ms_ = 0.0;
+  std::optional<PendingStep> pending_;
+  // What the last successful operation did, for the log.
+  std::string done_;
+};
 
 }  // namespace
 
-RemoteEpisodeDriver::RemoteEpisodeDriver(client::PlanningClient* client, SimOptions options)
-    : client_(client), options_(std::move(options)) {}
+RemoteEpisodeDriver::RemoteEpisodeDriver(client::PlanningClient* client, SimOptions options,
+                                         EpisodeEventLog log)
+    : client_(client), options_(std::move(options)), log_(std::move(log)) {}
 
-absl::StatusOr<EpisodeRecord> RemoteEpisodeDriver::RunEpisode(int episode) const {
-  absl::StatusOr<EpisodeRecord> record =
-      options_.mode == SimMode::kRun ? RunOverStream(episode) : RunOverUnary(episode);
-  if (!record.ok()) return Annotate(record.status(), absl::StrCat("episode ", episode));
-  return record;
-}
-
-absl::StatusOr<EpisodeRecord> RemoteEpisodeDriver::RunOverStream(int episode) const {
-  const absl::Time start_time = absl::Now();
-  const uint64_t world_seed = WorldSeedForEpisode(options_.seed, episode);
-  const rbplan::v1::SessionConfig config = EpisodeSessionConfig(options_, episode);
-  // The step limit bounds the stream's length, so it bounds its deadline too.
-  absl::StatusOr<LocalizationOptions> requested = ScenarioFromSessionConfig(config);
-  if (!requested.ok()) return requested.status();
-
-  rbplan::v1::RunStart start;
-  *start.mutable_create()->mutable_session_config() = config;
-  if (options_.budget.has_value()) {
-    *start.mutable_budget() = client::ToProtoDuration(*options_.budget);
-  }
-  if (options_.iterations.has_value()) start.set_max_iterations(*options_.iterations);
-  // However the stream ends (an error here, a crash of this process), the
-  // server drops the session with it.
-  start.set_delete_on_close(true);
-  client::CallOptions call;
-  call.deadline = options_.call_deadline * (requested->max_steps + 1);
-
-  absl::Time sent = absl::Now();
-  absl::StatusOr<std::unique_ptr<client::RunStream>> stream = client_->StartRun(start, call);
-  if (!stream.ok()) return Annotate(stream.status(), "run start");
-  double call_ms = Milliseconds(absl::Now() - sent);
-  client::RunStream& run = **stream;
-
-  absl::StatusOr<LocalizationWorld> world =
-      WorldForSession(run.session(), world_seed, config.seed());
-  if (!world.ok()) return world.status();
-  EpisodeRecord record =
-      StartRecord(episode, world_seed, config.seed(), run.session().name(), *world);
-
-  rbplan::v1::PlanResponse plan = run.first_plan();
-  // Bounded by the world: every iteration steps it, and it ends at max_steps.
-  while (!world->done()) {
-    StepRecord step_record;
-    absl::StatusOr<WorldStep> step = StepWorld(*world, episode, plan, call_ms, &step_record);
-    if (!step.ok()) return step.status();
-    client::RunStepOptions next;
-    if (options_.budget.has_value()) next.budget = options_.budget;
-    next.max_iterations = options_.iterations;
-    // The answer to the last step carries a plan nobody will use: make it
-    // the cheapest one the protocol allows (it still brings the final belief).
-    if (world->done()) next.max_iterations = 1;
-    sent = absl::Now();
-    absl::StatusOr<rbplan::v1::RunResponse> response =
-        run.Step(step_record.action, step->observation, next);
-    if (!response.ok()) {
-      return Annotate(response.status(), absl::StrCat("run step ", step_record.step));
-    }
-    call_ms = Milliseconds(absl::Now() - sent);
-    if (absl::Status s = FillUpdate(response->update(), &step_record); !s.ok()) return s;
-    plan = response->plan();
-    record.steps_log.push_back(std::move(step_record));
-  }
-  if (absl::Status s = run.Finish(); !s.ok()) return Annotate(s, "run finish");
-  FinishRecord(*world, start_time, &record);
-  return record;
-}
-
-absl::StatusOr<EpisodeRecord> RemoteEpisodeDriver::RunOverUnary(int episode) const {
-  const absl::Time start_time = absl::Now();
-  const uint64_t world_seed = WorldSeedForEpisode(options_.seed, episode);
-  const rbplan::v1::SessionConfig config = EpisodeSessionConfig(options_, episode);
-  client::CallOptions call;
-  call.deadline = options_.call_deadline;
-
-  absl::StatusOr<rbplan::v1::Session> session = client_->CreateSession(config, "", call);
-  if (!session.ok()) return Annotate(session.status(), "create session");
-  // Deletes the session on every way out of this function.
-  struct SessionDeleter {
-    client::PlanningClient* client;
-    std::string name;
-    client::CallOptions call;
-    ~SessionDeleter() { client->DeleteSession(name, call).IgnoreError(); }
-  } deleter{client_, session->name(), call};
-
-  absl::StatusOr<LocalizationWorld> world = WorldForSession(*session, world_seed, config.seed());
-  if (!world.ok()) return world.status();
-  EpisodeRecord record = StartRecord(episode, world_seed, config.seed(), session->name(), *world);
-
-  client::PlanOptions plan_options;
-  plan_options.budget = options_.budget;
-  plan_options.max_iterations = options_.iterations;
-  int64_t expected_step = session->step();
-  while (!world->done()) {
-    const absl::Time sent = absl::Now();
-    absl::StatusOr<rbplan::v1::PlanResponse> plan =
-        client_->Plan(session->name(), plan_options, call);
-    if (!plan.ok()) return Annotate(plan.status(), absl::StrCat("plan at step ", expected_step));
-    StepRecord step_record;
-    absl::StatusOr<WorldStep> step =
-        StepWorld(*world, episode, *plan, Milliseconds(absl::Now() - sent), &step_record);
-    if (!step.ok()) return step.status();
-    // expected_step makes a retry safe: a repeat of an applied update gets
-    // the stored answer, never a second filter step. So a dropped connection
-    // is retried a bounded number of times.
-    absl::StatusOr<rbplan::v1::UpdateBeliefResponse> update;
-    constexpr int kAttempts = 3;
-    for (int attempt = 0; attempt < kAttempts; ++attempt) {
-      update = client_->UpdateBelief(session->name(), step_record.action, step->observation,
-                                     expected_step, call);
-      if (!absl::IsUnavailable(update.status())) break;
-    }
-    if (!update.ok()) {
-      return Annotate(update.status(), absl::StrCat("update at step ", expected_step));
-    }
-    expected_step = update->step();
-    if (absl::Status s = FillUpdate(*update, &step_record); !s.ok()) return s;
-    record.steps_log.push_back(std::move(step_record));
-  }
-  FinishRecord(*world, start_time, &record);
-  return record;
+EpisodeRecord RemoteEpisodeDriver::RunEpisode(int episode) const {
+  return EpisodePlayer(client_, options_, episode, log_).Play();
 }
 
 }  // namespace rbplan::sim

@@ -6,6 +6,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "sim/sim_report.h"
 
 namespace rbplan::sim {
 namespace {
@@ -32,13 +33,14 @@ std::vector<std::string> StepCsvColumns() {
           "mean_theta", "cov_x_x",     "cov_x_y",     "cov_x_theta", "cov_y_x",
           "cov_y_y",    "cov_y_theta", "cov_theta_x", "cov_theta_y", "cov_theta_theta",
           "ess",        "resampled",   "plan_q",      "plan_visits", "plan_iterations",
-          "plan_ms",    "call_ms"};
+          "plan_ms",    "call_ms",     "update"};
 }
 
 std::vector<std::string> EpisodeCsvColumns() {
-  return {"episode",     "world_seed",        "session_seed", "outcome", "steps",
-          "return",      "discounted_return", "upper_bound",  "start_x", "start_y",
-          "start_theta", "mean_plan_ms",      "wall_s",       "session"};
+  return {"episode", "world_seed", "session_seed",      "outcome",
+          "steps",   "return",     "discounted_return", "upper_bound",
+          "start_x", "start_y",    "start_theta",       "mean_plan_ms",
+          "wall_s",  "session",    "retries",           "error"};
 }
 
 std::string StepCsvRow(const StepRecord& s) {
@@ -56,18 +58,21 @@ std::string StepCsvRow(const StepRecord& s) {
   fields.push_back(absl::StrCat(s.plan_iterations));
   fields.push_back(Number(s.plan_ms));
   fields.push_back(Number(s.call_ms));
+  fields.push_back(StepUpdateName(s.update));
   return absl::StrJoin(fields, ",");
 }
 
 std::string EpisodeCsvRow(const EpisodeRecord& e) {
   std::vector<std::string> fields = {absl::StrCat(e.episode),      absl::StrCat(e.world_seed),
-                                     absl::StrCat(e.session_seed), EpisodeOutcomeName(e.outcome),
+                                     absl::StrCat(e.session_seed), EpisodeOutcomeText(e),
                                      absl::StrCat(e.steps),        Number(e.undiscounted_return),
                                      Number(e.discounted_return),  Number(e.upper_bound)};
   for (double v : e.start_state) fields.push_back(Number(v));
   fields.push_back(Number(e.steps > 0 ? e.total_plan_ms / e.steps : 0.0));
   fields.push_back(Number(e.wall_seconds));
   fields.push_back(Text(e.session));
+  fields.push_back(absl::StrCat(e.retries));
+  fields.push_back(Text(e.failed() ? e.status.ToString() : ""));
   return absl::StrJoin(fields, ",");
 }
 
@@ -88,7 +93,9 @@ CsvFile::~CsvFile() {
 
 absl::Status CsvFile::WriteRow(const std::string& row) {
   if (file_ == nullptr) return absl::FailedPreconditionError(absl::StrCat(path_, " is closed"));
-  if (std::fputs(row.c_str(), file_) < 0 || std::fputc('\n', file_) == EOF) {
+  // Flushed row by row: what was written survives the process being killed.
+  if (std::fputs(row.c_str(), file_) < 0 || std::fputc('\n', file_) == EOF ||
+      std::fflush(file_) != 0) {
     return absl::DataLossError(absl::StrCat("writing ", path_, ": ", std::strerror(errno)));
   }
   return absl::OkStatus();

@@ -4,6 +4,7 @@
 //
 //   rbplan-sim --server=127.0.0.1:50051 --episodes=20 --concurrency=2
 //              --iterations=100 --steps_csv=steps.csv --episodes_csv=episodes.csv
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -61,7 +62,18 @@ ABSL_FLAG(std::optional<bool>, condition_on_survival, std::nullopt,
 ABSL_FLAG(std::string, planner_preset, "",
           "Planner preset to start from: default (the tuned defaults) or paper (the paper's "
           "configuration); the other planner flags and --config_json's fields override it.");
-ABSL_FLAG(absl::Duration, deadline, absl::Seconds(30), "Deadline of each call (per step).");
+ABSL_FLAG(absl::Duration, deadline, absl::Seconds(30),
+          "Deadline of each unary call and of each Run-stream message (a step not answered in "
+          "time cancels its stream, and is retried): how soon a frozen server is noticed.");
+ABSL_FLAG(int, max_retries, 5,
+          "Retries in a row of a call or stream step that failed with UNAVAILABLE, "
+          "DEADLINE_EXCEEDED or RESOURCE_EXHAUSTED; the episode resumes on the same session. "
+          "0: none.");
+ABSL_FLAG(absl::Duration, retry_initial_backoff, absl::Milliseconds(200),
+          "Ceiling of the first retry's wait; retry r waits a uniform draw from [0, "
+          "min(--retry_max_backoff, this x 2^(r-1))] (full jitter).");
+ABSL_FLAG(absl::Duration, retry_max_backoff, absl::Seconds(10),
+          "Cap on the retry wait's ceiling (>= --retry_initial_backoff).");
 ABSL_FLAG(std::string, steps_csv, "", "Write one row per step to this CSV file.");
 ABSL_FLAG(std::string, episodes_csv, "", "Write one row per episode to this CSV file.");
 ABSL_FLAG(bool, print_steps, false, "Print a line per step.");
@@ -99,6 +111,9 @@ absl::StatusOr<SimOptions> OptionsFromFlags() {
   }
   options.iterations = absl::GetFlag(FLAGS_iterations);
   options.call_deadline = absl::GetFlag(FLAGS_deadline);
+  options.retry.max_retries = absl::GetFlag(FLAGS_max_retries);
+  options.retry.initial_backoff = absl::GetFlag(FLAGS_retry_initial_backoff);
+  options.retry.max_backoff = absl::GetFlag(FLAGS_retry_max_backoff);
   options.steps_csv = absl::GetFlag(FLAGS_steps_csv);
   options.episodes_csv = absl::GetFlag(FLAGS_episodes_csv);
   options.print_steps = absl::GetFlag(FLAGS_print_steps);
@@ -156,6 +171,7 @@ int Run() {
   client::ClientOptions client_options;
   client_options.target = options->server;
   client_options.default_deadline = options->call_deadline;
+  client_options.default_step_deadline = options->call_deadline;
   absl::StatusOr<std::unique_ptr<client::PlanningClient>> client =
       client::PlanningClient::Connect(client_options);
   if (!client.ok()) return Fail(client.status());
@@ -194,16 +210,44 @@ int Run() {
     if (episodes_csv != nullptr) return episodes_csv->WriteRow(EpisodeCsvRow(episode));
     return absl::OkStatus();
   };
-  const RemoteEpisodeDriver driver(client->get(), *options);
+  // One fprintf per line: lines from several episode threads never mix.
+  const RemoteEpisodeDriver driver(client->get(), *options, [](const std::string& line) {
+    std::fprintf(stderr, "rbplan-sim: %s\n", line.c_str());
+  });
   absl::StatusOr<SimRunResult> result =
       RunEpisodes(driver, on_episode, options->progress ? stderr : nullptr);
-  // Whatever was written stays readable, also after a failed episode.
+  if (!result.ok()) return Fail(result.status());
+  // Whatever was written stays readable, also after a failed episode (every
+  // row is flushed as it is written; this reports a write error it hid).
   for (CsvFile* file : {steps_csv.get(), episodes_csv.get()}) {
     if (file == nullptr) continue;
-    if (absl::Status s = file->Close(); !s.ok() && result.ok()) result = s;
+    if (absl::Status s = file->Close(); !s.ok() && result->error.ok()) result->error = s;
   }
-  if (!result.ok()) return Fail(result.status());
-  std::printf("%s", FormatSummary(Summarize(result->episodes, result->wall_seconds)).c_str());
+  if (!result->episodes.empty()) {
+    std::printf("%s", FormatSummary(Summarize(result->episodes, result->wall_seconds)).c_str());
+    std::fflush(stdout);
+  }
+  for (const EpisodeRecord& episode : result->episodes) {
+    if (!episode.failed()) continue;
+    std::fprintf(stderr, "rbplan-sim: %s\n", episode.status.ToString().c_str());
+  }
+  if (!result->error.ok()) {
+    // Say why the run stopped, unless the failed episode already said it.
+    const bool said = std::any_of(
+        result->episodes.begin(), result->episodes.end(),
+        [&](const EpisodeRecord& e) { return e.failed() && e.status == result->error; });
+    if (!said) static_cast<void>(Fail(result->error));
+    if (result->episodes.size() < static_cast<size_t>(options->episodes)) {
+      std::fprintf(stderr, "rbplan-sim: stopped after %zu of %d episodes\n",
+                   result->episodes.size(), options->episodes);
+    }
+    return 1;
+  }
+  if (result->failed > 0) {
+    std::fprintf(stderr, "rbplan-sim: %d of %d episodes failed\n", result->failed,
+                 options->episodes);
+    return 1;
+  }
   return 0;
 }
 

@@ -41,9 +41,10 @@ absl::Status SimOptions::Validate() const {
   if (iterations.has_value() && *iterations < 1) {
     return absl::InvalidArgumentError(absl::StrCat("iterations: must be >= 1, got ", *iterations));
   }
-  if (call_deadline <= absl::ZeroDuration()) {
-    return absl::InvalidArgumentError("deadline: must be > 0");
+  if (call_deadline <= absl::ZeroDuration() || call_deadline == absl::InfiniteDuration()) {
+    return absl::InvalidArgumentError("deadline: must be finite and > 0");
   }
+  if (absl::Status s = retry.Validate(); !s.ok()) return s;
   return absl::OkStatus();
 }
 

@@ -13,6 +13,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
+#include "client/retry_policy.h"
 #include "rbplan/v1/config.pb.h"
 
 namespace rbplan::sim {
@@ -40,9 +41,16 @@ struct SimOptions {
   // canonical problem, or a --config_json file, with the filter/planner flags
   // applied (client::ApplySessionSettings). Its own seed, if any, is replaced.
   rbplan::v1::SessionConfig session_config;
-  // Deadline of each unary call; a Run stream gets this per step times the
-  // scenario's step limit (plus one for the start).
+  // Deadline of each unary call and of each Run-stream message (the start
+  // and every step: the client's per-step watchdog). A Run stream as a whole
+  // gets this times the scenario's step limit plus one.
   absl::Duration call_deadline = absl::Seconds(30);
+  // A call or stream message that fails with UNAVAILABLE, DEADLINE_EXCEEDED
+  // or RESOURCE_EXHAUSTED is tried again after a capped exponential back-off
+  // with full jitter, at most max_retries times in a row (a success starts
+  // the count again); the episode resumes on the same session.
+  client::RetryPolicy retry{/*max_retries=*/5, /*initial_backoff=*/absl::Milliseconds(200),
+                            /*max_backoff=*/absl::Seconds(10), /*multiplier=*/2.0};
   // Empty: not written.
   std::string steps_csv;
   std::string episodes_csv;

@@ -11,9 +11,28 @@
 #include <string>
 #include <vector>
 
+#include "absl/status/status.h"
 #include "sim/world.h"
 
 namespace rbplan::sim {
+
+// What became of a step's belief update.
+enum class StepUpdate {
+  kApplied,      // answered the first time it reached the server
+  kReplayed,     // resent after a failure; the server had applied it and replayed its answer
+  kUnconfirmed,  // played in the world, never answered (the episode failed): no belief
+};
+inline const char* StepUpdateName(StepUpdate update) {
+  switch (update) {
+    case StepUpdate::kApplied:
+      return "applied";
+    case StepUpdate::kReplayed:
+      return "replayed";
+    case StepUpdate::kUnconfirmed:
+      return "unconfirmed";
+  }
+  return "unknown";
+}
 
 // Step k (1-based): the action planned from the belief after step k − 1,
 // what the world did with it, and the belief after the update with the
@@ -41,6 +60,8 @@ struct StepRecord {
   int64_t plan_iterations = 0;
   double plan_ms = 0.0;
   double call_ms = 0.0;
+  // kUnconfirmed: the belief fields above are NaN.
+  StepUpdate update = StepUpdate::kApplied;
 };
 
 struct EpisodeRecord {
@@ -58,6 +79,18 @@ struct EpisodeRecord {
   double total_plan_ms = 0.0;
   double wall_seconds = 0.0;
   std::vector<StepRecord> steps_log;
+  // Calls (or stream messages) tried again after UNAVAILABLE,
+  // DEADLINE_EXCEEDED or RESOURCE_EXHAUSTED, over the whole episode.
+  int retries = 0;
+  // Not OK: the episode failed ("episode 3: ..."); steps_log holds every
+  // step played until then, `steps` and the returns count them.
+  absl::Status status;
+  // The failure was the server losing the session (NOT_FOUND after it had
+  // been there, e.g. a restart of a server with in-memory sessions): the
+  // episode cannot go on, but the next ones can.
+  bool session_lost = false;
+
+  bool failed() const { return !status.ok(); }
 };
 
 }  // namespace rbplan::sim

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 
 namespace rbplan::sim {
@@ -38,6 +39,10 @@ SimSummary Summarize(const std::vector<EpisodeRecord>& episodes, double wall_sec
   std::vector<double> returns, discounted;
   double upper = 0.0, steps = 0.0, plan_ms = 0.0;
   for (const EpisodeRecord& e : episodes) {
+    if (e.failed()) {
+      ++summary.failed;
+      continue;
+    }
     switch (e.outcome) {
       case EpisodeOutcome::kGoal:
         ++summary.goal;
@@ -62,9 +67,9 @@ SimSummary Summarize(const std::vector<EpisodeRecord>& episodes, double wall_sec
   summary.return_stderr = r.stderr_of_mean;
   summary.mean_discounted_return = d.mean;
   summary.discounted_return_stderr = d.stderr_of_mean;
-  if (!episodes.empty()) {
-    summary.mean_upper_bound = upper / summary.episodes;
-    summary.mean_steps = steps / summary.episodes;
+  if (const int completed = summary.episodes - summary.failed; completed > 0) {
+    summary.mean_upper_bound = upper / completed;
+    summary.mean_steps = steps / completed;
   }
   if (steps > 0) summary.mean_plan_ms = plan_ms / steps;
   return summary;
@@ -85,25 +90,37 @@ std::string FormatStep(const StepRecord& s) {
       s.plan_visits, s.plan_ms);
 }
 
+std::string EpisodeOutcomeText(const EpisodeRecord& episode) {
+  return episode.failed() ? "failed" : EpisodeOutcomeName(episode.outcome);
+}
+
 std::string FormatEpisode(const EpisodeRecord& e) {
   const double mean_plan_ms = e.steps > 0 ? e.total_plan_ms / e.steps : 0.0;
-  return absl::StrFormat(
+  std::string line = absl::StrFormat(
       "episode %d: outcome=%s steps=%d return=%.3f discounted_return=%.3f upper_bound=%.3f "
       "mean_plan_ms=%.2f world_seed=%d session_seed=%d",
-      e.episode, EpisodeOutcomeName(e.outcome), e.steps, e.undiscounted_return, e.discounted_return,
+      e.episode, EpisodeOutcomeText(e), e.steps, e.undiscounted_return, e.discounted_return,
       e.upper_bound, mean_plan_ms, e.world_seed, e.session_seed);
+  if (e.retries > 0) absl::StrAppendFormat(&line, " retries=%d", e.retries);
+  if (e.failed()) absl::StrAppendFormat(&line, " error=\"%s\"", e.status.ToString());
+  return line;
 }
 
 std::string FormatSummary(const SimSummary& s) {
   std::string out = absl::StrFormat("summary: %d episode%s in %.2f s\n", s.episodes,
                                     s.episodes == 1 ? "" : "s", s.wall_seconds);
-  absl::StrAppendFormat(&out, "  goal %d (%.1f%%), obstacle %d (%.1f%%), step limit %d (%.1f%%)\n",
+  absl::StrAppendFormat(&out, "  goal %d (%.1f%%), obstacle %d (%.1f%%), step limit %d (%.1f%%)",
                         s.goal, Percent(s.goal, s.episodes), s.obstacle,
                         Percent(s.obstacle, s.episodes), s.step_limit,
                         Percent(s.step_limit, s.episodes));
+  if (s.failed > 0) {
+    absl::StrAppendFormat(&out, ", failed %d (%.1f%%)", s.failed, Percent(s.failed, s.episodes));
+  }
+  absl::StrAppend(&out, "\n");
   absl::StrAppendFormat(
-      &out, "  return %.3f ± %.3f, discounted return %.3f ± %.3f (± one standard error)\n",
-      s.mean_return, s.return_stderr, s.mean_discounted_return, s.discounted_return_stderr);
+      &out, "  return %.3f ± %.3f, discounted return %.3f ± %.3f (± one standard error%s)\n",
+      s.mean_return, s.return_stderr, s.mean_discounted_return, s.discounted_return_stderr,
+      s.failed > 0 ? ", over the episodes that did not fail" : "");
   absl::StrAppendFormat(
       &out, "  upper bound %.3f (mean), steps %.1f (mean), plan time %.2f ms (mean per plan)\n",
       s.mean_upper_bound, s.mean_steps, s.mean_plan_ms);

@@ -6,6 +6,7 @@
 #include <thread>
 #include <utility>
 
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/synchronization/mutex.h"
 #include "absl/time/clock.h"
@@ -22,7 +23,10 @@ struct RunState {
   int running_threads = 0;
   // Finished episodes waiting for an earlier one before they can be emitted.
   std::map<int, EpisodeRecord> pending;
+  // The first failure that stops new episodes (an episode's or the callback's).
   absl::Status error;
+  // The callback's failure also stops the emitting.
+  bool emit_failed = false;
   SimRunResult result;
   int goal = 0;
   int obstacle = 0;
@@ -31,26 +35,31 @@ struct RunState {
 
 void EmitReady(RunState& state, const EpisodeCallback& on_episode)
     ABSL_EXCLUSIVE_LOCKS_REQUIRED(state.mu) {
-  while (state.error.ok()) {
+  while (!state.emit_failed) {
     auto it = state.pending.find(state.next_to_emit);
     if (it == state.pending.end()) return;
     EpisodeRecord record = std::move(it->second);
     state.pending.erase(it);
     ++state.next_to_emit;
     if (absl::Status s = on_episode(record); !s.ok()) {
-      state.error = s;
+      if (state.error.ok()) state.error = s;
+      state.emit_failed = true;
       return;
     }
-    switch (record.outcome) {
-      case EpisodeOutcome::kGoal:
-        ++state.goal;
-        break;
-      case EpisodeOutcome::kObstacle:
-        ++state.obstacle;
-        break;
-      default:
-        ++state.step_limit;
-        break;
+    if (record.failed()) {
+      ++state.result.failed;
+    } else {
+      switch (record.outcome) {
+        case EpisodeOutcome::kGoal:
+          ++state.goal;
+          break;
+        case EpisodeOutcome::kObstacle:
+          ++state.obstacle;
+          break;
+        default:
+          ++state.step_limit;
+          break;
+      }
     }
     record.steps_log.clear();
     record.steps_log.shrink_to_fit();
@@ -68,13 +77,12 @@ void EpisodeThread(const RemoteEpisodeDriver& driver, const EpisodeCallback& on_
       if (!state.error.ok() || state.next_to_start >= episodes) break;
       episode = state.next_to_start++;
     }
-    absl::StatusOr<EpisodeRecord> record = driver.RunEpisode(episode);
+    EpisodeRecord record = driver.RunEpisode(episode);
     absl::MutexLock lock(&state.mu);
-    if (!record.ok()) {
-      if (state.error.ok()) state.error = record.status();
-      break;
-    }
-    state.pending.emplace(episode, *std::move(record));
+    // A lost session ends its episode only; anything else would end the
+    // next ones the same way.
+    if (record.failed() && !record.session_lost && state.error.ok()) state.error = record.status;
+    state.pending.emplace(episode, std::move(record));
     EmitReady(state, on_episode);
   }
   absl::MutexLock lock(&state.mu);
@@ -107,15 +115,16 @@ absl::StatusOr<SimRunResult> RunEpisodes(const RemoteEpisodeDriver& driver,
     };
     while (!state.mu.AwaitWithTimeout(absl::Condition(&all_done), absl::Seconds(1))) {
       if (progress == nullptr) continue;
-      absl::FPrintF(progress,
-                    "rbplan-sim: %d/%d episodes (goal %d, obstacle %d, step limit %d), %.0f s\n",
-                    state.next_to_emit, options.episodes, state.goal, state.obstacle,
-                    state.step_limit, absl::ToDoubleSeconds(absl::Now() - start));
+      absl::FPrintF(
+          progress, "rbplan-sim: %d/%d episodes (goal %d, obstacle %d, step limit %d%s), %.0f s\n",
+          state.next_to_emit, options.episodes, state.goal, state.obstacle, state.step_limit,
+          state.result.failed > 0 ? absl::StrCat(", failed ", state.result.failed) : "",
+          absl::ToDoubleSeconds(absl::Now() - start));
       std::fflush(progress);
     }
   }
   for (std::thread& worker : workers) worker.join();
-  if (!state.error.ok()) return state.error;
+  state.result.error = state.error;
   state.result.wall_seconds = absl::ToDoubleSeconds(absl::Now() - start);
   return std::move(state.result);
 }

@@ -21,16 +21,25 @@ namespace rbplan::sim {
 using EpisodeCallback = std::function<absl::Status(const EpisodeRecord&)>;
 
 struct SimRunResult {
-  // In episode order, without their step logs (those went to the callback).
+  // In episode order, failed ones included, without their step logs (those
+  // went to the callback).
   std::vector<EpisodeRecord> episodes;
   double wall_seconds = 0.0;
+  // Episodes that failed (their records are in `episodes`, status set).
+  int failed = 0;
+  // Not OK when the run stopped before its last episode: an episode failed
+  // for another reason than a lost session, or the callback failed.
+  absl::Status error;
 };
 
 // Runs driver.options().episodes episodes with driver.options().concurrency
-// threads. The first error (an episode's or the callback's) stops the
-// threads from starting more episodes and is returned once the running ones
-// have ended. `progress`, when not null, gets a line at most once a second
-// from the second second on, so short runs stay quiet.
+// threads. Every episode played is handed to the callback, a failed one too
+// (with the steps it played). An episode whose session the server lost is
+// failed and the run goes on; any other failure, or the callback's, stops the
+// threads from starting more episodes and becomes the result's error once
+// the running ones have ended (and been handed on). `progress`, when not
+// null, gets a line at most once a second from the second second on, so
+// short runs stay quiet. Fails only for invalid options.
 absl::StatusOr<SimRunResult> RunEpisodes(const RemoteEpisodeDriver& driver,
                                          const EpisodeCallback& on_episode, std::FILE* progress);
 

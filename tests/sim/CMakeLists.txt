@@ -44,3 +44,19 @@ add_test(NAME sim.cli
                  /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/sim_cli_test.py
                  --rbplan-sim $<TARGET_FILE:rbplan-sim> --server {address})
 set_tests_properties(sim.cli PROPERTIES TIMEOUT 300 LABELS sim)
+
+# rbplan-sim against a server that freezes (SIGSTOP mid-episode: the step
+# watchdog fires, the episode resumes on its session) and one that restarts
+# (kill -9, a new server on the same port: the episode fails with its steps
+# written, the next ones play). The script manages its own servers.
+if(TARGET rbplan_python_stubs)
+  add_test(NAME sim.resilience
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/sim_resilience_test.py
+                   --rbplan-sim $<TARGET_FILE:rbplan-sim>
+                   --server-binary $<TARGET_FILE:rbplan-server>
+                   --stubs ${RBPLAN_PYTHON_STUBS_DIR})
+  set_tests_properties(sim.resilience PROPERTIES TIMEOUT 400 LABELS sim)
+else()
+  add_test(NAME sim.resilience_needs_python_stubs COMMAND ${CMAKE_COMMAND} -E false)
+  set_tests_properties(sim.resilience_needs_python_stubs PROPERTIES LABELS sim)
+endif()

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "absl/time/clock.h"
 #include "absl/time/time.h"
 #include "client/planning_client.h"
 #include "client/session_config.h"
@@ -64,6 +65,18 @@ class RemoteEpisodeTest : public ::testing::TestWithParam<SimMode> {
     EXPECT_TRUE(config.ok());
     options.session_config = *config;
     return options;
+  }
+
+  // RunEpisodes, the episodes handed on kept in `seen` (in order).
+  static absl::StatusOr<SimRunResult> RunCollecting(const RemoteEpisodeDriver& driver,
+                                                    std::vector<EpisodeRecord>* seen) {
+    return RunEpisodes(
+        driver,
+        [seen](const EpisodeRecord& e) {
+          seen->push_back(e);
+          return absl::OkStatus();
+        },
+        nullptr);
   }
 
   static void ExpectNoSessionsLeft() {
@@ -154,14 +167,15 @@ TEST_P(RemoteEpisodeTest, OverTheWireEqualsInProcess) {
   const SimOptions options = Options(GetParam(), /*seed=*/7);
   const RemoteEpisodeDriver driver(client_, options);
   for (int episode = 0; episode < 2; ++episode) {
-    absl::StatusOr<EpisodeRecord> wire = driver.RunEpisode(episode);
-    ASSERT_TRUE(wire.ok()) << wire.status();
+    const EpisodeRecord wire = driver.RunEpisode(episode);
+    ASSERT_TRUE(wire.status.ok()) << wire.status;
+    EXPECT_EQ(wire.retries, 0);
     const InProcessEpisode local = PlayInProcess(options, episode);
-    ASSERT_EQ(wire->steps_log.size(), local.steps.size()) << "episode " << episode;
-    EXPECT_EQ(wire->world_seed, WorldSeedForEpisode(7, episode));
-    EXPECT_EQ(wire->session_seed, SessionSeedForWorld(wire->world_seed));
+    ASSERT_EQ(wire.steps_log.size(), local.steps.size()) << "episode " << episode;
+    EXPECT_EQ(wire.world_seed, WorldSeedForEpisode(7, episode));
+    EXPECT_EQ(wire.session_seed, SessionSeedForWorld(wire.world_seed));
     for (size_t k = 0; k < local.steps.size(); ++k) {
-      const StepRecord& w = wire->steps_log[k];
+      const StepRecord& w = wire.steps_log[k];
       const InProcessStep& l = local.steps[k];
       SCOPED_TRACE(::testing::Message() << "episode " << episode << " step " << k + 1);
       EXPECT_EQ(w.step, static_cast<int>(k) + 1);
@@ -178,12 +192,13 @@ TEST_P(RemoteEpisodeTest, OverTheWireEqualsInProcess) {
       EXPECT_EQ(w.plan_iterations, l.iterations);
       EXPECT_EQ(w.plan_q, l.q);
       EXPECT_EQ(w.plan_visits, l.visits);
+      EXPECT_EQ(w.update, StepUpdate::kApplied);
     }
-    EXPECT_EQ(wire->outcome, local.outcome);
-    EXPECT_EQ(wire->steps, static_cast<int>(local.steps.size()));
-    EXPECT_EQ(wire->discounted_return, local.discounted_return);
-    EXPECT_EQ(wire->undiscounted_return, local.undiscounted_return);
-    EXPECT_EQ(wire->upper_bound, local.upper_bound);
+    EXPECT_EQ(wire.outcome, local.outcome);
+    EXPECT_EQ(wire.steps, static_cast<int>(local.steps.size()));
+    EXPECT_EQ(wire.discounted_return, local.discounted_return);
+    EXPECT_EQ(wire.undiscounted_return, local.undiscounted_return);
+    EXPECT_EQ(wire.upper_bound, local.upper_bound);
   }
   ExpectNoSessionsLeft();
 }
@@ -234,19 +249,19 @@ TEST_P(RemoteEpisodeTest, EndsOnGoalObstacleAndStepLimitAsTheScenarioSays) {
     options.session_config = ForcedConfig(options, c.goal_radius, c.obstacle_radius, c.max_steps);
     const RemoteEpisodeDriver driver(client_, options);
     for (int episode = 0; episode < 3; ++episode) {
-      absl::StatusOr<EpisodeRecord> record = driver.RunEpisode(episode);
-      ASSERT_TRUE(record.ok()) << record.status();
-      EXPECT_EQ(record->outcome, c.outcome) << EpisodeOutcomeName(record->outcome);
-      EXPECT_EQ(record->steps, c.steps);
-      EXPECT_EQ(record->steps_log.size(), static_cast<size_t>(c.steps));
+      const EpisodeRecord record = driver.RunEpisode(episode);
+      ASSERT_TRUE(record.status.ok()) << record.status;
+      EXPECT_EQ(record.outcome, c.outcome) << EpisodeOutcomeName(record.outcome);
+      EXPECT_EQ(record.steps, c.steps);
+      EXPECT_EQ(record.steps_log.size(), static_cast<size_t>(c.steps));
       // The ±100 comes on top of the step's running cost (about −2 here).
       if (c.outcome == EpisodeOutcome::kGoal) {
-        EXPECT_GT(record->undiscounted_return, 95.0);
-        EXPECT_LT(record->undiscounted_return, 100.0);
+        EXPECT_GT(record.undiscounted_return, 95.0);
+        EXPECT_LT(record.undiscounted_return, 100.0);
       }
       if (c.outcome == EpisodeOutcome::kObstacle) {
-        EXPECT_GT(record->undiscounted_return, -105.0);
-        EXPECT_LT(record->undiscounted_return, -100.0);
+        EXPECT_GT(record.undiscounted_return, -105.0);
+        EXPECT_LT(record.undiscounted_return, -100.0);
       }
     }
   }
@@ -261,14 +276,11 @@ TEST_P(RemoteEpisodeTest, ConcurrencyDoesNotChangeTheEpisodes) {
     options.concurrency = concurrency;
     const RemoteEpisodeDriver driver(client_, options);
     std::vector<EpisodeRecord> seen;
-    absl::StatusOr<SimRunResult> result = RunEpisodes(
-        driver,
-        [&seen](const EpisodeRecord& e) {
-          seen.push_back(e);
-          return absl::OkStatus();
-        },
-        nullptr);
+    absl::StatusOr<SimRunResult> result = RunCollecting(driver, &seen);
     EXPECT_TRUE(result.ok()) << result.status();
+    if (result.ok()) {
+      EXPECT_TRUE(result->error.ok()) << result->error;
+    }
     return seen;
   };
   const std::vector<EpisodeRecord> serial = run(1);
@@ -292,11 +304,67 @@ TEST_P(RemoteEpisodeTest, AFailedEpisodeReportsTheServersErrorAndLeavesNoSession
   SimOptions options = Options(GetParam(), 1);
   options.session_config.mutable_filter()->set_particles(-5);
   const RemoteEpisodeDriver driver(client_, options);
-  absl::StatusOr<EpisodeRecord> record = driver.RunEpisode(0);
-  ASSERT_FALSE(record.ok());
-  EXPECT_TRUE(absl::IsInvalidArgument(record.status())) << record.status();
-  EXPECT_NE(record.status().message().find("episode 0"), std::string::npos) << record.status();
+  const EpisodeRecord record = driver.RunEpisode(0);
+  ASSERT_FALSE(record.status.ok());
+  EXPECT_TRUE(absl::IsInvalidArgument(record.status)) << record.status;
+  EXPECT_NE(record.status.message().find("episode 0"), std::string::npos) << record.status;
+  EXPECT_FALSE(record.session_lost);
+  EXPECT_EQ(record.retries, 0);  // a bad config is not worth a retry
+  EXPECT_TRUE(record.steps_log.empty());
   ExpectNoSessionsLeft();
+}
+
+// The runner hands a failed episode on (with its status) and stops starting
+// new ones; the run's error is that episode's.
+TEST_P(RemoteEpisodeTest, AFailedEpisodeIsHandedOnAndStopsTheRun) {
+  SimOptions options = Options(GetParam(), 1);
+  options.episodes = 3;
+  options.session_config.mutable_filter()->set_particles(-5);
+  const RemoteEpisodeDriver driver(client_, options);
+  std::vector<EpisodeRecord> seen;
+  absl::StatusOr<SimRunResult> result = RunCollecting(driver, &seen);
+  ASSERT_TRUE(result.ok()) << result.status();
+  ASSERT_EQ(seen.size(), 1u);
+  EXPECT_TRUE(seen[0].failed());
+  EXPECT_EQ(result->failed, 1);
+  EXPECT_TRUE(absl::IsInvalidArgument(result->error)) << result->error;
+  EXPECT_EQ(result->error, seen[0].status);
+  ExpectNoSessionsLeft();
+}
+
+// An unreachable server: every attempt fails with UNAVAILABLE (or times out
+// waiting for the connection), the driver retries as many times as it may,
+// then fails the episode saying so.
+TEST(RemoteEpisodeNoServerTest, RetriesAnUnreachableServerThenGivesUp) {
+  client::ClientOptions client_options;
+  client_options.target = "127.0.0.1:1";  // nobody listens on port 1
+  absl::StatusOr<std::unique_ptr<client::PlanningClient>> client =
+      client::PlanningClient::Connect(client_options);
+  ASSERT_TRUE(client.ok()) << client.status();
+  for (SimMode mode : {SimMode::kRun, SimMode::kUnary}) {
+    SCOPED_TRACE(SimModeName(mode));
+    SimOptions options;
+    options.mode = mode;
+    options.call_deadline = absl::Milliseconds(300);
+    options.retry.max_retries = 2;
+    options.retry.initial_backoff = absl::Milliseconds(10);
+    options.retry.max_backoff = absl::Milliseconds(20);
+    std::vector<std::string> log;
+    const RemoteEpisodeDriver driver(client->get(), options,
+                                     [&log](const std::string& line) { log.push_back(line); });
+    const absl::Time start = absl::Now();
+    const EpisodeRecord record = driver.RunEpisode(0);
+    EXPECT_LT(absl::Now() - start, absl::Seconds(10));
+    ASSERT_FALSE(record.status.ok());
+    EXPECT_TRUE(absl::IsUnavailable(record.status) || absl::IsDeadlineExceeded(record.status))
+        << record.status;
+    EXPECT_NE(record.status.message().find("gave up after 2 retries"), std::string::npos)
+        << record.status;
+    EXPECT_EQ(record.retries, 2);
+    ASSERT_EQ(log.size(), 2u);
+    EXPECT_EQ(log[0].rfind("episode 0: retry 1 of 2 in ", 0), 0u) << log[0];
+    EXPECT_TRUE(record.steps_log.empty());
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Modes, RemoteEpisodeTest,

@@ -21,14 +21,18 @@ import sys
 import tempfile
 from typing import Callable, Dict, List, Tuple
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
+                                "clients"))
+from script_checks import run_named_checks  # noqa: E402
+
 STEP_COLUMNS = ["episode", "step", "true_x", "true_y", "true_theta", "action", "action_name",
                 "reward", "mean_x", "mean_y", "mean_theta", "cov_x_x", "cov_x_y", "cov_x_theta",
                 "cov_y_x", "cov_y_y", "cov_y_theta", "cov_theta_x", "cov_theta_y",
                 "cov_theta_theta", "ess", "resampled", "plan_q", "plan_visits",
-                "plan_iterations", "plan_ms", "call_ms"]
+                "plan_iterations", "plan_ms", "call_ms", "update"]
 EPISODE_COLUMNS = ["episode", "world_seed", "session_seed", "outcome", "steps", "return",
                    "discounted_return", "upper_bound", "start_x", "start_y", "start_theta",
-                   "mean_plan_ms", "wall_s", "session"]
+                   "mean_plan_ms", "wall_s", "session", "retries", "error"]
 # Columns that measure time: they differ between any two runs.
 TIMING = {"plan_ms", "call_ms", "mean_plan_ms", "wall_s", "session"}
 
@@ -68,6 +72,7 @@ def check_episode_consistency(steps: List[Dict[str, str]], episodes: List[Dict[s
         assert int(e["world_seed"]) == seed + index, e
         assert int(e["session_seed"]) == seed + index + 1000, e
         assert e["outcome"] in ("goal", "obstacle", "step-limit"), e
+        assert e["error"] == "" and e["retries"] == "0", e
         mine = [s for s in steps if int(s["episode"]) == index]
         assert len(mine) == int(e["steps"]), (len(mine), e)
         assert [int(s["step"]) for s in mine] == list(range(1, len(mine) + 1))
@@ -86,6 +91,7 @@ def check_episode_consistency(steps: List[Dict[str, str]], episodes: List[Dict[s
             assert math.isclose(float(s["cov_x_y"]), float(s["cov_y_x"]), rel_tol=1e-9), s
             assert int(s["plan_iterations"]) == 10, s
             assert 0 <= int(s["action"]) < 6, s
+            assert s["update"] == "applied", s
 
 
 def main() -> int:
@@ -93,7 +99,6 @@ def main() -> int:
     parser.add_argument("--rbplan-sim", required=True)
     parser.add_argument("--server", required=True)
     args = parser.parse_args()
-    passed, failed = 0, 0
     with tempfile.TemporaryDirectory() as workdir:
         sim = Sim(args.rbplan_sim, args.server, workdir)
         common = ["--episodes=3", "--seed=40", "--iterations=10", "--particles=50",
@@ -135,6 +140,11 @@ def main() -> int:
             assert "episodes" in err, err
             _, err, _, _ = sim.run("--mode=carrier-pigeon", expect_code=2)
             assert "mode" in err, err
+            _, err, _, _ = sim.run("--max_retries=-1", expect_code=2)
+            assert "max_retries" in err, err
+            _, err, _, _ = sim.run("--retry_initial_backoff=2s", "--retry_max_backoff=1s",
+                                   expect_code=2)
+            assert "retry_max_backoff" in err, err
 
         def config_json_scenario() -> None:
             config = {"localization": {"maxSteps": 3}, "filter": {"particles": 30}}
@@ -172,10 +182,16 @@ def main() -> int:
             rollout_steps = read_csv(steps_path, STEP_COLUMNS)
             assert rollout_steps[0]["plan_q"] != runs["run"][0][0]["plan_q"], (
                 rollout_steps[0], runs["run"][0][0])
-            # The server sees the preset: an unknown one is its refusal (exit 1).
-            _, err, _, _ = sim.run("--episodes=1", "--progress=false",
-                                   "--planner-preset=fastest", expect_code=1)
+            # The server sees the preset: an unknown one is its refusal (exit 1),
+            # not retried, and the failed episode has its row.
+            _, err, _, episodes_path = sim.run("--episodes=2", "--progress=false",
+                                               "--planner-preset=fastest", expect_code=1)
             assert "session_config.planner.preset" in err, err
+            assert "retry" not in err, err
+            assert "stopped after 1 of 2 episodes" in err, err
+            failed = read_csv(episodes_path, EPISODE_COLUMNS)
+            assert [e["outcome"] for e in failed] == ["failed"], failed
+            assert failed[0]["error"].startswith("INVALID_ARGUMENT: episode 0: "), failed
             # Bad values are bad flags (exit 2), named.
             _, err, _, _ = sim.run("--leaf-value=greedy", expect_code=2)
             assert "--leaf-value" in err, err
@@ -183,11 +199,16 @@ def main() -> int:
             assert "--rollout-policy" in err, err
 
         def unreachable_server() -> None:
-            done = subprocess.run([args.rbplan_sim, "--server=127.0.0.1:1", "--deadline=2s",
+            done = subprocess.run([args.rbplan_sim, "--server=127.0.0.1:1", "--deadline=1s",
+                                   "--max_retries=2", "--retry_initial_backoff=10ms",
                                    "--progress=false"], capture_output=True, text=True,
                                   timeout=60)
             assert done.returncode == 1, (done.returncode, done.stderr)
             assert "UNAVAILABLE" in done.stderr or "DEADLINE" in done.stderr, done.stderr
+            # Retried with back-off before giving up, each retry said.
+            assert "episode 0: retry 1 of 2 in " in done.stderr, done.stderr
+            assert "episode 0: retry 2 of 2 in " in done.stderr, done.stderr
+            assert "gave up after 2 retries" in done.stderr, done.stderr
 
         checks: List[Tuple[str, Callable[[], None]]] = [
             ("run mode", lambda: mode_run("run", 1)),
@@ -200,16 +221,7 @@ def main() -> int:
             ("planner flags", planner_flags),
             ("unreachable server exits 1", unreachable_server),
         ]
-        for name, check in checks:
-            try:
-                check()
-                print(f"ok: {name}", flush=True)
-                passed += 1
-            except Exception as error:  # report every failure, not just the first
-                print(f"FAILED: {name}: {error!r}", flush=True)
-                failed += 1
-    print(f"{passed} passed, {failed} failed")
-    return 0 if failed == 0 else 1
+        return run_named_checks(checks)
 
 
 if __name__ == "__main__":
