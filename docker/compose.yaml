@@ -31,9 +31,10 @@ services:
       RBPLAN_MAX_SESSIONS: "1000"
       RBPLAN_MAX_BUDGET: 2s
       RBPLAN_SESSION_IDLE_TTL: 10m
-    # Above the server's --shutdown_grace (30 s): SIGTERM drains, in-flight
-    # calls finish, then it exits by itself.
-    stop_grace_period: 40s
+    # Above the server's whole shutdown (--drain_delay 3 s + --shutdown_grace
+    # 5 s + 1 s for the cancelled calls' answers): SIGTERM drains, in-flight
+    # calls finish or answer, then it exits by itself.
+    stop_grace_period: 15s
     restart: unless-stopped
     # The image's HEALTHCHECK (rbplan-healthcheck, a grpc.health.v1 Check)
     # applies; spelled out so that `depends_on: service_healthy` has it.

@@ -11,6 +11,10 @@
 # file the entrypoint wrote ($RBPLAN_HEALTH_ADDR_FILE, default
 # /tmp/rbplan-server.addr), 127.0.0.1:$RBPLAN_PORT, 127.0.0.1:50051.
 # RBPLAN_HEALTH_TIMEOUT (default 2s) bounds the call.
+#
+# Each run opens a new connection: it fails when the port takes no new
+# connection (the server out of file descriptors, a dead listener), even while
+# existing connections would still be answered.
 set -u
 addr_file=${RBPLAN_HEALTH_ADDR_FILE:-/tmp/rbplan-server.addr}
 addr=${RBPLAN_HEALTH_ADDR:-}
