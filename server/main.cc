@@ -131,6 +131,16 @@ rbplan::server::ServerOptions OptionsFromFlags() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Block the shutdown signals first, before any thread exists, so that
+  // every thread inherits the mask and they are only ever taken by sigwait
+  // (no handler, no global state); one that comes while the server starts
+  // waits, and the shutdown is graceful all the same.
+  sigset_t shutdown_signals;
+  sigemptyset(&shutdown_signals);
+  sigaddset(&shutdown_signals, SIGTERM);
+  sigaddset(&shutdown_signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &shutdown_signals, nullptr);
+
   absl::SetProgramUsageMessage(
       "rbplan-server: the rbplan planning service (gRPC). See docs/OPERATIONS.md.");
   rbplan::RetainFreedHeapMemory();
@@ -151,15 +161,6 @@ int main(int argc, char** argv) {
   } else {
     std::cerr << "rbplan-server: " << limit.status().message() << "\n";
   }
-
-  // Block the shutdown signals before any thread exists, so that every thread
-  // inherits the mask and they are only ever taken by sigwait: no handler,
-  // no global state.
-  sigset_t shutdown_signals;
-  sigemptyset(&shutdown_signals);
-  sigaddset(&shutdown_signals, SIGTERM);
-  sigaddset(&shutdown_signals, SIGINT);
-  pthread_sigmask(SIG_BLOCK, &shutdown_signals, nullptr);
 
   absl::StatusOr<std::unique_ptr<rbplan::server::RbplanServer>> started =
       rbplan::server::RbplanServer::Start(options);
