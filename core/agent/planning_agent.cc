@@ -143,12 +143,13 @@ class RbpfAgent final : public FilterAgent<Model, RbParticleFilter<Model>> {
   }
 
   typename Base::StateCovariance WithinParticleCovariance() const override {
-    typename Base::StateCovariance within = Base::StateCovariance::Zero();
+    // AlphaBlock only places entries, so the embedding of the weighted sum
+    // is the sum of the embeddings, bit for bit: sum first, embed once.
+    typename Model::AlphaCovariance within = Model::AlphaCovariance::Zero();
     for (int i = 0; i < this->filter_.num_particles(); ++i) {
-      within += this->filter_.weights()[i] *
-                RbParticleFilter<Model>::AlphaBlock(this->filter_.particles()[i].covariance);
+      within += this->filter_.weights()[i] * this->filter_.particles()[i].covariance;
     }
-    return within;
+    return RbParticleFilter<Model>::AlphaBlock(within);
   }
 
   std::unique_ptr<PlanningAgent> Clone() const override {

@@ -142,12 +142,15 @@ class RbParticleFilter {
       moments.mean += weights_[i] * Model::Compose(particles_[i].pi, particles_[i].mean);
     }
     moments.covariance.setZero();
+    typename Model::AlphaCovariance within = Model::AlphaCovariance::Zero();
     for (int i = 0; i < num_particles(); ++i) {
       const State deviation =
           Model::Compose(particles_[i].pi, particles_[i].mean) - moments.mean;
       moments.covariance += weights_[i] * deviation * deviation.transpose();
-      moments.covariance += weights_[i] * AlphaBlock(particles_[i].covariance);
+      within += weights_[i] * particles_[i].covariance;
     }
+    // AlphaBlock only places entries: one embedding of the weighted sum.
+    moments.covariance += AlphaBlock(within);
     return moments;
   }
 
