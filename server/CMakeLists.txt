@@ -3,11 +3,11 @@
 find_package(prometheus-cpp CONFIG REQUIRED)
 
 add_library(rbplan_server_lib STATIC
-  admission_controller.cc
   byte_buffer_conversion.cc
   config_conversion.cc
   config_to_proto.cc
   connection_listener.cc
+  fair_queue.cc
   in_flight_calls.cc
   in_memory_session_store.cc
   open_files_limit.cc

@@ -46,7 +46,7 @@ class WorkerUnaryReactor final : public grpc::ServerUnaryReactor {
   Request& request() { return request_; }
 
   CallContext Context(const grpc::CallbackServerContext& context) const {
-    return CallContext{CallDeadline(context), cancelled_};
+    return CallContext{CallDeadline(context), cancelled_, context.peer()};
   }
 
   void FinishWith(const absl::Status& status) {

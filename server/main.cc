@@ -47,6 +47,9 @@ ABSL_FLAG(absl::Duration, max_queue_wait, absl::Seconds(2),
           "is refused at once with RESOURCE_EXHAUSTED.");
 ABSL_FLAG(int, max_queued_calls, 1024,
           "Most calls queued or running at once; past it calls are refused at once.");
+ABSL_FLAG(int, max_queued_calls_per_caller, 256,
+          "Most calls queued or running at once from one caller (a client connection); past it "
+          "that caller's calls are refused at once.");
 ABSL_FLAG(absl::Duration, stream_idle_timeout, absl::Minutes(2),
           "A Run stream waiting this long for its client's next message ends with "
           "DEADLINE_EXCEEDED (the session is kept).");
@@ -117,6 +120,7 @@ rbplan::server::ServerOptions OptionsFromFlags() {
   limits.session_idle_ttl = absl::GetFlag(FLAGS_session_idle_ttl);
   limits.max_queue_wait = absl::GetFlag(FLAGS_max_queue_wait);
   limits.max_queued_calls = absl::GetFlag(FLAGS_max_queued_calls);
+  limits.max_queued_calls_per_caller = absl::GetFlag(FLAGS_max_queued_calls_per_caller);
   limits.stream_idle_timeout = absl::GetFlag(FLAGS_stream_idle_timeout);
   limits.stream_send_timeout = absl::GetFlag(FLAGS_stream_send_timeout);
   limits.deadline_margin = absl::GetFlag(FLAGS_deadline_margin);

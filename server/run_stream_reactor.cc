@@ -30,7 +30,8 @@ RunStreamReactor::RunStreamReactor(grpc::CallbackServerContext* context,
       watchdog_(sessions->stream_watchdog()),
       call_{CallDeadline(*context), cancelled != nullptr
                                         ? std::move(cancelled)
-                                        : std::make_shared<std::atomic<bool>>(false)} {
+                                        : std::make_shared<std::atomic<bool>>(false),
+            context->peer()} {
   ReadNext();
 }
 

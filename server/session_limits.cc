@@ -47,6 +47,10 @@ absl::Status SessionLimits::Validate() const {
     return absl::InvalidArgumentError(
         absl::StrCat("--max-queued-calls: must be >= 1, got ", max_queued_calls));
   }
+  if (max_queued_calls_per_caller < 1) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--max-queued-calls-per-caller: must be >= 1, got ", max_queued_calls_per_caller));
+  }
   if (session_idle_ttl < absl::ZeroDuration()) {
     return absl::InvalidArgumentError(absl::StrCat("--session-idle-ttl: must be >= 0, got ",
                                                    absl::FormatDuration(session_idle_ttl)));

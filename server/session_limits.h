@@ -34,9 +34,11 @@ struct SessionLimits {
   absl::Duration stream_send_timeout = absl::Seconds(20);
   // How long a call without a deadline may wait for a worker: one that would
   // wait longer is refused at once (--max-queue-wait). And the most calls
-  // queued or running at once (--max-queued-calls).
+  // queued or running at once, in all (--max-queued-calls) and from one
+  // caller (--max-queued-calls-per-caller: no client fills the queue alone).
   absl::Duration max_queue_wait = absl::Seconds(2);
   int max_queued_calls = 1024;
+  int max_queued_calls_per_caller = 256;
   // Sessions unused for this long are deleted. Zero: never.
   absl::Duration session_idle_ttl = absl::Hours(1);
   // Worker threads, already resolved (>= 1). Also the cap on

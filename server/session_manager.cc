@@ -89,7 +89,8 @@ SessionManager::SessionManager(SessionLimits limits, std::shared_ptr<SessionStor
       metrics_(metrics),
       scheduler_(std::make_unique<SessionScheduler>(limits_.workers, limits_.worker_idle_spin,
                                                     limits_.worker_nice, metrics,
-                                                    limits_.max_queued_calls)) {
+                                                    limits_.max_queued_calls,
+                                                    limits_.max_queued_calls_per_caller)) {
   // Sessions a store already holds count against the memory budget too.
   int64_t reserved = 0;
   std::string after;
@@ -290,7 +291,7 @@ void SessionManager::CreateSession(const v1::CreateSessionRequest& request, cons
   };
   const absl::Duration cost = EstimatedBuildCost(settings->agent);
   scheduler_->Schedule(
-      name, cost, LatestStart(call, cost),
+      call.caller, name, cost, LatestStart(call, cost),
       [this, name, settings = *std::move(settings), reply, release_reservation,
        call](absl::Duration) {
         absl::StatusOr<v1::Session> created = BuildSession(name, settings, call);
@@ -401,7 +402,7 @@ void SessionManager::UpdateBelief(const v1::UpdateBeliefRequest& request, const 
   }
   const absl::Duration cost = scheduler_->UpdateCost(*name);
   scheduler_->Schedule(
-      *name, cost, LatestStart(call, cost),
+      call.caller, *name, cost, LatestStart(call, cost),
       [this, name = *name, input = *std::move(input), call, reply](absl::Duration) {
         if (IsCancelled(call)) {
           return AnswerLater<v1::UpdateBeliefResponse>(reply, CancelledBeforeStart());
@@ -468,7 +469,7 @@ void SessionManager::PlanSession(const std::string& name, const PlanInput& input
   const absl::Duration cost =
       scheduler_->PlanCost(name, *budget, SearchIterations(PlanIterations(*found->record, input)));
   scheduler_->Schedule(
-      name, cost, LatestStart(call, MinUsefulPlanTime(cost)),
+      call.caller, name, cost, LatestStart(call, MinUsefulPlanTime(cost)),
       [this, name, input, call, reply](absl::Duration waited) {
         return AnswerLater(reply, RunPlan(name, input, call, waited));
       },
@@ -493,7 +494,7 @@ void SessionManager::UpdateAndPlan(const std::string& name, const UpdateInput& u
       scheduler_->PlanCost(name, *plan_budget,
                            SearchIterations(PlanIterations(*found->record, plan)));
   scheduler_->Schedule(
-      name, update_cost + plan_cost, LatestStart(call, update_cost + MinUsefulPlanTime(plan_cost)),
+      call.caller, name, update_cost + plan_cost, LatestStart(call, update_cost + MinUsefulPlanTime(plan_cost)),
       [this, name, update, plan, call, reply](absl::Duration waited) {
         return AnswerLater(reply, [&]() -> absl::StatusOr<v1::RunResponse> {
           if (IsCancelled(call)) return CancelledBeforeStart();
@@ -522,7 +523,7 @@ void SessionManager::GetBelief(const v1::GetBeliefRequest& request, const CallCo
   // Copying the particles costs about what a filter step does.
   const absl::Duration cost = scheduler_->UpdateCost(*name);
   scheduler_->Schedule(
-      *name, cost, LatestStart(call, cost),
+      call.caller, *name, cost, LatestStart(call, cost),
       [this, name = *name, call, reply](absl::Duration) {
         return AnswerLater(reply, [&]() -> absl::StatusOr<v1::Belief> {
           if (IsCancelled(call)) return CancelledBeforeStart();

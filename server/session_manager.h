@@ -31,6 +31,9 @@ struct CallContext {
   // Set when the client cancels (or the server gives up on the call at
   // shutdown); plans poll it. May be null.
   std::shared_ptr<std::atomic<bool>> cancelled;
+  // Who the call comes from, for fair shares of the workers (FairQueue): the
+  // client's connection (gRPC's peer address) until calls are authenticated.
+  std::string caller;
 };
 
 template <typename T>

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <iterator>
+#include <optional>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -9,13 +10,14 @@
 namespace rbplan::server {
 
 SessionScheduler::SessionScheduler(int workers, absl::Duration idle_spin, int nice,
-                                   ServerMetrics* metrics, int max_queued_calls)
+                                   ServerMetrics* metrics, int max_queued_calls,
+                                   int max_queued_calls_per_caller)
     : metrics_(metrics),
-      admission_(workers, max_queued_calls),
+      queue_(FairQueue::Limits{workers, max_queued_calls, max_queued_calls_per_caller}),
       pool_(workers, idle_spin, nice) {}
 
 SessionScheduler::~SessionScheduler() {
-  // Explicitly, before any member goes: the jobs use admission_ and slots.
+  // Explicitly, before any member goes: the jobs use queue_ and the slots.
   pool_.StopAndJoin();
 }
 
@@ -36,68 +38,41 @@ std::shared_ptr<SessionScheduler::Slot> SessionScheduler::Find(const std::string
   return it == slots_.end() ? nullptr : it->second;
 }
 
-std::function<void()> SessionScheduler::MakeJob(std::shared_ptr<Slot> slot, absl::Duration cost,
-                                                AdmissionController::Ticket ticket,
-                                                std::function<SendAnswer(absl::Duration)> work) {
-  return [this, slot = std::move(slot), cost, ticket, work = std::move(work)] {
-    const absl::Time start = absl::Now();
-    admission_.Started(ticket, start);
-    const absl::Duration waited = start - ticket.admitted;
-    if (metrics_ != nullptr) metrics_->ObserveQueueWait(waited);
-    const SendAnswer send_answer = work(waited);
-    admission_.Finished(ticket);
-    std::function<void()> next;
-    {
-      std::lock_guard lock(slot->mutex);
-      slot->backlog -= cost;
-      slot->last_used = absl::Now();
-      if (slot->waiting.empty()) {
-        slot->busy = false;
-      } else {
-        next = std::move(slot->waiting.front());
-        slot->waiting.pop_front();
-      }
-    }
-    // The session's next call goes to the back of the pool's queue, so that
-    // a busy session cannot starve the others.
-    if (next) pool_.Submit(std::move(next));
-    // Last: whoever gets the answer may call again at once (see SendAnswer).
-    if (send_answer) send_answer();
-  };
+void SessionScheduler::RunNextCall() {
+  std::optional<FairQueue::Dispatched> call = queue_.PopNext(absl::Now());
+  // Cannot happen: every ready call submitted one job.
+  if (!call.has_value()) return;
+  if (metrics_ != nullptr) metrics_->ObserveQueueWait(call->waited);
+  const SendAnswer send_answer = call->work(call->waited);
+  // Used until now, before the session can look idle to the evictor.
+  if (const std::shared_ptr<Slot> slot = Find(call->session); slot != nullptr) {
+    std::lock_guard lock(slot->mutex);
+    slot->last_used = absl::Now();
+  }
+  // The session's next call takes its turn in fair order, like any other.
+  if (queue_.Finish(call->id, absl::Now())) pool_.Submit([this] { RunNextCall(); });
+  // Last: whoever gets the answer may call again at once (see SendAnswer).
+  if (send_answer) send_answer();
 }
 
-void SessionScheduler::Schedule(const std::string& session, absl::Duration cost,
-                                absl::Time latest_start,
+void SessionScheduler::Schedule(const std::string& caller, const std::string& session,
+                                absl::Duration cost, absl::Time latest_start,
                                 std::function<SendAnswer(absl::Duration)> work,
                                 std::function<void(absl::Status)> refuse) {
   const std::shared_ptr<Slot> slot = FindOrAdd(session);
   const absl::Time now = absl::Now();
-  std::function<void()> run_now;
-  absl::Status refused;
+  absl::StatusOr<FairQueue::Admitted> admitted;
   {
+    // Queued under the session's lock: EvictIdle cannot remove it meanwhile.
     std::lock_guard lock(slot->mutex);
     slot->last_used = now;
-    // Admitted under the session's lock, so that its backlog is exact.
-    absl::StatusOr<AdmissionController::Ticket> ticket =
-        admission_.Admit(cost, slot->backlog, latest_start, now);
-    if (!ticket.ok()) {
-      refused = ticket.status();
-    } else {
-      slot->backlog += cost;
-      std::function<void()> job = MakeJob(slot, cost, *ticket, std::move(work));
-      if (slot->busy) {
-        slot->waiting.push_back(std::move(job));
-      } else {
-        slot->busy = true;
-        run_now = std::move(job);
-      }
-    }
+    admitted = queue_.Add(caller, session, cost, latest_start, now, std::move(work));
   }
-  if (!refused.ok()) {
-    refuse(refused);
+  if (!admitted.ok()) {
+    refuse(admitted.status());
     return;
   }
-  if (run_now) pool_.Submit(std::move(run_now));
+  if (admitted->session_became_ready) pool_.Submit([this] { RunNextCall(); });
 }
 
 void SessionScheduler::Touch(const std::string& session) {
@@ -194,7 +169,7 @@ int SessionScheduler::EvictIdle(absl::Time cutoff,
     {
       std::lock_guard slot_lock(it->second->mutex);
       const Slot& slot = *it->second;
-      idle = !slot.busy && slot.waiting.empty() && !slot.stream_attached && slot.last_used < cutoff;
+      idle = !slot.stream_attached && slot.last_used < cutoff && queue_.SessionIdle(it->first);
       // Removed while both locks are held: no call can slip in between the
       // idleness test and the removal.
       if (idle && remove(it->first)) ++removed;

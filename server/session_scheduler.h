@@ -2,7 +2,6 @@
 #define RBPLAN_SERVER_SESSION_SCHEDULER_H_
 
 #include <cstdint>
-#include <deque>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -12,7 +11,7 @@
 #include "absl/base/thread_annotations.h"
 #include "absl/status/status.h"
 #include "absl/time/time.h"
-#include "server/admission_controller.h"
+#include "server/fair_queue.h"
 #include "server/server_metrics.h"
 #include "server/worker_pool.h"
 
@@ -20,17 +19,18 @@ namespace rbplan::server {
 
 // Where and when the work on sessions runs (DESIGN §4.2): each session's
 // calls one at a time, in arrival order; different sessions in parallel on
-// one worker pool; and a call that cannot start in time for its deadline
-// refused at once. Keeps what it learns about each session (filter-step and
-// plan times) to estimate the cost of its next calls, and which sessions have
-// a Run stream attached. Local to this process: replicas sharing a durable
-// store each have their own. Thread-safe.
+// one worker pool, shared fairly between callers (FairQueue); and a call
+// that cannot start in time for its deadline refused at once. Keeps what it
+// learns about each session (filter-step and plan times) to estimate the
+// cost of its next calls, and which sessions have a Run stream attached.
+// Local to this process: replicas sharing a durable store each have their
+// own. Thread-safe.
 class SessionScheduler {
  public:
   // `metrics` may be null. `idle_spin`, `nice`: see WorkerPool.
-  // `max_queued_calls`: see AdmissionController.
+  // `max_queued_calls`, `max_queued_calls_per_caller`: see FairQueue.
   SessionScheduler(int workers, absl::Duration idle_spin, int nice, ServerMetrics* metrics,
-                   int max_queued_calls = 1024);
+                   int max_queued_calls = 1024, int max_queued_calls_per_caller = 256);
   // Runs every queued call (accepted calls must answer), then joins.
   ~SessionScheduler();
 
@@ -38,18 +38,20 @@ class SessionScheduler {
   SessionScheduler& operator=(const SessionScheduler&) = delete;
 
   // What a call's work hands back: sends the call's answer (may be empty).
-  // The scheduler runs it only after the call has given back its worker, its
-  // admission ticket and its share of the session's backlog: a client that
+  // The scheduler runs it only after the call has given back its worker and
+  // its place in the queue: a client that
   // calls again the moment it has the answer is then admitted against what
   // is really still queued, not against the call it was just answered.
   using SendAnswer = std::function<void()>;
 
-  // Runs `work` on a worker after the session's earlier calls, then the
-  // SendAnswer it returns; or calls `refuse` at once with RESOURCE_EXHAUSTED
-  // when by the estimate it could not start by `latest_start`. `cost` is the
-  // worker time the call may take. `work` receives how long it waited.
-  void Schedule(const std::string& session, absl::Duration cost, absl::Time latest_start,
-                std::function<SendAnswer(absl::Duration waited)> work,
+  // Runs `work` on a worker after the session's earlier calls, in fair order
+  // between callers, then the SendAnswer it returns; or calls `refuse` at
+  // once with RESOURCE_EXHAUSTED when the queue is full or by the estimate
+  // the call could not start by `latest_start`. `caller` names who the call
+  // comes from (CallContext::caller). `cost` is the worker time the call may
+  // take. `work` receives how long it waited.
+  void Schedule(const std::string& caller, const std::string& session, absl::Duration cost,
+                absl::Time latest_start, std::function<SendAnswer(absl::Duration waited)> work,
                 std::function<void(absl::Status)> refuse);
 
   // A call used the session (eviction counts from the last use).
@@ -79,8 +81,9 @@ class SessionScheduler {
   // and forgets it. Returns how many `remove` accepted.
   int EvictIdle(absl::Time cutoff, const std::function<bool(const std::string&)>& remove);
 
-  // Estimated wait of a call arriving now on an idle session.
-  absl::Duration EstimatedWait() const { return admission_.EstimatedWait(absl::Now()); }
+  // Estimated wait of a call arriving now from a new caller on an idle
+  // session.
+  absl::Duration EstimatedWait() const { return queue_.EstimatedWait(absl::Now()); }
 
  private:
   // The guess for a session's first filter step, before any was measured.
@@ -91,12 +94,9 @@ class SessionScheduler {
   static constexpr absl::Duration kFirstIterationCost = absl::Microseconds(100);
 
   struct Slot {
+    // Held while the session's calls are queued and while it is evicted, so
+    // that no call slips in between the idleness test and the removal.
     std::mutex mutex;
-    // Calls waiting for the session's running call, in arrival order.
-    std::deque<std::function<void()>> waiting ABSL_GUARDED_BY(mutex);
-    bool busy ABSL_GUARDED_BY(mutex) = false;
-    // Admission cost of the queued and running calls.
-    absl::Duration backlog ABSL_GUARDED_BY(mutex);
     absl::Time last_used ABSL_GUARDED_BY(mutex);
     bool stream_attached ABSL_GUARDED_BY(mutex) = false;
     absl::Duration update_cost ABSL_GUARDED_BY(mutex) = kFirstUpdateCost;
@@ -108,14 +108,13 @@ class SessionScheduler {
   // Null when nothing is known of the session: measurements of a session
   // deleted meanwhile are dropped rather than bring it back.
   std::shared_ptr<Slot> Find(const std::string& session);
-  // The job that runs `work`, hands the worker to the session's next call,
-  // and then sends the answer.
-  std::function<void()> MakeJob(std::shared_ptr<Slot> slot, absl::Duration cost,
-                                AdmissionController::Ticket ticket,
-                                std::function<SendAnswer(absl::Duration)> work);
+  // A worker's job: runs the next call in fair order, gives the worker back
+  // (readying the session's next call), then sends the answer. One is
+  // submitted per call that becomes ready, so each finds one.
+  void RunNextCall();
 
   ServerMetrics* const metrics_;
-  AdmissionController admission_;
+  FairQueue queue_;
   std::mutex iteration_mutex_;
   // Moving average over all plans of the time per iteration.
   absl::Duration iteration_cost_ ABSL_GUARDED_BY(iteration_mutex_) = kFirstIterationCost;

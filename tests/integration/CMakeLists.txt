@@ -37,6 +37,7 @@ set(RBPLAN_INTEGRATION_TESTS
     budget_rule_test
     connection_hygiene_test
     deadline_overload_test
+    fair_share_test
     operations_test
     request_decoding_test
     run_stream_test

@@ -5,8 +5,8 @@
 include(GoogleTest)
 
 set(RBPLAN_SERVER_TESTS
-    admission_controller_test
     config_conversion_test
+    fair_queue_test
     in_flight_calls_test
     plan_budget_test
     server_options_test

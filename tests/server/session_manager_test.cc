@@ -405,7 +405,8 @@ TEST_F(SessionManagerTest, ACallWithoutADeadlineWaitsAtMostTheMaxQueueWait) {
   for (int i = 0; i < 5; ++i) {
     request.set_name(names[i]);
     flood.push_back(std::make_unique<PendingReply<v1::PlanResponse>>());
-    manager_->Plan(request, CallContext{absl::InfiniteFuture(), cancel}, flood.back()->callback());
+    manager_->Plan(request, CallContext{absl::InfiniteFuture(), cancel, "client"},
+                   flood.back()->callback());
   }
   EXPECT_FALSE(flood[0]->done());
   for (int i = 1; i < 5; ++i) {
@@ -420,12 +421,53 @@ TEST_F(SessionManagerTest, ACallWithoutADeadlineWaitsAtMostTheMaxQueueWait) {
   request.set_name(names[1]);
   request.mutable_budget()->set_seconds(0);
   request.mutable_budget()->set_nanos(10000000);
-  manager_->Plan(request, CallContext{absl::Now() + absl::Seconds(30), nullptr},
+  manager_->Plan(request, CallContext{absl::Now() + absl::Seconds(30), nullptr, "client"},
                  patient.callback());
   ASSERT_TRUE(first_plan_running.WaitForNotificationWithTimeout(testing::kHangTimeout));
   cancel->store(true);
   EXPECT_TRUE(flood[0]->Wait().ok());
   EXPECT_TRUE(patient.Wait().ok());
+}
+
+// Fair shares between callers: a deadline-less flood of long plans from one
+// caller, all admitted, delays another caller's plan by at most the plan
+// running when it comes (one worker), not by the flood's backlog.
+TEST_F(SessionManagerTest, AFloodFromOneCallerDelaysAnotherByAtMostTheRunningCall) {
+  SessionLimits limits;
+  limits.workers = 1;
+  limits.session_idle_ttl = absl::ZeroDuration();
+  limits.max_queue_wait = absl::Seconds(30);  // every flood plan admitted
+  StartManager(limits);
+  hooks_->plan_uses_whole_budget = true;
+  constexpr int kFlood = 8;
+  std::vector<std::string> names;
+  for (int i = 0; i < kFlood; ++i) names.push_back(Create());
+  const std::string victim_session = Create();
+  testing::Notification flood_running;
+  std::atomic<bool> notified{false};
+  hooks_->on_plan = [&](int64_t) {
+    if (!notified.exchange(true)) flood_running.Notify();
+  };
+  v1::PlanRequest request;
+  request.mutable_budget()->set_nanos(200000000);
+  std::vector<std::unique_ptr<PendingReply<v1::PlanResponse>>> flood;
+  for (const std::string& name : names) {
+    request.set_name(name);
+    flood.push_back(std::make_unique<PendingReply<v1::PlanResponse>>());
+    manager_->Plan(request, CallContext{absl::InfiniteFuture(), nullptr, "flood"},
+                   flood.back()->callback());
+  }
+  ASSERT_TRUE(flood_running.WaitForNotificationWithTimeout(testing::kHangTimeout));
+  // 7 × 200 ms are queued, 1.4 s: in arrival order this call would be
+  // refused for its 1 s deadline; in fair order it is next.
+  absl::StatusOr<v1::PlanResponse> victim =
+      Plan(victim_session, CallContext{absl::Now() + absl::Seconds(1), nullptr, "victim"},
+           absl::Milliseconds(10));
+  ASSERT_TRUE(victim.ok()) << victim.status();
+  int flood_answered = 0;
+  for (const auto& reply : flood) flood_answered += reply->done() ? 1 : 0;
+  EXPECT_LE(flood_answered, 1) << "the victim waited for the flood's backlog";
+  for (const auto& reply : flood) EXPECT_TRUE(reply->Wait().ok());
 }
 
 TEST_F(SessionManagerTest, OverloadIsRefusedAtOnce) {
@@ -444,7 +486,8 @@ TEST_F(SessionManagerTest, OverloadIsRefusedAtOnce) {
   v1::PlanRequest request;
   request.set_name(busy);
   request.mutable_budget()->set_seconds(2);
-  manager_->Plan(request, CallContext{absl::InfiniteFuture(), cancel}, long_plan.callback());
+  manager_->Plan(request, CallContext{absl::InfiniteFuture(), cancel, "client"},
+                 long_plan.callback());
 
   // Needs to start within ~200 ms: the estimate says 2 s. Refused before
   // Plan() even returns.
@@ -452,7 +495,7 @@ TEST_F(SessionManagerTest, OverloadIsRefusedAtOnce) {
   request.set_name(other);
   request.mutable_budget()->set_seconds(0);
   request.mutable_budget()->set_nanos(50000000);
-  manager_->Plan(request, CallContext{absl::Now() + absl::Milliseconds(200), nullptr},
+  manager_->Plan(request, CallContext{absl::Now() + absl::Milliseconds(200), nullptr, "client"},
                  refused.callback());
   EXPECT_TRUE(refused.done());
   EXPECT_EQ(refused.Wait().status().code(), absl::StatusCode::kResourceExhausted);
@@ -486,7 +529,7 @@ TEST_F(SessionManagerTest, ClosedLoopClientAtCapacityIsNeverRefused) {
     v1::PlanRequest request;
     request.set_name(name);
     request.mutable_budget()->set_nanos(static_cast<int32_t>(absl::ToInt64Nanoseconds(kBudget)));
-    const CallContext call{absl::Now() + limits.deadline_margin + kBudget, nullptr};
+    const CallContext call{absl::Now() + limits.deadline_margin + kBudget, nullptr, "client"};
     manager_->Plan(request, call, [&](absl::StatusOr<v1::PlanResponse> answer) {
       size_t answered;
       {
@@ -536,7 +579,7 @@ TEST_F(SessionManagerTest, MeasuredPlanTimeReplacesTheBudgetInAdmission) {
   ASSERT_TRUE(entered.WaitForNotificationWithTimeout(testing::kHangTimeout));
 
   // A cap and no budget: each plan may take up to deadline − margin (~1 s).
-  const CallContext due_in_a_second{absl::Now() + absl::Seconds(1), nullptr};
+  const CallContext due_in_a_second{absl::Now() + absl::Seconds(1), nullptr, "client"};
   request.clear_budget();
   request.set_max_iterations(kCap);
   // With a measured plan time, several queued plans fit before the deadline.
