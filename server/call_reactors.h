@@ -50,7 +50,12 @@ class WorkerUnaryReactor final : public grpc::ServerUnaryReactor {
   }
 
   void FinishWith(const absl::Status& status) {
-    if (metrics_ != nullptr) metrics_->CountRpc(method_, status.code());
+    if (metrics_ != nullptr) {
+      metrics_->CountRpc(method_, status.code());
+      if (status.code() == absl::StatusCode::kResourceExhausted) {
+        metrics_->ObserveRefusal(absl::Now() - received_);
+      }
+    }
     Finish(ToGrpcStatus(status));
   }
 
@@ -62,6 +67,9 @@ class WorkerUnaryReactor final : public grpc::ServerUnaryReactor {
   const std::string method_;
   ServerMetrics* const metrics_;
   const std::shared_ptr<std::atomic<bool>> cancelled_;
+  // When the handler took the call (before parsing): the start of its
+  // server-side latency.
+  const absl::Time received_ = absl::Now();
   Request request_;
 };
 

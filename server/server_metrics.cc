@@ -51,6 +51,11 @@ ServerMetrics::ServerMetrics() : registry_(std::make_shared<prometheus::Registry
                      .Help("Time an admitted call waited for a worker and its session")
                      .Register(*registry_)
                      .Add({}, LatencyBuckets());
+  refusal_latency_ = &prometheus::BuildHistogram()
+                         .Name("rbplan_refusal_latency_seconds")
+                         .Help("From receiving a unary call to refusing it with RESOURCE_EXHAUSTED")
+                         .Register(*registry_)
+                         .Add({}, LatencyBuckets());
   sessions_ = &prometheus::BuildGauge()
                    .Name("rbplan_sessions")
                    .Help("Sessions currently stored")
@@ -96,6 +101,10 @@ void ServerMetrics::CountEssCollapse() { ess_collapses_->Increment(); }
 
 void ServerMetrics::ObserveQueueWait(absl::Duration wait) {
   queue_wait_->Observe(absl::ToDoubleSeconds(wait));
+}
+
+void ServerMetrics::ObserveRefusal(absl::Duration took) {
+  refusal_latency_->Observe(absl::ToDoubleSeconds(took));
 }
 
 void ServerMetrics::SetSessions(int64_t count) { sessions_->Set(static_cast<double>(count)); }

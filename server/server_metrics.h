@@ -30,6 +30,9 @@ class ServerMetrics {
   // An update whose weights collapsed (UpdateBeliefResponse.ess_collapsed).
   void CountEssCollapse();
   void ObserveQueueWait(absl::Duration wait);
+  // A call refused for overload (RESOURCE_EXHAUSTED), `took` after the
+  // server received it.
+  void ObserveRefusal(absl::Duration took);
   void SetSessions(int64_t count);
   // The sessions' estimated memory, and the budget it is admitted against.
   void SetReservedSessionMemory(int64_t bytes);
@@ -46,6 +49,7 @@ class ServerMetrics {
   prometheus::Histogram* filter_update_latency_;
   prometheus::Counter* ess_collapses_;
   prometheus::Histogram* queue_wait_;
+  prometheus::Histogram* refusal_latency_;
   prometheus::Gauge* sessions_;
   prometheus::Gauge* session_memory_reserved_;
   prometheus::Gauge* session_memory_budget_;

@@ -149,6 +149,30 @@ TEST(MetricsTest, EndpointIsScrapedAndItsCountersMove) {
   EXPECT_EQ((*server)->Stop(), 0);
 }
 
+// Refusals (RESOURCE_EXHAUSTED) are timed at the server, and only they.
+TEST(MetricsTest, RefusalsAreTimedAtTheServer) {
+  absl::StatusOr<std::unique_ptr<ServerProcess>> server =
+      ServerProcess::Start({"--max-sessions=1"});
+  ASSERT_TRUE(server.ok()) << server.status();
+  const int port = (*server)->metrics_port();
+  ASSERT_GT(port, 0);
+  PlanningClient client((*server)->Channel());
+  const std::string name = client.MustCreate(SmallConfig(1));
+  v1::Session second;
+  const grpc::Status refused = client.Create(SmallConfig(2), &second);
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << refused.error_message();
+  v1::PlanResponse planned;
+  ASSERT_TRUE(client.PlanIterations(name, 10, &planned).ok());
+
+  absl::StatusOr<std::string> metrics = HttpGet(port, "/metrics");
+  ASSERT_TRUE(metrics.ok()) << metrics.status();
+  EXPECT_EQ(MetricValue(*metrics, "rbplan_refusal_latency_seconds_count"), 1.0);
+  const std::optional<double> seconds = MetricValue(*metrics, "rbplan_refusal_latency_seconds_sum");
+  ASSERT_TRUE(seconds.has_value());
+  EXPECT_GT(*seconds, 0.0);
+  EXPECT_EQ((*server)->Stop(), 0);
+}
+
 TEST(ShutdownTest, SigtermDrainsThenExitsAfterInFlightCallsFinish) {
   absl::StatusOr<std::unique_ptr<ServerProcess>> started =
       ServerProcess::Start({"--drain-delay=1500ms", "--shutdown-grace=20s", "--metrics-port=-1"});
