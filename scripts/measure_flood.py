@@ -2,9 +2,10 @@
 """The deadline-less flood (issue 12): how long another caller is held back.
 
 Starts rbplan-server (--workers=2), creates --flood sessions, fires one Plan
-per session with a --budget budget and *no deadline*, then, while the flood
-is queued, times a victim's CreateSession, UpdateBelief and Plan, each with a
---victim-deadline deadline. Prints each call's status and latency and the flood's
+per session with a --budget budget and *no deadline* (or --flood-deadline),
+then, while the flood is queued, times a victim's CreateSession, UpdateBelief
+and Plan, each with a --victim-deadline deadline, from a client on its own
+connection (--victim-connection=own; "shared": on the flood's). Prints each call's status and latency and the flood's
 outcome (answered / refused). Not run by CI: a measurement, its numbers go to
 docs/PERFORMANCE.md.
 
@@ -28,6 +29,9 @@ def main() -> int:
     parser.add_argument("--flood", type=int, default=100)
     parser.add_argument("--budget", type=float, default=2.0)
     parser.add_argument("--victim-deadline", type=float, default=5.0)
+    parser.add_argument("--flood-deadline", type=float, default=0.0,
+                        help="seconds; 0: the flood's plans have no deadline")
+    parser.add_argument("--victim-connection", choices=["own", "shared"], default="own")
     parser.add_argument("--server-arg", action="append", default=[])
     args = parser.parse_args()
     server = subprocess.Popen([args.server_binary, "--port=0", "--metrics-port=-1", "--workers=2",
@@ -38,14 +42,19 @@ def main() -> int:
         stub = planning_service_pb2_grpc.PlanningServiceStub(channel)
         names = [stub.CreateSession(pb.CreateSessionRequest(), timeout=30).name
                  for _ in range(args.flood)]
-        victim = stub.CreateSession(pb.CreateSessionRequest(), timeout=30).name
+        # The server shares its workers fairly between connections: a channel
+        # of its own (not gRPC's shared subchannel) is another client.
+        victim_channel = channel if args.victim_connection == "shared" else grpc.insecure_channel(
+            address, options=[("grpc.use_local_subchannel_pool", 1)])
+        victim_stub = planning_service_pb2_grpc.PlanningServiceStub(victim_channel)
+        victim = victim_stub.CreateSession(pb.CreateSessionRequest(), timeout=30).name
         seconds = int(args.budget)
         nanos = int(round((args.budget - seconds) * 1e9))
         flood = []
         for name in names:
             request = pb.PlanRequest(name=name)
             request.budget.seconds, request.budget.nanos = seconds, nanos
-            flood.append(stub.Plan.future(request))  # no deadline
+            flood.append(stub.Plan.future(request, timeout=args.flood_deadline or None))
         time.sleep(0.2)
 
         def timed(label, call):
@@ -59,12 +68,12 @@ def main() -> int:
 
         observation = [10.0, 0.5, 10.0, 0.5, 15.0, 0.5, 15.0, 0.5]
         deadline = args.victim_deadline
-        timed("CreateSession", lambda: stub.CreateSession(pb.CreateSessionRequest(), timeout=deadline))
-        timed("UpdateBelief", lambda: stub.UpdateBelief(pb.UpdateBeliefRequest(
+        timed("CreateSession", lambda: victim_stub.CreateSession(pb.CreateSessionRequest(), timeout=deadline))
+        timed("UpdateBelief", lambda: victim_stub.UpdateBelief(pb.UpdateBeliefRequest(
             name=victim, action=0, observation=observation, expected_step=0), timeout=deadline))
         plan = pb.PlanRequest(name=victim)
         plan.budget.nanos = 50_000_000
-        timed("Plan 50ms", lambda: stub.Plan(plan, timeout=deadline))
+        timed("Plan 50ms", lambda: victim_stub.Plan(plan, timeout=deadline))
         answered = refused = 0
         start = time.monotonic()
         for future in flood:
