@@ -3,7 +3,9 @@
 each mode (plan, step, run) and open loop, the JSON report parsed and checked
 (count, no error but RESOURCE_EXHAUSTED, percentiles in order), then the exit
 codes: 3 for an impossible --max-p99, 2 for a bad flag, 1 for an unreachable
-server. No timing assertions.
+server. No timing assertions, but one ratio of two throughputs measured one
+after the other, with a wide margin: under 10x overload the server still
+answers plans at half its capacity or more (it sheds, it does not collapse).
 
     load_test.py --rbplan-load PATH --server HOST:PORT
 
@@ -174,6 +176,32 @@ def main(argv: Sequence[str]) -> int:
     code, _, err = test.run("--retry_initial_backoff=1s", "--retry_max_backoff=10ms")
     test.check(code == 2 and "retry_max_backoff" in err, f"bad back-off: {code} {err!r}")
     test.note(f"--max_retries with and without back-off ({refused})")
+
+    # Goodput under overload: the capacity (closed loop, a plan in flight per
+    # worker), then ten times that offered in open loop. A server that sheds
+    # at once keeps serving about its capacity (docs/PERFORMANCE.md measures
+    # 125 %) with plans that still search: half the capacity is the bar, and
+    # nine plans in ten searching a quarter of their budget or more. (A server
+    # that admitted everything would still answer plans, but ones that queued
+    # until almost nothing of their deadline was left to search.) A collapse
+    # fails, not a speed.
+    plans = ("--mode=plan", "--budget=20ms", "--deadline-margin=10ms", "--particles=50",
+             "--max-time=60s", "--warmup=500ms")
+    capacity = test.report(*plans, "--concurrency=2", "--sessions=4", "--duration=3s")
+    test.check(capacity["refused"] + capacity["failed"] <= capacity["count"] // 10,
+               f"at capacity almost nothing is refused: {capacity['status_codes']}")
+    rate = 10 * capacity["accepted_per_sec"]
+    overloaded = test.report(*plans, f"--rate={rate:.0f}", "--concurrency=64", "--sessions=64",
+                             "--duration=3s")
+    test.check(overloaded["refused"] > overloaded["count"] // 2,
+               f"at 10x most calls are refused: {overloaded['status_codes']}")
+    test.check(overloaded["accepted_per_sec"] >= 0.5 * capacity["accepted_per_sec"],
+               f"goodput at 10x: {overloaded['accepted_per_sec']:.1f} plans/s against a "
+               f"capacity of {capacity['accepted_per_sec']:.1f}")
+    search_p10 = overloaded["server"]["search_ms"]["p10"]
+    test.check(search_p10 >= 20 / 4, f"at 10x the plans served still search: p10 {search_p10} ms")
+    test.note(f"goodput at 10x overload: {overloaded['accepted_per_sec']:.1f} plans/s, capacity "
+              f"{capacity['accepted_per_sec']:.1f}")
 
     code, out, err = test.run("--mode=plan", "--calls=5", *COMMON)
     test.check(code == 0 and "Summary:" in out and "Latency distribution:" in out
