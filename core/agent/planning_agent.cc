@@ -55,6 +55,7 @@ class FilterAgent : public PlanningAgent {
     return filter_.model().CheckObservation(ToObservationVector(observation));
   }
   int64_t step() const override { return filter_.step(); }
+  FilterSnapshot Snapshot() const override { return filter_.Snapshot(); }
 
   absl::StatusOr<FilterStepReport> UpdateBelief(int action,
                                                 absl::Span<const double> observation) override {
@@ -83,6 +84,10 @@ class FilterAgent : public PlanningAgent {
   }
 
  protected:
+  absl::Status RestoreBelief(const FilterSnapshot& snapshot) override {
+    return filter_.Restore(snapshot);
+  }
+
   using State = typename Model::State;
   using StateCovariance = Eigen::Matrix<double, Model::kStateDim, Model::kStateDim>;
 
@@ -275,6 +280,17 @@ absl::StatusOr<std::unique_ptr<PlanningAgent>> PlanningAgent::Create(
   if (!filter.ok()) return filter.status();
   return std::unique_ptr<PlanningAgent>(std::make_unique<SirpfAgent<LocalizationModel>>(
       config, *std::move(filter), *std::move(planner)));
+}
+
+absl::StatusOr<std::unique_ptr<PlanningAgent>> PlanningAgent::Restore(
+    const AgentConfig& config, std::shared_ptr<QuadratureRuleCache> rules,
+    const FilterSnapshot& snapshot) {
+  // The model, the planner and a filter of the config's size, whose initial
+  // belief the snapshot's then replaces.
+  absl::StatusOr<std::unique_ptr<PlanningAgent>> agent = Create(config, std::move(rules));
+  if (!agent.ok()) return agent.status();
+  if (absl::Status status = (*agent)->RestoreBelief(snapshot); !status.ok()) return status;
+  return agent;
 }
 
 }  // namespace rbplan

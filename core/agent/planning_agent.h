@@ -11,6 +11,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/types/span.h"
+#include "core/filters/filter_snapshot.h"
 #include "core/filters/filter_step.h"
 #include "core/filters/rb_particle_filter.h"
 #include "core/filters/sir_particle_filter.h"
@@ -126,6 +127,24 @@ class PlanningAgent {
 
   // A deep copy (belief, random state and all).
   virtual std::unique_ptr<PlanningAgent> Clone() const = 0;
+
+  // The belief — particles, weights, the filter's generator, the step — as
+  // plain numbers: with the config, everything resuming the agent takes.
+  virtual FilterSnapshot Snapshot() const = 0;
+
+  // An agent of `config` whose belief is `snapshot`'s, taken from an agent
+  // of the same config: it goes on bit for bit as that one would (the same
+  // next belief for the same update; the same plan for the same iteration
+  // cap, since the search seed comes from the config's seed and the step).
+  // INVALID_ARGUMENT naming the field when the snapshot does not fit the
+  // config (particle count, sizes, non-finite values, weights).
+  static absl::StatusOr<std::unique_ptr<PlanningAgent>> Restore(
+      const AgentConfig& config, std::shared_ptr<QuadratureRuleCache> rules,
+      const FilterSnapshot& snapshot);
+
+ protected:
+  // Replaces the belief with `snapshot`'s, or leaves it and says why.
+  virtual absl::Status RestoreBelief(const FilterSnapshot& snapshot) = 0;
 };
 
 }  // namespace rbplan

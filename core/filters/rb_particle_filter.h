@@ -11,6 +11,7 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/str_cat.h"
 #include "core/filters/diagnostics.h"
+#include "core/filters/filter_snapshot.h"
 #include "core/filters/filter_step.h"
 #include "core/filters/rb_particle.h"
 #include "core/filters/resampling.h"
@@ -132,6 +133,50 @@ class RbParticleFilter {
 
   // Normalized ESS of the current weights.
   double normalized_ess() const { return NormalizedEss(weights_); }
+
+  // The belief, the generator and the step as plain numbers.
+  FilterSnapshot Snapshot() const {
+    FilterSnapshot snapshot;
+    snapshot.step = step_;
+    snapshot.rng = rng_.state();
+    for (const Particle& particle : particles_) {
+      snapshot.sampled.insert(snapshot.sampled.end(), particle.pi.data(),
+                              particle.pi.data() + Model::kPiDim);
+      snapshot.means.insert(snapshot.means.end(), particle.mean.data(),
+                            particle.mean.data() + Model::kAlphaDim);
+      snapshot.covariances.insert(snapshot.covariances.end(), particle.covariance.data(),
+                                  particle.covariance.data() + Model::kAlphaDim * Model::kAlphaDim);
+    }
+    snapshot.weights = weights_;
+    snapshot.log_weights = log_weights_;
+    return snapshot;
+  }
+
+  // Replaces the belief, the generator and the step with a snapshot's (of a
+  // filter with these options), after which the filter goes on bit for bit
+  // as the one it was taken from. INVALID_ARGUMENT naming the field, and the
+  // filter unchanged, when the snapshot does not fit.
+  absl::Status Restore(const FilterSnapshot& snapshot) {
+    if (absl::Status status = CheckFilterSnapshot(snapshot, options_.num_particles,
+                                                  Model::kPiDim, Model::kAlphaDim);
+        !status.ok()) {
+      return status;
+    }
+    std::vector<Particle> particles(options_.num_particles);
+    for (size_t i = 0; i < particles.size(); ++i) {
+      particles[i].pi = Eigen::Map<const PiState>(&snapshot.sampled[i * Model::kPiDim]);
+      particles[i].mean = Eigen::Map<const typename Model::AlphaState>(
+          &snapshot.means[i * Model::kAlphaDim]);
+      particles[i].covariance = Eigen::Map<const typename Model::AlphaCovariance>(
+          &snapshot.covariances[i * Model::kAlphaDim * Model::kAlphaDim]);
+    }
+    rng_.Restore(snapshot.rng);  // checked: never the all-zero state
+    particles_ = std::move(particles);
+    weights_ = snapshot.weights;
+    log_weights_ = snapshot.log_weights;
+    step_ = snapshot.step;
+    return absl::OkStatus();
+  }
 
   // Mixture moments over the full state: Σ_i w_i [Σ_i^full + (x_i − x̄)(x_i − x̄)ᵀ],
   // where Σ_i^full has the particle's Gaussian in the s^α block.

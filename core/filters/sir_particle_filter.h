@@ -13,6 +13,7 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/str_cat.h"
 #include "core/filters/diagnostics.h"
+#include "core/filters/filter_snapshot.h"
 #include "core/filters/filter_step.h"
 #include "core/math/gaussian.h"
 #include "core/filters/resampling.h"
@@ -123,6 +124,40 @@ class SirParticleFilter {
   const std::vector<double>& weights() const { return weights_; }
   int64_t step() const { return step_; }
   double normalized_ess() const { return NormalizedEss(weights_); }
+
+  // The belief, the generator and the step as plain numbers (no Gaussian
+  // part: a particle is a full state).
+  FilterSnapshot Snapshot() const {
+    FilterSnapshot snapshot;
+    snapshot.step = step_;
+    snapshot.rng = rng_.state();
+    for (const State& particle : particles_) {
+      snapshot.sampled.insert(snapshot.sampled.end(), particle.data(),
+                              particle.data() + kStateDim);
+    }
+    snapshot.weights = weights_;
+    snapshot.log_weights = log_weights_;
+    return snapshot;
+  }
+
+  // As RbParticleFilter::Restore.
+  absl::Status Restore(const FilterSnapshot& snapshot) {
+    if (absl::Status status =
+            CheckFilterSnapshot(snapshot, options_.num_particles, kStateDim, /*alpha_dim=*/0);
+        !status.ok()) {
+      return status;
+    }
+    std::vector<State> particles(options_.num_particles);
+    for (size_t i = 0; i < particles.size(); ++i) {
+      particles[i] = Eigen::Map<const State>(&snapshot.sampled[i * kStateDim]);
+    }
+    rng_.Restore(snapshot.rng);  // checked: never the all-zero state
+    particles_ = std::move(particles);
+    weights_ = snapshot.weights;
+    log_weights_ = snapshot.log_weights;
+    step_ = snapshot.step;
+    return absl::OkStatus();
+  }
 
   BeliefMoments<kStateDim> Moments() const { return MomentsWith(weights_); }
 

@@ -1,11 +1,20 @@
 #ifndef RBPLAN_CORE_MATH_RNG_H_
 #define RBPLAN_CORE_MATH_RNG_H_
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 
 namespace rbplan {
+
+// A generator's whole state, for snapshots: restored, the generator goes on
+// with the very numbers it would have drawn.
+struct RngState {
+  std::array<uint64_t, 4> words{};
+  bool has_spare_normal = false;
+  double spare_normal = 0.0;
+};
 
 // A small, fast, portable pseudo-random generator (xoshiro256++ seeded by
 // splitmix64) with its own normal sampler. The standard library's
@@ -20,6 +29,20 @@ class Rng {
     uint64_t x = seed;
     for (uint64_t& word : state_) word = SplitMix64(x);
     has_spare_normal_ = false;
+  }
+
+  RngState state() const {
+    return RngState{{state_[0], state_[1], state_[2], state_[3]}, has_spare_normal_,
+                    spare_normal_};
+  }
+  // False when the words are all zero, which xoshiro never leaves (a fixed
+  // point: it would draw zeros forever); the generator is then unchanged.
+  bool Restore(const RngState& state) {
+    if ((state.words[0] | state.words[1] | state.words[2] | state.words[3]) == 0) return false;
+    for (int i = 0; i < 4; ++i) state_[i] = state.words[i];
+    has_spare_normal_ = state.has_spare_normal;
+    spare_normal_ = state.spare_normal;
+    return true;
   }
 
   // A new generator whose stream is independent of this one's for practical
