@@ -11,7 +11,7 @@ bash scripts/install-deps.sh
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRBPLAN_SANITIZE=ON \
   -DRBPLAN_BUILD_BENCHMARKS=OFF >/dev/null
 unit_tests=(
-  rbplan_server_admission_controller_test
+  rbplan_server_fair_queue_test
   rbplan_server_config_conversion_test
   rbplan_server_plan_budget_test
   rbplan_server_session_concurrency_test

@@ -16,7 +16,7 @@ cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRBPLAN_T
 tests=(
   rbplan_server_session_concurrency_test
   rbplan_server_session_manager_test
-  rbplan_server_admission_controller_test
+  rbplan_server_fair_queue_test
   rbplan_server_session_store_test
   rbplan_server_worker_pool_test
 )

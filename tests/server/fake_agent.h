@@ -116,7 +116,26 @@ class FakeAgent final : public PlanningAgent {
     return std::make_unique<FakeAgent>(*this);
   }
 
+  // The one number as the one particle's sampled value.
+  FilterSnapshot Snapshot() const override {
+    FilterSnapshot snapshot;
+    snapshot.step = step_;
+    snapshot.rng.words = {1, 2, 3, 4};
+    snapshot.sampled = {value_};
+    snapshot.weights = {1.0};
+    snapshot.log_weights = {0.0};
+    return snapshot;
+  }
+
   double value() const { return value_; }
+
+ protected:
+  absl::Status RestoreBelief(const FilterSnapshot& snapshot) override {
+    if (absl::Status status = CheckFilterSnapshot(snapshot, 1, 1, 0); !status.ok()) return status;
+    step_ = snapshot.step;
+    value_ = snapshot.sampled[0];
+    return absl::OkStatus();
+  }
 
  private:
   AgentConfig config_;
