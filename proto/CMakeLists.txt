@@ -1,6 +1,7 @@
 # rbplan_proto: the public contract (proto/rbplan/v1) as C++ messages and gRPC
-# stubs, plus the vendored grpc.health.v1 stubs for clients and tests (Debian
-# ships no health.proto; the server itself uses gRPC's built-in health service).
+# stubs, the server's stored-session format (proto/rbplan/store/v1), plus the
+# vendored grpc.health.v1 stubs for clients and tests (Debian ships no
+# health.proto; the server itself uses gRPC's built-in health service).
 find_program(RBPLAN_GRPC_CPP_PLUGIN grpc_cpp_plugin REQUIRED)
 
 set(RBPLAN_PROTO_FILES
@@ -10,6 +11,7 @@ set(RBPLAN_PROTO_FILES
     rbplan/v1/session.proto
     rbplan/v1/plan.proto
     rbplan/v1/planning_service.proto
+    rbplan/store/v1/session_snapshot.proto
     grpc/health/v1/health.proto)
 # Files that declare a service and so also get gRPC stubs.
 set(RBPLAN_PROTO_SERVICES rbplan/v1/planning_service.proto grpc/health/v1/health.proto)

@@ -24,11 +24,15 @@ packages=(
   libeigen3-dev libabsl-dev
   libgrpc++-dev libprotobuf-dev protobuf-compiler protobuf-compiler-grpc
   prometheus-cpp-dev
+  # The durable session stores (--store=sqlite:..., --store=redis://...).
+  libsqlite3-dev libhiredis-dev
 )
 if ! $build_only; then
   packages+=(
     # The test suites and the benchmarks.
     libgtest-dev libgmock-dev libbenchmark-dev
+    # The real engines the store and replica tests start: Redis and HAProxy.
+    redis-server haproxy
     # Clients (client/python, client/node) and their tests.
     python3-grpcio python3-protobuf nodejs
     # The plots of docs/RESULTS.md (docs/plot_results.py).

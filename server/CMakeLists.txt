@@ -1,6 +1,11 @@
 # rbplan_server_lib: the gRPC service around the core (sessions, scheduling,
 # limits, storage, metrics); rbplan-server: its main (flags, signals).
 find_package(prometheus-cpp CONFIG REQUIRED)
+# The durable session stores: SQLite (CMake's own module) and hiredis
+# (Debian ships its pkg-config file, no CMake package).
+find_package(SQLite3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HIREDIS REQUIRED IMPORTED_TARGET hiredis)
 
 add_library(rbplan_server_lib STATIC
   byte_buffer_conversion.cc
@@ -24,6 +29,11 @@ add_library(rbplan_server_lib STATIC
   session_manager.cc
   session_name.cc
   session_scheduler.cc
+  store/durable_session_store.cc
+  store/redis_session_backend.cc
+  store/session_snapshot_codec.cc
+  store/session_store_factory.cc
+  store/sqlite_session_backend.cc
   stream_watchdog.cc
   utf8_validation.cc
   wire_decoding.cc
@@ -32,7 +42,7 @@ target_include_directories(rbplan_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rbplan_server_lib
   PUBLIC rbplan_core rbplan_proto gRPC::grpc++ prometheus-cpp::core prometheus-cpp::pull
          absl::status absl::statusor absl::strings absl::synchronization absl::time
-  PRIVATE gRPC::grpc++_reflection)
+  PRIVATE gRPC::grpc++_reflection SQLite::SQLite3 PkgConfig::HIREDIS)
 rbplan_set_warnings(rbplan_server_lib)
 
 add_executable(rbplan-server main.cc)

@@ -20,8 +20,8 @@ class InMemorySessionStore final : public SessionStore {
   absl::StatusOr<int64_t> Put(std::shared_ptr<const SessionRecord> record,
                               int64_t expected_version) override;
   absl::Status Delete(absl::string_view name) override;
-  SessionPage List(int page_size, absl::string_view after_name) const override;
-  int64_t Count() const override;
+  absl::StatusOr<SessionPage> List(int page_size, absl::string_view after_name) const override;
+  absl::StatusOr<int64_t> Count() const override;
 
  private:
   mutable std::shared_mutex mutex_;

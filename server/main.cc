@@ -92,6 +92,18 @@ ABSL_FLAG(absl::Duration, max_connection_age_grace,
           "closed; inf: as long as they last.");
 ABSL_FLAG(int, max_concurrent_streams, rbplan::server::ServerOptions().max_concurrent_streams,
           "Calls (streams) one connection may have open at once.");
+ABSL_FLAG(std::string, store, rbplan::server::StoreOptions().store,
+          "Where sessions live: memory (nothing survives a restart), sqlite:PATH (one node, "
+          "durable) or redis://HOST:PORT[/DB] (shared by replicas). Every accepted step is in "
+          "the store before it is answered. See docs/SCALING.md.");
+ABSL_FLAG(std::string, store_key_prefix, rbplan::server::StoreOptions().redis_key_prefix,
+          "Redis store: the prefix of every key rbplan uses.");
+ABSL_FLAG(absl::Duration, store_timeout, rbplan::server::StoreOptions().redis_timeout,
+          "Redis store: connecting and each command; a store that does not answer within it "
+          "makes the call UNAVAILABLE.");
+ABSL_FLAG(bool, store_sync, rbplan::server::StoreOptions().sqlite_sync_every_commit,
+          "SQLite store: fsync every commit, so that a step survives a power cut (false: it "
+          "survives any crash of the process, not of the machine).");
 
 namespace {
 
@@ -110,6 +122,10 @@ rbplan::server::ServerOptions OptionsFromFlags() {
   options.max_connection_age = absl::GetFlag(FLAGS_max_connection_age);
   options.max_connection_age_grace = absl::GetFlag(FLAGS_max_connection_age_grace);
   options.max_concurrent_streams = absl::GetFlag(FLAGS_max_concurrent_streams);
+  options.store.store = absl::GetFlag(FLAGS_store);
+  options.store.redis_key_prefix = absl::GetFlag(FLAGS_store_key_prefix);
+  options.store.redis_timeout = absl::GetFlag(FLAGS_store_timeout);
+  options.store.sqlite_sync_every_commit = absl::GetFlag(FLAGS_store_sync);
   rbplan::server::SessionLimits& limits = options.limits;
   limits.max_sessions = absl::GetFlag(FLAGS_max_sessions);
   limits.max_particles = absl::GetFlag(FLAGS_max_particles);

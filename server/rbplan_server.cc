@@ -12,7 +12,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
-#include "server/in_memory_session_store.h"
+#include "core/quadrature/rule_cache.h"
+#include "server/store/session_store_factory.h"
 
 namespace rbplan::server {
 namespace {
@@ -77,12 +78,17 @@ absl::StatusOr<std::unique_ptr<RbplanServer>> RbplanServer::Start(
       ConnectionListener::Bind(options.host, options.port);
   if (!listener.ok()) return listener.status();
 
+  // Opened before anything serves, so that a wrong path or address stops
+  // the start with its reason.
+  absl::StatusOr<std::shared_ptr<SessionStore>> store = OpenSessionStore(
+      options.store, options.limits, DefaultAgentRestorer(std::make_shared<QuadratureRuleCache>()));
+  if (!store.ok()) return store.status();
+
   std::unique_ptr<RbplanServer> server(new RbplanServer());
   server->options_ = options;
   server->metrics_ = std::make_unique<ServerMetrics>();
-  server->sessions_ =
-      std::make_unique<SessionManager>(options.limits, std::make_shared<InMemorySessionStore>(),
-                                       std::move(agent_factory), server->metrics_.get());
+  server->sessions_ = std::make_unique<SessionManager>(
+      options.limits, *std::move(store), std::move(agent_factory), server->metrics_.get());
   server->service_ = std::make_unique<PlanningServiceImpl>(
       server->sessions_.get(), server->metrics_.get(), &server->calls_);
 

@@ -68,6 +68,7 @@ absl::Status ServerOptions::Validate() const {
     return absl::InvalidArgumentError(absl::StrCat(
         "--max-concurrent-streams: must be >= 1, got ", max_concurrent_streams));
   }
+  if (absl::Status status = store.Validate(); !status.ok()) return status;
   return limits.Validate();
 }
 

@@ -6,6 +6,7 @@
 #include "absl/status/status.h"
 #include "absl/time/time.h"
 #include "server/session_limits.h"
+#include "server/store/session_store_factory.h"
 
 namespace rbplan::server {
 
@@ -64,6 +65,8 @@ struct ServerOptions {
   absl::Duration shutdown_grace = absl::Seconds(5);
   static constexpr absl::Duration kShutdownAnswerTime = absl::Seconds(1);
   SessionLimits limits;
+  // Where sessions live (--store).
+  StoreOptions store;
 
   // OK, or INVALID_ARGUMENT naming the flag and the reason.
   absl::Status Validate() const;

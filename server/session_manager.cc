@@ -91,16 +91,19 @@ SessionManager::SessionManager(SessionLimits limits, std::shared_ptr<SessionStor
                                                     limits_.worker_nice, metrics,
                                                     limits_.max_queued_calls,
                                                     limits_.max_queued_calls_per_caller)) {
-  // Sessions a store already holds count against the memory budget too.
+  // Sessions a store already holds count against the memory budget too,
+  // and start their idle TTL now (a restart does not expire them at once).
+  // A store that cannot be read now counts what it gave.
   int64_t reserved = 0;
   std::string after;
-  for (SessionPage page = store_->List(kMaxPageSize, after); !page.records.empty();
-       page = store_->List(kMaxPageSize, after)) {
-    for (const std::shared_ptr<const SessionRecord>& record : page.records) {
+  for (absl::StatusOr<SessionPage> page = store_->List(kMaxPageSize, after);
+       page.ok() && !page->records.empty(); page = store_->List(kMaxPageSize, after)) {
+    for (const std::shared_ptr<const SessionRecord>& record : page->records) {
       reserved += EstimatedAgentMemoryBytes(record->settings.agent);
+      scheduler_->Touch(record->resource.name());
     }
-    if (!page.more) break;
-    after = page.records.back()->resource.name();
+    if (!page->more) break;
+    after = page->records.back()->resource.name();
   }
   {
     std::lock_guard lock(create_mutex_);
@@ -110,7 +113,7 @@ SessionManager::SessionManager(SessionLimits limits, std::shared_ptr<SessionStor
     metrics_->SetSessionMemoryBudget(limits_.session_memory_budget_bytes);
     metrics_->SetReservedSessionMemory(reserved);
   }
-  if (limits_.session_idle_ttl > absl::ZeroDuration()) {
+  if (limits_.session_idle_ttl > absl::ZeroDuration() && !store_->ExpiresIdleSessions()) {
     evictor_ = std::thread([this] { EvictorLoop(); });
   }
   PublishSessionCount();
@@ -135,7 +138,8 @@ absl::StatusOr<VersionedRecord> SessionManager::Lookup(const std::string& name) 
 }
 
 void SessionManager::PublishSessionCount() {
-  if (metrics_ != nullptr) metrics_->SetSessions(store_->Count());
+  if (metrics_ == nullptr) return;
+  if (absl::StatusOr<int64_t> count = store_->Count(); count.ok()) metrics_->SetSessions(*count);
 }
 
 absl::Time SessionManager::LatestStart(const CallContext& call, absl::Duration work) const {
@@ -199,13 +203,14 @@ absl::StatusOr<v1::ListSessionsResponse> SessionManager::ListSessions(
           "page_token: not a next_page_token returned by ListSessions");
     }
   }
-  const SessionPage page = store_->List(page_size, after);
+  const absl::StatusOr<SessionPage> page = store_->List(page_size, after);
+  if (!page.ok()) return page.status();
   v1::ListSessionsResponse response;
-  for (const std::shared_ptr<const SessionRecord>& record : page.records) {
+  for (const std::shared_ptr<const SessionRecord>& record : page->records) {
     *response.add_sessions() = record->resource;
   }
-  if (page.more && !page.records.empty()) {
-    response.set_next_page_token(absl::WebSafeBase64Escape(page.records.back()->resource.name()));
+  if (page->more && !page->records.empty()) {
+    response.set_next_page_token(absl::WebSafeBase64Escape(page->records.back()->resource.name()));
   }
   return response;
 }
@@ -261,7 +266,11 @@ void SessionManager::CreateSession(const v1::CreateSessionRequest& request, cons
   const int64_t memory = EstimatedAgentMemoryBytes(settings->agent);
   {
     std::lock_guard lock(create_mutex_);
-    if (store_->Count() + pending_creates_ >= limits_.max_sessions) {
+    // Read under the lock, so that two creates cannot both take the last
+    // place.
+    const absl::StatusOr<int64_t> stored_sessions = store_->Count();
+    if (!stored_sessions.ok()) return reply(stored_sessions.status());
+    if (*stored_sessions + pending_creates_ >= limits_.max_sessions) {
       return reply(absl::ResourceExhaustedError(
           absl::StrCat("the server holds its maximum of ", limits_.max_sessions,
                        " sessions (--max-sessions); delete sessions or wait for idle ones to "
@@ -330,6 +339,21 @@ absl::StatusOr<v1::Session> SessionManager::BuildSession(const std::string& name
 
 absl::StatusOr<v1::UpdateBeliefResponse> SessionManager::ApplyUpdate(const std::string& name,
                                                                      const UpdateInput& input) {
+  // A store shared by replicas: another one wrote the session between our
+  // read and our write (ABORTED). Read again and decide again — most often
+  // it applied this very update (a client's retry through another replica),
+  // which is then answered as a replay; a write that keeps losing is ABORTED
+  // for the client to retry.
+  constexpr int kAttempts = 3;
+  absl::StatusOr<v1::UpdateBeliefResponse> applied = TryApplyUpdate(name, input);
+  for (int attempt = 1; attempt < kAttempts && absl::IsAborted(applied.status()); ++attempt) {
+    applied = TryApplyUpdate(name, input);
+  }
+  return applied;
+}
+
+absl::StatusOr<v1::UpdateBeliefResponse> SessionManager::TryApplyUpdate(
+    const std::string& name, const UpdateInput& input) {
   absl::StatusOr<VersionedRecord> found = Lookup(name);
   if (!found.ok()) return found.status();
   const SessionRecord& record = *found->record;

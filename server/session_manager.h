@@ -97,7 +97,7 @@ class SessionManager {
   int EvictIdleSessions(absl::Time now);
 
   const SessionLimits& limits() const { return limits_; }
-  int64_t session_count() const { return store_->Count(); }
+  absl::StatusOr<int64_t> session_count() const { return store_->Count(); }
   StreamWatchdog* stream_watchdog() { return &stream_watchdog_; }
   // Estimated queue wait of a call arriving now on an idle session.
   absl::Duration EstimatedWait() const { return scheduler_->EstimatedWait(); }
@@ -107,8 +107,12 @@ class SessionManager {
   absl::StatusOr<v1::Session> BuildSession(const std::string& name,
                                            const SessionSettings& settings,
                                            const CallContext& call);
+  // Applies the update, reading again when another replica wrote the
+  // session since it was read (TryApplyUpdate's ABORTED).
   absl::StatusOr<v1::UpdateBeliefResponse> ApplyUpdate(const std::string& name,
                                                        const UpdateInput& input);
+  absl::StatusOr<v1::UpdateBeliefResponse> TryApplyUpdate(const std::string& name,
+                                                          const UpdateInput& input);
   absl::StatusOr<v1::PlanResponse> RunPlan(const std::string& name, const PlanInput& input,
                                            const CallContext& call, absl::Duration queue_wait);
 

@@ -10,6 +10,7 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "server/session_record.h"
+#include "server/store/session_store_errors.h"
 
 namespace rbplan::server {
 
@@ -28,8 +29,11 @@ struct SessionPage {
 // Where sessions live. Writes are versioned (optimistic concurrency): Put
 // succeeds only against the version the writer read, so that a store shared
 // by several replicas never loses or repeats a step. The in-memory store is
-// the default; durable stores (SQLite, Redis) implement the same interface.
-// Implementations are thread-safe.
+// the default; the durable ones (server/store: SQLite, Redis) implement the
+// same interface, and a call returns only once its write is in the store.
+// Any call of a durable store may fail with UNAVAILABLE when its engine
+// cannot be reached (the message names the store); it then changed nothing
+// that a later call could see half done. Implementations are thread-safe.
 class SessionStore {
  public:
   virtual ~SessionStore() = default;
@@ -51,9 +55,14 @@ class SessionStore {
 
   // Up to `page_size` sessions whose names sort after `after_name` (empty:
   // from the start), in name order.
-  virtual SessionPage List(int page_size, absl::string_view after_name) const = 0;
+  virtual absl::StatusOr<SessionPage> List(int page_size, absl::string_view after_name) const = 0;
 
-  virtual int64_t Count() const = 0;
+  virtual absl::StatusOr<int64_t> Count() const = 0;
+
+  // True when the store itself deletes sessions unused for the idle TTL
+  // (Redis key expiry), so that no replica evicts a session another one is
+  // using; the server's own evictor then stays off.
+  virtual bool ExpiresIdleSessions() const { return false; }
 };
 
 }  // namespace rbplan::server

@@ -126,9 +126,11 @@ std::string NewSessionId() {
 }
 
 // Worth another attempt: the server may be back, or less busy, by then.
+// ABORTED: replicas sharing a store kept writing the session under the
+// server's retries (docs/API.md); the step resent is then applied once.
 bool IsTransient(const absl::Status& status) {
   return absl::IsUnavailable(status) || absl::IsDeadlineExceeded(status) ||
-         absl::IsResourceExhausted(status);
+         absl::IsResourceExhausted(status) || absl::IsAborted(status);
 }
 
 // The step the world played and the server has not confirmed yet. Resent

@@ -14,7 +14,7 @@
 //               DeleteSession at the end.
 //
 // Failures that may pass (UNAVAILABLE, DEADLINE_EXCEEDED — the Run stream's
-// per-step watchdog included —, RESOURCE_EXHAUSTED) are retried with capped
+// per-step watchdog included —, RESOURCE_EXHAUSTED, ABORTED) are retried with capped
 // exponential back-off and full jitter, and the episode resumes on the same
 // session: the world is here, so the step the server did not confirm is sent
 // again unchanged with the same expected_step (on a new stream attached with

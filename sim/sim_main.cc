@@ -67,8 +67,8 @@ ABSL_FLAG(absl::Duration, deadline, absl::Seconds(30),
           "time cancels its stream, and is retried): how soon a frozen server is noticed.");
 ABSL_FLAG(int, max_retries, 5,
           "Retries in a row of a call or stream step that failed with UNAVAILABLE, "
-          "DEADLINE_EXCEEDED or RESOURCE_EXHAUSTED; the episode resumes on the same session. "
-          "0: none.");
+          "DEADLINE_EXCEEDED, RESOURCE_EXHAUSTED or ABORTED; the episode resumes on the same "
+          "session. 0: none.");
 ABSL_FLAG(absl::Duration, retry_initial_backoff, absl::Milliseconds(200),
           "Ceiling of the first retry's wait; retry r waits a uniform draw from [0, "
           "min(--retry_max_backoff, this x 2^(r-1))] (full jitter).");

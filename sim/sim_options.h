@@ -45,10 +45,11 @@ struct SimOptions {
   // and every step: the client's per-step watchdog). A Run stream as a whole
   // gets this times the scenario's step limit plus one.
   absl::Duration call_deadline = absl::Seconds(30);
-  // A call or stream message that fails with UNAVAILABLE, DEADLINE_EXCEEDED
-  // or RESOURCE_EXHAUSTED is tried again after a capped exponential back-off
-  // with full jitter, at most max_retries times in a row (a success starts
-  // the count again); the episode resumes on the same session.
+  // A call or stream message that fails with UNAVAILABLE, DEADLINE_EXCEEDED,
+  // RESOURCE_EXHAUSTED or ABORTED (replicas racing on a shared store) is
+  // tried again after a capped exponential back-off with full jitter, at
+  // most max_retries times in a row (a success starts the count again); the
+  // episode resumes on the same session.
   client::RetryPolicy retry{/*max_retries=*/5, /*initial_backoff=*/absl::Milliseconds(200),
                             /*max_backoff=*/absl::Seconds(10), /*multiplier=*/2.0};
   // Empty: not written.

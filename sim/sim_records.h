@@ -80,7 +80,7 @@ struct EpisodeRecord {
   double wall_seconds = 0.0;
   std::vector<StepRecord> steps_log;
   // Calls (or stream messages) tried again after UNAVAILABLE,
-  // DEADLINE_EXCEEDED or RESOURCE_EXHAUSTED, over the whole episode.
+  // DEADLINE_EXCEEDED, RESOURCE_EXHAUSTED or ABORTED, over the whole episode.
   int retries = 0;
   // Not OK: the episode failed ("episode 3: ..."); steps_log holds every
   // step played until then, `steps` and the returns count them.

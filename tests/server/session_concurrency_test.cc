@@ -93,7 +93,7 @@ TEST(SessionConcurrencyTest, EightSessionsWithFakeAgents) {
   std::vector<std::string> names;
   for (int i = 0; i < kSessions; ++i) names.push_back(CreateSession(manager, {}));
   DriveAll(manager, names, 40, [](int step) { return std::vector<double>{1.0 * step, 0.5}; });
-  EXPECT_LE(manager.session_count(), kSessions);
+  EXPECT_LE(manager.session_count().value_or(kSessions + 1), kSessions);
 }
 
 TEST(SessionConcurrencyTest, EightSessionsWithRealAgents) {

@@ -97,7 +97,7 @@ class SessionManagerTest : public ::testing::Test {
 TEST_F(SessionManagerTest, LifeCycle) {
   const std::string name = Create();
   EXPECT_THAT(name, ::testing::MatchesRegex("sessions/[0-9a-f]{32}"));
-  EXPECT_EQ(manager_->session_count(), 1);
+  EXPECT_EQ(manager_->session_count().value_or(-1), 1);
 
   v1::GetSessionRequest get;
   get.set_name(name);
@@ -135,7 +135,7 @@ TEST_F(SessionManagerTest, LifeCycle) {
   EXPECT_TRUE(manager_->DeleteSession(remove).ok());
   EXPECT_EQ(manager_->GetSession(get).status().code(), absl::StatusCode::kNotFound);
   EXPECT_EQ(manager_->DeleteSession(remove).code(), absl::StatusCode::kNotFound);
-  EXPECT_EQ(manager_->session_count(), 0);
+  EXPECT_EQ(manager_->session_count().value_or(-1), 0);
 }
 
 TEST_F(SessionManagerTest, ChosenIdsAndTheirConflicts) {
@@ -160,7 +160,7 @@ TEST_F(SessionManagerTest, BadConfigIsInvalidArgumentAndCreatesNothing) {
   EXPECT_EQ(session.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_THAT(std::string(session.status().message()),
               HasSubstr("session_config.filter.particles"));
-  EXPECT_EQ(manager_->session_count(), 0);
+  EXPECT_EQ(manager_->session_count().value_or(-1), 0);
   EXPECT_EQ(hooks_->agents_created.load(), 0);
 }
 
@@ -304,7 +304,7 @@ TEST_F(SessionManagerTest, MemoryBudgetAdmitsWhatFitsAndDeletesGiveItBack) {
   EXPECT_THAT(std::string(fourth.status().message()),
               ::testing::StartsWith("session_config: a session of 100 rbpf particles needs about"));
   EXPECT_THAT(std::string(fourth.status().message()), HasSubstr("--session-memory-budget-mib"));
-  EXPECT_EQ(manager_->session_count(), 3);
+  EXPECT_EQ(manager_->session_count().value_or(-1), 3);
 
   v1::DeleteSessionRequest remove;
   remove.set_name(first);
@@ -640,7 +640,7 @@ TEST_F(SessionManagerTest, OneStreamPerSession) {
   manager_->DetachStream(name, /*delete_session=*/false);
   EXPECT_TRUE(manager_->AttachStream(name).ok());
   manager_->DetachStream(name, /*delete_session=*/true);
-  EXPECT_EQ(manager_->session_count(), 0);
+  EXPECT_EQ(manager_->session_count().value_or(-1), 0);
   EXPECT_EQ(manager_->AttachStream(name).code(), absl::StatusCode::kNotFound);
 }
 

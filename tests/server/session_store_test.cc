@@ -22,7 +22,7 @@ TEST(InMemorySessionStoreTest, CreateThenGetReturnsVersionOne) {
   ASSERT_TRUE(got.ok()) << got.status();
   EXPECT_EQ(got->version, 1);
   EXPECT_EQ(got->record->resource.name(), "sessions/a");
-  EXPECT_EQ(store.Count(), 1);
+  EXPECT_EQ(store.Count().value_or(-1), 1);
 }
 
 TEST(InMemorySessionStoreTest, CreatingATakenNameIsAlreadyExists) {
@@ -64,7 +64,7 @@ TEST(InMemorySessionStoreTest, DeleteRemovesAndAPutAfterItIsNotFound) {
   InMemorySessionStore store;
   ASSERT_TRUE(store.Create(Record("sessions/a", 0)).ok());
   ASSERT_TRUE(store.Delete("sessions/a").ok());
-  EXPECT_EQ(store.Count(), 0);
+  EXPECT_EQ(store.Count().value_or(-1), 0);
   EXPECT_EQ(store.Put(Record("sessions/a", 1), 1).status().code(), absl::StatusCode::kNotFound);
 }
 
@@ -73,16 +73,16 @@ TEST(InMemorySessionStoreTest, ListPagesInNameOrder) {
   for (const char* name : {"sessions/c", "sessions/a", "sessions/e", "sessions/b", "sessions/d"}) {
     ASSERT_TRUE(store.Create(Record(name, 0)).ok());
   }
-  SessionPage first = store.List(2, "");
+  SessionPage first = store.List(2, "").value();
   ASSERT_EQ(first.records.size(), 2u);
   EXPECT_EQ(first.records[0]->resource.name(), "sessions/a");
   EXPECT_EQ(first.records[1]->resource.name(), "sessions/b");
   EXPECT_TRUE(first.more);
-  SessionPage second = store.List(2, "sessions/b");
+  SessionPage second = store.List(2, "sessions/b").value();
   ASSERT_EQ(second.records.size(), 2u);
   EXPECT_EQ(second.records[0]->resource.name(), "sessions/c");
   EXPECT_TRUE(second.more);
-  SessionPage last = store.List(2, "sessions/d");
+  SessionPage last = store.List(2, "sessions/d").value();
   ASSERT_EQ(last.records.size(), 1u);
   EXPECT_EQ(last.records[0]->resource.name(), "sessions/e");
   EXPECT_FALSE(last.more);

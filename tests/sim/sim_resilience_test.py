@@ -14,6 +14,10 @@ Manages its own rbplan-server processes (loopback, metrics off):
   one on the same port. rbplan-sim retries, finds the session gone, writes
   the steps it played and the failed episode's row, and plays the remaining
   episodes against the new server.
+- restarted on SQLite: the same with --store=sqlite:FILE and the new server
+  on the same file. Nothing is lost: rbplan-sim resumes the episode on its
+  session and the run equals an undisturbed one, step for step (actions,
+  beliefs, rewards), every world step applied once.
 
 The moment is chosen by watching the server's sessions (ListSessions through
 the Python client): a session at step >= 3 is an episode under way. Every
@@ -156,6 +160,23 @@ def check_episodes(steps: List[Dict[str, str]], episodes: List[Dict[str, str]],
                             abs_tol=1e-9), e
 
 
+def check_resumed(sim: "SimProcess", reference: "SimProcess", session: str) -> None:
+    """The interrupted run equals the uninterrupted one and kept its session."""
+    steps, episodes = read_csv(sim.steps_csv), read_csv(sim.episodes_csv)
+    ref_steps, ref_episodes = read_csv(reference.steps_csv), read_csv(reference.episodes_csv)
+    assert [e["error"] for e in episodes] == ["", ""], episodes
+    assert sum(int(e["retries"]) for e in episodes) >= 1, episodes
+    check_episodes(steps, episodes)
+    # Resumed, not restarted: the very episodes of the uninterrupted run,
+    # each world step played and applied once (the session's seed makes a
+    # belief applied twice, or a step skipped, show in every later row).
+    assert strip(steps) == strip(ref_steps), "the interrupted run's steps differ"
+    assert strip(episodes) == strip(ref_episodes), (episodes, ref_episodes)
+    assert {s["update"] for s in steps} <= {"applied", "replayed"}, steps
+    # The resumed episode kept its session.
+    assert session in {e["session"] for e in episodes}, (session, episodes)
+
+
 def frozen_server(args: argparse.Namespace, workdir: str, mode: str) -> None:
     server = Server(args.server_binary, ["--metrics-port=-1", "--workers=2"], 30.0)
     sim: Optional[SimProcess] = None
@@ -191,19 +212,7 @@ def frozen_server(args: argparse.Namespace, workdir: str, mode: str) -> None:
         assert "DEADLINE_EXCEEDED" in retries[0][1], retries[0]
         assert " after " in stderr and ("confirmed" in stderr or "open at step" in stderr), stderr
 
-        steps, episodes = read_csv(sim.steps_csv), read_csv(sim.episodes_csv)
-        ref_steps, ref_episodes = read_csv(reference.steps_csv), read_csv(reference.episodes_csv)
-        assert [e["error"] for e in episodes] == ["", ""], episodes
-        assert sum(int(e["retries"]) for e in episodes) >= 1, episodes
-        check_episodes(steps, episodes)
-        # Resumed, not restarted: the very episodes of the uninterrupted run,
-        # each world step played and applied once (the session's seed makes a
-        # belief applied twice, or a step skipped, show in every later row).
-        assert strip(steps) == strip(ref_steps), "the frozen run's steps differ"
-        assert strip(episodes) == strip(ref_episodes), (episodes, ref_episodes)
-        assert {s["update"] for s in steps} <= {"applied", "replayed"}, steps
-        # The resumed episode kept its session.
-        assert session in {e["session"] for e in episodes}, (session, episodes)
+        check_resumed(sim, reference, session)
     finally:
         if stopped:
             server.thaw()
@@ -269,6 +278,51 @@ def restarted_server(args: argparse.Namespace, workdir: str, mode: str) -> None:
                 server.stop()
 
 
+def restarted_durable_server(args: argparse.Namespace, workdir: str, mode: str) -> None:
+    port = free_port()
+    database = os.path.join(workdir, f"sessions_{mode}.db")
+    server_flags = [f"--port={port}", "--metrics-port=-1", "--workers=2",
+                    f"--store=sqlite:{database}"]
+    flags = [*SIM_FLAGS, f"--mode={mode}", "--episodes=2", "--seed=90"]
+    # The undisturbed run, on a server of its own (in memory).
+    reference_server = Server(args.server_binary, ["--metrics-port=-1", "--workers=2"], 30.0)
+    try:
+        reference_server.wait_listening()
+        reference = SimProcess(args.rbplan_sim, reference_server.address, workdir,
+                               f"durable_ref_{mode}", flags)
+        code = reference.wait(timeout=120)
+        assert code == 0, (code, reference.stderr_text())
+    finally:
+        reference_server.stop()
+
+    first = Server(args.server_binary, server_flags, 30.0)
+    second: Optional[Server] = None
+    sim: Optional[SimProcess] = None
+    try:
+        first.wait_listening()
+        sim = SimProcess(args.rbplan_sim, first.address, workdir, f"durable_{mode}", flags)
+        session = wait_for_episode_under_way(first.address)
+        first.process.kill()  # SIGKILL: only what is in the file is left
+        first.process.wait(timeout=10)
+        print(f"killed the server with {session} under way", flush=True)
+        time.sleep(0.5)
+        second = Server(args.server_binary, server_flags, 30.0)
+        second.wait_listening()
+        code = sim.wait(timeout=180)
+        stderr = sim.stderr_text()
+        print(stderr, flush=True)
+        assert code == 0, (code, stderr)
+        assert ": retry 1 of " in stderr, stderr
+
+        check_resumed(sim, reference, session)
+    finally:
+        if sim is not None:
+            sim.kill()
+        for server in (second, first):
+            if server is not None:
+                server.stop()
+
+
 def main() -> int:
     parser = argparse.ArgumentParser()
     parser.add_argument("--rbplan-sim", required=True)
@@ -289,6 +343,10 @@ def main() -> int:
             ("frozen server, unary mode", lambda: frozen_server(args, workdir, "unary")),
             ("restarted server, run mode", lambda: restarted_server(args, workdir, "run")),
             ("restarted server, unary mode", lambda: restarted_server(args, workdir, "unary")),
+            ("restarted server on SQLite, run mode",
+             lambda: restarted_durable_server(args, workdir, "run")),
+            ("restarted server on SQLite, unary mode",
+             lambda: restarted_durable_server(args, workdir, "unary")),
         ]
         return run_named_checks([(name, check) for name, check in checks if args.only in name])
 

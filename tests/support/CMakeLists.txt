@@ -1,3 +1,16 @@
+# A redis-server of a test's own (tests/store): needs no rbplan-server, so
+# it is defined before the return() below. hiredis for its PING and
+# commands; PkgConfig::HIREDIS of server/ is local to that directory.
+if(NOT TARGET PkgConfig::HIREDIS)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(HIREDIS REQUIRED IMPORTED_TARGET hiredis)
+endif()
+add_library(rbplan_test_redis_process STATIC redis_process.cc)
+target_include_directories(rbplan_test_redis_process PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(rbplan_test_redis_process PUBLIC absl::status absl::statusor absl::strings
+                      absl::time PRIVATE PkgConfig::HIREDIS)
+rbplan_set_warnings(rbplan_test_redis_process)
+
 # Test support shared by the suites that talk to a live server: the one
 # launcher of rbplan-server (tests/integration, tests/clients, tests/sim).
 if(NOT TARGET rbplan-server)

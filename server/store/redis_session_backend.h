@@ -1,0 +1,65 @@
+#ifndef RBPLAN_SERVER_STORE_REDIS_SESSION_BACKEND_H_
+#define RBPLAN_SERVER_STORE_REDIS_SESSION_BACKEND_H_
+
+#include <memory>
+#include <string>
+
+#include "absl/status/statusor.h"
+#include "absl/time/time.h"
+#include "server/store/session_backend.h"
+
+namespace rbplan::server {
+
+struct RedisOptions {
+  std::string host = "127.0.0.1";
+  int port = 6379;
+  // SELECT'ed after connecting.
+  int database = 0;
+  // Every key this store uses starts with it, so that one Redis can hold
+  // several deployments (and other data) side by side.
+  std::string key_prefix = "rbplan:";
+  // A session unused (no read, no write) for this long is deleted by Redis
+  // itself (key expiry); every use sets the expiry again. 0: never.
+  absl::Duration idle_ttl = absl::ZeroDuration();
+  // Connecting and each command; a Redis that does not answer within it is
+  // UNAVAILABLE (and the connection is made again on the next call).
+  absl::Duration timeout = absl::Seconds(2);
+  // Connections kept open; a call takes a free one (or waits for one).
+  int connections = 4;
+};
+
+// Sessions in Redis (--store=redis://HOST:PORT[/DB]), shared by every
+// replica: one hash per session (version, value) under key_prefix +
+// "session:" + name, and a sorted set of the names (key_prefix + "names")
+// for listing and counting. Writes are compare-and-set on the version in a
+// Lua script, so Redis applies each atomically: of two replicas writing the
+// same version, exactly one succeeds and the other gets ABORTED. A Redis that
+// is down or restarting gives UNAVAILABLE; connections are made again on the
+// next call.
+class RedisSessionBackend final : public SessionBackend {
+ public:
+  // Connects once to check that Redis answers; UNAVAILABLE (naming the
+  // address) when it does not. Later calls reconnect by themselves.
+  static absl::StatusOr<std::unique_ptr<RedisSessionBackend>> Connect(RedisOptions options);
+  ~RedisSessionBackend() override;
+
+  absl::Status Create(absl::string_view name, absl::string_view bytes) override;
+  absl::StatusOr<int64_t> Version(absl::string_view name) override;
+  absl::StatusOr<VersionedBytes> Read(absl::string_view name) override;
+  absl::StatusOr<int64_t> Write(absl::string_view name, absl::string_view bytes,
+                                int64_t expected_version) override;
+  absl::Status Delete(absl::string_view name) override;
+  absl::StatusOr<NamePage> List(int page_size, absl::string_view after_name) override;
+  absl::StatusOr<int64_t> Count() override;
+  bool ExpiresIdleValues() const override;
+  std::string Describe() const override;
+
+ private:
+  class Impl;
+  explicit RedisSessionBackend(std::unique_ptr<Impl> impl);
+  const std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace rbplan::server
+
+#endif  // RBPLAN_SERVER_STORE_REDIS_SESSION_BACKEND_H_

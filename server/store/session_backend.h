@@ -1,0 +1,63 @@
+#ifndef RBPLAN_SERVER_STORE_SESSION_BACKEND_H_
+#define RBPLAN_SERVER_STORE_SESSION_BACKEND_H_
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
+
+namespace rbplan::server {
+
+// A stored value and its version.
+struct VersionedBytes {
+  std::string bytes;
+  int64_t version = 0;
+};
+
+struct NamePage {
+  std::vector<std::string> names;
+  // True when names follow the last one returned.
+  bool more = false;
+};
+
+// A durable engine's side of a session store: named values with a version,
+// written by compare-and-set. It knows nothing of sessions; the
+// DurableSessionStore encodes them (SessionSnapshotCodec) and keeps the
+// decoded ones. Every call returns once the engine has done it (a write is
+// committed before Create or Put returns) or fails: UNAVAILABLE when the
+// engine cannot be reached, naming the store and the engine's error; the
+// errors of session_store.h otherwise. Implementations are thread-safe and
+// reconnect by themselves.
+class SessionBackend {
+ public:
+  virtual ~SessionBackend() = default;
+
+  // Stores `bytes` under `name` at version 1; ALREADY_EXISTS if taken.
+  virtual absl::Status Create(absl::string_view name, absl::string_view bytes) = 0;
+  // The current version; NOT_FOUND when there is none. Cheap: called before
+  // every use, so that a replica sees another one's writes.
+  virtual absl::StatusOr<int64_t> Version(absl::string_view name) = 0;
+  // The value and its version, read together.
+  virtual absl::StatusOr<VersionedBytes> Read(absl::string_view name) = 0;
+  // Replaces the value if it is still at `expected_version`, atomically on
+  // the engine's side, and returns the new version (expected + 1). ABORTED
+  // when it is not, NOT_FOUND when it is gone; nothing is written then.
+  virtual absl::StatusOr<int64_t> Write(absl::string_view name, absl::string_view bytes,
+                                        int64_t expected_version) = 0;
+  virtual absl::Status Delete(absl::string_view name) = 0;
+  // Up to `page_size` names after `after_name` (empty: from the start), in
+  // byte order.
+  virtual absl::StatusOr<NamePage> List(int page_size, absl::string_view after_name) = 0;
+  virtual absl::StatusOr<int64_t> Count() = 0;
+  // True when the engine deletes a value unused for the idle TTL itself.
+  virtual bool ExpiresIdleValues() const { return false; }
+  // "sqlite:/var/lib/rbplan/sessions.db", for messages and logs.
+  virtual std::string Describe() const = 0;
+};
+
+}  // namespace rbplan::server
+
+#endif  // RBPLAN_SERVER_STORE_SESSION_BACKEND_H_

@@ -1,0 +1,60 @@
+#ifndef RBPLAN_SERVER_STORE_SESSION_SNAPSHOT_CODEC_H_
+#define RBPLAN_SERVER_STORE_SESSION_SNAPSHOT_CODEC_H_
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
+#include "core/agent/planning_agent.h"
+#include "core/filters/filter_snapshot.h"
+#include "core/quadrature/rule_cache.h"
+#include "server/session_limits.h"
+#include "server/session_record.h"
+
+namespace rbplan::server {
+
+// Rebuilds an agent of `config` whose belief is `snapshot`'s.
+using AgentRestorer = std::function<absl::StatusOr<std::unique_ptr<PlanningAgent>>(
+    const AgentConfig& config, const FilterSnapshot& snapshot)>;
+
+// PlanningAgent::Restore with one rule cache shared by every session.
+AgentRestorer DefaultAgentRestorer(std::shared_ptr<QuadratureRuleCache> rules);
+
+// 64-bit FNV-1a: the stored snapshot's checksum. Not cryptographic; it tells
+// a truncated or damaged value from a real one.
+uint64_t Fnv1a64(absl::string_view bytes);
+
+// A session record to and from the bytes a durable store keeps
+// (rbplan.store.v1.StoredSession): its resource, resolved config, belief with
+// every generator state, and last applied update. A decoded record goes on
+// bit for bit as the encoded one would (tests/server/session_snapshot_codec_test.cc).
+class SessionSnapshotCodec {
+ public:
+  // The format this codec writes (StoredSession.format_version).
+  static constexpr uint32_t kFormatVersion = 1;
+
+  // `limits`: this server's, which a stored config must fit as a new one
+  // would. `restorer` builds the agents.
+  SessionSnapshotCodec(SessionLimits limits, AgentRestorer restorer);
+
+  std::string Encode(const SessionRecord& record) const;
+
+  // The record `bytes` encode. DATA_LOSS when they are not a whole stored
+  // session of a format this server knows (truncated, corrupted: the
+  // checksum does not match, or a snapshot that does not fit its own
+  // config); FAILED_PRECONDITION when the config does not fit this server's
+  // limits (replicas with narrower flags than the writer's). The message
+  // says which and why.
+  absl::StatusOr<std::shared_ptr<const SessionRecord>> Decode(absl::string_view bytes) const;
+
+ private:
+  const SessionLimits limits_;
+  const AgentRestorer restorer_;
+};
+
+}  // namespace rbplan::server
+
+#endif  // RBPLAN_SERVER_STORE_SESSION_SNAPSHOT_CODEC_H_

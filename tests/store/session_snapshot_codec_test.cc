@@ -1,0 +1,203 @@
+// The stored-session format (issue 13, item 1): a record decoded from its
+// bytes goes on bit for bit as the original — the same next beliefs, the same
+// plans for the same iteration cap, the same replayed answer — for both
+// filters and every planner; bytes that are truncated or damaged anywhere, or
+// of an unknown format, are DATA_LOSS; a config over this server's limits is
+// FAILED_PRECONDITION.
+
+#include "server/store/session_snapshot_codec.h"
+
+#include <gtest/gtest.h>
+
+#include <google/protobuf/util/message_differencer.h>
+
+#include <memory>
+#include <string>
+
+#include "rbplan/store/v1/session_snapshot.pb.h"
+#include "server/config_conversion.h"
+#include "server/result_conversion.h"
+#include "tests/store/store_test_util.h"
+
+namespace rbplan::server {
+namespace {
+
+using google::protobuf::util::MessageDifferencer;
+using testing::FilterAndPlanner;
+using testing::SameBits;
+
+// A record as the manager makes it: the resource, the settings, an agent
+// after `steps` updates and the last update.
+std::shared_ptr<SessionRecord> MakeRecord(const v1::SessionConfig& config, int steps,
+                                          testing::TrueWorld* world) {
+  auto record = std::make_shared<SessionRecord>();
+  absl::StatusOr<SessionSettings> settings = SessionSettingsFromProto(config, SessionLimits(), 9);
+  EXPECT_TRUE(settings.ok()) << settings.status();
+  absl::StatusOr<std::unique_ptr<PlanningAgent>> agent =
+      PlanningAgent::Create(settings->agent, std::make_shared<QuadratureRuleCache>());
+  EXPECT_TRUE(agent.ok()) << agent.status();
+  for (int t = 0; t < steps; ++t) {
+    const int action = t % 3;
+    const std::vector<double> observation = world->Step(action);
+    absl::StatusOr<FilterStepReport> report = (*agent)->UpdateBelief(action, observation);
+    EXPECT_TRUE(report.ok()) << report.status();
+    record->last_update = AppliedUpdate{t, action, observation,
+                                        UpdateBeliefResponseFromReport(*report, (*agent)->Summary())};
+  }
+  record->resource.set_name("sessions/codec");
+  *record->resource.mutable_config() = SessionSettingsToProto(*settings);
+  FillSessionFromAgent(**agent, &record->resource);
+  record->settings = *settings;
+  record->agent = *std::move(agent);
+  return record;
+}
+
+SessionSnapshotCodec Codec(SessionLimits limits = SessionLimits()) {
+  return SessionSnapshotCodec(limits, DefaultAgentRestorer(std::make_shared<QuadratureRuleCache>()));
+}
+
+void ExpectSamePlan(const PlanningAgent& a, const PlanningAgent& b) {
+  PlannerBudget budget;
+  budget.max_iterations = 120;
+  const absl::StatusOr<PlanResult> x = a.Plan(budget);
+  const absl::StatusOr<PlanResult> y = b.Plan(budget);
+  ASSERT_TRUE(x.ok() && y.ok());
+  EXPECT_EQ(x->best_action, y->best_action);
+  EXPECT_TRUE(SameBits({x->best_q}, {y->best_q}));
+  EXPECT_EQ(x->tree_nodes, y->tree_nodes);
+}
+
+class CodecRoundTripTest : public ::testing::TestWithParam<FilterAndPlanner> {};
+
+TEST_P(CodecRoundTripTest, ADecodedSessionGoesOnBitForBit) {
+  const v1::SessionConfig config = testing::SmallConfig(GetParam());
+  testing::TrueWorld world(SessionSettingsFromProto(config, SessionLimits(), 9)->agent);
+  std::shared_ptr<SessionRecord> original = MakeRecord(config, 5, &world);
+  const SessionSnapshotCodec codec = Codec();
+  const std::string bytes = codec.Encode(*original);
+  absl::StatusOr<std::shared_ptr<const SessionRecord>> decoded = codec.Decode(bytes);
+  ASSERT_TRUE(decoded.ok()) << decoded.status();
+
+  // The resource (config, step, summary, times), the settings it is rebuilt
+  // from and the last update, exactly.
+  EXPECT_TRUE(MessageDifferencer::Equals((*decoded)->resource, original->resource));
+  EXPECT_TRUE(MessageDifferencer::Equals(SessionSettingsToProto((*decoded)->settings),
+                                         SessionSettingsToProto(original->settings)));
+  EXPECT_EQ((*decoded)->settings.default_budget, original->settings.default_budget);
+  EXPECT_EQ((*decoded)->settings.iteration_cap, original->settings.iteration_cap);
+  ASSERT_TRUE((*decoded)->last_update.has_value());
+  EXPECT_EQ((*decoded)->last_update->expected_step, original->last_update->expected_step);
+  EXPECT_EQ((*decoded)->last_update->action, original->last_update->action);
+  EXPECT_TRUE(SameBits((*decoded)->last_update->observation, original->last_update->observation));
+  EXPECT_TRUE(MessageDifferencer::Equals((*decoded)->last_update->response,
+                                         original->last_update->response));
+  // Encoding is deterministic: the decoded record encodes to the same bytes.
+  EXPECT_EQ(codec.Encode(**decoded), bytes);
+
+  // Both go on: the same plans and beliefs for 4 more steps.
+  std::unique_ptr<PlanningAgent> a = original->agent->Clone();
+  std::unique_ptr<PlanningAgent> b = (*decoded)->agent->Clone();
+  for (int t = 0; t < 4; ++t) {
+    ExpectSamePlan(*a, *b);
+    const int action = (t + 2) % 3;
+    const std::vector<double> observation = world.Step(action);
+    absl::StatusOr<FilterStepReport> x = a->UpdateBelief(action, observation);
+    absl::StatusOr<FilterStepReport> y = b->UpdateBelief(action, observation);
+    ASSERT_TRUE(x.ok() && y.ok());
+    EXPECT_TRUE(SameBits({x->log_marginal_likelihood}, {y->log_marginal_likelihood}));
+    EXPECT_TRUE(SameBits(a->Snapshot().sampled, b->Snapshot().sampled));
+    EXPECT_TRUE(SameBits(a->Snapshot().log_weights, b->Snapshot().log_weights));
+    EXPECT_EQ(a->Snapshot().rng.words, b->Snapshot().rng.words);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryFilterAndPlanner, CodecRoundTripTest,
+                         ::testing::ValuesIn(testing::EveryFilterAndPlanner()),
+                         testing::CaseTestName);
+
+class CodecRefusalTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    v1::SessionConfig config =
+        testing::SmallConfig({v1::FILTER_KIND_RBPF, v1::PLANNER_ALGORITHM_RB_POMCPOW});
+    config.mutable_filter()->set_particles(8);
+    testing::TrueWorld world(SessionSettingsFromProto(config, SessionLimits(), 9)->agent);
+    record_ = MakeRecord(config, 2, &world);
+    bytes_ = codec_.Encode(*record_);
+  }
+  void ExpectDataLoss(const std::string& bytes, const std::string& what) {
+    absl::StatusOr<std::shared_ptr<const SessionRecord>> decoded = codec_.Decode(bytes);
+    ASSERT_FALSE(decoded.ok()) << what;
+    EXPECT_EQ(decoded.status().code(), absl::StatusCode::kDataLoss) << what << ": "
+                                                                     << decoded.status();
+    EXPECT_NE(decoded.status().message().find("stored session is not usable"), std::string::npos);
+  }
+
+  const SessionSnapshotCodec codec_ = Codec();
+  std::shared_ptr<SessionRecord> record_;
+  std::string bytes_;
+};
+
+TEST_F(CodecRefusalTest, EveryTruncationIsDataLoss) {
+  ASSERT_TRUE(codec_.Decode(bytes_).ok());
+  for (size_t length = 0; length < bytes_.size(); ++length) {
+    ExpectDataLoss(bytes_.substr(0, length), "truncated to " + std::to_string(length));
+  }
+}
+
+TEST_F(CodecRefusalTest, EverySingleByteChangeIsDataLoss) {
+  // Each byte of the value, in turn, flipped in one bit and replaced whole.
+  for (size_t i = 0; i < bytes_.size(); ++i) {
+    for (unsigned char mask : {0x01, 0xff}) {
+      std::string damaged = bytes_;
+      damaged[i] = static_cast<char>(static_cast<unsigned char>(damaged[i]) ^ mask);
+      ExpectDataLoss(damaged, "byte " + std::to_string(i) + " ^ " + std::to_string(mask));
+    }
+  }
+}
+
+TEST_F(CodecRefusalTest, AnUnknownFormatIsRefusedByName) {
+  rbplan::store::v1::StoredSession stored;
+  ASSERT_TRUE(stored.ParseFromString(bytes_));
+  stored.set_format_version(2);
+  absl::StatusOr<std::shared_ptr<const SessionRecord>> decoded =
+      codec_.Decode(stored.SerializeAsString());
+  ASSERT_EQ(decoded.status().code(), absl::StatusCode::kDataLoss);
+  EXPECT_NE(decoded.status().message().find("format_version 2"), std::string::npos);
+}
+
+TEST_F(CodecRefusalTest, ASnapshotThatDoesNotFitItsConfigIsDataLoss) {
+  // A well-formed value with a matching checksum whose belief has another
+  // particle count than its config: refused, not restored as something else.
+  rbplan::store::v1::StoredSession stored;
+  ASSERT_TRUE(stored.ParseFromString(bytes_));
+  rbplan::store::v1::SessionSnapshot snapshot;
+  ASSERT_TRUE(snapshot.ParseFromString(stored.snapshot()));
+  snapshot.mutable_belief()->mutable_weights()->RemoveLast();
+  stored.set_snapshot(snapshot.SerializeAsString());
+  stored.set_checksum(Fnv1a64(stored.snapshot()));
+  absl::StatusOr<std::shared_ptr<const SessionRecord>> decoded =
+      codec_.Decode(stored.SerializeAsString());
+  ASSERT_EQ(decoded.status().code(), absl::StatusCode::kDataLoss);
+  EXPECT_NE(decoded.status().message().find("snapshot.filter.weights"), std::string::npos)
+      << decoded.status();
+}
+
+TEST_F(CodecRefusalTest, AConfigOverThisServersLimitsIsFailedPrecondition) {
+  SessionLimits narrow;
+  narrow.max_particles = 4;
+  absl::StatusOr<std::shared_ptr<const SessionRecord>> decoded = Codec(narrow).Decode(bytes_);
+  ASSERT_EQ(decoded.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_NE(decoded.status().message().find("sessions/codec"), std::string::npos);
+  EXPECT_NE(decoded.status().message().find("particles"), std::string::npos) << decoded.status();
+}
+
+TEST(Fnv1a64Test, MatchesThePublishedVectors) {
+  // From the FNV reference (Landon Curt Noll's test vectors, 64-bit FNV-1a).
+  EXPECT_EQ(Fnv1a64(""), 0xcbf29ce484222325ull);
+  EXPECT_EQ(Fnv1a64("a"), 0xaf63dc4c8601ec8cull);
+  EXPECT_EQ(Fnv1a64("foobar"), 0x85944171f73967e8ull);
+}
+
+}  // namespace
+}  // namespace rbplan::server
