@@ -9,6 +9,7 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/strip.h"
 #include "client/conversions.h"
 
 namespace rbplan::client {
@@ -106,7 +107,7 @@ PlanningClient::PlanningClient(std::shared_ptr<grpc::Channel> channel, ClientOpt
       health_stub_(grpc::health::v1::Health::NewStub(channel_)) {}
 
 std::unique_ptr<grpc::ClientContext> PlanningClient::MakeContext(
-    const CallOptions& call, absl::Duration fallback_deadline) const {
+    const CallOptions& call, absl::Duration fallback_deadline, absl::string_view session) const {
   auto context = std::make_unique<grpc::ClientContext>();
   context->set_deadline(DeadlineFromNow(call.deadline.value_or(fallback_deadline)));
   context->set_wait_for_ready(call.wait_for_ready);
@@ -114,6 +115,12 @@ std::unique_ptr<grpc::ClientContext> PlanningClient::MakeContext(
     context->AddMetadata("authorization", absl::StrCat("Bearer ", options_.bearer_token));
   }
   for (const auto& [key, value] : call.metadata) context->AddMetadata(key, value);
+  if (!session.empty()) {
+    // A belief's name routes as its session's.
+    absl::string_view routed = session;
+    absl::ConsumeSuffix(&routed, "/belief");
+    context->AddMetadata(kSessionHeader, std::string(routed));
+  }
   return context;
 }
 
@@ -137,7 +144,9 @@ absl::StatusOr<grpc::health::v1::HealthCheckResponse::ServingStatus> PlanningCli
 
 absl::StatusOr<rbplan::v1::Session> PlanningClient::CreateSession(
     const rbplan::v1::CreateSessionRequest& request, const CallOptions& call) {
-  auto context = MakeContext(call, options_.default_deadline);
+  auto context = MakeContext(
+      call, options_.default_deadline,
+      request.session_id().empty() ? std::string() : SessionName(request.session_id()));
   return CallUnary<rbplan::v1::Session>(
       stub_.get(), &rbplan::v1::PlanningService::Stub::CreateSession, context.get(), request);
 }
@@ -155,7 +164,7 @@ absl::StatusOr<rbplan::v1::Session> PlanningClient::GetSession(absl::string_view
                                                                const CallOptions& call) {
   rbplan::v1::GetSessionRequest request;
   request.set_name(SessionName(name));
-  auto context = MakeContext(call, options_.default_deadline);
+  auto context = MakeContext(call, options_.default_deadline, request.name());
   return CallUnary<rbplan::v1::Session>(stub_.get(), &rbplan::v1::PlanningService::Stub::GetSession,
                                         context.get(), request);
 }
@@ -192,7 +201,7 @@ absl::StatusOr<std::vector<rbplan::v1::Session>> PlanningClient::ListAllSessions
 absl::Status PlanningClient::DeleteSession(absl::string_view name, const CallOptions& call) {
   rbplan::v1::DeleteSessionRequest request;
   request.set_name(SessionName(name));
-  auto context = MakeContext(call, options_.default_deadline);
+  auto context = MakeContext(call, options_.default_deadline, request.name());
   return CallUnary<google::protobuf::Empty>(
              stub_.get(), &rbplan::v1::PlanningService::Stub::DeleteSession, context.get(), request)
       .status();
@@ -200,7 +209,7 @@ absl::Status PlanningClient::DeleteSession(absl::string_view name, const CallOpt
 
 absl::StatusOr<rbplan::v1::UpdateBeliefResponse> PlanningClient::UpdateBelief(
     const rbplan::v1::UpdateBeliefRequest& request, const CallOptions& call) {
-  auto context = MakeContext(call, options_.default_deadline);
+  auto context = MakeContext(call, options_.default_deadline, request.name());
   return CallUnary<rbplan::v1::UpdateBeliefResponse>(
       stub_.get(), &rbplan::v1::PlanningService::Stub::UpdateBelief, context.get(), request);
 }
@@ -218,7 +227,7 @@ absl::StatusOr<rbplan::v1::UpdateBeliefResponse> PlanningClient::UpdateBelief(
 
 absl::StatusOr<rbplan::v1::PlanResponse> PlanningClient::Plan(
     const rbplan::v1::PlanRequest& request, const CallOptions& call) {
-  auto context = MakeContext(call, options_.default_deadline);
+  auto context = MakeContext(call, options_.default_deadline, request.name());
   return CallUnary<rbplan::v1::PlanResponse>(stub_.get(), &rbplan::v1::PlanningService::Stub::Plan,
                                              context.get(), request);
 }
@@ -241,7 +250,7 @@ absl::StatusOr<rbplan::v1::Belief> PlanningClient::GetBelief(absl::string_view n
   std::string full = SessionName(name);
   if (!absl::EndsWith(full, "/belief")) absl::StrAppend(&full, "/belief");
   request.set_name(full);
-  auto context = MakeContext(call, options_.default_deadline);
+  auto context = MakeContext(call, options_.default_deadline, request.name());
   return CallUnary<rbplan::v1::Belief>(stub_.get(), &rbplan::v1::PlanningService::Stub::GetBelief,
                                        context.get(), request);
 }
@@ -252,8 +261,14 @@ absl::StatusOr<std::unique_ptr<RunStream>> PlanningClient::StartRun(
   if (step_deadline <= absl::ZeroDuration()) {
     return absl::InvalidArgumentError("step_deadline: must be > 0");
   }
-  return RunStream::Open(stub_.get(), MakeContext(call, options_.default_stream_deadline), start,
-                         step_deadline);
+  const std::string session = start.has_create()
+                                  ? (start.create().session_id().empty()
+                                         ? std::string()
+                                         : SessionName(start.create().session_id()))
+                                  : (start.name().empty() ? std::string()
+                                                          : SessionName(start.name()));
+  return RunStream::Open(stub_.get(), MakeContext(call, options_.default_stream_deadline, session),
+                         start, step_deadline);
 }
 
 }  // namespace rbplan::client

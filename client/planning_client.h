@@ -99,6 +99,13 @@ struct CallOptions {
   std::vector<std::pair<std::string, std::string>> metadata;
 };
 
+// The request header naming the session a call is about ("sessions/{id}"),
+// sent with every call on a session, so that a proxy in front of several
+// replicas can send one session's calls to one replica (session affinity:
+// HAProxy's `balance hdr(x-rbplan-session)`; docs/SCALING.md). Calls without
+// a session yet (CreateSession without a session_id) have none.
+inline constexpr char kSessionHeader[] = "x-rbplan-session";
+
 // What a plan asks for beyond the session's name; unset fields take the
 // session's defaults (PlannerConfig.default_budget and max_iterations).
 struct PlanOptions {
@@ -173,9 +180,11 @@ class PlanningClient {
   const std::shared_ptr<grpc::Channel>& channel() const { return channel_; }
 
  private:
-  // A context with the call's deadline, wait-for-ready flag and metadata.
+  // A context with the call's deadline, wait-for-ready flag and metadata,
+  // and kSessionHeader when `session` is not empty.
   std::unique_ptr<grpc::ClientContext> MakeContext(const CallOptions& call,
-                                                   absl::Duration fallback_deadline) const;
+                                                   absl::Duration fallback_deadline,
+                                                   absl::string_view session = "") const;
 
   ClientOptions options_;
   std::shared_ptr<grpc::Channel> channel_;

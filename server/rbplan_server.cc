@@ -78,15 +78,18 @@ absl::StatusOr<std::unique_ptr<RbplanServer>> RbplanServer::Start(
       ConnectionListener::Bind(options.host, options.port);
   if (!listener.ok()) return listener.status();
 
-  // Opened before anything serves, so that a wrong path or address stops
-  // the start with its reason.
-  absl::StatusOr<std::shared_ptr<SessionStore>> store = OpenSessionStore(
-      options.store, options.limits, DefaultAgentRestorer(std::make_shared<QuadratureRuleCache>()));
-  if (!store.ok()) return store.status();
-
   std::unique_ptr<RbplanServer> server(new RbplanServer());
   server->options_ = options;
   server->metrics_ = std::make_unique<ServerMetrics>();
+  // Opened before anything serves, so that a wrong path or address stops
+  // the start with its reason.
+  ServerMetrics* metrics = server->metrics_.get();
+  absl::StatusOr<std::shared_ptr<SessionStore>> store =
+      OpenSessionStore(options.store, options.limits,
+                       DefaultAgentRestorer(std::make_shared<QuadratureRuleCache>()),
+                       [metrics] { metrics->CountStoreLoad(); });
+  if (!store.ok()) return store.status();
+
   server->sessions_ = std::make_unique<SessionManager>(
       options.limits, *std::move(store), std::move(agent_factory), server->metrics_.get());
   server->service_ = std::make_unique<PlanningServiceImpl>(

@@ -77,6 +77,13 @@ ServerMetrics::ServerMetrics() : registry_(std::make_shared<prometheus::Registry
                     .Help("Sessions deleted after --session-idle-ttl without use")
                     .Register(*registry_)
                     .Add({});
+  store_loads_ = &prometheus::BuildCounter()
+                     .Name("rbplan_store_loads_total")
+                     .Help("Sessions read and decoded from the durable store because this "
+                           "process did not hold their current version (written by another "
+                           "replica or an earlier process)")
+                     .Register(*registry_)
+                     .Add({});
   rpcs_ = &prometheus::BuildCounter()
                .Name("rbplan_rpcs_total")
                .Help("Finished calls by method and status code")
@@ -110,6 +117,8 @@ void ServerMetrics::ObserveRefusal(absl::Duration took) {
 void ServerMetrics::SetSessions(int64_t count) { sessions_->Set(static_cast<double>(count)); }
 
 void ServerMetrics::CountEviction() { evictions_->Increment(); }
+
+void ServerMetrics::CountStoreLoad() { store_loads_->Increment(); }
 
 void ServerMetrics::SetReservedSessionMemory(int64_t bytes) {
   session_memory_reserved_->Set(static_cast<double>(bytes));

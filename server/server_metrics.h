@@ -38,6 +38,10 @@ class ServerMetrics {
   void SetReservedSessionMemory(int64_t bytes);
   void SetSessionMemoryBudget(int64_t bytes);
   void CountEviction();
+  // A session read whole from a durable store because this process did not
+  // hold its current version (another replica or an earlier process wrote
+  // it): with session affinity, rare.
+  void CountStoreLoad();
   // One finished call of `method` ("Plan", "Run", ...) with its status code.
   void CountRpc(absl::string_view method, absl::StatusCode code);
 
@@ -54,6 +58,7 @@ class ServerMetrics {
   prometheus::Gauge* session_memory_reserved_;
   prometheus::Gauge* session_memory_budget_;
   prometheus::Counter* evictions_;
+  prometheus::Counter* store_loads_;
   prometheus::Family<prometheus::Counter>* rpcs_;
   prometheus::Family<prometheus::Counter>* errors_;
 };

@@ -13,6 +13,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/string_view.h"
@@ -128,7 +129,15 @@ std::string NewSessionId() {
 // Worth another attempt: the server may be back, or less busy, by then.
 // ABORTED: replicas sharing a store kept writing the session under the
 // server's retries (docs/API.md); the step resent is then applied once.
+// UNKNOWN with gRPC's own "No status received" / "Stream removed": the stream
+// was cut without an answer — a proxy in front of replicas ends a dead
+// replica's streams so — which is a transport failure, not the server's
+// verdict (rbplan-server never answers UNKNOWN itself).
 bool IsTransient(const absl::Status& status) {
+  if (absl::IsUnknown(status)) {
+    return absl::StrContains(status.message(), "No status received") ||
+           absl::StrContains(status.message(), "Stream removed");
+  }
   return absl::IsUnavailable(status) || absl::IsDeadlineExceeded(status) ||
          absl::IsResourceExhausted(status) || absl::IsAborted(status);
 }

@@ -23,6 +23,10 @@ const grpc = require('@grpc/grpc-js');
 const protoLoader = require('@grpc/proto-loader');
 
 const DEFAULT_TARGET = '127.0.0.1:50051';
+// The request header naming the session a call is about ("sessions/{id}"),
+// sent with every call on a session so that a proxy in front of several
+// replicas can keep one session on one replica (docs/SCALING.md).
+const SESSION_HEADER = 'x-rbplan-session';
 const DEFAULT_PROTO_DIR = path.resolve(__dirname, '..', '..', 'proto');
 
 // Keepalive (docs/CLIENTS.md): a ping every 30 s while calls are in flight,
@@ -293,16 +297,19 @@ class RbplanClient {
     this.token = token;
   }
 
-  metadata() {
+  // The call's metadata, with SESSION_HEADER naming `session` when there is
+  // one (a belief's name routes as its session's).
+  metadata(session = '') {
     const metadata = new grpc.Metadata();
     if (this.token) metadata.set('authorization', `Bearer ${this.token}`);
+    if (session) metadata.set(SESSION_HEADER, session.replace(/\/belief$/, ''));
     return metadata;
   }
 
-  unary(stub, method, request, timeoutMs) {
+  unary(stub, method, request, timeoutMs, session = '') {
     const deadline = Date.now() + (timeoutMs === undefined ? this.defaultTimeoutMs : timeoutMs);
     return new Promise((resolve, reject) => {
-      stub[method](request, this.metadata(), { deadline }, (error, response) => {
+      stub[method](request, this.metadata(session), { deadline }, (error, response) => {
         if (error) reject(RbplanError.fromServiceError(error, method));
         else resolve(response);
       });
@@ -326,11 +333,12 @@ class RbplanClient {
 
   createSession(config = sessionConfig(), { sessionId = '', timeoutMs } = {}) {
     return this.unary(this.stub, 'CreateSession', { sessionConfig: config, sessionId },
-      timeoutMs);
+      timeoutMs, sessionId ? sessionName(sessionId) : '');
   }
 
   getSession(name, { timeoutMs } = {}) {
-    return this.unary(this.stub, 'GetSession', { name: sessionName(name) }, timeoutMs);
+    return this.unary(this.stub, 'GetSession', { name: sessionName(name) }, timeoutMs,
+      sessionName(name));
   }
 
   listSessions({ pageSize = 0, pageToken = '', timeoutMs } = {}) {
@@ -351,14 +359,15 @@ class RbplanClient {
   }
 
   async deleteSession(name, { timeoutMs } = {}) {
-    await this.unary(this.stub, 'DeleteSession', { name: sessionName(name) }, timeoutMs);
+    await this.unary(this.stub, 'DeleteSession', { name: sessionName(name) }, timeoutMs,
+      sessionName(name));
   }
 
   // One filter step; expectedStep (the session's step before it) makes retries safe.
   updateBelief(name, action, observation, expectedStep, { timeoutMs } = {}) {
     return this.unary(this.stub, 'UpdateBelief', {
       name: sessionName(name), action, observation, expectedStep: String(expectedStep),
-    }, timeoutMs);
+    }, timeoutMs, sessionName(name));
   }
 
   plan(name, { budgetSeconds, maxIterations, treeDepth, timeoutMs } = {}) {
@@ -366,13 +375,13 @@ class RbplanClient {
     if (budgetSeconds !== undefined) request.budget = duration(budgetSeconds);
     if (maxIterations !== undefined) request.maxIterations = String(maxIterations);
     if (treeDepth !== undefined) request.treeDepth = treeDepth;
-    return this.unary(this.stub, 'Plan', request, timeoutMs);
+    return this.unary(this.stub, 'Plan', request, timeoutMs, request.name);
   }
 
   getBelief(name, { timeoutMs } = {}) {
     let full = sessionName(name);
     if (!full.endsWith('/belief')) full += '/belief';
-    return this.unary(this.stub, 'GetBelief', { name: full }, timeoutMs);
+    return this.unary(this.stub, 'GetBelief', { name: full }, timeoutMs, full);
   }
 
   // Opens a Run stream (start is a RunStart); resolves once the first
@@ -380,7 +389,10 @@ class RbplanClient {
   // stream, stepTimeoutMs each answer.
   async run(start, { timeoutMs, stepTimeoutMs } = {}) {
     const deadline = Date.now() + (timeoutMs === undefined ? this.streamTimeoutMs : timeoutMs);
-    const stream = new RunStream(this.stub.Run(this.metadata(), { deadline }), {
+    let session = '';
+    if (start.create) session = start.create.sessionId ? sessionName(start.create.sessionId) : '';
+    else if (start.name) session = sessionName(start.name);
+    const stream = new RunStream(this.stub.Run(this.metadata(session), { deadline }), {
       stepTimeoutMs: stepTimeoutMs === undefined ? this.stepTimeoutMs : stepTimeoutMs,
     });
     try {
@@ -400,5 +412,6 @@ class RbplanClient {
 
 module.exports = {
   DEFAULT_TARGET, KEEPALIVE_TIME_MS, KEEPALIVE_TIMEOUT_MS, MAX_RECONNECT_BACKOFF_MS, RbplanClient,
-  RbplanError, RunStream, channelOptions, duration, loadProtos, sessionConfig, sessionName,
+  RbplanError, RunStream, SESSION_HEADER, channelOptions, duration, loadProtos, sessionConfig,
+  sessionName,
 };

@@ -56,6 +56,10 @@ except ImportError as error:  # pragma: no cover - environment problem
 pb = planning_service_pb2
 
 DEFAULT_TARGET = "127.0.0.1:50051"
+# The request header naming the session a call is about ("sessions/{id}"), sent
+# with every call on a session so that a proxy in front of several replicas
+# can keep one session on one replica (docs/SCALING.md).
+SESSION_HEADER = "x-rbplan-session"
 
 # Keepalive (docs/CLIENTS.md): a ping every 30 s while calls are in flight,
 # none without calls, at most 2 until the client sends data again, and the
@@ -370,11 +374,19 @@ class RbplanClient:
         self.step_timeout = step_timeout
         self._metadata = (("authorization", f"Bearer {token}"),) if token else ()
 
-    def _call(self, method: str, request, timeout: Optional[float]):
+    def _session_metadata(self, session: str) -> Sequence[tuple]:
+        """The call's metadata, with SESSION_HEADER naming `session` when there is one."""
+        if not session:
+            return self._metadata
+        if session.endswith("/belief"):
+            session = session[:-len("/belief")]
+        return (*self._metadata, (SESSION_HEADER, session))
+
+    def _call(self, method: str, request, timeout: Optional[float], session: str = ""):
         try:
             return getattr(self._stub, method)(
                 request, timeout=self.default_timeout if timeout is None else timeout,
-                metadata=self._metadata)
+                metadata=self._session_metadata(session))
         except grpc.RpcError as error:
             raise RbplanError.from_rpc_error(error, method) from None
 
@@ -403,11 +415,13 @@ class RbplanClient:
         """A new session; config None is the canonical problem with server defaults."""
         request = planning_service_pb2.CreateSessionRequest(session_id=session_id)
         request.session_config.CopyFrom(config if config is not None else session_config())
-        return self._call("CreateSession", request, timeout)
+        return self._call("CreateSession", request, timeout,
+                          session_name(session_id) if session_id else "")
 
     def get_session(self, name: str, *, timeout: Optional[float] = None) -> session_pb2.Session:
         return self._call("GetSession",
-                          planning_service_pb2.GetSessionRequest(name=session_name(name)), timeout)
+                          planning_service_pb2.GetSessionRequest(name=session_name(name)), timeout,
+                          session_name(name))
 
     def list_sessions(self, page_size: int = 0, page_token: str = "", *,
                       timeout: Optional[float] = None) -> planning_service_pb2.ListSessionsResponse:
@@ -431,7 +445,8 @@ class RbplanClient:
 
     def delete_session(self, name: str, *, timeout: Optional[float] = None) -> None:
         self._call("DeleteSession",
-                   planning_service_pb2.DeleteSessionRequest(name=session_name(name)), timeout)
+                   planning_service_pb2.DeleteSessionRequest(name=session_name(name)), timeout,
+                   session_name(name))
 
     def update_belief(self, name: str, action: int, observation: Iterable[float], *,
                       expected_step: int,
@@ -440,7 +455,7 @@ class RbplanClient:
         request = planning_service_pb2.UpdateBeliefRequest(
             name=session_name(name), action=action, observation=list(observation),
             expected_step=expected_step)
-        return self._call("UpdateBelief", request, timeout)
+        return self._call("UpdateBelief", request, timeout, request.name)
 
     def plan(self, name: str, *, budget: Optional[float] = None,
              max_iterations: Optional[int] = None, tree_depth: Optional[int] = None,
@@ -453,19 +468,24 @@ class RbplanClient:
             request.max_iterations = max_iterations
         if tree_depth is not None:
             request.tree_depth = tree_depth
-        return self._call("Plan", request, timeout)
+        return self._call("Plan", request, timeout, request.name)
 
     def get_belief(self, name: str, *, timeout: Optional[float] = None) -> belief_pb2.Belief:
         full = session_name(name)
         if not full.endswith("/belief"):
             full += "/belief"
-        return self._call("GetBelief", planning_service_pb2.GetBeliefRequest(name=full), timeout)
+        return self._call("GetBelief", planning_service_pb2.GetBeliefRequest(name=full), timeout,
+                          full)
 
     def run(self, start: planning_service_pb2.RunStart, *, timeout: Optional[float] = None,
             step_timeout: Optional[float] = None) -> RunStream:
         """Opens a Run stream; `timeout` covers the whole stream, `step_timeout` each answer."""
+        if start.WhichOneof("session") == "create":
+            session = session_name(start.create.session_id) if start.create.session_id else ""
+        else:
+            session = session_name(start.name) if start.name else ""
         return RunStream(self._stub, start, self.stream_timeout if timeout is None else timeout,
-                         self._metadata,
+                         self._session_metadata(session),
                          self.step_timeout if step_timeout is None else step_timeout)
 
     def close(self) -> None:

@@ -7,8 +7,8 @@
 namespace rbplan::server {
 
 DurableSessionStore::DurableSessionStore(std::unique_ptr<SessionBackend> backend,
-                                         SessionSnapshotCodec codec)
-    : backend_(std::move(backend)), codec_(std::move(codec)) {}
+                                         SessionSnapshotCodec codec, std::function<void()> on_load)
+    : backend_(std::move(backend)), codec_(std::move(codec)), on_load_(std::move(on_load)) {}
 
 absl::Status DurableSessionStore::Create(std::shared_ptr<const SessionRecord> record) {
   const std::string& name = record->resource.name();
@@ -50,6 +50,7 @@ absl::StatusOr<VersionedRecord> DurableSessionStore::Get(absl::string_view name)
     std::lock_guard lock(mutex_);
     ++decodes_;
   }
+  if (on_load_) on_load_();
   return found;
 }
 

@@ -1,6 +1,7 @@
 #ifndef RBPLAN_SERVER_STORE_DURABLE_SESSION_STORE_H_
 #define RBPLAN_SERVER_STORE_DURABLE_SESSION_STORE_H_
 
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -22,7 +23,9 @@ namespace rbplan::server {
 // version read per use, not a decode.
 class DurableSessionStore final : public SessionStore {
  public:
-  DurableSessionStore(std::unique_ptr<SessionBackend> backend, SessionSnapshotCodec codec);
+  // `on_load` (may be empty) is called after each decode of a stored value.
+  DurableSessionStore(std::unique_ptr<SessionBackend> backend, SessionSnapshotCodec codec,
+                      std::function<void()> on_load = nullptr);
 
   absl::Status Create(std::shared_ptr<const SessionRecord> record) override;
   absl::StatusOr<VersionedRecord> Get(absl::string_view name) const override;
@@ -42,6 +45,7 @@ class DurableSessionStore final : public SessionStore {
 
   const std::unique_ptr<SessionBackend> backend_;
   const SessionSnapshotCodec codec_;
+  const std::function<void()> on_load_;
   mutable std::mutex mutex_;
   // The last version of each session this process wrote or read.
   mutable std::map<std::string, VersionedRecord, std::less<>> decoded_ ABSL_GUARDED_BY(mutex_);

@@ -91,9 +91,9 @@ absl::StatusOr<StoreSpec> ParseStoreSpec(const StoreOptions& options,
   return BadStore(store, "unknown store");
 }
 
-absl::StatusOr<std::shared_ptr<SessionStore>> OpenSessionStore(const StoreOptions& options,
-                                                               const SessionLimits& limits,
-                                                               AgentRestorer restorer) {
+absl::StatusOr<std::shared_ptr<SessionStore>> OpenSessionStore(
+    const StoreOptions& options, const SessionLimits& limits, AgentRestorer restorer,
+    std::function<void()> on_load) {
   absl::StatusOr<StoreSpec> spec = ParseStoreSpec(options, limits.session_idle_ttl);
   if (!spec.ok()) return spec.status();
   std::unique_ptr<SessionBackend> backend;
@@ -111,7 +111,7 @@ absl::StatusOr<std::shared_ptr<SessionStore>> OpenSessionStore(const StoreOption
     backend = *std::move(connected);
   }
   return std::make_shared<DurableSessionStore>(
-      std::move(backend), SessionSnapshotCodec(limits, std::move(restorer)));
+      std::move(backend), SessionSnapshotCodec(limits, std::move(restorer)), std::move(on_load));
 }
 
 }  // namespace rbplan::server

@@ -1,6 +1,7 @@
 #ifndef RBPLAN_SERVER_STORE_SESSION_STORE_FACTORY_H_
 #define RBPLAN_SERVER_STORE_SESSION_STORE_FACTORY_H_
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <variant>
@@ -48,10 +49,11 @@ absl::StatusOr<StoreSpec> ParseStoreSpec(const StoreOptions& options,
 // opened, its Redis answering) before the server starts, so that a wrong
 // path or address is an error at start, not at the first session.
 // `restorer` rebuilds the agents of stored sessions; `limits` are what a
-// stored session's config must fit.
-absl::StatusOr<std::shared_ptr<SessionStore>> OpenSessionStore(const StoreOptions& options,
-                                                               const SessionLimits& limits,
-                                                               AgentRestorer restorer);
+// stored session's config must fit; `on_load` (may be empty) is called for
+// each session a durable store reads whole (DurableSessionStore).
+absl::StatusOr<std::shared_ptr<SessionStore>> OpenSessionStore(
+    const StoreOptions& options, const SessionLimits& limits, AgentRestorer restorer,
+    std::function<void()> on_load = nullptr);
 
 }  // namespace rbplan::server
 
