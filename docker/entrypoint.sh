@@ -13,7 +13,7 @@
 # entrypoint's own settings: RBPLAN_ENTRYPOINT_* (RBPLAN_ENTRYPOINT_DEBUG=1
 # prints the final command on stderr) and RBPLAN_HEALTH_* (the health check's),
 # and Kubernetes' service-link variables (RBPLAN_SERVICE_*, RBPLAN_PORT_<N>_*,
-# values tcp://...).
+# RBPLAN_<X>_SERVICE_HOST/PORT, RBPLAN_<X>_PORT_<N>_*, values tcp://...).
 # --host defaults to 0.0.0.0: inside a container loopback is private.
 #
 # The server's effective address goes to $RBPLAN_HEALTH_ADDR_FILE (default
@@ -75,9 +75,13 @@ for var in $names; do
   if [ -z "$is_set" ] || [ -z "$value" ]; then continue; fi
   # Kubernetes' service links for a Service named "rbplan" (RBPLAN_PORT=
   # tcp://10.0.0.1:50051, RBPLAN_SERVICE_HOST, RBPLAN_PORT_50051_TCP_ADDR, ...)
-  # are not settings: skip them rather than fail on an unknown flag.
+  # or "rbplan-<anything>" (rbplan-redis: RBPLAN_REDIS_SERVICE_HOST,
+  # RBPLAN_REDIS_PORT_6379_TCP, ...) are not settings: skip them rather than
+  # fail on an unknown flag. No rbplan flag has such a name.
   case "$var=$value" in
-    RBPLAN_SERVICE_* | RBPLAN_PORT_[0-9]* | *=tcp://* | *=udp://* | *=sctp://*)
+    RBPLAN_SERVICE_* | RBPLAN_*_SERVICE_HOST=* | RBPLAN_*_SERVICE_PORT=* | \
+      RBPLAN_*_SERVICE_PORT_* | RBPLAN_PORT_[0-9]* | RBPLAN_*_PORT_[0-9]* | \
+      *=tcp://* | *=udp://* | *=sctp://*)
       echo "rbplan-entrypoint: ignoring $var (a Kubernetes service link, not a flag)" >&2
       continue
       ;;

@@ -33,6 +33,9 @@ if ! $build_only; then
     libgtest-dev libgmock-dev libbenchmark-dev
     # The real engines the store and replica tests start: Redis and HAProxy.
     redis-server haproxy
+    # tests/container/manifests_test.py reads the compose file and the
+    # Kubernetes manifests (PyYAML, for /usr/bin/python3).
+    python3-yaml
     # Clients (client/python, client/node) and their tests.
     python3-grpcio python3-protobuf nodejs
     # The plots of docs/RESULTS.md (docs/plot_results.py).

@@ -22,6 +22,14 @@ foreach(suite server store integration clients sim cluster experiments)
   endif()
 endforeach()
 
+# The deployment files (docker/compose.cluster.yaml, deploy/k8s, the HAProxy
+# config) against the real server: every flag they set exists and parses,
+# ports and probes match, the grace periods cover the shutdown.
+add_test(NAME deploy.manifests
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/container/manifests_test.py
+                 $<TARGET_FILE:rbplan-server> $<TARGET_FILE:rbplan>)
+set_tests_properties(deploy.manifests PROPERTIES LABELS deploy TIMEOUT 60)
+
 # Every program's --help lists its own flags (absl's default found none of
 # ours and printed "No flags matched").
 set(RBPLAN_HELP_CASES
