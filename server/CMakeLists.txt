@@ -29,6 +29,7 @@ add_library(rbplan_server_lib STATIC
   session_manager.cc
   session_name.cc
   session_scheduler.cc
+  store/crc32c.cc
   store/durable_session_store.cc
   store/redis_session_backend.cc
   store/session_snapshot_codec.cc

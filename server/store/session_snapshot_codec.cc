@@ -4,8 +4,11 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "google/protobuf/io/coded_stream.h"
+#include "google/protobuf/io/zero_copy_stream_impl_lite.h"
 #include "rbplan/store/v1/session_snapshot.pb.h"
 #include "server/config_conversion.h"
+#include "server/store/crc32c.h"
 
 namespace rbplan::server {
 namespace {
@@ -56,6 +59,15 @@ absl::StatusOr<FilterSnapshot> BeliefFromProto(const store::FilterBelief& belief
   return snapshot;
 }
 
+// Protocol buffers' wire types of the StoredSession fields.
+constexpr uint32_t kVarint = 0;
+constexpr uint32_t kFixed32 = 5;
+constexpr uint32_t kLengthDelimited = 2;
+
+constexpr uint32_t WireFormatTag(int field_number, uint32_t wire_type) {
+  return (static_cast<uint32_t>(field_number) << 3) | wire_type;
+}
+
 absl::Status Corrupt(absl::string_view why) {
   return absl::DataLossError(absl::StrCat("stored session is not usable: ", why));
 }
@@ -66,15 +78,6 @@ AgentRestorer DefaultAgentRestorer(std::shared_ptr<QuadratureRuleCache> rules) {
   return [rules = std::move(rules)](const AgentConfig& config, const FilterSnapshot& snapshot) {
     return PlanningAgent::Restore(config, rules, snapshot);
   };
-}
-
-uint64_t Fnv1a64(absl::string_view bytes) {
-  uint64_t hash = 14695981039346656037ull;  // FNV-1a 64-bit offset basis
-  for (unsigned char byte : bytes) {
-    hash ^= byte;
-    hash *= 1099511628211ull;  // FNV-1a 64-bit prime
-  }
-  return hash;
 }
 
 SessionSnapshotCodec::SessionSnapshotCodec(SessionLimits limits, AgentRestorer restorer)
@@ -94,20 +97,37 @@ std::string SessionSnapshotCodec::Encode(const SessionRecord& record) const {
     Assign(record.last_update->observation, update->mutable_observation());
     *update->mutable_response() = record.last_update->response;
   }
-  store::StoredSession stored;
-  stored.set_format_version(kFormatVersion);
-  // Deterministic, so that equal sessions are equal bytes.
+  // The StoredSession written by hand, in field order, so that the snapshot
+  // is serialized once, straight into its place (no second buffer, no copy:
+  // this runs on every accepted step): format_version, the snapshot's
+  // length and bytes, then the checksum over them. Deterministic, so that
+  // equal sessions are equal bytes; StoredSession parses it back.
+  namespace io = google::protobuf::io;
+  const size_t snapshot_size = snapshot.ByteSizeLong();
+  const size_t header_size = 1 + io::CodedOutputStream::VarintSize32(kFormatVersion) + 1 +
+                             io::CodedOutputStream::VarintSize64(snapshot_size);
+  constexpr size_t kChecksumSize = 1 + sizeof(uint32_t);
+  std::string bytes(header_size + snapshot_size + kChecksumSize, '\0');
+  auto* out = reinterpret_cast<uint8_t*>(bytes.data());
+  out = io::CodedOutputStream::WriteTagToArray(
+      WireFormatTag(store::StoredSession::kFormatVersionFieldNumber, kVarint), out);
+  out = io::CodedOutputStream::WriteVarint32ToArray(kFormatVersion, out);
+  out = io::CodedOutputStream::WriteTagToArray(
+      WireFormatTag(store::StoredSession::kSnapshotFieldNumber, kLengthDelimited), out);
+  out = io::CodedOutputStream::WriteVarint64ToArray(snapshot_size, out);
   {
-    std::string bytes;
-    google::protobuf::io::StringOutputStream stream(&bytes);
-    google::protobuf::io::CodedOutputStream coded(&stream);
+    io::ArrayOutputStream stream(out, static_cast<int>(snapshot_size));
+    io::CodedOutputStream coded(&stream);
     coded.SetSerializationDeterministic(true);
-    snapshot.SerializeToCodedStream(&coded);
-    coded.Trim();
-    stored.set_checksum(Fnv1a64(bytes));
-    stored.set_snapshot(std::move(bytes));
+    snapshot.SerializeWithCachedSizes(&coded);
   }
-  return stored.SerializeAsString();
+  const uint32_t checksum =
+      Crc32c(absl::string_view(reinterpret_cast<const char*>(out), snapshot_size));
+  out += snapshot_size;
+  out = io::CodedOutputStream::WriteTagToArray(
+      WireFormatTag(store::StoredSession::kCrc32CFieldNumber, kFixed32), out);
+  io::CodedOutputStream::WriteLittleEndian32ToArray(checksum, out);
+  return bytes;
 }
 
 absl::StatusOr<std::shared_ptr<const SessionRecord>> SessionSnapshotCodec::Decode(
@@ -120,7 +140,7 @@ absl::StatusOr<std::shared_ptr<const SessionRecord>> SessionSnapshotCodec::Decod
     return Corrupt(absl::StrCat("format_version ", stored.format_version(),
                                 " is not one this server reads (it reads ", kFormatVersion, ")"));
   }
-  if (Fnv1a64(stored.snapshot()) != stored.checksum()) {
+  if (Crc32c(stored.snapshot()) != stored.crc32c()) {
     return Corrupt(absl::StrCat("the checksum of its ", stored.snapshot().size(),
                                 "-byte snapshot does not match (truncated or damaged)"));
   }

@@ -23,10 +23,6 @@ using AgentRestorer = std::function<absl::StatusOr<std::unique_ptr<PlanningAgent
 // PlanningAgent::Restore with one rule cache shared by every session.
 AgentRestorer DefaultAgentRestorer(std::shared_ptr<QuadratureRuleCache> rules);
 
-// 64-bit FNV-1a: the stored snapshot's checksum. Not cryptographic; it tells
-// a truncated or damaged value from a real one.
-uint64_t Fnv1a64(absl::string_view bytes);
-
 // A session record to and from the bytes a durable store keeps
 // (rbplan.store.v1.StoredSession): its resource, resolved config, belief with
 // every generator state, and last applied update. A decoded record goes on

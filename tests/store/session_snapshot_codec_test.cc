@@ -14,9 +14,11 @@
 #include <memory>
 #include <string>
 
+#include "core/math/rng.h"
 #include "rbplan/store/v1/session_snapshot.pb.h"
 #include "server/config_conversion.h"
 #include "server/result_conversion.h"
+#include "server/store/crc32c.h"
 #include "tests/store/store_test_util.h"
 
 namespace rbplan::server {
@@ -175,7 +177,7 @@ TEST_F(CodecRefusalTest, ASnapshotThatDoesNotFitItsConfigIsDataLoss) {
   ASSERT_TRUE(snapshot.ParseFromString(stored.snapshot()));
   snapshot.mutable_belief()->mutable_weights()->RemoveLast();
   stored.set_snapshot(snapshot.SerializeAsString());
-  stored.set_checksum(Fnv1a64(stored.snapshot()));
+  stored.set_crc32c(Crc32c(stored.snapshot()));
   absl::StatusOr<std::shared_ptr<const SessionRecord>> decoded =
       codec_.Decode(stored.SerializeAsString());
   ASSERT_EQ(decoded.status().code(), absl::StatusCode::kDataLoss);
@@ -192,11 +194,27 @@ TEST_F(CodecRefusalTest, AConfigOverThisServersLimitsIsFailedPrecondition) {
   EXPECT_NE(decoded.status().message().find("particles"), std::string::npos) << decoded.status();
 }
 
-TEST(Fnv1a64Test, MatchesThePublishedVectors) {
-  // From the FNV reference (Landon Curt Noll's test vectors, 64-bit FNV-1a).
-  EXPECT_EQ(Fnv1a64(""), 0xcbf29ce484222325ull);
-  EXPECT_EQ(Fnv1a64("a"), 0xaf63dc4c8601ec8cull);
-  EXPECT_EQ(Fnv1a64("foobar"), 0x85944171f73967e8ull);
+TEST(Crc32cTest, MatchesThePublishedVectors) {
+  // The check value of CRC-32C, and RFC 3720 (iSCSI) appendix B.4.
+  EXPECT_EQ(Crc32c("123456789"), 0xE3069283u);
+  EXPECT_EQ(Crc32c(std::string(32, '\0')), 0x8A9136AAu);
+  EXPECT_EQ(Crc32c(std::string(32, '\xff')), 0x62A8AB43u);
+  std::string ascending(32, '\0');
+  for (int i = 0; i < 32; ++i) ascending[i] = static_cast<char>(i);
+  EXPECT_EQ(Crc32c(ascending), 0x46DD794Eu);
+  EXPECT_EQ(Crc32c(""), 0u);
+}
+
+TEST(Crc32cTest, TheProcessorsAndTheTablesAgreeOnEveryLengthAndAlignment) {
+  Rng rng(1);
+  std::string buffer(600, '\0');
+  for (char& c : buffer) c = static_cast<char>(rng.Uniform() * 256.0);
+  for (size_t offset = 0; offset < 9; ++offset) {
+    for (size_t length = 0; offset + length <= 300; ++length) {
+      const absl::string_view bytes(buffer.data() + offset, length);
+      ASSERT_EQ(Crc32c(bytes), Crc32cPortable(bytes)) << offset << " " << length;
+    }
+  }
 }
 
 }  // namespace
