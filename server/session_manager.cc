@@ -137,6 +137,10 @@ absl::StatusOr<VersionedRecord> SessionManager::Lookup(const std::string& name) 
   return store_->Get(name);
 }
 
+absl::StatusOr<VersionedRecord> SessionManager::LookupForChecks(const std::string& name) const {
+  return store_->Peek(name);
+}
+
 void SessionManager::PublishSessionCount() {
   if (metrics_ == nullptr) return;
   if (absl::StatusOr<int64_t> count = store_->Count(); count.ok()) metrics_->SetSessions(*count);
@@ -418,7 +422,7 @@ void SessionManager::UpdateBelief(const v1::UpdateBeliefRequest& request, const 
       request.has_expected_step() ? std::optional<int64_t>(request.expected_step()) : std::nullopt,
       /*expected_step_required=*/true, "");
   if (!input.ok()) return reply(input.status());
-  absl::StatusOr<VersionedRecord> found = Lookup(*name);
+  absl::StatusOr<VersionedRecord> found = LookupForChecks(*name);
   if (!found.ok()) return reply(found.status());
   if (absl::Status status = CheckUpdateAgainstAgent(*input, *found->record->agent, "");
       !status.ok()) {
@@ -483,7 +487,7 @@ void SessionManager::Plan(const v1::PlanRequest& request, const CallContext& cal
 
 void SessionManager::PlanSession(const std::string& name, const PlanInput& input,
                                  const CallContext& call, Reply<v1::PlanResponse> reply) {
-  absl::StatusOr<VersionedRecord> found = Lookup(name);
+  absl::StatusOr<VersionedRecord> found = LookupForChecks(name);
   if (!found.ok()) return reply(found.status());
   // The budget the plan would get if it started now bounds its worker time;
   // what the session's earlier plans took may bound it better.
@@ -503,7 +507,7 @@ void SessionManager::PlanSession(const std::string& name, const PlanInput& input
 void SessionManager::UpdateAndPlan(const std::string& name, const UpdateInput& update,
                                    const PlanInput& plan, const CallContext& call,
                                    Reply<v1::RunResponse> reply) {
-  absl::StatusOr<VersionedRecord> found = Lookup(name);
+  absl::StatusOr<VersionedRecord> found = LookupForChecks(name);
   if (!found.ok()) return reply(found.status());
   if (absl::Status status = CheckUpdateAgainstAgent(update, *found->record->agent, "step.");
       !status.ok()) {
@@ -541,7 +545,7 @@ void SessionManager::GetBelief(const v1::GetBeliefRequest& request, const CallCo
                                Reply<v1::Belief> reply) {
   absl::StatusOr<std::string> name = ParseBeliefName(request.name(), "name");
   if (!name.ok()) return reply(name.status());
-  if (absl::StatusOr<VersionedRecord> found = Lookup(*name); !found.ok()) {
+  if (absl::StatusOr<VersionedRecord> found = LookupForChecks(*name); !found.ok()) {
     return reply(found.status());
   }
   // Copying the particles costs about what a filter step does.

@@ -118,6 +118,11 @@ class SessionManager {
 
   // The stored record of a session; NOT_FOUND when there is none.
   absl::StatusOr<VersionedRecord> Lookup(const std::string& name) const;
+  // A record of the session for checking a call before it is queued: its
+  // config and agent kind, which never change (SessionStore::Peek; no store
+  // round trip when this process holds the session). The worker then reads
+  // the current version with Lookup.
+  absl::StatusOr<VersionedRecord> LookupForChecks(const std::string& name) const;
   // The budget rule's inputs for a plan on `record` in `call`.
   BudgetInputs PlanBudgetInputs(const SessionRecord& record, const PlanInput& input,
                                 const CallContext& call) const;

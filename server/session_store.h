@@ -44,6 +44,13 @@ class SessionStore {
   // NOT_FOUND if there is no such session.
   virtual absl::StatusOr<VersionedRecord> Get(absl::string_view name) const = 0;
 
+  // A version of the session this process holds, perhaps not the newest
+  // (another replica may have written since): enough for what never changes
+  // in a session — its config, actions, observation size — which the server
+  // checks before queueing a call. Get when it holds none. The default is
+  // Get.
+  virtual absl::StatusOr<VersionedRecord> Peek(absl::string_view name) const { return Get(name); }
+
   // Replaces the session if it is still at `expected_version`, and returns
   // the new version. ABORTED on a version mismatch (someone else wrote since
   // the read: re-read and retry), NOT_FOUND if it was deleted.

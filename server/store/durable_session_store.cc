@@ -54,6 +54,15 @@ absl::StatusOr<VersionedRecord> DurableSessionStore::Get(absl::string_view name)
   return found;
 }
 
+absl::StatusOr<VersionedRecord> DurableSessionStore::Peek(absl::string_view name) const {
+  {
+    std::lock_guard lock(mutex_);
+    auto it = decoded_.find(name);
+    if (it != decoded_.end()) return it->second;
+  }
+  return Get(name);
+}
+
 absl::StatusOr<int64_t> DurableSessionStore::Put(std::shared_ptr<const SessionRecord> record,
                                                  int64_t expected_version) {
   const std::string& name = record->resource.name();

@@ -29,6 +29,8 @@ class DurableSessionStore final : public SessionStore {
 
   absl::Status Create(std::shared_ptr<const SessionRecord> record) override;
   absl::StatusOr<VersionedRecord> Get(absl::string_view name) const override;
+  // The decoded record held, without asking the engine.
+  absl::StatusOr<VersionedRecord> Peek(absl::string_view name) const override;
   absl::StatusOr<int64_t> Put(std::shared_ptr<const SessionRecord> record,
                               int64_t expected_version) override;
   absl::Status Delete(absl::string_view name) override;

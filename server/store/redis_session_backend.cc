@@ -46,12 +46,21 @@ local function now_ms()
   local t = redis.call('TIME')
   return tonumber(t[1]) * 1000 + math.floor(tonumber(t[2]) / 1000)
 end
--- A use of the session: its hash lives for another idle TTL.
+-- A use of the session: it lives for 1.5 idle TTLs more. A read does so only
+-- once less than one TTL is left, so that most reads write nothing (and with
+-- appendfsync always cost no fsync): a session goes between 1 and 1.5 TTLs
+-- after its last use.
 local function touch(hash, expiry, name, ttl)
-  if tonumber(ttl) > 0 then
-    redis.call('PEXPIRE', hash, ttl)
-    redis.call('ZADD', expiry, string.format('%d', now_ms() + tonumber(ttl)), name)
+  local t = tonumber(ttl)
+  if t > 0 then
+    local lease = math.floor(t * 3 / 2)
+    redis.call('PEXPIRE', hash, lease)
+    redis.call('ZADD', expiry, string.format('%d', now_ms() + lease), name)
   end
+end
+local function touch_if_due(hash, expiry, name, ttl)
+  local t = tonumber(ttl)
+  if t > 0 and redis.call('PTTL', hash) < t then touch(hash, expiry, name, ttl) end
 end
 local function forget(names, expiry, name)
   redis.call('ZREM', names, name)
@@ -77,7 +86,7 @@ if not version then
   forget(KEYS[2], KEYS[3], ARGV[1])
   return false
 end
-touch(KEYS[1], KEYS[3], ARGV[1], ARGV[2])
+touch_if_due(KEYS[1], KEYS[3], ARGV[1], ARGV[2])
 return tonumber(version)
 )lua";
 
@@ -89,7 +98,7 @@ if not stored[1] then
   forget(KEYS[2], KEYS[3], ARGV[1])
   return false
 end
-touch(KEYS[1], KEYS[3], ARGV[1], ARGV[2])
+touch_if_due(KEYS[1], KEYS[3], ARGV[1], ARGV[2])
 return {tonumber(stored[1]), stored[2] or ''}
 )lua";
 

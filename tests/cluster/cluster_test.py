@@ -44,7 +44,8 @@ sys.path.insert(0, os.path.join(ROOT, "client", "python"))
 
 from cluster import Cluster  # noqa: E402
 from script_checks import run_named_checks  # noqa: E402
-from sim_resilience_test import SimProcess, check_episodes, read_csv, strip  # noqa: E402
+from sim_resilience_test import (  # noqa: E402
+    SimProcess, check_episodes, read_csv, strip, wait_for_episode_under_way)
 from with_server import Server  # noqa: E402
 
 REPLICA_FLAGS = ["--workers=1", "--drain-delay=0", "--shutdown-grace=1s"]
@@ -156,13 +157,15 @@ def replica_failover(args: argparse.Namespace, workdir: str, mode: str, episodes
 
 
 def redis_restarted(args: argparse.Namespace, workdir: str) -> None:
-    flags = [*SIM_FLAGS, "--mode=unary", "--episodes=3", "--seed=33"]
+    flags = [*SIM_FLAGS, "--mode=unary", "--episodes=6", "--seed=33"]
     reference = reference_run(args, workdir, "redis_ref", flags)
     cluster = Cluster(args.server_binary, 3, server_args=REPLICA_FLAGS)
     cluster.start()
     try:
         sim = SimProcess(args.rbplan_sim, cluster.proxy_address, workdir, "redis", flags)
-        time.sleep(2.0)
+        # In the middle of an episode (ListSessions through the proxy: every
+        # replica lists what Redis holds).
+        wait_for_episode_under_way(cluster.proxy_address)
         cluster.redis.kill()
         time.sleep(1.5)
         cluster.redis.start()
@@ -170,7 +173,7 @@ def redis_restarted(args: argparse.Namespace, workdir: str) -> None:
         stderr = sim.stderr_text()
         assert code == 0, (code, stderr[-4000:])
         assert "UNAVAILABLE" in stderr and "session store redis://" in stderr, stderr[-4000:]
-        check_same_episodes(sim, reference, 3)
+        check_same_episodes(sim, reference, 6)
     finally:
         cluster.stop()
 

@@ -268,9 +268,14 @@ TEST_F(RedisSessionBackendTest, IdleSessionsExpireAndUsedOnesStay) {
   EXPECT_TRUE(backend->ExpiresIdleValues());
   ASSERT_TRUE(backend->Create("sessions/idle", "i").ok());
   ASSERT_TRUE(backend->Create("sessions/used", "u").ok());
+  // A use leases 1.5 TTLs.
   const int64_t pttl = std::stoll(Redis({"PTTL", "test:session:sessions/idle"}));
-  EXPECT_GT(pttl, 0);
-  EXPECT_LE(pttl, 300);
+  EXPECT_GT(pttl, 300);
+  EXPECT_LE(pttl, 450);
+  // A read with more than a TTL left writes nothing (no fsync for it with
+  // appendfsync always): the lease is not renewed.
+  ASSERT_TRUE(backend->Read("sessions/idle").ok());
+  EXPECT_LE(std::stoll(Redis({"PTTL", "test:session:sessions/idle"})), pttl);
   EXPECT_EQ(Redis({"ZCARD", "test:expiry"}), "2");
   EXPECT_EQ(backend->Count().value(), 2);
 
