@@ -8,13 +8,19 @@ add_library(rbplan_client STATIC
             planning_client.cc
             retry_policy.cc
             run_stream.cc
-            session_config.cc)
+            session_config.cc
+            tls_credentials.cc)
 # Headers are included as "client/...".
 target_include_directories(rbplan_client PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rbplan_client PUBLIC rbplan_proto gRPC::grpc++ protobuf::libprotobuf
                       absl::status absl::statusor absl::strings absl::time absl::span)
 target_compile_features(rbplan_client PUBLIC cxx_std_17)
 rbplan_set_warnings(rbplan_client)
+
+# The TLS flags of every client program (client/tls_flags.h).
+add_library(rbplan_client_tls_flags STATIC tls_flags.cc)
+target_link_libraries(rbplan_client_tls_flags PUBLIC rbplan_client absl::flags)
+rbplan_set_warnings(rbplan_client_tls_flags)
 
 # The CLI's commands live in a library so that tests can run them without a
 # process per call.
@@ -23,7 +29,7 @@ target_link_libraries(rbplan_cli_commands PUBLIC rbplan_client absl::str_format)
 rbplan_set_warnings(rbplan_cli_commands)
 
 add_executable(rbplan cli/main.cc)
-target_link_libraries(rbplan PRIVATE rbplan_cli_commands rbplan_command_line absl::flags
+target_link_libraries(rbplan PRIVATE rbplan_cli_commands rbplan_client_tls_flags rbplan_command_line absl::flags
                       absl::flags_parse absl::flags_usage)
 rbplan_set_warnings(rbplan)
 

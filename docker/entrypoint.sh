@@ -64,6 +64,25 @@ flag_value() {
 : "${RBPLAN_HOST:=0.0.0.0}"
 export RBPLAN_HOST
 
+# rbplan-server refuses plaintext on an address other than loopback unless
+# --insecure says so. The image's default is plaintext on the container's
+# own interfaces, which only a published port (or a pod IP) reaches: allowed
+# here, and said on stderr, unless TLS is configured (RBPLAN_TLS_CERT or
+# --tls-cert) or RBPLAN_INSECURE / --insecure / --noinsecure decides it.
+listen_host=$(flag_value host "$@")
+[ -n "$listen_host" ] || listen_host=$RBPLAN_HOST
+case "$listen_host" in
+  127.* | ::1 | "[::1]" | localhost) loopback=1 ;;
+  *) loopback=0 ;;
+esac
+if [ "$loopback" = 0 ] && [ -z "${RBPLAN_TLS_CERT:-}" ] && [ -z "${RBPLAN_INSECURE:-}" ] &&
+  ! has_flag tls_cert "$@" && ! has_flag insecure "$@"; then
+  RBPLAN_INSECURE=true
+  export RBPLAN_INSECURE
+  echo "rbplan-entrypoint: no TLS certificate (RBPLAN_TLS_CERT): serving plaintext on" \
+    "$listen_host; publish the port on loopback only, or see docs/SECURITY.md" >&2
+fi
+
 # Names only: values may hold anything, newlines included; a name is
 # [A-Z0-9_], so the eval below only ever reads a variable.
 names=$(env | sed -n 's/^\(RBPLAN_[A-Z0-9_]*\)=.*/\1/p' | sort -u)

@@ -36,6 +36,7 @@ add_library(rbplan_server_lib STATIC
   store/session_store_factory.cc
   store/sqlite_session_backend.cc
   stream_watchdog.cc
+  tls_options.cc
   utf8_validation.cc
   wire_decoding.cc
   worker_pool.cc)

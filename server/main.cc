@@ -92,6 +92,18 @@ ABSL_FLAG(absl::Duration, max_connection_age_grace,
           "closed; inf: as long as they last.");
 ABSL_FLAG(int, max_concurrent_streams, rbplan::server::ServerOptions().max_concurrent_streams,
           "Calls (streams) one connection may have open at once.");
+ABSL_FLAG(std::string, tls_cert, "",
+          "TLS: the server's certificate chain (PEM). With --tls-key; read again every "
+          "--tls-reload-interval. Unset: plaintext, allowed only on loopback or with --insecure.");
+ABSL_FLAG(std::string, tls_key, "", "TLS: the private key of --tls-cert (PEM).");
+ABSL_FLAG(std::string, tls_client_ca, "",
+          "Mutual TLS: clients must present a certificate signed by this CA bundle (PEM).");
+ABSL_FLAG(absl::Duration, tls_reload_interval, rbplan::server::TlsOptions().reload_interval,
+          "How often the TLS files are read again (renewed certificates are served without a "
+          "restart); at least 1s.");
+ABSL_FLAG(bool, insecure, false,
+          "Serve plaintext on an address other than loopback (e.g. behind a TLS-terminating "
+          "proxy). Without it rbplan-server refuses to start so.");
 ABSL_FLAG(std::string, store, rbplan::server::StoreOptions().store,
           "Where sessions live: memory (nothing survives a restart), sqlite:PATH (one node, "
           "durable) or redis://HOST:PORT[/DB] (shared by replicas). Every accepted step is in "
@@ -122,6 +134,11 @@ rbplan::server::ServerOptions OptionsFromFlags() {
   options.max_connection_age = absl::GetFlag(FLAGS_max_connection_age);
   options.max_connection_age_grace = absl::GetFlag(FLAGS_max_connection_age_grace);
   options.max_concurrent_streams = absl::GetFlag(FLAGS_max_concurrent_streams);
+  options.tls.cert_path = absl::GetFlag(FLAGS_tls_cert);
+  options.tls.key_path = absl::GetFlag(FLAGS_tls_key);
+  options.tls.client_ca_path = absl::GetFlag(FLAGS_tls_client_ca);
+  options.tls.reload_interval = absl::GetFlag(FLAGS_tls_reload_interval);
+  options.tls.insecure = absl::GetFlag(FLAGS_insecure);
   options.store.store = absl::GetFlag(FLAGS_store);
   options.store.redis_key_prefix = absl::GetFlag(FLAGS_store_key_prefix);
   options.store.redis_timeout = absl::GetFlag(FLAGS_store_timeout);
@@ -172,6 +189,18 @@ int main(int argc, char** argv) {
   if (absl::Status status = options.Validate(); !status.ok()) {
     std::cerr << "rbplan-server: " << status.message() << "\n";
     return 2;
+  }
+
+  if (options.tls.enabled()) {
+    std::cerr << "rbplan-server: TLS with " << options.tls.cert_path
+              << (options.tls.mutual() ? ", client certificates required (signed by " +
+                                             options.tls.client_ca_path + ")"
+                                       : "")
+              << "; the files are read again every "
+              << absl::FormatDuration(options.tls.reload_interval) << "\n";
+  } else if (!rbplan::server::IsLoopbackHost(options.host)) {
+    std::cerr << "rbplan-server: WARNING: --insecure: serving PLAINTEXT on " << options.host
+              << ": anyone on the network can read and send every call\n";
   }
 
   // Every connection holds a descriptor: take what the hard limit allows.

@@ -104,7 +104,7 @@ absl::StatusOr<std::unique_ptr<RbplanServer>> RbplanServer::Start(
   // connection_listener.h for why).
   server->acceptor_ = builder.experimental().AddExternalConnectionAcceptor(
       grpc::ServerBuilder::experimental_type::ExternalConnectionType::FROM_FD,
-      grpc::InsecureServerCredentials());
+      options.tls.ServerCredentials());
   builder.SetMaxReceiveMessageSize(options.max_message_size);
   builder.SetMaxSendMessageSize(options.max_message_size);
   AddConnectionSettings(options, builder);

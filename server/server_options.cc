@@ -69,6 +69,7 @@ absl::Status ServerOptions::Validate() const {
         "--max-concurrent-streams: must be >= 1, got ", max_concurrent_streams));
   }
   if (absl::Status status = store.Validate(); !status.ok()) return status;
+  if (absl::Status status = tls.Validate(host); !status.ok()) return status;
   return limits.Validate();
 }
 

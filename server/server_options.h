@@ -7,6 +7,7 @@
 #include "absl/time/time.h"
 #include "server/session_limits.h"
 #include "server/store/session_store_factory.h"
+#include "server/tls_options.h"
 
 namespace rbplan::server {
 
@@ -67,6 +68,8 @@ struct ServerOptions {
   SessionLimits limits;
   // Where sessions live (--store).
   StoreOptions store;
+  // TLS on the gRPC port (--tls-*, --insecure).
+  TlsOptions tls;
 
   // OK, or INVALID_ARGUMENT naming the flag and the reason.
   absl::Status Validate() const;

@@ -36,6 +36,6 @@ target_link_libraries(rbplan_sim_lib PUBLIC rbplan_world rbplan_client absl::sta
 rbplan_set_warnings(rbplan_sim_lib)
 
 add_executable(rbplan-sim sim_main.cc)
-target_link_libraries(rbplan-sim PRIVATE rbplan_sim_lib rbplan_command_line absl::flags absl::flags_parse
+target_link_libraries(rbplan-sim PRIVATE rbplan_sim_lib rbplan_client_tls_flags rbplan_command_line absl::flags absl::flags_parse
                       absl::flags_usage)
 rbplan_set_warnings(rbplan-sim)

@@ -23,6 +23,7 @@
 #include "absl/strings/strip.h"
 #include "absl/time/time.h"
 #include "client/planning_client.h"
+#include "client/tls_flags.h"
 #include "client/session_config.h"
 #include "core/util/command_line.h"
 #include "sim/remote_episode.h"
@@ -172,6 +173,13 @@ int Run() {
   client_options.target = options->server;
   client_options.default_deadline = options->call_deadline;
   client_options.default_step_deadline = options->call_deadline;
+  absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> credentials =
+      client::ChannelCredentialsFromFlags();
+  if (!credentials.ok()) {
+    std::fprintf(stderr, "rbplan-sim: %s\n", std::string(credentials.status().message()).c_str());
+    return 2;
+  }
+  client_options.credentials = *std::move(credentials);
   absl::StatusOr<std::unique_ptr<client::PlanningClient>> client =
       client::PlanningClient::Connect(client_options);
   if (!client.ok()) return Fail(client.status());

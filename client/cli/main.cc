@@ -24,6 +24,7 @@
 #include "client/cli/commands.h"
 #include "client/cli/output.h"
 #include "client/planning_client.h"
+#include "client/tls_flags.h"
 #include "core/util/command_line.h"
 
 ABSL_FLAG(std::string, server, "127.0.0.1:50051", "Server address (a gRPC target).");
@@ -148,6 +149,10 @@ int main(int argc, char** argv) {
   client_options.target = absl::GetFlag(FLAGS_server);
   client_options.default_deadline = absl::GetFlag(FLAGS_deadline);
   client_options.bearer_token = absl::GetFlag(FLAGS_token);
+  absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> credentials =
+      rbplan::client::ChannelCredentialsFromFlags();
+  if (!credentials.ok()) return Fail(credentials.status());
+  client_options.credentials = *std::move(credentials);
   absl::StatusOr<std::unique_ptr<rbplan::client::PlanningClient>> client =
       rbplan::client::PlanningClient::Connect(client_options);
   if (!client.ok()) return Fail(client.status());

@@ -21,7 +21,7 @@ target_link_libraries(rbplan_load_lib PUBLIC rbplan_client rbplan_world absl::st
 rbplan_set_warnings(rbplan_load_lib)
 
 add_executable(rbplan-load main.cc)
-target_link_libraries(rbplan-load PRIVATE rbplan_load_lib rbplan_command_line absl::flags
+target_link_libraries(rbplan-load PRIVATE rbplan_load_lib rbplan_client_tls_flags rbplan_command_line absl::flags
                       absl::flags_parse absl::flags_usage)
 rbplan_set_warnings(rbplan-load)
 
@@ -31,7 +31,7 @@ rbplan_set_warnings(rbplan-load)
 # only this measurement tool links it.
 if(TARGET rbplan_server_lib)
   add_executable(rbplan-plan-overhead overhead_main.cc)
-  target_link_libraries(rbplan-plan-overhead PRIVATE rbplan_load_lib rbplan_server_lib
+  target_link_libraries(rbplan-plan-overhead PRIVATE rbplan_load_lib rbplan_client_tls_flags rbplan_server_lib
                         rbplan_core rbplan_command_line absl::flags absl::flags_parse
                         absl::flags_usage)
   rbplan_set_warnings(rbplan-plan-overhead)

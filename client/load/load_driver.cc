@@ -75,7 +75,10 @@ absl::StatusOr<std::vector<std::unique_ptr<client::PlanningClient>>> Connect(
     arguments.SetInt(GRPC_ARG_USE_LOCAL_SUBCHANNEL_POOL, 1);
     arguments.SetInt("rbplan.load.connection", i);
     std::shared_ptr<grpc::Channel> channel =
-        grpc::CreateCustomChannel(options.server, grpc::InsecureChannelCredentials(), arguments);
+        grpc::CreateCustomChannel(options.server,
+                                  options.credentials ? options.credentials
+                                                      : grpc::InsecureChannelCredentials(),
+                                  arguments);
     if (channel == nullptr) {
       return absl::InvalidArgumentError(absl::StrCat("cannot build a channel to ", options.server));
     }

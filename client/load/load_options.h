@@ -5,7 +5,10 @@
 // validation method (flags are parsed into it in main.cc only, so the driver
 // and the tests never read flags).
 
+#include <grpcpp/security/credentials.h>
+
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -43,6 +46,8 @@ std::string WarmupToString(const Warmup& warmup);
 
 struct LoadOptions {
   std::string server = "127.0.0.1:50051";
+  // TLS credentials for the channels (--tls, --tls-ca, ...); null: plaintext.
+  std::shared_ptr<grpc::ChannelCredentials> credentials;
   LoadMode mode = LoadMode::kPlan;
   // Sessions created before the run and deleted after it, spread evenly over
   // the threads. 0: one per thread.

@@ -25,6 +25,7 @@
 #include "client/load/load_options.h"
 #include "client/load/load_report.h"
 #include "client/session_config.h"
+#include "client/tls_flags.h"
 #include "core/util/command_line.h"
 
 ABSL_FLAG(std::string, server, "127.0.0.1:50051", "Server address (gRPC target).");
@@ -99,6 +100,10 @@ absl::StatusOr<rbplan::load::LoadOptions> OptionsFromFlags() {
   namespace load = rbplan::load;
   load::LoadOptions options;
   options.server = absl::GetFlag(FLAGS_server);
+  absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> credentials =
+      rbplan::client::ChannelCredentialsFromFlags();
+  if (!credentials.ok()) return credentials.status();
+  options.credentials = *std::move(credentials);
   absl::StatusOr<load::LoadMode> mode = load::ParseLoadMode(absl::GetFlag(FLAGS_mode));
   if (!mode.ok()) return mode.status();
   options.mode = *mode;

@@ -27,6 +27,7 @@
 #include "client/load/latency_histogram.h"
 #include "client/load/session_workload.h"
 #include "client/rbplan_client.h"
+#include "client/tls_flags.h"
 #include "core/agent/planning_agent.h"
 #include "core/util/command_line.h"
 #include "server/config_conversion.h"
@@ -79,6 +80,13 @@ int Run() {
 
   rbplan::client::ClientOptions client_options;
   client_options.target = absl::GetFlag(FLAGS_server);
+  absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> credentials =
+      rbplan::client::ChannelCredentialsFromFlags();
+  if (!credentials.ok()) {
+    std::cerr << "rbplan-plan-overhead: " << credentials.status().message() << "\n";
+    return 2;
+  }
+  client_options.credentials = *std::move(credentials);
   auto client = rbplan::client::PlanningClient::Connect(client_options);
   if (!client.ok()) return Fail(client.status(), 1);
   if (absl::Status ready = (*client)->WaitForReady(absl::Seconds(10)); !ready.ok()) {

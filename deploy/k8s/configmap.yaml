@@ -15,6 +15,12 @@ data:
   # Every interface of the pod: the kubelet's gRPC probes and the Service
   # reach the pod's IP, not its loopback (the image's default too).
   RBPLAN_HOST: "0.0.0.0"
+  # Plaintext inside the cluster network: the image's entrypoint then passes
+  # --insecure (the server refuses plaintext beyond loopback otherwise). For
+  # TLS mount a Secret and set RBPLAN_TLS_CERT / RBPLAN_TLS_KEY (and
+  # RBPLAN_TLS_CLIENT_CA for mutual TLS); the native grpc probes below speak
+  # plaintext only, so switch them to exec probes running rbplan-healthcheck
+  # (docs/SECURITY.md).
   # deployment.yaml's containerPort `grpc` and its probes use this port, and
   # the Services target it.
   RBPLAN_PORT: "50051"

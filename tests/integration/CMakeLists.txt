@@ -43,7 +43,8 @@ set(RBPLAN_INTEGRATION_TESTS
     run_stream_test
     session_lifecycle_test
     shutdown_test
-    stream_timeouts_test)
+    stream_timeouts_test
+    tls_test)
 foreach(test_name ${RBPLAN_INTEGRATION_TESTS})
   add_executable(rbplan_integration_${test_name} ${test_name}.cc)
   target_link_libraries(rbplan_integration_${test_name} PRIVATE rbplan_integration_support
@@ -62,3 +63,11 @@ target_compile_definitions(
   PRIVATE RBPLAN_HEALTHCHECK_SCRIPT="${PROJECT_SOURCE_DIR}/docker/healthcheck.sh"
           RBPLAN_CLI_BINARY="$<TARGET_FILE:rbplan>")
 add_dependencies(rbplan_integration_connection_hygiene_test rbplan)
+# TLS: the client library's credentials from PEM files, and the container's
+# health check script speaking TLS with the build's CLI.
+target_link_libraries(rbplan_integration_tls_test PRIVATE rbplan_client)
+target_compile_definitions(
+  rbplan_integration_tls_test
+  PRIVATE RBPLAN_HEALTHCHECK_SCRIPT="${PROJECT_SOURCE_DIR}/docker/healthcheck.sh"
+          RBPLAN_CLI_BINARY="$<TARGET_FILE:rbplan>")
+add_dependencies(rbplan_integration_tls_test rbplan)

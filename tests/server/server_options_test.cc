@@ -7,6 +7,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
 #include <functional>
 #include <string>
 #include <vector>
@@ -70,6 +72,56 @@ TEST(ServerOptionsTest, EachBadSettingNamesItsFlag) {
     EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument) << c.flag;
     EXPECT_THAT(std::string(status.message()), HasSubstr(c.flag));
   }
+}
+
+TEST(TlsOptionsTest, LoopbackIsTheOnlyPlaceForPlaintextWithoutInsecure) {
+  for (const char* host : {"127.0.0.1", "127.1.2.3", "::1", "[::1]", "localhost", "LocalHost"}) {
+    EXPECT_TRUE(IsLoopbackHost(host)) << host;
+    EXPECT_TRUE(TlsOptions().Validate(host).ok()) << host;
+  }
+  for (const char* host : {"0.0.0.0", "::", "10.0.0.1", "128.0.0.1", "example.org", "::2"}) {
+    EXPECT_FALSE(IsLoopbackHost(host)) << host;
+    const absl::Status status = TlsOptions().Validate(host);
+    EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument) << host;
+    EXPECT_THAT(std::string(status.message()), HasSubstr("--insecure"));
+    TlsOptions insecure;
+    insecure.insecure = true;
+    EXPECT_TRUE(insecure.Validate(host).ok()) << host;
+  }
+}
+
+// A readable file that is not PEM, made for the test.
+std::string NotPemFile() {
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "rbplan-server-options-not-pem.txt").string();
+  std::ofstream(path) << "not a certificate\n";
+  return path;
+}
+
+TEST(TlsOptionsTest, FlagsThatDoNotFitNameTheFlag) {
+  const std::string text = NotPemFile();
+  TlsOptions cert_only;
+  cert_only.cert_path = text;
+  EXPECT_THAT(std::string(cert_only.Validate("127.0.0.1").message()), HasSubstr("--tls-key"));
+  TlsOptions key_only;
+  key_only.key_path = text;
+  EXPECT_THAT(std::string(key_only.Validate("127.0.0.1").message()), HasSubstr("--tls-cert"));
+  TlsOptions ca_only;
+  ca_only.client_ca_path = text;
+  EXPECT_THAT(std::string(ca_only.Validate("127.0.0.1").message()), HasSubstr("--tls-client-ca"));
+  TlsOptions missing;
+  missing.cert_path = "/nonexistent/cert.pem";
+  missing.key_path = "/nonexistent/key.pem";
+  EXPECT_THAT(std::string(missing.Validate("127.0.0.1").message()),
+              HasSubstr("--tls-cert: cannot read"));
+  TlsOptions not_pem;
+  not_pem.cert_path = text;
+  not_pem.key_path = text;
+  EXPECT_THAT(std::string(not_pem.Validate("127.0.0.1").message()), HasSubstr("not a PEM file"));
+  TlsOptions fast;
+  fast.reload_interval = absl::Milliseconds(500);
+  EXPECT_THAT(std::string(fast.Validate("127.0.0.1").message()),
+              HasSubstr("--tls-reload-interval"));
 }
 
 TEST(OpenFilesLimitTest, DescribesWhatItGot) {

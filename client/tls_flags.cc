@@ -1,0 +1,30 @@
+#include "client/tls_flags.h"
+
+#include <string>
+
+#include "absl/flags/flag.h"
+#include "client/tls_credentials.h"
+
+ABSL_FLAG(bool, tls, false,
+          "Connect with TLS, checking the server's certificate against the system's roots (or "
+          "--tls-ca). Implied by --tls-ca and --tls-cert.");
+ABSL_FLAG(std::string, tls_ca, "",
+          "TLS: the CA bundle (PEM) the server's certificate must chain to.");
+ABSL_FLAG(std::string, tls_cert, "",
+          "Mutual TLS: this client's certificate chain (PEM), with --tls-key.");
+ABSL_FLAG(std::string, tls_key, "", "Mutual TLS: the private key (PEM) of --tls-cert.");
+
+namespace rbplan::client {
+
+absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> ChannelCredentialsFromFlags() {
+  TlsFiles files;
+  files.ca_path = absl::GetFlag(FLAGS_tls_ca);
+  files.cert_path = absl::GetFlag(FLAGS_tls_cert);
+  files.key_path = absl::GetFlag(FLAGS_tls_key);
+  const bool tls = absl::GetFlag(FLAGS_tls) || !files.ca_path.empty() ||
+                   !files.cert_path.empty() || !files.key_path.empty();
+  if (!tls) return std::shared_ptr<grpc::ChannelCredentials>();
+  return TlsChannelCredentials(files);
+}
+
+}  // namespace rbplan::client
