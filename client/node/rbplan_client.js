@@ -17,7 +17,14 @@
 // The channel pings the server while calls are in flight (keepalive, see
 // channelOptions), so a dead connection fails the calls instead of hanging
 // them.
+//
+// TLS (docs/CLIENTS.md): new RbplanClient(target, { tlsCa: 'ca.pem' }) checks
+// the server's certificate against that CA bundle; { tls: true } against the
+// system's roots; tlsCert and tlsKey (both or neither) add this client's
+// certificate for a server that asks for one (mutual TLS). Without any of
+// them the channel is plaintext.
 
+const fs = require('fs');
 const path = require('path');
 const grpc = require('@grpc/grpc-js');
 const protoLoader = require('@grpc/proto-loader');
@@ -128,6 +135,47 @@ function lookup(table, what, value) {
   const found = table[String(value).toLowerCase().replace(/_/g, '-')];
   if (!found) throw new RbplanError(grpc.status.INVALID_ARGUMENT, `unknown ${what} "${value}"`);
   return found;
+}
+
+// The bytes of the PEM file `file`; RbplanError(INVALID_ARGUMENT) naming
+// `option` when it cannot be read or is not PEM.
+function readPem(option, file) {
+  if (typeof file !== 'string' || file === '') {
+    throw new RbplanError(grpc.status.INVALID_ARGUMENT,
+      `${option}: expected the path of a PEM file, got ${JSON.stringify(file)}`);
+  }
+  let data;
+  try {
+    data = fs.readFileSync(file);
+  } catch (error) {
+    throw new RbplanError(grpc.status.INVALID_ARGUMENT,
+      `${option}: cannot read "${file}": ${error.code || error.message}`);
+  }
+  if (!data.includes('-----BEGIN ')) {
+    throw new RbplanError(grpc.status.INVALID_ARGUMENT,
+      `${option}: "${file}" is not a PEM file (no -----BEGIN line)`);
+  }
+  return data;
+}
+
+// TLS channel credentials from PEM files, read now; null (plaintext) when no
+// option asks for TLS. tlsCa: the CA bundle the server's certificate must
+// chain to (unset: the system's roots); tlsCert and tlsKey, both or neither:
+// this client's certificate chain and private key (mutual TLS); tls: true
+// turns TLS on with the system's roots (any file implies it). Throws
+// RbplanError(INVALID_ARGUMENT) naming the option when a file cannot be used
+// or only one of tlsCert and tlsKey is given. null and undefined are unset.
+function tlsCredentials({ tlsCa, tlsCert, tlsKey, tls = false } = {}) {
+  if ((tlsCert == null) !== (tlsKey == null)) {
+    throw new RbplanError(grpc.status.INVALID_ARGUMENT, tlsCert == null
+      ? 'tlsKey: needs tlsCert (its certificate)'
+      : 'tlsCert: needs tlsKey (its private key)');
+  }
+  if (!tls && tlsCa == null && tlsCert == null) return null;
+  const ca = tlsCa == null ? null : readPem('tlsCa', tlsCa);
+  const cert = tlsCert == null ? null : readPem('tlsCert', tlsCert);
+  const key = tlsKey == null ? null : readPem('tlsKey', tlsKey);
+  return grpc.credentials.createSsl(ca, key, cert);
 }
 
 // The canonical localization problem with only the given fields set; the
@@ -283,10 +331,19 @@ class RunStream {
 class RbplanClient {
   constructor(target = DEFAULT_TARGET, { defaultTimeoutMs = 30000, streamTimeoutMs = 3600000,
     stepTimeoutMs = 30000, token, protoDir, credentials, keepaliveTimeMs = KEEPALIVE_TIME_MS,
-    keepaliveTimeoutMs = KEEPALIVE_TIMEOUT_MS } = {}) {
+    keepaliveTimeoutMs = KEEPALIVE_TIMEOUT_MS, tlsCa, tlsCert, tlsKey, tls = false } = {}) {
+    // tlsCa, tlsCert, tlsKey, tls: see tlsCredentials(); none of them: plaintext.
+    const tlsAsked = tls || tlsCa != null || tlsCert != null || tlsKey != null;
+    if (credentials && tlsAsked) {
+      throw new RbplanError(grpc.status.INVALID_ARGUMENT,
+        'credentials: the tls options cannot apply to credentials given ready-made; build them '
+        + 'with tlsCredentials()');
+    }
+    const channelCredentials = credentials
+      || tlsCredentials({ tlsCa, tlsCert, tlsKey, tls })
+      || grpc.credentials.createInsecure();
     const { v1, health } = loadProtos(protoDir);
     this.v1 = v1;
-    const channelCredentials = credentials || grpc.credentials.createInsecure();
     // What the stubs' channels are built with.
     this.channelOptions = channelOptions({ keepaliveTimeMs, keepaliveTimeoutMs });
     this.stub = new v1.PlanningService(target, channelCredentials, this.channelOptions);
@@ -413,5 +470,5 @@ class RbplanClient {
 module.exports = {
   DEFAULT_TARGET, KEEPALIVE_TIME_MS, KEEPALIVE_TIMEOUT_MS, MAX_RECONNECT_BACKOFF_MS, RbplanClient,
   RbplanError, RunStream, SESSION_HEADER, channelOptions, duration, loadProtos, sessionConfig,
-  sessionName,
+  sessionName, tlsCredentials,
 };

@@ -19,6 +19,12 @@ stream has one too (step_timeout): a step not answered in time cancels the
 stream and raises RbplanError(DEADLINE_EXCEEDED) naming the step. The channel
 pings the server while calls are in flight (keepalive, see channel_options),
 so a dead connection fails the calls instead of hanging them.
+
+TLS (docs/CLIENTS.md): RbplanClient(target, tls_ca="ca.pem") checks the
+server's certificate against that CA bundle; tls=True against the system's
+roots; tls_cert/tls_key (both or neither) add this client's certificate for a
+server that asks for one (mutual TLS). Without any of them the channel is
+plaintext.
 """
 
 from __future__ import annotations
@@ -89,6 +95,47 @@ def channel_options(*, max_receive_message_bytes: int = 64 << 20,
                     ("grpc.keepalive_permit_without_calls", 0),
                     ("grpc.http2.max_pings_without_data", MAX_PINGS_WITHOUT_DATA)]
     return options
+
+
+def _read_pem(argument: str, path) -> bytes:
+    """The bytes of the PEM file `path`; ValueError naming `argument` if it cannot be used."""
+    if not isinstance(path, (str, bytes, os.PathLike)) or not os.fspath(path):
+        raise ValueError(f"{argument}: expected the path of a PEM file, got {path!r}")
+    try:
+        with open(path, "rb") as file:
+            data = file.read()
+    except OSError as error:
+        raise ValueError(f"{argument}: cannot read {os.fsdecode(path)!r}: "
+                         f"{error.strerror or error}") from None
+    if b"-----BEGIN " not in data:
+        raise ValueError(f"{argument}: {os.fsdecode(path)!r} is not a PEM file "
+                         "(no -----BEGIN line)")
+    return data
+
+
+def channel_credentials(*, tls_ca: Optional[str] = None, tls_cert: Optional[str] = None,
+                        tls_key: Optional[str] = None,
+                        tls: bool = False) -> Optional[grpc.ChannelCredentials]:
+    """TLS credentials from PEM files, read now; None (plaintext) when no argument asks for TLS.
+
+    tls_ca: the CA bundle the server's certificate must chain to (None: the
+    system's roots). tls_cert and tls_key, both or neither: this client's
+    certificate chain and private key, for a server that requires mutual TLS.
+    tls=True turns TLS on with the system's roots; any file implies it.
+    ValueError, naming the argument, when a file cannot be read or is not PEM,
+    or only one of tls_cert and tls_key is given. For a channel of your own:
+    grpc.secure_channel(target, channel_credentials(tls_ca=...), options=channel_options()).
+    """
+    if (tls_cert is None) != (tls_key is None):
+        raise ValueError("tls_key: needs tls_cert (its certificate)" if tls_cert is None
+                         else "tls_cert: needs tls_key (its private key)")
+    if not tls and tls_ca is None and tls_cert is None:
+        return None
+    root = _read_pem("tls_ca", tls_ca) if tls_ca is not None else None
+    chain = _read_pem("tls_cert", tls_cert) if tls_cert is not None else None
+    key = _read_pem("tls_key", tls_key) if tls_key is not None else None
+    return grpc.ssl_channel_credentials(root_certificates=root, private_key=key,
+                                        certificate_chain=chain)
 
 
 class RbplanError(Exception):
@@ -361,12 +408,27 @@ class RbplanClient:
                  token: Optional[str] = None, channel: Optional[grpc.Channel] = None,
                  max_receive_message_bytes: int = 64 << 20,
                  keepalive_time: float = KEEPALIVE_TIME_S,
-                 keepalive_timeout: float = KEEPALIVE_TIMEOUT_S):
+                 keepalive_timeout: float = KEEPALIVE_TIMEOUT_S,
+                 tls_ca: Optional[str] = None, tls_cert: Optional[str] = None,
+                 tls_key: Optional[str] = None, tls: bool = False):
+        """tls_ca, tls_cert, tls_key, tls: see channel_credentials(); none of them: plaintext."""
         # What the channel is built with (ignored when a channel is given).
         self.channel_options = channel_options(
             max_receive_message_bytes=max_receive_message_bytes, keepalive_time=keepalive_time,
             keepalive_timeout=keepalive_timeout)
-        self._channel = channel or grpc.insecure_channel(target, options=self.channel_options)
+        if channel is not None:
+            if tls or tls_ca is not None or tls_cert is not None or tls_key is not None:
+                raise ValueError("channel: the tls arguments cannot apply to a channel given "
+                                 "ready-made; build it with channel_credentials()")
+            self._channel = channel
+        else:
+            credentials = channel_credentials(tls_ca=tls_ca, tls_cert=tls_cert,
+                                              tls_key=tls_key, tls=tls)
+            if credentials is None:
+                self._channel = grpc.insecure_channel(target, options=self.channel_options)
+            else:
+                self._channel = grpc.secure_channel(target, credentials,
+                                                    options=self.channel_options)
         self._stub = planning_service_pb2_grpc.PlanningServiceStub(self._channel)
         self._health = health_pb2_grpc.HealthStub(self._channel)
         self.default_timeout = default_timeout

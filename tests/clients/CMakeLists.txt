@@ -113,6 +113,25 @@ add_test(NAME clients.node_client
 set_tests_properties(clients.node_client PROPERTIES TIMEOUT 180 FIXTURES_REQUIRED node_modules
                      LABELS clients ENVIRONMENT "NODE_PATH=${node_prefix}/node_modules")
 
+# TLS and mutual TLS for the Python and Node clients (library and examples),
+# the rbplan CLI and rbplan-sim: the script makes its certificates with the
+# openssl CLI and starts its own two servers (TLS, mutual TLS).
+if(TARGET rbplan_python_stubs)
+  # sim/ is added after tests/: its target is not defined yet, only known to come.
+  if(EXISTS ${PROJECT_SOURCE_DIR}/sim/CMakeLists.txt)
+    set(tls_sim_binary $<TARGET_FILE:rbplan-sim>)
+  else()
+    set(tls_sim_binary ${CMAKE_CURRENT_BINARY_DIR}/rbplan-sim-not-built)  # fails that check
+  endif()
+  add_test(NAME clients.tls
+           COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/tls_clients_test.py
+                   --server-binary $<TARGET_FILE:rbplan-server> --stubs ${RBPLAN_PYTHON_STUBS_DIR}
+                   --rbplan $<TARGET_FILE:rbplan> --rbplan-sim ${tls_sim_binary}
+                   --node ${RBPLAN_NODE})
+  set_tests_properties(clients.tls PROPERTIES TIMEOUT 120 FIXTURES_REQUIRED node_modules
+                       LABELS clients ENVIRONMENT "NODE_PATH=${node_prefix}/node_modules")
+endif()
+
 # rbplan-load end to end: a bounded call count in each mode, the JSON report
 # checked, and the exit code of a breached --max-p99 SLO.
 add_test(NAME clients.load

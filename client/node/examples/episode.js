@@ -10,6 +10,9 @@
 //
 //   node client/node/examples/episode.js --server 127.0.0.1:50051 --steps 20
 //
+// Over TLS: --tls-ca CA.pem (and --tls-cert/--tls-key for mutual TLS), or
+// --tls for a server whose certificate the system's roots vouch for.
+//
 // Prints one "step K: ..." line per step and a final "outcome: ..." line;
 // exits non-zero with "error: CODE: message" when a call fails.
 
@@ -250,6 +253,10 @@ function parseCommandLine(argv) {
       'leaf-value': { type: 'string' },
       'condition-on-survival': { type: 'string' },
       stream: { type: 'boolean', default: false },
+      tls: { type: 'boolean', default: false },
+      'tls-ca': { type: 'string' },
+      'tls-cert': { type: 'string' },
+      'tls-key': { type: 'string' },
       help: { type: 'boolean', default: false },
     },
   });
@@ -257,7 +264,8 @@ function parseCommandLine(argv) {
     console.log('usage: episode.js [--server HOST:PORT] [--steps N] [--seed N] [--particles N]' +
       ' [--iterations N] [--budget SECONDS] [--timeout SECONDS] [--planner-preset default|paper]' +
       ' [--rollout-policy random|heuristic|guided] [--leaf-value rollout|zero|heuristic]' +
-      ' [--condition-on-survival true|false] [--stream]');
+      ' [--condition-on-survival true|false] [--stream] [--tls] [--tls-ca PEM]' +
+      ' [--tls-cert PEM --tls-key PEM]');
     process.exit(0);
   }
   const integer = (name) => {
@@ -287,6 +295,10 @@ function parseCommandLine(argv) {
     budget: positive('budget'),
     timeoutMs: positive('timeout') * 1000,
     stream: values.stream,
+    tls: values.tls,
+    tlsCa: values['tls-ca'],
+    tlsCert: values['tls-cert'],
+    tlsKey: values['tls-key'],
   };
 }
 
@@ -298,14 +310,17 @@ async function main() {
     console.error(`error: ${error.message}`);
     return 2;
   }
-  const client = new RbplanClient(args.server, { defaultTimeoutMs: args.timeoutMs });
+  let client;
   let config;
   try {
+    client = new RbplanClient(args.server, { defaultTimeoutMs: args.timeoutMs, tls: args.tls,
+      tlsCa: args.tlsCa, tlsCert: args.tlsCert, tlsKey: args.tlsKey });
     config = sessionConfig({ particles: args.particles, iterations: args.iterations,
       budgetSeconds: args.budget, seed: args.seed, plannerPreset: args.plannerPreset,
       rolloutPolicy: args.rolloutPolicy, leafValue: args.leafValue,
       conditionOnSurvival: args.conditionOnSurvival });
   } catch (error) {
+    if (client) client.close();
     console.error(`error: ${error.message}`);
     return 2;
   }

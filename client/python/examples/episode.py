@@ -12,6 +12,9 @@ or, with --stream, the same loop over one Run stream.
     RBPLAN_PYTHON_STUBS=build/client/python /usr/bin/python3 \\
         client/python/examples/episode.py --server 127.0.0.1:50051 --steps 20
 
+Over TLS: --tls-ca CA.pem (and --tls-cert/--tls-key for mutual TLS), or --tls
+for a server whose certificate the system's roots vouch for.
+
 Prints one "step K: ..." line per step and a final "outcome: ..." line; exits
 non-zero with "error: CODE: message" when a call fails.
 """
@@ -195,6 +198,15 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
                         help="continue a step that may end the episode with the surviving mass")
     parser.add_argument("--stream", action="store_true",
                         help="use one Run stream instead of unary Plan/UpdateBelief calls")
+    parser.add_argument("--tls", action="store_true",
+                        help="connect with TLS, checking the server's certificate against the "
+                             "system's roots (or --tls-ca); implied by the flags below")
+    parser.add_argument("--tls-ca", default=None,
+                        help="TLS: the CA bundle (PEM) the server's certificate must chain to")
+    parser.add_argument("--tls-cert", default=None,
+                        help="mutual TLS: this client's certificate chain (PEM), with --tls-key")
+    parser.add_argument("--tls-key", default=None,
+                        help="mutual TLS: the private key (PEM) of --tls-cert")
     args = parser.parse_args(argv)
     if args.steps <= 0:
         parser.error("--steps must be > 0")
@@ -216,7 +228,14 @@ def main(argv: Sequence[str]) -> int:
                                rollout_policy=args.rollout_policy, leaf_value=args.leaf_value,
                                condition_on_survival=survival)
     try:
-        with rb.RbplanClient(args.server, default_timeout=args.timeout) as client:
+        client = rb.RbplanClient(args.server, default_timeout=args.timeout, tls=args.tls,
+                                 tls_ca=args.tls_ca, tls_cert=args.tls_cert,
+                                 tls_key=args.tls_key)
+    except ValueError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+    try:
+        with client:
             if args.stream:
                 return run_stream_episode(rb, client, config, args)
             return run_unary_episode(client, config, args)
