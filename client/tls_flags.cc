@@ -13,6 +13,8 @@ ABSL_FLAG(std::string, tls_ca, "",
 ABSL_FLAG(std::string, tls_cert, "",
           "Mutual TLS: this client's certificate chain (PEM), with --tls-key.");
 ABSL_FLAG(std::string, tls_key, "", "Mutual TLS: the private key (PEM) of --tls-cert.");
+ABSL_FLAG(std::string, token, "",
+          "Bearer token sent with every call (servers with --auth-tokens; docs/SECURITY.md).");
 
 namespace rbplan::client {
 
@@ -26,5 +28,7 @@ absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> ChannelCredentialsFrom
   if (!tls) return std::shared_ptr<grpc::ChannelCredentials>();
   return TlsChannelCredentials(files);
 }
+
+std::string BearerTokenFromFlags() { return absl::GetFlag(FLAGS_token); }
 
 }  // namespace rbplan::client

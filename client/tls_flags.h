@@ -4,6 +4,7 @@
 #include <grpcpp/security/credentials.h>
 
 #include <memory>
+#include <string>
 
 #include "absl/status/statusor.h"
 
@@ -14,6 +15,10 @@ namespace rbplan::client {
 // --tls-cert, --tls-key. Null credentials (plaintext) when none is given;
 // INVALID_ARGUMENT naming the flag when a file is unusable.
 absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> ChannelCredentialsFromFlags();
+
+// --token: the bearer token sent with every call (servers with --auth-tokens);
+// empty when not given.
+std::string BearerTokenFromFlags();
 
 }  // namespace rbplan::client
 

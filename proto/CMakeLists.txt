@@ -12,6 +12,7 @@ set(RBPLAN_PROTO_FILES
     rbplan/v1/plan.proto
     rbplan/v1/planning_service.proto
     rbplan/store/v1/session_snapshot.proto
+    rbplan/auth/v1/tokens.proto
     grpc/health/v1/health.proto)
 # Files that declare a service and so also get gRPC stubs.
 set(RBPLAN_PROTO_SERVICES rbplan/v1/planning_service.proto grpc/health/v1/health.proto)

@@ -4,10 +4,13 @@ find_package(prometheus-cpp CONFIG REQUIRED)
 # The durable session stores: SQLite (CMake's own module) and hiredis
 # (Debian ships its pkg-config file, no CMake package).
 find_package(SQLite3 REQUIRED)
+# SHA-256 and constant-time comparison of bearer tokens (gRPC links it too).
+find_package(OpenSSL REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HIREDIS REQUIRED IMPORTED_TARGET hiredis)
 
 add_library(rbplan_server_lib STATIC
+  auth/authenticator.cc
   byte_buffer_conversion.cc
   config_conversion.cc
   config_to_proto.cc
@@ -44,7 +47,7 @@ target_include_directories(rbplan_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rbplan_server_lib
   PUBLIC rbplan_core rbplan_proto gRPC::grpc++ prometheus-cpp::core prometheus-cpp::pull
          absl::status absl::statusor absl::strings absl::synchronization absl::time
-  PRIVATE gRPC::grpc++_reflection SQLite::SQLite3 PkgConfig::HIREDIS)
+  PRIVATE gRPC::grpc++_reflection SQLite::SQLite3 PkgConfig::HIREDIS OpenSSL::Crypto)
 rbplan_set_warnings(rbplan_server_lib)
 
 add_executable(rbplan-server main.cc)

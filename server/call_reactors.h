@@ -45,8 +45,9 @@ class WorkerUnaryReactor final : public grpc::ServerUnaryReactor {
 
   Request& request() { return request_; }
 
-  CallContext Context(const grpc::CallbackServerContext& context) const {
-    return CallContext{CallDeadline(context), cancelled_, context.peer()};
+  CallContext Context(const grpc::CallbackServerContext& context, Principal principal) const {
+    const std::string caller = FairShareCaller(principal, context.peer());
+    return CallContext{CallDeadline(context), cancelled_, caller, std::move(principal)};
   }
 
   void FinishWith(const absl::Status& status) {
@@ -83,23 +84,29 @@ absl::Status SerializedAnswer(const absl::StatusOr<Response>& result,
 }
 
 // Starts `start(request, call, reply)` for a unary RPC whose work runs on the
-// pool, once `raw_request` has parsed as a Request (else the call ends with
-// INVALID_ARGUMENT); `reply` fills `raw_response` and finishes the call.
-// `cancelled` is the call's cancellation flag (see WorkerUnaryReactor).
+// pool, once the caller is authenticated (`principal`; else the call ends
+// with its UNAUTHENTICATED, before the request is even parsed) and
+// `raw_request` has parsed as a Request (else INVALID_ARGUMENT); `reply`
+// fills `raw_response` and finishes the call. `cancelled` is the call's
+// cancellation flag (see WorkerUnaryReactor).
 template <typename Request, typename Response, typename Start>
 grpc::ServerUnaryReactor* AnswerFromWorker(grpc::CallbackServerContext* context,
                                            const grpc::ByteBuffer* raw_request,
                                            grpc::ByteBuffer* raw_response, absl::string_view method,
                                            ServerMetrics* metrics,
                                            std::shared_ptr<std::atomic<bool>> cancelled,
-                                           Start start) {
+                                           absl::StatusOr<Principal> principal, Start start) {
   auto* reactor =
       new WorkerUnaryReactor<Request>(std::string(method), metrics, std::move(cancelled));
+  if (!principal.ok()) {
+    reactor->FinishWith(principal.status());
+    return reactor;
+  }
   if (absl::Status parsed = ParseByteBuffer(*raw_request, &reactor->request(), ""); !parsed.ok()) {
     reactor->FinishWith(parsed);
     return reactor;
   }
-  start(reactor->request(), reactor->Context(*context),
+  start(reactor->request(), reactor->Context(*context, *std::move(principal)),
         [reactor, raw_response](absl::StatusOr<Response> result) {
           reactor->FinishWith(SerializedAnswer(result, raw_response));
         });
@@ -107,15 +114,18 @@ grpc::ServerUnaryReactor* AnswerFromWorker(grpc::CallbackServerContext* context,
 }
 
 // Answers a unary RPC that is quick enough for gRPC's thread (a map lookup):
-// `answer(request)` returns an absl::StatusOr of the response.
+// `answer(request, principal)` returns an absl::StatusOr of the response;
+// an unauthenticated caller gets its UNAUTHENTICATED.
 template <typename Request, typename Answer>
 grpc::ServerUnaryReactor* AnswerNow(grpc::CallbackServerContext* context,
                                     const grpc::ByteBuffer* raw_request,
                                     grpc::ByteBuffer* raw_response, absl::string_view method,
-                                    ServerMetrics* metrics, Answer answer) {
+                                    ServerMetrics* metrics,
+                                    const absl::StatusOr<Principal>& principal, Answer answer) {
   Request request;
-  absl::Status status = ParseByteBuffer(*raw_request, &request, "");
-  if (status.ok()) status = SerializedAnswer(answer(request), raw_response);
+  absl::Status status = principal.status();
+  if (status.ok()) status = ParseByteBuffer(*raw_request, &request, "");
+  if (status.ok()) status = SerializedAnswer(answer(request, *principal), raw_response);
   if (metrics != nullptr) metrics->CountRpc(method, status.code());
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
   reactor->Finish(ToGrpcStatus(status));

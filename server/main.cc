@@ -104,6 +104,14 @@ ABSL_FLAG(absl::Duration, tls_reload_interval, rbplan::server::TlsOptions().relo
 ABSL_FLAG(bool, insecure, false,
           "Serve plaintext on an address other than loopback (e.g. behind a TLS-terminating "
           "proxy). Without it rbplan-server refuses to start so.");
+ABSL_FLAG(std::string, auth_tokens, "",
+          "Bearer tokens: a JSON file of SHA-256 hashes of tokens, each with its principal and "
+          "role (docs/SECURITY.md). Every call but health checks must then carry "
+          "'authorization: Bearer <token>'. Unset: calls are anonymous, or, under mutual TLS, "
+          "their client certificate's common name.");
+ABSL_FLAG(absl::Duration, auth_reload_interval, rbplan::server::AuthOptions().reload_interval,
+          "How often --auth-tokens is checked for changes (a removed token is refused from "
+          "then on).");
 ABSL_FLAG(std::string, store, rbplan::server::StoreOptions().store,
           "Where sessions live: memory (nothing survives a restart), sqlite:PATH (one node, "
           "durable) or redis://HOST:PORT[/DB] (shared by replicas). Every accepted step is in "
@@ -139,6 +147,8 @@ rbplan::server::ServerOptions OptionsFromFlags() {
   options.tls.client_ca_path = absl::GetFlag(FLAGS_tls_client_ca);
   options.tls.reload_interval = absl::GetFlag(FLAGS_tls_reload_interval);
   options.tls.insecure = absl::GetFlag(FLAGS_insecure);
+  options.auth.tokens_path = absl::GetFlag(FLAGS_auth_tokens);
+  options.auth.reload_interval = absl::GetFlag(FLAGS_auth_reload_interval);
   options.store.store = absl::GetFlag(FLAGS_store);
   options.store.redis_key_prefix = absl::GetFlag(FLAGS_store_key_prefix);
   options.store.redis_timeout = absl::GetFlag(FLAGS_store_timeout);

@@ -2,12 +2,34 @@
 
 #include <google/protobuf/empty.pb.h>
 
+#include <optional>
+#include <string>
 #include <utility>
+#include <vector>
 
 #include "server/call_reactors.h"
 #include "server/run_stream_reactor.h"
 
 namespace rbplan::server {
+
+absl::StatusOr<Principal> PlanningServiceImpl::Authenticate(
+    const grpc::CallbackServerContext& context) const {
+  if (authenticator_ == nullptr) return Principal();
+  std::optional<absl::string_view> authorization;
+  const auto& metadata = context.client_metadata();
+  if (auto it = metadata.find("authorization"); it != metadata.end()) {
+    authorization = absl::string_view(it->second.data(), it->second.size());
+  }
+  // The verified client certificate's common name (mutual TLS), if any.
+  std::string certificate_name;
+  if (const std::shared_ptr<const grpc::AuthContext> auth = context.auth_context();
+      auth != nullptr) {
+    const std::vector<grpc::string_ref> names =
+        auth->FindPropertyValues(GRPC_X509_CN_PROPERTY_NAME);
+    if (!names.empty()) certificate_name.assign(names.front().data(), names.front().size());
+  }
+  return authenticator_->Authenticate(authorization, certificate_name);
+}
 
 std::shared_ptr<std::atomic<bool>> PlanningServiceImpl::NewCallFlag() {
   return calls_ != nullptr ? calls_->NewCallFlag() : nullptr;
@@ -18,7 +40,7 @@ grpc::ServerUnaryReactor* PlanningServiceImpl::CreateSession(grpc::CallbackServe
                                                              grpc::ByteBuffer* raw_response) {
   return AnswerFromWorker<v1::CreateSessionRequest, v1::Session>(
       context, raw_request, raw_response, "CreateSession", metrics_, NewCallFlag(),
-      [this](const v1::CreateSessionRequest& request, const CallContext& call,
+      Authenticate(*context), [this](const v1::CreateSessionRequest& request, const CallContext& call,
              Reply<v1::Session> reply) {
         sessions_->CreateSession(request, call, std::move(reply));
       });
@@ -28,25 +50,32 @@ grpc::ServerUnaryReactor* PlanningServiceImpl::GetSession(grpc::CallbackServerCo
                                                           const grpc::ByteBuffer* raw_request,
                                                           grpc::ByteBuffer* raw_response) {
   return AnswerNow<v1::GetSessionRequest>(
-      context, raw_request, raw_response, "GetSession", metrics_,
-      [this](const v1::GetSessionRequest& request) { return sessions_->GetSession(request); });
+      context, raw_request, raw_response, "GetSession", metrics_, Authenticate(*context),
+      [this](const v1::GetSessionRequest& request, const Principal& principal) {
+        return sessions_->GetSession(request, principal);
+      });
 }
 
 grpc::ServerUnaryReactor* PlanningServiceImpl::ListSessions(grpc::CallbackServerContext* context,
                                                             const grpc::ByteBuffer* raw_request,
                                                             grpc::ByteBuffer* raw_response) {
   return AnswerNow<v1::ListSessionsRequest>(
-      context, raw_request, raw_response, "ListSessions", metrics_,
-      [this](const v1::ListSessionsRequest& request) { return sessions_->ListSessions(request); });
+      context, raw_request, raw_response, "ListSessions", metrics_, Authenticate(*context),
+      [this](const v1::ListSessionsRequest& request, const Principal& principal) {
+        return sessions_->ListSessions(request, principal);
+      });
 }
 
 grpc::ServerUnaryReactor* PlanningServiceImpl::DeleteSession(grpc::CallbackServerContext* context,
                                                              const grpc::ByteBuffer* raw_request,
                                                              grpc::ByteBuffer* raw_response) {
   return AnswerNow<v1::DeleteSessionRequest>(
-      context, raw_request, raw_response, "DeleteSession", metrics_,
-      [this](const v1::DeleteSessionRequest& request) -> absl::StatusOr<google::protobuf::Empty> {
-        if (absl::Status status = sessions_->DeleteSession(request); !status.ok()) return status;
+      context, raw_request, raw_response, "DeleteSession", metrics_, Authenticate(*context),
+      [this](const v1::DeleteSessionRequest& request,
+             const Principal& principal) -> absl::StatusOr<google::protobuf::Empty> {
+        if (absl::Status status = sessions_->DeleteSession(request, principal); !status.ok()) {
+          return status;
+        }
         return google::protobuf::Empty();
       });
 }
@@ -56,7 +85,7 @@ grpc::ServerUnaryReactor* PlanningServiceImpl::UpdateBelief(grpc::CallbackServer
                                                             grpc::ByteBuffer* raw_response) {
   return AnswerFromWorker<v1::UpdateBeliefRequest, v1::UpdateBeliefResponse>(
       context, raw_request, raw_response, "UpdateBelief", metrics_, NewCallFlag(),
-      [this](const v1::UpdateBeliefRequest& request, const CallContext& call,
+      Authenticate(*context), [this](const v1::UpdateBeliefRequest& request, const CallContext& call,
              Reply<v1::UpdateBeliefResponse> reply) {
         sessions_->UpdateBelief(request, call, std::move(reply));
       });
@@ -67,7 +96,7 @@ grpc::ServerUnaryReactor* PlanningServiceImpl::Plan(grpc::CallbackServerContext*
                                                     grpc::ByteBuffer* raw_response) {
   return AnswerFromWorker<v1::PlanRequest, v1::PlanResponse>(
       context, raw_request, raw_response, "Plan", metrics_, NewCallFlag(),
-      [this](const v1::PlanRequest& request, const CallContext& call,
+      Authenticate(*context), [this](const v1::PlanRequest& request, const CallContext& call,
              Reply<v1::PlanResponse> reply) { sessions_->Plan(request, call, std::move(reply)); });
 }
 
@@ -76,13 +105,13 @@ grpc::ServerUnaryReactor* PlanningServiceImpl::GetBelief(grpc::CallbackServerCon
                                                          grpc::ByteBuffer* raw_response) {
   return AnswerFromWorker<v1::GetBeliefRequest, v1::Belief>(
       context, raw_request, raw_response, "GetBelief", metrics_, NewCallFlag(),
-      [this](const v1::GetBeliefRequest& request, const CallContext& call,
+      Authenticate(*context), [this](const v1::GetBeliefRequest& request, const CallContext& call,
              Reply<v1::Belief> reply) { sessions_->GetBelief(request, call, std::move(reply)); });
 }
 
 grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>* PlanningServiceImpl::Run(
     grpc::CallbackServerContext* context) {
-  return new RunStreamReactor(context, sessions_, metrics_, NewCallFlag());
+  return new RunStreamReactor(context, sessions_, metrics_, NewCallFlag(), Authenticate(*context));
 }
 
 }  // namespace rbplan::server

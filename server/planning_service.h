@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "rbplan/v1/planning_service.grpc.pb.h"
+#include "server/auth/authenticator.h"
 #include "server/in_flight_calls.h"
 #include "server/server_metrics.h"
 #include "server/session_manager.h"
@@ -33,12 +34,13 @@ using RawPlanningService = v1::PlanningService::WithRawCallbackMethod_CreateSess
 // back (see docs/API.md for the behaviour).
 class PlanningServiceImpl final : public RawPlanningService {
  public:
-  // None is owned; `metrics` and `calls` may be null. `calls` hands out the
-  // cancellation flags of the calls that run on workers (a shutdown cancels
-  // them from the inside when its grace ends).
+  // None is owned; `metrics`, `calls` and `authenticator` may be null.
+  // `calls` hands out the cancellation flags of the calls that run on
+  // workers (a shutdown cancels them from the inside when its grace ends);
+  // without `authenticator` every call is the anonymous principal.
   PlanningServiceImpl(SessionManager* sessions, ServerMetrics* metrics,
-                      InFlightCalls* calls = nullptr)
-      : sessions_(sessions), metrics_(metrics), calls_(calls) {}
+                      InFlightCalls* calls = nullptr, Authenticator* authenticator = nullptr)
+      : sessions_(sessions), metrics_(metrics), calls_(calls), authenticator_(authenticator) {}
 
   // Each request is the serialized XRequest of the method's name; each
   // response gets the serialized answer.
@@ -70,10 +72,14 @@ class PlanningServiceImpl final : public RawPlanningService {
   // A new call's cancellation flag; null (the call makes its own) without
   // calls_.
   std::shared_ptr<std::atomic<bool>> NewCallFlag();
+  // Who the call is from: its bearer token or client certificate; the
+  // anonymous principal without an authenticator; UNAUTHENTICATED.
+  absl::StatusOr<Principal> Authenticate(const grpc::CallbackServerContext& context) const;
 
   SessionManager* const sessions_;
   ServerMetrics* const metrics_;
   InFlightCalls* const calls_;
+  Authenticator* const authenticator_;
 };
 
 }  // namespace rbplan::server

@@ -92,8 +92,17 @@ absl::StatusOr<std::unique_ptr<RbplanServer>> RbplanServer::Start(
 
   server->sessions_ = std::make_unique<SessionManager>(
       options.limits, *std::move(store), std::move(agent_factory), server->metrics_.get());
+  // Without a token file or client certificates every caller is anonymous:
+  // no authenticator at all (the server as before).
+  if (!options.auth.tokens_path.empty() || options.tls.mutual()) {
+    absl::StatusOr<std::unique_ptr<Authenticator>> authenticator =
+        Authenticator::Create(options.auth);
+    if (!authenticator.ok()) return authenticator.status();
+    server->authenticator_ = *std::move(authenticator);
+  }
   server->service_ = std::make_unique<PlanningServiceImpl>(
-      server->sessions_.get(), server->metrics_.get(), &server->calls_);
+      server->sessions_.get(), server->metrics_.get(), &server->calls_,
+      server->authenticator_.get());
 
   // Both are process-wide switches of gRPC, read when a server is built.
   grpc::EnableDefaultHealthCheckService(true);

@@ -73,6 +73,7 @@ class RbplanServer {
   std::unique_ptr<ServerMetrics> metrics_;
   std::unique_ptr<SessionManager> sessions_;
   InFlightCalls calls_;
+  std::unique_ptr<Authenticator> authenticator_;
   std::unique_ptr<PlanningServiceImpl> service_;
   std::unique_ptr<grpc::Server> server_;
   std::unique_ptr<grpc::experimental::ExternalConnectionAcceptor> acceptor_;

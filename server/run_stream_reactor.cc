@@ -23,15 +23,21 @@ std::optional<T> Optional(bool present, T value) {
 
 RunStreamReactor::RunStreamReactor(grpc::CallbackServerContext* context,
                                    SessionManager* sessions, ServerMetrics* metrics,
-                                   std::shared_ptr<std::atomic<bool>> cancelled)
+                                   std::shared_ptr<std::atomic<bool>> cancelled,
+                                   absl::StatusOr<Principal> principal)
     : context_(context),
       sessions_(sessions),
       metrics_(metrics),
       watchdog_(sessions->stream_watchdog()),
-      call_{CallDeadline(*context), cancelled != nullptr
-                                        ? std::move(cancelled)
-                                        : std::make_shared<std::atomic<bool>>(false),
-            context->peer()} {
+      call_{CallDeadline(*context),
+            cancelled != nullptr ? std::move(cancelled)
+                                 : std::make_shared<std::atomic<bool>>(false),
+            FairShareCaller(principal.ok() ? *principal : Principal(), context->peer()),
+            principal.ok() ? *principal : Principal()} {
+  if (!principal.ok()) {
+    End(principal.status());
+    return;
+  }
   ReadNext();
 }
 
@@ -138,7 +144,7 @@ void RunStreamReactor::HandleStart(const v1::RunStart& start) {
             session_name_ = session->name();
             // A session nobody else knows yet: attaching cannot be refused,
             // but check all the same.
-            if (absl::Status status = sessions_->AttachStream(session_name_); !status.ok()) {
+            if (absl::Status status = sessions_->AttachStream(session_name_, call_.principal); !status.ok()) {
               return End(status);
             }
             {
@@ -152,7 +158,7 @@ void RunStreamReactor::HandleStart(const v1::RunStart& start) {
       absl::StatusOr<std::string> name = ParseSessionName(start.name(), "start.name");
       if (!name.ok()) return End(name.status());
       session_name_ = *name;
-      if (absl::Status status = sessions_->AttachStream(session_name_); !status.ok()) {
+      if (absl::Status status = sessions_->AttachStream(session_name_, call_.principal); !status.ok()) {
         return End(InStreamField(status, "name", "start."));
       }
       {

@@ -41,8 +41,11 @@ class RunStreamReactor final : public grpc::ServerBidiReactor<grpc::ByteBuffer, 
                                public WatchedStream {
  public:
   // `cancelled`: the call's cancellation flag (InFlightCalls); null: its own.
+  // `principal`: who the stream is from; an UNAUTHENTICATED one ends the
+  // stream at once with that status.
   RunStreamReactor(grpc::CallbackServerContext* context, SessionManager* sessions,
-                   ServerMetrics* metrics, std::shared_ptr<std::atomic<bool>> cancelled = nullptr);
+                   ServerMetrics* metrics, std::shared_ptr<std::atomic<bool>> cancelled = nullptr,
+                   absl::StatusOr<Principal> principal = Principal());
 
   void OnReadDone(bool ok) override;
   void OnWriteDone(bool ok) override;

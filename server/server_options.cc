@@ -70,6 +70,7 @@ absl::Status ServerOptions::Validate() const {
   }
   if (absl::Status status = store.Validate(); !status.ok()) return status;
   if (absl::Status status = tls.Validate(host); !status.ok()) return status;
+  if (absl::Status status = auth.Validate(); !status.ok()) return status;
   return limits.Validate();
 }
 

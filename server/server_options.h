@@ -6,6 +6,7 @@
 #include "absl/status/status.h"
 #include "absl/time/time.h"
 #include "server/session_limits.h"
+#include "server/auth/authenticator.h"
 #include "server/store/session_store_factory.h"
 #include "server/tls_options.h"
 
@@ -70,6 +71,8 @@ struct ServerOptions {
   StoreOptions store;
   // TLS on the gRPC port (--tls-*, --insecure).
   TlsOptions tls;
+  // Bearer tokens (--auth-tokens, --auth-reload-interval).
+  AuthOptions auth;
 
   // OK, or INVALID_ARGUMENT naming the flag and the reason.
   absl::Status Validate() const;

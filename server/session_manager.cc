@@ -141,6 +141,16 @@ absl::StatusOr<VersionedRecord> SessionManager::LookupForChecks(const std::strin
   return store_->Peek(name);
 }
 
+absl::StatusOr<VersionedRecord> SessionManager::LookupOwned(const std::string& name,
+                                                            const Principal& principal) const {
+  absl::StatusOr<VersionedRecord> found = LookupForChecks(name);
+  if (!found.ok()) return found.status();
+  // Another principal's session answers as a missing one: no leak of its
+  // existence (its owner never changes, so the held version tells).
+  if (!principal.Owns(found->record->owner)) return SessionNotFound(name);
+  return found;
+}
+
 void SessionManager::PublishSessionCount() {
   if (metrics_ == nullptr) return;
   if (absl::StatusOr<int64_t> count = store_->Count(); count.ok()) metrics_->SetSessions(*count);
@@ -177,10 +187,15 @@ int64_t SessionManager::SearchIterations(int64_t iteration_cap) {
 
 // ---- reads ----------------------------------------------------------------
 
-absl::StatusOr<v1::Session> SessionManager::GetSession(const v1::GetSessionRequest& request) {
+absl::StatusOr<v1::Session> SessionManager::GetSession(const v1::GetSessionRequest& request,
+                                                       const Principal& principal) {
   absl::StatusOr<std::string> name = ParseSessionName(request.name(), "name");
   if (!name.ok()) return name.status();
-  return SessionResource(*name);
+  absl::StatusOr<VersionedRecord> found = Lookup(*name);
+  if (!found.ok()) return found.status();
+  if (!principal.Sees(found->record->owner)) return SessionNotFound(*name);
+  scheduler_->Touch(*name);
+  return found->record->resource;
 }
 
 absl::StatusOr<v1::Session> SessionManager::SessionResource(const std::string& name) {
@@ -191,7 +206,7 @@ absl::StatusOr<v1::Session> SessionManager::SessionResource(const std::string& n
 }
 
 absl::StatusOr<v1::ListSessionsResponse> SessionManager::ListSessions(
-    const v1::ListSessionsRequest& request) {
+    const v1::ListSessionsRequest& request, const Principal& principal) {
   if (request.page_size() < 0) {
     return absl::InvalidArgumentError(
         absl::StrCat("page_size: must be >= 0, got ", request.page_size()));
@@ -207,30 +222,50 @@ absl::StatusOr<v1::ListSessionsResponse> SessionManager::ListSessions(
           "page_token: not a next_page_token returned by ListSessions");
     }
   }
-  const absl::StatusOr<SessionPage> page = store_->List(page_size, after);
-  if (!page.ok()) return page.status();
+  // The caller's own sessions only (an admin's: all), read page by page from
+  // the store until this page is full or the store ends; the token names
+  // the last session listed, never one the caller may not see.
   v1::ListSessionsResponse response;
-  for (const std::shared_ptr<const SessionRecord>& record : page->records) {
-    *response.add_sessions() = record->resource;
+  bool more = true;
+  while (more && response.sessions_size() < page_size) {
+    const absl::StatusOr<SessionPage> page = store_->List(page_size, after);
+    if (!page.ok()) return page.status();
+    more = page->more;
+    for (const std::shared_ptr<const SessionRecord>& record : page->records) {
+      after = record->resource.name();
+      if (!principal.Sees(record->owner)) continue;
+      if (response.sessions_size() == page_size) {
+        more = true;
+        break;
+      }
+      *response.add_sessions() = record->resource;
+    }
+    if (page->records.empty()) break;
   }
-  if (page->more && !page->records.empty()) {
-    response.set_next_page_token(absl::WebSafeBase64Escape(page->records.back()->resource.name()));
+  if (more && response.sessions_size() > 0) {
+    response.set_next_page_token(
+        absl::WebSafeBase64Escape(response.sessions(response.sessions_size() - 1).name()));
   }
   return response;
 }
 
-absl::Status SessionManager::DeleteSession(const v1::DeleteSessionRequest& request) {
+absl::Status SessionManager::DeleteSession(const v1::DeleteSessionRequest& request,
+                                           const Principal& principal) {
   absl::StatusOr<std::string> name = ParseSessionName(request.name(), "name");
   if (!name.ok()) return name.status();
-  if (absl::Status status = RemoveStoredSession(*name); !status.ok()) return status;
+  if (absl::Status status = RemoveStoredSession(*name, &principal); !status.ok()) return status;
   scheduler_->Forget(*name);
   PublishSessionCount();
   return absl::OkStatus();
 }
 
-absl::Status SessionManager::RemoveStoredSession(const std::string& name) {
+absl::Status SessionManager::RemoveStoredSession(const std::string& name,
+                                                 const Principal* principal) {
   absl::StatusOr<VersionedRecord> found = Lookup(name);
   if (!found.ok()) return found.status();
+  if (principal != nullptr && !principal->Sees(found->record->owner)) {
+    return SessionNotFound(name);
+  }
   // Of two concurrent deletes only one succeeds, and only it releases.
   if (absl::Status status = store_->Delete(name); !status.ok()) return status;
   ReleaseMemory(EstimatedAgentMemoryBytes(found->record->settings.agent));
@@ -333,6 +368,7 @@ absl::StatusOr<v1::Session> SessionManager::BuildSession(const std::string& name
   TimeToProto(now, record->resource.mutable_update_time());
   record->settings = settings;
   record->agent = std::move(*agent);
+  record->owner = call.principal.name;
   // Stored before the caller releases its reservation, so that the session
   // is counted against --max-sessions all along.
   if (absl::Status stored = store_->Create(record); !stored.ok()) return stored;
@@ -422,7 +458,7 @@ void SessionManager::UpdateBelief(const v1::UpdateBeliefRequest& request, const 
       request.has_expected_step() ? std::optional<int64_t>(request.expected_step()) : std::nullopt,
       /*expected_step_required=*/true, "");
   if (!input.ok()) return reply(input.status());
-  absl::StatusOr<VersionedRecord> found = LookupForChecks(*name);
+  absl::StatusOr<VersionedRecord> found = LookupOwned(*name, call.principal);
   if (!found.ok()) return reply(found.status());
   if (absl::Status status = CheckUpdateAgainstAgent(*input, *found->record->agent, "");
       !status.ok()) {
@@ -487,7 +523,7 @@ void SessionManager::Plan(const v1::PlanRequest& request, const CallContext& cal
 
 void SessionManager::PlanSession(const std::string& name, const PlanInput& input,
                                  const CallContext& call, Reply<v1::PlanResponse> reply) {
-  absl::StatusOr<VersionedRecord> found = LookupForChecks(name);
+  absl::StatusOr<VersionedRecord> found = LookupOwned(name, call.principal);
   if (!found.ok()) return reply(found.status());
   // The budget the plan would get if it started now bounds its worker time;
   // what the session's earlier plans took may bound it better.
@@ -507,7 +543,7 @@ void SessionManager::PlanSession(const std::string& name, const PlanInput& input
 void SessionManager::UpdateAndPlan(const std::string& name, const UpdateInput& update,
                                    const PlanInput& plan, const CallContext& call,
                                    Reply<v1::RunResponse> reply) {
-  absl::StatusOr<VersionedRecord> found = LookupForChecks(name);
+  absl::StatusOr<VersionedRecord> found = LookupOwned(name, call.principal);
   if (!found.ok()) return reply(found.status());
   if (absl::Status status = CheckUpdateAgainstAgent(update, *found->record->agent, "step.");
       !status.ok()) {
@@ -545,7 +581,7 @@ void SessionManager::GetBelief(const v1::GetBeliefRequest& request, const CallCo
                                Reply<v1::Belief> reply) {
   absl::StatusOr<std::string> name = ParseBeliefName(request.name(), "name");
   if (!name.ok()) return reply(name.status());
-  if (absl::StatusOr<VersionedRecord> found = LookupForChecks(*name); !found.ok()) {
+  if (absl::StatusOr<VersionedRecord> found = LookupOwned(*name, call.principal); !found.ok()) {
     return reply(found.status());
   }
   // Copying the particles costs about what a filter step does.
@@ -565,18 +601,22 @@ void SessionManager::GetBelief(const v1::GetBeliefRequest& request, const CallCo
 
 // ---- Run streams ------------------------------------------------------------
 
-absl::Status SessionManager::AttachStream(const std::string& name) {
-  if (absl::StatusOr<VersionedRecord> found = Lookup(name); !found.ok()) return found.status();
+absl::Status SessionManager::AttachStream(const std::string& name, const Principal& principal) {
+  if (absl::StatusOr<VersionedRecord> found = LookupOwned(name, principal); !found.ok()) {
+    return found.status();
+  }
   return scheduler_->AttachStream(name);
 }
 
 void SessionManager::DetachStream(const std::string& name, bool delete_session) {
   scheduler_->DetachStream(name);
   if (delete_session) {
-    v1::DeleteSessionRequest request;
-    request.set_name(name);
-    // NOT_FOUND (already deleted) is fine: the caller wanted it gone.
-    DeleteSession(request).IgnoreError();
+    // NOT_FOUND (already deleted) is fine: the caller wanted it gone. The
+    // stream was attached by the session's owner.
+    if (RemoveStoredSession(name, nullptr).ok()) {
+      scheduler_->Forget(name);
+      PublishSessionCount();
+    }
   }
 }
 
@@ -586,7 +626,7 @@ int SessionManager::EvictIdleSessions(absl::Time now) {
   if (limits_.session_idle_ttl <= absl::ZeroDuration()) return 0;
   const int evicted =
       scheduler_->EvictIdle(now - limits_.session_idle_ttl, [this](const std::string& name) {
-        if (!RemoveStoredSession(name).ok()) return false;
+        if (!RemoveStoredSession(name, nullptr).ok()) return false;
         if (metrics_ != nullptr) metrics_->CountEviction();
         return true;
       });

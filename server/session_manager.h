@@ -15,6 +15,7 @@
 #include "absl/time/time.h"
 #include "core/agent/planning_agent.h"
 #include "rbplan/v1/planning_service.pb.h"
+#include "server/auth/principal.h"
 #include "server/plan_budget.h"
 #include "server/request_validation.h"
 #include "server/server_metrics.h"
@@ -31,10 +32,19 @@ struct CallContext {
   // Set when the client cancels (or the server gives up on the call at
   // shutdown); plans poll it. May be null.
   std::shared_ptr<std::atomic<bool>> cancelled;
-  // Who the call comes from, for fair shares of the workers (FairQueue): the
-  // client's connection (gRPC's peer address) until calls are authenticated.
+  // Who the call comes from, for fair shares of the workers (FairQueue): its
+  // principal when calls are authenticated ("principal:<name>"), else the
+  // client's connection (gRPC's peer address).
   std::string caller;
+  // Who the call comes from, for session ownership: it sees and drives its
+  // own sessions only (an admin also lists, reads and deletes the others').
+  Principal principal;
 };
+
+// The fair-share caller of a call from `principal` on connection `peer`.
+inline std::string FairShareCaller(const Principal& principal, const std::string& peer) {
+  return principal.anonymous() ? peer : "principal:" + principal.name;
+}
 
 template <typename T>
 using Reply = std::function<void(absl::StatusOr<T>)>;
@@ -67,9 +77,14 @@ class SessionManager {
 
   void CreateSession(const v1::CreateSessionRequest& request, const CallContext& call,
                      Reply<v1::Session> reply);
-  absl::StatusOr<v1::Session> GetSession(const v1::GetSessionRequest& request);
-  absl::StatusOr<v1::ListSessionsResponse> ListSessions(const v1::ListSessionsRequest& request);
-  absl::Status DeleteSession(const v1::DeleteSessionRequest& request);
+  // The quick reads answer for `principal`: its own sessions (an admin's:
+  // every one); another principal's is NOT_FOUND, as a missing one.
+  absl::StatusOr<v1::Session> GetSession(const v1::GetSessionRequest& request,
+                                         const Principal& principal = Principal());
+  absl::StatusOr<v1::ListSessionsResponse> ListSessions(const v1::ListSessionsRequest& request,
+                                                        const Principal& principal = Principal());
+  absl::Status DeleteSession(const v1::DeleteSessionRequest& request,
+                             const Principal& principal = Principal());
   void UpdateBelief(const v1::UpdateBeliefRequest& request, const CallContext& call,
                     Reply<v1::UpdateBeliefResponse> reply);
   void Plan(const v1::PlanRequest& request, const CallContext& call, Reply<v1::PlanResponse> reply);
@@ -82,7 +97,7 @@ class SessionManager {
   // when asked). PlanSession plans from the current belief; UpdateAndPlan
   // applies a step and plans from the result as one call on the session, so
   // nothing can come between the two.
-  absl::Status AttachStream(const std::string& name);
+  absl::Status AttachStream(const std::string& name, const Principal& principal = Principal());
   void DetachStream(const std::string& name, bool delete_session);
   void PlanSession(const std::string& name, const PlanInput& input, const CallContext& call,
                    Reply<v1::PlanResponse> reply);
@@ -123,6 +138,9 @@ class SessionManager {
   // round trip when this process holds the session). The worker then reads
   // the current version with Lookup.
   absl::StatusOr<VersionedRecord> LookupForChecks(const std::string& name) const;
+  // LookupForChecks, and NOT_FOUND unless `principal` owns the session.
+  absl::StatusOr<VersionedRecord> LookupOwned(const std::string& name,
+                                              const Principal& principal) const;
   // The budget rule's inputs for a plan on `record` in `call`.
   BudgetInputs PlanBudgetInputs(const SessionRecord& record, const PlanInput& input,
                                 const CallContext& call) const;
@@ -136,7 +154,8 @@ class SessionManager {
   void EvictorLoop();
   // Deletes a stored session and returns its memory reservation; the store's
   // error (NOT_FOUND) when it was not there.
-  absl::Status RemoveStoredSession(const std::string& name);
+  // `principal` (null: the server itself) must see the session.
+  absl::Status RemoveStoredSession(const std::string& name, const Principal* principal);
   // Gives `bytes` of reserved session memory back and publishes the total.
   void ReleaseMemory(int64_t bytes);
 

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "core/agent/planning_agent.h"
@@ -33,6 +34,9 @@ struct SessionRecord {
   SessionSettings settings;
   std::shared_ptr<const PlanningAgent> agent;
   std::optional<AppliedUpdate> last_update;
+  // The principal that created it (Principal::name; empty: anonymous). Only
+  // it may drive the session; others get NOT_FOUND.
+  std::string owner;
 };
 
 }  // namespace rbplan::server

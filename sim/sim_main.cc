@@ -180,6 +180,7 @@ int Run() {
     return 2;
   }
   client_options.credentials = *std::move(credentials);
+  client_options.bearer_token = client::BearerTokenFromFlags();
   absl::StatusOr<std::unique_ptr<client::PlanningClient>> client =
       client::PlanningClient::Connect(client_options);
   if (!client.ok()) return Fail(client.status());

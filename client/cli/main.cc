@@ -30,7 +30,6 @@
 ABSL_FLAG(std::string, server, "127.0.0.1:50051", "Server address (a gRPC target).");
 ABSL_FLAG(absl::Duration, deadline, absl::Seconds(30), "Deadline of each call.");
 ABSL_FLAG(std::string, output, "text", "Output format: json or text.");
-ABSL_FLAG(std::string, token, "", "Bearer token sent with every call (servers with auth on).");
 ABSL_FLAG(bool, wait_for_ready, false,
           "Wait (up to --deadline) for the server to come up instead of failing at once.");
 
@@ -148,7 +147,7 @@ int main(int argc, char** argv) {
   rbplan::client::ClientOptions client_options;
   client_options.target = absl::GetFlag(FLAGS_server);
   client_options.default_deadline = absl::GetFlag(FLAGS_deadline);
-  client_options.bearer_token = absl::GetFlag(FLAGS_token);
+  client_options.bearer_token = rbplan::client::BearerTokenFromFlags();
   absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> credentials =
       rbplan::client::ChannelCredentialsFromFlags();
   if (!credentials.ok()) return Fail(credentials.status());

@@ -68,6 +68,7 @@ absl::StatusOr<std::vector<std::unique_ptr<client::PlanningClient>>> Connect(
   for (int i = 0; i < options.connections; ++i) {
     client::ClientOptions client_options;
     client_options.target = options.server;
+    client_options.bearer_token = options.bearer_token;
     if (absl::Status valid = client_options.Validate(); !valid.ok()) return valid;
     // The library's arguments (keepalive, receive limit, reconnect back-off)
     // and the two that keep the connections apart.

@@ -48,6 +48,8 @@ struct LoadOptions {
   std::string server = "127.0.0.1:50051";
   // TLS credentials for the channels (--tls, --tls-ca, ...); null: plaintext.
   std::shared_ptr<grpc::ChannelCredentials> credentials;
+  // Sent as "authorization: Bearer ..." with every call (--token).
+  std::string bearer_token;
   LoadMode mode = LoadMode::kPlan;
   // Sessions created before the run and deleted after it, spread evenly over
   // the threads. 0: one per thread.

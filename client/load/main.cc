@@ -104,6 +104,7 @@ absl::StatusOr<rbplan::load::LoadOptions> OptionsFromFlags() {
       rbplan::client::ChannelCredentialsFromFlags();
   if (!credentials.ok()) return credentials.status();
   options.credentials = *std::move(credentials);
+  options.bearer_token = rbplan::client::BearerTokenFromFlags();
   absl::StatusOr<load::LoadMode> mode = load::ParseLoadMode(absl::GetFlag(FLAGS_mode));
   if (!mode.ok()) return mode.status();
   options.mode = *mode;

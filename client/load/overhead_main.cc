@@ -87,6 +87,7 @@ int Run() {
     return 2;
   }
   client_options.credentials = *std::move(credentials);
+  client_options.bearer_token = rbplan::client::BearerTokenFromFlags();
   auto client = rbplan::client::PlanningClient::Connect(client_options);
   if (!client.ok()) return Fail(client.status(), 1);
   if (absl::Status ready = (*client)->WaitForReady(absl::Seconds(10)); !ready.ok()) {

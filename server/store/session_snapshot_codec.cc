@@ -90,6 +90,7 @@ std::string SessionSnapshotCodec::Encode(const SessionRecord& record) const {
   // the agent is rebuilt from.
   *snapshot.mutable_resource()->mutable_config() = SessionSettingsToProto(record.settings);
   *snapshot.mutable_belief() = BeliefToProto(record.agent->Snapshot());
+  snapshot.set_owner(record.owner);
   if (record.last_update.has_value()) {
     store::AppliedUpdate* update = snapshot.mutable_last_update();
     update->set_expected_step(record.last_update->expected_step);
@@ -172,6 +173,7 @@ absl::StatusOr<std::shared_ptr<const SessionRecord>> SessionSnapshotCodec::Decod
   record->resource = std::move(*snapshot.mutable_resource());
   record->settings = *std::move(settings);
   record->agent = *std::move(agent);
+  record->owner = snapshot.owner();
   if (snapshot.has_last_update()) {
     const store::AppliedUpdate& update = snapshot.last_update();
     record->last_update = AppliedUpdate{update.expected_step(), update.action(),

@@ -33,6 +33,7 @@ target_link_libraries(rbplan_integration_support PUBLIC rbplan_test_server_proce
 rbplan_set_warnings(rbplan_integration_support)
 
 set(RBPLAN_INTEGRATION_TESTS
+    auth_test
     belief_contract_test
     budget_rule_test
     connection_hygiene_test
@@ -71,3 +72,6 @@ target_compile_definitions(
   PRIVATE RBPLAN_HEALTHCHECK_SCRIPT="${PROJECT_SOURCE_DIR}/docker/healthcheck.sh"
           RBPLAN_CLI_BINARY="$<TARGET_FILE:rbplan>")
 add_dependencies(rbplan_integration_tls_test rbplan)
+# Tokens: their SHA-256 (OpenSSL, as the server's token file keeps them) and
+# TLS client certificates.
+target_link_libraries(rbplan_integration_auth_test PRIVATE rbplan_client OpenSSL::Crypto)

@@ -405,7 +405,7 @@ TEST_F(SessionManagerTest, ACallWithoutADeadlineWaitsAtMostTheMaxQueueWait) {
   for (int i = 0; i < 5; ++i) {
     request.set_name(names[i]);
     flood.push_back(std::make_unique<PendingReply<v1::PlanResponse>>());
-    manager_->Plan(request, CallContext{absl::InfiniteFuture(), cancel, "client"},
+    manager_->Plan(request, CallContext{absl::InfiniteFuture(), cancel, "client", {}},
                    flood.back()->callback());
   }
   EXPECT_FALSE(flood[0]->done());
@@ -421,7 +421,7 @@ TEST_F(SessionManagerTest, ACallWithoutADeadlineWaitsAtMostTheMaxQueueWait) {
   request.set_name(names[1]);
   request.mutable_budget()->set_seconds(0);
   request.mutable_budget()->set_nanos(10000000);
-  manager_->Plan(request, CallContext{absl::Now() + absl::Seconds(30), nullptr, "client"},
+  manager_->Plan(request, CallContext{absl::Now() + absl::Seconds(30), nullptr, "client", {}},
                  patient.callback());
   ASSERT_TRUE(first_plan_running.WaitForNotificationWithTimeout(testing::kHangTimeout));
   cancel->store(true);
@@ -454,14 +454,14 @@ TEST_F(SessionManagerTest, AFloodFromOneCallerDelaysAnotherByAtMostTheRunningCal
   for (const std::string& name : names) {
     request.set_name(name);
     flood.push_back(std::make_unique<PendingReply<v1::PlanResponse>>());
-    manager_->Plan(request, CallContext{absl::InfiniteFuture(), nullptr, "flood"},
+    manager_->Plan(request, CallContext{absl::InfiniteFuture(), nullptr, "flood", {}},
                    flood.back()->callback());
   }
   ASSERT_TRUE(flood_running.WaitForNotificationWithTimeout(testing::kHangTimeout));
   // 7 × 200 ms are queued, 1.4 s: in arrival order this call would be
   // refused for its 1 s deadline; in fair order it is next.
   absl::StatusOr<v1::PlanResponse> victim =
-      Plan(victim_session, CallContext{absl::Now() + absl::Seconds(1), nullptr, "victim"},
+      Plan(victim_session, CallContext{absl::Now() + absl::Seconds(1), nullptr, "victim", {}},
            absl::Milliseconds(10));
   ASSERT_TRUE(victim.ok()) << victim.status();
   int flood_answered = 0;
@@ -486,7 +486,7 @@ TEST_F(SessionManagerTest, OverloadIsRefusedAtOnce) {
   v1::PlanRequest request;
   request.set_name(busy);
   request.mutable_budget()->set_seconds(2);
-  manager_->Plan(request, CallContext{absl::InfiniteFuture(), cancel, "client"},
+  manager_->Plan(request, CallContext{absl::InfiniteFuture(), cancel, "client", {}},
                  long_plan.callback());
 
   // Needs to start within ~200 ms: the estimate says 2 s. Refused before
@@ -495,7 +495,7 @@ TEST_F(SessionManagerTest, OverloadIsRefusedAtOnce) {
   request.set_name(other);
   request.mutable_budget()->set_seconds(0);
   request.mutable_budget()->set_nanos(50000000);
-  manager_->Plan(request, CallContext{absl::Now() + absl::Milliseconds(200), nullptr, "client"},
+  manager_->Plan(request, CallContext{absl::Now() + absl::Milliseconds(200), nullptr, "client", {}},
                  refused.callback());
   EXPECT_TRUE(refused.done());
   EXPECT_EQ(refused.Wait().status().code(), absl::StatusCode::kResourceExhausted);
@@ -529,7 +529,7 @@ TEST_F(SessionManagerTest, ClosedLoopClientAtCapacityIsNeverRefused) {
     v1::PlanRequest request;
     request.set_name(name);
     request.mutable_budget()->set_nanos(static_cast<int32_t>(absl::ToInt64Nanoseconds(kBudget)));
-    const CallContext call{absl::Now() + limits.deadline_margin + kBudget, nullptr, "client"};
+    const CallContext call{absl::Now() + limits.deadline_margin + kBudget, nullptr, "client", {}};
     manager_->Plan(request, call, [&](absl::StatusOr<v1::PlanResponse> answer) {
       size_t answered;
       {
@@ -579,7 +579,7 @@ TEST_F(SessionManagerTest, MeasuredPlanTimeReplacesTheBudgetInAdmission) {
   ASSERT_TRUE(entered.WaitForNotificationWithTimeout(testing::kHangTimeout));
 
   // A cap and no budget: each plan may take up to deadline − margin (~1 s).
-  const CallContext due_in_a_second{absl::Now() + absl::Seconds(1), nullptr, "client"};
+  const CallContext due_in_a_second{absl::Now() + absl::Seconds(1), nullptr, "client", {}};
   request.clear_budget();
   request.set_max_iterations(kCap);
   // With a measured plan time, several queued plans fit before the deadline.

@@ -47,6 +47,7 @@ std::shared_ptr<SessionRecord> MakeRecord(const v1::SessionConfig& config, int s
                                         UpdateBeliefResponseFromReport(*report, (*agent)->Summary())};
   }
   record->resource.set_name("sessions/codec");
+  record->owner = "fleet-7";
   *record->resource.mutable_config() = SessionSettingsToProto(*settings);
   FillSessionFromAgent(**agent, &record->resource);
   record->settings = *settings;
@@ -87,6 +88,8 @@ TEST_P(CodecRoundTripTest, ADecodedSessionGoesOnBitForBit) {
                                          SessionSettingsToProto(original->settings)));
   EXPECT_EQ((*decoded)->settings.default_budget, original->settings.default_budget);
   EXPECT_EQ((*decoded)->settings.iteration_cap, original->settings.iteration_cap);
+  // Who owns it survives the store (docs/SECURITY.md).
+  EXPECT_EQ((*decoded)->owner, "fleet-7");
   ASSERT_TRUE((*decoded)->last_update.has_value());
   EXPECT_EQ((*decoded)->last_update->expected_step, original->last_update->expected_step);
   EXPECT_EQ((*decoded)->last_update->action, original->last_update->action);
