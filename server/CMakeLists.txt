@@ -11,6 +11,7 @@ pkg_check_modules(HIREDIS REQUIRED IMPORTED_TARGET hiredis)
 
 add_library(rbplan_server_lib STATIC
   auth/authenticator.cc
+  auth/principal_quotas.cc
   byte_buffer_conversion.cc
   config_conversion.cc
   config_to_proto.cc

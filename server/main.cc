@@ -112,6 +112,20 @@ ABSL_FLAG(std::string, auth_tokens, "",
 ABSL_FLAG(absl::Duration, auth_reload_interval, rbplan::server::AuthOptions().reload_interval,
           "How often --auth-tokens is checked for changes (a removed token is refused from "
           "then on).");
+ABSL_FLAG(int, principal_max_sessions, 0,
+          "Most sessions one authenticated principal holds at once; 0: no limit (the server's "
+          "--max-sessions still holds).");
+ABSL_FLAG(int, principal_max_streams, 0,
+          "Most Run streams one authenticated principal has open at once; 0: no limit.");
+ABSL_FLAG(double, principal_plans_per_second, 0.0,
+          "Plans (and Run steps) one authenticated principal may start per second, sustained "
+          "(token bucket); 0: no limit.");
+ABSL_FLAG(double, principal_updates_per_second, 0.0,
+          "Belief updates (and Run steps) one authenticated principal may send per second, "
+          "sustained (token bucket); 0: no limit.");
+ABSL_FLAG(absl::Duration, principal_burst, rbplan::server::QuotaLimits().burst,
+          "How much of its rate a principal may spend at once: a bucket holds rate x this "
+          "(at least one call).");
 ABSL_FLAG(std::string, store, rbplan::server::StoreOptions().store,
           "Where sessions live: memory (nothing survives a restart), sqlite:PATH (one node, "
           "durable) or redis://HOST:PORT[/DB] (shared by replicas). Every accepted step is in "
@@ -164,6 +178,11 @@ rbplan::server::ServerOptions OptionsFromFlags() {
   limits.max_queue_wait = absl::GetFlag(FLAGS_max_queue_wait);
   limits.max_queued_calls = absl::GetFlag(FLAGS_max_queued_calls);
   limits.max_queued_calls_per_caller = absl::GetFlag(FLAGS_max_queued_calls_per_caller);
+  limits.quotas.max_sessions = absl::GetFlag(FLAGS_principal_max_sessions);
+  limits.quotas.max_streams = absl::GetFlag(FLAGS_principal_max_streams);
+  limits.quotas.plans_per_second = absl::GetFlag(FLAGS_principal_plans_per_second);
+  limits.quotas.updates_per_second = absl::GetFlag(FLAGS_principal_updates_per_second);
+  limits.quotas.burst = absl::GetFlag(FLAGS_principal_burst);
   limits.stream_idle_timeout = absl::GetFlag(FLAGS_stream_idle_timeout);
   limits.stream_send_timeout = absl::GetFlag(FLAGS_stream_send_timeout);
   limits.deadline_margin = absl::GetFlag(FLAGS_deadline_margin);

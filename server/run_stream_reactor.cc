@@ -243,7 +243,7 @@ void RunStreamReactor::End(const absl::Status& status) {
     detach = attached_;
     attached_ = false;
   }
-  if (detach) sessions_->DetachStream(session_name_, delete_on_close_);
+  if (detach) sessions_->DetachStream(session_name_, delete_on_close_, call_.principal);
   if (metrics_ != nullptr) metrics_->CountRpc("Run", status.code());
   Finish(ToGrpcStatus(status));
 }

@@ -84,6 +84,11 @@ ServerMetrics::ServerMetrics() : registry_(std::make_shared<prometheus::Registry
                            "replica or an earlier process)")
                      .Register(*registry_)
                      .Add({});
+  quota_refusals_ = &prometheus::BuildCounter()
+                        .Name("rbplan_quota_refusals_total")
+                        .Help("Calls refused because their principal was over a quota, by limit "
+                              "(sessions, streams, plans, updates)")
+                        .Register(*registry_);
   rpcs_ = &prometheus::BuildCounter()
                .Name("rbplan_rpcs_total")
                .Help("Finished calls by method and status code")
@@ -119,6 +124,10 @@ void ServerMetrics::SetSessions(int64_t count) { sessions_->Set(static_cast<doub
 void ServerMetrics::CountEviction() { evictions_->Increment(); }
 
 void ServerMetrics::CountStoreLoad() { store_loads_->Increment(); }
+
+void ServerMetrics::CountQuotaRefusal(const char* limit) {
+  quota_refusals_->Add({{"limit", limit}}).Increment();
+}
 
 void ServerMetrics::SetReservedSessionMemory(int64_t bytes) {
   session_memory_reserved_->Set(static_cast<double>(bytes));

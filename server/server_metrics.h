@@ -42,6 +42,9 @@ class ServerMetrics {
   // hold its current version (another replica or an earlier process wrote
   // it): with session affinity, rare.
   void CountStoreLoad();
+  // A call refused because its principal is over a quota: "sessions",
+  // "streams", "plans" or "updates".
+  void CountQuotaRefusal(const char* limit);
   // One finished call of `method` ("Plan", "Run", ...) with its status code.
   void CountRpc(absl::string_view method, absl::StatusCode code);
 
@@ -59,6 +62,7 @@ class ServerMetrics {
   prometheus::Gauge* session_memory_budget_;
   prometheus::Counter* evictions_;
   prometheus::Counter* store_loads_;
+  prometheus::Family<prometheus::Counter>* quota_refusals_;
   prometheus::Family<prometheus::Counter>* rpcs_;
   prometheus::Family<prometheus::Counter>* errors_;
 };

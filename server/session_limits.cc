@@ -67,6 +67,7 @@ absl::Status SessionLimits::Validate() const {
         absl::StrCat("--worker-idle-spin: must be between 0 and 100ms, got ",
                      absl::FormatDuration(worker_idle_spin)));
   }
+  if (absl::Status status = quotas.Validate(); !status.ok()) return status;
   return absl::OkStatus();
 }
 

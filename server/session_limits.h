@@ -3,6 +3,7 @@
 
 #include "absl/status/status.h"
 #include "absl/time/time.h"
+#include "server/auth/principal_quotas.h"
 
 namespace rbplan::server {
 
@@ -39,6 +40,8 @@ struct SessionLimits {
   absl::Duration max_queue_wait = absl::Seconds(2);
   int max_queued_calls = 1024;
   int max_queued_calls_per_caller = 256;
+  // What each authenticated principal may use (docs/SECURITY.md, quotas).
+  QuotaLimits quotas;
   // Sessions unused for this long are deleted. Zero: never.
   absl::Duration session_idle_ttl = absl::Hours(1);
   // Worker threads, already resolved (>= 1). Also the cap on

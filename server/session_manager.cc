@@ -87,6 +87,7 @@ SessionManager::SessionManager(SessionLimits limits, std::shared_ptr<SessionStor
       store_(std::move(store)),
       agent_factory_(std::move(agent_factory)),
       metrics_(metrics),
+      quotas_(limits_.quotas),
       scheduler_(std::make_unique<SessionScheduler>(limits_.workers, limits_.worker_idle_spin,
                                                     limits_.worker_nice, metrics,
                                                     limits_.max_queued_calls,
@@ -100,6 +101,8 @@ SessionManager::SessionManager(SessionLimits limits, std::shared_ptr<SessionStor
        page.ok() && !page->records.empty(); page = store_->List(kMaxPageSize, after)) {
     for (const std::shared_ptr<const SessionRecord>& record : page->records) {
       reserved += EstimatedAgentMemoryBytes(record->settings.agent);
+      quotas_.Reserve(PrincipalQuotas::Limit::kSessions, record->owner, /*enforce=*/false)
+          .IgnoreError();
       scheduler_->Touch(record->resource.name());
     }
     if (!page->more) break;
@@ -269,7 +272,17 @@ absl::Status SessionManager::RemoveStoredSession(const std::string& name,
   // Of two concurrent deletes only one succeeds, and only it releases.
   if (absl::Status status = store_->Delete(name); !status.ok()) return status;
   ReleaseMemory(EstimatedAgentMemoryBytes(found->record->settings.agent));
+  quotas_.Release(PrincipalQuotas::Limit::kSessions, found->record->owner);
   return absl::OkStatus();
+}
+
+absl::Status SessionManager::TakeQuota(PrincipalQuotas::Limit limit, const Principal& principal) {
+  absl::Status status = limit == PrincipalQuotas::Limit::kPlans ? quotas_.TakePlan(principal)
+                                                                : quotas_.TakeUpdate(principal);
+  if (!status.ok() && metrics_ != nullptr) {
+    metrics_->CountQuotaRefusal(PrincipalQuotas::LimitName(limit));
+  }
+  return status;
 }
 
 void SessionManager::ReleaseMemory(int64_t bytes) {
@@ -328,14 +341,28 @@ void SessionManager::CreateSession(const v1::CreateSessionRequest& request, cons
     reserved_memory_bytes_ += memory;
     if (metrics_ != nullptr) metrics_->SetReservedSessionMemory(reserved_memory_bytes_);
   }
-  // The count comes off once the session is stored (or not); the memory only
-  // if it was not.
-  auto release_reservation = [this, memory](bool stored) {
+  if (absl::Status quota = quotas_.Reserve(PrincipalQuotas::Limit::kSessions,
+                                           call.principal.name);
+      !quota.ok()) {
+    if (metrics_ != nullptr) metrics_->CountQuotaRefusal("sessions");
     {
       std::lock_guard lock(create_mutex_);
       --pending_creates_;
     }
-    if (!stored) ReleaseMemory(memory);
+    ReleaseMemory(memory);
+    return reply(quota);
+  }
+  // The count comes off once the session is stored (or not); the memory and
+  // the principal's share only if it was not.
+  auto release_reservation = [this, memory, owner = call.principal.name](bool stored) {
+    {
+      std::lock_guard lock(create_mutex_);
+      --pending_creates_;
+    }
+    if (!stored) {
+      ReleaseMemory(memory);
+      quotas_.Release(PrincipalQuotas::Limit::kSessions, owner);
+    }
   };
   const absl::Duration cost = EstimatedBuildCost(settings->agent);
   scheduler_->Schedule(
@@ -464,6 +491,10 @@ void SessionManager::UpdateBelief(const v1::UpdateBeliefRequest& request, const 
       !status.ok()) {
     return reply(status);
   }
+  if (absl::Status quota = TakeQuota(PrincipalQuotas::Limit::kUpdates, call.principal);
+      !quota.ok()) {
+    return reply(quota);
+  }
   const absl::Duration cost = scheduler_->UpdateCost(*name);
   scheduler_->Schedule(
       call.caller, *name, cost, LatestStart(call, cost),
@@ -525,6 +556,10 @@ void SessionManager::PlanSession(const std::string& name, const PlanInput& input
                                  const CallContext& call, Reply<v1::PlanResponse> reply) {
   absl::StatusOr<VersionedRecord> found = LookupOwned(name, call.principal);
   if (!found.ok()) return reply(found.status());
+  if (absl::Status quota = TakeQuota(PrincipalQuotas::Limit::kPlans, call.principal);
+      !quota.ok()) {
+    return reply(quota);
+  }
   // The budget the plan would get if it started now bounds its worker time;
   // what the session's earlier plans took may bound it better.
   absl::StatusOr<absl::Duration> budget =
@@ -548,6 +583,10 @@ void SessionManager::UpdateAndPlan(const std::string& name, const UpdateInput& u
   if (absl::Status status = CheckUpdateAgainstAgent(update, *found->record->agent, "step.");
       !status.ok()) {
     return reply(status);
+  }
+  for (PrincipalQuotas::Limit limit :
+       {PrincipalQuotas::Limit::kUpdates, PrincipalQuotas::Limit::kPlans}) {
+    if (absl::Status quota = TakeQuota(limit, call.principal); !quota.ok()) return reply(quota);
   }
   const absl::Duration update_cost = scheduler_->UpdateCost(name);
   const BudgetInputs budget_inputs = PlanBudgetInputs(*found->record, plan, call);
@@ -605,11 +644,20 @@ absl::Status SessionManager::AttachStream(const std::string& name, const Princip
   if (absl::StatusOr<VersionedRecord> found = LookupOwned(name, principal); !found.ok()) {
     return found.status();
   }
-  return scheduler_->AttachStream(name);
+  if (absl::Status quota = quotas_.Reserve(PrincipalQuotas::Limit::kStreams, principal.name);
+      !quota.ok()) {
+    if (metrics_ != nullptr) metrics_->CountQuotaRefusal("streams");
+    return quota;
+  }
+  absl::Status attached = scheduler_->AttachStream(name);
+  if (!attached.ok()) quotas_.Release(PrincipalQuotas::Limit::kStreams, principal.name);
+  return attached;
 }
 
-void SessionManager::DetachStream(const std::string& name, bool delete_session) {
+void SessionManager::DetachStream(const std::string& name, bool delete_session,
+                                  const Principal& principal) {
   scheduler_->DetachStream(name);
+  quotas_.Release(PrincipalQuotas::Limit::kStreams, principal.name);
   if (delete_session) {
     // NOT_FOUND (already deleted) is fine: the caller wanted it gone. The
     // stream was attached by the session's owner.

@@ -98,7 +98,8 @@ class SessionManager {
   // applies a step and plans from the result as one call on the session, so
   // nothing can come between the two.
   absl::Status AttachStream(const std::string& name, const Principal& principal = Principal());
-  void DetachStream(const std::string& name, bool delete_session);
+  void DetachStream(const std::string& name, bool delete_session,
+                    const Principal& principal = Principal());
   void PlanSession(const std::string& name, const PlanInput& input, const CallContext& call,
                    Reply<v1::PlanResponse> reply);
   void UpdateAndPlan(const std::string& name, const UpdateInput& update, const PlanInput& plan,
@@ -158,6 +159,9 @@ class SessionManager {
   absl::Status RemoveStoredSession(const std::string& name, const Principal* principal);
   // Gives `bytes` of reserved session memory back and publishes the total.
   void ReleaseMemory(int64_t bytes);
+  // OK, or the quota refusal (counted) when `principal` may not plan or
+  // update now.
+  absl::Status TakeQuota(PrincipalQuotas::Limit limit, const Principal& principal);
 
   const SessionLimits limits_;
   const std::shared_ptr<SessionStore> store_;
@@ -173,6 +177,8 @@ class SessionManager {
 
   // Times out Run streams whose client went quiet (run_stream_reactor.h).
   StreamWatchdog stream_watchdog_;
+  // Sessions, streams and call rates per principal (SessionLimits::quotas).
+  PrincipalQuotas quotas_;
 
   std::mutex evictor_mutex_;
   std::condition_variable evictor_wake_;

@@ -277,6 +277,83 @@ TEST_F(AuthTest, ARevokedTokenIsRefusedOnceTheFileIsReread) {
   EXPECT_EQ(gamma.Get("sessions/gamma-robot"), grpc::StatusCode::OK);
 }
 
+// Quotas per principal, hit exactly at their limit.
+class QuotaTest : public AuthTest {
+ protected:
+  void SetUp() override {
+    tokens_ = (std::filesystem::temp_directory_path() /
+               absl::StrCat("rbplan-quota-tokens-", getpid(), ".json"))
+                  .string();
+    WriteTokenFile(tokens_, kEntries);
+    // Two plans at once, then one every 2 s: no test machine is slow enough
+    // to refill a token between the calls below.
+    absl::StatusOr<std::unique_ptr<ServerProcess>> server = ServerProcess::Start(
+        {"--metrics-port=-1", "--auth-tokens=" + tokens_, "--principal-max-sessions=2",
+         "--principal-max-streams=1", "--principal-plans-per-second=0.5",
+         "--principal-burst=4s"});
+    ASSERT_TRUE(server.ok()) << server.status();
+    server_ = *std::move(server);
+  }
+};
+
+TEST_F(QuotaTest, SessionsPerPrincipalStopAtTheirMaximum) {
+  Caller alpha = As("alpha-secret-1");
+  Caller beta = As("beta-secret-2");
+  EXPECT_EQ(alpha.Create("quota-a1"), grpc::StatusCode::OK);
+  EXPECT_EQ(alpha.Create("quota-a2"), grpc::StatusCode::OK);
+  EXPECT_EQ(alpha.Create("quota-a3"), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_EQ(beta.Create("quota-b1"), grpc::StatusCode::OK);
+  EXPECT_EQ(alpha.Delete("sessions/quota-a1"), grpc::StatusCode::OK);
+  EXPECT_EQ(alpha.Create("quota-a3"), grpc::StatusCode::OK);
+}
+
+TEST_F(QuotaTest, PlansPerPrincipalStopAtTheirRate) {
+  Caller alpha = As("alpha-secret-1");
+  Caller beta = As("beta-secret-2");
+  std::string mine, theirs;
+  ASSERT_EQ(alpha.Create("rate-a", &mine), grpc::StatusCode::OK);
+  ASSERT_EQ(beta.Create("rate-b", &theirs), grpc::StatusCode::OK);
+  EXPECT_EQ(alpha.Plan(mine), grpc::StatusCode::OK);
+  EXPECT_EQ(alpha.Plan(mine), grpc::StatusCode::OK);
+  EXPECT_EQ(alpha.Plan(mine), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  // Beta's share is its own.
+  EXPECT_EQ(beta.Plan(theirs), grpc::StatusCode::OK);
+}
+
+TEST_F(QuotaTest, StreamsPerPrincipalStopAtTheirMaximum) {
+  Caller alpha = As("alpha-secret-1");
+  std::string first, second;
+  ASSERT_EQ(alpha.Create("stream-a1", &first), grpc::StatusCode::OK);
+  ASSERT_EQ(alpha.Create("stream-a2", &second), grpc::StatusCode::OK);
+  // One stream held open, attached to the first session.
+  auto stub = v1::PlanningService::NewStub(server_->Channel());
+  grpc::ClientContext context;
+  testing::SetTimeout(&context, absl::Seconds(20));
+  context.AddMetadata("authorization", "Bearer alpha-secret-1");
+  auto stream = stub->Run(&context);
+  v1::RunRequest start;
+  start.mutable_start()->set_name(first);
+  start.mutable_start()->set_max_iterations(20);
+  ASSERT_TRUE(stream->Write(start));
+  v1::RunResponse response;
+  ASSERT_TRUE(stream->Read(&response));
+  // A second one, on the other session, is over the maximum.
+  EXPECT_EQ(alpha.Attach(second), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  stream->WritesDone();
+  while (stream->Read(&response)) {
+  }
+  ASSERT_TRUE(stream->Finish().ok());
+  // Closed, the share is free again (the server releases it when the stream
+  // ends: bounded wait).
+  const absl::Time deadline = absl::Now() + absl::Seconds(10);
+  grpc::StatusCode code = grpc::StatusCode::RESOURCE_EXHAUSTED;
+  while (code == grpc::StatusCode::RESOURCE_EXHAUSTED && absl::Now() < deadline) {
+    code = alpha.Attach(second);
+    if (code == grpc::StatusCode::RESOURCE_EXHAUSTED) absl::SleepFor(absl::Milliseconds(50));
+  }
+  EXPECT_EQ(code, grpc::StatusCode::OK);
+}
+
 TEST(AuthStartTest, ABadTokenFileStopsTheStart) {
   const std::string path =
       (std::filesystem::temp_directory_path() / absl::StrCat("rbplan-bad-tokens-", getpid()))

@@ -9,6 +9,7 @@ set(RBPLAN_SERVER_TESTS
     fair_queue_test
     in_flight_calls_test
     plan_budget_test
+    principal_quotas_test
     server_options_test
     session_concurrency_test
     session_limits_test
