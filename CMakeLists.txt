@@ -13,6 +13,16 @@ option(RBPLAN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitiz
 option(RBPLAN_TSAN "Build with ThreadSanitizer" OFF)
 option(RBPLAN_BUILD_BENCHMARKS "Build the Google Benchmark programs in bench/" ON)
 option(RBPLAN_BUILD_TESTS "Build the GoogleTest suites in tests/" ON)
+option(RBPLAN_FUZZ "Build the libFuzzer targets of fuzz/ (clang; scripts/fuzz.sh)" OFF)
+if(RBPLAN_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "RBPLAN_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++)")
+  endif()
+  # Coverage for libFuzzer everywhere, ASan and UBSan to catch what a crash
+  # would hide; the fuzz targets add -fsanitize=fuzzer (the main) themselves.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 include(cmake/Warnings.cmake)
 include(cmake/Sanitizers.cmake)
@@ -37,6 +47,9 @@ if(RBPLAN_BUILD_TESTS)
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
 endif()
+
+# The fuzz targets and, in ordinary builds, their corpus replays (ctest).
+add_subdirectory(fuzz)
 
 if(RBPLAN_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

@@ -1,0 +1,102 @@
+// Fuzz target: every request message of rbplan.v1 from raw bytes, through
+// what the server does before any work: the UTF-8-checking parse
+// (ParseRequest), the request checks, config conversion and, for a
+// CreateSession that passes them with few particles, agent creation; for an
+// UpdateBelief, the checks against an agent and the filter step itself. The
+// first byte picks the message. Nothing may crash, hang or leak; every
+// refusal must be an INVALID_ARGUMENT-style status, never an abort.
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <optional>
+
+#include "absl/strings/string_view.h"
+#include "fuzz/fuzz_agents.h"
+#include "rbplan/v1/planning_service.pb.h"
+#include "server/config_conversion.h"
+#include "server/request_validation.h"
+#include "server/session_limits.h"
+#include "server/wire_decoding.h"
+
+namespace rbplan::fuzz {
+namespace {
+
+using server::SessionLimits;
+
+SessionLimits FuzzLimits() {
+  SessionLimits limits;
+  limits.max_particles = 64;  // agent creation stays cheap
+  limits.workers = 2;
+  return limits;
+}
+
+void CreateSession(absl::string_view bytes) {
+  v1::CreateSessionRequest request;
+  if (!server::ParseRequest(bytes, &request, "").ok()) return;
+  absl::StatusOr<server::SessionSettings> settings =
+      server::SessionSettingsFromProto(request.session_config(), FuzzLimits(), 1);
+  if (!settings.ok()) return;
+  // What Session.config reports must convert back to the same settings.
+  absl::StatusOr<server::SessionSettings> again = server::SessionSettingsFromProto(
+      server::SessionSettingsToProto(*settings), FuzzLimits(), 1);
+  if (!again.ok()) __builtin_trap();
+  PlanningAgent::Create(settings->agent, Rules()).IgnoreError();
+}
+
+void UpdateBelief(absl::string_view bytes) {
+  v1::UpdateBeliefRequest request;
+  if (!server::ParseRequest(bytes, &request, "").ok()) return;
+  absl::StatusOr<server::UpdateInput> input = server::ReadUpdateInput(
+      request.has_action() ? std::optional<int32_t>(request.action()) : std::nullopt,
+      request.observation(),
+      request.has_expected_step() ? std::optional<int64_t>(request.expected_step())
+                                  : std::nullopt,
+      /*expected_step_required=*/true, "");
+  if (!input.ok()) return;
+  for (FilterKind filter : {FilterKind::kRbpf, FilterKind::kSirpf}) {
+    const PlanningAgent& agent = SmallAgent(filter);
+    if (!server::CheckUpdateAgainstAgent(*input, agent, "").ok()) continue;
+    std::unique_ptr<PlanningAgent> copy = agent.Clone();
+    copy->UpdateBelief(input->action, input->observation).IgnoreError();
+  }
+}
+
+void Plan(absl::string_view bytes) {
+  v1::PlanRequest request;
+  if (!server::ParseRequest(bytes, &request, "").ok()) return;
+  server::ReadPlanInput(request.has_budget() ? &request.budget() : nullptr,
+                        request.has_max_iterations()
+                            ? std::optional<int64_t>(request.max_iterations())
+                            : std::nullopt,
+                        request.has_tree_depth() ? std::optional<int32_t>(request.tree_depth())
+                                                 : std::nullopt,
+                        "")
+      .IgnoreError();
+}
+
+template <typename Message>
+void ParseOnly(absl::string_view bytes) {
+  Message message;
+  server::ParseRequest(bytes, &message, "").IgnoreError();
+}
+
+}  // namespace
+}  // namespace rbplan::fuzz
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  using namespace rbplan;  // NOLINT: the fuzzer's entry point only
+  if (size == 0) return 0;
+  const absl::string_view bytes(reinterpret_cast<const char*>(data) + 1, size - 1);
+  switch (data[0] % 8) {
+    case 0: fuzz::CreateSession(bytes); break;
+    case 1: fuzz::UpdateBelief(bytes); break;
+    case 2: fuzz::Plan(bytes); break;
+    case 3: fuzz::ParseOnly<v1::GetBeliefRequest>(bytes); break;
+    case 4: fuzz::ParseOnly<v1::RunRequest>(bytes); break;
+    case 5: fuzz::ParseOnly<v1::ListSessionsRequest>(bytes); break;
+    case 6: fuzz::ParseOnly<v1::GetSessionRequest>(bytes); break;
+    default: fuzz::ParseOnly<v1::DeleteSessionRequest>(bytes); break;
+  }
+  return 0;
+}
