@@ -83,6 +83,13 @@ def main():
     for i, store in enumerate(["memory", "sqlite:/tmp/s.db", "redis://127.0.0.1:6379/0",
                                "redis://[::1]:7000", "redis://h:0", "sqlite:", "redis://[::1"]):
         write("text_fuzzer", f"store_{i}", bytes([1]) + store.encode())
+    for i, argv in enumerate([b"--max-sessions=5\0--tls-ca\0ca.pem", b"--\0--not-a-flag",
+                              b"-x\0---y=\0--a-b-c=d-e", b""]):
+        write("text_fuzzer", f"argv_{i}", bytes([2]) + argv)
+    for i, value in enumerate(["plan", "step", "run", "json", "100", "2s", "0", "unary", "-1"]):
+        write("text_fuzzer", f"load_{i}", bytes([3]) + value.encode())
+    for i, value in enumerate(["rbpf", "sirpf", "rb-pomcpow", "guided", "heuristic", "x"]):
+        write("text_fuzzer", f"session_{i}", bytes([4]) + value.encode())
 
 
 if __name__ == "__main__":

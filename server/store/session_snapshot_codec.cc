@@ -9,6 +9,7 @@
 #include "rbplan/store/v1/session_snapshot.pb.h"
 #include "server/config_conversion.h"
 #include "server/store/crc32c.h"
+#include "server/wire_decoding.h"
 
 namespace rbplan::server {
 namespace {
@@ -145,9 +146,13 @@ absl::StatusOr<std::shared_ptr<const SessionRecord>> SessionSnapshotCodec::Decod
     return Corrupt(absl::StrCat("the checksum of its ", stored.snapshot().size(),
                                 "-byte snapshot does not match (truncated or damaged)"));
   }
+  // Through the same parse as requests (wire_decoding.h): a string that is
+  // not UTF-8 is refused naming its field, before protobuf would log an
+  // error line for it (a damaged store must not flood the log).
   store::SessionSnapshot snapshot;
-  if (!snapshot.ParseFromString(stored.snapshot())) {
-    return Corrupt("its snapshot is no rbplan.store.v1.SessionSnapshot");
+  if (absl::Status parsed = ParseRequest(stored.snapshot(), &snapshot, "snapshot.");
+      !parsed.ok()) {
+    return Corrupt(parsed.message());
   }
   if (!snapshot.resource().config().has_seed()) {
     return Corrupt("its config has no seed (a stored config is the resolved one)");

@@ -188,6 +188,32 @@ TEST_F(CodecRefusalTest, ASnapshotThatDoesNotFitItsConfigIsDataLoss) {
       << decoded.status();
 }
 
+// Found by snapshot_fuzzer: a checksummed snapshot whose strings are not
+// UTF-8 made protobuf log an error line per decode. It is refused naming the
+// field, and nothing is logged.
+TEST_F(CodecRefusalTest, AStringThatIsNotUtf8IsDataLossNamingItsField) {
+  rbplan::store::v1::StoredSession stored;
+  ASSERT_TRUE(stored.ParseFromString(bytes_));
+  rbplan::store::v1::SessionSnapshot snapshot;
+  ASSERT_TRUE(snapshot.ParseFromString(stored.snapshot()));
+  snapshot.set_owner("ok");
+  std::string raw = snapshot.SerializeAsString();
+  // The owner's two bytes, "ok", become an invalid UTF-8 sequence.
+  const size_t at = raw.rfind("ok");
+  ASSERT_NE(at, std::string::npos);
+  raw[at] = '\xff';
+  stored.set_snapshot(raw);
+  stored.set_crc32c(Crc32c(raw));
+  ::testing::internal::CaptureStderr();
+  absl::StatusOr<std::shared_ptr<const SessionRecord>> decoded =
+      codec_.Decode(stored.SerializeAsString());
+  const std::string logged = ::testing::internal::GetCapturedStderr();
+  ASSERT_EQ(decoded.status().code(), absl::StatusCode::kDataLoss);
+  EXPECT_NE(decoded.status().message().find("snapshot.owner"), std::string::npos)
+      << decoded.status();
+  EXPECT_EQ(logged, "");
+}
+
 TEST_F(CodecRefusalTest, AConfigOverThisServersLimitsIsFailedPrecondition) {
   SessionLimits narrow;
   narrow.max_particles = 4;
