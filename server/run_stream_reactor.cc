@@ -32,8 +32,8 @@ RunStreamReactor::RunStreamReactor(grpc::CallbackServerContext* context,
       call_{CallDeadline(*context),
             cancelled != nullptr ? std::move(cancelled)
                                  : std::make_shared<std::atomic<bool>>(false),
-            FairShareCaller(principal.ok() ? *principal : Principal(), context->peer()),
-            principal.ok() ? *principal : Principal()} {
+            FairShareCaller(principal.value_or(Principal()), context->peer()),
+            principal.value_or(Principal())} {
   if (!principal.ok()) {
     End(principal.status());
     return;

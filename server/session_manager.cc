@@ -140,13 +140,9 @@ absl::StatusOr<VersionedRecord> SessionManager::Lookup(const std::string& name) 
   return store_->Get(name);
 }
 
-absl::StatusOr<VersionedRecord> SessionManager::LookupForChecks(const std::string& name) const {
-  return store_->Peek(name);
-}
-
 absl::StatusOr<VersionedRecord> SessionManager::LookupOwned(const std::string& name,
                                                             const Principal& principal) const {
-  absl::StatusOr<VersionedRecord> found = LookupForChecks(name);
+  absl::StatusOr<VersionedRecord> found = store_->Peek(name);
   if (!found.ok()) return found.status();
   // Another principal's session answers as a missing one: no leak of its
   // existence (its owner never changes, so the held version tells).

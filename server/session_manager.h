@@ -136,10 +136,9 @@ class SessionManager {
   absl::StatusOr<VersionedRecord> Lookup(const std::string& name) const;
   // A record of the session for checking a call before it is queued: its
   // config and agent kind, which never change (SessionStore::Peek; no store
-  // round trip when this process holds the session). The worker then reads
-  // the current version with Lookup.
-  absl::StatusOr<VersionedRecord> LookupForChecks(const std::string& name) const;
-  // LookupForChecks, and NOT_FOUND unless `principal` owns the session.
+  // round trip when this process holds the session), and NOT_FOUND unless
+  // `principal` owns it. The worker then reads the current version with
+  // Lookup.
   absl::StatusOr<VersionedRecord> LookupOwned(const std::string& name,
                                               const Principal& principal) const;
   // The budget rule's inputs for a plan on `record` in `call`.
