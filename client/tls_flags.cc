@@ -1,5 +1,6 @@
 #include "client/tls_flags.h"
 
+#include <cstdlib>
 #include <string>
 
 #include "absl/flags/flag.h"
@@ -14,7 +15,9 @@ ABSL_FLAG(std::string, tls_cert, "",
           "Mutual TLS: this client's certificate chain (PEM), with --tls-key.");
 ABSL_FLAG(std::string, tls_key, "", "Mutual TLS: the private key (PEM) of --tls-cert.");
 ABSL_FLAG(std::string, token, "",
-          "Bearer token sent with every call (servers with --auth-tokens; docs/SECURITY.md).");
+          "Bearer token sent with every call (servers with --auth-tokens; docs/SECURITY.md). "
+          "Empty: $RBPLAN_TOKEN, which other users cannot read off the process list as they "
+          "can a flag.");
 
 namespace rbplan::client {
 
@@ -29,6 +32,15 @@ absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> ChannelCredentialsFrom
   return TlsChannelCredentials(files);
 }
 
-std::string BearerTokenFromFlags() { return absl::GetFlag(FLAGS_token); }
+std::string BearerTokenFromFlags() {
+  std::string token = absl::GetFlag(FLAGS_token);
+  if (token.empty()) {
+    // getenv: read once per program, from main, before any thread runs.
+    if (const char* from_environment = std::getenv("RBPLAN_TOKEN"); from_environment != nullptr) {
+      token = from_environment;
+    }
+  }
+  return token;
+}
 
 }  // namespace rbplan::client

@@ -16,8 +16,8 @@ namespace rbplan::client {
 // INVALID_ARGUMENT naming the flag when a file is unusable.
 absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> ChannelCredentialsFromFlags();
 
-// --token: the bearer token sent with every call (servers with --auth-tokens);
-// empty when not given.
+// --token, else $RBPLAN_TOKEN: the bearer token sent with every call
+// (servers with --auth-tokens); empty when neither is given.
 std::string BearerTokenFromFlags();
 
 }  // namespace rbplan::client

@@ -53,3 +53,24 @@ target_link_libraries(rbplan_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
 target_compile_features(rbplan_proto PUBLIC cxx_std_17)
 # The .proto sources themselves, for tools that generate other languages.
 set(RBPLAN_PROTO_DIR ${CMAKE_CURRENT_SOURCE_DIR} CACHE INTERNAL "proto/ source folder")
+
+# grpc.reflection.v1alpha, for rbplan's own reflection service and the tests'
+# reflection client: apart from rbplan_proto, which is the installed contract
+# (a user's program linking libgrpc++_reflection must not get these twice).
+set(reflection_stem grpc/reflection/v1alpha/reflection)
+set(reflection_sources
+    ${generated_dir}/${reflection_stem}.pb.cc ${generated_dir}/${reflection_stem}.pb.h
+    ${generated_dir}/${reflection_stem}.grpc.pb.cc ${generated_dir}/${reflection_stem}.grpc.pb.h)
+add_custom_command(
+  OUTPUT ${reflection_sources}
+  COMMAND protobuf::protoc --cpp_out=${generated_dir} --grpc_out=${generated_dir}
+          --plugin=protoc-gen-grpc=${RBPLAN_GRPC_CPP_PLUGIN}
+          -I${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/${reflection_stem}.proto
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${reflection_stem}.proto
+  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+  COMMENT "protoc ${reflection_stem}.proto"
+  VERBATIM)
+add_library(rbplan_reflection_proto STATIC ${reflection_sources})
+target_include_directories(rbplan_reflection_proto SYSTEM PUBLIC ${generated_dir})
+target_link_libraries(rbplan_reflection_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
+target_compile_features(rbplan_reflection_proto PUBLIC cxx_std_17)

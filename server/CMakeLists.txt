@@ -13,6 +13,7 @@ add_library(rbplan_server_lib STATIC
   auth/authenticator.cc
   auth/principal_quotas.cc
   byte_buffer_conversion.cc
+  call_principal.cc
   config_conversion.cc
   config_to_proto.cc
   connection_listener.cc
@@ -24,6 +25,7 @@ add_library(rbplan_server_lib STATIC
   planning_service.cc
   proto_time.cc
   rbplan_server.cc
+  reflection_service.cc
   request_validation.cc
   result_conversion.cc
   run_stream_reactor.cc
@@ -46,9 +48,9 @@ add_library(rbplan_server_lib STATIC
   worker_pool.cc)
 target_include_directories(rbplan_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rbplan_server_lib
-  PUBLIC rbplan_core rbplan_proto gRPC::grpc++ prometheus-cpp::core prometheus-cpp::pull
+  PUBLIC rbplan_core rbplan_proto rbplan_reflection_proto gRPC::grpc++ prometheus-cpp::core prometheus-cpp::pull
          absl::status absl::statusor absl::strings absl::synchronization absl::time
-  PRIVATE gRPC::grpc++_reflection SQLite::SQLite3 PkgConfig::HIREDIS OpenSSL::Crypto)
+  PRIVATE SQLite::SQLite3 PkgConfig::HIREDIS OpenSSL::Crypto)
 rbplan_set_warnings(rbplan_server_lib)
 
 add_executable(rbplan-server main.cc)

@@ -17,6 +17,7 @@
 #include "absl/flags/parse.h"
 #include "absl/flags/usage.h"
 #include "absl/synchronization/notification.h"
+#include "absl/status/statusor.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
 #include "core/util/command_line.h"
@@ -29,6 +30,15 @@ ABSL_FLAG(std::string, host, "127.0.0.1", "Address to listen on (gRPC and metric
 ABSL_FLAG(int, port, 50051, "gRPC port; 0 picks a free one.");
 ABSL_FLAG(int, metrics_port, 9464,
           "Prometheus /metrics port; 0 picks a free one, -1 turns it off.");
+ABSL_FLAG(std::string, metrics_host, "",
+          "Address /metrics listens on; empty: --host (e.g. 127.0.0.1 for a scraper beside the "
+          "server while gRPC listens on 0.0.0.0).");
+ABSL_FLAG(std::string, metrics_auth, "open",
+          "Who may scrape /metrics: open (whoever reaches the port) or token (HTTP Basic whose "
+          "password is a --auth-tokens token with ROLE_METRICS or ROLE_ADMIN).");
+ABSL_FLAG(std::string, reflection, "authenticated",
+          "Server reflection: authenticated (the same credentials as every call; none needed "
+          "without --auth-tokens or client certificates), open (to every caller) or off.");
 ABSL_FLAG(int, max_sessions, 10000, "Most sessions held at once.");
 ABSL_FLAG(int, max_particles, 20000, "Most particles a session's filter may have.");
 ABSL_FLAG(int64_t, session_memory_budget_mib, 4096,
@@ -141,8 +151,17 @@ ABSL_FLAG(bool, store_sync, rbplan::server::StoreOptions().sqlite_sync_every_com
 
 namespace {
 
-rbplan::server::ServerOptions OptionsFromFlags() {
+absl::StatusOr<rbplan::server::ServerOptions> OptionsFromFlags() {
   rbplan::server::ServerOptions options;
+  absl::StatusOr<rbplan::server::ReflectionAccess> reflection =
+      rbplan::server::ParseReflectionAccess(absl::GetFlag(FLAGS_reflection));
+  if (!reflection.ok()) return reflection.status();
+  options.reflection = *reflection;
+  absl::StatusOr<rbplan::server::MetricsAccess> metrics_access =
+      rbplan::server::ParseMetricsAccess(absl::GetFlag(FLAGS_metrics_auth));
+  if (!metrics_access.ok()) return metrics_access.status();
+  options.metrics_access = *metrics_access;
+  options.metrics_host = absl::GetFlag(FLAGS_metrics_host);
   options.host = absl::GetFlag(FLAGS_host);
   options.port = absl::GetFlag(FLAGS_port);
   options.metrics_port = absl::GetFlag(FLAGS_metrics_port);
@@ -214,7 +233,12 @@ int main(int argc, char** argv) {
   rbplan::UnderscoreFlagArgv args(argc, argv);
   absl::ParseCommandLine(args.argc(), args.argv());
 
-  const rbplan::server::ServerOptions options = OptionsFromFlags();
+  const absl::StatusOr<rbplan::server::ServerOptions> parsed_options = OptionsFromFlags();
+  if (!parsed_options.ok()) {
+    std::cerr << "rbplan-server: " << parsed_options.status().message() << "\n";
+    return 2;
+  }
+  const rbplan::server::ServerOptions& options = *parsed_options;
   if (absl::Status status = options.Validate(); !status.ok()) {
     std::cerr << "rbplan-server: " << status.message() << "\n";
     return 2;

@@ -7,6 +7,7 @@
 #include <utility>
 #include <vector>
 
+#include "server/call_principal.h"
 #include "server/call_reactors.h"
 #include "server/run_stream_reactor.h"
 
@@ -14,21 +15,7 @@ namespace rbplan::server {
 
 absl::StatusOr<Principal> PlanningServiceImpl::Authenticate(
     const grpc::CallbackServerContext& context) const {
-  if (authenticator_ == nullptr) return Principal();
-  std::optional<absl::string_view> authorization;
-  const auto& metadata = context.client_metadata();
-  if (auto it = metadata.find("authorization"); it != metadata.end()) {
-    authorization = absl::string_view(it->second.data(), it->second.size());
-  }
-  // The verified client certificate's common name (mutual TLS), if any.
-  std::string certificate_name;
-  if (const std::shared_ptr<const grpc::AuthContext> auth = context.auth_context();
-      auth != nullptr) {
-    const std::vector<grpc::string_ref> names =
-        auth->FindPropertyValues(GRPC_X509_CN_PROPERTY_NAME);
-    if (!names.empty()) certificate_name.assign(names.front().data(), names.front().size());
-  }
-  return authenticator_->Authenticate(authorization, certificate_name);
+  return CallPrincipal(authenticator_, context);
 }
 
 std::shared_ptr<std::atomic<bool>> PlanningServiceImpl::NewCallFlag() {

@@ -1,6 +1,5 @@
 #include "server/rbplan_server.h"
 
-#include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/health_check_service_interface.h>
 #include <prometheus/exposer.h>
 
@@ -104,9 +103,15 @@ absl::StatusOr<std::unique_ptr<RbplanServer>> RbplanServer::Start(
       server->sessions_.get(), server->metrics_.get(), &server->calls_,
       server->authenticator_.get());
 
-  // Both are process-wide switches of gRPC, read when a server is built.
+  if (options.reflection != ReflectionAccess::kOff) {
+    server->reflection_ = std::make_unique<ReflectionService>(
+        std::vector<std::string>{kServiceName, "grpc.health.v1.Health",
+                                 grpc::reflection::v1alpha::ServerReflection::service_full_name()},
+        options.reflection, server->authenticator_.get());
+  }
+
+  // A process-wide switch of gRPC, read when a server is built.
   grpc::EnableDefaultHealthCheckService(true);
-  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
 
   grpc::ServerBuilder builder;
   // Connections come from rbplan's listener, not gRPC's (see
@@ -118,6 +123,7 @@ absl::StatusOr<std::unique_ptr<RbplanServer>> RbplanServer::Start(
   builder.SetMaxSendMessageSize(options.max_message_size);
   AddConnectionSettings(options, builder);
   builder.RegisterService(server->service_.get());
+  if (server->reflection_ != nullptr) builder.RegisterService(server->reflection_.get());
   server->server_ = builder.BuildAndStart();
   if (server->server_ == nullptr) {
     return absl::UnavailableError(absl::StrCat("cannot start the gRPC server on ",
@@ -140,17 +146,31 @@ absl::StatusOr<std::unique_ptr<RbplanServer>> RbplanServer::Start(
       [self](bool refusing) { self->SetRefusingConnections(refusing); });
 
   if (options.metrics_port >= 0) {
+    const std::string& metrics_host =
+        options.metrics_host.empty() ? options.host : options.metrics_host;
     absl::StatusOr<std::unique_ptr<prometheus::Exposer>> exposer =
-        StartExposer(JoinHostPort(options.host, options.metrics_port));
+        StartExposer(JoinHostPort(metrics_host, options.metrics_port));
     if (!exposer.ok()) {
       server->Shutdown(absl::ZeroDuration());
       return exposer.status();
     }
     server->exposer_ = *std::move(exposer);
     server->exposer_->RegisterCollectable(server->metrics_->registry());
+    if (options.metrics_access == MetricsAccess::kToken) {
+      // Prometheus sends a scrape's credentials as HTTP Basic
+      // (basic_auth.password_file): the password is the bearer token.
+      Authenticator* authenticator = server->authenticator_.get();
+      server->exposer_->RegisterAuth(
+          [authenticator](const std::string& /*user*/, const std::string& password) {
+            const absl::StatusOr<Principal> principal =
+                authenticator->Authenticate(absl::StrCat("Bearer ", password), "");
+            return principal.ok() && (principal->metrics_only || principal->admin);
+          },
+          "rbplan metrics");
+    }
     const std::vector<int> ports = server->exposer_->GetListeningPorts();
     server->metrics_address_ =
-        JoinHostPort(options.host, ports.empty() ? options.metrics_port : ports.front());
+        JoinHostPort(metrics_host, ports.empty() ? options.metrics_port : ports.front());
   }
   return server;
 }

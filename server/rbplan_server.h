@@ -15,6 +15,7 @@
 #include "server/connection_listener.h"
 #include "server/in_flight_calls.h"
 #include "server/planning_service.h"
+#include "server/reflection_service.h"
 #include "server/server_metrics.h"
 #include "server/server_options.h"
 #include "server/session_manager.h"
@@ -75,6 +76,8 @@ class RbplanServer {
   InFlightCalls calls_;
   std::unique_ptr<Authenticator> authenticator_;
   std::unique_ptr<PlanningServiceImpl> service_;
+  // Null with --reflection=off.
+  std::unique_ptr<ReflectionService> reflection_;
   std::unique_ptr<grpc::Server> server_;
   std::unique_ptr<grpc::experimental::ExternalConnectionAcceptor> acceptor_;
   // Declared after what its thread uses (acceptor_, the health service):

@@ -12,6 +12,21 @@ constexpr absl::Duration kLongestConnectionSetting = absl::Hours(24 * 24);
 
 }  // namespace
 
+absl::StatusOr<ReflectionAccess> ParseReflectionAccess(absl::string_view text) {
+  if (text == "off") return ReflectionAccess::kOff;
+  if (text == "open") return ReflectionAccess::kOpen;
+  if (text == "authenticated") return ReflectionAccess::kAuthenticated;
+  return absl::InvalidArgumentError(
+      absl::StrCat("--reflection: must be off, open or authenticated, not \"", text, "\""));
+}
+
+absl::StatusOr<MetricsAccess> ParseMetricsAccess(absl::string_view text) {
+  if (text == "open") return MetricsAccess::kOpen;
+  if (text == "token") return MetricsAccess::kToken;
+  return absl::InvalidArgumentError(
+      absl::StrCat("--metrics-auth: must be open or token, not \"", text, "\""));
+}
+
 absl::Status ServerOptions::Validate() const {
   if (host.empty()) return absl::InvalidArgumentError("--host: must not be empty");
   if (port < 0 || port > 65535) {
@@ -20,6 +35,11 @@ absl::Status ServerOptions::Validate() const {
   if (metrics_port < -1 || metrics_port > 65535) {
     return absl::InvalidArgumentError(
         absl::StrCat("--metrics-port: must be in [0, 65535] or -1 (off), got ", metrics_port));
+  }
+  if (metrics_access == MetricsAccess::kToken && auth.tokens_path.empty()) {
+    return absl::InvalidArgumentError(
+        "--metrics-auth=token: needs --auth-tokens (the scraper's token is one of its entries, "
+        "with ROLE_METRICS)");
   }
   // Below a few kilobytes not even a default SessionConfig fits.
   if (max_message_size < 64 * 1024) {

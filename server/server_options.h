@@ -4,6 +4,8 @@
 #include <string>
 
 #include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
 #include "absl/time/time.h"
 #include "server/session_limits.h"
 #include "server/auth/authenticator.h"
@@ -11,6 +13,31 @@
 #include "server/tls_options.h"
 
 namespace rbplan::server {
+
+// Who may use server reflection (--reflection).
+enum class ReflectionAccess {
+  // Not served: UNIMPLEMENTED, as for any unknown service.
+  kOff,
+  // Every caller, credentials or not (it describes the API, not sessions).
+  kOpen,
+  // The same credentials as every other call (so nobody needs any without
+  // --auth-tokens or client certificates): the default.
+  kAuthenticated,
+};
+// "off", "open" or "authenticated"; INVALID_ARGUMENT naming the flag.
+absl::StatusOr<ReflectionAccess> ParseReflectionAccess(absl::string_view text);
+
+// Who may scrape /metrics (--metrics-auth).
+enum class MetricsAccess {
+  // Whoever reaches the port: bind it where only the scraper does
+  // (--metrics-host).
+  kOpen,
+  // HTTP Basic credentials whose password is a bearer token of --auth-tokens
+  // with ROLE_METRICS or ROLE_ADMIN (the user name is not checked).
+  kToken,
+};
+// "open" or "token"; INVALID_ARGUMENT naming the flag.
+absl::StatusOr<MetricsAccess> ParseMetricsAccess(absl::string_view text);
 
 // Everything rbplan-server is started with (one field per flag; see
 // docs/OPERATIONS.md). main() fills it from the flags; tests fill it directly.
@@ -20,6 +47,11 @@ struct ServerOptions {
   int port = 50051;
   // Prometheus /metrics; 0: pick a free port; -1: off.
   int metrics_port = 9464;
+  // Address /metrics listens on; empty: `host`. E.g. 127.0.0.1 for a
+  // scraper beside the server while gRPC listens on 0.0.0.0.
+  std::string metrics_host;
+  MetricsAccess metrics_access = MetricsAccess::kOpen;
+  ReflectionAccess reflection = ReflectionAccess::kAuthenticated;
   // Largest request or response, in bytes (a GetBelief of many particles is
   // the largest answer).
   int max_message_size = 16 * 1024 * 1024;

@@ -116,6 +116,7 @@ absl::StatusOr<std::vector<Authenticator::Entry>> Authenticator::ReadTokenFile(
     }
     entry.principal.name = token.principal();
     entry.principal.admin = token.role() == rbplan::auth::v1::ROLE_ADMIN;
+    entry.principal.metrics_only = token.role() == rbplan::auth::v1::ROLE_METRICS;
     entries.push_back(std::move(entry));
   }
   return entries;

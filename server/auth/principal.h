@@ -13,6 +13,9 @@ struct Principal {
   std::string name;
   // May list, read and delete every principal's sessions.
   bool admin = false;
+  // ROLE_METRICS: may scrape /metrics (--metrics-auth=token), and every
+  // gRPC call but health checks is PERMISSION_DENIED.
+  bool metrics_only = false;
 
   bool anonymous() const { return name.empty(); }
   // Sessions it may see and drive: its own. An admin also sees (lists,

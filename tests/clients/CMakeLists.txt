@@ -127,7 +127,7 @@ if(TARGET rbplan_python_stubs)
            COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/tls_clients_test.py
                    --server-binary $<TARGET_FILE:rbplan-server> --stubs ${RBPLAN_PYTHON_STUBS_DIR}
                    --rbplan $<TARGET_FILE:rbplan> --rbplan-sim ${tls_sim_binary}
-                   --node ${RBPLAN_NODE})
+                   --rbplan-load $<TARGET_FILE:rbplan-load> --node ${RBPLAN_NODE})
   set_tests_properties(clients.tls PROPERTIES TIMEOUT 120 FIXTURES_REQUIRED node_modules
                        LABELS clients ENVIRONMENT "NODE_PATH=${node_prefix}/node_modules")
 endif()

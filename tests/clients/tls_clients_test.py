@@ -2,13 +2,14 @@
 """The Python, Node and C++ clients against a TLS and a mutual-TLS rbplan-server.
 
     tls_clients_test.py --server-binary PATH --stubs DIR --rbplan PATH --rbplan-sim PATH
-                        [--node PATH]
+                        --rbplan-load PATH [--node PATH]
 
 Makes, with the openssl CLI in a temporary folder, a CA, a server certificate
 (subjectAltName IP:127.0.0.1, DNS:localhost) and a client certificate it
 signs, and another CA with a client certificate of its own ("stranger"). Starts
-two rbplan-servers on 127.0.0.1 (--port 0, metrics off): one with TLS, one with
-mutual TLS (--tls-client-ca). Then checks:
+three rbplan-servers on 127.0.0.1 (--port 0, metrics off): one with TLS, one with
+mutual TLS (--tls-client-ca), one with TLS and bearer tokens (--auth-tokens).
+Then checks:
 
 - Python: RbplanClient(tls_ca=...) builds a grpc.secure_channel with the same
   options as the plaintext one; it creates a session, updates and plans over
@@ -22,7 +23,11 @@ mutual TLS (--tls-client-ca). Then checks:
   naming the option), and examples/episode.js with the TLS flags;
 - C++: `rbplan --tls-ca ... health` prints SERVING (plaintext fails; under
   mutual TLS with --tls-cert/--tls-key it is served, without them not), and
-  rbplan-sim plays an episode over TLS and mutual TLS.
+  rbplan-sim plays an episode over TLS and mutual TLS;
+- every client's example over TLS with a token: episode.py and episode.js
+  (unary and streamed), `rbplan list`, rbplan-sim and rbplan-load, each with
+  --token (and once from $RBPLAN_TOKEN) served, and each without a token
+  refused with UNAUTHENTICATED.
 
 Every process has a timeout and every server is stopped. Prints
 "N passed, M failed" last; exits 0 only when none failed. NODE_PATH must name
@@ -33,6 +38,7 @@ fixture).
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import os
 import shutil
@@ -57,6 +63,8 @@ PYTHON_EXAMPLE = os.path.join(ROOT, "client", "python", "examples", "episode.py"
 NODE_CLIENT = os.path.join(ROOT, "client", "node", "rbplan_client.js")
 NODE_EXAMPLE = os.path.join(ROOT, "client", "node", "examples", "episode.js")
 EXAMPLE_ARGS = ["--steps", "2", "--iterations", "10", "--particles", "30", "--timeout", "10"]
+# The token the tokened server knows (its file holds only the SHA-256).
+TOKEN = "fleet-a-secret-token"
 
 
 class Pki:
@@ -111,12 +119,14 @@ def describe(result: subprocess.CompletedProcess) -> str:
 
 
 class Checks:
-    def __init__(self, rb, args: argparse.Namespace, pki: Pki, tls: Server, mtls: Server):
+    def __init__(self, rb, args: argparse.Namespace, pki: Pki, tls: Server, mtls: Server,
+                 tokened: Server):
         self.rb = rb
         self.args = args
         self.pki = pki
         self.tls = tls.address
         self.mtls = mtls.address
+        self.tokened = tokened.address
         self.ca = pki.path("ca.pem")
         self.other_ca = pki.path("other-ca.pem")
         self.client_files = {"tls_ca": self.ca, "tls_cert": pki.path("client.pem"),
@@ -329,6 +339,59 @@ class Checks:
                       f"--tls-key={self.client_files['tls_key']}", *common], timeout=45)
         assert result.returncode == 0, describe(result)
 
+    # --- TLS with a token: every client's example --------------------------
+
+    def expect_served(self, what: str, result: subprocess.CompletedProcess,
+                      marker: str = "") -> None:
+        assert result.returncode == 0 and marker in result.stdout, f"{what}: {describe(result)}"
+        print(f"  {what}: served", flush=True)
+
+    def expect_unauthenticated(self, what: str, result: subprocess.CompletedProcess) -> None:
+        assert result.returncode != 0 and "UNAUTHENTICATED" in result.stdout + result.stderr, \
+            f"{what}: {describe(result)}"
+        print(f"  {what}: UNAUTHENTICATED", flush=True)
+
+    def without_token_env(self) -> Dict[str, str]:
+        return {key: value for key, value in os.environ.items() if key != "RBPLAN_TOKEN"}
+
+    def examples_with_token(self) -> None:
+        plain = self.without_token_env()
+        with_env = dict(plain, RBPLAN_TOKEN=TOKEN)
+        tls = ["--tls-ca", self.ca]
+        python = ["/usr/bin/python3", PYTHON_EXAMPLE, "--server", self.tokened, "--stubs",
+                  self.args.stubs, *EXAMPLE_ARGS, *tls]
+        self.expect_served("episode.py --token",
+                           run(python + ["--token", TOKEN], env=plain), "outcome: ")
+        self.expect_served("episode.py --stream, $RBPLAN_TOKEN",
+                           run(python + ["--stream"], env=with_env), "outcome: ")
+        self.expect_unauthenticated("episode.py without a token", run(python, env=plain))
+        node = [self.args.node, NODE_EXAMPLE, "--server", self.tokened, *EXAMPLE_ARGS, *tls]
+        self.expect_served("episode.js --token",
+                           run(node + ["--token", TOKEN], env=plain), "outcome: ")
+        self.expect_served("episode.js --stream, $RBPLAN_TOKEN",
+                           run(node + ["--stream"], env=with_env), "outcome: ")
+        self.expect_unauthenticated("episode.js without a token", run(node, env=plain))
+        cli = [self.args.rbplan, f"--server={self.tokened}", f"--tls-ca={self.ca}"]
+        self.expect_served("rbplan --token list",
+                           run(cli + [f"--token={TOKEN}", "list"], timeout=20, env=plain))
+        self.expect_served("rbplan list, $RBPLAN_TOKEN",
+                           run(cli + ["list"], timeout=20, env=with_env))
+        self.expect_unauthenticated("rbplan list without a token",
+                                    run(cli + ["list"], timeout=20, env=plain))
+        sim = [self.args.rbplan_sim, f"--server={self.tokened}", f"--tls-ca={self.ca}",
+               "--episodes=1", "--iterations=300", "--particles=30", "--progress=false"]
+        self.expect_served("rbplan-sim --token",
+                           run(sim + [f"--token={TOKEN}"], timeout=45, env=plain))
+        self.expect_unauthenticated("rbplan-sim without a token", run(sim, timeout=45, env=plain))
+        load = [self.args.rbplan_load, f"--server={self.tokened}", f"--tls-ca={self.ca}",
+                "--mode=plan", "--calls=5", "--particles=30", "--iterations=10",
+                "--budget=50ms", "--max-time=30s"]
+        served = run(load + [f"--token={TOKEN}"], timeout=45, env=plain)
+        self.expect_served("rbplan-load --token", served, "[OK]")
+        assert "UNAUTHENTICATED" not in served.stdout, describe(served)
+        self.expect_unauthenticated("rbplan-load without a token",
+                                    run(load, timeout=45, env=plain))
+
 
 # Runs each case of $RBPLAN_TLS_CASES in turn with rbplan_client.js and prints
 # one JSON line per case: {"ok": true} or {"ok": false, "code": ..., "message": ...}.
@@ -371,6 +434,7 @@ def main() -> int:
     parser.add_argument("--stubs", required=True)
     parser.add_argument("--rbplan", required=True, help="the rbplan CLI")
     parser.add_argument("--rbplan-sim", required=True)
+    parser.add_argument("--rbplan-load", required=True)
     parser.add_argument("--node", default="node")
     args = parser.parse_args()
     os.environ["RBPLAN_PYTHON_STUBS"] = args.stubs
@@ -401,9 +465,16 @@ def main() -> int:
         mtls = Server(args.server_binary, tls_flags + [f"--tls-client-ca={pki.path('ca.pem')}"],
                       30.0)
         servers.append(mtls)
+        tokens = pki.path("tokens.json")
+        with open(tokens, "w") as file:
+            json.dump({"tokens": [{"sha256": hashlib.sha256(TOKEN.encode()).hexdigest(),
+                                   "principal": "fleet-a"}]}, file)
+        tokened = Server(args.server_binary, tls_flags + [f"--auth-tokens={tokens}"], 30.0)
+        servers.append(tokened)
         tls.wait_listening()
         mtls.wait_listening()
-        checks = Checks(rb, args, pki, tls, mtls)
+        tokened.wait_listening()
+        checks = Checks(rb, args, pki, tls, mtls, tokened)
         named: List[Tuple[str, Callable[[], None]]] = [
             ("python: TLS channel built with the client's channel options",
              checks.python_secure_channel_options),
@@ -419,6 +490,8 @@ def main() -> int:
             ("node: episode.js --tls-ca/--tls-cert/--tls-key", checks.node_example),
             ("c++: rbplan --tls-ca health", checks.cli_health),
             ("c++: rbplan-sim --tls-ca plays an episode", checks.sim_episode),
+            ("every client's example over TLS with a token; refused without",
+             checks.examples_with_token),
         ]
         code = run_named_checks(named)
     finally:

@@ -2,29 +2,6 @@
 # a child process on 127.0.0.1 with ports picked by the system.
 include(GoogleTest)
 
-# The reflection client's stubs, for these tests only: libgrpc++_reflection
-# (linked by the server) registers the same messages, so the two must never
-# share a binary — and the server runs in its own process here.
-set(reflection_proto grpc/reflection/v1alpha/reflection.proto)
-set(reflection_out ${CMAKE_CURRENT_BINARY_DIR}/gen)
-file(MAKE_DIRECTORY ${reflection_out}/grpc/reflection/v1alpha)
-set(reflection_sources
-    ${reflection_out}/grpc/reflection/v1alpha/reflection.pb.cc
-    ${reflection_out}/grpc/reflection/v1alpha/reflection.pb.h
-    ${reflection_out}/grpc/reflection/v1alpha/reflection.grpc.pb.cc
-    ${reflection_out}/grpc/reflection/v1alpha/reflection.grpc.pb.h)
-add_custom_command(
-  OUTPUT ${reflection_sources}
-  COMMAND protobuf::protoc --cpp_out=${reflection_out} --grpc_out=${reflection_out}
-          --plugin=protoc-gen-grpc=${RBPLAN_GRPC_CPP_PLUGIN}
-          -I${CMAKE_CURRENT_SOURCE_DIR}/proto ${CMAKE_CURRENT_SOURCE_DIR}/proto/${reflection_proto}
-  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/proto/${reflection_proto}
-  COMMENT "protoc ${reflection_proto} (test client)"
-  VERBATIM)
-add_library(rbplan_test_reflection_proto STATIC ${reflection_sources})
-target_include_directories(rbplan_test_reflection_proto SYSTEM PUBLIC ${reflection_out})
-target_link_libraries(rbplan_test_reflection_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
-
 add_library(rbplan_integration_support STATIC http_get.cc raw_http2.cc)
 target_include_directories(rbplan_integration_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rbplan_integration_support PUBLIC rbplan_test_server_process rbplan_proto
@@ -38,6 +15,7 @@ set(RBPLAN_INTEGRATION_TESTS
     budget_rule_test
     connection_hygiene_test
     deadline_overload_test
+    exposure_test
     fair_share_test
     operations_test
     request_decoding_test
@@ -49,7 +27,7 @@ set(RBPLAN_INTEGRATION_TESTS
 foreach(test_name ${RBPLAN_INTEGRATION_TESTS})
   add_executable(rbplan_integration_${test_name} ${test_name}.cc)
   target_link_libraries(rbplan_integration_${test_name} PRIVATE rbplan_integration_support
-                        rbplan_test_reflection_proto GTest::gtest GTest::gtest_main)
+                        rbplan_reflection_proto GTest::gtest GTest::gtest_main)
   add_dependencies(rbplan_integration_${test_name} rbplan-server)
   rbplan_set_warnings(rbplan_integration_${test_name})
   # Each test spawns servers: run them one binary at a time per label so the
@@ -75,3 +53,4 @@ add_dependencies(rbplan_integration_tls_test rbplan)
 # Tokens: their SHA-256 (OpenSSL, as the server's token file keeps them) and
 # TLS client certificates.
 target_link_libraries(rbplan_integration_auth_test PRIVATE rbplan_client OpenSSL::Crypto)
+target_link_libraries(rbplan_integration_exposure_test PRIVATE OpenSSL::Crypto)

@@ -8,7 +8,6 @@
 
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
-#include <openssl/sha.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -19,48 +18,23 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
-#include "absl/strings/str_format.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
 #include "client/tls_credentials.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "rbplan/v1/planning_service.grpc.pb.h"
 #include "tests/integration/test_pki.h"
+#include "tests/integration/test_tokens.h"
 #include "tests/support/server_process.h"
 
 namespace rbplan {
 namespace {
 
 using testing::Pki;
+using testing::Sha256Hex;
+using testing::TokenEntry;
+using testing::WriteTokenFile;
 using testing::ServerProcess;
-
-std::string Sha256Hex(const std::string& token) {
-  unsigned char digest[SHA256_DIGEST_LENGTH];
-  SHA256(reinterpret_cast<const unsigned char*>(token.data()), token.size(), digest);
-  std::string hex;
-  for (unsigned char byte : digest) absl::StrAppendFormat(&hex, "%02x", byte);
-  return hex;
-}
-
-struct TokenEntry {
-  std::string token;
-  std::string principal;
-  bool admin = false;
-};
-
-void WriteTokenFile(const std::string& path, const std::vector<TokenEntry>& entries) {
-  std::string json = "{\"tokens\": [";
-  for (size_t i = 0; i < entries.size(); ++i) {
-    absl::StrAppend(&json, i > 0 ? ", " : "", "{\"sha256\": \"", Sha256Hex(entries[i].token),
-                    "\", \"principal\": \"", entries[i].principal, "\"",
-                    entries[i].admin ? ", \"role\": \"ROLE_ADMIN\"" : "", "}");
-  }
-  json += "]}\n";
-  // Written whole and renamed into place, as an operator's tooling would.
-  const std::string temporary = path + ".new";
-  std::ofstream(temporary) << json;
-  std::filesystem::rename(temporary, path);
-}
 
 // A client with `token` (empty: none) on `channel`.
 class Caller {
@@ -192,9 +166,9 @@ class AuthTest : public ::testing::Test {
   }
   Caller As(const std::string& token) const { return Caller(server_->Channel(), token); }
 
-  const std::vector<TokenEntry> kEntries = {{"alpha-secret-1", "alpha", false},
-                                            {"beta-secret-2", "beta", false},
-                                            {"ops-secret-3", "ops", true}};
+  const std::vector<TokenEntry> kEntries = {{"alpha-secret-1", "alpha", ""},
+                                            {"beta-secret-2", "beta", ""},
+                                            {"ops-secret-3", "ops", "ROLE_ADMIN"}};
   std::string tokens_;
   std::unique_ptr<ServerProcess> server_;
 };
@@ -268,7 +242,7 @@ TEST_F(AuthTest, ARevokedTokenIsRefusedOnceTheFileIsReread) {
   EXPECT_EQ(code, grpc::StatusCode::UNAUTHENTICATED);
   // The others' tokens still work; a token added to the file works too.
   EXPECT_EQ(As("beta-secret-2").List().size(), 0u);
-  WriteTokenFile(tokens_, {kEntries[1], kEntries[2], {"gamma-secret-4", "gamma", false}});
+  WriteTokenFile(tokens_, {kEntries[1], kEntries[2], {"gamma-secret-4", "gamma", ""}});
   const absl::Time added = absl::Now() + absl::Seconds(10);
   Caller gamma = As("gamma-secret-4");
   while (gamma.Create("gamma-robot") != grpc::StatusCode::OK && absl::Now() < added) {

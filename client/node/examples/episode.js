@@ -11,7 +11,8 @@
 //   node client/node/examples/episode.js --server 127.0.0.1:50051 --steps 20
 //
 // Over TLS: --tls-ca CA.pem (and --tls-cert/--tls-key for mutual TLS), or
-// --tls for a server whose certificate the system's roots vouch for.
+// --tls for a server whose certificate the system's roots vouch for. With a
+// token: --token TOKEN (or $RBPLAN_TOKEN).
 //
 // Prints one "step K: ..." line per step and a final "outcome: ..." line;
 // exits non-zero with "error: CODE: message" when a call fails.
@@ -257,6 +258,7 @@ function parseCommandLine(argv) {
       'tls-ca': { type: 'string' },
       'tls-cert': { type: 'string' },
       'tls-key': { type: 'string' },
+      token: { type: 'string', default: process.env.RBPLAN_TOKEN },
       help: { type: 'boolean', default: false },
     },
   });
@@ -265,7 +267,7 @@ function parseCommandLine(argv) {
       ' [--iterations N] [--budget SECONDS] [--timeout SECONDS] [--planner-preset default|paper]' +
       ' [--rollout-policy random|heuristic|guided] [--leaf-value rollout|zero|heuristic]' +
       ' [--condition-on-survival true|false] [--stream] [--tls] [--tls-ca PEM]' +
-      ' [--tls-cert PEM --tls-key PEM]');
+      ' [--tls-cert PEM --tls-key PEM] [--token TOKEN]');
     process.exit(0);
   }
   const integer = (name) => {
@@ -299,6 +301,7 @@ function parseCommandLine(argv) {
     tlsCa: values['tls-ca'],
     tlsCert: values['tls-cert'],
     tlsKey: values['tls-key'],
+    token: values.token,
   };
 }
 
@@ -314,7 +317,7 @@ async function main() {
   let config;
   try {
     client = new RbplanClient(args.server, { defaultTimeoutMs: args.timeoutMs, tls: args.tls,
-      tlsCa: args.tlsCa, tlsCert: args.tlsCert, tlsKey: args.tlsKey });
+      tlsCa: args.tlsCa, tlsCert: args.tlsCert, tlsKey: args.tlsKey, token: args.token });
     config = sessionConfig({ particles: args.particles, iterations: args.iterations,
       budgetSeconds: args.budget, seed: args.seed, plannerPreset: args.plannerPreset,
       rolloutPolicy: args.rolloutPolicy, leafValue: args.leafValue,

@@ -13,7 +13,8 @@ or, with --stream, the same loop over one Run stream.
         client/python/examples/episode.py --server 127.0.0.1:50051 --steps 20
 
 Over TLS: --tls-ca CA.pem (and --tls-cert/--tls-key for mutual TLS), or --tls
-for a server whose certificate the system's roots vouch for.
+for a server whose certificate the system's roots vouch for. With a token:
+--token TOKEN (or $RBPLAN_TOKEN).
 
 Prints one "step K: ..." line per step and a final "outcome: ..." line; exits
 non-zero with "error: CODE: message" when a call fails.
@@ -207,6 +208,9 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
                         help="mutual TLS: this client's certificate chain (PEM), with --tls-key")
     parser.add_argument("--tls-key", default=None,
                         help="mutual TLS: the private key (PEM) of --tls-cert")
+    parser.add_argument("--token", default=os.environ.get("RBPLAN_TOKEN"),
+                        help="bearer token for a server with --auth-tokens "
+                             "(default: $RBPLAN_TOKEN)")
     args = parser.parse_args(argv)
     if args.steps <= 0:
         parser.error("--steps must be > 0")
@@ -230,7 +234,7 @@ def main(argv: Sequence[str]) -> int:
     try:
         client = rb.RbplanClient(args.server, default_timeout=args.timeout, tls=args.tls,
                                  tls_ca=args.tls_ca, tls_cert=args.tls_cert,
-                                 tls_key=args.tls_key)
+                                 tls_key=args.tls_key, token=args.token)
     except ValueError as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
