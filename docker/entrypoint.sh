@@ -12,6 +12,7 @@
 # command line wins over its variable. Empty variables are skipped, as are the
 # entrypoint's own settings: RBPLAN_ENTRYPOINT_* (RBPLAN_ENTRYPOINT_DEBUG=1
 # prints the final command on stderr) and RBPLAN_HEALTH_* (the health check's),
+# the clients' RBPLAN_TOKEN,
 # and Kubernetes' service-link variables (RBPLAN_SERVICE_*, RBPLAN_PORT_<N>_*,
 # RBPLAN_<X>_SERVICE_HOST/PORT, RBPLAN_<X>_PORT_<N>_*, values tcp://...).
 # --host defaults to 0.0.0.0: inside a container loopback is private.
@@ -88,7 +89,9 @@ fi
 names=$(env | sed -n 's/^\(RBPLAN_[A-Z0-9_]*\)=.*/\1/p' | sort -u)
 for var in $names; do
   case "$var" in
-    RBPLAN_ENTRYPOINT_* | RBPLAN_HEALTH_*) continue ;;
+    # RBPLAN_TOKEN is the clients' bearer token ($RBPLAN_TOKEN when --token
+    # is not given), never a server setting.
+    RBPLAN_ENTRYPOINT_* | RBPLAN_HEALTH_* | RBPLAN_TOKEN) continue ;;
   esac
   eval "is_set=\${$var+x} value=\${$var:-}"
   if [ -z "$is_set" ] || [ -z "$value" ]; then continue; fi

@@ -54,7 +54,7 @@ except ImportError:  # pragma: no cover - reported, not hidden
 
 # The entrypoint's and the health check's own settings, never flags
 # (docker/entrypoint.sh).
-NOT_FLAGS = ("RBPLAN_ENTRYPOINT_", "RBPLAN_HEALTH_")
+NOT_FLAGS = ("RBPLAN_ENTRYPOINT_", "RBPLAN_HEALTH_", "RBPLAN_TOKEN")
 # Flags the test itself sets on the command line when it starts the server
 # (the entrypoint lets a flag given there win over its variable).
 OVERRIDES = ["--host=127.0.0.1", "--port=0", "--metrics_port=-1", "--store=memory"]
@@ -664,6 +664,10 @@ def main():
         configs.append(k8s_config)
     check_kustomize(k8s_dir, objects)
     configs += check_compose(source / "docker/compose.cluster.yaml", flags, source)
+    # A client's bearer token in the server's environment (one shell for
+    # both) is no server flag: the server must start all the same.
+    configs.append(("entrypoint with the clients' RBPLAN_TOKEN set",
+                    {"RBPLAN_TOKEN": "a-client-token", "RBPLAN_WORKERS": "1"}, [""], 10.0))
 
     section("the real server, through docker/entrypoint.sh")
     with tempfile.TemporaryDirectory(prefix="rbplan-manifests-") as tmp:
