@@ -24,6 +24,8 @@ if(RBPLAN_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# Install locations (lib/, include/, share/, ...) before any directory uses them.
+include(GNUInstallDirs)
 include(cmake/Warnings.cmake)
 include(cmake/Sanitizers.cmake)
 
@@ -63,3 +65,8 @@ foreach(tool_dir sim tools docker)
     add_subdirectory(${tool_dir})
   endif()
 endforeach()
+
+# Install rules, the exported CMake package and the .deb (docs/CLIENTS.md,
+# README "Install"); after every directory, since they name their targets.
+include(cmake/RbplanInstall.cmake)
+include(cmake/RbplanPackaging.cmake)

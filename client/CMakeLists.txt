@@ -10,8 +10,9 @@ add_library(rbplan_client STATIC
             run_stream.cc
             session_config.cc
             tls_credentials.cc)
-# Headers are included as "client/...".
-target_include_directories(rbplan_client PUBLIC ${PROJECT_SOURCE_DIR})
+# Headers are included as "client/...", here and once installed.
+target_include_directories(rbplan_client PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/rbplan>)
 target_link_libraries(rbplan_client PUBLIC rbplan_proto gRPC::grpc++ protobuf::libprotobuf
                       absl::status absl::statusor absl::strings absl::time absl::span)
 target_compile_features(rbplan_client PUBLIC cxx_std_17)

@@ -160,6 +160,13 @@ absl::StatusOr<rbplan::v1::Session> PlanningClient::CreateSession(
   return CreateSession(request, call);
 }
 
+absl::StatusOr<rbplan::v1::ServerInfo> PlanningClient::GetServerInfo(const CallOptions& call) {
+  auto context = MakeContext(call, options_.default_deadline);
+  return CallUnary<rbplan::v1::ServerInfo>(stub_.get(),
+                                           &rbplan::v1::PlanningService::Stub::GetServerInfo,
+                                           context.get(), rbplan::v1::GetServerInfoRequest());
+}
+
 absl::StatusOr<rbplan::v1::Session> PlanningClient::GetSession(absl::string_view name,
                                                                const CallOptions& call) {
   rbplan::v1::GetSessionRequest request;

@@ -131,6 +131,9 @@ class PlanningClient {
   // The grpc.health.v1 status of `service` ("" is the whole server).
   absl::StatusOr<grpc::health::v1::HealthCheckResponse::ServingStatus> CheckHealth(
       absl::string_view service = "", const CallOptions& call = {});
+  // The server's version and API package ("rbplan.v1"): what a client checks
+  // before relying on something newer than the API's first release.
+  absl::StatusOr<rbplan::v1::ServerInfo> GetServerInfo(const CallOptions& call = {});
 
   absl::StatusOr<rbplan::v1::Session> CreateSession(const rbplan::v1::CreateSessionRequest& request,
                                                     const CallOptions& call = {});

@@ -8,7 +8,18 @@ file(GLOB RBPLAN_CORE_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/planners/*.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/agent/*.cc)
 add_library(rbplan_core STATIC ${RBPLAN_CORE_SOURCES})
-target_include_directories(rbplan_core PUBLIC ${PROJECT_SOURCE_DIR})
+
+# The project version as a header (core/version/version.h), generated into the
+# build tree so that project(VERSION) stays its only source.
+set(RBPLAN_GENERATED_INCLUDE_DIR ${PROJECT_BINARY_DIR}/generated CACHE INTERNAL "generated headers")
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/version/version.h.in
+               ${RBPLAN_GENERATED_INCLUDE_DIR}/core/version/version.h @ONLY)
+
+# Headers are included as "core/...": from the source and build trees here,
+# from <prefix>/include/rbplan once installed (cmake/RbplanInstall.cmake).
+target_include_directories(rbplan_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+                           $<BUILD_INTERFACE:${RBPLAN_GENERATED_INCLUDE_DIR}>
+                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/rbplan>)
 target_link_libraries(rbplan_core PUBLIC Eigen3::Eigen absl::status absl::statusor
                       absl::strings absl::span absl::time absl::synchronization)
 target_compile_features(rbplan_core PUBLIC cxx_std_17)
@@ -19,7 +30,7 @@ rbplan_set_warnings(rbplan_core)
 # client programs, which do not link the RB-POMDP library, can share it.
 add_library(rbplan_command_line STATIC ${CMAKE_CURRENT_SOURCE_DIR}/util/command_line.cc
             ${CMAKE_CURRENT_SOURCE_DIR}/util/heap_retention.cc)
-target_include_directories(rbplan_command_line PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(rbplan_command_line PUBLIC ${PROJECT_SOURCE_DIR} ${RBPLAN_GENERATED_INCLUDE_DIR})
 target_link_libraries(rbplan_command_line PUBLIC absl::flags_usage absl::strings)
 target_compile_features(rbplan_command_line PUBLIC cxx_std_17)
 rbplan_set_warnings(rbplan_command_line)

@@ -48,11 +48,14 @@ endforeach()
 add_library(rbplan_proto STATIC ${generated_sources})
 # Generated code is not ours to keep warning-free: no -Werror here, and the
 # headers are SYSTEM includes so that our targets' warnings skip them.
-target_include_directories(rbplan_proto SYSTEM PUBLIC ${generated_dir})
+target_include_directories(rbplan_proto SYSTEM PUBLIC $<BUILD_INTERFACE:${generated_dir}>
+                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/rbplan>)
 target_link_libraries(rbplan_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
 target_compile_features(rbplan_proto PUBLIC cxx_std_17)
 # The .proto sources themselves, for tools that generate other languages.
 set(RBPLAN_PROTO_DIR ${CMAKE_CURRENT_SOURCE_DIR} CACHE INTERNAL "proto/ source folder")
+# The generated headers, which cmake/RbplanInstall.cmake installs.
+set(RBPLAN_PROTO_GENERATED_DIR ${generated_dir} CACHE INTERNAL "generated C++ messages and stubs")
 
 # grpc.reflection.v1alpha, for rbplan's own reflection service and the tests'
 # reflection client: apart from rbplan_proto, which is the installed contract

@@ -38,6 +38,9 @@ if ! $build_only; then
     python3-yaml
     # Clients (client/python, client/node) and their tests.
     python3-grpcio python3-protobuf nodejs
+    # The packages (tests/install, tests/package): the Python package built
+    # with Debian's setuptools into a venv, the .deb made by cpack.
+    python3-venv python3-pip python3-setuptools dpkg-dev fakeroot
     # The plots of docs/RESULTS.md (docs/plot_results.py).
     python3-matplotlib
   )

@@ -7,6 +7,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/version/version.h"
 #include "server/call_principal.h"
 #include "server/call_reactors.h"
 #include "server/run_stream_reactor.h"
@@ -99,6 +100,19 @@ grpc::ServerUnaryReactor* PlanningServiceImpl::GetBelief(grpc::CallbackServerCon
 grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>* PlanningServiceImpl::Run(
     grpc::CallbackServerContext* context) {
   return new RunStreamReactor(context, sessions_, metrics_, NewCallFlag(), Authenticate(*context));
+}
+
+grpc::ServerUnaryReactor* PlanningServiceImpl::GetServerInfo(grpc::CallbackServerContext* context,
+                                                             const grpc::ByteBuffer* raw_request,
+                                                             grpc::ByteBuffer* raw_response) {
+  return AnswerNow<v1::GetServerInfoRequest>(
+      context, raw_request, raw_response, "GetServerInfo", metrics_, Authenticate(*context),
+      [](const v1::GetServerInfoRequest&, const Principal&) -> absl::StatusOr<v1::ServerInfo> {
+        v1::ServerInfo info;
+        info.set_version(kVersion);
+        info.set_api_package(kApiPackage);
+        return info;
+      });
 }
 
 }  // namespace rbplan::server

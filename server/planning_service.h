@@ -27,7 +27,8 @@ using RawPlanningService = v1::PlanningService::WithRawCallbackMethod_CreateSess
                     v1::PlanningService::WithRawCallbackMethod_Plan<
                         v1::PlanningService::WithRawCallbackMethod_GetBelief<
                             v1::PlanningService::WithRawCallbackMethod_Run<
-                                v1::PlanningService::Service>>>>>>>>;
+                                v1::PlanningService::WithRawCallbackMethod_GetServerInfo<
+                                    v1::PlanningService::Service>>>>>>>>>;
 
 // The service: each handler parses the request, checks nothing itself,
 // hands it to the session manager and finishes the call with what comes
@@ -67,6 +68,11 @@ class PlanningServiceImpl final : public RawPlanningService {
                                       grpc::ByteBuffer* response) override;
   grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>* Run(
       grpc::CallbackServerContext* context) override;
+  // The build's version (core/version/version.h) and API package; asks the
+  // caller for the same credentials as every other call.
+  grpc::ServerUnaryReactor* GetServerInfo(grpc::CallbackServerContext* context,
+                                          const grpc::ByteBuffer* request,
+                                          grpc::ByteBuffer* response) override;
 
  private:
   // A new call's cancellation flag; null (the call makes its own) without

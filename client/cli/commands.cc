@@ -257,7 +257,21 @@ absl::StatusOr<std::vector<double>> ParseObservation(absl::string_view text) {
     }
     values.push_back(value);
   }
+absl::Status ServerInfo(const Arguments& arguments, const CommandOptions& options,
+                        PlanningClient& client, std::ostream& out) {
+  if (!arguments.empty()) return absl::InvalidArgumentError("server-info takes no arguments");
+  absl::StatusOr<rbplan::v1::ServerInfo> info = client.GetServerInfo(options.call);
+  if (!info.ok()) return info.status();
+  return Print(
+      *info, options.output,
+      [](const rbplan::v1::ServerInfo& i) {
+        return absl::StrCat("rbplan-server ", i.version(), " (", i.api_package(), ")\n");
+      },
+      out);
+}
+
   return values;
 }
 
 }  // namespace rbplan::client::cli
+      {"server-info", ServerInfo},

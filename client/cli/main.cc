@@ -104,6 +104,7 @@ int main(int argc, char** argv) {
   rbplan::ListOwnFlagsInHelp();
   rbplan::UnderscoreFlagArgv args(argc, argv);
   std::vector<char*> positional = absl::ParseCommandLine(args.argc(), args.argv());
+      "  server-info                the server's version and API package\n"
   if (positional.size() < 2) {
     std::cerr << absl::ProgramUsageMessage() << "\n";
     return kExitUsage;

@@ -1,6 +1,7 @@
 'use strict';
 // A small Node client for the rbplan planning service (rbplan.v1), on
-// @grpc/grpc-js. The .proto files are loaded at run time from proto/ (or
+// @grpc/grpc-js. The .proto files are loaded at run time (from the package's
+// own proto/ once installed, the repository's proto/ in a checkout, or
 // $RBPLAN_PROTO_DIR), so nothing is generated.
 //
 //   const { RbplanClient, sessionConfig } = require('./rbplan_client');
@@ -30,11 +31,18 @@ const grpc = require('@grpc/grpc-js');
 const protoLoader = require('@grpc/proto-loader');
 
 const DEFAULT_TARGET = '127.0.0.1:50051';
+// This package's version, the project's (the versions.consistent test keeps
+// package.json equal to project(rbplan VERSION) in CMakeLists.txt).
+const { version: VERSION } = require('./package.json');
 // The request header naming the session a call is about ("sessions/{id}"),
 // sent with every call on a session so that a proxy in front of several
 // replicas can keep one session on one replica (docs/SCALING.md).
 const SESSION_HEADER = 'x-rbplan-session';
-const DEFAULT_PROTO_DIR = path.resolve(__dirname, '..', '..', 'proto');
+// The package made by client/node/pack.sh carries the contract in proto/;
+// a checkout has it two folders up.
+const DEFAULT_PROTO_DIR = fs.existsSync(path.join(__dirname, 'proto', 'rbplan', 'v1'))
+  ? path.join(__dirname, 'proto')
+  : path.resolve(__dirname, '..', '..', 'proto');
 
 // Keepalive (docs/CLIENTS.md): a ping every 30 s while calls are in flight,
 // none without calls, and the connection dropped when a ping is not
@@ -388,6 +396,11 @@ class RbplanClient {
     return response.status;
   }
 
+  // The server's version and API package: { version: '0.1.0', apiPackage: 'rbplan.v1' }.
+  getServerInfo({ timeoutMs } = {}) {
+    return this.unary(this.stub, 'GetServerInfo', {}, timeoutMs);
+  }
+
   createSession(config = sessionConfig(), { sessionId = '', timeoutMs } = {}) {
     return this.unary(this.stub, 'CreateSession', { sessionConfig: config, sessionId },
       timeoutMs, sessionId ? sessionName(sessionId) : '');
@@ -469,6 +482,6 @@ class RbplanClient {
 
 module.exports = {
   DEFAULT_TARGET, KEEPALIVE_TIME_MS, KEEPALIVE_TIMEOUT_MS, MAX_RECONNECT_BACKOFF_MS, RbplanClient,
-  RbplanError, RunStream, SESSION_HEADER, channelOptions, duration, loadProtos, sessionConfig,
-  sessionName, tlsCredentials,
+  RbplanError, RunStream, SESSION_HEADER, VERSION, channelOptions, duration, loadProtos,
+  sessionConfig, sessionName, tlsCredentials,
 };

@@ -49,12 +49,18 @@ add_stubs_path(os.environ.get("RBPLAN_PYTHON_STUBS"))
 try:
     import grpc
     from google.protobuf import duration_pb2
-    from grpc_health.v1 import health_pb2, health_pb2_grpc
+    try:
+        # In a checkout: the build tree's stubs (RBPLAN_PYTHON_STUBS).
+        from grpc_health.v1 import health_pb2, health_pb2_grpc
+    except ImportError:
+        # The installed package (client/python/pyproject.toml) carries its own.
+        from rbplan._grpc_health.v1 import health_pb2, health_pb2_grpc
     from rbplan.v1 import (belief_pb2, config_pb2, planning_service_pb2,
                            planning_service_pb2_grpc, session_pb2)
 except ImportError as error:  # pragma: no cover - environment problem
     raise ImportError(
-        f"rbplan_client: {error}. Build the 'rbplan_python_stubs' target and set "
+        f"rbplan_client: {error}. Install the package (pip install client/python, "
+        "docs/CLIENTS.md), or build the 'rbplan_python_stubs' target and set "
         "RBPLAN_PYTHON_STUBS=<build>/client/python; use /usr/bin/python3, which "
         "sees Debian's python3-grpcio") from error
 
@@ -470,6 +476,11 @@ class RbplanClient:
         except grpc.RpcError as error:
             raise RbplanError.from_rpc_error(error, "Check") from None
         return response.status
+
+    def get_server_info(self, *,
+                        timeout: Optional[float] = None) -> planning_service_pb2.ServerInfo:
+        """The server's version and API package ("rbplan.v1")."""
+        return self._call("GetServerInfo", planning_service_pb2.GetServerInfoRequest(), timeout)
 
     def create_session(self, config: Optional[config_pb2.SessionConfig] = None, *,
                        session_id: str = "",

@@ -1,11 +1,15 @@
 #include "core/util/command_line.h"
 
+#include <errno.h>  // program_invocation_short_name (glibc)
+
 #include <algorithm>
 #include <cstddef>
 #include <string>
 
 #include "absl/flags/usage_config.h"
 #include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "core/version/version.h"
 
 namespace rbplan {
 
@@ -26,6 +30,12 @@ void ListOwnFlagsInHelp() {
                               : filename.rfind('/', last - 1);
     return std::string(before == absl::string_view::npos ? filename
                                                          : filename.substr(before + 1));
+  };
+  // --version: "rbplan-server 0.1.0", the project version every program and
+  // package shares (absl's default prints the program name alone). Set here
+  // because every program calls this function before parsing its flags.
+  config.version_string = [] {
+    return absl::StrCat(program_invocation_short_name, " ", kVersion, "\n");
   };
   absl::SetFlagsUsageConfig(config);
 }

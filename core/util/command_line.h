@@ -20,8 +20,9 @@ std::vector<std::string> WithUnderscoreFlagNames(int argc, const char* const* ar
 // Makes --help and --helpshort list the program's own flags, i.e. every flag
 // not defined inside absl (--helpfull adds absl's). absl's default keeps only
 // flags defined in a file named after the program ("rbplan-server.cc"),
-// which none of ours is, and so printed "No flags matched". Call before
-// absl::ParseCommandLine.
+// which none of ours is, and so printed "No flags matched". Also makes
+// --version print "<program> <project version>" (core/version/version.h).
+// Call before absl::ParseCommandLine.
 void ListOwnFlagsInHelp();
 
 // WithUnderscoreFlagNames as an (argc, argv) pair that absl::ParseCommandLine

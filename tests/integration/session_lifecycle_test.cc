@@ -13,8 +13,10 @@
 #include <tuple>
 #include <vector>
 
+#include "absl/strings/str_cat.h"
 #include "core/agent/planning_agent.h"
 #include "core/quadrature/rule_cache.h"
+#include "core/version/version.h"
 #include "tests/integration/service_test_util.h"
 #include "tests/integration/test_world.h"
 #include "tests/support/server_process.h"
@@ -252,6 +254,21 @@ TEST_F(SessionLifecycleTest, ErrorTable) {
 // A 1 MB session name: INVALID_ARGUMENT naming the field, with a message a
 // client with default settings can read (before: the whole name came back,
 // and such a client saw RESOURCE_EXHAUSTED instead).
+// GetServerInfo: the build's version (project(VERSION), semantic
+// versioning) and the contract's package, with no session needed.
+TEST_F(SessionLifecycleTest, GetServerInfoReportsTheBuildVersion) {
+  v1::ServerInfo info;
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+  const grpc::Status status =
+      client_->stub().GetServerInfo(&context, v1::GetServerInfoRequest(), &info);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  EXPECT_EQ(info.version(), rbplan::kVersion);
+  EXPECT_EQ(info.version(), absl::StrCat(rbplan::kVersionMajor, ".", rbplan::kVersionMinor, ".",
+                                         rbplan::kVersionPatch));
+  EXPECT_EQ(info.api_package(), "rbplan.v1");
+}
+
 TEST_F(SessionLifecycleTest, AHugeNameGetsASmallInvalidArgument) {
   v1::GetSessionRequest request;
   request.set_name("sessions/" + std::string(1 << 20, 'z'));

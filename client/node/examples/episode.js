@@ -10,6 +10,9 @@
 //
 //   node client/node/examples/episode.js --server 127.0.0.1:50051 --steps 20
 //
+// From the installed package (client/node/pack.sh, npm install the tarball):
+//   node node_modules/rbplan-client/examples/episode.js --server 127.0.0.1:50051
+//
 // Over TLS: --tls-ca CA.pem (and --tls-cert/--tls-key for mutual TLS), or
 // --tls for a server whose certificate the system's roots vouch for. With a
 // token: --token TOKEN (or $RBPLAN_TOKEN).
@@ -328,6 +331,8 @@ async function main() {
     return 2;
   }
   try {
+    const info = await client.getServerInfo();
+    console.log(`server ${info.version} (${info.apiPackage})`);
     if (args.stream) await streamEpisode(client, config, args);
     else await unaryEpisode(client, config, args);
     return 0;

@@ -12,6 +12,9 @@ or, with --stream, the same loop over one Run stream.
     RBPLAN_PYTHON_STUBS=build/client/python /usr/bin/python3 \\
         client/python/examples/episode.py --server 127.0.0.1:50051 --steps 20
 
+or, with the package installed (pip install client/python, docs/CLIENTS.md),
+without --stubs: venv/bin/python client/python/examples/episode.py ...
+
 Over TLS: --tls-ca CA.pem (and --tls-cert/--tls-key for mutual TLS), or --tls
 for a server whose certificate the system's roots vouch for. With a token:
 --token TOKEN (or $RBPLAN_TOKEN).
@@ -219,11 +222,14 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
 
 def main(argv: Sequence[str]) -> int:
     args = parse_args(argv)
-    # rbplan_client sits one folder up; the stubs are wherever the build put them.
-    sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir))
     if args.stubs:
+        # In a checkout: rbplan_client sits one folder up, the stubs are
+        # wherever the build put them.
+        sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir))
         os.environ["RBPLAN_PYTHON_STUBS"] = args.stubs
-    import rbplan_client as rb  # after the paths are set
+        import rbplan_client as rb  # after the paths are set
+    else:
+        import rbplan as rb  # the installed package (pip install client/python)
 
     survival = None if args.condition_on_survival is None else args.condition_on_survival == "true"
     config = rb.session_config(particles=args.particles, iterations=args.iterations,
@@ -240,6 +246,8 @@ def main(argv: Sequence[str]) -> int:
         return 2
     try:
         with client:
+            info = client.get_server_info()
+            print(f"server {info.version} ({info.api_package})", flush=True)
             if args.stream:
                 return run_stream_episode(rb, client, config, args)
             return run_unary_episode(client, config, args)
