@@ -26,13 +26,16 @@ rbplan_set_warnings(rbplan_client_tls_flags)
 # The CLI's commands live in a library so that tests can run them without a
 # process per call.
 add_library(rbplan_cli_commands STATIC cli/commands.cc cli/output.cc)
-target_link_libraries(rbplan_cli_commands PUBLIC rbplan_client absl::str_format)
+target_link_libraries(rbplan_cli_commands PUBLIC rbplan_client rbplan_viewer absl::str_format)
 rbplan_set_warnings(rbplan_cli_commands)
 
 add_executable(rbplan cli/main.cc)
 target_link_libraries(rbplan PRIVATE rbplan_cli_commands rbplan_client_tls_flags rbplan_command_line absl::flags
                       absl::flags_parse absl::flags_usage)
 rbplan_set_warnings(rbplan)
+
+# The episode viewer's page, written by the CLI and the simulator (client/viewer/).
+add_subdirectory(viewer)
 
 # rbplan-load, the load tester (client/load/).
 add_subdirectory(load)

@@ -72,3 +72,30 @@ services:
     healthcheck:
       disable: true
     restart: "no"
+
+  # Profile `monitoring`: Prometheus beside the server, scraping its metrics
+  # (127.0.0.1:9464) with the alert and recording rules of deploy/prometheus/
+  # (docs/OPERATIONS.md, "Alerts"). Off unless asked for:
+  #   docker compose -f docker/compose.yaml --profile monitoring up --build
+  # The UI and API on http://127.0.0.1:9090 (/alerts, /rules).
+  prometheus:
+    profiles: ["monitoring"]
+    image: rbplan-prometheus:latest
+    build:
+      context: .
+      dockerfile: Dockerfile.prometheus
+    network_mode: host
+    depends_on:
+      - server
+    volumes:
+      - ../deploy/prometheus:/etc/rbplan-prometheus:ro
+      - prometheus-data:/prometheus
+    command:
+      - --config.file=/etc/rbplan-prometheus/prometheus.yml
+      - --storage.tsdb.path=/prometheus
+      - --storage.tsdb.retention.time=15d
+      - --web.listen-address=127.0.0.1:9090
+    restart: unless-stopped
+
+volumes:
+  prometheus-data:

@@ -43,6 +43,10 @@ if ! $build_only; then
     python3-venv python3-pip python3-setuptools dpkg-dev fakeroot
     # The plots of docs/RESULTS.md (docs/plot_results.py).
     python3-matplotlib
+    # The episode viewer's browser test and the README screenshot (headless
+    # Chromium, tests/viewer/), and promtool for the alert rule tests
+    # (tests/alerts/, deploy/prometheus/).
+    chromium prometheus
   )
   # npm: Debian's package, unless npm is already there (NodeSource's nodejs
   # bundles it and conflicts with Debian's npm package).

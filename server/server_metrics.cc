@@ -72,6 +72,11 @@ ServerMetrics::ServerMetrics() : registry_(std::make_shared<prometheus::Registry
                                       "(--session-memory-budget-mib)")
                                 .Register(*registry_)
                                 .Add({});
+  sessions_limit_ = &prometheus::BuildGauge()
+                         .Name("rbplan_sessions_limit")
+                         .Help("The most sessions held at once (--max-sessions)")
+                         .Register(*registry_)
+                         .Add({});
   evictions_ = &prometheus::BuildCounter()
                     .Name("rbplan_sessions_evicted_total")
                     .Help("Sessions deleted after --session-idle-ttl without use")
@@ -131,6 +136,10 @@ void ServerMetrics::CountQuotaRefusal(const char* limit) {
 
 void ServerMetrics::SetReservedSessionMemory(int64_t bytes) {
   session_memory_reserved_->Set(static_cast<double>(bytes));
+}
+
+void ServerMetrics::SetSessionsLimit(int64_t sessions) {
+  sessions_limit_->Set(static_cast<double>(sessions));
 }
 
 void ServerMetrics::SetSessionMemoryBudget(int64_t bytes) {

@@ -37,6 +37,8 @@ class ServerMetrics {
   // The sessions' estimated memory, and the budget it is admitted against.
   void SetReservedSessionMemory(int64_t bytes);
   void SetSessionMemoryBudget(int64_t bytes);
+  // --max-sessions, so that an alert can compare rbplan_sessions with it.
+  void SetSessionsLimit(int64_t sessions);
   void CountEviction();
   // A session read whole from a durable store because this process did not
   // hold its current version (another replica or an earlier process wrote
@@ -60,6 +62,7 @@ class ServerMetrics {
   prometheus::Gauge* sessions_;
   prometheus::Gauge* session_memory_reserved_;
   prometheus::Gauge* session_memory_budget_;
+  prometheus::Gauge* sessions_limit_;
   prometheus::Counter* evictions_;
   prometheus::Counter* store_loads_;
   prometheus::Family<prometheus::Counter>* quota_refusals_;

@@ -114,6 +114,7 @@ SessionManager::SessionManager(SessionLimits limits, std::shared_ptr<SessionStor
   }
   if (metrics_ != nullptr) {
     metrics_->SetSessionMemoryBudget(limits_.session_memory_budget_bytes);
+    metrics_->SetSessionsLimit(limits_.max_sessions);
     metrics_->SetReservedSessionMemory(reserved);
   }
   if (limits_.session_idle_ttl > absl::ZeroDuration() && !store_->ExpiresIdleSessions()) {

@@ -3,8 +3,13 @@ add_library(rbplan_world STATIC world.cc maps/map_family.cc)
 target_link_libraries(rbplan_world PUBLIC rbplan_core)
 rbplan_set_warnings(rbplan_world)
 
+# The in-process agent's plans and beliefs as the viewer's data (--html).
+add_library(rbplan_episode_viewer STATIC episode_viewer.cc)
+target_link_libraries(rbplan_episode_viewer PUBLIC rbplan_world rbplan_core rbplan_viewer)
+rbplan_set_warnings(rbplan_episode_viewer)
+
 add_executable(rbplan-episode episode_main.cc)
-target_link_libraries(rbplan-episode PRIVATE rbplan_world rbplan_core rbplan_command_line
+target_link_libraries(rbplan-episode PRIVATE rbplan_episode_viewer rbplan_world rbplan_core rbplan_command_line
                       absl::flags absl::flags_parse absl::flags_usage)
 rbplan_set_warnings(rbplan-episode)
 
@@ -28,9 +33,10 @@ add_library(rbplan_sim_lib STATIC
             sim_options.cc
             sim_report.cc
             sim_runner.cc
-            sim_scenario.cc)
+            sim_scenario.cc
+            sim_viewer.cc)
 target_include_directories(rbplan_sim_lib PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(rbplan_sim_lib PUBLIC rbplan_world rbplan_client absl::status
+target_link_libraries(rbplan_sim_lib PUBLIC rbplan_world rbplan_client rbplan_viewer absl::status
                       absl::statusor absl::strings absl::str_format absl::synchronization
                       absl::time)
 rbplan_set_warnings(rbplan_sim_lib)

@@ -10,9 +10,13 @@
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
 #include "absl/flags/usage.h"
+#include "absl/strings/str_cat.h"
+#include "client/viewer/viewer_page.h"
 #include "core/agent/planning_agent.h"
+#include "core/math/angles.h"
 #include "core/util/command_line.h"
 #include "core/util/heap_retention.h"
+#include "sim/episode_viewer.h"
 #include "sim/world.h"
 
 ABSL_FLAG(uint64_t, seed, 1, "Seed of the true world; the agent uses seed + 1000.");
@@ -26,6 +30,13 @@ ABSL_FLAG(std::string, quadrature, "",
           "Rule in Simulate: mean, mc:<n>, gh:<n> or smolyak:<q> (empty: the planner's "
           "default).");
 ABSL_FLAG(bool, quiet, false, "Print only the summary line.");
+ABSL_FLAG(std::string, html, "",
+          "Write the episode viewer to this HTML file (self-contained). See docs/VIEWER.md.");
+ABSL_FLAG(int, html_particles, 300,
+          "Particles drawn per step in the viewer, at most (the heaviest; 0: none).");
+ABSL_FLAG(int, tree_depth, -1,
+          "With --html: every plan returns its search trees to this depth for the viewer's "
+          "tree view (-1: none).");
 
 namespace rbplan::sim {
 namespace {
@@ -53,6 +64,20 @@ int Run() {
   config.planner.max_iterations = absl::GetFlag(FLAGS_iterations);
   config.planner.simulate_quadrature = *quadrature;
   config.seed = absl::GetFlag(FLAGS_seed) + 1000;
+  const std::string html = absl::GetFlag(FLAGS_html);
+  const int html_particles = absl::GetFlag(FLAGS_html_particles);
+  const int tree_depth = absl::GetFlag(FLAGS_tree_depth);
+  // The same bounds as rbplan-sim's (SimOptions::Validate).
+  if (html_particles < 0 || html_particles > 5000) {
+    std::fprintf(stderr, "rbplan-episode: html_particles: must be in [0, 5000], got %d\n",
+                 html_particles);
+    return 2;
+  }
+  if (tree_depth >= 0 && html.empty()) {
+    std::fprintf(stderr, "rbplan-episode: tree_depth: only the --html viewer shows trees; set "
+                         "--html\n");
+    return 2;
+  }
 
   absl::StatusOr<std::unique_ptr<PlanningAgent>> agent =
       PlanningAgent::Create(config, std::make_shared<QuadratureRuleCache>());
@@ -77,8 +102,23 @@ int Run() {
   budget.max_iterations = config.planner.max_iterations;
   budget.time_budget_nanos = static_cast<int64_t>(absl::GetFlag(FLAGS_budget_ms) * 1e6);
   double plan_seconds = 0.0;
+  // The viewer's frames (docs/VIEWER.md): frame k is the world after k
+  // steps, the belief after k updates and the plan made from it.
+  viewer::ViewerEpisode episode;
+  if (!html.empty()) {
+    episode.world_seed = absl::GetFlag(FLAGS_seed);
+    episode.session_seed = config.seed;
+    episode.session = "in process";
+    episode.filter = FilterKindName(config.filter);
+    episode.planner = PlannerAlgorithmName(config.planner.algorithm);
+    episode.scenario = ViewerScenarioFromOptions(config.scenario);
+    viewer::ViewerFrame start;
+    start.true_state = {world->state()(0), world->state()(1), WrapAngle(world->state()(2))};
+    start.belief = ViewerBeliefFromAgent(**agent, html_particles);
+    episode.frames.push_back(std::move(start));
+  }
   while (!world->done()) {
-    absl::StatusOr<PlanResult> plan = (*agent)->Plan(budget);
+    absl::StatusOr<PlanResult> plan = (*agent)->Plan(budget, html.empty() ? -1 : tree_depth);
     if (!plan.ok()) {
       std::fprintf(stderr, "rbplan-episode: plan: %s\n", std::string(plan.status().message()).c_str());
       return 1;
@@ -95,6 +135,16 @@ int Run() {
       std::fprintf(stderr, "rbplan-episode: update: %s\n", std::string(report.status().message()).c_str());
       return 1;
     }
+    if (!html.empty()) {
+      episode.frames.back().plan = ViewerPlanFromResult(*plan, **agent, tree_depth);
+      viewer::ViewerFrame frame;
+      frame.step = world->steps();
+      frame.true_state = {world->state()(0), world->state()(1), WrapAngle(world->state()(2))};
+      frame.action_taken = (*agent)->action(plan->best_action).name;
+      frame.reward = step->reward;
+      frame.belief = ViewerBeliefFromAgent(**agent, html_particles);
+      episode.frames.push_back(std::move(frame));
+    }
     if (!quiet) {
       const BeliefSummary summary = (*agent)->Summary();
       std::printf("%4d %-14s %8.2f %8.2f %8.2f %8.2f %8.2f %6.3f %8.2f\n", world->steps(),
@@ -108,6 +158,25 @@ int Run() {
               EpisodeOutcomeName(world->outcome()).c_str(), world->steps(),
               world->undiscounted_return(), world->discounted_return(), world->upper_bound(),
               1e3 * plan_seconds / world->steps());
+  if (!html.empty()) {
+    episode.outcome = EpisodeOutcomeName(world->outcome());
+    episode.steps = world->steps();
+    episode.discounted_return = world->discounted_return();
+    episode.undiscounted_return = world->undiscounted_return();
+    episode.upper_bound = world->upper_bound();
+    episode.label = absl::StrCat("in-process episode (seed ", episode.world_seed, "): ",
+                                 episode.outcome, " after ", episode.steps, " steps");
+    viewer::ViewerDocument page;
+    page.generator = "rbplan-episode";
+    page.title = absl::StrCat("rbplan-episode: seed ", episode.world_seed);
+    page.particle_cap = html_particles;
+    page.episodes.push_back(std::move(episode));
+    if (absl::Status s = viewer::WriteViewerHtml(page, html); !s.ok()) {
+      std::fprintf(stderr, "rbplan-episode: %s\n", std::string(s.message()).c_str());
+      return 1;
+    }
+    std::fprintf(stderr, "rbplan-episode: viewer written to %s\n", html.c_str());
+  }
   return 0;
 }
 

@@ -22,6 +22,7 @@
 #include "client/conversions.h"
 #include "client/retry_policy.h"
 #include "client/run_stream.h"
+#include "client/viewer/viewer_proto.h"
 #include "core/math/angles.h"
 #include "sim/sim_scenario.h"
 #include "sim/world.h"
@@ -181,9 +182,17 @@ class EpisodeChannel {
   // failure. `plan_unused`: the plan that comes with it (Run mode) is not
   // needed, so it is made as cheap as the protocol allows.
   virtual absl::StatusOr<OpenedSession> Open(bool plan_unused) = 0;
-  // Unary mode: the next action from the session's current belief.
-  virtual absl::StatusOr<rbplan::v1::PlanResponse> Plan() = 0;
+  // Unary mode: the next action from the session's current belief, with
+  // its search trees to `tree_depth` when set.
+  virtual absl::StatusOr<rbplan::v1::PlanResponse> Plan(std::optional<int32_t> tree_depth) = 0;
   virtual absl::StatusOr<StepAnswer> Report(const PendingStep& step) = 0;
+  // The session's particles, for the viewer. A unary call in either mode:
+  // a Run stream does not carry them, and GetBelief may run beside it.
+  absl::StatusOr<rbplan::v1::Belief> Belief() const {
+    absl::StatusOr<rbplan::v1::Belief> belief = client_->GetBelief(name(), Call());
+    if (!belief.ok()) return Annotate(belief.status(), "get belief");
+    return belief;
+  }
   // After a failure: lets go of what is open (a stream is cancelled).
   virtual void Drop() {}
   // The episode is over: closes what is open and deletes the session. Best
@@ -289,7 +298,7 @@ class StreamChannel final : public EpisodeChannel {
     return opened;
   }
 
-  absl::StatusOr<rbplan::v1::PlanResponse> Plan() override {
+  absl::StatusOr<rbplan::v1::PlanResponse> Plan(std::optional<int32_t> /*tree_depth*/) override {
     // The plan comes with every answer on a stream.
     return absl::InternalError("Run mode: no plan to ask for outside the stream");
   }
@@ -372,10 +381,11 @@ class UnaryChannel final : public EpisodeChannel {
     return opened;
   }
 
-  absl::StatusOr<rbplan::v1::PlanResponse> Plan() override {
+  absl::StatusOr<rbplan::v1::PlanResponse> Plan(std::optional<int32_t> tree_depth) override {
     client::PlanOptions plan;
     plan.budget = options_.budget;
     plan.max_iterations = options_.iterations;
+    plan.tree_depth = tree_depth;
     return client_->Plan(name(), plan, Call());
   }
 
@@ -454,6 +464,8 @@ class EpisodePlayer {
         status = OpenSession();
       } else if (pending_.has_value()) {
         status = ReportPending();
+      } else if (belief_due_) {
+        status = FetchBelief();
       } else if (world_->done()) {
         return absl::OkStatus();
       } else if (!plan_.has_value()) {
@@ -499,6 +511,12 @@ class EpisodePlayer {
       world_.emplace(*std::move(world));
       StartRecord(opened->session.name(), *world_, &record_);
       session_step_ = opened->session.step();
+      if (capture()) {
+        record_.scenario = viewer::ScenarioFromSession(opened->session);
+        record_.filter = viewer::FilterName(opened->session.config());
+        record_.planner = viewer::PlannerName(opened->session.config());
+        belief_due_ = true;  // the initial belief
+      }
     }
     open_ = true;
     done_ =
@@ -514,7 +532,11 @@ class EpisodePlayer {
 
   absl::Status PlanNext() {
     const absl::Time sent = absl::Now();
-    absl::StatusOr<rbplan::v1::PlanResponse> plan = channel_->Plan();
+    // The plan made now chooses step session_step_ + 1.
+    plan_tree_depth_ = WantsTree(options_, session_step_ + 1)
+                           ? std::optional<int32_t>(options_.tree_depth)
+                           : std::nullopt;
+    absl::StatusOr<rbplan::v1::PlanResponse> plan = channel_->Plan(plan_tree_depth_);
     if (!plan.ok()) return Annotate(plan.status(), absl::StrCat("plan at step ", session_step_));
     plan_ = *std::move(plan);
     plan_call_ms_ = Milliseconds(absl::Now() - sent);
@@ -532,6 +554,11 @@ class EpisodePlayer {
     record.true_state = StateArray(world_->state());
     record.reward = step->reward;
     FillPlan(*plan_, plan_call_ms_, &record);
+    if (capture()) {
+      record.viewer_plan =
+          viewer::PlanFromProto(*plan_, plan_call_ms_, plan_tree_depth_.value_or(-1));
+    }
+    plan_tree_depth_.reset();
     pending.action = plan_->action();
     pending.observation = std::move(step->observation);
     pending.expected_step = session_step_;
@@ -551,12 +578,36 @@ class EpisodePlayer {
     session_step_ = answer->update.step();
     done_ = absl::StrCat("step ", record.step, " confirmed (", StepUpdateName(record.update), ")");
     record_.steps_log.push_back(std::move(record));
+    belief_due_ = capture();
     if (answer->plan.has_value()) {
       plan_ = *std::move(answer->plan);
       plan_call_ms_ = answer->call_ms;
     }
     return absl::OkStatus();
   }
+
+  // The belief after the last confirmed step (or the initial one) for the
+  // viewer. A failure is retried like any call's: the loop comes back here.
+  absl::Status FetchBelief() {
+    absl::StatusOr<rbplan::v1::Belief> belief = channel_->Belief();
+    if (!belief.ok()) return belief.status();
+    // The viewer pairs each frame with the step its belief is of.
+    if (belief->step() != session_step_) {
+      return absl::InternalError(absl::StrCat("get belief: the belief is at step ", belief->step(),
+                                              ", the session at step ", session_step_));
+    }
+    viewer::ViewerBelief view = viewer::BeliefFromProto(*belief, options_.html_particles);
+    if (record_.steps_log.empty()) {
+      record_.initial_belief = std::move(view);
+    } else {
+      record_.steps_log.back().viewer_belief = std::move(view);
+    }
+    belief_due_ = false;
+    done_ = absl::StrCat("belief at step ", session_step_, " fetched");
+    return absl::OkStatus();
+  }
+
+  bool capture() const { return !options_.html.empty(); }
 
   // "1 retry", "3 retries": the retries in a row so far.
   std::string Retries() const {
@@ -581,6 +632,10 @@ class EpisodePlayer {
   std::optional<rbplan::v1::PlanResponse> plan_;
   double plan_call_ms_ = 0.0;
   std::optional<PendingStep> pending_;
+  // Viewer: the belief of the session's current step is still to be fetched.
+  bool belief_due_ = false;
+  // The tree depth plan_ was asked for (unary mode, --tree_depth).
+  std::optional<int32_t> plan_tree_depth_;
   // What the last successful operation did, for the log.
   std::string done_;
 };

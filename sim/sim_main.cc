@@ -11,6 +11,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
@@ -18,12 +19,14 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/match.h"
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
 #include "absl/strings/strip.h"
 #include "absl/time/time.h"
 #include "client/planning_client.h"
 #include "client/tls_flags.h"
+#include "client/viewer/viewer_page.h"
 #include "client/session_config.h"
 #include "core/util/command_line.h"
 #include "sim/remote_episode.h"
@@ -31,6 +34,7 @@
 #include "sim/sim_options.h"
 #include "sim/sim_report.h"
 #include "sim/sim_runner.h"
+#include "sim/sim_viewer.h"
 
 ABSL_FLAG(std::string, server, "127.0.0.1:50051", "Server address (a gRPC target).");
 ABSL_FLAG(std::string, mode, "run",
@@ -79,6 +83,18 @@ ABSL_FLAG(std::string, steps_csv, "", "Write one row per step to this CSV file."
 ABSL_FLAG(std::string, episodes_csv, "", "Write one row per episode to this CSV file.");
 ABSL_FLAG(bool, print_steps, false, "Print a line per step.");
 ABSL_FLAG(bool, progress, true, "Print a progress line to stderr (at most once a second).");
+ABSL_FLAG(std::string, html, "",
+          "Write the episode viewer to this HTML file (self-contained: open it in a browser). "
+          "Fetches the belief's particles after every step. See docs/VIEWER.md.");
+ABSL_FLAG(int, html_episodes, 20, "The viewer holds at most this many episodes (the first).");
+ABSL_FLAG(int, html_particles, 300,
+          "Particles drawn per step in the viewer, at most (the heaviest; 0: none).");
+ABSL_FLAG(std::optional<int32_t>, tree_depth, std::nullopt,
+          "With --html and --mode=unary: plans return their search trees to this depth, shown "
+          "in the viewer's tree view.");
+ABSL_FLAG(std::vector<std::string>, tree_steps, {},
+          "With --tree_depth: only the plans of these steps (comma-separated, 1-based) return "
+          "trees (default: every step).");
 
 namespace rbplan::sim {
 namespace {
@@ -119,6 +135,17 @@ absl::StatusOr<SimOptions> OptionsFromFlags() {
   options.episodes_csv = absl::GetFlag(FLAGS_episodes_csv);
   options.print_steps = absl::GetFlag(FLAGS_print_steps);
   options.progress = absl::GetFlag(FLAGS_progress);
+  options.html = absl::GetFlag(FLAGS_html);
+  options.html_episodes = absl::GetFlag(FLAGS_html_episodes);
+  options.html_particles = absl::GetFlag(FLAGS_html_particles);
+  options.tree_depth = absl::GetFlag(FLAGS_tree_depth);
+  for (const std::string& text : absl::GetFlag(FLAGS_tree_steps)) {
+    int step = 0;
+    if (!absl::SimpleAtoi(text, &step)) {
+      return absl::InvalidArgumentError(absl::StrCat("tree_steps: \"", text, "\" is not a step"));
+    }
+    options.tree_steps.push_back(step);
+  }
 
   options.session_config = client::DefaultSessionConfig();
   if (!absl::GetFlag(FLAGS_config_json).empty()) {
@@ -207,7 +234,17 @@ int Run() {
   std::fflush(stdout);
 
   const bool print_steps = options->print_steps;
+  viewer::ViewerDocument page;
+  page.generator = "rbplan-sim";
+  page.title = absl::StrCat("rbplan-sim: ", options->episodes,
+                            options->episodes == 1 ? " episode" : " episodes", " against ",
+                            options->server);
+  page.particle_cap = options->html_particles;
   auto on_episode = [&](const EpisodeRecord& episode) -> absl::Status {
+    if (!options->html.empty() &&
+        page.episodes.size() < static_cast<size_t>(options->html_episodes)) {
+      page.episodes.push_back(ViewerEpisodeFromRecord(episode));
+    }
     for (const StepRecord& step : episode.steps_log) {
       if (print_steps) std::printf("%s\n", FormatStep(step).c_str());
       if (steps_csv != nullptr) {
@@ -231,6 +268,16 @@ int Run() {
   for (CsvFile* file : {steps_csv.get(), episodes_csv.get()}) {
     if (file == nullptr) continue;
     if (absl::Status s = file->Close(); !s.ok() && result->error.ok()) result->error = s;
+  }
+  // Like the CSVs, the page also shows a run that stopped early.
+  if (!options->html.empty()) {
+    if (absl::Status s = viewer::WriteViewerHtml(page, options->html); !s.ok()) {
+      if (result->error.ok()) result->error = s;
+    } else {
+      std::fprintf(stderr, "rbplan-sim: viewer written to %s (%zu episode%s)\n",
+                   options->html.c_str(), page.episodes.size(),
+                   page.episodes.size() == 1 ? "" : "s");
+    }
   }
   if (!result->episodes.empty()) {
     std::printf("%s", FormatSummary(Summarize(result->episodes, result->wall_seconds)).c_str());

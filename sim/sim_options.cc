@@ -1,5 +1,7 @@
 #include "sim/sim_options.h"
 
+#include <algorithm>
+
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 
@@ -45,7 +47,44 @@ absl::Status SimOptions::Validate() const {
     return absl::InvalidArgumentError("deadline: must be finite and > 0");
   }
   if (absl::Status s = retry.Validate(); !s.ok()) return s;
+  if (html_episodes < 1) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("html_episodes: must be >= 1, got ", html_episodes));
+  }
+  // Beyond a few thousand SVG ellipses per frame a browser stutters while
+  // stepping; the summary covers every particle anyway.
+  if (html_particles < 0 || html_particles > 5000) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("html_particles: must be in [0, 5000], got ", html_particles));
+  }
+  if (tree_depth.has_value()) {
+    if (html.empty()) {
+      return absl::InvalidArgumentError("tree_depth: only the --html viewer shows trees; set --html");
+    }
+    if (mode != SimMode::kUnary) {
+      return absl::InvalidArgumentError(
+          "tree_depth: a Run stream's steps cannot ask for a tree (RunStep has no tree_depth); "
+          "use --mode=unary");
+    }
+    if (*tree_depth < 0) {
+      return absl::InvalidArgumentError(absl::StrCat("tree_depth: must be >= 0, got ", *tree_depth));
+    }
+  } else if (!tree_steps.empty()) {
+    return absl::InvalidArgumentError("tree_steps: needs --tree_depth");
+  }
+  for (int step : tree_steps) {
+    if (step < 1) {
+      return absl::InvalidArgumentError(absl::StrCat("tree_steps: steps are >= 1, got ", step));
+    }
+  }
   return absl::OkStatus();
+}
+
+bool WantsTree(const SimOptions& options, int64_t step) {
+  if (!options.tree_depth.has_value()) return false;
+  if (options.tree_steps.empty()) return true;
+  return std::find(options.tree_steps.begin(), options.tree_steps.end(), step) !=
+         options.tree_steps.end();
 }
 
 uint64_t WorldSeedForEpisode(uint64_t base_seed, int episode) {

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
@@ -60,10 +61,27 @@ struct SimOptions {
   bool print_steps = false;
   // A progress line on stderr, at most once a second, while episodes run.
   bool progress = true;
+  // Non-empty: write the episode viewer (docs/VIEWER.md) to this HTML file.
+  // The belief's particles are then fetched (GetBelief) after every update,
+  // one call more per step.
+  std::string html;
+  // The page holds the first html_episodes episodes played (a page of many
+  // hundred episodes of particles would be too heavy to open), each with at
+  // most html_particles particles per step drawn, the heaviest.
+  int html_episodes = 20;
+  int html_particles = 300;
+  // Set: plans also return their search trees to this depth (PlanRequest.
+  // tree_depth) for the viewer's tree view, at the steps in tree_steps (all
+  // when empty). Unary mode only: a Run stream's step cannot ask for a tree.
+  std::optional<int32_t> tree_depth;
+  std::vector<int> tree_steps;
 
   // OK, or INVALID_ARGUMENT naming the option.
   absl::Status Validate() const;
 };
+
+// Whether step `step` (1-based) of an episode asks its plan for a tree.
+bool WantsTree(const SimOptions& options, int64_t step);
 
 // The world seed of episode `episode`.
 uint64_t WorldSeedForEpisode(uint64_t base_seed, int episode);

@@ -8,10 +8,12 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "absl/status/status.h"
+#include "client/viewer/viewer_document.h"
 #include "sim/world.h"
 
 namespace rbplan::sim {
@@ -62,6 +64,11 @@ struct StepRecord {
   double call_ms = 0.0;
   // kUnconfirmed: the belief fields above are NaN.
   StepUpdate update = StepUpdate::kApplied;
+  // Only for the viewer (SimOptions::html): the plan that chose `action`
+  // with every root action's Q and visits (and its trees when asked for),
+  // and the belief's particles after the update (capped).
+  std::optional<viewer::ViewerPlan> viewer_plan;
+  std::optional<viewer::ViewerBelief> viewer_belief;
 };
 
 struct EpisodeRecord {
@@ -89,6 +96,13 @@ struct EpisodeRecord {
   // been there, e.g. a restart of a server with in-memory sessions): the
   // episode cannot go on, but the next ones can.
   bool session_lost = false;
+
+  // Only for the viewer (SimOptions::html): the session's map, filter and
+  // planner, and the belief before the first step.
+  viewer::ViewerScenario scenario;
+  std::string filter;
+  std::string planner;
+  std::optional<viewer::ViewerBelief> initial_belief;
 
   bool failed() const { return !status.ok(); }
 };

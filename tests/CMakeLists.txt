@@ -16,7 +16,7 @@ add_subdirectory(support)
 
 # Service-side suites (unit tests of the server's parts, integration tests
 # over loopback gRPC, client examples) live in their own folders.
-foreach(suite server store integration clients sim cluster experiments install)
+foreach(suite server store integration clients sim cluster experiments install viewer alerts)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${suite}/CMakeLists.txt)
     add_subdirectory(${suite})
   endif()

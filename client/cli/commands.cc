@@ -11,8 +11,12 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
+#include "absl/time/clock.h"
+#include "absl/time/time.h"
 #include "client/conversions.h"
 #include "client/session_config.h"
+#include "client/viewer/viewer_page.h"
+#include "client/viewer/viewer_proto.h"
 
 namespace rbplan::client::cli {
 namespace {
@@ -187,8 +191,41 @@ absl::Status Plan(const Arguments& arguments, const CommandOptions& options, Pla
   plan.budget = options.budget;
   plan.max_iterations = options.iterations;
   plan.tree_depth = options.tree_depth;
+  if (options.html.empty()) {
+    absl::StatusOr<rbplan::v1::PlanResponse> response = client.Plan(*name, plan, options.call);
+    if (!response.ok()) return response.status();
+    return Print(*response, options.output, PlanText, out);
+  }
+  // The page shows the plan over the map with the belief it was made from.
+  // A plan does not change the belief, so reading it first is reading the
+  // one planned from (unless another client updates the session between the
+  // two calls, which the page's step would then show).
+  absl::StatusOr<rbplan::v1::Session> session = client.GetSession(*name, options.call);
+  if (!session.ok()) return session.status();
+  absl::StatusOr<rbplan::v1::Belief> belief = client.GetBelief(*name, options.call);
+  if (!belief.ok()) return belief.status();
+  const absl::Time sent = absl::Now();
   absl::StatusOr<rbplan::v1::PlanResponse> response = client.Plan(*name, plan, options.call);
   if (!response.ok()) return response.status();
+  const double call_ms = absl::ToDoubleMilliseconds(absl::Now() - sent);
+  viewer::ViewerEpisode episode;
+  episode.session = session->name();
+  episode.session_seed = session->config().seed();
+  episode.filter = viewer::FilterName(session->config());
+  episode.planner = viewer::PlannerName(session->config());
+  episode.scenario = viewer::ScenarioFromSession(*session);
+  episode.outcome = "running";
+  episode.label = absl::StrCat(session->name(), ", plan at step ", response->step());
+  viewer::ViewerFrame frame;
+  frame.step = static_cast<int>(response->step());
+  frame.belief = viewer::BeliefFromProto(*belief, viewer::kDefaultParticleCap);
+  frame.plan = viewer::PlanFromProto(*response, call_ms, options.tree_depth.value_or(-1));
+  episode.frames.push_back(std::move(frame));
+  viewer::ViewerDocument page;
+  page.generator = "rbplan plan";
+  page.title = absl::StrCat("rbplan plan ", session->name());
+  page.episodes.push_back(std::move(episode));
+  if (absl::Status s = viewer::WriteViewerHtml(page, options.html); !s.ok()) return s;
   return Print(*response, options.output, PlanText, out);
 }
 
@@ -220,11 +257,25 @@ absl::Status Health(const Arguments& arguments, const CommandOptions& options,
       out);
 }
 
+absl::Status ServerInfo(const Arguments& arguments, const CommandOptions& options,
+                        PlanningClient& client, std::ostream& out) {
+  if (!arguments.empty()) return absl::InvalidArgumentError("server-info takes no arguments");
+  absl::StatusOr<rbplan::v1::ServerInfo> info = client.GetServerInfo(options.call);
+  if (!info.ok()) return info.status();
+  return Print(
+      *info, options.output,
+      [](const rbplan::v1::ServerInfo& i) {
+        return absl::StrCat("rbplan-server ", i.version(), " (", i.api_package(), ")\n");
+      },
+      out);
+}
+
 const std::map<std::string, Command, std::less<>>& Commands() {
   // Built once and never changed: a constant table, not mutable state.
   static const auto* const commands = new std::map<std::string, Command, std::less<>>{
       {"create", Create}, {"get", Get},   {"list", List},     {"delete", Delete},
       {"update", Update}, {"plan", Plan}, {"belief", Belief}, {"health", Health},
+      {"server-info", ServerInfo},
   };
   return *commands;
 }
@@ -257,21 +308,7 @@ absl::StatusOr<std::vector<double>> ParseObservation(absl::string_view text) {
     }
     values.push_back(value);
   }
-absl::Status ServerInfo(const Arguments& arguments, const CommandOptions& options,
-                        PlanningClient& client, std::ostream& out) {
-  if (!arguments.empty()) return absl::InvalidArgumentError("server-info takes no arguments");
-  absl::StatusOr<rbplan::v1::ServerInfo> info = client.GetServerInfo(options.call);
-  if (!info.ok()) return info.status();
-  return Print(
-      *info, options.output,
-      [](const rbplan::v1::ServerInfo& i) {
-        return absl::StrCat("rbplan-server ", i.version(), " (", i.api_package(), ")\n");
-      },
-      out);
-}
-
   return values;
 }
 
 }  // namespace rbplan::client::cli
-      {"server-info", ServerInfo},

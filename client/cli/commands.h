@@ -48,6 +48,10 @@ struct CommandOptions {
 
   // plan
   std::optional<int32_t> tree_depth;
+  // Non-empty: also write the plan (its trees, the belief it was made from
+  // and the session's map) to this file as the episode viewer's page
+  // (docs/VIEWER.md).
+  std::string html;
 
   // list
   int32_t page_size = 0;

@@ -69,6 +69,9 @@ ABSL_FLAG(std::optional<int64_t>, expected_step, std::nullopt,
 
 ABSL_FLAG(std::optional<int32_t>, tree_depth, std::nullopt,
           "plan: also return the search trees down to this depth.");
+ABSL_FLAG(std::string, html, "",
+          "plan: also write the plan, its trees and the belief to this file as the episode "
+          "viewer's page (docs/VIEWER.md).");
 
 ABSL_FLAG(int32_t, page_size, 0, "list: sessions per page (0: the server's default).");
 ABSL_FLAG(std::string, page_token, "", "list: the page to fetch (next_page_token).");
@@ -97,14 +100,15 @@ int main(int argc, char** argv) {
       "  get NAME | delete NAME     one session\n"
       "  list                       sessions in name order (--page_size, --all)\n"
       "  update NAME               one belief step (--action, --observation, --expected_step)\n"
-      "  plan NAME                  the next action (--budget, --iterations, --tree_depth)\n"
+      "  plan NAME                  the next action (--budget, --iterations, --tree_depth, "
+      "--html)\n"
       "  belief NAME                the particles\n"
       "  health [SERVICE]           grpc.health.v1 status\n"
+      "  server-info                the server's version and API package\n"
       "NAME is sessions/ID or ID. See docs/CLIENTS.md."));
   rbplan::ListOwnFlagsInHelp();
   rbplan::UnderscoreFlagArgv args(argc, argv);
   std::vector<char*> positional = absl::ParseCommandLine(args.argc(), args.argv());
-      "  server-info                the server's version and API package\n"
   if (positional.size() < 2) {
     std::cerr << absl::ProgramUsageMessage() << "\n";
     return kExitUsage;
@@ -141,6 +145,7 @@ int main(int argc, char** argv) {
   options.observation = absl::GetFlag(FLAGS_observation);
   options.expected_step = absl::GetFlag(FLAGS_expected_step);
   options.tree_depth = absl::GetFlag(FLAGS_tree_depth);
+  options.html = absl::GetFlag(FLAGS_html);
   options.page_size = absl::GetFlag(FLAGS_page_size);
   options.page_token = absl::GetFlag(FLAGS_page_token);
   options.all_pages = absl::GetFlag(FLAGS_all);

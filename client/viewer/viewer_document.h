@@ -1,0 +1,159 @@
+#ifndef RBPLAN_CLIENT_VIEWER_VIEWER_DOCUMENT_H_
+#define RBPLAN_CLIENT_VIEWER_VIEWER_DOCUMENT_H_
+
+// What the episode viewer (docs/VIEWER.md) shows, as plain data: episodes of
+// frames (true state, belief, the plan made from that belief, its trees),
+// written as JSON into one self-contained HTML page (viewer_page.h).
+//
+// It lives in client/ because both the simulator programs (sim/, which may
+// depend on the client) and the rbplan CLI (which may not depend on sim/)
+// write it. The structs say nothing of where the numbers came from: the
+// simulator fills them from the server's answers, rbplan-episode from the
+// in-process agent, the CLI from one Plan call.
+
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace rbplan::viewer {
+
+// Every particle is drawn up to this many; beyond it the heaviest are drawn
+// and the page says how many of how many (a few hundred SVG ellipses keep
+// the page responsive; the mean and covariance still cover every particle).
+inline constexpr int kDefaultParticleCap = 300;
+
+struct ViewerDisc {
+  double x = 0.0;
+  double y = 0.0;
+  double radius = 0.0;
+};
+
+// The map of the localization scenario.
+struct ViewerScenario {
+  std::vector<std::array<double, 2>> landmarks;
+  ViewerDisc goal;
+  std::vector<ViewerDisc> obstacles;
+  int max_steps = 0;
+};
+
+// RBPF: `sampled` is θ and (`mean`, `covariance`) the position Gaussian (2,
+// 2×2 row-major). SIRPF: `sampled` is (ξ, η, θ) and the Gaussian is empty.
+struct ViewerParticle {
+  double weight = 0.0;
+  std::vector<double> sampled;
+  std::vector<double> mean;
+  std::vector<double> covariance;
+};
+
+struct ViewerBelief {
+  std::string filter;  // "rbpf", "sirpf"
+  // Over the full state (ξ, η, θ); θ's entries circular, as the server's.
+  std::array<double, 3> mean = {0.0, 0.0, 0.0};
+  std::array<double, 9> covariance = {};
+  double ess = std::numeric_limits<double>::quiet_NaN();
+  // Particles in the belief; `particles` holds the heaviest of them, at most
+  // the document's particle cap.
+  int total_particles = 0;
+  std::vector<ViewerParticle> particles;
+};
+
+struct ViewerActionStatistics {
+  int action = 0;
+  std::string name;
+  int64_t visits = 0;
+  double q = 0.0;
+};
+
+// One node of a search tree as the server flattens it (PlanTree): children
+// by index into ViewerTree::nodes, nodes[0] the root.
+struct ViewerTreeNode {
+  bool belief = true;  // belief node h (else action node ha)
+  int depth = 0;
+  int action = -1;
+  std::string action_name;  // action nodes
+  int64_t visits = 0;       // N(h) or N(ha)
+  double q = 0.0;           // action nodes: Q(ha)
+  int64_t observation_count = 0;  // belief nodes under an action: M(hao)
+  int particles = 0;              // belief nodes: |B(hao)|
+  std::vector<int> children;
+};
+struct ViewerTree {
+  std::vector<ViewerTreeNode> nodes;
+};
+
+struct ViewerPlan {
+  int action = 0;
+  std::string action_name;
+  double q = 0.0;
+  int64_t visits = 0;
+  int64_t iterations = 0;
+  double plan_ms = 0.0;
+  // The call's round trip seen by the client; NaN when there was no call
+  // (in process).
+  double call_ms = std::numeric_limits<double>::quiet_NaN();
+  int64_t tree_nodes = 0;
+  int max_depth_reached = 0;
+  std::string stop_reason;  // "iterations", "deadline", "cancelled"
+  std::vector<ViewerActionStatistics> actions;
+  // The depth the trees were asked to (-1: not asked), and one tree per
+  // planning thread.
+  int tree_depth = -1;
+  std::vector<ViewerTree> trees;
+};
+
+// Frame k: the world after k steps, the belief after k updates, and the
+// plan made from that belief (the action of step k + 1; none on the last
+// frame).
+struct ViewerFrame {
+  int step = 0;
+  std::optional<std::array<double, 3>> true_state;
+  // Frames after the first: the action of step k and its reward.
+  std::string action_taken;
+  double reward = 0.0;
+  // "applied", "replayed", "unconfirmed" (the belief is then unknown).
+  std::string update = "applied";
+  std::optional<ViewerBelief> belief;
+  std::optional<ViewerPlan> plan;
+};
+
+struct ViewerEpisode {
+  std::string label;
+  int episode = 0;
+  uint64_t world_seed = 0;
+  uint64_t session_seed = 0;
+  std::string session;
+  std::string filter;
+  std::string planner;
+  ViewerScenario scenario;
+  std::string outcome;  // "goal", "obstacle", "step_limit", "running"
+  int steps = 0;
+  double discounted_return = 0.0;
+  double undiscounted_return = 0.0;
+  double upper_bound = std::numeric_limits<double>::quiet_NaN();
+  // Empty, or why the episode failed.
+  std::string status;
+  std::vector<ViewerFrame> frames;
+};
+
+struct ViewerDocument {
+  std::string title = "rbplan episode viewer";
+  std::string generator;  // "rbplan-sim", "rbplan-episode", "rbplan plan"
+  int particle_cap = kDefaultParticleCap;
+  std::vector<ViewerEpisode> episodes;
+};
+
+// Keeps the `cap` heaviest particles (ties: the earlier first), in their
+// original order. A cap < 1 keeps none.
+std::vector<ViewerParticle> HeaviestParticles(std::vector<ViewerParticle> particles, int cap);
+
+// The document as JSON (format "rbplan-viewer/1"; docs/VIEWER.md). NaN and
+// infinities become null; 64-bit integers are numbers (every count here is
+// far below 2^53).
+std::string ViewerJson(const ViewerDocument& document);
+
+}  // namespace rbplan::viewer
+
+#endif  // RBPLAN_CLIENT_VIEWER_VIEWER_DOCUMENT_H_

@@ -1,0 +1,51 @@
+#include "sim/sim_viewer.h"
+
+#include <string>
+
+#include "absl/strings/str_cat.h"
+#include "sim/world.h"
+
+namespace rbplan::sim {
+
+viewer::ViewerEpisode ViewerEpisodeFromRecord(const EpisodeRecord& episode) {
+  viewer::ViewerEpisode out;
+  out.episode = episode.episode;
+  out.world_seed = episode.world_seed;
+  out.session_seed = episode.session_seed;
+  out.session = episode.session;
+  out.filter = episode.filter;
+  out.planner = episode.planner;
+  out.scenario = episode.scenario;
+  out.outcome = episode.failed() ? "failed" : EpisodeOutcomeName(episode.outcome);
+  out.steps = static_cast<int>(episode.steps_log.size());
+  out.discounted_return = episode.discounted_return;
+  out.undiscounted_return = episode.undiscounted_return;
+  out.upper_bound = episode.upper_bound;
+  if (episode.failed()) out.status = episode.status.ToString();
+  out.label = absl::StrCat("episode ", episode.episode, " (world seed ", episode.world_seed,
+                           "): ", out.outcome, " after ", out.steps,
+                           out.steps == 1 ? " step" : " steps");
+  const size_t steps = episode.steps_log.size();
+  out.frames.reserve(steps + 1);
+  viewer::ViewerFrame start;
+  start.step = 0;
+  start.true_state = episode.start_state;
+  start.belief = episode.initial_belief;
+  if (steps > 0) start.plan = episode.steps_log[0].viewer_plan;
+  out.frames.push_back(std::move(start));
+  for (size_t k = 0; k < steps; ++k) {
+    const StepRecord& step = episode.steps_log[k];
+    viewer::ViewerFrame frame;
+    frame.step = step.step;
+    frame.true_state = step.true_state;
+    frame.action_taken = step.action_name;
+    frame.reward = step.reward;
+    frame.update = StepUpdateName(step.update);
+    frame.belief = step.viewer_belief;
+    if (k + 1 < steps) frame.plan = episode.steps_log[k + 1].viewer_plan;
+    out.frames.push_back(std::move(frame));
+  }
+  return out;
+}
+
+}  // namespace rbplan::sim
