@@ -11,3 +11,9 @@ foreach(bench_source ${RBPLAN_BENCHES})
   endif()
   rbplan_set_warnings(${bench_name})
 endforeach()
+# The floor's primitives are measured as the model's likelihood is built
+# (core/CMakeLists.txt): sqrt and selects vectorize.
+if(TARGET filter_floor)
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/filter_floor.cc
+                              PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
+endif()

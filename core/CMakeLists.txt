@@ -8,6 +8,13 @@ file(GLOB RBPLAN_CORE_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/planners/*.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/agent/*.cc)
 add_library(rbplan_core STATIC ${RBPLAN_CORE_SOURCES})
+# The model's batched likelihood loops over particles with sqrt and selects
+# in them: without errno (which nothing reads) GCC can vectorize sqrt, and
+# without trapping math it may compute both sides of a select (if-convert),
+# which the vectorizer needs. Neither changes a result: they concern errno
+# and floating-point exception flags only.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/models/localization_model.cc
+                            PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
 
 # The project version as a header (core/version/version.h), generated into the
 # build tree so that project(VERSION) stays its only source.
@@ -23,6 +30,12 @@ target_include_directories(rbplan_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE
 target_link_libraries(rbplan_core PUBLIC Eigen3::Eigen absl::status absl::statusor
                       absl::strings absl::span absl::time absl::synchronization)
 target_compile_features(rbplan_core PUBLIC cxx_std_17)
+# Same seed, same belief on every machine (DESIGN §3.5): no fused
+# multiply-add contraction, which GCC does by default in C++ wherever the
+# target has FMA (-march=native, the AVX2 clones of localization_model.cc)
+# and which rounds differently. Public: the filters and planners are
+# templates compiled in their users.
+target_compile_options(rbplan_core PUBLIC -ffp-contract=off)
 rbplan_set_warnings(rbplan_core)
 
 # The flag-name spelling every rbplan program accepts (--max-sessions or

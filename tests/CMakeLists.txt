@@ -11,6 +11,17 @@ foreach(test_source ${RBPLAN_CORE_TESTS})
   gtest_discover_tests(rbplan_${test_name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
 
+# The normal sampler bit for bit against an independent Python implementation
+# of its specification (xoshiro256++, the ziggurat and its tables).
+add_executable(rbplan_rng_dump core/tools/rng_dump.cc)
+target_link_libraries(rbplan_rng_dump PRIVATE rbplan_core)
+rbplan_set_warnings(rbplan_rng_dump)
+add_test(NAME core.rng_reference
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/core/rng_reference_test.py
+                 --dump $<TARGET_FILE:rbplan_rng_dump>
+                 --header ${PROJECT_SOURCE_DIR}/core/math/ziggurat_tables.h)
+set_tests_properties(core.rng_reference PROPERTIES TIMEOUT 300 LABELS core)
+
 # Support shared by the suites below (the rbplan-server launcher).
 add_subdirectory(support)
 

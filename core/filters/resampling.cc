@@ -41,15 +41,18 @@ namespace {
 // with positive weight (-1 if none). The walk never goes past that index, so
 // a position that rounding pushed to >= total lands on a particle that can
 // legitimately be chosen, never on a trailing zero-weight one nor past the end.
+// The sums live in a scratch vector of the caller's (ResamplingScratch), so
+// that a filter resampling every step allocates nothing once warmed up.
 struct Cumulative {
-  std::vector<double> sums;
+  std::vector<double>* sums = nullptr;
   int last_positive = -1;
   double total = 0.0;
 };
 
-Cumulative BuildCumulative(absl::Span<const double> weights) {
+Cumulative BuildCumulative(absl::Span<const double> weights, std::vector<double>* storage) {
   Cumulative cumulative;
-  cumulative.sums.resize(weights.size());
+  cumulative.sums = storage;
+  storage->resize(weights.size());
   double running = 0.0;
   for (std::size_t i = 0; i < weights.size(); ++i) {
     const double w = weights[i];
@@ -58,7 +61,7 @@ Cumulative BuildCumulative(absl::Span<const double> weights) {
       running += w;
       cumulative.last_positive = static_cast<int>(i);
     }
-    cumulative.sums[i] = running;
+    (*storage)[i] = running;
   }
   cumulative.total = running;
   return cumulative;
@@ -74,7 +77,8 @@ class Walker {
   explicit Walker(const Cumulative& cumulative) : cumulative_(cumulative) {}
 
   int Next(double position) {
-    while (index_ < cumulative_.last_positive && cumulative_.sums[index_] <= position) ++index_;
+    const std::vector<double>& sums = *cumulative_.sums;
+    while (index_ < cumulative_.last_positive && sums[index_] <= position) ++index_;
     return index_;
   }
 
@@ -113,8 +117,9 @@ void StratifiedPositions(const Cumulative& cumulative, int count, Rng& rng,
 // is needed; the price is one logarithm per draw. UniformOpen() keeps the
 // logarithm finite.
 void MultinomialPositions(const Cumulative& cumulative, int count, Rng& rng,
-                          std::vector<int>* ancestors) {
-  std::vector<double> partial(static_cast<std::size_t>(count));
+                          std::vector<double>* partial_storage, std::vector<int>* ancestors) {
+  std::vector<double>& partial = *partial_storage;
+  partial.resize(static_cast<std::size_t>(count));
   double running = 0.0;
   for (int k = 0; k < count; ++k) {
     running += -std::log(rng.UniformOpen());
@@ -134,10 +139,12 @@ void MultinomialPositions(const Cumulative& cumulative, int count, Rng& rng,
 // count · w_i - floor(count · w_i) (which sum to R). The expected count is
 // count · w_i, with a lower variance than plain multinomial.
 void ResidualResample(const Cumulative& cumulative, absl::Span<const double> weights, int count,
-                      Rng& rng, std::vector<int>* ancestors) {
+                      Rng& rng, ResamplingScratch* scratch, std::vector<int>* ancestors) {
   const std::size_t n = weights.size();
-  std::vector<int> copies(n, 0);
-  std::vector<double> residual(n, 0.0);
+  std::vector<int>& copies = scratch->copies;
+  copies.assign(n, 0);
+  std::vector<double>& residual = scratch->residual;
+  residual.assign(n, 0.0);
   const double scale = static_cast<double>(count) / cumulative.total;
   int assigned = 0;
   for (std::size_t i = 0; i < n; ++i) {
@@ -155,13 +162,14 @@ void ResidualResample(const Cumulative& cumulative, absl::Span<const double> wei
   }
   const int remaining = count - assigned;
   if (remaining > 0) {
-    Cumulative residual_cumulative = BuildCumulative(residual);
+    Cumulative residual_cumulative = BuildCumulative(residual, &scratch->residual_sums);
     // Rounding could leave residuals of zero while floors fell short; the
     // original weights are then the correct residual distribution's support.
     const Cumulative& source =
         residual_cumulative.last_positive >= 0 ? residual_cumulative : cumulative;
-    std::vector<int> drawn(static_cast<std::size_t>(remaining));
-    MultinomialPositions(source, remaining, rng, &drawn);
+    std::vector<int>& drawn = scratch->drawn;
+    drawn.resize(static_cast<std::size_t>(remaining));
+    MultinomialPositions(source, remaining, rng, &scratch->partial, &drawn);
     for (int index : drawn) ++copies[index];
   }
   // Expand the counts in index order, so the output is sorted.
@@ -203,6 +211,12 @@ absl::StatusOr<ResamplingScheme> ParseResamplingScheme(const std::string& name) 
 
 void Resample(ResamplingScheme scheme, absl::Span<const double> weights, int count, Rng& rng,
               std::vector<int>* ancestors) {
+  ResamplingScratch scratch;
+  Resample(scheme, weights, count, rng, ancestors, &scratch);
+}
+
+void Resample(ResamplingScheme scheme, absl::Span<const double> weights, int count, Rng& rng,
+              std::vector<int>* ancestors, ResamplingScratch* scratch) {
   if (count <= 0 || weights.empty()) {
     // No ancestors requested, or no particle to name: there is no valid index
     // to return, so the result is empty rather than filled with garbage.
@@ -211,12 +225,12 @@ void Resample(ResamplingScheme scheme, absl::Span<const double> weights, int cou
   }
   ancestors->resize(static_cast<std::size_t>(count));
 
-  Cumulative cumulative = BuildCumulative(weights);
+  Cumulative cumulative = BuildCumulative(weights, &scratch->sums);
   if (cumulative.last_positive < 0) {
     // Degenerate input (all weights zero, negative or non-finite): fall back
     // to equal weights, see the comment at the top of the file.
-    const std::vector<double> uniform(weights.size(), 1.0);
-    cumulative = BuildCumulative(uniform);
+    scratch->residual.assign(weights.size(), 1.0);
+    cumulative = BuildCumulative(scratch->residual, &scratch->sums);
     SystematicPositions(cumulative, count, rng, ancestors);
     return;
   }
@@ -229,10 +243,10 @@ void Resample(ResamplingScheme scheme, absl::Span<const double> weights, int cou
       StratifiedPositions(cumulative, count, rng, ancestors);
       return;
     case ResamplingScheme::kMultinomial:
-      MultinomialPositions(cumulative, count, rng, ancestors);
+      MultinomialPositions(cumulative, count, rng, &scratch->partial, ancestors);
       return;
     case ResamplingScheme::kResidual:
-      ResidualResample(cumulative, weights, count, rng, ancestors);
+      ResidualResample(cumulative, weights, count, rng, scratch, ancestors);
       return;
   }
   // Out-of-range enum value: use the default scheme rather than leave the

@@ -23,6 +23,22 @@ absl::StatusOr<ResamplingScheme> ParseResamplingScheme(const std::string& name);
 void Resample(ResamplingScheme scheme, absl::Span<const double> weights, int count, Rng& rng,
               std::vector<int>* ancestors);
 
+// The buffers a resampling needs (cumulative sums; for the residual scheme
+// counts, residuals and their draws), kept by a filter between steps.
+struct ResamplingScratch {
+  std::vector<double> sums;
+  std::vector<double> residual;
+  std::vector<double> residual_sums;
+  std::vector<double> partial;
+  std::vector<int> copies;
+  std::vector<int> drawn;
+};
+
+// The same, with `scratch`'s buffers instead of new ones: once they have
+// grown to the particle count, a resampling allocates nothing.
+void Resample(ResamplingScheme scheme, absl::Span<const double> weights, int count, Rng& rng,
+              std::vector<int>* ancestors, ResamplingScratch* scratch);
+
 }  // namespace rbplan
 
 #endif  // RBPLAN_CORE_FILTERS_RESAMPLING_H_

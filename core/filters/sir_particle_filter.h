@@ -77,11 +77,15 @@ class SirParticleFilter {
     const int n = num_particles();
     next_particles_.resize(n);
     next_log_weights_.resize(n);
+    // Algorithm 1's proposal and weight, as two passes: the transition
+    // draws from the one generator in particle order, then the likelihood
+    // of every particle at once, which the model vectorizes.
     for (int i = 0; i < n; ++i) {
       next_particles_[i] = model_->SampleTransition(particles_[i], action, rng_);
-      next_log_weights_[i] =
-          log_weights_[i] + model_->ObservationLogLikelihood(observation, next_particles_[i]);
     }
+    model_->ObservationLogLikelihoods(observation, next_particles_.data(), n,
+                                      next_log_weights_.data());
+    for (int i = 0; i < n; ++i) next_log_weights_[i] += log_weights_[i];
     particles_.swap(next_particles_);
     report.log_marginal_likelihood = NormalizeLogWeights(next_log_weights_, &weights_);
     if (!std::isfinite(report.log_marginal_likelihood)) {
@@ -103,7 +107,7 @@ class SirParticleFilter {
     report.normalized_ess = NormalizedEss(weights_);
     if (report.normalized_ess < options_.resample_threshold) {
       const BeliefMoments<kStateDim> moments = Moments();
-      Resample(options_.resampling, weights_, n, rng_, &ancestors_);
+      Resample(options_.resampling, weights_, n, rng_, &ancestors_, &resampling_scratch_);
       next_particles_.resize(n);
       for (int i = 0; i < n; ++i) next_particles_[i] = particles_[ancestors_[i]];
       particles_.swap(next_particles_);
@@ -213,7 +217,7 @@ class SirParticleFilter {
   // scratch ones (memory admission counts with this).
  public:
   static constexpr int64_t kBytesPerParticle =
-      2 * sizeof(State) + 3 * sizeof(double) + sizeof(int);
+      2 * sizeof(State) + 4 * sizeof(double) + sizeof(int);
 
  private:
   std::shared_ptr<const Model> model_;
@@ -226,6 +230,7 @@ class SirParticleFilter {
   std::vector<State> next_particles_;
   std::vector<double> next_log_weights_;
   std::vector<int> ancestors_;
+  ResamplingScratch resampling_scratch_;
 };
 
 }  // namespace rbplan

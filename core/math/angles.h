@@ -22,6 +22,19 @@ inline double WrapAngle(double angle) {
   return wrapped;
 }
 
+// The angle minus the nearest whole number of turns: in [-π, π] (either end
+// for an odd multiple of π), without a branch, so that loops of it
+// vectorize. The nearest integer comes from adding and removing 1.5·2⁵²
+// (exact round-to-nearest for |angle| < 2⁵¹ turns); for a squared residual,
+// where only |wrapped| matters, it is WrapAngle.
+inline double WrapAngleBranchFree(double angle) {
+  constexpr double kTwoPi = 2.0 * kPi;
+  constexpr double kInverseTwoPi = 1.0 / kTwoPi;
+  constexpr double kRoundingShift = 0x1.8p52;
+  const double turns = (angle * kInverseTwoPi + kRoundingShift) - kRoundingShift;
+  return angle - turns * kTwoPi;
+}
+
 }  // namespace rbplan
 
 #endif  // RBPLAN_CORE_MATH_ANGLES_H_

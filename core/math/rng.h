@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <limits>
 
+#include "core/math/ziggurat_tables.h"
+
 namespace rbplan {
 
 // A generator's whole state, for snapshots: restored, the generator goes on
@@ -86,28 +88,57 @@ class Rng {
     return static_cast<uint64_t>(m >> 64);
   }
 
-  // Standard normal by Marsaglia's polar method; the second variate of each
-  // pair is kept for the next call.
+  // Standard normal by the ziggurat method (Marsaglia & Tsang 2000, 256
+  // layers; the layer index and the uniform from disjoint bits of one draw,
+  // as Doornik 2005 requires). About 99 % of draws take one 64-bit draw, a
+  // multiplication and a comparison; the rest test a wedge with exp() or
+  // draw from the tail beyond R with log(). The tables are literals
+  // (ziggurat_tables.h), so the common path is bit-identical on any IEEE-754
+  // machine; only a wedge or tail draw reads libm, and two correctly
+  // rounding libms agree there too. It replaced the polar method (a log, a
+  // square root and a division per pair, and a 21 % rejection), the largest
+  // cost of the SIR filter's step after the likelihood.
   double Normal() {
+    // A spare from the polar method this generator used before: only a
+    // snapshot written by an earlier version holds one.
     if (has_spare_normal_) {
       has_spare_normal_ = false;
       return spare_normal_;
     }
-    double u, v, s;
-    do {
-      u = 2.0 * Uniform() - 1.0;
-      v = 2.0 * Uniform() - 1.0;
-      s = u * u + v * v;
-    } while (s >= 1.0 || s == 0.0);
-    const double factor = std::sqrt(-2.0 * std::log(s) / s);
-    spare_normal_ = v * factor;
-    has_spare_normal_ = true;
-    return u * factor;
+    for (;;) {
+      const uint64_t bits = NextU64();
+      const int layer = static_cast<int>(bits & 0xFF);
+      // The top 53 bits as a signed uniform on [-1, 1).
+      const double u = static_cast<double>(static_cast<int64_t>(bits) >> 11) * 0x1.0p-52;
+      const double x = u * ziggurat::kEdge[layer];
+      if (std::abs(u) < ziggurat::kInnerRatio[layer]) return x;
+      if (layer == 0) return NormalTail(u < 0.0);
+      // In the wedge between f(x[layer]) and f(x[layer + 1]): accept under
+      // the density, f(x) = exp(-x²/2), relative to f(x) itself.
+      const double edge = ziggurat::kEdge[layer];
+      const double next_edge = ziggurat::kEdge[layer + 1];
+      const double below = std::exp(-0.5 * (edge * edge - x * x));
+      const double above = std::exp(-0.5 * (next_edge * next_edge - x * x));
+      if (below + Uniform() * (above - below) < 1.0) return x;
+    }
   }
 
   double Normal(double mean, double stddev) { return mean + stddev * Normal(); }
 
  private:
+  // Beyond R (Marsaglia 1964): x = R + E1/R, accepted with probability
+  // exp(-E1²/(2R²)) by comparing with a second exponential.
+  double NormalTail(bool negative) {
+    constexpr double kR = ziggurat::kTailStart;
+    double excess = 0.0;
+    double exponential = 0.0;
+    do {
+      excess = -std::log(UniformOpen()) / kR;
+      exponential = -std::log(UniformOpen());
+    } while (2.0 * exponential < excess * excess);
+    return negative ? -(kR + excess) : kR + excess;
+  }
+
   static uint64_t Rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
   static uint64_t SplitMix64(uint64_t& x) {
     uint64_t z = (x += 0x9E3779B97F4A7C15ULL);

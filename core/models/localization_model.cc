@@ -516,22 +516,88 @@ ObservationVector LocalizationModel::SampleObservation(const State& state, Rng& 
   return observation;
 }
 
-// The SIR filter's hot path: the residual is formed directly, with one wrap
-// per bearing, instead of through Measure and ObservationResidual.
+namespace {
+
+// One landmark's weighted squared residual, (ρ − ρ̂)²/σ_ρ² + (φ − φ̂)²/σ_φ²,
+// with the bearing residual wrapped once (|residual| is all that counts).
+// Branch-free (BranchFreeAtan2, WrapAngleBranchFree) so that the loop over
+// particles in ObservationLogLikelihoods vectorizes; the one-particle
+// ObservationLogLikelihood uses the same function, so both give the same
+// numbers bit for bit.
+inline double LandmarkWeightedSquares(double observed_range, double observed_bearing,
+                                      double landmark_x, double landmark_y,
+                                      double inverse_range_variance,
+                                      double inverse_bearing_variance, double x, double y,
+                                      double heading) {
+  const double dx = landmark_x - x;
+  const double dy = landmark_y - y;
+  const double range_residual = observed_range - std::sqrt(dx * dx + dy * dy);
+  const double bearing_residual =
+      WrapAngleBranchFree(observed_bearing - (BranchFreeAtan2(dy, dx) - heading));
+  return range_residual * range_residual * inverse_range_variance +
+         bearing_residual * bearing_residual * inverse_bearing_variance;
+}
+
+}  // namespace
+
+// The SIR filter's and POMCPOW's weight: the residual formed directly, one
+// wrap per bearing, instead of through Measure and ObservationResidual.
 double LocalizationModel::ObservationLogLikelihood(const ObservationVector& observation,
                                                    const State& state) const {
   const int landmarks = static_cast<int>(options_.landmarks.size());
   double weighted_squares = 0.0;
   for (int j = 0; j < landmarks; ++j) {
-    const double dx = options_.landmarks[j](0) - state(0);
-    const double dy = options_.landmarks[j](1) - state(1);
-    const double range_residual = observation(2 * j) - std::sqrt(dx * dx + dy * dy);
-    const double bearing_residual =
-        WrapAngle(observation(2 * j + 1) - WrapAngle(FastAtan2(dy, dx) - state(2)));
-    weighted_squares += range_residual * range_residual * inverse_noise_variance_(2 * j) +
-                        bearing_residual * bearing_residual * inverse_noise_variance_(2 * j + 1);
+    weighted_squares += LandmarkWeightedSquares(
+        observation(2 * j), observation(2 * j + 1), options_.landmarks[j](0),
+        options_.landmarks[j](1), inverse_noise_variance_(2 * j),
+        inverse_noise_variance_(2 * j + 1), state(0), state(1), state(2));
   }
   return observation_log_normalizer_ - 0.5 * weighted_squares;
+}
+
+// The same for many states: blocks of particles are laid out as columns
+// (x, y, heading) and each landmark's term is added over the block in one
+// loop, which the compiler vectorizes (this file is built with
+// -fno-math-errno so that sqrt can be; core/CMakeLists.txt). The sums run
+// over the landmarks in the same order as above: identical results. Built
+// twice, for AVX2 (four lanes) and for the baseline (two), the one the CPU
+// has chosen at load time; both do the same IEEE operations without fused
+// multiply-adds (-ffp-contract=off), so they give the same bits.
+__attribute__((target_clones("avx2", "default"))) void
+LocalizationModel::ObservationLogLikelihoods(const ObservationVector& observation,
+                                                  const State* states, int count,
+                                                  double* log_likelihoods) const {
+  constexpr int kBlock = 256;
+  alignas(64) double x[kBlock];
+  alignas(64) double y[kBlock];
+  alignas(64) double heading[kBlock];
+  alignas(64) double weighted_squares[kBlock];
+  const int landmarks = static_cast<int>(options_.landmarks.size());
+  for (int start = 0; start < count; start += kBlock) {
+    const int size = count - start < kBlock ? count - start : kBlock;
+    for (int i = 0; i < size; ++i) {
+      x[i] = states[start + i](0);
+      y[i] = states[start + i](1);
+      heading[i] = states[start + i](2);
+      weighted_squares[i] = 0.0;
+    }
+    for (int j = 0; j < landmarks; ++j) {
+      const double observed_range = observation(2 * j);
+      const double observed_bearing = observation(2 * j + 1);
+      const double landmark_x = options_.landmarks[j](0);
+      const double landmark_y = options_.landmarks[j](1);
+      const double inverse_range_variance = inverse_noise_variance_(2 * j);
+      const double inverse_bearing_variance = inverse_noise_variance_(2 * j + 1);
+      for (int i = 0; i < size; ++i) {
+        weighted_squares[i] += LandmarkWeightedSquares(
+            observed_range, observed_bearing, landmark_x, landmark_y, inverse_range_variance,
+            inverse_bearing_variance, x[i], y[i], heading[i]);
+      }
+    }
+    for (int i = 0; i < size; ++i) {
+      log_likelihoods[start + i] = observation_log_normalizer_ - 0.5 * weighted_squares[i];
+    }
+  }
 }
 
 double LocalizationModel::TheoreticalUpperBound(const State& start) const {

@@ -173,6 +173,8 @@ class LocalizationModel {
   ObservationVector SampleObservation(const State& state, Rng& rng) const;
   double ObservationLogLikelihood(const ObservationVector& observation,
                                   const State& state) const;
+  void ObservationLogLikelihoods(const ObservationVector& observation, const State* states,
+                                 int count, double* log_likelihoods) const;
 
   // The paper's "theoretical upper bound" from a known start state: the agent
   // turns to face the goal at no cost, then drives straight at full forward

@@ -63,6 +63,8 @@
 //   State SampleTransition(const State&, int action, Rng&) const;
 //   ObservationVector SampleObservation(const State&, Rng&) const;
 //   double ObservationLogLikelihood(const ObservationVector&, const State&) const;
+//   void ObservationLogLikelihoods(const ObservationVector&, const State* states,
+//                                  int count, double* log_likelihoods) const;
 //
 // Nothing in core/filters or core/planners may depend on what the components
 // mean (heading, landmarks): only on this interface.

@@ -1,6 +1,7 @@
 #include "core/models/localization_model.h"
 
 #include <cmath>
+#include <vector>
 
 #include <Eigen/LU>
 #include <gtest/gtest.h>
@@ -108,6 +109,32 @@ TEST(LocalizationModelTest, ObservationLogLikelihoodIsTheGaussianDensity) {
     expected += -0.5 * (residual * residual / variance + std::log(2 * M_PI * variance));
   }
   EXPECT_NEAR(model.ObservationLogLikelihood(z, s), expected, 1e-10);
+}
+
+// The batched likelihood (the SIR filter's) is the one-state function bit
+// for bit, for block-sized and ragged counts, headings far from (-π, π],
+// and states at a landmark; whatever clone of it (AVX2 or baseline) this CPU
+// runs.
+TEST(LocalizationModelTest, BatchedLikelihoodsAreTheOneStateOnesBitForBit) {
+  const LocalizationModel model = CanonicalModel();
+  Rng rng(6);
+  const ObservationVector z =
+      model.SampleObservation(LocalizationModel::State(-5.0, -4.0, 0.9), rng);
+  for (int count : {0, 1, 3, 255, 256, 257, 1000}) {
+    std::vector<LocalizationModel::State> states(count);
+    for (int i = 0; i < count; ++i) {
+      states[i] = LocalizationModel::State(rng.Normal(-5.0, 6.0), rng.Normal(-4.0, 6.0),
+                                           rng.Normal(0.0, i % 3 == 0 ? 40.0 : 2.0));
+    }
+    if (count > 2) states[2].head<2>() = model.options().landmarks[1];
+    std::vector<double> batched(count, 0.0);
+    model.ObservationLogLikelihoods(z, states.data(), count, batched.data());
+    for (int i = 0; i < count; ++i) {
+      const double single = model.ObservationLogLikelihood(z, states[i]);
+      ASSERT_TRUE(std::isfinite(single)) << i;
+      ASSERT_EQ(batched[i], single) << "count " << count << ", state " << i;
+    }
+  }
 }
 
 TEST(LocalizationModelTest, GoalAndObstacleEndTheEpisode) {

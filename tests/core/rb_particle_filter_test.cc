@@ -214,9 +214,13 @@ TEST(RbParticleFilterTest, Rbpf100KeepsHigherEssThanSirpf1000) {
   EXPECT_GT(rb_mean, sir_mean);
 }
 
-// Average position NEES over 60 independent runs must fall inside the 95%
-// two-sided χ² bounds at each checked step: the RBPF's Gaussian mixture is
-// neither over- nor under-confident.
+// Average position NEES over 60 independent runs must fall inside two-sided
+// χ² bounds at each checked step: the RBPF's Gaussian mixture is neither
+// over- nor under-confident. Four steps are checked, so each gets the
+// Bonferroni level 1 − 0.05/4 and a consistent filter fails the test with
+// probability at most 5 % (with 95 % per step it failed about one seed in
+// five: the normal sampler's change in issue 16 drew such a seed, step 5 at
+// 1.494 against 1.526).
 TEST(RbParticleFilterTest, PositionNeesInsideChiSquareBounds) {
   const auto model = MakeModel();
   const int runs = 60;
@@ -237,11 +241,12 @@ TEST(RbParticleFilterTest, PositionNeesInsideChiSquareBounds) {
       }
     }
   }
-  const ChiSquareBounds bounds = AverageNeesBounds(2, runs, 0.95);
+  const double level = 1.0 - 0.05 / checked_steps.size();
+  const ChiSquareBounds bounds = AverageNeesBounds(2, runs, level);
   for (size_t i = 0; i < checked_steps.size(); ++i) {
     const double average = nees_sum[i] / runs;
-    std::printf("step %d: average position NEES %.3f, 95%% bounds [%.3f, %.3f]\n",
-                checked_steps[i], average, bounds.lower, bounds.upper);
+    std::printf("step %d: average position NEES %.3f, %.2f%% bounds [%.3f, %.3f]\n",
+                checked_steps[i], average, 100.0 * level, bounds.lower, bounds.upper);
     EXPECT_GE(average, bounds.lower) << "step " << checked_steps[i];
     EXPECT_LE(average, bounds.upper) << "step " << checked_steps[i];
   }
@@ -410,7 +415,7 @@ FirstPosteriorError CompareFirstPosterior(const Eigen::Vector3d& mean,
 // linearizes the bearing to the near landmark over the wide prior, and the
 // RBPF's first posterior comes out about a posterior standard deviation off
 // and about twice too wide. With the default (iterated) update it must agree
-// with a 2,000,000-sample importance-sampling reference over eight seeded
+// with an importance-sampling reference of 2,000,000 samples or more over eight seeded
 // true starts; with the iteration off it must not, so that the test can tell
 // them apart.
 //
@@ -419,7 +424,7 @@ FirstPosteriorError CompareFirstPosterior(const Eigen::Vector3d& mean,
 // about 0.06 σ. What is left is the Gaussian approximation of each particle's
 // posterior, measured at 0.1–0.3 σ (bias) and 0.92–1.06 (spread ratio) per
 // seed; the bounds below give that some room and stay far from the single
-// pass (1.7 σ mean bias, 1.6–3.0 worst spread ratio).
+// pass (1.2 σ mean bias, 1.3–2.9 worst spread ratio).
 TEST(RbParticleFilterTest, NearLandmarkFirstPosteriorMatchesImportanceSampling) {
   const auto model = MakeModel(NearLandmarkOptions());
   const int action = CanonicalActionSequence(1)[0];
@@ -433,9 +438,18 @@ TEST(RbParticleFilterTest, NearLandmarkFirstPosteriorMatchesImportanceSampling) 
   double single_min_ratio = INFINITY;
   for (int seed = 1; seed <= seeds; ++seed) {
     const auto trajectory = SimulateTrajectory(*model, {action}, 100 + seed);
-    const auto reference = FirstPosteriorByImportanceSampling(
-        *model, action, trajectory.observations[0], 2000000, 200 + seed);
-    ASSERT_GE(reference.ess, 2000.0) << "seed " << seed;
+    // As many samples as the reference needs for ESS >= 2000 (the
+    // tolerances below assume it): 2M, doubled while short, up to 16M.
+    int samples = 2000000;
+    auto reference = FirstPosteriorByImportanceSampling(*model, action,
+                                                        trajectory.observations[0], samples,
+                                                        200 + seed);
+    while (reference.ess < 2000.0 && samples < 16000000) {
+      samples *= 2;
+      reference = FirstPosteriorByImportanceSampling(*model, action, trajectory.observations[0],
+                                                     samples, 200 + seed);
+    }
+    ASSERT_GE(reference.ess, 2000.0) << "seed " << seed << ", " << samples << " samples";
     auto new_filter = *RbParticleFilter<Model>::Create(model, iterated, 300 + seed);
     auto old_filter = *RbParticleFilter<Model>::Create(model, single_pass, 300 + seed);
     const auto new_report = new_filter.Update(action, trajectory.observations[0]);
@@ -465,9 +479,12 @@ TEST(RbParticleFilterTest, NearLandmarkFirstPosteriorMatchesImportanceSampling) 
   }
   EXPECT_LE(iterated_bias_sum / seeds, 0.35);
   // The single pass fails the same comparison: on average more than a
-  // posterior standard deviation off, and too wide on every seed.
+  // posterior standard deviation off, and on every seed wider than the
+  // iterated update is allowed to be (1.25). (This bound was 1.4, the
+  // smallest ratio the old normal sampler's seeds happened to give; with
+  // the ziggurat's, seed 6 gives 1.30, still outside what passes.)
   EXPECT_GE(single_bias_sum / seeds, 1.0);
-  EXPECT_GE(single_min_ratio, 1.4);
+  EXPECT_GT(single_min_ratio, 1.25);
 }
 
 TEST(RbParticleFilterTest, OptionsAreValidated) {
