@@ -45,6 +45,33 @@ UkfUpdateResult<Model::kAlphaDim> CorrectRbParticle(
       iteration);
 }
 
+// CorrectRbParticle at a fixed observation length M (the RBPF's dispatch,
+// RbParticleFilter::Update): the same update through the model's MeasureInto
+// and WrapResidualAngles on M-sized vectors, with the observation and R
+// converted once per step by the caller. Agrees with CorrectRbParticle to
+// rounding (tests/core/rb_particle_test.cc).
+template <int M, typename Model>
+UkfUpdateResult<Model::kAlphaDim, M> CorrectRbParticleFixedSize(
+    const Model& model, const UnscentedKalmanFilter<Model::kAlphaDim>& ukf,
+    const RbParticle<Model>& predicted, const ObservationVectorOf<M>& observation,
+    const ObservationMatrixOf<M>& noise_covariance, UkfIterationReport* iteration = nullptr) {
+  static_assert(M != Eigen::Dynamic, "the run-time-sized update is CorrectRbParticle");
+  using ObservationVectorM = ObservationVectorOf<M>;
+  return ukf.template IteratedUpdate<M>(
+      predicted.mean, predicted.covariance, observation, noise_covariance,
+      [&](const typename Model::AlphaState& alpha) {
+        ObservationVectorM z;
+        model.MeasureInto(predicted.pi, alpha, z);
+        return z;
+      },
+      [&](const auto& a, const auto& b) {
+        ObservationVectorM r = a - b;
+        model.WrapResidualAngles(r);
+        return r;
+      },
+      iteration);
+}
+
 }  // namespace rbplan
 
 #endif  // RBPLAN_CORE_FILTERS_RB_PARTICLE_H_

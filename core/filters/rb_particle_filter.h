@@ -76,26 +76,25 @@ class RbParticleFilter {
       return status;
     }
     FilterStepReport report;
-    const int n = num_particles();
-    next_particles_.resize(n);
-    next_log_weights_.resize(n);
-    for (int i = 0; i < n; ++i) {
-      // Line 2: draw s'^π ~ p(· | s^π, a).
-      const PiState pi_next = model_->SamplePiTransition(particles_[i].pi, action, rng_);
-      // Line 3: AnalytUpd — exact Kalman predict, unscented update, Λ.
-      const Particle predicted = PredictRbParticle(*model_, particles_[i], pi_next, action);
-      UkfIterationReport iteration;
-      const auto corrected =
-          CorrectRbParticle(*model_, ukf_, predicted, observation, &iteration);
-      report.covariance_repairs += corrected.repairs;
-      report.relinearized_particles += iteration.relinearizations > 0;
-      next_particles_[i] = Particle{pi_next, corrected.mean, corrected.covariance};
-      // Line 4: reweight by Λ, in log space.
-      const bool usable = corrected.mean.allFinite() && std::isfinite(corrected.log_likelihood);
-      next_log_weights_[i] = usable ? log_weights_[i] + corrected.log_likelihood
-                                    : -std::numeric_limits<double>::infinity();
-      if (!usable) next_particles_[i] = predicted;
+    // The per-particle algebra runs at a compile-time observation length for
+    // the common ones (fixed-size Eigen types, SmallCholesky: see
+    // UnscentedKalmanFilter), chosen once per step; any other length takes
+    // the run-time-sized path.
+    switch (observation.size()) {
+      case 6:
+        PredictAndCorrectParticles<6>(action, observation, report);
+        break;
+      case 8:
+        PredictAndCorrectParticles<8>(action, observation, report);
+        break;
+      case 16:
+        PredictAndCorrectParticles<16>(action, observation, report);
+        break;
+      default:
+        PredictAndCorrectParticles<Eigen::Dynamic>(action, observation, report);
+        break;
     }
+    const int n = num_particles();
     // Line 6: normalize. Since the previous weights were normalized, the log
     // of the sum is the log marginal likelihood of the observation.
     report.log_marginal_likelihood = NormalizeLogWeights(next_log_weights_, &weights_);
@@ -238,6 +237,43 @@ class RbParticleFilter {
     }
     weights_.assign(n, 1.0 / n);
     log_weights_.assign(n, -std::log(static_cast<double>(n)));
+  }
+
+  // Lines 2–4 of Algorithm 1 for every particle, into next_particles_ and
+  // next_log_weights_ (unnormalized), with the observation length M fixed at
+  // compile time (or Eigen::Dynamic). The observation and R are converted to
+  // M-sized types once here, not per particle.
+  template <int M>
+  void PredictAndCorrectParticles(int action, const ObservationVector& observation,
+                                  FilterStepReport& report) {
+    const int n = num_particles();
+    next_particles_.resize(n);
+    next_log_weights_.resize(n);
+    const ObservationVectorOf<M> observation_m = observation;
+    const ObservationMatrixOf<M> noise_covariance = model_->observation_noise_covariance();
+    for (int i = 0; i < n; ++i) {
+      // Line 2: draw s'^π ~ p(· | s^π, a).
+      const PiState pi_next = model_->SamplePiTransition(particles_[i].pi, action, rng_);
+      // Line 3: AnalytUpd — exact Kalman predict, unscented update, Λ.
+      const Particle predicted = PredictRbParticle(*model_, particles_[i], pi_next, action);
+      UkfIterationReport iteration;
+      const UkfUpdateResult<Model::kAlphaDim, M> corrected = [&] {
+        if constexpr (M == Eigen::Dynamic) {
+          return CorrectRbParticle(*model_, ukf_, predicted, observation, &iteration);
+        } else {
+          return CorrectRbParticleFixedSize<M>(*model_, ukf_, predicted, observation_m,
+                                               noise_covariance, &iteration);
+        }
+      }();
+      report.covariance_repairs += corrected.repairs;
+      report.relinearized_particles += iteration.relinearizations > 0;
+      next_particles_[i] = Particle{pi_next, corrected.mean, corrected.covariance};
+      // Line 4: reweight by Λ, in log space.
+      const bool usable = corrected.mean.allFinite() && std::isfinite(corrected.log_likelihood);
+      next_log_weights_[i] = usable ? log_weights_[i] + corrected.log_likelihood
+                                    : -std::numeric_limits<double>::infinity();
+      if (!usable) next_particles_[i] = predicted;
+    }
   }
 
   // Documented recovery for total degeneracy (DESIGN §3.3): the observation is

@@ -4,12 +4,14 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/LU>
 
 #include "absl/status/status.h"
+#include "core/filters/small_cholesky.h"
 #include "core/math/gaussian.h"
 #include "core/models/rb_model.h"
 
@@ -63,27 +65,41 @@ struct UkfOptions {
   absl::Status Validate(int n) const;
 };
 
+// The innovation covariance's factorization: Eigen's LLT at run-time size
+// (the dynamic path, as before), the square-root-free SmallLdlt at a fixed
+// size M.
+template <int M>
+using InnovationFactorization =
+    std::conditional_t<M == Eigen::Dynamic, Eigen::LLT<ObservationMatrix>,
+                       SmallLdlt<M == Eigen::Dynamic ? 1 : M>>;
+
+// N × M (the cross covariance P_xz); a 1 × M matrix must be row-major.
+template <int N, int M>
+using CrossCovarianceMatrix =
+    Eigen::Matrix<double, N, M, (N == 1 && M != 1 ? Eigen::RowMajor : Eigen::ColMajor), N,
+                  (M == Eigen::Dynamic ? kMaxObservationDim : M)>;
+
 // What the unscented transform predicts of the measurement: ẑ, the
-// innovation covariance S = Cov[h] + R, and the cross covariance P_xz.
-template <int N>
+// innovation covariance S = Cov[h] + R, and the cross covariance P_xz. M is
+// the observation length when it is fixed at compile time (the RBPF's
+// dispatch, core/filters/rb_particle.h), or Eigen::Dynamic.
+template <int N, int M = Eigen::Dynamic>
 struct UkfMeasurementPrediction {
-  ObservationVector mean;
-  ObservationMatrix innovation_covariance;
-  Eigen::Matrix<double, N, Eigen::Dynamic, (N == 1 ? Eigen::RowMajor : Eigen::ColMajor), N,
-                kMaxObservationDim>
-      cross_covariance;
-  Eigen::LLT<ObservationMatrix> innovation_llt;
+  ObservationVectorOf<M> mean;
+  ObservationMatrixOf<M> innovation_covariance;
+  CrossCovarianceMatrix<N, M> cross_covariance;
+  InnovationFactorization<M> innovation_llt;
   int repairs = 0;
 };
 
-template <int N>
+template <int N, int M = Eigen::Dynamic>
 struct UkfUpdateResult {
   Eigen::Matrix<double, N, 1> mean;
   Eigen::Matrix<double, N, N> covariance;
   // log Λ = log N(ν; 0, S): the innovation likelihood that reweights the
   // particle (Algorithm 1, lines 3–4).
   double log_likelihood = 0.0;
-  ObservationVector innovation;  // ν = z ⊖ ẑ (angles wrapped)
+  ObservationVectorOf<M> innovation;  // ν = z ⊖ ẑ (angles wrapped)
   double normalized_innovation_squared = 0.0;  // νᵀ S⁻¹ ν (NIS)
   int repairs = 0;  // covariances that needed more than symmetrizing
 };
@@ -109,6 +125,15 @@ void KalmanPredict(const LinearGaussianTransition<N>& transition,
 // Unscented Kalman measurement update for an N-dimensional Gaussian and a
 // nonlinear measurement h with additive noise R. Residuals go through the
 // model's residual function so that bearings near ±π never jump by 2π.
+//
+// The measurement methods take the observation length M as a template
+// argument: Eigen::Dynamic (the default) works on ObservationVector and
+// ObservationMatrix at run-time size; a fixed M (the RBPF's dispatch on the
+// observation length, core/filters/rb_particle.h) runs the same algorithm
+// on M-sized Eigen types, SmallCholesky and one forward substitution
+// (UpdateFromPrediction), with every loop bound known to the compiler. The
+// measure and residual functions must then return (or convert to)
+// ObservationVectorOf<M>.
 template <int N>
 class UnscentedKalmanFilter {
  public:
@@ -130,13 +155,14 @@ class UnscentedKalmanFilter {
 
   // The unscented transform of h over N(mean, covariance). `covariance` is
   // repaired in place if it is not positive definite.
-  template <typename MeasureFn, typename ResidualFn>
-  UkfMeasurementPrediction<N> PredictMeasurement(const Vector& mean, Matrix& covariance,
-                                                 const ObservationMatrix& noise_covariance,
-                                                 MeasureFn&& measure,
-                                                 ResidualFn&& residual) const {
-    UkfMeasurementPrediction<N> prediction;
-    Eigen::LLT<Matrix> llt(covariance);
+  template <int M = Eigen::Dynamic, typename MeasureFn, typename ResidualFn>
+  UkfMeasurementPrediction<N, M> PredictMeasurement(const Vector& mean, Matrix& covariance,
+                                                    const ObservationMatrixOf<M>& noise_covariance,
+                                                    MeasureFn&& measure,
+                                                    ResidualFn&& residual) const {
+    using ObservationVectorM = ObservationVectorOf<M>;
+    UkfMeasurementPrediction<N, M> prediction;
+    SmallCholesky<N> llt(covariance);
     if (llt.info() != Eigen::Success) {
       RepairCovariance(covariance, options_.min_eigenvalue);
       ++prediction.repairs;
@@ -150,20 +176,20 @@ class UnscentedKalmanFilter {
       sigma.col(1 + N + i) = mean - offsets.col(i);
     }
     const int m = static_cast<int>(noise_covariance.rows());
-    Eigen::Matrix<double, Eigen::Dynamic, kSigmaPoints, Eigen::ColMajor, kMaxObservationDim,
-                  kSigmaPoints>
+    Eigen::Matrix<double, M, kSigmaPoints, Eigen::ColMajor,
+                  (M == Eigen::Dynamic ? kMaxObservationDim : M), kSigmaPoints>
         deviations(m, kSigmaPoints);
-    ObservationVector centre = measure(sigma.col(0).eval());
+    const ObservationVectorM centre = measure(sigma.col(0).eval());
     // ẑ = h(χ₀) + Σ Wᵢ (h(χᵢ) ⊖ h(χ₀)): averaging residuals about the centre
     // keeps the mean of angles on the right branch.
-    ObservationVector offset_sum = ObservationVector::Zero(m);
+    ObservationVectorM offset_sum = ObservationVectorM::Zero(m);
     for (int i = 1; i < kSigmaPoints; ++i) {
       deviations.col(i) = residual(measure(sigma.col(i).eval()), centre);
       offset_sum += mean_weights_(i) * deviations.col(i);
     }
     deviations.col(0).setZero();
     // Residual against zero wraps the angular components of the mean itself.
-    prediction.mean = residual(centre + offset_sum, ObservationVector::Zero(m).eval());
+    prediction.mean = residual((centre + offset_sum).eval(), ObservationVectorM::Zero(m).eval());
     for (int i = 0; i < kSigmaPoints; ++i) deviations.col(i) -= offset_sum;
     // S = R + D W_c Dᵀ and P_xz = X W_c Dᵀ. Coefficient-wise (lazy) products:
     // at these sizes the blocked kernels cost more than they save.
@@ -194,14 +220,14 @@ class UnscentedKalmanFilter {
 
   // The measurement update of AnalytUpd (Algorithm 1, line 3): the posterior
   // N(μ⁺, Σ⁺) given the observation, and the innovation likelihood Λ.
-  template <typename MeasureFn, typename ResidualFn>
-  UkfUpdateResult<N> Update(const Vector& mean, const Matrix& covariance,
-                            const ObservationVector& observation,
-                            const ObservationMatrix& noise_covariance, MeasureFn&& measure,
-                            ResidualFn&& residual) const {
+  template <int M = Eigen::Dynamic, typename MeasureFn, typename ResidualFn>
+  UkfUpdateResult<N, M> Update(const Vector& mean, const Matrix& covariance,
+                               const ObservationVectorOf<M>& observation,
+                               const ObservationMatrixOf<M>& noise_covariance,
+                               MeasureFn&& measure, ResidualFn&& residual) const {
     Matrix prior_covariance = covariance;
-    UkfMeasurementPrediction<N> prediction =
-        PredictMeasurement(mean, prior_covariance, noise_covariance, measure, residual);
+    UkfMeasurementPrediction<N, M> prediction =
+        PredictMeasurement<M>(mean, prior_covariance, noise_covariance, measure, residual);
     return UpdateFromPrediction(mean, prior_covariance, prediction, observation, residual);
   }
 
@@ -219,21 +245,22 @@ class UnscentedKalmanFilter {
   // linearization. An iteration that returns anything non-finite is
   // discarded and the previous one kept. `iteration`, if not null, receives
   // the trigger statistic and the number of re-linearizations.
-  template <typename MeasureFn, typename ResidualFn>
-  UkfUpdateResult<N> IteratedUpdate(const Vector& mean, const Matrix& covariance,
-                                    const ObservationVector& observation,
-                                    const ObservationMatrix& noise_covariance,
-                                    MeasureFn&& measure, ResidualFn&& residual,
-                                    UkfIterationReport* iteration = nullptr) const {
+  template <int M = Eigen::Dynamic, typename MeasureFn, typename ResidualFn>
+  UkfUpdateResult<N, M> IteratedUpdate(const Vector& mean, const Matrix& covariance,
+                                       const ObservationVectorOf<M>& observation,
+                                       const ObservationMatrixOf<M>& noise_covariance,
+                                       MeasureFn&& measure, ResidualFn&& residual,
+                                       UkfIterationReport* iteration = nullptr) const {
+    using ObservationVectorM = ObservationVectorOf<M>;
     UkfIterationReport unused;
     UkfIterationReport& report = iteration != nullptr ? *iteration : unused;
     report = UkfIterationReport();
     Matrix prior_covariance = covariance;
-    const UkfMeasurementPrediction<N> prediction =
-        PredictMeasurement(mean, prior_covariance, noise_covariance, measure, residual);
+    const UkfMeasurementPrediction<N, M> prediction =
+        PredictMeasurement<M>(mean, prior_covariance, noise_covariance, measure, residual);
     // One named result, returned from every exit, so that it is built in
     // place (no copy on the common single-pass path).
-    UkfUpdateResult<N> result =
+    UkfUpdateResult<N, M> result =
         UpdateFromPrediction(mean, prior_covariance, prediction, observation, residual);
     if (options_.max_relinearizations <= 0) return result;
     // The trigger statistic max_i Ω_ii / R_ii, Ω_ii = Cov[h]_ii − (P_xzᵀ P⁻¹
@@ -271,7 +298,7 @@ class UnscentedKalmanFilter {
       // SLR of h over the current posterior estimate N(μ_j, Σ_j).
       const Vector linearization_mean = result.mean;
       Matrix linearization_covariance = result.covariance;
-      const UkfMeasurementPrediction<N> slr = PredictMeasurement(
+      const UkfMeasurementPrediction<N, M> slr = PredictMeasurement<M>(
           linearization_mean, linearization_covariance, noise_covariance, measure, residual);
       Matrix linearization_information;
       if (!Invert(linearization_covariance, &linearization_information)) break;
@@ -279,11 +306,11 @@ class UnscentedKalmanFilter {
       const auto gain_basis = linearization_information.lazyProduct(slr.cross_covariance).eval();
       // The linear model at the prior: ẑ = z̄_j + A (μ − μ_j), S = A Σ Aᵀ +
       // Ω_j + R = S_j + A (Σ − Σ_j) Aᵀ (S_j = Cov_j[h] + R), P_xz = Σ Aᵀ.
-      UkfMeasurementPrediction<N> linearized;
+      UkfMeasurementPrediction<N, M> linearized;
       linearized.repairs = slr.repairs;
       linearized.mean = residual(
           (slr.mean + gain_basis.transpose().lazyProduct(mean - linearization_mean)).eval(),
-          ObservationVector::Zero(m).eval());
+          ObservationVectorM::Zero(m).eval());
       const Matrix covariance_change = prior_covariance - linearization_covariance;
       linearized.innovation_covariance = slr.innovation_covariance;
       linearized.innovation_covariance +=
@@ -298,7 +325,7 @@ class UnscentedKalmanFilter {
         ++linearized.repairs;
         linearized.innovation_llt.compute(linearized.innovation_covariance);
       }
-      const UkfUpdateResult<N> next =
+      const UkfUpdateResult<N, M> next =
           UpdateFromPrediction(mean, prior_covariance, linearized, observation, residual);
       if (!next.mean.allFinite() || !next.covariance.allFinite() ||
           !std::isfinite(next.log_likelihood)) {
@@ -319,32 +346,52 @@ class UnscentedKalmanFilter {
     return result;
   }
 
-  template <typename ResidualFn>
-  UkfUpdateResult<N> UpdateFromPrediction(const Vector& mean, const Matrix& covariance,
-                                          const UkfMeasurementPrediction<N>& prediction,
-                                          const ObservationVector& observation,
-                                          ResidualFn&& residual) const {
-    UkfUpdateResult<N> result;
+  template <int M, typename ResidualFn>
+  UkfUpdateResult<N, M> UpdateFromPrediction(const Vector& mean, const Matrix& covariance,
+                                             const UkfMeasurementPrediction<N, M>& prediction,
+                                             const ObservationVectorOf<M>& observation,
+                                             ResidualFn&& residual) const {
+    UkfUpdateResult<N, M> result;
     result.repairs = prediction.repairs;
     result.innovation = residual(observation, prediction.mean);
-    // K = P_xz S⁻¹, computed as (S⁻¹ P_xzᵀ)ᵀ through the Cholesky factor.
-    const auto gain_transposed =
-        prediction.innovation_llt.solve(prediction.cross_covariance.transpose()).eval();
-    result.mean = mean + gain_transposed.transpose() * result.innovation;
-    result.covariance = covariance - gain_transposed.transpose() * prediction.cross_covariance.transpose();
+    double log_det = 0.0;  // log det S (S ≥ R keeps the products below in range)
+    if constexpr (M == Eigen::Dynamic) {
+      // K = P_xz S⁻¹, computed as (S⁻¹ P_xzᵀ)ᵀ through the Cholesky factor.
+      const auto gain_transposed =
+          prediction.innovation_llt.solve(prediction.cross_covariance.transpose()).eval();
+      result.mean = mean + gain_transposed.transpose() * result.innovation;
+      result.covariance =
+          covariance - gain_transposed.transpose() * prediction.cross_covariance.transpose();
+      // One triangular solve serves both the NIS and the log-likelihood.
+      const auto whitened = prediction.innovation_llt.matrixL().solve(result.innovation).eval();
+      result.normalized_innovation_squared = whitened.squaredNorm();
+      // log det S = 2 log Π L_ii: one logarithm.
+      const auto& factor = prediction.innovation_llt.matrixLLT();
+      double diagonal_product = 1.0;
+      for (int i = 0; i < factor.rows(); ++i) diagonal_product *= factor(i, i);
+      log_det = 2.0 * std::log(diagonal_product);
+    } else {
+      // One forward substitution Y = L⁻¹ [P_xzᵀ ν] (S = L D Lᵀ) serves the
+      // whole update: with Z = D⁻¹ Y, K ν = P_xz S⁻¹ ν = Y_xᵀ z_ν,
+      // K P_xzᵀ = P_xz S⁻¹ P_xzᵀ = Y_xᵀ Z_x and νᵀ S⁻¹ ν = y_νᵀ z_ν, so no
+      // back substitution is needed; det S = Π D_kk.
+      Eigen::Matrix<double, M, N + 1> solved;
+      solved.template leftCols<N>() = prediction.cross_covariance.transpose();
+      solved.col(N) = result.innovation;
+      prediction.innovation_llt.SolveUnitLowerInPlace(solved);
+      const Eigen::Matrix<double, M, N + 1> scaled =
+          prediction.innovation_llt.inverse_pivots().asDiagonal() * solved;
+      const auto solved_cross = solved.template leftCols<N>();
+      result.mean = mean + solved_cross.transpose() * scaled.col(N);
+      result.covariance = covariance - solved_cross.transpose() * scaled.template leftCols<N>();
+      result.normalized_innovation_squared = solved.col(N).dot(scaled.col(N));
+      log_det = std::log(prediction.innovation_llt.PivotProduct());
+    }
     result.covariance = 0.5 * (result.covariance + result.covariance.transpose()).eval();
-    if (Eigen::LLT<Matrix>(result.covariance).info() != Eigen::Success) {
+    if (SmallCholesky<N>(result.covariance).info() != Eigen::Success) {
       RepairCovariance(result.covariance, options_.min_eigenvalue);
       ++result.repairs;
     }
-    // One triangular solve serves both the NIS and the log-likelihood.
-    const auto whitened = prediction.innovation_llt.matrixL().solve(result.innovation).eval();
-    result.normalized_innovation_squared = whitened.squaredNorm();
-    const auto& factor = prediction.innovation_llt.matrixLLT();
-    // log det S = 2 log Π L_ii: one logarithm (S ≥ R keeps the product in range).
-    double diagonal_product = 1.0;
-    for (int i = 0; i < factor.rows(); ++i) diagonal_product *= factor(i, i);
-    const double log_det = 2.0 * std::log(diagonal_product);
     result.log_likelihood =
         -0.5 * (result.normalized_innovation_squared + log_det + result.innovation.size() * kLog2Pi);
     return result;
@@ -354,7 +401,7 @@ class UnscentedKalmanFilter {
   // The inverse of a positive definite N × N matrix, or false if it is not
   // positive definite (closed form for N ≤ 4).
   static bool Invert(const Matrix& covariance, Matrix* information) {
-    if (Eigen::LLT<Matrix>(covariance).info() != Eigen::Success) return false;
+    if (SmallCholesky<N>(covariance).info() != Eigen::Success) return false;
     *information = covariance.inverse();
     return information->allFinite();
   }

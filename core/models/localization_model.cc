@@ -201,13 +201,8 @@ LinearGaussianTransition<2> LocalizationModel::TractableTransition(const PiState
 }
 
 ObservationVector LocalizationModel::Measure(const PiState& pi, const AlphaState& alpha) const {
-  const int landmarks = static_cast<int>(options_.landmarks.size());
-  ObservationVector observation(2 * landmarks);
-  for (int j = 0; j < landmarks; ++j) {
-    const Eigen::Vector2d delta = options_.landmarks[j] - alpha;
-    observation(2 * j) = delta.norm();
-    observation(2 * j + 1) = WrapAngle(FastAtan2(delta(1), delta(0)) - pi(0));
-  }
+  ObservationVector observation(observation_dim());
+  MeasureInto(pi, alpha, observation);
   return observation;
 }
 
@@ -239,7 +234,7 @@ absl::Status LocalizationModel::CheckObservation(const ObservationVector& observ
 ObservationVector LocalizationModel::ObservationResidual(const ObservationVector& a,
                                                          const ObservationVector& b) const {
   ObservationVector residual = a - b;
-  for (int i = 1; i < residual.size(); i += 2) residual(i) = WrapAngle(residual(i));
+  WrapResidualAngles(residual);
   return residual;
 }
 

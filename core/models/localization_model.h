@@ -9,6 +9,8 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "core/math/angles.h"
+#include "core/math/fast_atan2.h"
 #include "core/math/rng.h"
 #include "core/models/rb_model.h"
 
@@ -130,6 +132,30 @@ class LocalizationModel {
   const ObservationMatrix& observation_noise_covariance() const { return noise_covariance_; }
   ObservationVector ObservationResidual(const ObservationVector& a,
                                         const ObservationVector& b) const;
+  // Measure and ObservationResidual's wrap for vectors of any Eigen type:
+  // the RBPF's inner loop uses them at a fixed size (rb_model.h). `out` has
+  // observation_dim() entries; for a fixed-size `out` the landmark loop has a
+  // compile-time count. The heading is first brought to [−π, π] (without
+  // std::remainder), so that each bearing's wrap takes WrapAngle's
+  // one-conditional path: the filters carry θ unwrapped, and after a few
+  // turns θ − atan2 left (−3π, 3π] and every bearing went through
+  // std::remainder (9 % of an RBPF update late in a long drive).
+  template <typename Derived>
+  void MeasureInto(const PiState& pi, const AlphaState& alpha,
+                   Eigen::MatrixBase<Derived>& out) const {
+    const double heading = WrapAngleBranchFree(pi(0));
+    const int landmarks = static_cast<int>(out.size()) / 2;
+    for (int j = 0; j < landmarks; ++j) {
+      const double dx = options_.landmarks[j](0) - alpha(0);
+      const double dy = options_.landmarks[j](1) - alpha(1);
+      out(2 * j) = std::sqrt(dx * dx + dy * dy);
+      out(2 * j + 1) = WrapAngle(FastAtan2(dy, dx) - heading);
+    }
+  }
+  template <typename Derived>
+  void WrapResidualAngles(Eigen::MatrixBase<Derived>& residual) const {
+    for (int i = 1; i < residual.size(); i += 2) residual(i) = WrapAngle(residual(i));
+  }
   StepOutcome EvaluateStep(const PiState& pi_next, const AlphaState& alpha_next,
                            int action) const;
   // Terminal events: 0 = an obstacle (tested first), 1 = the goal.
@@ -173,6 +199,8 @@ class LocalizationModel {
   ObservationVector SampleObservation(const State& state, Rng& rng) const;
   double ObservationLogLikelihood(const ObservationVector& observation,
                                   const State& state) const;
+  // ObservationLogLikelihood of states[0..count) into log_likelihoods,
+  // vectorized over the states (the SIR filter's step), same numbers.
   void ObservationLogLikelihoods(const ObservationVector& observation, const State* states,
                                  int count, double* log_likelihoods) const;
 

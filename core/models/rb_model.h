@@ -30,6 +30,14 @@
 //   const ObservationMatrix& observation_noise_covariance() const;
 //   ObservationVector ObservationResidual(const ObservationVector& a,
 //                                         const ObservationVector& b) const;
+//   // The same two into vectors of any Eigen type (fixed-size in the RBPF's
+//   // inner loop): h written into `out` (of length observation_dim()), and
+//   // the angular components of a residual a − b wrapped in place.
+//   template <typename Derived>
+//   void MeasureInto(const PiState&, const AlphaState&,
+//                    Eigen::MatrixBase<Derived>& out) const;
+//   template <typename Derived>
+//   void WrapResidualAngles(Eigen::MatrixBase<Derived>& residual) const;
 //   // Reward of landing in s' after action a, and whether s' ends the episode:
 //   // the smooth running reward, and which terminal event (if any) s' is in.
 //   // reward = running_reward + terminal_event_reward(terminal_event).
@@ -63,6 +71,8 @@
 //   State SampleTransition(const State&, int action, Rng&) const;
 //   ObservationVector SampleObservation(const State&, Rng&) const;
 //   double ObservationLogLikelihood(const ObservationVector&, const State&) const;
+//   // The same for states[0..count), the SIR filter's step (a model may
+//   // vectorize it; the numbers must be those of the one-state function).
 //   void ObservationLogLikelihoods(const ObservationVector&, const State* states,
 //                                  int count, double* log_likelihoods) const;
 //
@@ -80,6 +90,25 @@ using ObservationVector =
     Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxObservationDim, 1>;
 using ObservationMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor,
                                         kMaxObservationDim, kMaxObservationDim>;
+
+// Observation vectors and matrices whose length M is known at compile time:
+// the RBPF dispatches once per step on the observation length and runs its
+// per-particle UKF algebra at that fixed size (core/filters/rb_particle.h).
+// M = Eigen::Dynamic gives the run-time-sized types above.
+template <int M>
+struct ObservationTypes {
+  using Vector = Eigen::Matrix<double, M, 1>;
+  using Matrix = Eigen::Matrix<double, M, M>;
+};
+template <>
+struct ObservationTypes<Eigen::Dynamic> {
+  using Vector = ObservationVector;
+  using Matrix = ObservationMatrix;
+};
+template <int M>
+using ObservationVectorOf = typename ObservationTypes<M>::Vector;
+template <int M>
+using ObservationMatrixOf = typename ObservationTypes<M>::Matrix;
 
 // s'^α = F s^α + b + w, w ~ N(0, Q).
 template <int N>
