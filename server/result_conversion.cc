@@ -30,6 +30,21 @@ void TreeToProto(const PlanTree& tree, v1::PlanTree* proto) {
     out->set_observation_count(node.observation_count);
     out->set_particles(node.particles);
     for (const int child : node.children) out->add_children(child);
+    out->mutable_observation()->Add(node.observation.begin(), node.observation.end());
+    if (node.belief.has_value()) {
+      v1::PlanTreeBelief* belief = out->mutable_belief();
+      belief->mutable_mean()->Add(node.belief->mean.begin(), node.belief->mean.end());
+      belief->mutable_covariance()->Add(node.belief->covariance.begin(),
+                                        node.belief->covariance.end());
+      for (const PlanTreeAngle& angle : node.belief->angles) {
+        v1::AngleSummary* proto_angle = belief->add_angles();
+        proto_angle->set_component(angle.component);
+        proto_angle->set_circular_mean(angle.circular_mean);
+        proto_angle->set_mean_resultant_length(angle.mean_resultant_length);
+        proto_angle->set_circular_stddev(angle.circular_stddev);
+      }
+      belief->set_normalized_ess(node.belief->normalized_ess);
+    }
   }
 }
 

@@ -1,5 +1,6 @@
 #include "sim/episode_viewer.h"
 
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -91,6 +92,15 @@ viewer::ViewerPlan ViewerPlanFromResult(const PlanResult& plan, const PlanningAg
       n.q = node.q;
       n.observation_count = node.observation_count;
       n.particles = node.particles;
+      n.observation = node.observation;
+      if (node.belief.has_value()) {
+        double heading_stddev = std::numeric_limits<double>::quiet_NaN();
+        for (const PlanTreeAngle& angle : node.belief->angles) {
+          if (angle.component == 2) heading_stddev = angle.circular_stddev;  // θ
+        }
+        n.node_belief = viewer::TreeBeliefFromSummary(node.belief->mean, node.belief->covariance,
+                                                      heading_stddev, node.belief->normalized_ess);
+      }
       for (int child : node.children) {
         if (child > 0 && child < size) n.children.push_back(child);
       }

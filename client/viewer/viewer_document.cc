@@ -200,6 +200,21 @@ void WriteTree(const ViewerTree& tree, JsonWriter& json) {
     if (node.belief) {
       json.Field("observation_count", node.observation_count);
       json.Field("particles", node.particles);
+      if (!node.observation.empty()) {
+        json.Key("observation");
+        json.Numbers(node.observation);
+      }
+      if (node.node_belief.has_value()) {
+        json.Key("belief");
+        json.BeginObject();
+        json.Key("mean");
+        json.Numbers(node.node_belief->mean);
+        json.Key("covariance");
+        json.Numbers(node.node_belief->covariance);
+        json.Field("heading_sd", node.node_belief->heading_stddev);
+        json.Field("ess", node.node_belief->ess);
+        json.EndObject();
+      }
     }
     json.Key("children");
     json.BeginArray();
@@ -294,6 +309,20 @@ void WriteEpisode(const ViewerEpisode& episode, JsonWriter& json) {
 }
 
 }  // namespace
+
+std::optional<ViewerTreeBelief> TreeBeliefFromSummary(const std::vector<double>& mean,
+                                                      const std::vector<double>& covariance,
+                                                      double heading_stddev, double ess) {
+  ViewerTreeBelief out;
+  if (mean.size() != out.mean.size() || covariance.size() != out.covariance.size()) {
+    return std::nullopt;
+  }
+  std::copy(mean.begin(), mean.end(), out.mean.begin());
+  std::copy(covariance.begin(), covariance.end(), out.covariance.begin());
+  out.heading_stddev = heading_stddev;
+  out.ess = ess;
+  return out;
+}
 
 std::vector<ViewerParticle> HeaviestParticles(std::vector<ViewerParticle> particles, int cap) {
   if (cap < 1) return {};

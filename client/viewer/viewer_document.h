@@ -67,6 +67,25 @@ struct ViewerActionStatistics {
   double q = 0.0;
 };
 
+// What a tree node's particles believe (PlanTreeBelief), over (ξ, η, θ):
+// the mean (θ circular), the covariance row-major (θ's entries with wrapped
+// deviations), θ's circular standard deviation and the weights' normalized
+// ESS.
+struct ViewerTreeBelief {
+  std::array<double, 3> mean = {0.0, 0.0, 0.0};
+  std::array<double, 9> covariance = {};
+  double heading_stddev = std::numeric_limits<double>::quiet_NaN();
+  double ess = std::numeric_limits<double>::quiet_NaN();
+};
+
+// A node's belief from a PlanTreeBelief's numbers: none unless there are 3
+// mean values and 9 covariance values (the localization state the page
+// draws), so that a summary of another shape is left out rather than
+// misdrawn. `heading_stddev`: NaN when the summary had no angle.
+std::optional<ViewerTreeBelief> TreeBeliefFromSummary(const std::vector<double>& mean,
+                                                      const std::vector<double>& covariance,
+                                                      double heading_stddev, double ess);
+
 // One node of a search tree as the server flattens it (PlanTree): children
 // by index into ViewerTree::nodes, nodes[0] the root.
 struct ViewerTreeNode {
@@ -78,6 +97,11 @@ struct ViewerTreeNode {
   double q = 0.0;           // action nodes: Q(ha)
   int64_t observation_count = 0;  // belief nodes under an action: M(hao)
   int particles = 0;              // belief nodes: |B(hao)|
+  // Belief nodes under an action: the observation the search branched on
+  // (ρ₁, φ₁, ρ₂, φ₂, …: range and bearing to each landmark), and what the
+  // node's particles believe (the POMCPOW family only).
+  std::vector<double> observation;
+  std::optional<ViewerTreeBelief> node_belief;
   std::vector<int> children;
 };
 struct ViewerTree {

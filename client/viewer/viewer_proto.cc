@@ -1,5 +1,6 @@
 #include "client/viewer/viewer_proto.h"
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -70,6 +71,18 @@ ViewerPlan PlanFromProto(const rbplan::v1::PlanResponse& plan, double call_ms, i
       n.q = node.q();
       n.observation_count = node.observation_count();
       n.particles = node.particles();
+      n.observation.assign(node.observation().begin(), node.observation().end());
+      if (node.has_belief()) {
+        const rbplan::v1::PlanTreeBelief& belief = node.belief();
+        double heading_stddev = std::numeric_limits<double>::quiet_NaN();
+        for (const rbplan::v1::AngleSummary& angle : belief.angles()) {
+          if (angle.component() == 2) heading_stddev = angle.circular_stddev();  // θ
+        }
+        n.node_belief =
+            TreeBeliefFromSummary({belief.mean().begin(), belief.mean().end()},
+                                  {belief.covariance().begin(), belief.covariance().end()},
+                                  heading_stddev, belief.normalized_ess());
+      }
       // Indices out of range would make the page walk off the array: drop
       // them here rather than trust the wire.
       for (int child : node.children()) {

@@ -272,7 +272,7 @@ class Planner {
       outcome.stop_reason = terminator.stop_reason();
       outcome.tree_nodes = tree.num_belief_nodes() + tree.num_action_nodes();
       outcome.max_depth = tree.max_depth();
-      if (tree_depth >= 0) outcome.tree = tree.Flatten(tree_depth);
+      if (tree_depth >= 0) outcome.tree = search.ExportTree(tree_depth);
     });
     const int64_t end_nanos = clock.NowNanos();
     // Line 4: argmax_a Q(ha), over the merged root statistics.

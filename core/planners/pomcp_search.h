@@ -22,6 +22,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -106,6 +107,24 @@ class PomcpSearch {
   }
 
   const SearchTree& tree() const { return tree_; }
+
+  // The tree flattened to `max_depth` (SearchTree::Flatten), each belief
+  // node under an action with the observation it is keyed on: the centre of
+  // its key's cell, key × resolution (the observations that fell in the
+  // cell are not kept). No belief summary: POMCP keeps no particles.
+  PlanTree ExportTree(int max_depth) const {
+    const double resolution = parameters_.observation_key_resolution;
+    return tree_.Flatten(max_depth, [&](int32_t index, PlanTreeNode* flat) {
+      const int64_t* key = tree_.Key(index);
+      flat->observation.resize(static_cast<size_t>(tree_.observation_dim()));
+      for (int i = 0; i < tree_.observation_dim(); ++i) {
+        // The keyer's key of NaN (ObservationKeyer::Compute).
+        flat->observation[static_cast<size_t>(i)] = key[i] == std::numeric_limits<int64_t>::min()
+                                                        ? std::numeric_limits<double>::quiet_NaN()
+                                                        : static_cast<double>(key[i]) * resolution;
+      }
+    });
+  }
 
  private:
   void AddAllActions(int32_t node, Rng& rng) {

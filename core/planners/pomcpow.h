@@ -14,6 +14,7 @@
 #include "core/models/rb_model.h"
 #include "core/planners/pomcpow_search.h"
 #include "core/planners/rollout.h"
+#include "core/planners/tree_export.h"
 
 namespace rbplan {
 namespace planner_internal {
@@ -65,6 +66,18 @@ class PomcpowStepper {
 
   static double Reward(const Entry& entry) { return entry.reward; }
   static double Continuation(const Entry& entry) { return entry.continuation; }
+
+  // The tree export: B(hao)'s particle is s' itself, a point.
+  using StateVector = typename Model::State;
+  using StateMatrix = Eigen::Matrix<double, Model::kStateDim, Model::kStateDim>;
+  void EntryMoments(const Entry& entry, const ObservationVector& /*observation*/, StateVector* mean,
+                    StateMatrix* covariance) const {
+    *mean = entry.state;
+    covariance->setZero();
+  }
+  static absl::Span<const int> AngleStateComponents() {
+    return AngleStateComponentsOf<Model>::Get();
+  }
 
  private:
   const Model* model_;

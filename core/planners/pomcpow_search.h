@@ -23,6 +23,13 @@
 //   double LeafValue(const Entry&, const ObservationVector& o, int depth, Rng&);
 //   static double Reward(const Entry&);        // r̂
 //   static double Continuation(const Entry&);  // 1 − p_term (0 or 1 when sampled)
+//   // For the tree export only (ExportTree, tree_export.h): the particle an
+//   // entry of the node keyed on o stands for — its full-state mean and its
+//   // own covariance (zero for a point) — and the state's angle components.
+//   using StateVector; using StateMatrix;  // fixed-size Eigen types
+//   void EntryMoments(const Entry&, const ObservationVector& o, StateVector* mean,
+//                     StateMatrix* covariance) const;
+//   static absl::Span<const int> AngleStateComponents();
 //
 // Simulate is written as a loop that walks down the tree and then backs the
 // values up the path: nothing in the recursive pseudocode happens after the
@@ -39,6 +46,7 @@
 #include "core/math/rng.h"
 #include "core/planners/expected_transition.h"
 #include "core/planners/search_tree.h"
+#include "core/planners/tree_export.h"
 #include "core/planners/tree_policy.h"
 
 namespace rbplan {
@@ -148,7 +156,38 @@ class PomcpowSearch {
 
   const SearchTree& tree() const { return tree_; }
   const Stepper& stepper() const { return stepper_; }
-  // B(hao) of a belief node, for tests: the stored entries, newest first.
+
+  // The tree flattened to `max_depth` (SearchTree::Flatten), each belief
+  // node under an action with the observation o it is keyed on and the
+  // summary of its particles B(hao) weighted by W(hao), each particle as the
+  // stepper says the entry stands for at o. The summaries cost one pass over
+  // the entries of the nodes exported, once per plan, and nothing while
+  // searching.
+  PlanTree ExportTree(int max_depth) const {
+    using StateVector = typename Stepper::StateVector;
+    using StateMatrix = typename Stepper::StateMatrix;
+    std::vector<StateVector> means;
+    std::vector<StateMatrix> covariances;
+    std::vector<double> weights;
+    return tree_.Flatten(max_depth, [&](int32_t index, PlanTreeNode* flat) {
+      const ObservationVector observation = tree_.Observation(index);
+      flat->observation.assign(observation.data(), observation.data() + observation.size());
+      means.clear();
+      covariances.clear();
+      weights.clear();
+      ForEachEntry(index, [&](const StoredEntry& stored) {
+        means.emplace_back();
+        covariances.emplace_back();
+        stepper_.EntryMoments(stored.entry, observation, &means.back(), &covariances.back());
+        weights.push_back(stored.relative_weight);
+      });
+      flat->belief = SummarizeNodeBelief<StateVector::RowsAtCompileTime>(
+          means, covariances, weights, Stepper::AngleStateComponents());
+    });
+  }
+
+  // B(hao) of a belief node (for ExportTree and tests): the stored entries,
+  // newest first.
   template <typename Fn>
   void ForEachEntry(int32_t belief_index, Fn&& fn) const {
     for (int32_t e = tree_.belief(belief_index).first_entry; e != kNoNode; e = entries_[e].next) {

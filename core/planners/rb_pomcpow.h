@@ -28,6 +28,7 @@
 #include "core/planners/pomcpow_search.h"
 #include "core/planners/quadrature_source.h"
 #include "core/planners/rollout.h"
+#include "core/planners/tree_export.h"
 
 namespace rbplan {
 namespace planner_internal {
@@ -115,6 +116,23 @@ class RbPomcpowStepper {
 
   static double Reward(const Entry& entry) { return entry.reward; }
   static double Continuation(const Entry& entry) { return entry.continuation; }
+
+  // The tree export: B(hao) holds ŝ', predicted before o; the particle the
+  // node stands for is p' = AnalyticalUpdate(ŝ', o), the one Simulate goes
+  // on with from hao (lines 39, 43). Recomputed here from scratch (one UKF
+  // update per exported entry, once per plan) rather than kept in the tree,
+  // which would cost every iteration a particle's worth of memory.
+  using StateVector = typename Model::State;
+  using StateMatrix = Eigen::Matrix<double, Model::kStateDim, Model::kStateDim>;
+  void EntryMoments(const Entry& entry, const ObservationVector& observation, StateVector* mean,
+                    StateMatrix* covariance) const {
+    const Particle updated = AnalyticalUpdate(*model_, *ukf_, entry.predicted, observation);
+    *mean = Model::Compose(updated.pi, updated.mean);
+    *covariance = EmbedAlphaCovariance<Model>(updated.covariance);
+  }
+  static absl::Span<const int> AngleStateComponents() {
+    return AngleStateComponentsOf<Model>::Get();
+  }
 
  private:
   const Model* model_;

@@ -163,7 +163,16 @@ class SearchTree {
 
   // The tree down to belief nodes of depth `max_depth` (and the action nodes
   // below them), flattened breadth first: nodes[0] is the root.
-  PlanTree Flatten(int max_depth) const;
+  // describe(index, &flat) is called on every belief node but the root, after
+  // its counts are set: the search adds what it hangs on the node (its
+  // observation, its belief summary; the searches' ExportTree).
+  template <typename Describe>
+  PlanTree Flatten(int max_depth, const Describe& describe) const;
+
+  // The key of belief node `index` (POMCP trees).
+  const int64_t* Key(int32_t index) const {
+    return &keys_[static_cast<size_t>(index) * observation_dim_];
+  }
 
  private:
   int32_t AddBeliefChild(int32_t action_index, int depth) {
@@ -202,7 +211,8 @@ class SearchTree {
   int max_depth_ = 0;
 };
 
-inline PlanTree SearchTree::Flatten(int max_depth) const {
+template <typename Describe>
+PlanTree SearchTree::Flatten(int max_depth, const Describe& describe) const {
   PlanTree tree;
   struct Pending {
     bool is_belief;
@@ -222,6 +232,7 @@ inline PlanTree SearchTree::Flatten(int max_depth) const {
       flat.visits = node.visits;
       flat.observation_count = node.observation_count;
       flat.particles = node.num_entries;
+      if (item.source != root()) describe(item.source, &flat);
       for (int32_t a = node.first_action; a != kNoNode; a = actions_[a].next_sibling) {
         const int child = static_cast<int>(tree.nodes.size());
         tree.nodes.emplace_back();

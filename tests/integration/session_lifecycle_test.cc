@@ -299,6 +299,57 @@ TEST_F(SessionLifecycleTest, NegativeTreeDepthPlansWithoutTrees) {
   }
 }
 
+// A returned tree's belief nodes under an action arrive with the observation
+// they branched on (observation_dim values, ranges and bearings) and their
+// particles' belief summary (RB-POMCPOW, the default: (ξ, η, θ), a 3 × 3
+// symmetric covariance with positive position variances, the heading's
+// circular moments agreeing with the mean); the root has neither.
+TEST_F(SessionLifecycleTest, TreeNodesArriveWithTheirObservationAndBelief) {
+  v1::Session session;
+  ASSERT_TRUE(client_->Create(SmallConfig(31), &session).ok());
+  v1::PlanRequest request;
+  request.set_name(session.name());
+  request.set_max_iterations(60);
+  request.set_tree_depth(2);
+  v1::PlanResponse response;
+  const grpc::Status status = client_->Plan(request, &response);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  ASSERT_GT(response.statistics().trees_size(), 0);
+  int described = 0;
+  for (const v1::PlanTree& tree : response.statistics().trees()) {
+    ASSERT_GT(tree.nodes_size(), 0);
+    EXPECT_EQ(tree.nodes(0).observation_size(), 0);
+    EXPECT_FALSE(tree.nodes(0).has_belief());
+    for (const v1::PlanTreeNode& node : tree.nodes()) {
+      if (node.kind() != v1::PLAN_TREE_NODE_KIND_BELIEF || node.depth() == 0) {
+        EXPECT_EQ(node.observation_size(), 0);
+        EXPECT_FALSE(node.has_belief());
+        continue;
+      }
+      ASSERT_EQ(node.observation_size(), session.observation_dim());
+      for (int i = 0; i < node.observation_size(); ++i) {
+        EXPECT_TRUE(std::isfinite(node.observation(i))) << i;
+      }
+      ASSERT_GT(node.particles(), 0);
+      ASSERT_TRUE(node.has_belief());
+      const v1::PlanTreeBelief& belief = node.belief();
+      ASSERT_EQ(belief.mean_size(), 3);
+      ASSERT_EQ(belief.covariance_size(), 9);
+      EXPECT_GT(belief.covariance(0), 0.0);
+      EXPECT_GT(belief.covariance(4), 0.0);
+      EXPECT_DOUBLE_EQ(belief.covariance(1), belief.covariance(3));
+      ASSERT_EQ(belief.angles_size(), 1);
+      EXPECT_EQ(belief.angles(0).component(), 2);
+      EXPECT_EQ(belief.angles(0).circular_mean(), belief.mean(2));
+      EXPECT_GT(belief.normalized_ess(), 0.0);
+      EXPECT_LE(belief.normalized_ess(), 1.0 + 1e-12);
+      ++described;
+    }
+  }
+  EXPECT_GE(described, 2);
+  EXPECT_TRUE(client_->Delete(session.name()).ok());
+}
+
 // A planner preset with fields on top: Session.config spells out the values
 // in force (the preset's, the overrides) and names no preset, and the plans
 // are those of an in-process agent given the same options.

@@ -10,6 +10,7 @@ set(RBPLAN_SERVER_TESTS
     in_flight_calls_test
     plan_budget_test
     principal_quotas_test
+    result_conversion_test
     server_options_test
     session_concurrency_test
     session_limits_test

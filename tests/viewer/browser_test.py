@@ -15,12 +15,17 @@ Against a running server (tests/clients/with_server.py starts one):
    robot's drawn position (the map's coordinates are the world's), the
    belief mean's drawn position, one Q/N bar per root action with the chosen
    one marked, the particles drawn, and on the last frame the outcome. It
-   opens the tree of step 1's plan node by node, switches to episode 1, and
-   saves a screenshot.
+   opens the tree of step 1's plan node by node, picks a belief node (its
+   belief mean drawn on the map, gone at the next step), switches to
+   episode 1, and saves a screenshot.
 2. The rbplan CLI's `plan --tree_depth --html` page against the same plan's
-   JSON (--output=json): root visits, the tree's node count, the bars.
+   JSON (--output=json): root visits, the tree's node count, the bars, and
+   every belief node's observation and belief summary (the values the page
+   holds and the numbers it prints), and the picked node's mean, ellipse and
+   observation rays on the map.
 3. rbplan-episode --html (in process): steps and outcome against its
-   summary line.
+   summary line; its tree's nodes show observations and beliefs, as printed
+   from the page's own data.
 
 Prints "N passed, 0 failed" last (the launcher's --expect).
 """
@@ -89,6 +94,131 @@ def bars(page: Page) -> List[Dict[str, str]]:
         "r.getAttribute('data-visits'), chosen: r.classList.contains('chosen')}))")
 
 
+def expand_tree(page: Page) -> None:
+    """Opens every node of the shown tree."""
+    for _ in range(12):
+        closed = page.evaluate(
+            "(() => { const c = document.querySelectorAll('#tree .tree-node.collapsed > .row');"
+            " c.forEach(r => r.click()); return c.length; })()")
+        if not closed:
+            return
+
+
+def shown_details(page: Page) -> Dict[int, Dict]:
+    """Per shown tree node (by its index in the tree): the observation and
+    belief it holds (data attributes) and prints."""
+    rows = page.evaluate("""Array.from(document.querySelectorAll('#tree .tree-node')).map(n => {
+        const o = n.querySelector(':scope > .detail.obs');
+        const b = n.querySelector(':scope > .detail.belief');
+        return {index: Number(n.getAttribute('data-index')), kind: n.getAttribute('data-kind'),
+                obs: o ? JSON.parse(o.getAttribute('data-observation')) : null,
+                obs_text: o ? o.textContent : null,
+                mean: b ? JSON.parse(b.getAttribute('data-mean')) : null,
+                cov: b ? JSON.parse(b.getAttribute('data-covariance')) : null,
+                belief_text: b ? b.textContent : null}; })""")
+    return {row["index"]: row for row in rows}
+
+
+def printed_numbers(line: str) -> List[float]:
+    """The numbers a detail line prints, "—" (no value) as NaN."""
+    return [math.nan if t == "\u2014" else float(t) for t in
+            re.findall(r"-?\d+\.\d+|\u2014", line)]
+
+
+def numbers_close(printed: List[float], expected: List[float], what: str) -> None:
+    check(len(printed) == len(expected), f"{what}: prints {printed}, expected {expected}")
+    for p, e in zip(printed, expected):
+        if math.isnan(e):
+            check(math.isnan(p), f"{what}: prints {p}, expected no value")
+        else:
+            # Two decimals, from the page's 9 significant digits.
+            check(abs(p - e) <= 0.0051, f"{what}: prints {printed}, expected {expected}")
+
+
+def values_close(shown: List[float], expected: List[float], what: str) -> None:
+    check(len(shown) == len(expected), f"{what}: {len(shown)} values, expected {len(expected)}")
+    for a, b in zip(shown, expected):
+        check(math.isclose(a, b, rel_tol=TOLERANCE, abs_tol=TOLERANCE),
+              f"{what}: the page holds {shown}, expected {expected}")
+
+
+def expected_belief_numbers(mean: List[float], cov: List[float], heading_sd, ess: float
+                            ) -> List[float]:
+    """What the page's belief line says: mean (ξ, η, θ), σξ, ση, their
+    correlation, σθ (circular) and the ESS."""
+    sx, sy = math.sqrt(max(cov[0], 0.0)), math.sqrt(max(cov[4], 0.0))
+    rho = cov[1] / (sx * sy) if sx > 0 and sy > 0 else math.nan
+    st = heading_sd if heading_sd is not None else math.sqrt(max(cov[8], 0.0))
+    return [mean[0], mean[1], mean[2], sx, sy, rho, st, ess]
+
+
+def check_details(page: Page, expected: Dict[int, Dict], where: str) -> int:
+    """The shown tree's observation and belief lines against `expected` (by
+    node index: observation, mean, covariance, heading_sd, ess, or absent).
+    Returns how many belief summaries were checked."""
+    shown = shown_details(page)
+    summaries = 0
+    for index, row in shown.items():
+        want = expected.get(index, {})
+        node = f"{where} node {index}"
+        if want.get("observation"):
+            check(row["obs"] is not None, f"{node}: the observation is not shown")
+            values_close(row["obs"], want["observation"], f"{node} observation")
+            numbers_close(printed_numbers(row["obs_text"]), want["observation"],
+                          f"{node} observation line")
+        else:
+            check(row["obs"] is None, f"{node} shows an observation it has not")
+        if want.get("mean") is not None:
+            check(row["mean"] is not None, f"{node}: the belief is not shown")
+            values_close(row["mean"], want["mean"], f"{node} belief mean")
+            values_close(row["cov"], want["covariance"], f"{node} belief covariance")
+            numbers_close(printed_numbers(row["belief_text"]),
+                          expected_belief_numbers(want["mean"], want["covariance"],
+                                                  want["heading_sd"], want["ess"]),
+                          f"{node} belief line")
+            summaries += 1
+        else:
+            check(row["mean"] is None, f"{node} shows a belief it has not")
+    return summaries
+
+
+def page_tree_expectations(page: Page, episode: int, frame: int) -> Dict[int, Dict]:
+    """The first tree of a frame's plan as the page's own JSON holds it."""
+    nodes = page.evaluate(
+        "JSON.parse(document.getElementById('episode-data').textContent)"
+        f".episodes[{episode}].frames[{frame}].plan.trees[0].nodes")
+    out = {}
+    for i, n in enumerate(nodes):
+        b = n.get("belief")
+        out[i] = {"observation": n.get("observation"),
+                  "mean": b["mean"] if b else None, "covariance": b["covariance"] if b else None,
+                  "heading_sd": b["heading_sd"] if b else None, "ess": b["ess"] if b else None}
+    return out
+
+
+def pick_node(page: Page, index: int) -> None:
+    page.evaluate(f"document.querySelector('#tree .tree-node[data-index=\"{index}\"] > .row')"
+                  ".click()")
+
+
+def check_picked(page: Page, want: Dict, where: str) -> None:
+    """The picked node on the map: mean, 2σ ellipse, one ray per landmark
+    from the mean along heading + bearing, as long as the range."""
+    check(attr(page, "#map #tree-node-mean", "cx") is not None, f"{where}: no node mean drawn")
+    close(float(attr(page, "#map #tree-node-mean", "cx")), want["mean"][0], f"{where} mean x")
+    close(float(attr(page, "#map #tree-node-mean", "cy")), want["mean"][1], f"{where} mean y")
+    check(attr(page, "#map #tree-node-ellipse", "rx") is not None, f"{where}: no ellipse")
+    rays = page.evaluate("Array.from(document.querySelectorAll('#map .tree-obs-ray')).map(r =>"
+                         " [Number(r.getAttribute('x2')), Number(r.getAttribute('y2'))])")
+    o = want["observation"]
+    check(len(rays) == len(o) // 2, f"{where}: {len(rays)} rays for {len(o) // 2} landmarks")
+    heading = want["mean"][2]
+    for j, (x2, y2) in enumerate(rays):
+        a = heading + o[2 * j + 1]
+        close(x2, want["mean"][0] + o[2 * j] * math.cos(a), f"{where} ray {j} x")
+        close(y2, want["mean"][1] + o[2 * j] * math.sin(a), f"{where} ray {j} y")
+
+
 def sim_page(args: argparse.Namespace, browser: Chromium) -> None:
     out = args.out
     html, steps_csv, episodes_csv = (os.path.join(out, n) for n in
@@ -133,12 +263,21 @@ def sim_page(args: argparse.Namespace, browser: Chromium) -> None:
                   ".click()")
     nodes_after = page.evaluate("document.querySelectorAll('#tree .tree-node').length")
     check(nodes_after > nodes_before, f"expanding a node showed no children ({nodes_after})")
+    # Its observation branches show their observation and belief; picking one
+    # draws its belief on the map until the next step.
+    expected = page_tree_expectations(page, 0, 0)
+    check(check_details(page, expected, "sim frame 0") > 0, "no belief node shows a belief")
+    picked = next(i for i, row in shown_details(page).items() if row["mean"] is not None)
+    pick_node(page, picked)
+    check_picked(page, expected[picked], f"sim frame 0 node {picked}")
 
     for k in range(1, n + 1):
         page.press("ArrowRight")
         row = ep0[k - 1]
         check(text(page, "step-label") == f"Step {k} / {n}",
               f"after {k} presses the label is {text(page, 'step-label')!r}")
+        check(attr(page, "#map #tree-node-mean", "cx") is None,
+              f"step {k}: the picked tree node of another step's plan is still drawn")
         check(text(page, "action-taken") == row["action_name"],
               f"step {k}: drawn action {text(page, 'action-taken')!r}, CSV {row['action_name']!r}")
         close(float(attr(page, "#true-pos", "cx")), float(row["true_x"]), f"step {k} true x")
@@ -188,8 +327,10 @@ def sim_page(args: argparse.Namespace, browser: Chromium) -> None:
 
 
 def cli_page(args: argparse.Namespace, browser: Chromium) -> None:
-    session = json.loads(run([args.rbplan, f"--server={args.server}", "--output=json",
-                              "--seed=7", "create"]))["name"]
+    created = json.loads(run([args.rbplan, f"--server={args.server}", "--output=json",
+                              "--seed=7", "create"]))
+    session = created["name"]
+    observation_dim = int(created["observationDim"])
     html = os.path.join(args.out, "plan.html")
     plan = json.loads(run([args.rbplan, f"--server={args.server}", "--output=json",
                            "--iterations=40", "--tree_depth=3", f"--html={html}", "plan",
@@ -205,15 +346,40 @@ def cli_page(args: argparse.Namespace, browser: Chromium) -> None:
     check(int(attr(page, "#tree > .tree-node", "data-visits")) == int(tree[0]["visits"]),
           "root N differs from the JSON's")
     # Open every node: the page then shows the whole dumped tree.
-    for _ in range(10):
-        closed = page.evaluate(
-            "(() => { const c = document.querySelectorAll('#tree .tree-node.collapsed > .row');"
-            " c.forEach(r => r.click()); return c.length; })()")
-        if not closed:
-            break
+    expand_tree(page)
     shown = page.evaluate("document.querySelectorAll('#tree .tree-node').length")
     check(shown == len(tree), f"fully expanded the page shows {shown} nodes, the JSON has "
           f"{len(tree)}")
+    # Every belief node's observation and belief summary, against the plan's
+    # JSON (PlanTreeNode.observation, .belief).
+    expected = {}
+    for i, n in enumerate(tree):
+        b = n.get("belief")
+        sd = None
+        if b:
+            for angle in b.get("angles", []):
+                if angle.get("component", 0) == 2:
+                    sd = float(angle["circularStddev"])
+        expected[i] = {"observation": [float(v) for v in n.get("observation", [])],
+                       "mean": [float(v) for v in b["mean"]] if b else None,
+                       "covariance": [float(v) for v in b["covariance"]] if b else None,
+                       "heading_sd": sd, "ess": float(b["normalizedEss"]) if b else None}
+    under_action = [i for i, n in enumerate(tree)
+                    if n["kind"] == "PLAN_TREE_NODE_KIND_BELIEF" and int(n.get("depth", 0)) > 0]
+    check(len(under_action) >= 3, f"the tree has {len(under_action)} belief nodes under actions")
+    for i in under_action:
+        check(len(expected[i]["observation"]) == observation_dim
+              and expected[i]["mean"] is not None,
+              f"JSON node {i}: an RB-POMCPOW node without its observation or belief: {tree[i]}")
+    summaries = check_details(page, expected, "CLI")
+    check(summaries == len(under_action),
+          f"{summaries} belief summaries shown, the JSON has {len(under_action)}")
+    # The deepest belief node, picked, on the map.
+    deepest = max(under_action, key=lambda i: int(tree[i].get("depth", 0)))
+    pick_node(page, deepest)
+    check(page.evaluate(f"document.querySelector('#tree .tree-node[data-index=\"{deepest}\"]')"
+                        ".classList.contains('selected')"), "the picked node is not marked")
+    check_picked(page, expected[deepest], f"CLI node {deepest}")
     no_errors(page)
 
 
@@ -232,6 +398,11 @@ def episode_page(args: argparse.Namespace, browser: Chromium) -> None:
           f"outcome {text(page, 'outcome')!r}, the summary says {outcome} after {n}")
     page.press("Home")
     check(page.evaluate("!document.getElementById('tree-section').hidden"), "no tree at step 1")
+    # In process the trees come from the core, not the wire: their nodes
+    # show observations and beliefs too.
+    expand_tree(page)
+    check(check_details(page, page_tree_expectations(page, 0, 0), "episode frame 0") > 0,
+          "no belief node of the in-process tree shows a belief")
     no_errors(page)
 
 
