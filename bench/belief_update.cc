@@ -131,6 +131,20 @@ void BM_SirpfUpdate(benchmark::State& state) {
 }
 BENCHMARK(BM_SirpfUpdate)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond);
 
+// The SIRPF with J landmarks on the same drives as BM_RbpfUpdateLandmarks:
+// BM_SirpfUpdateLandmarks/J/particles (its likelihood loops over the
+// landmarks, vectorized over the particles, at any J).
+void BM_SirpfUpdateLandmarks(benchmark::State& state) {
+  const int landmarks = static_cast<int>(state.range(0));
+  RunFilterBenchmark<SirParticleFilter<Model>>(state, SirpfOptions(),
+                                               ScenarioWithLandmarks(landmarks),
+                                               RecordingWithLandmarks(landmarks), 1);
+  state.counters["landmarks"] = landmarks;
+}
+BENCHMARK(BM_SirpfUpdateLandmarks)
+    ->ArgsProduct({{3, 4, 8}, {100, 1000, 10000}})
+    ->Unit(benchmark::kMicrosecond);
+
 // One predict + unscented update of one particle: the RBPF's inner loop (the
 // iterated update, which on this canonical particle is the single pass plus
 // the trigger test), at the fixed observation length 8 that the RBPF uses for
