@@ -50,13 +50,20 @@ struct UkfOptions {
   // particle updates instead of 0.6 %. The planner's single-pass Update and
   // UpdateFromPrediction ignore these fields.
   //
-  // Re-linearizations after the first pass (0: never iterate).
-  int max_relinearizations = 5;
+  // Re-linearizations after the first pass (0: never iterate). The damped
+  // iteration (IteratedUpdate) converges in 2–6 where the exact posterior is
+  // close to Gaussian; where it is bimodal (a landmark inside the prior) it
+  // may need about 30 (tests/core/ukf_test.cc), and 50 leaves room for that.
+  // The cap bounds the cost of the rare update that needs it: 0.07 % of the
+  // canonical drive's particle updates iterate at all.
+  int max_relinearizations = 50;
   // Iterate when the first pass's max_i Ω_ii / R_ii is at least this (≥ 0;
   // 0 always iterates).
   double relinearization_trigger = 1.0;
-  // Stop when an iteration moves the posterior mean by less than this in the
-  // new posterior's Mahalanobis norm, sqrt(δᵀ Σ⁺⁻¹ δ) (> 0).
+  // Stop when the posterior mean of a re-linearization differs from the mean
+  // of the Gaussian it linearized over by less than this, in the new
+  // posterior's Mahalanobis norm, sqrt(δᵀ Σ⁺⁻¹ δ) (> 0): δ is the residual
+  // of the fixed-point equation the iteration solves.
   double relinearization_tolerance = 0.05;
   static constexpr int kMaxRelinearizations = 100;
 
@@ -112,6 +119,12 @@ struct UkfIterationReport {
   double nonlinearity = 0.0;
   // Re-linearizations done (0: the single-pass result).
   int relinearizations = 0;
+  // The last re-linearization met relinearization_tolerance. False when the
+  // update did not iterate, or stopped at max_relinearizations, on a
+  // non-finite iteration or with its step length at the floor.
+  bool converged = false;
+  // The damped iteration's step length when it stopped (1: never damped).
+  double step_length = 1.0;
 };
 
 // Exact Kalman predict through s' = F s + b + w, w ~ N(0, Q).
@@ -241,10 +254,33 @@ class UnscentedKalmanFilter {
   // of the prior N(μ, Σ) through z = A x + b + e, e ~ N(0, Ω + R), repeated.
   // The first pass is the ordinary update (the SLR over the prior gives it
   // exactly), so a linear h gives the plain Kalman update and never iterates.
+  //
+  // The iteration is damped. Write G(q) for the Kalman update of the prior
+  // through the SLR over the Gaussian q = N(μ_q, Σ_q); the IPLF looks for a
+  // fixed point q = G(q). The undamped iteration q ← G(q) can cycle instead
+  // of converging: with a landmark inside the prior it went round a
+  // three-cycle 1.6–2.9 posterior σ from the exact posterior mean for as
+  // long as it was run (tests/core/ukf_test.cc, trial 0). Here q ← q +
+  // α (G(q) − q) on the mean and the covariance (a convex combination of two
+  // covariances, so positive definite), the step-length control of damped
+  // Gauss-Newton iterated Kalman filters; the damped PLF of Raitoharju,
+  // Svensson, García-Fernández & Piché ("Damped posterior linearization
+  // filter", IEEE SPL 2018) likewise damps the PLF's mean update, there by a
+  // line search in a nested loop. α starts at 1, so an iteration that
+  // contracts on its own is the undamped one step for step, and is halved
+  // whenever the fixed-point residual δ = μ_G(q) − μ_q fails to shrink (in
+  // the Mahalanobis norm of Σ_G(q)) or points against the previous residual
+  // (an oscillation); it never grows back (growing it again re-entered the
+  // cycle on that trial). Damping changes the path, not the fixed point, and
+  // the stop test is the residual's norm, as before. The iteration also
+  // stops once α is below 2⁻¹⁰ (it can no longer move).
+  //
   // The posterior, the innovation and Λ all come from the final
-  // linearization. An iteration that returns anything non-finite is
-  // discarded and the previous one kept. `iteration`, if not null, receives
-  // the trigger statistic and the number of re-linearizations.
+  // linearization: the result is G(q) of the last q. An iteration that
+  // returns anything non-finite is discarded and the previous one kept.
+  // `iteration`, if not null, receives the trigger statistic, the number of
+  // re-linearizations, whether the residual met the tolerance and the final
+  // step length.
   template <int M = Eigen::Dynamic, typename MeasureFn, typename ResidualFn>
   UkfUpdateResult<N, M> IteratedUpdate(const Vector& mean, const Matrix& covariance,
                                        const ObservationVectorOf<M>& observation,
@@ -294,10 +330,16 @@ class UnscentedKalmanFilter {
     report.nonlinearity = nonlinearity;
     if (!(nonlinearity >= options_.relinearization_trigger)) return result;
 
+    // q_1 = G(prior), the first pass's posterior (a full step, α = 1).
+    Vector linearization_mean = result.mean;
+    Matrix linearization_covariance = result.covariance;
+    double step_length = 1.0;
+    double previous_residual_squared = std::numeric_limits<double>::infinity();
+    Vector previous_residual = Vector::Zero();
+    constexpr double kMinStepLength = 1.0 / 1024.0;
     for (int j = 0; j < options_.max_relinearizations; ++j) {
-      // SLR of h over the current posterior estimate N(μ_j, Σ_j).
-      const Vector linearization_mean = result.mean;
-      Matrix linearization_covariance = result.covariance;
+      // SLR of h over the current posterior estimate q_j = N(μ_j, Σ_j);
+      // PredictMeasurement repairs linearization_covariance if it must.
       const UkfMeasurementPrediction<N, M> slr = PredictMeasurement<M>(
           linearization_mean, linearization_covariance, noise_covariance, measure, residual);
       Matrix linearization_information;
@@ -331,18 +373,39 @@ class UnscentedKalmanFilter {
           !std::isfinite(next.log_likelihood)) {
         break;
       }
-      const Vector step = next.mean - result.mean;
       const int repairs = result.repairs;
       result = next;
       result.repairs += repairs;
       ++report.relinearizations;
+      // The fixed-point residual δ = μ_G(q_j) − μ_j, in Σ_G(q_j)'s norm.
+      const Vector fixed_point_residual = result.mean - linearization_mean;
       Matrix posterior_information;
-      if (Invert(result.covariance, &posterior_information) &&
-          step.dot(posterior_information.lazyProduct(step)) <
-              options_.relinearization_tolerance * options_.relinearization_tolerance) {
+      if (!Invert(result.covariance, &posterior_information)) break;
+      const Vector weighted_residual = posterior_information.lazyProduct(fixed_point_residual);
+      const double residual_squared = fixed_point_residual.dot(weighted_residual);
+      if (residual_squared <
+          options_.relinearization_tolerance * options_.relinearization_tolerance) {
+        report.converged = true;
         break;
       }
+      // Halve α when the residual did not shrink or reversed direction.
+      if (!(residual_squared < previous_residual_squared) ||
+          previous_residual.dot(weighted_residual) < 0.0) {
+        step_length *= 0.5;
+        if (step_length < kMinStepLength) break;
+      }
+      previous_residual_squared = residual_squared;
+      previous_residual = fixed_point_residual;
+      // q_{j+1} = q_j + α (G(q_j) − q_j); G(q_j) itself while undamped.
+      if (step_length == 1.0) {
+        linearization_mean = result.mean;
+        linearization_covariance = result.covariance;
+      } else {
+        linearization_mean += step_length * fixed_point_residual;
+        linearization_covariance += step_length * (result.covariance - linearization_covariance);
+      }
     }
+    report.step_length = step_length;
     return result;
   }
 

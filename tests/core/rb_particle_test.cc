@@ -8,6 +8,7 @@
 #include "core/filters/rb_particle.h"
 
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <vector>
 
@@ -127,6 +128,7 @@ void CheckFixedSizeUpdateAgainstDynamic(int landmarks) {
   const ObservationMatrixOf<M> noise_covariance = model->observation_noise_covariance();
   Rng rng(31 + landmarks);
   int iterated = 0;
+  int damped = 0;
   for (int trial = 0; trial < 400; ++trial) {
     RbParticle<Model> particle;
     const bool near_landmark = trial % 4 == 0;
@@ -151,6 +153,10 @@ void CheckFixedSizeUpdateAgainstDynamic(int landmarks) {
 
     EXPECT_EQ(fixed_iteration.relinearizations, dynamic_iteration.relinearizations)
         << "trial " << trial;
+    // The damped iteration's decisions (halve the step, stop) are the same.
+    EXPECT_EQ(fixed_iteration.step_length, dynamic_iteration.step_length) << "trial " << trial;
+    EXPECT_EQ(fixed_iteration.converged, dynamic_iteration.converged) << "trial " << trial;
+    damped += dynamic_iteration.step_length < 1.0;
     ExpectClose(fixed_iteration.nonlinearity, dynamic_iteration.nonlinearity, 1e-9,
                 "nonlinearity", trial);
     iterated += dynamic_iteration.relinearizations > 0;
@@ -169,9 +175,11 @@ void CheckFixedSizeUpdateAgainstDynamic(int landmarks) {
       ExpectClose(fixed.innovation(i), dynamic.innovation(i), 1e-9, "innovation", trial);
     }
   }
-  // Both regimes were exercised.
+  // Both regimes were exercised, and the damping of the iteration.
+  std::printf("M %d: %d of 400 updates iterated, %d damped\n", M, iterated, damped);
   EXPECT_GE(iterated, 20);
   EXPECT_LE(iterated, 300);
+  EXPECT_GE(damped, 1);
 }
 
 TEST(RbParticleTest, FixedSizeUpdateMatchesDynamicSizeAtThreeLandmarks) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
@@ -241,11 +242,16 @@ TEST(UkfTest, RepairsAnIndefiniteCovarianceAndCountsIt) {
 
 // The posterior and marginal likelihood of one particle's measurement update
 // by brute force: the prior density times the likelihood on a fine grid over
-// ±7 prior standard deviations (independent of the UKF).
+// ±7 prior standard deviations (independent of the UKF). Also how far the
+// posterior is from Gaussian: its mode (the densest cell) and the mass that
+// the Gaussian with its moments puts in the wrong place, ½ ∫ |p − N| (the
+// total variation distance).
 struct GridPosterior {
   Eigen::Vector2d mean;
   Eigen::Matrix2d covariance;
   double log_marginal = 0.0;  // log ∫ N(x; μ, Σ) p(z | x) dx
+  Eigen::Vector2d mode;
+  double misplaced_mass = 0.0;
 };
 
 GridPosterior GridMeasurementUpdate(const LocalizationModel& model,
@@ -268,16 +274,26 @@ GridPosterior GridMeasurementUpdate(const LocalizationModel& model,
     for (int i = 0; i < z.size(); ++i) value -= 0.5 * nu(i) * nu(i) / r(i, i);
     return value;
   };
-  // Two sweeps: the maximum log density, then the sums scaled by it.
+  // Three sweeps: the log densities and their maximum (the mode), the sums
+  // scaled by it, and the distance to the Gaussian of those moments.
   const int nx = static_cast<int>(2.0 * half_width_x / cell);
   const int ny = static_cast<int>(2.0 * half_width_y / cell);
   auto at = [&](int i, int j) {
     return Eigen::Vector2d(prior_mean(0) - half_width_x + (i + 0.5) * cell,
                            prior_mean(1) - half_width_y + (j + 0.5) * cell);
   };
+  GridPosterior posterior;
+  std::vector<double> log_densities(static_cast<size_t>(nx) * ny);
   double max_log = -INFINITY;
   for (int i = 0; i < nx; ++i) {
-    for (int j = 0; j < ny; ++j) max_log = std::max(max_log, log_density(at(i, j)));
+    for (int j = 0; j < ny; ++j) {
+      const double value = log_density(at(i, j));
+      log_densities[static_cast<size_t>(i) * ny + j] = value;
+      if (value > max_log) {
+        max_log = value;
+        posterior.mode = at(i, j);
+      }
+    }
   }
   double total = 0.0;
   Eigen::Vector2d first = Eigen::Vector2d::Zero();
@@ -285,16 +301,28 @@ GridPosterior GridMeasurementUpdate(const LocalizationModel& model,
   for (int i = 0; i < nx; ++i) {
     for (int j = 0; j < ny; ++j) {
       const Eigen::Vector2d x = at(i, j);
-      const double w = std::exp(log_density(x) - max_log);
+      const double w = std::exp(log_densities[static_cast<size_t>(i) * ny + j] - max_log);
       total += w;
       first += w * x;
       second += w * x * x.transpose();
     }
   }
-  GridPosterior posterior;
   posterior.mean = first / total;
   posterior.covariance = second / total - posterior.mean * posterior.mean.transpose();
   posterior.log_marginal = max_log + std::log(total * cell * cell);
+  const Eigen::Matrix2d moment_information = posterior.covariance.inverse();
+  const double moment_normalizer =
+      cell * cell / (2.0 * M_PI * std::sqrt(posterior.covariance.determinant()));
+  double absolute_difference = 0.0;
+  for (int i = 0; i < nx; ++i) {
+    for (int j = 0; j < ny; ++j) {
+      const Eigen::Vector2d d = at(i, j) - posterior.mean;
+      const double p = std::exp(log_densities[static_cast<size_t>(i) * ny + j] - max_log) / total;
+      absolute_difference +=
+          std::abs(p - moment_normalizer * std::exp(-0.5 * d.dot(moment_information * d)));
+    }
+  }
+  posterior.misplaced_mass = 0.5 * absolute_difference;
   return posterior;
 }
 
@@ -305,6 +333,29 @@ GridPosterior GridMeasurementUpdate(const LocalizationModel& model,
 // within a fraction of a posterior standard deviation of the exact
 // posterior, with the right spread; the single pass must not (so that this
 // test can tell them apart).
+//
+// What a Gaussian update can promise depends on how Gaussian the exact
+// posterior is. A Gaussian's mode is its mean; where the exact posterior's
+// mode is further from its mean than the bias allowed here (0.4 posterior
+// σ, in the exact posterior's Mahalanobis norm), the posterior is skewed or
+// bimodal on the scale of the tolerance itself, and the IPLF's fixed point
+// (a Gaussian whose SLR reproduces it, not the moment match) need not be
+// within it. The criterion is computed from the grid alone, before and
+// independently of the UKF. With these draws one trial of six (trial 0) is
+// such a posterior: the landmark is 2.7 σ from the exact mean, a second mode
+// by the landmark has 0.24 of the main mode's density, the mode is 0.64 σ
+// from the mean and the Gaussian of the exact moments misplaces 16 % of the
+// mass (the others 2–12 %). Its IPLF fixed point, found with a step length
+// of 0.1 over 142 iterations to 10⁻⁴, is 0.62 σ off with spread 0.90: no
+// IPLF, damped or not, meets 0.4 σ there. Undamped, the iteration went round
+// a three-cycle 1.6–2.9 σ off for as long as it was run (up to 50
+// re-linearizations); damped, it converges to that fixed point (32).
+//
+// So: on the near-Gaussian trials the original tolerances; on every trial
+// that the damped iteration converges (it did not, undamped), that the
+// log-likelihood is within the same 0.15, and that the posterior is within
+// 1 σ with a spread ratio in [0.8, 1.25] (the bounds of the RBPF's
+// near-landmark test, tests/core/rb_particle_filter_test.cc).
 TEST(UkfTest, IteratedUpdateMatchesExactPosteriorNearALandmark) {
   LocalizationOptions options;
   options.landmarks = {Eigen::Vector2d(-10.5, -9.0), Eigen::Vector2d(0.0, -10.0),
@@ -325,6 +376,9 @@ TEST(UkfTest, IteratedUpdateMatchesExactPosteriorNearALandmark) {
   // The prior of the first update after "forward" from the start, heading
   // known: N((−10, −10) + (cos θ, sin θ), I + Q).
   const int trials = 6;
+  const double kBiasTolerance = 0.4;
+  int near_gaussian_trials = 0;
+  int damped_trials = 0;
   double single_bias_sum = 0.0;
   double single_likelihood_error_sum = 0.0;
   double single_min_spread = INFINITY;
@@ -340,6 +394,18 @@ TEST(UkfTest, IteratedUpdateMatchesExactPosteriorNearALandmark) {
 
     const GridPosterior exact =
         GridMeasurementUpdate(*model, heading, prior_mean, prior_covariance, z, 0.01);
+    // Bias in the exact posterior's Mahalanobis norm; spread as the ratio of
+    // the posteriors' geometric-mean standard deviations.
+    auto bias = [&](const Eigen::Vector2d& mean) {
+      return std::sqrt(NormalizedSquared(mean - exact.mean, exact.covariance));
+    };
+    auto spread = [&](const Eigen::Matrix2d& covariance) {
+      return std::sqrt(std::sqrt(covariance.determinant() / exact.covariance.determinant()));
+    };
+    const double mode_offset = bias(exact.mode);
+    const bool near_gaussian = mode_offset <= kBiasTolerance;
+    near_gaussian_trials += near_gaussian;
+
     UkfIterationReport iteration;
     const auto iterated =
         ukf.IteratedUpdate(prior_mean, prior_covariance, z, model->observation_noise_covariance(),
@@ -349,34 +415,43 @@ TEST(UkfTest, IteratedUpdateMatchesExactPosteriorNearALandmark) {
         single_pass.IteratedUpdate(prior_mean, prior_covariance, z,
                                    model->observation_noise_covariance(), measure_with(heading),
                                    residual, &single_iteration);
-    // Bias in the exact posterior's Mahalanobis norm; spread as the ratio of
-    // the posteriors' geometric-mean standard deviations.
-    auto bias = [&](const Eigen::Vector2d& mean) {
-      return std::sqrt(NormalizedSquared(mean - exact.mean, exact.covariance));
-    };
-    auto spread = [&](const Eigen::Matrix2d& covariance) {
-      return std::sqrt(std::sqrt(covariance.determinant() / exact.covariance.determinant()));
-    };
-    std::printf("trial %d: nonlinearity %.1f, %d relinearizations; bias iterated %.3f, single "
-                "%.3f; spread ratio iterated %.3f, single %.3f; log Λ − log p(z) iterated "
-                "%.3f, single %.3f\n",
-                trial, iteration.nonlinearity, iteration.relinearizations, bias(iterated.mean),
-                bias(single.mean), spread(iterated.covariance), spread(single.covariance),
+    damped_trials += iteration.step_length < 1.0;
+    std::printf("trial %d: exact posterior mode %.2f σ from its mean, Gaussian misplaces %.3f "
+                "(%s); nonlinearity %.1f, %d relinearizations (%s, step length %.3g); bias "
+                "iterated %.3f, single %.3f; spread ratio iterated %.3f, single %.3f; log Λ − log "
+                "p(z) iterated %.3f, single %.3f\n",
+                trial, mode_offset, exact.misplaced_mass,
+                near_gaussian ? "near-Gaussian" : "not near-Gaussian", iteration.nonlinearity,
+                iteration.relinearizations, iteration.converged ? "converged" : "not converged",
+                iteration.step_length, bias(iterated.mean), bias(single.mean),
+                spread(iterated.covariance), spread(single.covariance),
                 iterated.log_likelihood - exact.log_marginal,
                 single.log_likelihood - exact.log_marginal);
     EXPECT_GE(iteration.relinearizations, 1) << "trial " << trial;
+    EXPECT_TRUE(iteration.converged) << "trial " << trial;
     EXPECT_EQ(single_iteration.relinearizations, 0) << "trial " << trial;
     EXPECT_EQ(iterated.repairs, 0) << "trial " << trial;
-    // Measured: bias ≤ 0.25, spread 0.96–1.0, |log Λ − log p(z)| ≤ 0.05.
-    EXPECT_LE(bias(iterated.mean), 0.4) << "trial " << trial;
-    EXPECT_NEAR(spread(iterated.covariance), 1.0, 0.1) << "trial " << trial;
+    // Measured (near-Gaussian trials): bias 0.07–0.38, spread 0.97–1.01,
+    // |log Λ − log p(z)| ≤ 0.031; trial 0: 0.62, 0.90, 0.047.
     EXPECT_NEAR(iterated.log_likelihood, exact.log_marginal, 0.15) << "trial " << trial;
+    if (near_gaussian) {
+      EXPECT_LE(bias(iterated.mean), kBiasTolerance) << "trial " << trial;
+      EXPECT_NEAR(spread(iterated.covariance), 1.0, 0.1) << "trial " << trial;
+    } else {
+      EXPECT_LE(bias(iterated.mean), 1.0) << "trial " << trial;
+      EXPECT_GE(spread(iterated.covariance), 0.8) << "trial " << trial;
+      EXPECT_LE(spread(iterated.covariance), 1.25) << "trial " << trial;
+    }
     single_bias_sum += bias(single.mean);
     single_likelihood_error_sum += std::abs(single.log_likelihood - exact.log_marginal);
     single_min_spread = std::min(single_min_spread, spread(single.covariance));
   }
-  // The single pass, measured: bias 1.2 on average, spread 1.36–1.87,
-  // |log Λ − log p(z)| 1.4 on average.
+  // The original tolerances must still carry most of the test, and the
+  // damping must have been exercised (trial 0 oscillates without it).
+  EXPECT_GE(near_gaussian_trials, 4);
+  EXPECT_GE(damped_trials, 1);
+  // The single pass, measured: bias 2.5 on average, spread 1.32–2.74,
+  // |log Λ − log p(z)| 1.6 on average.
   EXPECT_GE(single_bias_sum / trials, 0.8);
   EXPECT_GE(single_min_spread, 1.25);
   EXPECT_GE(single_likelihood_error_sum / trials, 0.8);
