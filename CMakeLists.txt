@@ -33,12 +33,14 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(absl REQUIRED)
 
 add_subdirectory(core)
+# The world layer: the true world and the map family, on the core alone.
+add_subdirectory(world)
 
 # The service side needs gRPC and Protocol Buffers (Debian bookworm: protobuf
 # has no CMake config, so FindProtobuf in module mode; gRPC ships one).
 find_package(Protobuf REQUIRED)
 find_package(gRPC CONFIG REQUIRED)
-foreach(part proto server client)
+foreach(part proto wire server client)
   if(EXISTS ${PROJECT_SOURCE_DIR}/${part}/CMakeLists.txt)
     add_subdirectory(${part})
   endif()

@@ -5,9 +5,9 @@ foreach(bench_source ${RBPLAN_BENCHES})
   get_filename_component(bench_name ${bench_source} NAME_WE)
   add_executable(${bench_name} ${bench_source})
   target_link_libraries(${bench_name} PRIVATE rbplan_core rbplan_command_line benchmark::benchmark)
-  # The stored-session codec is the server's.
+  # The stored-session codec is the store room's.
   if(bench_name STREQUAL "session_snapshot")
-    target_link_libraries(${bench_name} PRIVATE rbplan_server_lib)
+    target_link_libraries(${bench_name} PRIVATE rbplan_server_store)
   endif()
   rbplan_set_warnings(${bench_name})
 endforeach()

@@ -9,7 +9,7 @@
 
 #include "core/filters/rb_particle_filter.h"
 #include "core/filters/sir_particle_filter.h"
-#include "core/models/localization_model.h"
+#include "core/models/localization/localization_model.h"
 
 namespace rbplan {
 namespace {

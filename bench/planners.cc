@@ -1,5 +1,6 @@
 // Planning latency of the tree searches on the canonical scenario
-// (DESIGN §5: RB-POMCPOW, q = 3, 50 iterations, one plan ≤ 10 ms on one core).
+// (docs/ARCHITECTURE.md, Performance targets: RB-POMCPOW, q = 3, 50 iterations,
+// one plan ≤ 10 ms on one core).
 //
 //   BM_RbPomcpowPlan/<q>/<threads>:  RB-POMCPOW, Smolyak level q in Simulate,
 //       the mean in Rollout, 50 iterations, from a 100-particle RBPF belief
@@ -11,7 +12,8 @@
 //   BM_IterationCost/<algorithm>/<leaf>: the cost of one tree iteration
 //       (`time/iteration`) of each planner at its defaults (PlannerOptions())
 //       over 500 iterations, with each leaf value (0 rollout, 1 zero,
-//       2 heuristic): DESIGN §5's "RB-POMCPOW iteration ≤ 2× a POMCPOW one".
+//       2 heuristic): the target "RB-POMCPOW iteration ≤ 2× a POMCPOW one"
+//       (docs/ARCHITECTURE.md, Performance targets).
 // Time is wall-clock (UseRealTime), so that two threads show their speed-up;
 // `tree_iterations/s` counts tree iterations over all threads and
 // `time/iteration` is its inverse. Freed heap
@@ -24,7 +26,7 @@
 
 #include "core/filters/rb_particle_filter.h"
 #include "core/filters/sir_particle_filter.h"
-#include "core/models/localization_model.h"
+#include "core/models/localization/localization_model.h"
 #include "core/planners/planner.h"
 #include "core/planners/planner_options.h"
 #include "core/quadrature/rule_cache.h"

@@ -1,4 +1,4 @@
-// Cost of building quadrature rules (DESIGN §3.4). Rules are built once per
+// Cost of building quadrature rules (docs/ARCHITECTURE.md, Quadrature). Rules are built once per
 // (d, kind, level) and cached, so construction is off the planning loop; these
 // numbers say what a cache miss costs and what a cache hit costs.
 
@@ -19,7 +19,8 @@ void BM_GaussHermiteRule(benchmark::State& state) {
 }
 BENCHMARK(BM_GaussHermiteRule)->Arg(1)->Arg(2)->Arg(3)->Arg(5)->Arg(10)->Arg(20)->Arg(40);
 
-// d = 2, the tractable block of the localization problem (DESIGN §3.2).
+// d = 2, the tractable block of the localization problem (docs/ARCHITECTURE.md, The
+// canonical scenario).
 void BM_SmolyakRule(benchmark::State& state) {
   const int level = static_cast<int>(state.range(0));
   int points = 0;

@@ -12,9 +12,9 @@
 
 #include "core/math/rng.h"
 #include "core/util/heap_retention.h"
-#include "core/models/localization_model.h"
-#include "server/config_conversion.h"
-#include "server/result_conversion.h"
+#include "core/models/localization/localization_scenario.h"
+#include "wire/config_conversion.h"
+#include "wire/result_conversion.h"
 #include "server/store/session_snapshot_codec.h"
 
 namespace rbplan::server {
@@ -28,10 +28,10 @@ std::shared_ptr<SessionRecord> SteppedRecord(v1::FilterKind filter, int particle
   config.mutable_filter()->set_particles(particles);
   config.set_seed(3);
   auto record = std::make_shared<SessionRecord>();
-  record->settings = *SessionSettingsFromProto(config, SessionLimits(), 0);
+  record->settings = *SessionSettingsFromProto(config, ConfigLimits(), 0);
   std::unique_ptr<PlanningAgent> agent =
       *PlanningAgent::Create(record->settings.agent, std::make_shared<QuadratureRuleCache>());
-  LocalizationModel model = *LocalizationModel::Create(record->settings.agent.scenario);
+  LocalizationModel model = *LocalizationModel::Create(*LocalizationOptionsOf(record->settings.agent));
   Rng world(11);
   LocalizationModel::State truth = model.SampleInitialState(world);
   for (int t = 0; t < 10; ++t) {
@@ -50,7 +50,7 @@ std::shared_ptr<SessionRecord> SteppedRecord(v1::FilterKind filter, int particle
 }
 
 SessionSnapshotCodec Codec() {
-  return SessionSnapshotCodec(SessionLimits(),
+  return SessionSnapshotCodec(ConfigLimits(),
                               DefaultAgentRestorer(std::make_shared<QuadratureRuleCache>()));
 }
 

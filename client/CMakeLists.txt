@@ -1,7 +1,8 @@
 # client/: the C++ client library (rbplan_client), the rbplan CLI, and the
-# build-time pieces of the Python and Node clients. Everything here talks to
-# the server over the wire only (DESIGN §2): it depends on proto/, never on
-# server/ or core/.
+# build-time pieces of the Python and Node clients. The client library talks
+# to the server over the wire only (docs/ARCHITECTURE.md, Layers): it depends
+# on proto/, never on server/ or core/. The load tester also links world/
+# (and so the core) for its simulated world, its overhead tool the wire layer.
 
 add_library(rbplan_client STATIC
             conversions.cc
@@ -18,8 +19,19 @@ target_link_libraries(rbplan_client PUBLIC rbplan_proto gRPC::grpc++ protobuf::l
 target_compile_features(rbplan_client PUBLIC cxx_std_17)
 rbplan_set_warnings(rbplan_client)
 
-# The TLS flags of every client program (client/tls_flags.h).
-add_library(rbplan_client_tls_flags STATIC tls_flags.cc)
+# The JSON writer of the load report and the viewer's document (the
+# programs', not the client library's: it is not installed).
+add_library(rbplan_json_writer STATIC json_writer.cc)
+target_include_directories(rbplan_json_writer PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(rbplan_json_writer PUBLIC absl::strings absl::str_format)
+target_compile_features(rbplan_json_writer PUBLIC cxx_std_17)
+rbplan_set_warnings(rbplan_json_writer)
+
+# The flags the client programs share: TLS (client/tls_flags.h) and the
+# session's (client/session_flags.h). A program that does not call into
+# session_flags.cc does not link its object, so it keeps its own flags of
+# those names (rbplan-plan-overhead's --filter).
+add_library(rbplan_client_tls_flags STATIC tls_flags.cc session_flags.cc)
 target_link_libraries(rbplan_client_tls_flags PUBLIC rbplan_client absl::flags)
 rbplan_set_warnings(rbplan_client_tls_flags)
 

@@ -61,7 +61,8 @@ struct PlannerFlags {
 absl::Status ApplyPlannerFlags(const PlannerFlags& flags, SessionSettings* settings);
 
 // The canonical problem: the localization scenario (an empty message, so every
-// number is DESIGN §3.2's) and nothing else set, which the server reads as an
+// number is the canonical scenario's, docs/ARCHITECTURE.md, The canonical
+// scenario) and nothing else set, which the server reads as an
 // RBPF of 100 particles planned with RB-POMCPOW.
 rbplan::v1::SessionConfig DefaultSessionConfig();
 

@@ -1,9 +1,11 @@
 # rbplan_core: the RB-POMDP library (models, filters, quadrature, planners).
-# No gRPC, no I/O: it depends on Eigen and abseil only (DESIGN §2).
+# No gRPC, no I/O: it depends on Eigen and abseil only (docs/ARCHITECTURE.md,
+# Layers).
 file(GLOB RBPLAN_CORE_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/math/*.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/quadrature/*.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/models/*.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/models/*/*.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/filters/*.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/planners/*.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/agent/*.cc)
@@ -13,7 +15,7 @@ add_library(rbplan_core STATIC ${RBPLAN_CORE_SOURCES})
 # without trapping math it may compute both sides of a select (if-convert),
 # which the vectorizer needs. Neither changes a result: they concern errno
 # and floating-point exception flags only.
-set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/models/localization_model.cc
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/models/localization/localization_model.cc
                             PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
 
 # The project version as a header (core/version/version.h), generated into the
@@ -30,7 +32,7 @@ target_include_directories(rbplan_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE
 target_link_libraries(rbplan_core PUBLIC Eigen3::Eigen absl::status absl::statusor
                       absl::strings absl::span absl::time absl::synchronization)
 target_compile_features(rbplan_core PUBLIC cxx_std_17)
-# Same seed, same belief on every machine (DESIGN §3.5): no fused
+# Same seed, same belief on every machine (docs/ARCHITECTURE.md, Invariants): no fused
 # multiply-add contraction, which GCC does by default in C++ wherever the
 # target has FMA (-march=native, the AVX2 clones of localization_model.cc)
 # and which rounds differently. Public: the filters and planners are

@@ -10,11 +10,11 @@
 #include <string>
 
 #include "core/math/rng.h"
-#include "core/models/localization_model.h"
+#include "core/models/localization/localization_scenario.h"
 #include "fuzz/fuzz_agents.h"
 #include "rbplan/store/v1/session_snapshot.pb.h"
-#include "server/config_conversion.h"
-#include "server/result_conversion.h"
+#include "wire/config_conversion.h"
+#include "wire/result_conversion.h"
 #include "server/store/session_snapshot_codec.h"
 
 int main(int argc, char** argv) {
@@ -24,7 +24,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   const std::string folder = argv[1];
-  server::SessionLimits limits;
+  server::ConfigLimits limits;
   const server::SessionSnapshotCodec codec(limits, server::DefaultAgentRestorer(fuzz::Rules()));
   int written = 0;
   for (v1::FilterKind kind : {v1::FILTER_KIND_RBPF, v1::FILTER_KIND_SIRPF}) {
@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
       record.settings = *server::SessionSettingsFromProto(config, limits, 0);
       std::unique_ptr<PlanningAgent> agent =
           *PlanningAgent::Create(record.settings.agent, fuzz::Rules());
-      LocalizationModel model = *LocalizationModel::Create(record.settings.agent.scenario);
+      LocalizationModel model = *LocalizationModel::Create(*LocalizationOptionsOf(record.settings.agent));
       Rng world(3);
       LocalizationModel::State truth = model.SampleInitialState(world);
       for (int t = 0; t < steps; ++t) {

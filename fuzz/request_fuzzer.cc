@@ -14,18 +14,17 @@
 #include "absl/strings/string_view.h"
 #include "fuzz/fuzz_agents.h"
 #include "rbplan/v1/planning_service.pb.h"
-#include "server/config_conversion.h"
-#include "server/request_validation.h"
-#include "server/session_limits.h"
-#include "server/wire_decoding.h"
+#include "wire/config_conversion.h"
+#include "wire/request_validation.h"
+#include "wire/wire_decoding.h"
 
 namespace rbplan::fuzz {
 namespace {
 
-using server::SessionLimits;
+using server::ConfigLimits;
 
-SessionLimits FuzzLimits() {
-  SessionLimits limits;
+ConfigLimits FuzzLimits() {
+  ConfigLimits limits;
   limits.max_particles = 64;  // agent creation stays cheap
   limits.workers = 2;
   return limits;

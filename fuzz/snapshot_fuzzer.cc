@@ -15,7 +15,7 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace rbplan;  // NOLINT: the fuzzer's entry point only
-  server::SessionLimits limits;
+  server::ConfigLimits limits;
   limits.max_particles = 64;
   static const server::SessionSnapshotCodec* codec =
       new server::SessionSnapshotCodec(limits, server::DefaultAgentRestorer(fuzz::Rules()));

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# ThreadSanitizer run of the session and scheduling code (DESIGN §6): builds
+# ThreadSanitizer run of the session and scheduling code (docs/ARCHITECTURE.md,
+# Invariants): builds
 # the server's unit tests in build-tsan with -DRBPLAN_TSAN=ON and runs them,
 # among them 8 sessions updating and planning in parallel on real agents.
 #

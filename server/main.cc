@@ -22,7 +22,7 @@
 #include "absl/time/time.h"
 #include "core/util/command_line.h"
 #include "core/util/heap_retention.h"
-#include "server/open_files_limit.h"
+#include "server/network/open_files_limit.h"
 #include "server/rbplan_server.h"
 #include "server/server_options.h"
 

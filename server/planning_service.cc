@@ -8,9 +8,9 @@
 #include <vector>
 
 #include "core/version/version.h"
-#include "server/call_principal.h"
-#include "server/call_reactors.h"
-#include "server/run_stream_reactor.h"
+#include "server/network/call_principal.h"
+#include "server/network/call_reactors.h"
+#include "server/network/run_stream_reactor.h"
 
 namespace rbplan::server {
 

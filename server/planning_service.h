@@ -8,8 +8,8 @@
 
 #include "rbplan/v1/planning_service.grpc.pb.h"
 #include "server/auth/authenticator.h"
-#include "server/in_flight_calls.h"
-#include "server/server_metrics.h"
+#include "server/network/in_flight_calls.h"
+#include "server/metrics/server_metrics.h"
 #include "server/session_manager.h"
 
 namespace rbplan::server {

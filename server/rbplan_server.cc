@@ -84,7 +84,7 @@ absl::StatusOr<std::unique_ptr<RbplanServer>> RbplanServer::Start(
   // the start with its reason.
   ServerMetrics* metrics = server->metrics_.get();
   absl::StatusOr<std::shared_ptr<SessionStore>> store =
-      OpenSessionStore(options.store, options.limits,
+      OpenSessionStore(options.store, options.limits, options.limits.session_idle_ttl,
                        DefaultAgentRestorer(std::make_shared<QuadratureRuleCache>()),
                        [metrics] { metrics->CountStoreLoad(); });
   if (!store.ok()) return store.status();

@@ -12,14 +12,6 @@ constexpr absl::Duration kLongestConnectionSetting = absl::Hours(24 * 24);
 
 }  // namespace
 
-absl::StatusOr<ReflectionAccess> ParseReflectionAccess(absl::string_view text) {
-  if (text == "off") return ReflectionAccess::kOff;
-  if (text == "open") return ReflectionAccess::kOpen;
-  if (text == "authenticated") return ReflectionAccess::kAuthenticated;
-  return absl::InvalidArgumentError(
-      absl::StrCat("--reflection: must be off, open or authenticated, not \"", text, "\""));
-}
-
 absl::StatusOr<MetricsAccess> ParseMetricsAccess(absl::string_view text) {
   if (text == "open") return MetricsAccess::kOpen;
   if (text == "token") return MetricsAccess::kToken;

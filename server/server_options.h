@@ -7,25 +7,13 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "absl/time/time.h"
-#include "server/session_limits.h"
+#include "server/admission/session_limits.h"
 #include "server/auth/authenticator.h"
 #include "server/store/session_store_factory.h"
-#include "server/tls_options.h"
+#include "server/network/reflection_access.h"
+#include "server/network/tls_options.h"
 
 namespace rbplan::server {
-
-// Who may use server reflection (--reflection).
-enum class ReflectionAccess {
-  // Not served: UNIMPLEMENTED, as for any unknown service.
-  kOff,
-  // Every caller, credentials or not (it describes the API, not sessions).
-  kOpen,
-  // The same credentials as every other call (so nobody needs any without
-  // --auth-tokens or client certificates): the default.
-  kAuthenticated,
-};
-// "off", "open" or "authenticated"; INVALID_ARGUMENT naming the flag.
-absl::StatusOr<ReflectionAccess> ParseReflectionAccess(absl::string_view text);
 
 // Who may scrape /metrics (--metrics-auth).
 enum class MetricsAccess {

@@ -1,11 +1,9 @@
-# The true world of a scenario and the tools that drive planners with it.
-add_library(rbplan_world STATIC world.cc maps/map_family.cc)
-target_link_libraries(rbplan_world PUBLIC rbplan_core)
-rbplan_set_warnings(rbplan_world)
+# The tools that drive planners with the true world (world/): the in-process
+# episode, the experiments and the simulator client.
 
 # The in-process agent's plans and beliefs as the viewer's data (--html).
 add_library(rbplan_episode_viewer STATIC episode_viewer.cc)
-target_link_libraries(rbplan_episode_viewer PUBLIC rbplan_world rbplan_core rbplan_viewer)
+target_link_libraries(rbplan_episode_viewer PUBLIC rbplan_world rbplan_wire rbplan_core rbplan_viewer)
 rbplan_set_warnings(rbplan_episode_viewer)
 
 add_executable(rbplan-episode episode_main.cc)
@@ -33,10 +31,9 @@ add_library(rbplan_sim_lib STATIC
             sim_options.cc
             sim_report.cc
             sim_runner.cc
-            sim_scenario.cc
             sim_viewer.cc)
 target_include_directories(rbplan_sim_lib PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(rbplan_sim_lib PUBLIC rbplan_world rbplan_client rbplan_viewer absl::status
+target_link_libraries(rbplan_sim_lib PUBLIC rbplan_world rbplan_wire rbplan_client rbplan_viewer absl::status
                       absl::statusor absl::strings absl::str_format absl::synchronization
                       absl::time)
 rbplan_set_warnings(rbplan_sim_lib)

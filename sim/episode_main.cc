@@ -17,7 +17,8 @@
 #include "core/util/command_line.h"
 #include "core/util/heap_retention.h"
 #include "sim/episode_viewer.h"
-#include "sim/world.h"
+#include "core/models/localization/localization_scenario.h"
+#include "world/models/localization/localization_world.h"
 
 ABSL_FLAG(uint64_t, seed, 1, "Seed of the true world; the agent uses seed + 1000.");
 ABSL_FLAG(std::string, filter, "rbpf", "Belief filter: rbpf or sirpf.");
@@ -81,8 +82,10 @@ int Run() {
 
   absl::StatusOr<std::unique_ptr<PlanningAgent>> agent =
       PlanningAgent::Create(config, std::make_shared<QuadratureRuleCache>());
+  // rbplan-episode plays the canonical scenario, a localization one.
+  const LocalizationOptions& scenario = *LocalizationOptionsOf(config);
   absl::StatusOr<LocalizationWorld> world =
-      LocalizationWorld::Create(config.scenario, absl::GetFlag(FLAGS_seed));
+      LocalizationWorld::Create(scenario, absl::GetFlag(FLAGS_seed));
   if (!agent.ok() || !world.ok()) {
     const absl::Status& status = agent.ok() ? world.status() : agent.status();
     std::fprintf(stderr, "rbplan-episode: %s\n", std::string(status.message()).c_str());
@@ -111,7 +114,7 @@ int Run() {
     episode.session = "in process";
     episode.filter = FilterKindName(config.filter);
     episode.planner = PlannerAlgorithmName(config.planner.algorithm);
-    episode.scenario = ViewerScenarioFromOptions(config.scenario);
+    episode.scenario = ViewerScenarioFromOptions(scenario);
     viewer::ViewerFrame start;
     start.true_state = {world->state()(0), world->state()(1), WrapAngle(world->state()(2))};
     start.belief = ViewerBeliefFromAgent(**agent, html_particles);

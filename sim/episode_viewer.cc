@@ -5,6 +5,9 @@
 #include <utility>
 #include <vector>
 
+#include "client/viewer/models/localization/localization_scene.h"
+#include "wire/models/localization/localization_codec.h"
+
 namespace rbplan::sim {
 namespace {
 
@@ -28,16 +31,9 @@ std::string ActionName(const PlanningAgent& agent, int action) {
 }  // namespace
 
 viewer::ViewerScenario ViewerScenarioFromOptions(const LocalizationOptions& scenario) {
-  viewer::ViewerScenario out;
-  for (const Eigen::Vector2d& landmark : scenario.landmarks) {
-    out.landmarks.push_back({landmark(0), landmark(1)});
-  }
-  out.goal = {scenario.goal.center(0), scenario.goal.center(1), scenario.goal.radius};
-  for (const Disc& obstacle : scenario.obstacles) {
-    out.obstacles.push_back({obstacle.center(0), obstacle.center(1), obstacle.radius});
-  }
-  out.max_steps = scenario.max_steps;
-  return out;
+  // The viewer's localization scene reads the scenario as the wire carries
+  // it: one drawing of the map, whether the session is in process or remote.
+  return viewer::LocalizationScene(server::LocalizationToProto(scenario));
 }
 
 viewer::ViewerBelief ViewerBeliefFromAgent(const PlanningAgent& agent, int particle_cap) {

@@ -7,7 +7,7 @@
 
 #include "client/viewer/viewer_document.h"
 #include "core/agent/planning_agent.h"
-#include "core/models/localization_model.h"
+#include "core/models/localization/localization_model.h"
 #include "core/planners/plan_result.h"
 
 namespace rbplan::sim {

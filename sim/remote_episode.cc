@@ -24,8 +24,8 @@
 #include "client/run_stream.h"
 #include "client/viewer/viewer_proto.h"
 #include "core/math/angles.h"
-#include "sim/sim_scenario.h"
-#include "sim/world.h"
+#include "wire/config_conversion.h"
+#include "world/world.h"
 
 namespace rbplan::sim {
 namespace {
@@ -40,8 +40,12 @@ double Milliseconds(absl::Duration duration) { return absl::ToDoubleMilliseconds
 
 // The heading wrapped to (−π, π], as the server reports the belief's: the
 // world carries it unwrapped, like the filters.
-std::array<double, 3> StateArray(const LocalizationModel::State& state) {
-  return {state(0), state(1), WrapAngle(state(2))};
+// The pose (the first three state components, heading wrapped: the true
+// world gives it so) that rbplan-sim's records and viewer show.
+std::array<double, 3> StateArray(const std::vector<double>& state) {
+  std::array<double, 3> pose = {0.0, 0.0, 0.0};
+  for (size_t i = 0; i < pose.size() && i < state.size(); ++i) pose[i] = state[i];
+  return pose;
 }
 
 void FillPlan(const rbplan::v1::PlanResponse& plan, double call_ms, StepRecord* record) {
@@ -83,11 +87,13 @@ void MarkUnconfirmed(StepRecord* record) {
 
 // The world of the session the server made: its scenario as the server
 // reports it (every field filled in), and the episode's own seed.
-absl::StatusOr<LocalizationWorld> WorldForSession(const rbplan::v1::Session& session,
-                                                  uint64_t world_seed) {
-  absl::StatusOr<LocalizationOptions> scenario = ScenarioFromSessionConfig(session.config());
+// The world layer's factory makes it for the scenario's model.
+absl::StatusOr<std::unique_ptr<TrueWorld>> WorldForSession(const rbplan::v1::Session& session,
+                                                           uint64_t world_seed) {
+  absl::StatusOr<std::shared_ptr<const Scenario>> scenario =
+      server::ScenarioFromProto(session.config(), nullptr, "config");
   if (!scenario.ok()) return Annotate(scenario.status(), "the session's scenario");
-  return LocalizationWorld::Create(*scenario, world_seed);
+  return WorldFactories::BuiltIn().Create(**scenario, world_seed);
 }
 
 // A server that overrode the seed would break the replay rule of
@@ -99,15 +105,14 @@ absl::Status CheckSeed(const rbplan::v1::Session& session, uint64_t expected_ses
                                                     expected_session_seed));
 }
 
-void StartRecord(const std::string& session, const LocalizationWorld& world,
-                 EpisodeRecord* record) {
+void StartRecord(const std::string& session, const TrueWorld& world, EpisodeRecord* record) {
   record->session = session;
-  record->start_state = StateArray(world.state());
+  record->start_state = StateArray(world.true_state());
   record->upper_bound = world.upper_bound();
-  record->steps_log.reserve(static_cast<size_t>(world.model().max_steps()));
+  record->steps_log.reserve(static_cast<size_t>(world.max_steps()));
 }
 
-void FinishRecord(const LocalizationWorld* world, absl::Time start, EpisodeRecord* record) {
+void FinishRecord(const TrueWorld* world, absl::Time start, EpisodeRecord* record) {
   if (world != nullptr) {
     record->outcome = world->outcome();
     record->steps = world->steps();
@@ -279,8 +284,9 @@ class StreamChannel final : public EpisodeChannel {
     call.step_deadline = options_.call_deadline;
     // The step limit bounds the stream's length, so it bounds its deadline
     // too; each message has the step deadline besides.
-    absl::StatusOr<LocalizationOptions> scenario = ScenarioFromSessionConfig(config_);
-    const int max_steps = scenario.ok() ? scenario->max_steps : LocalizationOptions{}.max_steps;
+    absl::StatusOr<std::shared_ptr<const Scenario>> scenario =
+        server::ScenarioFromProto(config_, nullptr, "config");
+    const int max_steps = (scenario.ok() ? *scenario : CanonicalScenario())->max_steps();
     call.deadline = options_.call_deadline * (max_steps + 1);
     const absl::Time sent = absl::Now();
     absl::StatusOr<std::unique_ptr<client::RunStream>> stream = client_->StartRun(start, call);
@@ -447,7 +453,7 @@ class EpisodePlayer {
       record_.status = Annotate(failure, absl::StrCat("episode ", record_.episode));
     }
     channel_->Close(/*failed=*/!failure.ok());
-    FinishRecord(world_ ? &*world_ : nullptr, start, &record_);
+    FinishRecord(world_.get(), start, &record_);
     return std::move(record_);
   }
 
@@ -505,10 +511,11 @@ class EpisodePlayer {
     absl::StatusOr<OpenedSession> opened = channel_->Open(/*plan_unused=*/pending_.has_value());
     if (!opened.ok()) return opened.status();
     if (absl::Status s = CheckSeed(opened->session, config_.seed()); !s.ok()) return s;
-    if (!world_.has_value()) {
-      absl::StatusOr<LocalizationWorld> world = WorldForSession(opened->session, world_seed_);
+    if (world_ == nullptr) {
+      absl::StatusOr<std::unique_ptr<TrueWorld>> world =
+          WorldForSession(opened->session, world_seed_);
       if (!world.ok()) return world.status();
-      world_.emplace(*std::move(world));
+      world_ = *std::move(world);
       StartRecord(opened->session.name(), *world_, &record_);
       session_step_ = opened->session.step();
       if (capture()) {
@@ -551,7 +558,7 @@ class EpisodePlayer {
     StepRecord& record = pending.record;
     record.episode = record_.episode;
     record.step = world_->steps();
-    record.true_state = StateArray(world_->state());
+    record.true_state = StateArray(world_->true_state());
     record.reward = step->reward;
     FillPlan(*plan_, plan_call_ms_, &record);
     if (capture()) {
@@ -625,7 +632,7 @@ class EpisodePlayer {
   std::unique_ptr<EpisodeChannel> channel_;
   client::Backoff backoff_;
   EpisodeRecord record_;
-  std::optional<LocalizationWorld> world_;
+  std::unique_ptr<TrueWorld> world_;
   bool open_ = false;
   // The session's step as the last confirmed answer left it.
   int64_t session_step_ = 0;

@@ -1,10 +1,10 @@
 #ifndef RBPLAN_SIM_REMOTE_EPISODE_H_
 #define RBPLAN_SIM_REMOTE_EPISODE_H_
 
-// The remote agent driver: one episode of the true world (sim/world.h)
+// The remote agent driver: one episode of the true world (world/world.h)
 // against a session on rbplan-server. The world lives here, the belief and
 // the planner on the server; only actions and observations cross the wire
-// (DESIGN §2, §4.3).
+// (docs/ARCHITECTURE.md, Layers).
 //
 //   Run mode:   RunStart(create) → first plan; per step: world.Step(action)
 //               → RunStep(action, observation, expected_step) → update and

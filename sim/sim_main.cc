@@ -1,5 +1,5 @@
 // rbplan-sim: episodes of the true world against rbplan-server. The world
-// (sim/world.h) holds the true state and makes the observations; the server
+// (world/world.h) holds the true state and makes the observations; the server
 // holds the belief and plans. See docs/SIMULATOR.md.
 //
 //   rbplan-sim --server=127.0.0.1:50051 --episodes=20 --concurrency=2
@@ -28,6 +28,7 @@
 #include "client/tls_flags.h"
 #include "client/viewer/viewer_page.h"
 #include "client/session_config.h"
+#include "client/session_flags.h"
 #include "core/util/command_line.h"
 #include "sim/remote_episode.h"
 #include "sim/sim_csv.h"
@@ -50,23 +51,7 @@ ABSL_FLAG(std::optional<int64_t>, iterations, std::nullopt,
 ABSL_FLAG(std::string, config_json, "",
           "A SessionConfig as proto3 JSON (as the rbplan CLI's): a file path, @FILE, or the JSON "
           "itself. Its scenario is also the true world's; its seed is replaced per episode.");
-ABSL_FLAG(std::string, filter, "", "Filter kind: rbpf or sirpf (default: the server's, rbpf).");
-ABSL_FLAG(std::optional<int32_t>, particles, std::nullopt, "Particles of the belief.");
-ABSL_FLAG(std::string, planner, "",
-          "Planner: rb-pomcpow, pomcpow, pomcpow-rb-sampled, rb-pomcp or pomcp.");
 ABSL_FLAG(std::optional<int32_t>, threads, std::nullopt, "Planning threads per plan.");
-ABSL_FLAG(std::string, rollout_policy, "",
-          "Rollout policy: random, heuristic (goal-seeking) or guided (steers around the "
-          "obstacles). Default: the server's.");
-ABSL_FLAG(std::string, leaf_value, "",
-          "How a new tree leaf is valued: rollout, zero or heuristic (the model's cost-to-go "
-          "estimate). Default: the server's.");
-ABSL_FLAG(std::optional<bool>, condition_on_survival, std::nullopt,
-          "true or false: continue a step that may end the episode with the surviving mass. "
-          "Default: the server's.");
-ABSL_FLAG(std::string, planner_preset, "",
-          "Planner preset to start from: default (the tuned defaults) or paper (the paper's "
-          "configuration); the other planner flags and --config_json's fields override it.");
 ABSL_FLAG(absl::Duration, deadline, absl::Seconds(30),
           "Deadline of each unary call and of each Run-stream message (a step not answered in "
           "time cancels its stream, and is retried): how soon a frozen server is noticed.");
@@ -98,6 +83,28 @@ ABSL_FLAG(std::vector<std::string>, tree_steps, {},
 
 namespace rbplan::sim {
 namespace {
+
+// The shared session flags (client/session_flags.h) make every episode's
+// session.
+client::SessionFlagHelp EpisodeSessionFlagHelp() {
+  client::SessionFlagHelp help;
+  help.filter = "Filter kind: rbpf or sirpf (default: the server's, rbpf).";
+  help.particles = "Particles of the belief.";
+  help.planner = "Planner: rb-pomcpow, pomcpow, pomcpow-rb-sampled, rb-pomcp or pomcp.";
+  help.rollout_policy =
+      "Rollout policy: random, heuristic (goal-seeking) or guided (steers around the "
+      "obstacles). Default: the server's.";
+  help.leaf_value =
+      "How a new tree leaf is valued: rollout, zero or heuristic (the model's cost-to-go "
+      "estimate). Default: the server's.";
+  help.condition_on_survival =
+      "true or false: continue a step that may end the episode with the surviving mass. "
+      "Default: the server's.";
+  help.planner_preset =
+      "Planner preset to start from: default (the tuned defaults) or paper (the paper's "
+      "configuration); the other planner flags and --config_json's fields override it.";
+  return help;
+}
 
 absl::StatusOr<std::string> ReadJsonFlag(const std::string& value) {
   absl::string_view text = absl::StripAsciiWhitespace(value);
@@ -158,26 +165,8 @@ absl::StatusOr<SimOptions> OptionsFromFlags() {
     options.session_config = *std::move(config);
   }
   client::SessionSettings settings;
-  if (!absl::GetFlag(FLAGS_filter).empty()) {
-    absl::StatusOr<rbplan::v1::FilterKind> kind =
-        client::ParseFilterKind(absl::GetFlag(FLAGS_filter));
-    if (!kind.ok()) return kind.status();
-    settings.filter = *kind;
-  }
-  if (!absl::GetFlag(FLAGS_planner).empty()) {
-    absl::StatusOr<rbplan::v1::PlannerAlgorithm> algorithm =
-        client::ParsePlannerAlgorithm(absl::GetFlag(FLAGS_planner));
-    if (!algorithm.ok()) return algorithm.status();
-    settings.planner = *algorithm;
-  }
-  settings.particles = absl::GetFlag(FLAGS_particles);
+  if (absl::Status s = client::ApplySessionFlags(&settings); !s.ok()) return s;
   settings.threads = absl::GetFlag(FLAGS_threads);
-  client::PlannerFlags planner_flags;
-  planner_flags.rollout_policy = absl::GetFlag(FLAGS_rollout_policy);
-  planner_flags.leaf_value = absl::GetFlag(FLAGS_leaf_value);
-  planner_flags.condition_on_survival = absl::GetFlag(FLAGS_condition_on_survival);
-  planner_flags.preset = absl::GetFlag(FLAGS_planner_preset);
-  if (absl::Status s = client::ApplyPlannerFlags(planner_flags, &settings); !s.ok()) return s;
   if (absl::Status s = client::ApplySessionSettings(settings, &options.session_config); !s.ok()) {
     return s;
   }
@@ -313,6 +302,7 @@ int Run() {
 int main(int argc, char** argv) {
   absl::SetProgramUsageMessage(
       "Plays episodes of the true world against rbplan-server. See docs/SIMULATOR.md.");
+  rbplan::client::SetSessionFlagHelp(rbplan::sim::EpisodeSessionFlagHelp());
   rbplan::ListOwnFlagsInHelp();
   rbplan::UnderscoreFlagArgv args(argc, argv);
   absl::ParseCommandLine(args.argc(), args.argv());

@@ -14,7 +14,7 @@
 
 #include "absl/status/status.h"
 #include "client/viewer/viewer_document.h"
-#include "sim/world.h"
+#include "world/world.h"
 
 namespace rbplan::sim {
 

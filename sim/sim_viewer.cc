@@ -3,7 +3,7 @@
 #include <string>
 
 #include "absl/strings/str_cat.h"
-#include "sim/world.h"
+#include "world/world.h"
 
 namespace rbplan::sim {
 

@@ -1,5 +1,5 @@
 // rbplan_planner_sweep: closed-loop comparisons of planner configurations on
-// the map family (sim/maps/map_family.h), in process (no server): the true
+// the map family (world/maps/map_family.h), in process (no server): the true
 // world of each map, the belief the configuration's filter keeps, one plan
 // per step (sim/experiments/closed_loop.h). Every configuration plays the
 // same world seeds on every map (common random numbers), so that the paired
@@ -25,12 +25,13 @@
 #include "absl/flags/usage.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "core/models/localization/localization_scenario.h"
 #include "core/util/command_line.h"
 #include "core/util/heap_retention.h"
 #include "sim/experiments/closed_loop.h"
 #include "sim/experiments/experiment_common.h"
 #include "sim/experiments/planner_spec.h"
-#include "sim/maps/map_family.h"
+#include "world/maps/map_family.h"
 
 ABSL_FLAG(std::vector<std::string>, config, {},
           "planner configurations LABEL:key=value;... separated by ',' (the first is the "
@@ -102,7 +103,7 @@ int Main() {
         const int e = (job / num_points) % episodes;
         const int m = job / (num_points * episodes);
         PlannerPoint point = points[static_cast<size_t>(p)];
-        point.agent.scenario = (*maps)[static_cast<size_t>(m)].scenario;
+        point.agent.scenario = MakeLocalizationScenario((*maps)[static_cast<size_t>(m)].scenario);
         absl::StatusOr<EpisodeRecord> record =
             PlayEpisode(point, seed + static_cast<uint64_t>(e), rules);
         if (!record.ok()) {

@@ -24,6 +24,7 @@
 #include "client/cli/commands.h"
 #include "client/cli/output.h"
 #include "client/planning_client.h"
+#include "client/session_flags.h"
 #include "client/tls_flags.h"
 #include "core/util/command_line.h"
 
@@ -37,33 +38,18 @@ ABSL_FLAG(std::string, config_json, "",
           "create: a whole SessionConfig as proto3 JSON, or @FILE to read it from FILE. "
           "The other create flags override its fields.");
 ABSL_FLAG(std::string, session_id, "", "create: the id to give the session (default: random).");
-ABSL_FLAG(std::string, filter, "", "create: filter kind, rbpf or sirpf.");
-ABSL_FLAG(std::optional<int32_t>, particles, std::nullopt, "create: number of particles.");
-ABSL_FLAG(std::string, planner, "",
-          "create: planner algorithm: rb-pomcpow, pomcpow, pomcpow-rb-sampled, rb-pomcp, pomcp.");
 ABSL_FLAG(std::optional<int64_t>, iterations, std::nullopt,
           "create: the session's iteration cap per plan; plan: this plan's cap (0: no cap; "
           "default: none, a plan uses its budget).");
 ABSL_FLAG(std::optional<absl::Duration>, budget, std::nullopt,
           "create: the session's default plan budget; plan: this plan's budget (e.g. 50ms).");
 ABSL_FLAG(std::optional<int32_t>, threads, std::nullopt, "create: planning threads per plan.");
-ABSL_FLAG(std::string, rollout_policy, "",
-          "create: rollout policy: random, heuristic (goal-seeking) or guided (steers around "
-          "the obstacles).");
-ABSL_FLAG(std::string, leaf_value, "",
-          "create: how a new tree leaf is valued: rollout, zero or heuristic (the model's "
-          "cost-to-go estimate).");
-ABSL_FLAG(std::optional<bool>, condition_on_survival, std::nullopt,
-          "create: true or false: continue a step that may end the episode with the surviving "
-          "mass.");
-ABSL_FLAG(std::string, planner_preset, "",
-          "create: planner preset to start from: default (the tuned defaults) or paper (the "
-          "paper's configuration); the other planner flags override it.");
 ABSL_FLAG(std::optional<uint64_t>, seed, std::nullopt, "create: seed of the belief and plans.");
 
 ABSL_FLAG(std::optional<int32_t>, action, std::nullopt, "update: index of the action taken.");
 ABSL_FLAG(std::string, observation, "",
-          "update: the observation as comma-separated numbers (r1,b1,...,rJ,bJ).");
+          "update: the observation as comma-separated numbers, in the session model's order "
+          "(Session.observation_dim values; localization: r1,b1,...,rJ,bJ).");
 ABSL_FLAG(std::optional<int64_t>, expected_step, std::nullopt,
           "update: the session's step before this update (default: read it first).");
 
@@ -81,6 +67,28 @@ namespace {
 
 constexpr int kExitFailure = 1;
 constexpr int kExitUsage = 2;
+
+// The shared session flags (client/session_flags.h) are create's.
+rbplan::client::SessionFlagHelp CreateFlagHelp() {
+  rbplan::client::SessionFlagHelp help;
+  help.filter = "create: filter kind, rbpf or sirpf.";
+  help.particles = "create: number of particles.";
+  help.planner =
+      "create: planner algorithm: rb-pomcpow, pomcpow, pomcpow-rb-sampled, rb-pomcp, pomcp.";
+  help.rollout_policy =
+      "create: rollout policy: random, heuristic (goal-seeking) or guided (steers around "
+      "the obstacles).";
+  help.leaf_value =
+      "create: how a new tree leaf is valued: rollout, zero or heuristic (the model's "
+      "cost-to-go estimate).";
+  help.condition_on_survival =
+      "create: true or false: continue a step that may end the episode with the surviving "
+      "mass.";
+  help.planner_preset =
+      "create: planner preset to start from: default (the tuned defaults) or paper (the "
+      "paper's configuration); the other planner flags override it.";
+  return help;
+}
 
 int Fail(const absl::Status& status) {
   // absl::Status::ToString() is "CODE: message" with the canonical code name.
@@ -106,6 +114,7 @@ int main(int argc, char** argv) {
       "  health [SERVICE]           grpc.health.v1 status\n"
       "  server-info                the server's version and API package\n"
       "NAME is sessions/ID or ID. See docs/CLIENTS.md."));
+  rbplan::client::SetSessionFlagHelp(CreateFlagHelp());
   rbplan::ListOwnFlagsInHelp();
   rbplan::UnderscoreFlagArgv args(argc, argv);
   std::vector<char*> positional = absl::ParseCommandLine(args.argc(), args.argv());
@@ -130,15 +139,14 @@ int main(int argc, char** argv) {
   options.call.wait_for_ready = absl::GetFlag(FLAGS_wait_for_ready);
   options.config_json = absl::GetFlag(FLAGS_config_json);
   options.session_id = absl::GetFlag(FLAGS_session_id);
-  options.filter = absl::GetFlag(FLAGS_filter);
-  options.planner = absl::GetFlag(FLAGS_planner);
-  options.particles = absl::GetFlag(FLAGS_particles);
+  // As typed: create parses them, so that a bad name fails that command only.
+  const rbplan::client::SessionFlags session = rbplan::client::SessionFlagsFromCommandLine();
+  options.filter = session.filter;
+  options.planner = session.planner;
+  options.particles = session.particles;
   options.threads = absl::GetFlag(FLAGS_threads);
   options.seed = absl::GetFlag(FLAGS_seed);
-  options.planner_flags.rollout_policy = absl::GetFlag(FLAGS_rollout_policy);
-  options.planner_flags.leaf_value = absl::GetFlag(FLAGS_leaf_value);
-  options.planner_flags.condition_on_survival = absl::GetFlag(FLAGS_condition_on_survival);
-  options.planner_flags.preset = absl::GetFlag(FLAGS_planner_preset);
+  options.planner_flags = session.planner_flags;
   options.budget = absl::GetFlag(FLAGS_budget);
   options.iterations = absl::GetFlag(FLAGS_iterations);
   options.action = absl::GetFlag(FLAGS_action);

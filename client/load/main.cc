@@ -24,7 +24,7 @@
 #include "client/load/load_driver.h"
 #include "client/load/load_options.h"
 #include "client/load/load_report.h"
-#include "client/session_config.h"
+#include "client/session_flags.h"
 #include "client/tls_flags.h"
 #include "core/util/command_line.h"
 
@@ -54,21 +54,7 @@ ABSL_FLAG(absl::Duration, deadline_margin, absl::Milliseconds(10),
 ABSL_FLAG(std::optional<int64_t>, iterations, std::nullopt,
           "Iteration cap of each plan; 0: none (default: the session's, none: each plan uses "
           "its whole budget).");
-ABSL_FLAG(std::string, filter, "", "Session filter kind: rbpf or sirpf (default: server's, rbpf).");
-ABSL_FLAG(std::optional<int32_t>, particles, std::nullopt, "Session particles.");
-ABSL_FLAG(std::string, planner, "",
-          "Session planner: rb-pomcpow, pomcpow, pomcpow-rb-sampled, rb-pomcp, pomcp.");
 ABSL_FLAG(std::optional<int32_t>, planner_threads, std::nullopt, "Planning threads per plan.");
-ABSL_FLAG(std::string, rollout_policy, "",
-          "Session rollout policy: random, heuristic (goal-seeking) or guided (steers around the "
-          "obstacles). Default: the server's.");
-ABSL_FLAG(std::string, leaf_value, "",
-          "Session leaf value: rollout, zero or heuristic (the model's cost-to-go estimate). "
-          "Default: the server's.");
-ABSL_FLAG(std::optional<bool>, condition_on_survival, std::nullopt,
-          "Session survival conditioning, true or false. Default: the server's.");
-ABSL_FLAG(std::string, planner_preset, "",
-          "Session planner preset: default or paper; the other planner flags override it.");
 ABSL_FLAG(std::optional<uint64_t>, seed, std::nullopt,
           "Session seeds: session i gets seed + i (default: drawn by the server).");
 ABSL_FLAG(uint64_t, world_seed, 1, "Seed of the simulated true worlds (step and run modes).");
@@ -96,6 +82,25 @@ constexpr int kExitFailure = 1;
 constexpr int kExitUsage = 2;
 constexpr int kExitSloBreached = 3;
 
+// The shared session flags (client/session_flags.h) make the sessions loaded.
+rbplan::client::SessionFlagHelp LoadSessionFlagHelp() {
+  rbplan::client::SessionFlagHelp help;
+  help.filter = "Session filter kind: rbpf or sirpf (default: server's, rbpf).";
+  help.particles = "Session particles.";
+  help.planner = "Session planner: rb-pomcpow, pomcpow, pomcpow-rb-sampled, rb-pomcp, pomcp.";
+  help.rollout_policy =
+      "Session rollout policy: random, heuristic (goal-seeking) or guided (steers around the "
+      "obstacles). Default: the server's.";
+  help.leaf_value =
+      "Session leaf value: rollout, zero or heuristic (the model's cost-to-go estimate). "
+      "Default: the server's.";
+  help.condition_on_survival =
+      "Session survival conditioning, true or false. Default: the server's.";
+  help.planner_preset =
+      "Session planner preset: default or paper; the other planner flags override it.";
+  return help;
+}
+
 absl::StatusOr<rbplan::load::LoadOptions> OptionsFromFlags() {
   namespace load = rbplan::load;
   load::LoadOptions options;
@@ -121,28 +126,8 @@ absl::StatusOr<rbplan::load::LoadOptions> OptionsFromFlags() {
   options.budget = absl::GetFlag(FLAGS_budget);
   options.deadline_margin = absl::GetFlag(FLAGS_deadline_margin);
   options.iterations = absl::GetFlag(FLAGS_iterations);
-  if (const std::string filter = absl::GetFlag(FLAGS_filter); !filter.empty()) {
-    absl::StatusOr<rbplan::v1::FilterKind> kind = rbplan::client::ParseFilterKind(filter);
-    if (!kind.ok()) return kind.status();
-    options.session.filter = *kind;
-  }
-  if (const std::string planner = absl::GetFlag(FLAGS_planner); !planner.empty()) {
-    absl::StatusOr<rbplan::v1::PlannerAlgorithm> algorithm =
-        rbplan::client::ParsePlannerAlgorithm(planner);
-    if (!algorithm.ok()) return algorithm.status();
-    options.session.planner = *algorithm;
-  }
-  options.session.particles = absl::GetFlag(FLAGS_particles);
+  if (absl::Status s = rbplan::client::ApplySessionFlags(&options.session); !s.ok()) return s;
   options.session.threads = absl::GetFlag(FLAGS_planner_threads);
-  rbplan::client::PlannerFlags planner_flags;
-  planner_flags.rollout_policy = absl::GetFlag(FLAGS_rollout_policy);
-  planner_flags.leaf_value = absl::GetFlag(FLAGS_leaf_value);
-  planner_flags.condition_on_survival = absl::GetFlag(FLAGS_condition_on_survival);
-  planner_flags.preset = absl::GetFlag(FLAGS_planner_preset);
-  if (absl::Status s = rbplan::client::ApplyPlannerFlags(planner_flags, &options.session);
-      !s.ok()) {
-    return s;
-  }
   options.session.seed = absl::GetFlag(FLAGS_seed);
   options.world_seed = absl::GetFlag(FLAGS_world_seed);
   options.retry.max_retries = absl::GetFlag(FLAGS_max_retries);
@@ -180,6 +165,7 @@ bool WriteReport(const std::string& report, const std::string& path) {
 int main(int argc, char** argv) {
   absl::SetProgramUsageMessage(
       "rbplan-load [flags]: load-tests rbplan-server (see docs/LOAD_TESTING.md).");
+  rbplan::client::SetSessionFlagHelp(LoadSessionFlagHelp());
   rbplan::ListOwnFlagsInHelp();
   rbplan::UnderscoreFlagArgv args(argc, argv);
   const std::vector<char*> positional = absl::ParseCommandLine(args.argc(), args.argv());

@@ -7,7 +7,7 @@
 // (PlanningAgent::Plan) and over gRPC. Both do identical work (the tool checks
 // that action and iteration count agree), so the difference of their p50s is
 // the cost of the RPC: serialization, loopback, gRPC, the service's
-// scheduling (DESIGN §5: at most 0.3 ms).
+// scheduling (docs/ARCHITECTURE.md, Performance targets: at most 0.3 ms).
 //
 //   rbplan-plan-overhead --server=127.0.0.1:50051 --calls=500 --iterations=50
 //
@@ -30,7 +30,7 @@
 #include "client/tls_flags.h"
 #include "core/agent/planning_agent.h"
 #include "core/util/command_line.h"
-#include "server/config_conversion.h"
+#include "wire/config_conversion.h"
 
 ABSL_FLAG(std::string, server, "127.0.0.1:50051", "Server address.");
 ABSL_FLAG(int, calls, 500, "Plans measured each way.");
@@ -97,7 +97,7 @@ int Run() {
   if (!session.ok()) return Fail(session.status(), 1);
 
   // Limits wide enough for any config the server accepted.
-  rbplan::server::SessionLimits limits;
+  rbplan::server::ConfigLimits limits;
   limits.max_particles = 1 << 30;
   limits.workers = 256;
   limits.max_budget = absl::Hours(1);

@@ -2,8 +2,8 @@
 #define RBPLAN_CLIENT_LOAD_PROC_STATUS_H_
 
 // The resident memory of a process on this machine, for reporting what a
-// loopback server costs per session (DESIGN §5: 10,000 RBPF-100 sessions in
-// at most 1 GB).
+// loopback server costs per session (docs/ARCHITECTURE.md, Performance targets:
+// 10,000 RBPF-100 sessions in at most 1 GB).
 
 #include <cstdint>
 

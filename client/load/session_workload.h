@@ -6,7 +6,7 @@
 //   step: UpdateBelief with the observation a simulated true world gives for
 //         the last planned action, then Plan;
 //   run:  one step of a Run stream attached to the session.
-// Step and run keep a true world per session (sim/world.h) so the filter sees
+// Step and run keep a true world per session (world/world.h) so the filter sees
 // plausible observations, and start a new session and world when an episode
 // ends. Each workload belongs to one load thread: not thread-safe.
 

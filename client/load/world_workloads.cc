@@ -1,12 +1,14 @@
 #include "client/load/world_workloads.h"
 
 #include <algorithm>
+#include <memory>
 #include <optional>
 #include <utility>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
-#include "sim/world.h"
+#include "wire/config_conversion.h"
+#include "world/world.h"
 
 namespace rbplan::load {
 namespace {
@@ -23,12 +25,13 @@ class Episode {
     std::vector<double> observation;
   };
 
-  // The canonical scenario, as DefaultSessionConfig() asks the server for.
-  absl::Status Start(uint64_t seed) {
-    absl::StatusOr<sim::LocalizationWorld> world =
-        sim::LocalizationWorld::Create(LocalizationOptions{}, seed);
+  // The true world of the sessions' scenario (the world layer's factory for
+  // its model: the load tester knows no model itself).
+  absl::Status Start(const Scenario& scenario, uint64_t seed) {
+    absl::StatusOr<std::unique_ptr<sim::TrueWorld>> world =
+        sim::WorldFactories::BuiltIn().Create(scenario, seed);
     if (!world.ok()) return world.status();
-    world_.emplace(*std::move(world));
+    world_ = *std::move(world);
     pending_.reset();
     session_step_ = 0;
     // The start state faces the goal, so driving forward is a sensible first
@@ -36,7 +39,7 @@ class Episode {
     next_action_ = 0;
     return absl::OkStatus();
   }
-  bool started() const { return world_.has_value(); }
+  bool started() const { return world_ != nullptr; }
   // The world has ended and every step of it reached the server.
   bool over() const { return world_->done() && !pending_.has_value(); }
 
@@ -59,7 +62,7 @@ class Episode {
   bool has_pending() const { return pending_.has_value(); }
 
  private:
-  std::optional<sim::LocalizationWorld> world_;
+  std::unique_ptr<sim::TrueWorld> world_;
   std::optional<Step> pending_;
   int64_t session_step_ = 0;
   int next_action_ = 0;
@@ -86,7 +89,14 @@ class EpisodeWorkload : public SessionWorkload {
       episode_started_ = false;
     }
     if (!episode_started_) {
-      if (absl::Status started = episode_.Start(EpisodeSeed(context_.options->world_seed));
+      if (scenario_ == nullptr) {
+        absl::StatusOr<std::shared_ptr<const Scenario>> scenario =
+            server::ScenarioFromProto(context_.config);
+        if (!scenario.ok()) return scenario.status();
+        scenario_ = *std::move(scenario);
+      }
+      if (absl::Status started =
+              episode_.Start(*scenario_, EpisodeSeed(context_.options->world_seed));
           !started.ok()) {
         return started;
       }
@@ -116,6 +126,8 @@ class EpisodeWorkload : public SessionWorkload {
 
  private:
   bool episode_started_ = false;
+  // The scenario of context_.config, read once.
+  std::shared_ptr<const Scenario> scenario_;
 };
 
 // Step mode: UpdateBelief, then Plan from the new belief, as a robot driven

@@ -13,9 +13,10 @@ add_custom_command(
   COMMENT "Embedding the viewer page template"
   VERBATIM)
 
-add_library(rbplan_viewer STATIC viewer_document.cc viewer_page.cc viewer_proto.cc
+add_library(rbplan_viewer STATIC viewer_document.cc viewer_page.cc viewer_proto.cc viewer_scene.cc
+            models/localization/localization_scene.cc
             ${viewer_template_cc})
 target_include_directories(rbplan_viewer PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(rbplan_viewer PUBLIC rbplan_client absl::status absl::strings
-                      absl::str_format absl::time)
+target_link_libraries(rbplan_viewer PUBLIC rbplan_client rbplan_json_writer absl::status
+                      absl::strings absl::str_format absl::time)
 rbplan_set_warnings(rbplan_viewer)

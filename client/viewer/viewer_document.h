@@ -31,10 +31,12 @@ struct ViewerDisc {
   double radius = 0.0;
 };
 
-// The map of the localization scenario.
+// The map under the belief, as a model's scene gives it
+// (client/viewer/viewer_scene.h): the localization model's landmarks, goal
+// and obstacles; empty (no goal) for a model that draws none.
 struct ViewerScenario {
   std::vector<std::array<double, 2>> landmarks;
-  ViewerDisc goal;
+  std::optional<ViewerDisc> goal;
   std::vector<ViewerDisc> obstacles;
   int max_steps = 0;
 };

@@ -6,6 +6,7 @@
 
 #include "absl/time/time.h"
 #include "client/conversions.h"
+#include "client/viewer/viewer_scene.h"
 
 namespace rbplan::viewer {
 namespace {
@@ -21,10 +22,6 @@ std::string StopReasonName(rbplan::v1::PlanStopReason reason) {
     default:
       return "unspecified";
   }
-}
-
-ViewerDisc DiscFromProto(const rbplan::v1::Disc& disc) {
-  return ViewerDisc{disc.center().x(), disc.center().y(), disc.radius()};
 }
 
 }  // namespace
@@ -118,17 +115,7 @@ ViewerBelief BeliefFromProto(const rbplan::v1::Belief& belief, int particle_cap)
 }
 
 ViewerScenario ScenarioFromSession(const rbplan::v1::Session& session) {
-  const rbplan::v1::LocalizationScenario& scenario = session.config().localization();
-  ViewerScenario out;
-  for (const rbplan::v1::Point& landmark : scenario.landmarks()) {
-    out.landmarks.push_back({landmark.x(), landmark.y()});
-  }
-  out.goal = DiscFromProto(scenario.goal());
-  for (const rbplan::v1::Disc& obstacle : scenario.obstacles()) {
-    out.obstacles.push_back(DiscFromProto(obstacle));
-  }
-  out.max_steps = scenario.max_steps();
-  return out;
+  return SceneFromConfig(session.config());
 }
 
 std::string FilterName(const rbplan::v1::SessionConfig& config) {

@@ -19,7 +19,8 @@ ViewerPlan PlanFromProto(const rbplan::v1::PlanResponse& plan, double call_ms, i
 ViewerBelief BeliefFromProto(const rbplan::v1::Belief& belief, int particle_cap);
 
 // The map of the session's scenario as the server reports it (every field in
-// force is set there, so the defaults need not be known here).
+// force is set there, so the defaults need not be known here), by its
+// model's scene (client/viewer/viewer_scene.h).
 ViewerScenario ScenarioFromSession(const rbplan::v1::Session& session);
 
 // "rbpf", "sirpf"; "rb-pomcpow", ... as the flags spell them.

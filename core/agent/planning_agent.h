@@ -10,13 +10,14 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "absl/time/time.h"
 #include "absl/types/span.h"
+#include "core/agent/scenario.h"
 #include "core/filters/filter_snapshot.h"
 #include "core/filters/filter_step.h"
 #include "core/filters/rb_particle_filter.h"
 #include "core/filters/sir_particle_filter.h"
 #include "core/math/circular_statistics.h"
-#include "core/models/localization_model.h"
 #include "core/planners/plan_result.h"
 #include "core/planners/planner_budget.h"
 #include "core/planners/planner_options.h"
@@ -24,7 +25,6 @@
 
 namespace rbplan {
 
-enum class FilterKind { kRbpf, kSirpf };
 std::string FilterKindName(FilterKind kind);  // "rbpf", "sirpf"
 absl::StatusOr<FilterKind> ParseFilterKind(const std::string& name);
 
@@ -32,7 +32,9 @@ absl::StatusOr<FilterKind> ParseFilterKind(const std::string& name);
 // belief filter, the planner and the seed. The service's SessionConfig maps
 // onto this one to one.
 struct AgentConfig {
-  LocalizationOptions scenario;
+  // The model and its options (core/agent/scenario.h). Never null in a
+  // valid config.
+  std::shared_ptr<const Scenario> scenario = CanonicalScenario();
   FilterKind filter = FilterKind::kRbpf;
   RbpfOptions rbpf;    // used when filter == kRbpf
   SirpfOptions sirpf;  // used when filter == kSirpf
@@ -43,6 +45,11 @@ struct AgentConfig {
   // the planner must fit the filter (the Rao-Blackwellized planners and the
   // RBPF-sampled POMCPOW need an RBPF belief).
   absl::Status Validate() const;
+
+  // The particle count of the filter in use.
+  int num_particles() const {
+    return filter == FilterKind::kRbpf ? rbpf.num_particles : sirpf.num_particles;
+  }
 };
 
 // A point summary of the belief over the full state, in the model's state
@@ -85,8 +92,14 @@ struct ActionInfo {
 // and not included.
 int64_t EstimatedAgentMemoryBytes(const AgentConfig& config);
 
+// A first guess of the time PlanningAgent::Create takes for `config` (the
+// initial belief's draws dominate): what a scheduler reserves for building
+// one. Only its order of magnitude matters.
+absl::Duration EstimatedAgentBuildTime(const AgentConfig& config);
+
 // An agent: one model, one belief, one planner. The type-erasure boundary
-// between the templated core and the service (DESIGN §3.1): the server and
+// between the templated core and the service (docs/ARCHITECTURE.md, The
+// Rao-Blackwell factorization): the server and
 // the simulator hold agents, never a model type.
 class PlanningAgent {
  public:

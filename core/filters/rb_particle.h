@@ -7,7 +7,8 @@
 namespace rbplan {
 
 // A Rao-Blackwellized particle: a sample of the non-tractable part s^π and the
-// sufficient statistics Θ = (μ, Σ) of the Gaussian s^α | s^π (DESIGN §3.1).
+// sufficient statistics Θ = (μ, Σ) of the Gaussian s^α | s^π
+// (docs/ARCHITECTURE.md, The Rao-Blackwell factorization).
 template <typename Model>
 struct RbParticle {
   typename Model::PiState pi;

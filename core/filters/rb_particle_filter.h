@@ -276,7 +276,7 @@ class RbParticleFilter {
     }
   }
 
-  // Documented recovery for total degeneracy (DESIGN §3.3): the observation is
+  // Documented recovery for total degeneracy (docs/ARCHITECTURE.md, Filters): the observation is
   // discarded; every particle keeps its predicted s'^π and Gaussian, with the
   // covariance inflated, and the weights become uniform.
   void Recover(int action) {

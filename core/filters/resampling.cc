@@ -27,7 +27,7 @@
 //    is left, there is no distribution to sample, and the ancestors are made
 //    a uniform systematic draw over all particles (the least surprising
 //    choice for a caller that will reweight anyway); filters are expected to
-//    detect the degenerate case before calling (DESIGN §3.3).
+//    detect the degenerate case before calling (docs/ARCHITECTURE.md, Filters).
 //
 // All schemes return the ancestors in non-decreasing order (the header only
 // promises it for systematic and stratified; for multinomial and residual it

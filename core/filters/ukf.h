@@ -20,7 +20,7 @@ namespace rbplan {
 // Scaled unscented transform parameters (Julier; Wan & van der Merwe).
 // λ = α²(n + κ) − n; the centre mean weight is λ / (n + λ). The defaults
 // (α = 1, β = 2, κ = 1) give λ = 1 and a centre weight of 1/3 for n = 2, so
-// no sigma-point weight is negative (DESIGN §3.3).
+// no sigma-point weight is negative (docs/ARCHITECTURE.md, Filters).
 struct UkfOptions {
   double alpha = 1.0;
   double beta = 2.0;

@@ -16,7 +16,8 @@ inline constexpr double kLog2Pi = 1.83787706640934548356;
 
 // Makes a covariance symmetric and positive definite in place. Returns true
 // when a repair beyond symmetrization was needed (the eigenvalues were clipped
-// to `min_eigenvalue`), so that callers can count repairs (DESIGN §3.3).
+// to `min_eigenvalue`), so that callers can count repairs (docs/ARCHITECTURE.md,
+// Filters).
 template <typename Matrix>
 bool RepairCovariance(Matrix& covariance, double min_eigenvalue) {
   covariance = 0.5 * (covariance + covariance.transpose()).eval();

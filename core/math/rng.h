@@ -22,7 +22,8 @@ struct RngState {
 // splitmix64) with its own normal sampler. The standard library's
 // distributions are implementation-defined, so a plan or a belief made with
 // them could differ between toolchains; everything here is specified bit for
-// bit, which is what "same seed, same belief" needs (DESIGN §3.5).
+// bit, which is what "same seed, same belief" needs (docs/ARCHITECTURE.md,
+// Invariants).
 class Rng {
  public:
   explicit Rng(uint64_t seed = 0x9E3779B97F4A7C15ULL) { Seed(seed); }

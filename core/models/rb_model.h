@@ -1,7 +1,8 @@
 #ifndef RBPLAN_CORE_MODELS_RB_MODEL_H_
 #define RBPLAN_CORE_MODELS_RB_MODEL_H_
 
-// The Rao-Blackwellized model interface (DESIGN §3.1).
+// The Rao-Blackwellized model interface (docs/ARCHITECTURE.md, The Rao-Blackwell
+// factorization).
 //
 // Filters and planners are templates over a model type; there is no virtual
 // dispatch in the hot loops. A model type `M` provides:

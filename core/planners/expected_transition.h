@@ -17,7 +17,7 @@
 //   p_term   = Σ_e p_e (scaled down to 1 if the clamped sum exceeds it),
 //   ŝ'       = (s'^π, μ', Σ'), the predicted particle.
 //
-// Terminal states (the paper is silent on them, DESIGN §3.5). The running
+// Terminal states (the paper is silent on them; docs/ARCHITECTURE.md, Planners). The running
 // reward is smooth and integrated as it is; each terminal event's reward
 // (goal, collision) is a constant R_e times the indicator of a region, and is
 // integrated as P(event) × R_e with the clamped probability that the back-up

@@ -1,8 +1,9 @@
 #ifndef RBPLAN_CORE_PLANNERS_PLANNER_H_
 #define RBPLAN_CORE_PLANNERS_PLANNER_H_
 
-// The planner: one entry point for the five tree searches of DESIGN §3.5,
-// templated over the model (static polymorphism down to every step).
+// The planner: one entry point for the five tree searches of
+// docs/ARCHITECTURE.md, Planners, templated over the model (static
+// polymorphism down to every step).
 //
 //   auto planner = Planner<LocalizationModel>::Create(model, options, cache);
 //   auto plan = planner->PlanFromRb(rbpf.particles(), rbpf.weights(),

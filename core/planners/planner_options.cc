@@ -1,5 +1,5 @@
-// Validation and text names of the planner options (DESIGN §3.5, §6: an
-// Options struct whose validation returns a reason).
+// Validation and text names of the planner options (docs/ARCHITECTURE.md,
+// Planners and Invariants: an Options struct whose validation returns a reason).
 
 #include "core/planners/planner_options.h"
 

@@ -45,7 +45,7 @@ std::string LeafValueName(LeafValueKind kind);
 absl::StatusOr<LeafValueKind> ParseLeafValue(const std::string& name);
 
 // Every knob of the tree search. The defaults are the values tuned on the
-// tuning maps of the map family (sim/maps/map_family.h) at matched cost and
+// tuning maps of the map family (world/maps/map_family.h) at matched cost and
 // reported on every map (docs/PLANNER_TUNING.md); they are shared by every
 // algorithm (each planner's best, as it happens), so that comparisons are
 // fair. PlannerPreset("paper") keeps the paper's own configuration.
@@ -62,7 +62,7 @@ struct PlannerOptions {
   // Action progressive widening |C(h)| ≤ k_a N(h)^α_a (Algorithm 2, line 7).
   double action_widening_k = 6.0;
   double action_widening_alpha = 0.5;
-  // Observation widening |C(ha)| ≤ k_o N(ha)^α_o (Algorithm 2, line 28).
+  // Observation widening |C(ha)| ≤ k_o N(ha)^α_o (Algorithm 2, line 29).
   double observation_widening_k = 4.0;
   double observation_widening_alpha = 0.1;
   // Rollouts and POMCP simulations stop when γ^depth < ε.
@@ -70,7 +70,7 @@ struct PlannerOptions {
   // Independent rules for E[G(p, a)] in Simulate and in Rollout (the paper
   // uses the sparse grid in Simulate and the mean in Rollout). Gauss–Hermite
   // 3×3 in Simulate: positive weights, so that the goal and obstacle
-  // indicators integrate to possible values (DESIGN §3.5); the rollout rule
+  // indicators integrate to possible values (docs/ARCHITECTURE.md, Planners); the rollout rule
   // also integrates the heuristic leaf value over the leaf's Gaussian
   // (2×2 points: the uncertainty of the leaf lowers its value).
   QuadratureSpec simulate_quadrature = {QuadratureKind::kGaussHermite, 3};

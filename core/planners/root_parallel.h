@@ -1,7 +1,7 @@
 #ifndef RBPLAN_CORE_PLANNERS_ROOT_PARALLEL_H_
 #define RBPLAN_CORE_PLANNERS_ROOT_PARALLEL_H_
 
-// Root parallelism (DESIGN §3.5): `threads` independent trees, each with its
+// Root parallelism (docs/ARCHITECTURE.md, Planners): `threads` independent trees, each with its
 // own generator Rng(seed).Fork(tree index), whose root statistics are merged.
 //
 // Iterations: a cap of N over T trees gives tree t ⌊N / T⌋ iterations, plus

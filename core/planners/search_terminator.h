@@ -1,7 +1,7 @@
 #ifndef RBPLAN_CORE_PLANNERS_SEARCH_TERMINATOR_H_
 #define RBPLAN_CORE_PLANNERS_SEARCH_TERMINATOR_H_
 
-// When one tree's search stops (DESIGN §3.5): the iteration cap, the
+// When one tree's search stops (docs/ARCHITECTURE.md, Planners): the iteration cap, the
 // wall-clock deadline or cancellation, whichever comes first, checked between
 // iterations. An iteration is not started when it is expected to overrun the
 // deadline, so that the answer comes back inside the budget.

@@ -1,4 +1,5 @@
-// Gauss–Hermite rules for N(0, 1) and their tensor products (DESIGN §3.4).
+// Gauss–Hermite rules for N(0, 1) and their tensor products (docs/ARCHITECTURE.md,
+// Quadrature).
 
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
@@ -94,7 +95,8 @@ QuadratureRule GaussHermiteRule(int n) {
 
   // The rule is symmetric about 0; enforce it exactly so that every odd
   // moment vanishes to rounding and the middle node of an odd rule is exactly
-  // 0 (Smolyak merging relies on coincident points being equal, DESIGN §3.4).
+  // 0 (Smolyak merging relies on coincident points being equal; docs/ARCHITECTURE.md,
+  // Quadrature).
   for (int i = 0, j = n - 1; i <= j; ++i, --j) {
     const double x = 0.5 * (nodes(j) - nodes(i));
     const double w = 0.5 * (weights(i) + weights(j));

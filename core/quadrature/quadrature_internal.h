@@ -25,13 +25,14 @@ inline constexpr int kMaxMonteCarloSamples = 1000000;
 inline constexpr double kMaxRulePoints = 1e6;
 
 // Coordinates within this distance are the same point when Smolyak grids are
-// merged, and coordinates this close to zero are exactly zero (DESIGN §3.4).
+// merged, and coordinates this close to zero are exactly zero (docs/ARCHITECTURE.md,
+// Quadrature).
 inline constexpr double kMergeTolerance = 1e-12;
 
 // The raw builders (GaussHermiteRule, SmolyakRule, ...) return a rule, not a
 // status, so a violated precondition is a programming error: fail loudly
 // rather than hand back an empty rule whose weighted sums are silently zero.
-// No exceptions (DESIGN §6).
+// No exceptions (docs/ARCHITECTURE.md, Invariants).
 [[noreturn]] inline void PreconditionFailed(const char* function, const char* what) {
   std::fprintf(stderr, "rbplan quadrature: %s: precondition failed: %s\n", function, what);
   std::abort();

@@ -1,5 +1,5 @@
 // Quadrature specs (validation, text form) and the rules that are not
-// Gauss–Hermite or Smolyak (DESIGN §3.4). gauss_hermite.cc and
+// Gauss–Hermite or Smolyak (docs/ARCHITECTURE.md, Quadrature). gauss_hermite.cc and
 // smolyak_rule.cc hold the other builders.
 
 #include "core/quadrature/quadrature_rule.h"
@@ -139,7 +139,7 @@ QuadratureRule MonteCarloRule(int dimension, int n, Rng& rng) {
   QuadratureRule rule;
   rule.points.resize(dimension, n);
   // Column by column, coordinate by coordinate: the order of the draws is
-  // part of "same seed, same rule" (DESIGN §3.5).
+  // part of "same seed, same rule" (docs/ARCHITECTURE.md, Invariants).
   for (int k = 0; k < n; ++k) {
     for (int j = 0; j < dimension; ++j) rule.points(j, k) = rng.Normal();
   }

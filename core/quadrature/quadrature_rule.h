@@ -13,7 +13,7 @@ namespace rbplan {
 
 // A rule for E[f(z)], z ~ N(0, I_d): E[f] ≈ Σ_k weights(k) f(points.col(k)).
 // Weights sum to one and may be negative (Smolyak). Map to N(μ, Σ) with
-// x_k = μ + L z_k, L the Cholesky factor of Σ (DESIGN §3.4).
+// x_k = μ + L z_k, L the Cholesky factor of Σ (docs/ARCHITECTURE.md, Quadrature).
 struct QuadratureRule {
   Eigen::MatrixXd points;   // d × M
   Eigen::VectorXd weights;  // M

@@ -1,5 +1,6 @@
-// A per-owner cache of deterministic quadrature rules (DESIGN §3.4: rules are
-// built once per (d, kind, level); the planner never rebuilds them in its loop).
+// A per-owner cache of deterministic quadrature rules (docs/ARCHITECTURE.md,
+// Quadrature: rules are built once per (d, kind, level); the planner never
+// rebuilds them in its loop).
 
 #include "core/quadrature/rule_cache.h"
 

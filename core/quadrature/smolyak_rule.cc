@@ -1,10 +1,11 @@
-// Smolyak sparse grids over non-nested Gauss–Hermite rules (DESIGN §3.4).
+// Smolyak sparse grids over non-nested Gauss–Hermite rules (docs/ARCHITECTURE.md,
+// Quadrature).
 //
 // The paper (Section III) writes the grid as
 //   A(q, d) = Σ_{q−d+1 ≤ |i| ≤ q} (−1)^{q−|i|} C(d−1, q−|i|) ⊗_j Q_{i_j}.
-// DESIGN §3.4 counts levels as SparseGrids.jl and Heiss–Winschel do, q = 1
-// being the single point at the mean, which is the paper's formula with its q
-// replaced by q + d − 1:
+// We count levels (docs/ARCHITECTURE.md, Quadrature) as SparseGrids.jl and
+// Heiss–Winschel do, q = 1 being the single point at the mean, which is the
+// paper's formula with its q replaced by q + d − 1:
 //   A(q, d) = Σ_{q ≤ |i| ≤ q+d−1} (−1)^{q+d−1−|i|} C(d−1, q+d−1−|i|) ⊗_j Q_{i_j},
 // multi-indices i_j ≥ 1, Q_k the k-point Gauss–Hermite rule.
 
@@ -175,7 +176,8 @@ QuadratureRule SmolyakRule(int dimension, int level) {
   // Every merged point is kept, even if its weight were to cancel: for these
   // non-nested Gauss–Hermite grids none does (the smallest |weight| is the
   // smallest 1-D weight; quadrature_test checks d ≤ 3, q ≤ 8), and keeping
-  // them all is what gives the unique-point counts of DESIGN §3.4.
+  // them all is what gives the unique-point counts of docs/ARCHITECTURE.md,
+  // Quadrature.
   QuadratureRule rule;
   const int size = static_cast<int>(unique_points.size());
   rule.points.resize(dimension, size);

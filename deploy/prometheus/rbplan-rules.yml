@@ -10,7 +10,8 @@ groups:
     interval: 30s
     rules:
       # The plan latency SLO: the budget clients ask for (--default-budget,
-      # 100 ms) plus DESIGN §5's 2 ms. One number to edit when your clients
+      # 100 ms) plus the 2 ms of our latency target (docs/ARCHITECTURE.md,
+      # Performance targets). One number to edit when your clients
       # plan with another budget. With the server's buckets (…, 0.05, 0.1,
       # 0.2, …) a p99 above 0.102 s means more than 1 % of plans ran past
       # 100 ms.

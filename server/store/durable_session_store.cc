@@ -10,9 +10,11 @@ DurableSessionStore::DurableSessionStore(std::unique_ptr<SessionBackend> backend
                                          SessionSnapshotCodec codec, std::function<void()> on_load)
     : backend_(std::move(backend)), codec_(std::move(codec)), on_load_(std::move(on_load)) {}
 
-absl::Status DurableSessionStore::Create(std::shared_ptr<const SessionRecord> record) {
+absl::Status DurableSessionStore::CreateWithin(std::shared_ptr<const SessionRecord> record,
+                                               int64_t max_sessions) {
   const std::string& name = record->resource.name();
-  if (absl::Status status = backend_->Create(name, codec_.Encode(*record)); !status.ok()) {
+  if (absl::Status status = backend_->CreateWithin(name, codec_.Encode(*record), max_sessions);
+      !status.ok()) {
     return status;
   }
   Remember(name, VersionedRecord{std::move(record), 1});

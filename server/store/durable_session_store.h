@@ -8,7 +8,7 @@
 #include <string>
 
 #include "absl/base/thread_annotations.h"
-#include "server/session_store.h"
+#include "server/store/session_store.h"
 #include "server/store/session_backend.h"
 #include "server/store/session_snapshot_codec.h"
 
@@ -27,7 +27,8 @@ class DurableSessionStore final : public SessionStore {
   DurableSessionStore(std::unique_ptr<SessionBackend> backend, SessionSnapshotCodec codec,
                       std::function<void()> on_load = nullptr);
 
-  absl::Status Create(std::shared_ptr<const SessionRecord> record) override;
+  absl::Status CreateWithin(std::shared_ptr<const SessionRecord> record,
+                            int64_t max_sessions) override;
   absl::StatusOr<VersionedRecord> Get(absl::string_view name) const override;
   // The decoded record held, without asking the engine.
   absl::StatusOr<VersionedRecord> Peek(absl::string_view name) const override;

@@ -21,7 +21,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
-#include "server/session_store.h"
+#include "server/store/session_store_errors.h"
 
 namespace rbplan::server {
 namespace {
@@ -66,12 +66,28 @@ local function forget(names, expiry, name)
   redis.call('ZREM', names, name)
   redis.call('ZREM', expiry, name)
 end
+-- The number of sessions. With an idle TTL, the expiry set holds exactly the
+-- live sessions once the entries past their deadline are dropped (with their
+-- names; a hash still there a millisecond past its deadline stays counted).
+local function live_count(names, expiry, prefix, ttl)
+  if tonumber(ttl) > 0 then
+    local expired = redis.call('ZRANGEBYSCORE', expiry, '-inf', string.format('%d', now_ms()))
+    for _, name in ipairs(expired) do
+      if redis.call('EXISTS', prefix .. name) == 0 then forget(names, expiry, name) end
+    end
+    return redis.call('ZCARD', expiry)
+  end
+  return redis.call('ZCARD', names)
+end
 )lua";
 
-// KEYS: hash, names, expiry. ARGV: name, value, ttl.
-// 1: created; 0: the name is taken.
+// KEYS: hash, names, expiry. ARGV: name, value, ttl, session key prefix,
+// max_sessions. 1: created; 0: the name is taken; -1: the store holds
+// max_sessions sessions (counted by the same script, so that replicas on one
+// Redis share one count).
 constexpr char kCreate[] = R"lua(
 if redis.call('EXISTS', KEYS[1]) == 1 then return 0 end
+if live_count(KEYS[2], KEYS[3], ARGV[4], ARGV[3]) >= tonumber(ARGV[5]) then return -1 end
 redis.call('HSET', KEYS[1], 'version', '1', 'value', ARGV[2])
 redis.call('ZADD', KEYS[2], 0, ARGV[1])
 touch(KEYS[1], KEYS[3], ARGV[1], ARGV[3])
@@ -148,19 +164,10 @@ end
 return listed
 )lua";
 
-// KEYS: names, expiry. ARGV: session key prefix, ttl.
-// The number of sessions. With an idle TTL, the expiry set holds exactly the
-// live sessions once the entries past their deadline are dropped (with their
-// names; a hash still there a millisecond past its deadline stays counted).
+// KEYS: names, expiry. ARGV: session key prefix, ttl. The number of
+// sessions (live_count).
 constexpr char kCount[] = R"lua(
-if tonumber(ARGV[2]) > 0 then
-  local expired = redis.call('ZRANGEBYSCORE', KEYS[2], '-inf', string.format('%d', now_ms()))
-  for _, name in ipairs(expired) do
-    if redis.call('EXISTS', ARGV[1] .. name) == 0 then forget(KEYS[1], KEYS[2], name) end
-  end
-  return redis.call('ZCARD', KEYS[2])
-end
-return redis.call('ZCARD', KEYS[1])
+return live_count(KEYS[1], KEYS[2], ARGV[1], ARGV[2])
 )lua";
 
 enum Script {
@@ -498,15 +505,18 @@ RedisSessionBackend::RedisSessionBackend(std::unique_ptr<Impl> impl) : impl_(std
 
 RedisSessionBackend::~RedisSessionBackend() = default;
 
-absl::Status RedisSessionBackend::Create(absl::string_view name, absl::string_view bytes) {
+absl::Status RedisSessionBackend::CreateWithin(absl::string_view name, absl::string_view bytes,
+                                               int64_t max_sessions) {
   constexpr absl::string_view kWhat = "creating a session";
   const std::string key = impl_->SessionKey(name);
+  const std::string max = absl::StrCat(max_sessions);
   absl::StatusOr<Reply> reply =
       impl_->Run(kCreateScript, {key, impl_->names_key(), impl_->expiry_key()},
-                 {name, bytes, impl_->ttl_ms()}, kWhat);
+                 {name, bytes, impl_->ttl_ms(), impl_->session_prefix(), max}, kWhat);
   if (!reply.ok()) return reply.status();
   if ((*reply)->type != REDIS_REPLY_INTEGER) return impl_->Unexpected(**reply, kWhat);
   if ((*reply)->integer == 0) return SessionAlreadyExists(name);
+  if ((*reply)->integer < 0) return SessionLimitReached(max_sessions);
   return absl::OkStatus();
 }
 

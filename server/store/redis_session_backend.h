@@ -43,7 +43,8 @@ class RedisSessionBackend final : public SessionBackend {
   static absl::StatusOr<std::unique_ptr<RedisSessionBackend>> Connect(RedisOptions options);
   ~RedisSessionBackend() override;
 
-  absl::Status Create(absl::string_view name, absl::string_view bytes) override;
+  absl::Status CreateWithin(absl::string_view name, absl::string_view bytes,
+                            int64_t max_sessions) override;
   absl::StatusOr<int64_t> Version(absl::string_view name) override;
   absl::StatusOr<VersionedBytes> Read(absl::string_view name) override;
   absl::StatusOr<int64_t> Write(absl::string_view name, absl::string_view bytes,

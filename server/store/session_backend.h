@@ -2,6 +2,7 @@
 #define RBPLAN_SERVER_STORE_SESSION_BACKEND_H_
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -35,8 +36,15 @@ class SessionBackend {
  public:
   virtual ~SessionBackend() = default;
 
-  // Stores `bytes` under `name` at version 1; ALREADY_EXISTS if taken.
-  virtual absl::Status Create(absl::string_view name, absl::string_view bytes) = 0;
+  // Stores `bytes` under `name` at version 1; ALREADY_EXISTS if taken;
+  // RESOURCE_EXHAUSTED (SessionLimitReached) when the engine already holds
+  // `max_sessions` values, counted and written in one atomic step of the
+  // engine (SessionStore::CreateWithin).
+  virtual absl::Status CreateWithin(absl::string_view name, absl::string_view bytes,
+                                    int64_t max_sessions) = 0;
+  absl::Status Create(absl::string_view name, absl::string_view bytes) {
+    return CreateWithin(name, bytes, std::numeric_limits<int64_t>::max());
+  }
   // The current version; NOT_FOUND when there is none. Cheap: called before
   // every use, so that a replica sees another one's writes.
   virtual absl::StatusOr<int64_t> Version(absl::string_view name) = 0;

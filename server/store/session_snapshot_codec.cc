@@ -7,9 +7,9 @@
 #include "google/protobuf/io/coded_stream.h"
 #include "google/protobuf/io/zero_copy_stream_impl_lite.h"
 #include "rbplan/store/v1/session_snapshot.pb.h"
-#include "server/config_conversion.h"
+#include "wire/config_conversion.h"
 #include "server/store/crc32c.h"
-#include "server/wire_decoding.h"
+#include "wire/wire_decoding.h"
 
 namespace rbplan::server {
 namespace {
@@ -81,7 +81,7 @@ AgentRestorer DefaultAgentRestorer(std::shared_ptr<QuadratureRuleCache> rules) {
   };
 }
 
-SessionSnapshotCodec::SessionSnapshotCodec(SessionLimits limits, AgentRestorer restorer)
+SessionSnapshotCodec::SessionSnapshotCodec(ConfigLimits limits, AgentRestorer restorer)
     : limits_(std::move(limits)), restorer_(std::move(restorer)) {}
 
 std::string SessionSnapshotCodec::Encode(const SessionRecord& record) const {
@@ -89,7 +89,7 @@ std::string SessionSnapshotCodec::Encode(const SessionRecord& record) const {
   *snapshot.mutable_resource() = record.resource;
   // The settings in force, whatever the resource's copy says: they are what
   // the agent is rebuilt from.
-  *snapshot.mutable_resource()->mutable_config() = SessionSettingsToProto(record.settings);
+  *snapshot.mutable_resource()->mutable_config() = SessionSettingsToProto(record.settings, limits_.models);
   *snapshot.mutable_belief() = BeliefToProto(record.agent->Snapshot());
   snapshot.set_owner(record.owner);
   if (record.last_update.has_value()) {

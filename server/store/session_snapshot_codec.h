@@ -11,8 +11,7 @@
 #include "core/agent/planning_agent.h"
 #include "core/filters/filter_snapshot.h"
 #include "core/quadrature/rule_cache.h"
-#include "server/session_limits.h"
-#include "server/session_record.h"
+#include "server/store/session_record.h"
 
 namespace rbplan::server {
 
@@ -34,7 +33,7 @@ class SessionSnapshotCodec {
 
   // `limits`: this server's, which a stored config must fit as a new one
   // would. `restorer` builds the agents.
-  SessionSnapshotCodec(SessionLimits limits, AgentRestorer restorer);
+  SessionSnapshotCodec(ConfigLimits limits, AgentRestorer restorer);
 
   std::string Encode(const SessionRecord& record) const;
 
@@ -47,7 +46,7 @@ class SessionSnapshotCodec {
   absl::StatusOr<std::shared_ptr<const SessionRecord>> Decode(absl::string_view bytes) const;
 
  private:
-  const SessionLimits limits_;
+  const ConfigLimits limits_;
   const AgentRestorer restorer_;
 };
 

@@ -18,6 +18,15 @@ inline absl::Status SessionAlreadyExists(absl::string_view name) {
 }
 // `current_version` < 0: not known (the store's compare-and-set only says
 // that it did not match).
+// The store already holds `max_sessions` sessions: what every replica on
+// one store refuses the next create with (--max-sessions counts the store's
+// sessions, not a process's).
+inline absl::Status SessionLimitReached(int64_t max_sessions) {
+  return absl::ResourceExhaustedError(
+      absl::StrCat("the server holds its maximum of ", max_sessions,
+                   " sessions (--max-sessions); delete sessions or wait for idle ones to "
+                   "expire (--session-idle-ttl)"));
+}
 inline absl::Status SessionModifiedConcurrently(absl::string_view name, int64_t current_version,
                                                int64_t expected_version) {
   return absl::AbortedError(absl::StrCat(

@@ -5,7 +5,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
-#include "server/in_memory_session_store.h"
+#include "server/store/in_memory_session_store.h"
 #include "server/store/durable_session_store.h"
 
 namespace rbplan::server {
@@ -92,9 +92,10 @@ absl::StatusOr<StoreSpec> ParseStoreSpec(const StoreOptions& options,
 }
 
 absl::StatusOr<std::shared_ptr<SessionStore>> OpenSessionStore(
-    const StoreOptions& options, const SessionLimits& limits, AgentRestorer restorer,
+    const StoreOptions& options, const ConfigLimits& limits, absl::Duration session_idle_ttl,
+    AgentRestorer restorer,
     std::function<void()> on_load) {
-  absl::StatusOr<StoreSpec> spec = ParseStoreSpec(options, limits.session_idle_ttl);
+  absl::StatusOr<StoreSpec> spec = ParseStoreSpec(options, session_idle_ttl);
   if (!spec.ok()) return spec.status();
   std::unique_ptr<SessionBackend> backend;
   if (std::holds_alternative<MemoryStoreSpec>(*spec)) {

@@ -9,8 +9,7 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "absl/time/time.h"
-#include "server/session_limits.h"
-#include "server/session_store.h"
+#include "server/store/session_store.h"
 #include "server/store/redis_session_backend.h"
 #include "server/store/session_snapshot_codec.h"
 #include "server/store/sqlite_session_backend.h"
@@ -49,10 +48,12 @@ absl::StatusOr<StoreSpec> ParseStoreSpec(const StoreOptions& options,
 // opened, its Redis answering) before the server starts, so that a wrong
 // path or address is an error at start, not at the first session.
 // `restorer` rebuilds the agents of stored sessions; `limits` are what a
-// stored session's config must fit; `on_load` (may be empty) is called for
+// stored session's config must fit; `session_idle_ttl` is --session-idle-ttl
+// (a Redis store expires idle sessions itself); `on_load` (may be empty) is called for
 // each session a durable store reads whole (DurableSessionStore).
 absl::StatusOr<std::shared_ptr<SessionStore>> OpenSessionStore(
-    const StoreOptions& options, const SessionLimits& limits, AgentRestorer restorer,
+    const StoreOptions& options, const ConfigLimits& limits, absl::Duration session_idle_ttl,
+    AgentRestorer restorer,
     std::function<void()> on_load = nullptr);
 
 }  // namespace rbplan::server

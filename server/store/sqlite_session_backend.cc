@@ -151,18 +151,43 @@ absl::StatusOr<int64_t> SqliteSessionBackend::CurrentVersion(absl::string_view n
   return Failure(code, "reading a version");
 }
 
-absl::Status SqliteSessionBackend::Create(absl::string_view name, absl::string_view bytes) {
+absl::Status SqliteSessionBackend::CreateWithin(absl::string_view name, absl::string_view bytes,
+                                                int64_t max_sessions) {
   std::lock_guard lock(mutex_);
-  const Use use(statements_[kInsert]);
-  sqlite3_stmt* insert = use.get();
-  BindText(insert, 1, name);
-  BindBlob(insert, 2, bytes);
-  const int code = sqlite3_step(insert);
-  if (code == SQLITE_DONE) return absl::OkStatus();
-  if (code == SQLITE_CONSTRAINT || sqlite3_extended_errcode(db_) == SQLITE_CONSTRAINT_PRIMARYKEY) {
-    return SessionAlreadyExists(name);
+  // The count and the insert in one write transaction: every process on the
+  // file sees one count (BEGIN IMMEDIATE takes the write lock first).
+  if (absl::Status begun = Run(kBegin, "starting a create"); !begun.ok()) return begun;
+  const auto roll_back = [this](absl::Status status) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mutex_) {
+    const Use use(statements_[kRollback]);
+    sqlite3_step(use.get());
+    return status;
+  };
+  {
+    const Use use(statements_[kCount]);
+    const int code = sqlite3_step(use.get());
+    if (code != SQLITE_ROW) return roll_back(Failure(code, "counting sessions"));
+    if (sqlite3_column_int64(use.get(), 0) >= max_sessions) {
+      return roll_back(SessionLimitReached(max_sessions));
+    }
   }
-  return Failure(code, "creating a session");
+  {
+    const Use use(statements_[kInsert]);
+    sqlite3_stmt* insert = use.get();
+    BindText(insert, 1, name);
+    BindBlob(insert, 2, bytes);
+    const int code = sqlite3_step(insert);
+    if (code != SQLITE_DONE) {
+      if (code == SQLITE_CONSTRAINT ||
+          sqlite3_extended_errcode(db_) == SQLITE_CONSTRAINT_PRIMARYKEY) {
+        return roll_back(SessionAlreadyExists(name));
+      }
+      return roll_back(Failure(code, "creating a session"));
+    }
+  }
+  if (absl::Status committed = Run(kCommit, "committing a create"); !committed.ok()) {
+    return roll_back(committed);
+  }
+  return absl::OkStatus();
 }
 
 absl::StatusOr<int64_t> SqliteSessionBackend::Version(absl::string_view name) {

@@ -40,7 +40,8 @@ class SqliteSessionBackend final : public SessionBackend {
   static absl::StatusOr<std::unique_ptr<SqliteSessionBackend>> Open(SqliteOptions options);
   ~SqliteSessionBackend() override;
 
-  absl::Status Create(absl::string_view name, absl::string_view bytes) override;
+  absl::Status CreateWithin(absl::string_view name, absl::string_view bytes,
+                            int64_t max_sessions) override;
   absl::StatusOr<int64_t> Version(absl::string_view name) override;
   absl::StatusOr<VersionedBytes> Read(absl::string_view name) override;
   absl::StatusOr<int64_t> Write(absl::string_view name, absl::string_view bytes,

@@ -13,26 +13,28 @@ absl::StatusOr<EpisodeRecord> PlayEpisode(const PlannerPoint& point, uint64_t wo
   config.seed = AgentSeed(world_seed);
   absl::StatusOr<std::unique_ptr<PlanningAgent>> agent = PlanningAgent::Create(config, rules);
   if (!agent.ok()) return agent.status();
-  absl::StatusOr<LocalizationWorld> world = LocalizationWorld::Create(config.scenario, world_seed);
+  absl::StatusOr<std::unique_ptr<TrueWorld>> world =
+      WorldFactories::BuiltIn().Create(*config.scenario, world_seed);
   if (!world.ok()) return world.status();
   EpisodeRecord record;
-  record.upper_bound = world->upper_bound();
-  while (!world->done()) {
+  TrueWorld& truth = **world;
+  record.upper_bound = truth.upper_bound();
+  while (!truth.done()) {
     absl::StatusOr<PlanResult> plan = (*agent)->Plan(point.budget);
     if (!plan.ok()) return plan.status();
     record.plan_seconds += static_cast<double>(plan->elapsed_nanos) * 1e-9;
     record.iterations += plan->iterations;
     ++record.plans;
-    absl::StatusOr<WorldStep> step = world->Step(plan->best_action);
+    absl::StatusOr<WorldStep> step = truth.Step(plan->best_action);
     if (!step.ok()) return step.status();
-    if (world->done()) break;  // no plan follows, so the last update is not needed
+    if (truth.done()) break;  // no plan follows, so the last update is not needed
     absl::StatusOr<FilterStepReport> report =
         (*agent)->UpdateBelief(plan->best_action, step->observation);
     if (!report.ok()) return report.status();
   }
-  record.discounted_return = world->discounted_return();
-  record.outcome = world->outcome();
-  record.steps = world->steps();
+  record.discounted_return = truth.discounted_return();
+  record.outcome = truth.outcome();
+  record.steps = truth.steps();
   return record;
 }
 

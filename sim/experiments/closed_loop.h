@@ -2,7 +2,7 @@
 #define RBPLAN_SIM_EXPERIMENTS_CLOSED_LOOP_H_
 
 // Closed-loop episodes through the public agent interface: the true world
-// (sim/world.h) steps, the agent's belief is updated with what it returns,
+// (world/world.h) steps, the agent's belief is updated with what it returns,
 // one plan per step. The reward experiments run batches of these.
 
 #include <cstdint>
@@ -16,7 +16,7 @@
 #include "core/planners/planner_budget.h"
 #include "core/quadrature/rule_cache.h"
 #include "sim/experiments/experiment_common.h"
-#include "sim/world.h"
+#include "world/world.h"
 
 namespace rbplan::sim::experiments {
 

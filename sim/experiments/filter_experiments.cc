@@ -17,11 +17,11 @@
 #include "core/filters/sir_particle_filter.h"
 #include "core/math/angles.h"
 #include "core/math/rng.h"
-#include "core/models/localization_model.h"
+#include "core/models/localization/localization_model.h"
 #include "core/planners/planner.h"
 #include "core/quadrature/rule_cache.h"
 #include "sim/experiments/closed_loop.h"
-#include "sim/world.h"
+#include "world/models/localization/localization_world.h"
 
 namespace rbplan::sim::experiments {
 namespace {

@@ -11,7 +11,9 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/planners/planner.h"
-#include "sim/maps/map_family.h"
+#include "world/maps/map_family.h"
+#include "core/models/localization/localization_scenario.h"
+#include "world/world.h"
 
 namespace rbplan::sim::experiments {
 namespace {
@@ -33,7 +35,7 @@ absl::StatusOr<std::vector<std::vector<EpisodeRecord>>> PlayPaired(
     const int p = job % n;
     const int e = job / n;
     PlannerPoint point = points[static_cast<size_t>(p)];
-    point.agent.scenario = map.scenario;
+    point.agent.scenario = MakeLocalizationScenario(map.scenario);
     absl::StatusOr<EpisodeRecord> record = PlayEpisode(point, WorldSeed(settings, e), rules);
     if (!record.ok()) {
       return absl::Status(record.status().code(), absl::StrCat(map.name, ", ", point.label,
@@ -247,8 +249,10 @@ absl::StatusOr<TrueValues> GroundTruth(const PlannerPoint& continuation, int sta
     config.seed = AgentSeed(world_seed);
     absl::StatusOr<std::unique_ptr<PlanningAgent>> agent = PlanningAgent::Create(config, rules);
     if (!agent.ok()) return agent.status();
-    absl::StatusOr<LocalizationWorld> world = LocalizationWorld::Create(config.scenario, world_seed);
-    if (!world.ok()) return world.status();
+    absl::StatusOr<std::unique_ptr<TrueWorld>> made =
+        WorldFactories::BuiltIn().Create(*config.scenario, world_seed);
+    if (!made.ok()) return made.status();
+    TrueWorld* world = made->get();
     int action = a;  // forced first action
     while (!world->done()) {
       absl::StatusOr<WorldStep> step = world->Step(action);

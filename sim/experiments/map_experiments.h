@@ -2,7 +2,7 @@
 #define RBPLAN_SIM_EXPERIMENTS_MAP_EXPERIMENTS_H_
 
 // The experiments that test the paper's idea directly (issue 10, item 7), on
-// the map family (sim/maps/map_family.h), each planner with its defaults:
+// the map family (world/maps/map_family.h), each planner with its defaults:
 //
 //   equal_time   RB-POMCPOW against POMCPOW at equal wall-clock budgets per
 //                plan (1, 2, 5, 10, 20 ms) on every map: returns, and paired

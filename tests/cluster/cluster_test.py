@@ -27,23 +27,22 @@ from __future__ import annotations
 import argparse
 import os
 import random
-import signal
 import sys
-import tempfile
 import threading
 import time
 import urllib.request
-from typing import Callable, List, Tuple
+from typing import List
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 sys.path.insert(0, os.path.join(ROOT, "scripts"))
 sys.path.insert(0, os.path.join(ROOT, "tests", "sim"))
 sys.path.insert(0, os.path.join(ROOT, "tests", "clients"))
+sys.path.insert(0, os.path.join(ROOT, "tests", "support"))
 sys.path.insert(0, os.path.join(ROOT, "client", "python"))
 
+import resilience_harness  # noqa: E402
 from cluster import Cluster  # noqa: E402
-from script_checks import run_named_checks  # noqa: E402
 from sim_resilience_test import (  # noqa: E402
     SimProcess, check_episodes, read_csv, strip, wait_for_episode_under_way)
 from with_server import Server  # noqa: E402
@@ -223,31 +222,15 @@ def racing_replicas(args: argparse.Namespace) -> None:
         cluster.stop()
 
 
-def main() -> int:
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--rbplan-sim", required=True)
-    parser.add_argument("--server-binary", required=True)
-    parser.add_argument("--stubs", required=True, help="the generated Python stubs' folder")
-    parser.add_argument("--only", default="", help="run the checks whose name contains this")
-    args = parser.parse_args()
-    os.environ["RBPLAN_PYTHON_STUBS"] = args.stubs
-    sys.path.insert(0, args.stubs)
-
-    def on_signal(signum, _frame):
-        raise SystemExit(f"cluster_test: got signal {signum}")
-    signal.signal(signal.SIGTERM, on_signal)
-
-    with tempfile.TemporaryDirectory() as workdir:
-        checks: List[Tuple[str, Callable[[], None]]] = [
-            ("affinity", lambda: affinity(args, workdir)),
-            ("racing replicas", lambda: racing_replicas(args)),
-            ("replica failover, run mode", lambda: replica_failover(args, workdir, "run", 20)),
-            ("replica failover, unary mode",
-             lambda: replica_failover(args, workdir, "unary", 20)),
-            ("redis restarted", lambda: redis_restarted(args, workdir)),
-        ]
-        return run_named_checks([(name, check) for name, check in checks if args.only in name])
+def checks(args: argparse.Namespace, workdir: str) -> resilience_harness.Checks:
+    return [
+        ("affinity", lambda: affinity(args, workdir)),
+        ("racing replicas", lambda: racing_replicas(args)),
+        ("replica failover, run mode", lambda: replica_failover(args, workdir, "run", 20)),
+        ("replica failover, unary mode", lambda: replica_failover(args, workdir, "unary", 20)),
+        ("redis restarted", lambda: redis_restarted(args, workdir)),
+    ]
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(resilience_harness.main("cluster_test", checks))

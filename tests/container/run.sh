@@ -142,7 +142,8 @@ session_name=$(json 'd["name"]' <<<"$session")
 check "create returns sessions/{id} (got $session_name)" test "${session_name#sessions/}" != "$session_name"
 # The true world, noise free, from the canonical start (-10, -10, pi/4):
 # a state the server's initial belief covers. The observation is range and
-# bearing (relative to heading, wrapped) to the four landmarks (DESIGN §3.2).
+# bearing (relative to heading, wrapped) to the four landmarks
+# (docs/ARCHITECTURE.md, The canonical scenario).
 truth="-10 -10 0.7853981633974483"
 observe() {
   python3 - "$@" <<'PY'
@@ -255,7 +256,8 @@ end "rbplan-sim"
 # --- rbplan-load --------------------------------------------------------------
 # Short closed-loop runs at concurrency 2 (the cores) in each mode: every
 # call must succeed; the latencies are reported, not judged (the machine is
-# shared, DESIGN §5's p99 target is a benchmark, not a test). So the calls'
+# shared, and our p99 target, docs/ARCHITECTURE.md, Performance targets, is a
+# benchmark, not a test). So the calls'
 # deadlines are generous (budget + 10 s): on this virtual machine the host
 # stalls a vCPU for up to tens of milliseconds now and then, which the default
 # budget + 10 ms deadline would turn into a DEADLINE_EXCEEDED now and then.

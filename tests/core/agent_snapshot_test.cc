@@ -13,7 +13,8 @@
 
 #include "core/agent/planning_agent.h"
 #include "core/math/rng.h"
-#include "core/models/localization_model.h"
+#include "core/models/localization/localization_model.h"
+#include "core/models/localization/localization_scenario.h"
 
 namespace rbplan {
 namespace {
@@ -83,7 +84,7 @@ TEST_P(AgentSnapshotTest, ARestoredAgentGoesOnBitForBit) {
   auto rules = std::make_shared<QuadratureRuleCache>();
   absl::StatusOr<std::unique_ptr<PlanningAgent>> original = PlanningAgent::Create(config, rules);
   ASSERT_TRUE(original.ok()) << original.status();
-  absl::StatusOr<LocalizationModel> model = LocalizationModel::Create(config.scenario);
+  absl::StatusOr<LocalizationModel> model = LocalizationModel::Create(*LocalizationOptionsOf(config));
   ASSERT_TRUE(model.ok());
   Rng world(5);
   LocalizationModel::State truth = model->SampleInitialState(world);

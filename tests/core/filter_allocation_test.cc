@@ -11,7 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "core/filters/sir_particle_filter.h"
-#include "core/models/localization_model.h"
+#include "core/models/localization/localization_model.h"
 
 namespace {
 std::atomic<long> allocations{0};

@@ -1,4 +1,4 @@
-#include "core/models/localization_model.h"
+#include "core/models/localization/localization_model.h"
 
 #include <cmath>
 #include <vector>
@@ -213,7 +213,8 @@ TEST(LocalizationModelTest, GuidanceGoesAroundABlockingObstacleAndStraightOtherw
 TEST(LocalizationModelTest, HeuristicValueIsTheDiscountedReturnOfDrivingStraightIn) {
   // No obstacle, facing the goal from (−5, 0): the value drives 1 m a step
   // along the ξ axis and reaches the goal disc (radius 1) at ξ = −1 after 4
-  // steps. Closed form from DESIGN §3.2's reward: each step costs
+  // steps. Closed form from the canonical scenario's reward (docs/ARCHITECTURE.md,
+  // The canonical scenario): each step costs
   // 0.01 ξ² + 0.01 (the forward action), the 4th step also pays +100.
   LocalizationOptions open;
   open.obstacles.clear();

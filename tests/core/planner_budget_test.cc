@@ -1,4 +1,4 @@
-// The search's termination (DESIGN §3.5): iteration cap, deadline with the
+// The search's termination (docs/ARCHITECTURE.md, Planners): iteration cap, deadline with the
 // "do not start an iteration expected to overrun" rule, and cancellation.
 // The deadline logic is checked exactly with fake clocks; one test uses the
 // real clock, with a generous margin.
@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "core/math/rng.h"
-#include "core/models/localization_model.h"
+#include "core/models/localization/localization_model.h"
 #include "core/planners/planner.h"
 #include "core/planners/planner_options.h"
 #include "tests/core/planner_test_models.h"

@@ -1,5 +1,6 @@
 // The key behavioural test of the planners: in closed loop on the canonical
-// scenario (DESIGN §3.2), RB-POMCPOW with the paper's settings (Smolyak
+// scenario (docs/ARCHITECTURE.md, The canonical scenario), RB-POMCPOW with the
+// paper's settings (Smolyak
 // q = 3 in Simulate, the mean in Rollout, 50 iterations) must reach the goal
 // far more often than a uniformly random policy and hit the obstacle less.
 // Everything runs in process: the true world from the model, an RBPF of 100
@@ -13,7 +14,7 @@
 
 #include "core/filters/rb_particle_filter.h"
 #include "core/math/rng.h"
-#include "core/models/localization_model.h"
+#include "core/models/localization/localization_model.h"
 #include "core/planners/planner.h"
 #include "core/planners/planner_options.h"
 

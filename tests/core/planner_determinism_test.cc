@@ -1,4 +1,4 @@
-// DESIGN §3.5: with a seed and an iteration budget a plan is bit-for-bit
+// docs/ARCHITECTURE.md, Planners: with a seed and an iteration budget a plan is bit-for-bit
 // repeatable, with one thread or several; different seeds give different
 // searches.
 
@@ -12,7 +12,7 @@
 #include "core/filters/rb_particle_filter.h"
 #include "core/filters/sir_particle_filter.h"
 #include "core/math/rng.h"
-#include "core/models/localization_model.h"
+#include "core/models/localization/localization_model.h"
 #include "core/planners/planner.h"
 #include "core/planners/planner_options.h"
 

@@ -1,5 +1,6 @@
 // E[G(p, a)] of the Rao-Blackwellized planners against closed forms computed
-// here from the model equations of DESIGN §3.2 (not from the model code).
+// here from the model equations of docs/ARCHITECTURE.md, The canonical scenario
+// (not from the model code).
 
 #include <gtest/gtest.h>
 
@@ -10,7 +11,7 @@
 
 #include "core/math/angles.h"
 #include "core/math/rng.h"
-#include "core/models/localization_model.h"
+#include "core/models/localization/localization_model.h"
 #include "core/planners/expected_transition.h"
 #include "core/planners/quadrature_source.h"
 #include "core/quadrature/quadrature_rule.h"

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "core/math/rng.h"
-#include "core/models/localization_model.h"
+#include "core/models/localization/localization_model.h"
 #include "core/planners/expected_transition.h"
 #include "core/planners/quadrature_source.h"
 #include "core/quadrature/quadrature_rule.h"

@@ -23,7 +23,7 @@
 #include <vector>
 
 #include "core/math/rng.h"
-#include "core/models/localization_model.h"
+#include "core/models/localization/localization_model.h"
 #include "core/planners/planner.h"
 #include "core/planners/pomcpow_search.h"
 #include "core/planners/rb_pomcpow.h"

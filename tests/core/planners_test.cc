@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "core/models/localization_model.h"
+#include "core/models/localization/localization_model.h"
 #include "core/planners/planner.h"
 #include "core/planners/planner_options.h"
 #include "tests/core/planner_test_models.h"

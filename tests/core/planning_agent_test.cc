@@ -11,6 +11,7 @@
 #include "core/math/angles.h"
 #include "core/math/rng.h"
 #include "tests/core/trajectory_fixture.h"
+#include "core/models/localization/localization_scenario.h"
 
 namespace rbplan {
 namespace {
@@ -52,7 +53,9 @@ TEST(PlanningAgentTest, RejectsPlannersThatDoNotFitTheFilter) {
         << PlannerAlgorithmName(algorithm);
   }
   EXPECT_FALSE(PlanningAgent::Create(AgentConfig(), nullptr).ok());
-  config.scenario.discount = 0.0;
+  LocalizationOptions no_future;
+  no_future.discount = 0.0;
+  config.scenario = MakeLocalizationScenario(no_future);
   EXPECT_NE(PlanningAgent::Create(config, std::make_shared<QuadratureRuleCache>())
                 .status()
                 .message()
@@ -91,7 +94,7 @@ TEST(PlanningAgentTest, PlansAreAFunctionOfTheSessionState) {
   config.seed = 99;
   auto agent = MakeAgent(config);
   ASSERT_NE(agent, nullptr);
-  const LocalizationModel model = *LocalizationModel::Create(config.scenario);
+  const LocalizationModel model = *LocalizationModel::Create(*LocalizationOptionsOf(config));
   const auto trajectory = testing::SimulateTrajectory(model, {0, 4, 0}, 5);
   for (int k = 0; k < 3; ++k) {
     ASSERT_TRUE(agent->UpdateBelief(trajectory.actions[k], ToStd(trajectory.observations[k])).ok());
@@ -182,12 +185,14 @@ TEST(PlanningAgentTest, HeadingAcrossPiIsReportedWrappedWithCircularMoments) {
     config.planner.algorithm = PlannerAlgorithm::kPomcpow;
     config.rbpf.num_particles = 400;
     config.sirpf.num_particles = 2000;
-    config.scenario.initial_heading_mean = M_PI - 0.05;
-    config.scenario.initial_heading_stddev = 0.05;
-    config.scenario.control_noise_variance = 0.001;
+    LocalizationOptions across_pi;
+    across_pi.initial_heading_mean = M_PI - 0.05;
+    across_pi.initial_heading_stddev = 0.05;
+    across_pi.control_noise_variance = 0.001;
+    config.scenario = MakeLocalizationScenario(across_pi);
     auto agent = MakeAgent(config);
     ASSERT_NE(agent, nullptr);
-    absl::StatusOr<LocalizationModel> model = LocalizationModel::Create(config.scenario);
+    absl::StatusOr<LocalizationModel> model = LocalizationModel::Create(*LocalizationOptionsOf(config));
     ASSERT_TRUE(model.ok());
     Rng rng(21);
     LocalizationModel::State truth = model->SampleInitialState(rng);
@@ -233,7 +238,7 @@ TEST(PlanningAgentTest, MemoryEstimateBoundsWhatAnAgentAllocates) {
     const int64_t before = heap_in_use();
     auto agent = PlanningAgent::Create(config, rules);
     ASSERT_TRUE(agent.ok()) << agent.status();
-    absl::StatusOr<LocalizationModel> model = LocalizationModel::Create(config.scenario);
+    absl::StatusOr<LocalizationModel> model = LocalizationModel::Create(*LocalizationOptionsOf(config));
     ASSERT_TRUE(model.ok());
     Rng rng(2);
     const auto truth = model->SampleTransition(model->SampleInitialState(rng), 0, rng);

@@ -1,4 +1,4 @@
-// Tests for core/quadrature (DESIGN §3.4). Every expected value here comes
+// Tests for core/quadrature (docs/ARCHITECTURE.md, Quadrature). Every expected value here comes
 // from an independent source: closed forms of Hermite roots, the Gaussian
 // moments E[z^k] = (k−1)!!, the Gauss–Hermite error identity
 // Q_n[x^{2n}] = (2n−1)!! − n! (x^{2n} = He_n(x)² + a polynomial of degree
@@ -171,7 +171,7 @@ TEST(GaussHermiteRuleTest, ExplicitWeights) {
     EXPECT_NEAR(rule.weights(1), 0.5, 1e-15);
   }
   {
-    // DESIGN §3.4: nodes 0, ±√3, weights 2/3, 1/6.
+    // docs/ARCHITECTURE.md, Quadrature: nodes 0, ±√3, weights 2/3, 1/6.
     const QuadratureRule rule = GaussHermiteRule(3);
     EXPECT_EQ(rule.points(0, 1), 0.0);  // exactly: Smolyak merging relies on it
     EXPECT_NEAR(rule.points(0, 2), std::sqrt(3.0), 1e-15);
@@ -293,7 +293,7 @@ TEST(TensorGaussHermiteRuleTest, SizeAndExactnessPerCoordinate) {
 // --------------------------------------------------------------------- Smolyak
 
 TEST(SmolyakRuleTest, UniquePointCounts) {
-  // DESIGN §3.4.
+  // docs/ARCHITECTURE.md, Quadrature.
   const std::vector<int> d2 = {1, 5, 13, 29, 53};
   const std::vector<int> d3 = {1, 7, 25, 69, 165};
   for (int q = 1; q <= 5; ++q) {
@@ -332,7 +332,8 @@ int FindPoint(const QuadratureRule& rule, const Eigen::VectorXd& point) {
 }
 
 TEST(SmolyakRuleTest, TwoDimensionsLevelTwoGrid) {
-  // DESIGN §3.4: (±1, 0), (0, ±1) with weight 1/2 and the origin with −1.
+  // docs/ARCHITECTURE.md, Quadrature: (±1, 0), (0, ±1) with weight 1/2 and the origin
+  // with −1.
   const QuadratureRule rule = SmolyakRule(2, 2);
   ASSERT_EQ(rule.size(), 5);
   const std::vector<std::pair<Eigen::Vector2d, double>> expected = {{Eigen::Vector2d(0, 0), -1.0},
@@ -452,7 +453,8 @@ TEST(SmolyakRuleTest, NotExactAtDegreeTwoQ) {
 // --------------------------------------------------------------------- mapping
 
 TEST(QuadratureMappingTest, QuadraticFormThroughCholeskyFactor) {
-  // E[xᵀΨx] = μᵀΨμ + tr(ΨΣ) for x ~ N(μ, Σ); x_k = μ + L z_k (DESIGN §3.4).
+  // E[xᵀΨx] = μᵀΨμ + tr(ΨΣ) for x ~ N(μ, Σ); x_k = μ + L z_k (docs/ARCHITECTURE.md,
+  // Quadrature).
   Eigen::Vector3d mu(1.5, -2.0, 0.25);
   Eigen::Matrix3d a;
   a << 1.0, 0.3, -0.2, 0.0, 0.8, 0.5, 0.4, -0.1, 1.2;

@@ -10,7 +10,8 @@
 
 #include "core/filters/diagnostics.h"
 #include "core/filters/sir_particle_filter.h"
-#include "core/models/localization_model.h"
+#include "core/models/localization/localization_model.h"
+#include "tests/core/filter_references.h"
 #include "tests/core/trajectory_fixture.h"
 
 namespace rbplan {
@@ -46,20 +47,14 @@ TEST(RbParticleFilterTest, KnownHeadingEqualsSingleUkf) {
   const auto trajectory = SimulateTrajectory(*model, actions, 21);
   auto rbpf = MakeRbpf(model, 50, 4);
 
-  const UnscentedKalmanFilter<2> ukf;
   const Model::PiState heading(options.initial_heading_mean);
-  Eigen::Vector2d mean = options.initial_position_mean;
-  Eigen::Matrix2d covariance = options.initial_position_covariance;
+  const auto references =
+      testing::KnownHeadingUkfReference(*model, options, actions, trajectory.observations,
+                                        testing::ReferenceUkfUpdate::kSinglePass);
   for (size_t k = 0; k < actions.size(); ++k) {
-    KalmanPredict(model->TractableTransition(heading, heading, actions[k]), mean, covariance);
-    const auto reference = ukf.Update(
-        mean, covariance, trajectory.observations[k], model->observation_noise_covariance(),
-        [&](const Eigen::Vector2d& alpha) { return model->Measure(heading, alpha); },
-        [&](const ObservationVector& a, const ObservationVector& b) {
-          return model->ObservationResidual(a, b);
-        });
-    mean = reference.mean;
-    covariance = reference.covariance;
+    const auto& reference = references[k];
+    const Eigen::Vector2d& mean = reference.mean;
+    const Eigen::Matrix2d& covariance = reference.covariance;
 
     const auto report = rbpf.Update(actions[k], trajectory.observations[k]);
     ASSERT_TRUE(report.ok()) << report.status();

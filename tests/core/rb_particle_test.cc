@@ -19,7 +19,8 @@
 #include "core/filters/small_cholesky.h"
 #include "core/filters/ukf.h"
 #include "core/math/rng.h"
-#include "core/models/localization_model.h"
+#include "core/models/localization/localization_model.h"
+#include "tests/core/filter_references.h"
 #include "tests/core/trajectory_fixture.h"
 
 namespace rbplan {
@@ -192,24 +193,6 @@ TEST(RbParticleTest, FixedSizeUpdateMatchesDynamicSizeAtEightLandmarks) {
   CheckFixedSizeUpdateAgainstDynamic<16>(8);
 }
 
-// The textbook Kalman filter, dynamic matrices and an explicit inverse.
-struct KalmanReference {
-  Eigen::VectorXd mean;
-  Eigen::MatrixXd covariance;
-  double log_likelihood = 0.0;
-
-  void Update(const Eigen::MatrixXd& h, const Eigen::MatrixXd& r, const Eigen::VectorXd& z) {
-    const Eigen::MatrixXd s = h * covariance * h.transpose() + r;
-    const Eigen::MatrixXd s_inv = s.inverse();
-    const Eigen::MatrixXd k = covariance * h.transpose() * s_inv;
-    const Eigen::VectorXd innovation = z - h * mean;
-    mean += k * innovation;
-    covariance = (Eigen::MatrixXd::Identity(mean.size(), mean.size()) - k * h) * covariance;
-    log_likelihood = -0.5 * (innovation.dot(s_inv * innovation) + std::log(s.determinant()) +
-                             z.size() * std::log(2.0 * M_PI));
-  }
-};
-
 // A linear h at a fixed M: the unscented update is exact, single pass and
 // forced iteration alike, so both must equal the Kalman filter.
 template <int M>
@@ -232,7 +215,7 @@ void CheckFixedSizeLinearUpdateIsExact() {
     const Eigen::Matrix2d covariance = RandomSpd<2>(rng, 0.1);
     Eigen::Matrix<double, M, 1> z;
     for (int i = 0; i < M; ++i) z(i) = rng.Normal(0.0, 3.0);
-    KalmanReference reference{mean, covariance};
+    testing::KalmanReference reference{mean, covariance};
     reference.Update(h, r, z - offset);
     UkfIterationReport report;
     const auto forced_result =
@@ -278,20 +261,13 @@ TEST_P(RbpfLandmarkCountTest, KnownHeadingEqualsSingleDynamicSizeUkf) {
   auto rbpf = *RbParticleFilter<Model>::Create(model, filter_options, 4);
   auto twin = *RbParticleFilter<Model>::Create(model, filter_options, 4);
 
-  const UnscentedKalmanFilter<2> ukf;
-  const Model::PiState heading(options.initial_heading_mean);
-  Eigen::Vector2d mean = options.initial_position_mean;
-  Eigen::Matrix2d covariance = options.initial_position_covariance;
+  const auto references =
+      testing::KnownHeadingUkfReference(*model, options, actions, trajectory.observations,
+                                        testing::ReferenceUkfUpdate::kIterated);
   for (size_t k = 0; k < actions.size(); ++k) {
-    KalmanPredict(model->TractableTransition(heading, heading, actions[k]), mean, covariance);
-    const auto reference = ukf.IteratedUpdate(
-        mean, covariance, trajectory.observations[k], model->observation_noise_covariance(),
-        [&](const Eigen::Vector2d& alpha) { return model->Measure(heading, alpha); },
-        [&](const ObservationVector& a, const ObservationVector& b) {
-          return model->ObservationResidual(a, b);
-        });
-    mean = reference.mean;
-    covariance = reference.covariance;
+    const auto& reference = references[k];
+    const Eigen::Vector2d& mean = reference.mean;
+    const Eigen::Matrix2d& covariance = reference.covariance;
 
     const auto report = rbpf.Update(actions[k], trajectory.observations[k]);
     ASSERT_TRUE(report.ok()) << report.status();

@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "core/models/localization_model.h"
+#include "core/models/localization/localization_model.h"
 #include "tests/core/trajectory_fixture.h"
 
 namespace rbplan {

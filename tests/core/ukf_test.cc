@@ -10,37 +10,17 @@
 
 #include "core/math/angles.h"
 #include "core/math/rng.h"
-#include "core/models/localization_model.h"
+#include "core/models/localization/localization_model.h"
+#include "tests/core/filter_references.h"
 
 namespace rbplan {
 namespace {
 
+using testing::KalmanReference;
+
 double NormalizedSquared(const Eigen::Vector2d& error, const Eigen::Matrix2d& covariance) {
   return error.dot(covariance.inverse() * error);
 }
-
-// The reference: the textbook Kalman filter written with dynamic matrices and
-// an explicit inverse, sharing no code with the UKF.
-struct KalmanReference {
-  Eigen::VectorXd mean;
-  Eigen::MatrixXd covariance;
-  double log_likelihood = 0.0;
-
-  void Predict(const Eigen::MatrixXd& f, const Eigen::VectorXd& b, const Eigen::MatrixXd& q) {
-    mean = f * mean + b;
-    covariance = f * covariance * f.transpose() + q;
-  }
-  void Update(const Eigen::MatrixXd& h, const Eigen::MatrixXd& r, const Eigen::VectorXd& z) {
-    const Eigen::MatrixXd s = h * covariance * h.transpose() + r;
-    const Eigen::MatrixXd s_inv = s.inverse();
-    const Eigen::MatrixXd k = covariance * h.transpose() * s_inv;
-    const Eigen::VectorXd innovation = z - h * mean;
-    mean += k * innovation;
-    covariance = (Eigen::MatrixXd::Identity(mean.size(), mean.size()) - k * h) * covariance;
-    log_likelihood = -0.5 * (innovation.dot(s_inv * innovation) + std::log(s.determinant()) +
-                             z.size() * std::log(2.0 * M_PI));
-  }
-};
 
 class UkfLinearGaussianTest : public ::testing::TestWithParam<UkfOptions> {};
 

@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "core/math/angles.h"
-#include "core/models/localization_model.h"
+#include "core/models/localization/localization_model.h"
 #include "tests/integration/service_test_util.h"
 #include "tests/integration/test_world.h"
 #include "tests/support/server_process.h"

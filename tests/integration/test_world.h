@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "core/math/rng.h"
-#include "core/models/localization_model.h"
+#include "core/models/localization/localization_model.h"
 
 namespace rbplan::testing {
 

@@ -1,4 +1,4 @@
-#include "server/config_conversion.h"
+#include "wire/config_conversion.h"
 
 #include <gmock/gmock.h>
 #include <google/protobuf/util/message_differencer.h>
@@ -9,6 +9,9 @@
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "core/models/localization/localization_scenario.h"
+#include "server/admission/session_limits.h"
 
 namespace rbplan::server {
 namespace {
@@ -23,6 +26,11 @@ SessionLimits TestLimits() {
   limits.workers = 2;
   limits.max_budget = absl::Seconds(10);
   return limits;
+}
+
+// The localization options a config resolved to.
+const LocalizationOptions& Localization(const AgentConfig& agent) {
+  return *LocalizationOptionsOf(agent);
 }
 
 absl::StatusOr<SessionSettings> Convert(const v1::SessionConfig& config) {
@@ -46,9 +54,9 @@ TEST(ConfigConversionTest, EmptyConfigIsTheCanonicalScenarioWithCoreDefaults) {
   EXPECT_EQ(settings->agent.rbpf.num_particles, defaults.rbpf.num_particles);
   EXPECT_EQ(settings->agent.planner.algorithm, PlannerAlgorithm::kRbPomcpow);
   EXPECT_EQ(settings->agent.planner.max_iterations, defaults.planner.max_iterations);
-  EXPECT_EQ(settings->agent.scenario.actions.size(), 6u);
-  EXPECT_EQ(settings->agent.scenario.landmarks.size(), 4u);
-  EXPECT_EQ(settings->agent.scenario.discount, 0.95);
+  EXPECT_EQ(Localization(settings->agent).actions.size(), 6u);
+  EXPECT_EQ(Localization(settings->agent).landmarks.size(), 4u);
+  EXPECT_EQ(Localization(settings->agent).discount, 0.95);
   EXPECT_EQ(settings->agent.seed, 77u);
   // The budget rule: no iteration cap, and the server's --default-budget.
   EXPECT_EQ(settings->iteration_cap, 0);
@@ -130,17 +138,17 @@ TEST(ConfigConversionTest, SetFieldsReachTheAgentConfig) {
   ASSERT_TRUE(settings.ok()) << settings.status();
   const AgentConfig& agent = settings->agent;
   EXPECT_EQ(agent.seed, 5u);
-  EXPECT_EQ(agent.scenario.dt, 0.5);
-  EXPECT_EQ(agent.scenario.max_steps, 20);
-  EXPECT_EQ(agent.scenario.goal.radius, 2.5);
-  EXPECT_EQ(agent.scenario.goal.center, Eigen::Vector2d(0, 0));
-  EXPECT_EQ(agent.scenario.state_cost, Eigen::Vector3d(0.01, 0.01, 0.3));
-  EXPECT_EQ(agent.scenario.control_noise_mean, Eigen::Vector2d(1.0, 0.9));
-  ASSERT_EQ(agent.scenario.actions.size(), 1u);
-  EXPECT_EQ(agent.scenario.actions[0].name, "creep");
-  EXPECT_EQ(agent.scenario.actions[0].speed, 0.25);
-  ASSERT_EQ(agent.scenario.landmarks.size(), 1u);
-  EXPECT_EQ(agent.scenario.landmarks[0], Eigen::Vector2d(3, 4));
+  EXPECT_EQ(Localization(agent).dt, 0.5);
+  EXPECT_EQ(Localization(agent).max_steps, 20);
+  EXPECT_EQ(Localization(agent).goal.radius, 2.5);
+  EXPECT_EQ(Localization(agent).goal.center, Eigen::Vector2d(0, 0));
+  EXPECT_EQ(Localization(agent).state_cost, Eigen::Vector3d(0.01, 0.01, 0.3));
+  EXPECT_EQ(Localization(agent).control_noise_mean, Eigen::Vector2d(1.0, 0.9));
+  ASSERT_EQ(Localization(agent).actions.size(), 1u);
+  EXPECT_EQ(Localization(agent).actions[0].name, "creep");
+  EXPECT_EQ(Localization(agent).actions[0].speed, 0.25);
+  ASSERT_EQ(Localization(agent).landmarks.size(), 1u);
+  EXPECT_EQ(Localization(agent).landmarks[0], Eigen::Vector2d(3, 4));
   EXPECT_EQ(agent.rbpf.num_particles, 321);
   EXPECT_EQ(agent.rbpf.resample_threshold, 0.25);
   EXPECT_EQ(agent.rbpf.resampling, ResamplingScheme::kResidual);
@@ -382,10 +390,10 @@ bool HasDeprecatedObstacle(const v1::LocalizationScenario& scenario) {
 TEST(ConfigConversionTest, EmptyScenarioHasTheCanonicalObstacleAndSaysSoOnTheWire) {
   absl::StatusOr<SessionSettings> settings = Convert(v1::SessionConfig());
   ASSERT_TRUE(settings.ok()) << settings.status();
-  ASSERT_EQ(settings->agent.scenario.obstacles.size(), 1u);
-  EXPECT_EQ(settings->agent.scenario.obstacles[0].center, Eigen::Vector2d(-5, -5));
-  EXPECT_EQ(settings->agent.scenario.obstacles[0].radius, 2.0);
-  EXPECT_EQ(settings->agent.scenario.guidance_clearance, 1.0);
+  ASSERT_EQ(Localization(settings->agent).obstacles.size(), 1u);
+  EXPECT_EQ(Localization(settings->agent).obstacles[0].center, Eigen::Vector2d(-5, -5));
+  EXPECT_EQ(Localization(settings->agent).obstacles[0].radius, 2.0);
+  EXPECT_EQ(Localization(settings->agent).guidance_clearance, 1.0);
   const v1::LocalizationScenario resolved = SessionSettingsToProto(*settings).localization();
   ASSERT_EQ(resolved.obstacles_size(), 1);
   EXPECT_EQ(resolved.obstacles(0).center().x(), -5.0);
@@ -409,7 +417,7 @@ TEST(ConfigConversionTest, SeveralObstaclesRoundTripWireToCoreToWire) {
 
   absl::StatusOr<SessionSettings> settings = Convert(config);
   ASSERT_TRUE(settings.ok()) << settings.status();
-  const std::vector<Disc>& obstacles = settings->agent.scenario.obstacles;
+  const std::vector<Disc>& obstacles = Localization(settings->agent).obstacles;
   ASSERT_EQ(obstacles.size(), 4u);
   EXPECT_EQ(obstacles[0].center, Eigen::Vector2d(-5, -5));
   EXPECT_EQ(obstacles[0].radius, 2.0);
@@ -419,7 +427,7 @@ TEST(ConfigConversionTest, SeveralObstaclesRoundTripWireToCoreToWire) {
   EXPECT_EQ(obstacles[2].radius, 2.0);
   EXPECT_EQ(obstacles[3].center, Eigen::Vector2d(-5, -5));
   EXPECT_EQ(obstacles[3].radius, 0.0);
-  EXPECT_EQ(settings->agent.scenario.guidance_clearance, 0.25);
+  EXPECT_EQ(Localization(settings->agent).guidance_clearance, 0.25);
 
   // Back to the wire: every disc in full, in order, in the list only.
   const v1::SessionConfig resolved = SessionSettingsToProto(*settings);
@@ -440,10 +448,10 @@ TEST(ConfigConversionTest, SeveralObstaclesRoundTripWireToCoreToWire) {
   // And the resolved config reads back to the same discs.
   absl::StatusOr<SessionSettings> again = Convert(resolved);
   ASSERT_TRUE(again.ok()) << again.status();
-  ASSERT_EQ(again->agent.scenario.obstacles.size(), 4u);
+  ASSERT_EQ(Localization(again->agent).obstacles.size(), 4u);
   for (size_t i = 0; i < 4; ++i) {
-    EXPECT_EQ(again->agent.scenario.obstacles[i].center, obstacles[i].center);
-    EXPECT_EQ(again->agent.scenario.obstacles[i].radius, obstacles[i].radius);
+    EXPECT_EQ(Localization(again->agent).obstacles[i].center, obstacles[i].center);
+    EXPECT_EQ(Localization(again->agent).obstacles[i].radius, obstacles[i].radius);
   }
   EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(SessionSettingsToProto(*again),
                                                                  resolved));
@@ -454,9 +462,9 @@ TEST(ConfigConversionTest, DeprecatedObstacleAloneIsAOneDiscList) {
   MutableDeprecatedObstacle(config.mutable_localization())->set_radius(4.0);  // centre: default
   absl::StatusOr<SessionSettings> settings = Convert(config);
   ASSERT_TRUE(settings.ok()) << settings.status();
-  ASSERT_EQ(settings->agent.scenario.obstacles.size(), 1u);
-  EXPECT_EQ(settings->agent.scenario.obstacles[0].center, Eigen::Vector2d(-5, -5));
-  EXPECT_EQ(settings->agent.scenario.obstacles[0].radius, 4.0);
+  ASSERT_EQ(Localization(settings->agent).obstacles.size(), 1u);
+  EXPECT_EQ(Localization(settings->agent).obstacles[0].center, Eigen::Vector2d(-5, -5));
+  EXPECT_EQ(Localization(settings->agent).obstacles[0].radius, 4.0);
   // The resolved config uses the list, never the deprecated field.
   const v1::LocalizationScenario resolved = SessionSettingsToProto(*settings).localization();
   EXPECT_FALSE(HasDeprecatedObstacle(resolved));
@@ -468,9 +476,9 @@ TEST(ConfigConversionTest, DeprecatedObstacleAloneIsAOneDiscList) {
   *MutableDeprecatedObstacle(moved.mutable_localization()) = MakeDisc(1, 2, 0.5);
   absl::StatusOr<SessionSettings> moved_settings = Convert(moved);
   ASSERT_TRUE(moved_settings.ok()) << moved_settings.status();
-  ASSERT_EQ(moved_settings->agent.scenario.obstacles.size(), 1u);
-  EXPECT_EQ(moved_settings->agent.scenario.obstacles[0].center, Eigen::Vector2d(1, 2));
-  EXPECT_EQ(moved_settings->agent.scenario.obstacles[0].radius, 0.5);
+  ASSERT_EQ(Localization(moved_settings->agent).obstacles.size(), 1u);
+  EXPECT_EQ(Localization(moved_settings->agent).obstacles[0].center, Eigen::Vector2d(1, 2));
+  EXPECT_EQ(Localization(moved_settings->agent).obstacles[0].radius, 0.5);
 
   v1::SessionConfig bad;
   MutableDeprecatedObstacle(bad.mutable_localization())->set_radius(-1.0);
@@ -491,7 +499,7 @@ TEST(ConfigConversionTest, NoObstaclesIsAnObstacleFreeMap) {
   config.mutable_localization()->set_no_obstacles(true);
   absl::StatusOr<SessionSettings> settings = Convert(config);
   ASSERT_TRUE(settings.ok()) << settings.status();
-  EXPECT_TRUE(settings->agent.scenario.obstacles.empty());
+  EXPECT_TRUE(Localization(settings->agent).obstacles.empty());
   const v1::SessionConfig resolved = SessionSettingsToProto(*settings);
   EXPECT_TRUE(resolved.localization().no_obstacles());
   EXPECT_EQ(resolved.localization().obstacles_size(), 0);
@@ -499,11 +507,13 @@ TEST(ConfigConversionTest, NoObstaclesIsAnObstacleFreeMap) {
   // Read back, it is still obstacle-free (not the canonical obstacle).
   absl::StatusOr<SessionSettings> again = Convert(resolved);
   ASSERT_TRUE(again.ok()) << again.status();
-  EXPECT_TRUE(again->agent.scenario.obstacles.empty());
+  EXPECT_TRUE(Localization(again->agent).obstacles.empty());
 
   // An obstacle list cleared in the core (not from the wire) says so too.
   SessionSettings core_side = *Convert(v1::SessionConfig());
-  core_side.agent.scenario.obstacles.clear();
+  LocalizationOptions cleared = Localization(core_side.agent);
+  cleared.obstacles.clear();
+  core_side.agent.scenario = MakeLocalizationScenario(cleared);
   EXPECT_TRUE(SessionSettingsToProto(core_side).localization().no_obstacles());
 }
 
@@ -555,7 +565,7 @@ TEST(ConfigConversionTest, AtMost64Obstacles) {
   }
   absl::StatusOr<SessionSettings> settings = Convert(config);
   ASSERT_TRUE(settings.ok()) << settings.status();
-  EXPECT_EQ(settings->agent.scenario.obstacles.size(), 64u);
+  EXPECT_EQ(Localization(settings->agent).obstacles.size(), 64u);
 
   *config.mutable_localization()->add_obstacles() = MakeDisc(0, 20, 0.25);
   const std::string error = ErrorFor(config);
@@ -569,7 +579,7 @@ TEST(ConfigConversionTest, GuidanceClearanceIsReadAndRangeChecked) {
   zero.mutable_localization()->set_guidance_clearance(0.0);
   absl::StatusOr<SessionSettings> settings = Convert(zero);
   ASSERT_TRUE(settings.ok()) << settings.status();
-  EXPECT_EQ(settings->agent.scenario.guidance_clearance, 0.0);
+  EXPECT_EQ(Localization(settings->agent).guidance_clearance, 0.0);
 
   v1::SessionConfig negative;
   negative.mutable_localization()->set_guidance_clearance(-1.0);

@@ -3,7 +3,7 @@
 // stream watchdog, once draining, expires every read at once, including
 // reads armed later.
 
-#include "server/in_flight_calls.h"
+#include "server/network/in_flight_calls.h"
 
 #include <gtest/gtest.h>
 
@@ -13,7 +13,7 @@
 
 #include "absl/synchronization/notification.h"
 #include "absl/time/clock.h"
-#include "server/stream_watchdog.h"
+#include "server/network/stream_watchdog.h"
 
 namespace rbplan::server {
 namespace {

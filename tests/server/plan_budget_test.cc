@@ -1,12 +1,12 @@
-#include "server/plan_budget.h"
+#include "server/scheduling/plan_budget.h"
 
 #include <gtest/gtest.h>
 
 #include "absl/strings/str_cat.h"
-#include "server/proto_time.h"
-#include "server/request_validation.h"
-#include "server/session_name.h"
-#include "server/status_conversion.h"
+#include "wire/proto_time.h"
+#include "wire/request_validation.h"
+#include "wire/session_name.h"
+#include "wire/status_conversion.h"
 
 namespace rbplan::server {
 namespace {

@@ -4,7 +4,7 @@
 // authentication) unlimited; every refusal names the principal, the limit
 // and its flag.
 
-#include "server/auth/principal_quotas.h"
+#include "server/admission/principal_quotas.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

@@ -1,9 +1,9 @@
-// What the core's plan becomes on the wire (server/result_conversion.h): a
+// What the core's plan becomes on the wire (wire/result_conversion.h): a
 // returned tree's nodes keep their counts, and a belief node's observation
 // and belief summary (PlanTreeNode.observation, .belief) arrive value for
 // value; nodes without them send none.
 
-#include "server/result_conversion.h"
+#include "wire/result_conversion.h"
 
 #include <gtest/gtest.h>
 

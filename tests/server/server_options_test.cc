@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "server/open_files_limit.h"
+#include "server/network/open_files_limit.h"
 
 namespace rbplan::server {
 namespace {

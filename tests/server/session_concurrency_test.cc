@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "core/math/rng.h"
-#include "core/models/localization_model.h"
-#include "server/in_memory_session_store.h"
+#include "core/models/localization/localization_model.h"
+#include "server/store/in_memory_session_store.h"
 #include "server/session_manager.h"
 #include "tests/server/fake_agent.h"
 #include "tests/server/manager_test_util.h"

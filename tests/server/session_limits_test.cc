@@ -1,6 +1,6 @@
 // SessionLimits::Validate: each bad limit is INVALID_ARGUMENT naming its flag.
 
-#include "server/session_limits.h"
+#include "server/admission/session_limits.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

@@ -15,7 +15,8 @@
 #include <string>
 #include <vector>
 
-#include "server/in_memory_session_store.h"
+#include "core/util/clock.h"
+#include "server/store/in_memory_session_store.h"
 #include "tests/server/fake_agent.h"
 #include "tests/server/manager_test_util.h"
 
@@ -91,6 +92,8 @@ class SessionManagerTest : public ::testing::Test {
   }
 
   std::shared_ptr<FakeAgentHooks> hooks_ = std::make_shared<FakeAgentHooks>();
+  // Declared before the manager, which may hold it: it outlives the manager.
+  ManualClock manual_clock_;
   std::unique_ptr<SessionManager> manager_;
 };
 
@@ -671,12 +674,19 @@ TEST_F(SessionManagerTest, IdleSessionsAreEvictedButNotAttachedOnes) {
   SessionLimits limits;
   limits.workers = 1;
   limits.session_idle_ttl = absl::Hours(1);  // the evictor thread never fires in the test
-  StartManager(limits);
+  // The manager's clock: the sessions' last use is its time, and two hours
+  // pass without waiting them.
+  ManualClock& clock = manual_clock_;
+  manager_ = std::make_unique<SessionManager>(limits, std::make_shared<InMemorySessionStore>(),
+                                              FakeAgentFactory(hooks_), nullptr, &clock);
   const std::string idle = Create();
   const std::string streamed = Create();
   ASSERT_TRUE(manager_->AttachStream(streamed).ok());
-  EXPECT_EQ(manager_->EvictIdleSessions(absl::Now()), 0);  // not idle long enough
-  EXPECT_EQ(manager_->EvictIdleSessions(absl::Now() + absl::Hours(2)), 1);
+  EXPECT_EQ(manager_->EvictIdleSessions(clock.Now()), 0);  // not idle long enough
+  clock.Advance(absl::Minutes(59));
+  EXPECT_EQ(manager_->EvictIdleSessions(clock.Now()), 0);
+  clock.Advance(absl::Hours(1));
+  EXPECT_EQ(manager_->EvictIdleSessions(clock.Now()), 1);
   v1::GetSessionRequest get;
   get.set_name(idle);
   EXPECT_EQ(manager_->GetSession(get).status().code(), absl::StatusCode::kNotFound);

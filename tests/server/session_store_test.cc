@@ -3,7 +3,7 @@
 #include <memory>
 #include <string>
 
-#include "server/in_memory_session_store.h"
+#include "server/store/in_memory_session_store.h"
 
 namespace rbplan::server {
 namespace {

@@ -2,7 +2,7 @@
 // waits in Disarm for an expiry in progress, and expires every reader at
 // once on demand. Bounded waits only (never a timing check of the tick).
 
-#include "server/stream_watchdog.h"
+#include "server/network/stream_watchdog.h"
 
 #include <gtest/gtest.h>
 
@@ -12,6 +12,7 @@
 
 #include "absl/synchronization/notification.h"
 #include "absl/time/clock.h"
+#include "core/util/clock.h"
 
 namespace rbplan::server {
 namespace {
@@ -61,6 +62,26 @@ TEST(StreamWatchdogTest, ADisarmedOrReArmedStreamDoesNotFire) {
   EXPECT_EQ(disarmed.fired.load(), 0);
   EXPECT_EQ(rearmed.fired.load(), 0);
   EXPECT_EQ(watchdog.armed(), 1);
+}
+
+// Deadlines are the clock's: with a ManualClock a stream armed an hour ahead
+// never fires however long the test waits, and fires once the clock passes
+// its deadline (no real hour waited).
+TEST(StreamWatchdogTest, DeadlinesAreTheInjectedClocks) {
+  ManualClock clock;
+  StreamWatchdog watchdog(kTick, &clock);
+  EXPECT_EQ(watchdog.Now(), clock.Now());
+  CountingStream stream;
+  watchdog.Arm(&stream, WatchedStream::Wait::kRead, watchdog.Now() + absl::Hours(1));
+  absl::SleepFor(20 * kTick);
+  EXPECT_EQ(stream.fired.load(), 0);
+  clock.Advance(absl::Minutes(59));
+  absl::SleepFor(20 * kTick);
+  EXPECT_EQ(stream.fired.load(), 0);
+  clock.Advance(absl::Minutes(1));
+  ASSERT_TRUE(stream.done.WaitForNotificationWithTimeout(kLongEnough));
+  EXPECT_EQ(stream.fired.load(), 1);
+  EXPECT_EQ(stream.last_wait, WatchedStream::Wait::kRead);
 }
 
 // The guarantee the Run stream's OnDone relies on before it deletes itself:

@@ -3,7 +3,7 @@
 // same answer as protobuf's own check (the one its parser applies) over
 // every short byte string and many random ones.
 
-#include "server/utf8_validation.h"
+#include "wire/utf8_validation.h"
 
 #include <google/protobuf/stubs/common.h>
 #include <gtest/gtest.h>

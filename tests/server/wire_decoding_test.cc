@@ -3,7 +3,7 @@
 // skipped as protobuf's parser skips it; malformed bytes; hostile nesting;
 // and, above all, that protobuf's parser never gets to log about UTF-8.
 
-#include "server/wire_decoding.h"
+#include "wire/wire_decoding.h"
 
 #include <google/protobuf/descriptor.pb.h>
 #include <google/protobuf/struct.pb.h>

@@ -1,4 +1,4 @@
-#include "server/worker_pool.h"
+#include "server/scheduling/worker_pool.h"
 
 #include <gtest/gtest.h>
 #include <sys/resource.h>

@@ -27,8 +27,9 @@ endif()
 # The launchers are shared, not copied: the C++ one is tests/support/'s, the
 # script one is run from tests/clients/.
 add_executable(rbplan_sim_remote_test remote_episode_test.cc)
-# The server's own config conversion builds the in-process reference agent.
-target_link_libraries(rbplan_sim_remote_test PRIVATE rbplan_sim_lib rbplan_server_lib
+# The wire layer's config conversion (the server's own) builds the
+# in-process reference agent.
+target_link_libraries(rbplan_sim_remote_test PRIVATE rbplan_sim_lib rbplan_wire
                       rbplan_test_server_process GTest::gtest GTest::gtest_main)
 add_dependencies(rbplan_sim_remote_test rbplan-server)
 rbplan_set_warnings(rbplan_sim_remote_test)

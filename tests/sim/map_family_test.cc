@@ -1,16 +1,16 @@
-// The map family (sim/maps/map_family.h): every map is a valid scenario of
+// The map family (world/maps/map_family.h): every map is a valid scenario of
 // the kind it says it is, and the model's obstacle-aware guided policy,
 // given the true state, reaches the goal on every one of them while the
 // goal-seeking heuristic does not (issue 10, item 3).
 
-#include "sim/maps/map_family.h"
+#include "world/maps/map_family.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <set>
 
-#include "sim/world.h"
+#include "world/models/localization/localization_world.h"
 
 namespace rbplan::sim {
 namespace {

@@ -17,11 +17,12 @@
 #include "client/planning_client.h"
 #include "client/session_config.h"
 #include "core/agent/planning_agent.h"
-#include "server/config_conversion.h"
+#include "core/models/localization/localization_scenario.h"
 #include "sim/sim_options.h"
 #include "sim/sim_runner.h"
-#include "sim/world.h"
 #include "tests/support/server_process.h"
+#include "wire/config_conversion.h"
+#include "world/models/localization/localization_world.h"
 
 namespace rbplan::sim {
 namespace {
@@ -120,7 +121,7 @@ struct InProcessEpisode {
 InProcessEpisode PlayInProcess(const SimOptions& options, int episode) {
   InProcessEpisode out;
   const rbplan::v1::SessionConfig config = EpisodeSessionConfig(options, episode);
-  server::SessionLimits limits;
+  server::ConfigLimits limits;
   absl::StatusOr<server::SessionSettings> settings =
       server::SessionSettingsFromProto(config, limits, /*seed_if_unset=*/0);
   EXPECT_TRUE(settings.ok()) << settings.status();
@@ -130,7 +131,7 @@ InProcessEpisode PlayInProcess(const SimOptions& options, int episode) {
       PlanningAgent::Create(settings->agent, std::make_shared<QuadratureRuleCache>());
   EXPECT_TRUE(agent.ok()) << agent.status();
   absl::StatusOr<LocalizationWorld> world = LocalizationWorld::Create(
-      settings->agent.scenario, WorldSeedForEpisode(options.seed, episode));
+      *LocalizationOptionsOf(settings->agent), WorldSeedForEpisode(options.seed, episode));
   EXPECT_TRUE(world.ok()) << world.status();
   if (!agent.ok() || !world.ok()) return out;
   out.upper_bound = world->upper_bound();

@@ -30,21 +30,20 @@ import argparse
 import csv
 import math
 import os
-import signal
 import socket
 import subprocess
 import sys
-import tempfile
 import threading
 import time
-from typing import Callable, Dict, List, Optional, Tuple
+from typing import Dict, List, Optional, Tuple
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 sys.path.insert(0, os.path.join(ROOT, "tests", "clients"))
+sys.path.insert(0, os.path.join(ROOT, "tests", "support"))
 sys.path.insert(0, os.path.join(ROOT, "client", "python"))
 
-from script_checks import run_named_checks  # noqa: E402
+import resilience_harness  # noqa: E402
 from with_server import Server  # noqa: E402  (the shared launcher's server class)
 
 STEP_DEADLINE_S = 1.0
@@ -323,33 +322,18 @@ def restarted_durable_server(args: argparse.Namespace, workdir: str, mode: str) 
                 server.stop()
 
 
-def main() -> int:
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--rbplan-sim", required=True)
-    parser.add_argument("--server-binary", required=True)
-    parser.add_argument("--stubs", required=True, help="the generated Python stubs' folder")
-    parser.add_argument("--only", default="", help="run the checks whose name contains this")
-    args = parser.parse_args()
-    os.environ["RBPLAN_PYTHON_STUBS"] = args.stubs
-    sys.path.insert(0, args.stubs)
-
-    def on_signal(signum, _frame):
-        raise SystemExit(f"sim_resilience_test: got signal {signum}")
-    signal.signal(signal.SIGTERM, on_signal)
-
-    with tempfile.TemporaryDirectory() as workdir:
-        checks: List[Tuple[str, Callable[[], None]]] = [
-            ("frozen server, run mode", lambda: frozen_server(args, workdir, "run")),
-            ("frozen server, unary mode", lambda: frozen_server(args, workdir, "unary")),
-            ("restarted server, run mode", lambda: restarted_server(args, workdir, "run")),
-            ("restarted server, unary mode", lambda: restarted_server(args, workdir, "unary")),
-            ("restarted server on SQLite, run mode",
-             lambda: restarted_durable_server(args, workdir, "run")),
-            ("restarted server on SQLite, unary mode",
-             lambda: restarted_durable_server(args, workdir, "unary")),
-        ]
-        return run_named_checks([(name, check) for name, check in checks if args.only in name])
+def checks(args: argparse.Namespace, workdir: str) -> resilience_harness.Checks:
+    return [
+        ("frozen server, run mode", lambda: frozen_server(args, workdir, "run")),
+        ("frozen server, unary mode", lambda: frozen_server(args, workdir, "unary")),
+        ("restarted server, run mode", lambda: restarted_server(args, workdir, "run")),
+        ("restarted server, unary mode", lambda: restarted_server(args, workdir, "unary")),
+        ("restarted server on SQLite, run mode",
+         lambda: restarted_durable_server(args, workdir, "run")),
+        ("restarted server on SQLite, unary mode",
+         lambda: restarted_durable_server(args, workdir, "unary")),
+    ]
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(resilience_harness.main("sim_resilience_test", checks))

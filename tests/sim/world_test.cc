@@ -1,7 +1,7 @@
-// The simulator's true world (sim/world.h) against the core model it wraps,
+// The simulator's true world (world/world.h) against the core model it wraps,
 // and its end-of-episode rules, with no server: the world must be the
 // model's, seed for seed, and end exactly as the scenario says.
-#include "sim/world.h"
+#include "world/models/localization/localization_world.h"
 
 #include <gtest/gtest.h>
 
@@ -10,8 +10,9 @@
 #include <vector>
 
 #include "core/math/rng.h"
-#include "core/models/localization_model.h"
-#include "sim/sim_scenario.h"
+#include "core/models/localization/localization_model.h"
+#include "core/models/localization/localization_scenario.h"
+#include "wire/config_conversion.h"
 
 namespace rbplan::sim {
 namespace {
@@ -200,8 +201,25 @@ TEST(LocalizationWorldTest, EndsAtTheStepLimit) {
   }
 }
 
-// The simulator reads the world's scenario off the wire; the proto → options
-// conversion must keep the defaults and take every field that is set.
+// The simulator reads the world's scenario off the wire with the wire
+// layer's conversion (the server's own); the proto → options conversion must
+// keep the defaults and take every field that is set.
+absl::StatusOr<LocalizationOptions> ScenarioFromSessionConfig(
+    const rbplan::v1::SessionConfig& config) {
+  absl::StatusOr<std::shared_ptr<const Scenario>> scenario =
+      server::ScenarioFromProto(config, nullptr, "config");
+  if (!scenario.ok()) return scenario.status();
+  const LocalizationOptions* options = LocalizationOptionsOf(**scenario);
+  if (options == nullptr) return absl::InternalError("not a localization scenario");
+  return *options;
+}
+
+absl::StatusOr<LocalizationOptions> ScenarioFromProto(const rbplan::v1::LocalizationScenario& in) {
+  rbplan::v1::SessionConfig config;
+  *config.mutable_localization() = in;
+  return ScenarioFromSessionConfig(config);
+}
+
 TEST(SimScenarioTest, EmptyConfigIsTheCanonicalScenario) {
   absl::StatusOr<LocalizationOptions> scenario =
       ScenarioFromSessionConfig(rbplan::v1::SessionConfig());
@@ -294,28 +312,28 @@ TEST(SimScenarioTest, RefusesContradictoryOrBadObstacles) {
 #pragma GCC diagnostic ignored "-Wdeprecated-declarations"
   both.mutable_obstacle()->set_radius(1.0);
 #pragma GCC diagnostic pop
-  EXPECT_EQ(error(both).rfind("localization.obstacle:", 0), 0u) << error(both);
+  EXPECT_EQ(error(both).rfind("config.localization.obstacle:", 0), 0u) << error(both);
 
   rbplan::v1::LocalizationScenario none_and_list;
   none_and_list.set_no_obstacles(true);
   none_and_list.add_obstacles();
-  EXPECT_EQ(error(none_and_list).rfind("localization.no_obstacles:", 0), 0u);
+  EXPECT_EQ(error(none_and_list).rfind("config.localization.no_obstacles:", 0), 0u);
 
   rbplan::v1::LocalizationScenario negative;
   for (int i = 0; i < 3; ++i) negative.add_obstacles()->set_radius(1.0);
   negative.mutable_obstacles(2)->set_radius(-1.0);
-  EXPECT_EQ(error(negative).rfind("localization.obstacles[2].radius:", 0), 0u)
+  EXPECT_EQ(error(negative).rfind("config.localization.obstacles[2].radius:", 0), 0u)
       << error(negative);
 
   rbplan::v1::LocalizationScenario nan_centre;
   for (int i = 0; i < 3; ++i) nan_centre.add_obstacles()->set_radius(1.0);
   nan_centre.mutable_obstacles(2)->mutable_center()->set_x(std::nan(""));
-  EXPECT_EQ(error(nan_centre).rfind("localization.obstacles[2].center:", 0), 0u)
+  EXPECT_EQ(error(nan_centre).rfind("config.localization.obstacles[2].center.x:", 0), 0u)
       << error(nan_centre);
 
   rbplan::v1::LocalizationScenario too_many;
   for (int i = 0; i <= LocalizationOptions::kMaxObstacles; ++i) too_many.add_obstacles();
-  EXPECT_EQ(error(too_many).rfind("localization.obstacles:", 0), 0u) << error(too_many);
+  EXPECT_EQ(error(too_many).rfind("config.localization.obstacles:", 0), 0u) << error(too_many);
   too_many.mutable_obstacles()->RemoveLast();  // exactly the maximum is fine
   EXPECT_TRUE(ScenarioFromProto(too_many).ok());
 }

@@ -6,7 +6,8 @@ include(GoogleTest)
 set(RBPLAN_STORE_TESTS
     session_snapshot_codec_test
     durable_session_store_test
-    redis_session_backend_test)
+    redis_session_backend_test
+    cluster_limits_test)
 foreach(test_name ${RBPLAN_STORE_TESTS})
   add_executable(rbplan_store_${test_name} ${test_name}.cc)
   target_link_libraries(rbplan_store_${test_name} PRIVATE rbplan_server_lib rbplan_test_redis_process

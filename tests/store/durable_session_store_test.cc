@@ -21,7 +21,7 @@
 #include <thread>
 #include <vector>
 
-#include "server/in_memory_session_store.h"
+#include "server/store/in_memory_session_store.h"
 #include "server/session_manager.h"
 #include "server/store/durable_session_store.h"
 #include "server/store/session_store_factory.h"
@@ -210,7 +210,7 @@ std::shared_ptr<SessionStore> SqliteStore(const std::string& path) {
   StoreOptions options;
   options.store = "sqlite:" + path;
   absl::StatusOr<std::shared_ptr<SessionStore>> store =
-      OpenSessionStore(options, Limits(), DefaultAgentRestorer(std::make_shared<QuadratureRuleCache>()));
+      OpenSessionStore(options, Limits(), Limits().session_idle_ttl, DefaultAgentRestorer(std::make_shared<QuadratureRuleCache>()));
   EXPECT_TRUE(store.ok()) << store.status();
   return store.ok() ? *store : nullptr;
 }

@@ -21,7 +21,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
-#include "server/session_store.h"
+#include "server/store/session_store.h"
 #include "tests/support/redis_process.h"
 
 namespace rbplan::server {

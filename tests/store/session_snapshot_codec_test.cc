@@ -16,8 +16,8 @@
 
 #include "core/math/rng.h"
 #include "rbplan/store/v1/session_snapshot.pb.h"
-#include "server/config_conversion.h"
-#include "server/result_conversion.h"
+#include "wire/config_conversion.h"
+#include "wire/result_conversion.h"
 #include "server/store/crc32c.h"
 #include "tests/store/store_test_util.h"
 

@@ -12,10 +12,11 @@
 #include <vector>
 
 #include "core/math/rng.h"
-#include "core/models/localization_model.h"
+#include "core/models/localization/localization_model.h"
 #include "rbplan/v1/config.pb.h"
-#include "server/config_conversion.h"
-#include "server/session_limits.h"
+#include "wire/config_conversion.h"
+#include "server/admission/session_limits.h"
+#include "core/models/localization/localization_scenario.h"
 
 namespace rbplan::server::testing {
 
@@ -71,7 +72,7 @@ inline v1::SessionConfig SmallConfig(const FilterAndPlanner& c) {
 class TrueWorld {
  public:
   explicit TrueWorld(const AgentConfig& config, uint64_t seed = 5)
-      : model_(*LocalizationModel::Create(config.scenario)), rng_(seed) {
+      : model_(*LocalizationModel::Create(*LocalizationOptionsOf(config))), rng_(seed) {
     truth_ = model_.SampleInitialState(rng_);
   }
   // Moves with `action` and returns what the sensors then see.

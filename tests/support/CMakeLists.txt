@@ -1,3 +1,11 @@
+# The beacon model: a test-only second model plugged in through the model
+# seam of the core, the wire and the world layers (tests/server's
+# model_seam_test), touching none of the localization model's files.
+add_library(rbplan_test_beacon_model STATIC beacon_model/beacon_scenario.cc)
+target_include_directories(rbplan_test_beacon_model PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(rbplan_test_beacon_model PUBLIC rbplan_core rbplan_wire rbplan_world)
+rbplan_set_warnings(rbplan_test_beacon_model)
+
 # A redis-server of a test's own (tests/store): needs no rbplan-server, so
 # it is defined before the return() below. hiredis for its PING and
 # commands; PkgConfig::HIREDIS of server/ is local to that directory.

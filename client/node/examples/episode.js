@@ -4,7 +4,8 @@
 //
 // The script is the "world": it holds the true state (ξ, η, θ), applies each
 // planned action with the scenario's control noise and reports the noisy
-// range/bearing observation back (DESIGN §3.2). Each step is
+// range/bearing observation back (docs/ARCHITECTURE.md, The canonical
+// scenario). Each step is
 //   Plan -> apply the action in the world -> observe -> UpdateBelief(expectedStep)
 // or, with --stream, the same loop over one Run stream.
 //

@@ -3,7 +3,8 @@
 
 The script is the "world": it holds the true state (ξ, η, θ), applies each
 action the server plans with the scenario's control noise, and reports the
-noisy range/bearing observation back (DESIGN §3.2). Each step is
+noisy range/bearing observation back (docs/ARCHITECTURE.md, The canonical
+scenario). Each step is
 
     Plan -> apply the action in the world -> observe -> UpdateBelief(expected_step)
 
@@ -117,7 +118,8 @@ class Scenario:
 
 
 class LocalizationWorld:
-    """The true state and its dynamics: DESIGN §3.2, as the server models it."""
+    """The true state and its dynamics (docs/ARCHITECTURE.md, The canonical scenario),
+    as the server models it."""
 
     def __init__(self, scenario: Scenario, rng: random.Random):
         self.scenario = scenario

@@ -1,0 +1,22 @@
+#include "client/viewer/viewer_scene.h"
+
+#include "client/viewer/models/localization/localization_scene.h"
+
+namespace rbplan::viewer {
+
+ViewerScenario SceneFromConfig(const rbplan::v1::SessionConfig& config) {
+  switch (config.scenario_case()) {
+    // One line per model with a scene of its own.
+    case rbplan::v1::SessionConfig::kLocalization:
+      return LocalizationScene(config.localization());
+    case rbplan::v1::SessionConfig::SCENARIO_NOT_SET:
+      // A session's config always names its scenario; a config left unset
+      // is the canonical (localization) one, shown without the numbers the
+      // client does not carry.
+      return LocalizationScene(config.localization());
+    default:
+      return ViewerScenario{};
+  }
+}
+
+}  // namespace rbplan::viewer

@@ -1,0 +1,634 @@
+#include "core/models/localization/localization_model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "absl/strings/str_cat.h"
+#include "core/math/angles.h"
+#include "core/math/fast_atan2.h"
+#include "core/math/gaussian.h"
+
+namespace rbplan {
+namespace {
+
+bool IsFinite(const Eigen::Ref<const Eigen::MatrixXd>& m) { return m.allFinite(); }
+
+absl::Status Invalid(const std::string& field, const std::string& reason) {
+  return absl::InvalidArgumentError(absl::StrCat("scenario.", field, ": ", reason));
+}
+
+}  // namespace
+
+std::vector<LocalizationAction> LocalizationOptions::DefaultActions() {
+  return {{"forward", 1.0, 0.0},        {"backward", -1.0, 0.0},
+          {"left", 0.0, kPi / 4.0},     {"right", 0.0, -kPi / 4.0},
+          {"forward-left", 1.0, kPi / 8.0}, {"forward-right", 1.0, -kPi / 8.0}};
+}
+
+std::vector<Disc> LocalizationOptions::DefaultObstacles() {
+  return {Disc{Eigen::Vector2d(-5.0, -5.0), 2.0}};
+}
+
+bool LocalizationOptions::InObstacle(const Eigen::Vector2d& point) const {
+  for (const Disc& obstacle : obstacles) {
+    if (obstacle.Contains(point)) return true;
+  }
+  return false;
+}
+
+std::vector<Eigen::Vector2d> LocalizationOptions::DefaultLandmarks() {
+  return {Eigen::Vector2d(-10.0, 0.0), Eigen::Vector2d(0.0, -10.0), Eigen::Vector2d(5.0, 5.0),
+          Eigen::Vector2d(-5.0, 5.0)};
+}
+
+absl::Status LocalizationOptions::Validate() const {
+  if (!(dt > 0.0) || !std::isfinite(dt)) return Invalid("dt", "must be a finite number > 0");
+  if (actions.empty()) return Invalid("actions", "at least one action is required");
+  if (actions.size() > static_cast<size_t>(kMaxActions)) {
+    return Invalid("actions", absl::StrCat("at most ", kMaxActions, " actions are supported, got ",
+                                           actions.size()));
+  }
+  for (size_t i = 0; i < actions.size(); ++i) {
+    if (!std::isfinite(actions[i].speed) || !std::isfinite(actions[i].turn_rate)) {
+      return Invalid(absl::StrCat("actions[", i, "]"), "speed and turn rate must be finite");
+    }
+  }
+  if (landmarks.empty()) return Invalid("landmarks", "at least one landmark is required");
+  if (2 * static_cast<int>(landmarks.size()) > kMaxObservationDim) {
+    return Invalid("landmarks", absl::StrCat("at most ", kMaxObservationDim / 2,
+                                             " landmarks are supported"));
+  }
+  for (size_t i = 0; i < landmarks.size(); ++i) {
+    if (!landmarks[i].allFinite()) {
+      return Invalid(absl::StrCat("landmarks[", i, "]"), "coordinates must be finite");
+    }
+  }
+  if (!(range_noise_variance > 0.0) || !std::isfinite(range_noise_variance)) {
+    return Invalid("range_noise_variance", "must be a finite number > 0");
+  }
+  if (!(bearing_noise_variance > 0.0) || !std::isfinite(bearing_noise_variance)) {
+    return Invalid("bearing_noise_variance", "must be a finite number > 0");
+  }
+  if (!IsFinite(control_noise_mean)) return Invalid("control_noise_mean", "must be finite");
+  if (!(control_noise_variance >= 0.0) || !std::isfinite(control_noise_variance)) {
+    return Invalid("control_noise_variance", "must be a finite number >= 0");
+  }
+  // 0 is allowed: the predict P' = P + Q then adds a rank-one Q (none when
+  // v = 0), and P stays positive definite because the initial covariance is
+  // (checked below) and every update keeps it so (R > 0).
+  if (!(process_noise_floor >= 0.0) || !std::isfinite(process_noise_floor)) {
+    return Invalid("process_noise_floor", "must be a finite number >= 0");
+  }
+  if (!IsFinite(goal.center) || !(goal.radius >= 0.0) || !std::isfinite(goal.radius)) {
+    return Invalid("goal", "center must be finite and radius a finite number >= 0");
+  }
+  if (obstacles.size() > static_cast<size_t>(kMaxObstacles)) {
+    return Invalid("obstacles", absl::StrCat("at most ", kMaxObstacles, " obstacles are supported, got ",
+                                             obstacles.size()));
+  }
+  for (size_t i = 0; i < obstacles.size(); ++i) {
+    if (!IsFinite(obstacles[i].center) || !(obstacles[i].radius >= 0.0) ||
+        !std::isfinite(obstacles[i].radius)) {
+      return Invalid(absl::StrCat("obstacles[", i, "]"),
+                     "center must be finite and radius a finite number >= 0");
+    }
+  }
+  if (!(guidance_clearance >= 0.0) || !std::isfinite(guidance_clearance)) {
+    return Invalid("guidance_clearance", "must be a finite number >= 0");
+  }
+  if (!std::isfinite(goal_reward)) return Invalid("goal_reward", "must be finite");
+  if (!std::isfinite(obstacle_reward)) return Invalid("obstacle_reward", "must be finite");
+  if (!IsFinite(state_cost) || (state_cost.array() < 0.0).any()) {
+    return Invalid("state_cost", "must be finite and >= 0");
+  }
+  if (!IsFinite(action_cost) || (action_cost.array() < 0.0).any()) {
+    return Invalid("action_cost", "must be finite and >= 0");
+  }
+  if (!(discount > 0.0 && discount <= 1.0)) return Invalid("discount", "must be in (0, 1]");
+  if (!std::isfinite(initial_heading_mean)) {
+    return Invalid("initial_heading_mean", "must be finite");
+  }
+  if (!(initial_heading_stddev >= 0.0) || !std::isfinite(initial_heading_stddev)) {
+    return Invalid("initial_heading_stddev", "must be a finite number >= 0");
+  }
+  if (!IsFinite(initial_position_mean)) {
+    return Invalid("initial_position_mean", "must be finite");
+  }
+  if (!IsFinite(initial_position_covariance) ||
+      (initial_position_covariance - initial_position_covariance.transpose()).norm() > 1e-9 *
+          (1.0 + initial_position_covariance.norm()) ||
+      Eigen::LLT<Eigen::Matrix2d>(initial_position_covariance).info() != Eigen::Success) {
+    return Invalid("initial_position_covariance", "must be symmetric positive definite");
+  }
+  if (max_steps <= 0) return Invalid("max_steps", "must be > 0");
+  return absl::OkStatus();
+}
+
+absl::StatusOr<LocalizationModel> LocalizationModel::Create(const LocalizationOptions& options) {
+  if (absl::Status status = options.Validate(); !status.ok()) return status;
+  return LocalizationModel(options);
+}
+
+LocalizationModel::LocalizationModel(const LocalizationOptions& options)
+    : options_(options), control_noise_stddev_(std::sqrt(options.control_noise_variance)) {
+  const int m = observation_dim();
+  noise_covariance_ = ObservationMatrix::Zero(m, m);
+  inverse_noise_variance_.resize(m);
+  double log_det = 0.0;
+  for (int i = 0; i < m; ++i) {
+    const double variance =
+        IsAngleComponent(i) ? options_.bearing_noise_variance : options_.range_noise_variance;
+    noise_covariance_(i, i) = variance;
+    inverse_noise_variance_(i) = 1.0 / variance;
+    log_det += std::log(variance);
+  }
+  observation_log_normalizer_ = -0.5 * (log_det + m * kLog2Pi);
+
+  const std::vector<Disc>& obstacles = options_.obstacles;
+  const size_t n = obstacles.size();
+  for (const Disc& obstacle : obstacles) {
+    grown_radius_.push_back(
+        std::min(obstacle.radius + options_.guidance_clearance,
+                 std::max(obstacle.radius, (options_.goal.center - obstacle.center).norm())));
+  }
+  // Connected components of the overlap graph (a few discs: quadratic is fine).
+  obstacle_cluster_.assign(n, -1);
+  int clusters = 0;
+  for (size_t seed = 0; seed < n; ++seed) {
+    if (obstacle_cluster_[seed] >= 0) continue;
+    std::vector<size_t> stack = {seed};
+    obstacle_cluster_[seed] = clusters;
+    while (!stack.empty()) {
+      const size_t i = stack.back();
+      stack.pop_back();
+      for (size_t j = 0; j < n; ++j) {
+        if (obstacle_cluster_[j] >= 0) continue;
+        if ((obstacles[i].center - obstacles[j].center).norm() <
+            grown_radius_[i] + grown_radius_[j]) {
+          obstacle_cluster_[j] = clusters;
+          stack.push_back(j);
+        }
+      }
+    }
+    ++clusters;
+  }
+}
+
+LocalizationModel::PiState LocalizationModel::SamplePiTransition(const PiState& pi, int action,
+                                                                 Rng& rng) const {
+  const double w_omega =
+      options_.control_noise_mean(1) + control_noise_stddev_ * rng.Normal();
+  return PiState(pi(0) + options_.dt * options_.actions[action].turn_rate * w_omega);
+}
+
+// Given θ, ξ' = ξ + dt·v·w_v·cos θ and η' = η + dt·v·w_v·sin θ are linear in
+// (ξ, η) with one scalar noise w_v: b = dt·v·E[w_v]·c and Q = dt²v²·Var[w_v]·ccᵀ,
+// c = (cos θ, sin θ). The predict is exact (docs/ARCHITECTURE.md, The canonical
+// scenario); the floor keeps Q positive definite.
+LinearGaussianTransition<2> LocalizationModel::TractableTransition(const PiState& pi,
+                                                                   const PiState& /*pi_next*/,
+                                                                   int action) const {
+  const double step = options_.dt * options_.actions[action].speed;
+  const Eigen::Vector2d direction(std::cos(pi(0)), std::sin(pi(0)));
+  LinearGaussianTransition<2> transition;
+  transition.F.setIdentity();
+  transition.b = step * options_.control_noise_mean(0) * direction;
+  transition.Q = (step * step * options_.control_noise_variance) * direction *
+                     direction.transpose() +
+                 options_.process_noise_floor * Eigen::Matrix2d::Identity();
+  return transition;
+}
+
+ObservationVector LocalizationModel::Measure(const PiState& pi, const AlphaState& alpha) const {
+  ObservationVector observation(observation_dim());
+  MeasureInto(pi, alpha, observation);
+  return observation;
+}
+
+absl::Status LocalizationModel::CheckObservation(const ObservationVector& observation) const {
+  // The range noise is Gaussian, so near a landmark the model itself reads
+  // slightly negative ranges (the simulator's world does); five noise
+  // standard deviations below zero has probability < 3e-7 even at the
+  // landmark, and is where a reading stops being one of this sensor's.
+  const double lowest_range = -kImplausibleNoiseSigmas * std::sqrt(options_.range_noise_variance);
+  for (int i = 0; i < observation.size(); ++i) {
+    const int landmark = i / 2;
+    if (IsAngleComponent(i)) {
+      if (std::abs(observation(i)) > 2.0 * kPi) {
+        return absl::InvalidArgumentError(absl::StrCat(
+            "observation[", i, "]: the bearing to landmark ", landmark,
+            " must be in radians within [-2π, 2π] (it is wrapped to (-π, π]), got ",
+            observation(i)));
+      }
+    } else if (observation(i) < lowest_range) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "observation[", i, "]: the range to landmark ", landmark, " must be >= ", lowest_range,
+          " (", kImplausibleNoiseSigmas, " range-noise standard deviations below 0), got ",
+          observation(i)));
+    }
+  }
+  return absl::OkStatus();
+}
+
+ObservationVector LocalizationModel::ObservationResidual(const ObservationVector& a,
+                                                         const ObservationVector& b) const {
+  ObservationVector residual = a - b;
+  WrapResidualAngles(residual);
+  return residual;
+}
+
+StepOutcome LocalizationModel::EvaluateStep(const PiState& pi_next, const AlphaState& alpha_next,
+                                            int action) const {
+  const LocalizationAction& a = options_.actions[action];
+  StepOutcome outcome;
+  outcome.running_reward = -(options_.state_cost(0) * alpha_next(0) * alpha_next(0) +
+                             options_.state_cost(1) * alpha_next(1) * alpha_next(1) +
+                             // The heading's cost is of the wrapped angle:
+                             // a full turn costs nothing.
+                             options_.state_cost(2) * WrapAngle(pi_next(0)) *
+                                 WrapAngle(pi_next(0)) +
+                             options_.action_cost(0) * a.speed * a.speed +
+                             options_.action_cost(1) * a.turn_rate * a.turn_rate);
+  // The obstacles are tested first: where an obstacle and the goal overlap,
+  // a collision is what the robot gets.
+  if (options_.InObstacle(alpha_next)) {
+    outcome.terminal_event = kObstacleEvent;
+  } else if (options_.goal.Contains(alpha_next)) {
+    outcome.terminal_event = kGoalEvent;
+  }
+  outcome.terminal = outcome.terminal_event >= 0;
+  outcome.reward = outcome.running_reward +
+                   (outcome.terminal ? terminal_event_reward(outcome.terminal_event) : 0.0);
+  return outcome;
+}
+
+// One-step greedy look-ahead with the noise at its mean: the action whose
+// next pose is closest to the goal, counting each radian of heading error
+// after the step as one metre. It heads for the goal and ignores the
+// obstacle, which is what a cheap rollout policy should do.
+int LocalizationModel::HeuristicAction(const PiState& pi, const AlphaState& alpha_mean) const {
+  int best_action = 0;
+  double best_score = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < num_actions(); ++i) {
+    const LocalizationAction& a = options_.actions[i];
+    const double step = options_.dt * a.speed * options_.control_noise_mean(0);
+    const Eigen::Vector2d position =
+        alpha_mean + step * Eigen::Vector2d(std::cos(pi(0)), std::sin(pi(0)));
+    const double heading = pi(0) + options_.dt * a.turn_rate * options_.control_noise_mean(1);
+    const Eigen::Vector2d to_goal = options_.goal.center - position;
+    const double distance = to_goal.norm();
+    const double heading_error =
+        distance > options_.goal.radius
+            ? std::abs(WrapAngle(std::atan2(to_goal(1), to_goal(0)) - heading))
+            : 0.0;
+    const double score = distance + heading_error;
+    if (score < best_score) {
+      best_score = score;
+      best_action = i;
+    }
+  }
+  return best_action;
+}
+
+namespace {
+
+// The direction of `angle`.
+Eigen::Vector2d Direction(double angle) { return Eigen::Vector2d(std::cos(angle), std::sin(angle)); }
+
+}  // namespace
+
+// A tangent-point ("visibility") guide around discs: head for the goal; if
+// an obstacle disc, grown by guidance_clearance, blocks the straight segment,
+// head instead for a tangent point of the cluster of overlapping grown discs
+// it belongs to (the outermost tangent on either side, so that a wall of
+// discs is gone around as a whole), on the side with the shorter path
+// |p − t| + |t − goal|; repeat for the segment to that point. Recomputed at
+// every step from the current position, it wraps around a cluster and then
+// leaves it for the goal. Inside a grown disc (but outside the obstacle), it
+// moves along that circle and outwards, on the goal's side.
+LocalizationModel::GuidancePath LocalizationModel::Guidance(const Eigen::Vector2d& position) const {
+  const Eigen::Vector2d goal = options_.goal.center;
+  const std::vector<Disc>& obstacles = options_.obstacles;
+  // Tangent points lie a little outside the grown disc, so that the segment
+  // to one does not count as blocked by the same disc.
+  constexpr double kTangentMargin = 1.02;
+  Eigen::Vector2d target = goal;
+  const int rounds = 2 * static_cast<int>(obstacles.size()) + 1;
+  for (int round = 0; round < rounds; ++round) {
+    const Eigen::Vector2d segment = target - position;
+    const double segment_squared = segment.squaredNorm();
+    int blocker = -1;
+    double blocker_along = std::numeric_limits<double>::infinity();
+    for (size_t i = 0; i < obstacles.size(); ++i) {
+      const double radius = grown_radius_[i];
+      const Eigen::Vector2d to_center = obstacles[i].center - position;
+      const double along = segment_squared > 0.0 ? to_center.dot(segment) / segment_squared : 0.0;
+      if (along <= 0.0 && to_center.norm() > radius) continue;  // behind, and not around us
+      const double t = std::clamp(along, 0.0, 1.0);
+      if ((position + t * segment - obstacles[i].center).norm() >= radius) continue;
+      if (along < blocker_along) {
+        blocker = static_cast<int>(i);
+        blocker_along = along;
+      }
+    }
+    if (blocker < 0) break;
+    const size_t b = static_cast<size_t>(blocker);
+    const Eigen::Vector2d to_blocker = obstacles[b].center - position;
+    const double blocker_distance = to_blocker.norm();
+    if (blocker_distance <= grown_radius_[b] * kTangentMargin) {
+      // Inside the clearance zone: along the circle (the turn that points
+      // more towards the goal) and outwards.
+      const Eigen::Vector2d outward = blocker_distance > 0.0
+                                          ? Eigen::Vector2d(-to_blocker / blocker_distance)
+                                          : Eigen::Vector2d(1.0, 0.0);
+      const Eigen::Vector2d left(-outward(1), outward(0));
+      const Eigen::Vector2d along_circle = left.dot(goal - position) >= 0.0 ? left : -left;
+      target = position + grown_radius_[b] * (along_circle + 0.5 * outward).normalized();
+      break;
+    }
+    // The outermost tangents of the blocker's cluster, as angles relative to
+    // the direction of the segment.
+    const double reference = std::atan2(segment(1), segment(0));
+    double left_angle = -std::numeric_limits<double>::infinity();
+    double right_angle = std::numeric_limits<double>::infinity();
+    double left_length = 0.0, right_length = 0.0;
+    for (size_t j = 0; j < obstacles.size(); ++j) {
+      if (obstacle_cluster_[j] != obstacle_cluster_[b]) continue;
+      const Eigen::Vector2d to_center = obstacles[j].center - position;
+      const double distance = to_center.norm();
+      const double grown = grown_radius_[j] * kTangentMargin;
+      if (distance <= grown) continue;  // around us: its neighbours bound the way out
+      const double relative = WrapAngle(std::atan2(to_center(1), to_center(0)) - reference);
+      const double half_angle = std::asin(grown / distance);
+      const double length = std::sqrt(distance * distance - grown * grown);
+      if (relative + half_angle > left_angle) {
+        left_angle = relative + half_angle;
+        left_length = length;
+      }
+      if (relative - half_angle < right_angle) {
+        right_angle = relative - half_angle;
+        right_length = length;
+      }
+    }
+    const Eigen::Vector2d left_point = position + left_length * Direction(reference + left_angle);
+    const Eigen::Vector2d right_point =
+        position + right_length * Direction(reference + right_angle);
+    const double left_path = left_length + (goal - left_point).norm();
+    const double right_path = right_length + (goal - right_point).norm();
+    target = left_path <= right_path ? left_point : right_point;
+  }
+  GuidancePath path;
+  path.waypoint = target;
+  path.length = (target - position).norm() + (goal - target).norm();
+  return path;
+}
+
+// The greedy one-step score of HeuristicAction with the guided path length
+// in place of the straight distance, and a collision ruled out.
+int LocalizationModel::GuidedAction(const PiState& pi, const AlphaState& alpha_mean) const {
+  constexpr double kCollisionPenalty = 1e6;
+  int best_action = 0;
+  double best_score = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < num_actions(); ++i) {
+    const LocalizationAction& a = options_.actions[i];
+    const double step = options_.dt * a.speed * options_.control_noise_mean(0);
+    const Eigen::Vector2d position = alpha_mean + step * Direction(pi(0));
+    const double heading = pi(0) + options_.dt * a.turn_rate * options_.control_noise_mean(1);
+    const GuidancePath path = Guidance(position);
+    const Eigen::Vector2d to_waypoint = path.waypoint - position;
+    const double heading_error =
+        path.length > options_.goal.radius && to_waypoint.squaredNorm() > 0.0
+            ? std::abs(WrapAngle(std::atan2(to_waypoint(1), to_waypoint(0)) - heading))
+            : 0.0;
+    double score = path.length + heading_error;
+    if (options_.InObstacle(position)) score += kCollisionPenalty;
+    if (score < best_score) {
+      best_score = score;
+      best_action = i;
+    }
+  }
+  return best_action;
+}
+
+// Turn in place towards the guided path at the fastest turn rate, then drive
+// along it at the fastest forward speed with the noise at its mean, paying
+// the running cost of each step, and collect the goal reward on arrival.
+// Optimistic: no noise, no re-planning, the turns cost no time when they can
+// be made while driving is ignored.
+double LocalizationModel::HeuristicValue(const PiState& pi, const AlphaState& alpha) const {
+  double max_speed = 0.0;
+  double max_turn = 0.0;
+  int fastest = -1;
+  int turning = -1;
+  for (int i = 0; i < num_actions(); ++i) {
+    const LocalizationAction& a = options_.actions[i];
+    if (a.turn_rate == 0.0 && a.speed > max_speed) {
+      max_speed = a.speed;
+      fastest = i;
+    }
+    if (a.speed == 0.0 && std::abs(a.turn_rate) > max_turn) {
+      max_turn = std::abs(a.turn_rate);
+      turning = i;
+    }
+  }
+  const double stride = options_.dt * max_speed * options_.control_noise_mean(0);
+  if (fastest < 0 || !(stride > 0.0)) return 0.0;
+  const auto action_cost = [&](int index) {
+    const LocalizationAction& a = options_.actions[index];
+    return options_.action_cost(0) * a.speed * a.speed +
+           options_.action_cost(1) * a.turn_rate * a.turn_rate;
+  };
+  const auto state_cost = [&](const Eigen::Vector2d& p, double heading) {
+    return options_.state_cost(0) * p(0) * p(0) + options_.state_cost(1) * p(1) * p(1) +
+           options_.state_cost(2) * heading * heading;
+  };
+  const GuidancePath path = Guidance(alpha);
+  const Eigen::Vector2d to_waypoint = path.waypoint - alpha;
+  const double path_heading = to_waypoint.squaredNorm() > 0.0
+                                  ? std::atan2(to_waypoint(1), to_waypoint(0))
+                                  : pi(0);
+  const double heading_error = std::abs(WrapAngle(path_heading - pi(0)));
+  const double turn_per_step = options_.dt * max_turn * std::abs(options_.control_noise_mean(1));
+  const int turn_steps =
+      turning >= 0 && turn_per_step > 0.0 ? static_cast<int>(heading_error / turn_per_step) : 0;
+  const int drive_steps = std::max(
+      1, static_cast<int>(std::ceil((path.length - options_.goal.radius) / stride - 1e-9)));
+  constexpr int kMaxValueSteps = 500;
+  double value = 0.0;
+  double weight = 1.0;
+  int t = 0;
+  for (; t < turn_steps && t < kMaxValueSteps; ++t) {
+    value -= weight * (state_cost(alpha, pi(0)) + action_cost(turning));
+    weight *= options_.discount;
+  }
+  // Along the polyline alpha → waypoint → goal, one stride per step.
+  const Eigen::Vector2d goal = options_.goal.center;
+  const double first_leg = to_waypoint.norm();
+  for (int k = 1; k <= drive_steps && t < kMaxValueSteps; ++k, ++t) {
+    const double s = std::min(k * stride, path.length);
+    const Eigen::Vector2d p =
+        s <= first_leg || path.length <= first_leg
+            ? Eigen::Vector2d(alpha + (first_leg > 0.0 ? s / first_leg : 0.0) * to_waypoint)
+            : Eigen::Vector2d(path.waypoint + ((s - first_leg) / (path.length - first_leg)) *
+                                                  (goal - path.waypoint));
+    value -= weight * (state_cost(p, path_heading) + action_cost(fastest));
+    if (k == drive_steps) value += weight * options_.goal_reward;
+    weight *= options_.discount;
+  }
+  return value;
+}
+
+LocalizationModel::PiState LocalizationModel::SampleInitialPi(Rng& rng) const {
+  return PiState(options_.initial_heading_mean + options_.initial_heading_stddev * rng.Normal());
+}
+
+LocalizationModel::State LocalizationModel::SampleInitialState(Rng& rng) const {
+  const PiState pi = SampleInitialPi(rng);
+  const Eigen::Matrix2d l = options_.initial_position_covariance.llt().matrixL();
+  const double z0 = rng.Normal();
+  const double z1 = rng.Normal();
+  return Compose(pi, options_.initial_position_mean + l * Eigen::Vector2d(z0, z1));
+}
+
+LocalizationModel::State LocalizationModel::SampleTransition(const State& state, int action,
+                                                             Rng& rng) const {
+  const LocalizationAction& a = options_.actions[action];
+  const double w_v = options_.control_noise_mean(0) + control_noise_stddev_ * rng.Normal();
+  const double w_omega = options_.control_noise_mean(1) + control_noise_stddev_ * rng.Normal();
+  const double theta = state(2);
+  const double step = options_.dt * a.speed * w_v;
+  return State(state(0) + step * std::cos(theta), state(1) + step * std::sin(theta),
+               theta + options_.dt * a.turn_rate * w_omega);
+}
+
+ObservationVector LocalizationModel::SampleObservation(const State& state, Rng& rng) const {
+  ObservationVector observation = Measure(PiPart(state), AlphaPart(state));
+  for (int i = 0; i < observation.size(); ++i) {
+    observation(i) += std::sqrt(noise_covariance_(i, i)) * rng.Normal();
+    if (IsAngleComponent(i)) observation(i) = WrapAngle(observation(i));
+  }
+  return observation;
+}
+
+namespace {
+
+// One landmark's weighted squared residual, (ρ − ρ̂)²/σ_ρ² + (φ − φ̂)²/σ_φ²,
+// with the bearing residual wrapped once (|residual| is all that counts).
+// Branch-free (BranchFreeAtan2, WrapAngleBranchFree) so that the loop over
+// particles in ObservationLogLikelihoods vectorizes; the one-particle
+// ObservationLogLikelihood uses the same function, so both give the same
+// numbers bit for bit.
+inline double LandmarkWeightedSquares(double observed_range, double observed_bearing,
+                                      double landmark_x, double landmark_y,
+                                      double inverse_range_variance,
+                                      double inverse_bearing_variance, double x, double y,
+                                      double heading) {
+  const double dx = landmark_x - x;
+  const double dy = landmark_y - y;
+  const double range_residual = observed_range - std::sqrt(dx * dx + dy * dy);
+  const double bearing_residual =
+      WrapAngleBranchFree(observed_bearing - (BranchFreeAtan2(dy, dx) - heading));
+  return range_residual * range_residual * inverse_range_variance +
+         bearing_residual * bearing_residual * inverse_bearing_variance;
+}
+
+}  // namespace
+
+// The SIR filter's and POMCPOW's weight: the residual formed directly, one
+// wrap per bearing, instead of through Measure and ObservationResidual.
+double LocalizationModel::ObservationLogLikelihood(const ObservationVector& observation,
+                                                   const State& state) const {
+  const int landmarks = static_cast<int>(options_.landmarks.size());
+  double weighted_squares = 0.0;
+  for (int j = 0; j < landmarks; ++j) {
+    weighted_squares += LandmarkWeightedSquares(
+        observation(2 * j), observation(2 * j + 1), options_.landmarks[j](0),
+        options_.landmarks[j](1), inverse_noise_variance_(2 * j),
+        inverse_noise_variance_(2 * j + 1), state(0), state(1), state(2));
+  }
+  return observation_log_normalizer_ - 0.5 * weighted_squares;
+}
+
+// The same for many states: blocks of particles are laid out as columns
+// (x, y, heading) and each landmark's term is added over the block in one
+// loop, which the compiler vectorizes (this file is built with
+// -fno-math-errno so that sqrt can be; core/CMakeLists.txt). The sums run
+// over the landmarks in the same order as above: identical results. Built
+// twice, for AVX2 (four lanes) and for the baseline (two), the one the CPU
+// has chosen at load time; both do the same IEEE operations without fused
+// multiply-adds (-ffp-contract=off), so they give the same bits.
+__attribute__((target_clones("avx2", "default"))) void
+LocalizationModel::ObservationLogLikelihoods(const ObservationVector& observation,
+                                                  const State* states, int count,
+                                                  double* log_likelihoods) const {
+  constexpr int kBlock = 256;
+  alignas(64) double x[kBlock];
+  alignas(64) double y[kBlock];
+  alignas(64) double heading[kBlock];
+  alignas(64) double weighted_squares[kBlock];
+  const int landmarks = static_cast<int>(options_.landmarks.size());
+  for (int start = 0; start < count; start += kBlock) {
+    const int size = count - start < kBlock ? count - start : kBlock;
+    for (int i = 0; i < size; ++i) {
+      x[i] = states[start + i](0);
+      y[i] = states[start + i](1);
+      heading[i] = states[start + i](2);
+      weighted_squares[i] = 0.0;
+    }
+    for (int j = 0; j < landmarks; ++j) {
+      const double observed_range = observation(2 * j);
+      const double observed_bearing = observation(2 * j + 1);
+      const double landmark_x = options_.landmarks[j](0);
+      const double landmark_y = options_.landmarks[j](1);
+      const double inverse_range_variance = inverse_noise_variance_(2 * j);
+      const double inverse_bearing_variance = inverse_noise_variance_(2 * j + 1);
+      for (int i = 0; i < size; ++i) {
+        weighted_squares[i] += LandmarkWeightedSquares(
+            observed_range, observed_bearing, landmark_x, landmark_y, inverse_range_variance,
+            inverse_bearing_variance, x[i], y[i], heading[i]);
+      }
+    }
+    for (int i = 0; i < size; ++i) {
+      log_likelihoods[start + i] = observation_log_normalizer_ - 0.5 * weighted_squares[i];
+    }
+  }
+}
+
+double LocalizationModel::TheoreticalUpperBound(const State& start) const {
+  // The forward action with no turn, or the fastest forward action otherwise.
+  int forward = -1;
+  for (int i = 0; i < num_actions(); ++i) {
+    const LocalizationAction& a = options_.actions[i];
+    if (a.speed <= 0.0) continue;
+    if (forward < 0 || std::abs(a.turn_rate) < std::abs(options_.actions[forward].turn_rate) ||
+        (a.turn_rate == options_.actions[forward].turn_rate &&
+         a.speed > options_.actions[forward].speed)) {
+      forward = i;
+    }
+  }
+  if (forward < 0) return 0.0;
+  Eigen::Vector2d position = AlphaPart(start);
+  Eigen::Vector2d to_goal = options_.goal.center - position;
+  const double heading = std::atan2(to_goal(1), to_goal(0));
+  const Eigen::Vector2d direction(std::cos(heading), std::sin(heading));
+  const LocalizationAction& a = options_.actions[forward];
+  const double action_cost = options_.action_cost(0) * a.speed * a.speed +
+                             options_.action_cost(1) * a.turn_rate * a.turn_rate;
+  double total = 0.0;
+  double weight = 1.0;
+  for (int step = 0; step < options_.max_steps; ++step) {
+    position += options_.dt * a.speed * options_.control_noise_mean(0) * direction;
+    total -= weight * (options_.state_cost(0) * position(0) * position(0) +
+                       options_.state_cost(1) * position(1) * position(1) +
+                       options_.state_cost(2) * heading * heading + action_cost);
+    if (options_.goal.Contains(position)) {
+      total += weight * options_.goal_reward;
+      break;
+    }
+    weight *= options_.discount;
+  }
+  return total;
+}
+
+}  // namespace rbplan

@@ -1,0 +1,80 @@
+#ifndef RBPLAN_WORLD_WORLD_H_
+#define RBPLAN_WORLD_WORLD_H_
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/agent/scenario.h"
+#include "core/math/rng.h"
+
+namespace rbplan::sim {
+
+enum class EpisodeOutcome { kRunning, kGoal, kObstacle, kStepLimit };
+std::string EpisodeOutcomeName(EpisodeOutcome outcome);  // "running", "goal", ...
+
+// What the world returns for one action.
+struct WorldStep {
+  std::vector<double> observation;  // the model's documented order
+  double reward = 0.0;
+  EpisodeOutcome outcome = EpisodeOutcome::kRunning;
+};
+
+// The true world of a scenario: it holds the true state, steps it with the
+// model's own noise and produces observations (docs/ARCHITECTURE.md, Layers:
+// the world layer). Each model's module in world/models/<model>/ implements
+// one; WorldFactories makes the world of a scenario for the simulator, the
+// experiments and the load tester without their knowing the model.
+class TrueWorld {
+ public:
+  virtual ~TrueWorld() = default;
+
+  // INVALID_ARGUMENT for an unknown action, FAILED_PRECONDITION for an
+  // episode that has ended.
+  virtual absl::StatusOr<WorldStep> Step(int action) = 0;
+
+  virtual int num_actions() const = 0;
+  // The true state in the model's state order (Session.belief's order),
+  // angles wrapped to (−π, π] as in beliefs.
+  virtual std::vector<double> true_state() const = 0;
+  // The step at which an episode ends at the latest.
+  virtual int max_steps() const = 0;
+  virtual int steps() const = 0;
+  virtual EpisodeOutcome outcome() const = 0;
+  bool done() const { return outcome() != EpisodeOutcome::kRunning; }
+  virtual double discounted_return() const = 0;
+  virtual double undiscounted_return() const = 0;
+  // The paper's theoretical upper bound from this episode's start state.
+  virtual double upper_bound() const = 0;
+};
+
+// Makes the true world of a model's scenario, its start state drawn from
+// `seed`.
+using WorldFactory = std::function<absl::StatusOr<std::unique_ptr<TrueWorld>>(
+    const Scenario& scenario, uint64_t seed)>;
+
+// The models whose worlds can be made, by Scenario::model_name. Immutable
+// once built.
+class WorldFactories {
+ public:
+  // The models of this repository: world/world_factories.cc lists them, one
+  // line each.
+  static const WorldFactories& BuiltIn();
+
+  // ALREADY_EXISTS when `model_name` has a factory.
+  absl::Status Add(const std::string& model_name, WorldFactory factory);
+  // The world of `scenario`, or UNIMPLEMENTED naming its model when no
+  // factory makes it.
+  absl::StatusOr<std::unique_ptr<TrueWorld>> Create(const Scenario& scenario, uint64_t seed) const;
+
+ private:
+  std::map<std::string, WorldFactory> factories_;
+};
+
+}  // namespace rbplan::sim
+
+#endif  // RBPLAN_WORLD_WORLD_H_
