@@ -22,6 +22,16 @@ add_test(NAME core.rng_reference
                  --header ${PROJECT_SOURCE_DIR}/core/math/ziggurat_tables.h)
 set_tests_properties(core.rng_reference PROPERTIES TIMEOUT 300 LABELS core)
 
+# The layering of docs/ARCHITECTURE.md ("Invariants"): no include runs up a
+# layer or across the server's rooms, the core includes no gRPC or protobuf,
+# no citation of a document this repository does not hold. The checker's own
+# test: a made-up tree with each offence fails, a clean one passes.
+add_test(NAME layers.includes
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_layers.py ${PROJECT_SOURCE_DIR})
+add_test(NAME layers.checker_self_test
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_layers.py --self-test)
+set_tests_properties(layers.includes layers.checker_self_test PROPERTIES LABELS layers TIMEOUT 60)
+
 # Support shared by the suites below (the rbplan-server launcher).
 add_subdirectory(support)
 
