@@ -174,4 +174,19 @@ absl::StatusOr<rbplan::v1::LeafValue> ParseLeafValue(absl::string_view text) {
                                           &rbplan::v1::LeafValue_Parse);
 }
 
+absl::Status ApplySessionFlagValues(const SessionFlags& flags, SessionSettings* settings) {
+  if (!flags.filter.empty()) {
+    absl::StatusOr<rbplan::v1::FilterKind> kind = ParseFilterKind(flags.filter);
+    if (!kind.ok()) return kind.status();
+    settings->filter = *kind;
+  }
+  if (!flags.planner.empty()) {
+    absl::StatusOr<rbplan::v1::PlannerAlgorithm> algorithm = ParsePlannerAlgorithm(flags.planner);
+    if (!algorithm.ok()) return algorithm.status();
+    settings->planner = *algorithm;
+  }
+  if (flags.particles) settings->particles = flags.particles;
+  return ApplyPlannerFlags(flags.planner_flags, settings);
+}
+
 }  // namespace rbplan::client

@@ -60,6 +60,22 @@ struct PlannerFlags {
 // name is passed on as typed, for the server to check.
 absl::Status ApplyPlannerFlags(const PlannerFlags& flags, SessionSettings* settings);
 
+// The session flags as typed: empty (or unset) when not given.
+struct SessionFlags {
+  std::string filter;  // rbpf, sirpf
+  std::optional<int32_t> particles;
+  std::string planner;  // rb-pomcpow, pomcpow, pomcpow-rb-sampled, rb-pomcp, pomcp
+  PlannerFlags planner_flags;
+};
+
+// Writes the session flags that are given over `settings`; the first
+// name that does not parse is INVALID_ARGUMENT (unknown filter kind "x"; ...;
+// --leaf-value: unknown leaf value "y"; ...). The preset's name is passed on
+// as typed, for the server to check. The flags themselves are
+// client/session_flags.h's; this is their parsing, which the CLI also runs
+// on the values its create command was given.
+absl::Status ApplySessionFlagValues(const SessionFlags& flags, SessionSettings* settings);
+
 // The canonical problem: the localization scenario (an empty message, so every
 // number is the canonical scenario's, docs/ARCHITECTURE.md, The canonical
 // scenario) and nothing else set, which the server reads as an

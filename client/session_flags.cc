@@ -43,19 +43,7 @@ SessionFlags SessionFlagsFromCommandLine() {
 }
 
 absl::Status ApplySessionFlags(SessionSettings* settings) {
-  const SessionFlags flags = SessionFlagsFromCommandLine();
-  if (!flags.filter.empty()) {
-    absl::StatusOr<rbplan::v1::FilterKind> kind = ParseFilterKind(flags.filter);
-    if (!kind.ok()) return kind.status();
-    settings->filter = *kind;
-  }
-  if (!flags.planner.empty()) {
-    absl::StatusOr<rbplan::v1::PlannerAlgorithm> algorithm = ParsePlannerAlgorithm(flags.planner);
-    if (!algorithm.ok()) return algorithm.status();
-    settings->planner = *algorithm;
-  }
-  if (flags.particles) settings->particles = flags.particles;
-  return ApplyPlannerFlags(flags.planner_flags, settings);
+  return ApplySessionFlagValues(SessionFlagsFromCommandLine(), settings);
 }
 
 }  // namespace rbplan::client

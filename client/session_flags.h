@@ -41,20 +41,10 @@ struct SessionFlagHelp {
 // outlive the program (string literals).
 void SetSessionFlagHelp(const SessionFlagHelp& help);
 
-// The session flags as typed: empty (or unset) when not given.
-struct SessionFlags {
-  std::string filter;  // rbpf, sirpf
-  std::optional<int32_t> particles;
-  std::string planner;  // rb-pomcpow, pomcpow, pomcpow-rb-sampled, rb-pomcp, pomcp
-  PlannerFlags planner_flags;
-};
-
 SessionFlags SessionFlagsFromCommandLine();
 
-// Writes the session flags that are given over `settings`; the first
-// name that does not parse is INVALID_ARGUMENT (unknown filter kind "x"; ...;
-// --leaf-value: unknown leaf value "y"; ...). The preset's name is passed on
-// as typed, for the server to check.
+// The command line's session flags over `settings`
+// (ApplySessionFlagValues of SessionFlagsFromCommandLine()).
 absl::Status ApplySessionFlags(SessionSettings* settings);
 
 }  // namespace rbplan::client

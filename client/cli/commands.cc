@@ -75,15 +75,13 @@ absl::StatusOr<rbplan::v1::SessionConfig> BuildConfig(const CommandOptions& opti
     config = *std::move(parsed);
   }
   SessionSettings settings;
-  if (!options.filter.empty()) {
-    absl::StatusOr<rbplan::v1::FilterKind> kind = ParseFilterKind(options.filter);
-    if (!kind.ok()) return kind.status();
-    settings.filter = *kind;
-  }
-  if (!options.planner.empty()) {
-    absl::StatusOr<rbplan::v1::PlannerAlgorithm> algorithm = ParsePlannerAlgorithm(options.planner);
-    if (!algorithm.ok()) return algorithm.status();
-    settings.planner = *algorithm;
+  // The session flags as the create command was given them, parsed as
+  // rbplan-sim and rbplan-load parse theirs.
+  if (absl::Status parsed = ApplySessionFlagValues(
+          SessionFlags{options.filter, options.particles, options.planner, options.planner_flags},
+          &settings);
+      !parsed.ok()) {
+    return parsed;
   }
   if (options.iterations) {
     if (*options.iterations > INT32_MAX) {
@@ -91,13 +89,9 @@ absl::StatusOr<rbplan::v1::SessionConfig> BuildConfig(const CommandOptions& opti
     }
     settings.iterations = static_cast<int32_t>(*options.iterations);
   }
-  settings.particles = options.particles;
   settings.default_budget = options.budget;
   settings.threads = options.threads;
   settings.seed = options.seed;
-  if (absl::Status parsed = ApplyPlannerFlags(options.planner_flags, &settings); !parsed.ok()) {
-    return parsed;
-  }
   if (absl::Status applied = ApplySessionSettings(settings, &config); !applied.ok()) {
     return applied;
   }
