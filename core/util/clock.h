@@ -30,8 +30,9 @@ class RealClock final : public Clock {
 };
 
 inline const Clock* Clock::Real() {
-  static const RealClock clock;
-  return &clock;
+  // Never destroyed: a thread still reading the time at exit finds it.
+  static const RealClock* const clock = new RealClock();
+  return clock;
 }
 
 // A clock that moves only when told: Now() is the start plus every Advance.
