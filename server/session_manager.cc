@@ -148,6 +148,13 @@ absl::Status SessionManager::DeleteSession(const v1::DeleteSessionRequest& reque
 absl::Status SessionManager::RemoveStoredSession(const std::string& name,
                                                  const Principal* principal) {
   absl::StatusOr<VersionedRecord> found = Lookup(name);
+  // A stored value that cannot be decoded has no owner to check and no
+  // memory reserved here: the server, an admin or (authentication off)
+  // anyone may still delete it, so that it can be cleaned up.
+  if (absl::IsDataLoss(found.status()) &&
+      (principal == nullptr || principal->admin || principal->anonymous())) {
+    return store_->Delete(name);
+  }
   if (!found.ok()) return found.status();
   if (principal != nullptr && !principal->Sees(found->record->owner)) {
     return SessionNotFound(name);
@@ -188,8 +195,12 @@ void SessionManager::CreateSession(const v1::CreateSessionRequest& request, cons
        call](absl::Duration) {
         absl::StatusOr<v1::Session> created =
             work_->BuildSession(name, settings, call, call.principal.name);
-        reservation->Finish(created.ok());
-        if (created.ok()) PublishSessionCount();
+        // A create whose answer the store lost may have stored the session:
+        // then it keeps its place, its memory and its owner's share.
+        const bool stored =
+            created.ok() || work_->StoredDespite(created.status(), name, call.principal.name);
+        reservation->Finish(stored);
+        if (stored) PublishSessionCount();
         return AnswerLater(reply, std::move(created));
       },
       [reply, reservation = *reservation](absl::Status status) {

@@ -40,7 +40,11 @@ absl::StatusOr<VersionedRecord> DurableSessionStore::Get(absl::string_view name)
     return stored.status();
   }
   absl::StatusOr<std::shared_ptr<const SessionRecord>> record = codec_.Decode(stored->bytes);
-  if (!record.ok()) return record.status();
+  if (!record.ok()) {
+    // Named, so that an operator knows which session to delete.
+    return absl::Status(record.status().code(),
+                        absl::StrCat("session \"", name, "\": ", record.status().message()));
+  }
   if ((*record)->resource.name() != name) {
     return absl::DataLossError(
         absl::StrCat("stored session is not usable: the value stored under \"", name,

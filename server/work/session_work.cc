@@ -61,6 +61,13 @@ absl::StatusOr<v1::Session> SessionWork::BuildSession(const std::string& name,
   return record->resource;
 }
 
+bool SessionWork::StoredDespite(const absl::Status& status, const std::string& name,
+                                const std::string& owner) const {
+  if (!absl::IsUnavailable(status)) return false;
+  const absl::StatusOr<VersionedRecord> found = store_->Get(name);
+  return found.ok() && found->record->owner == owner;
+}
+
 // ---- belief updates ---------------------------------------------------------
 
 absl::StatusOr<v1::UpdateBeliefResponse> SessionWork::ApplyUpdate(const std::string& name,

@@ -69,6 +69,12 @@ class SessionWork {
   // already holds --max-sessions (counted by the store, across replicas).
   absl::StatusOr<v1::Session> BuildSession(const std::string& name, const SessionSettings& settings,
                                            const CallContext& call, const std::string& owner);
+  // Whether a create that failed with `status` stored the session all the
+  // same: an UNAVAILABLE store may have applied the write and lost the
+  // answer, so the session is read back (and counts as stored when it is
+  // there and `owner`'s).
+  bool StoredDespite(const absl::Status& status, const std::string& name,
+                     const std::string& owner) const;
   // Applies the update, reading again when another replica wrote the
   // session since it was read (ABORTED from the store).
   absl::StatusOr<v1::UpdateBeliefResponse> ApplyUpdate(const std::string& name,

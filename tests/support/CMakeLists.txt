@@ -19,6 +19,13 @@ target_link_libraries(rbplan_test_redis_process PUBLIC absl::status absl::status
                       absl::time PRIVATE PkgConfig::HIREDIS)
 rbplan_set_warnings(rbplan_test_redis_process)
 
+# A SessionBackend that injects faults into a real engine on a schedule
+# (tests/store/fault_injection_test.cc).
+add_library(rbplan_test_fault_injecting_backend STATIC fault_injecting_backend.cc)
+target_include_directories(rbplan_test_fault_injecting_backend PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(rbplan_test_fault_injecting_backend PUBLIC rbplan_server_store)
+rbplan_set_warnings(rbplan_test_fault_injecting_backend)
+
 # Test support shared by the suites that talk to a live server: the one
 # launcher of rbplan-server (tests/integration, tests/clients, tests/sim).
 if(NOT TARGET rbplan-server)
