@@ -292,5 +292,24 @@ TEST_F(FaultInjectionTest, ADeleteWhoseAnswerIsLostHasDeleted) {
   EXPECT_EQ(Get(*manager_).status().code(), absl::StatusCode::kNotFound);
 }
 
+TEST_F(FaultInjectionTest, AFailedListOrCountIsUnavailableAndChangesNothing) {
+  CreateAndStep(1);
+  v1::ListSessionsRequest list;
+  injector_->Inject(Operation::kList, 1, Fault::kFailBefore);
+  EXPECT_EQ(manager_->ListSessions(list).status().code(), absl::StatusCode::kUnavailable);
+  absl::StatusOr<v1::ListSessionsResponse> listed = manager_->ListSessions(list);
+  ASSERT_TRUE(listed.ok()) << listed.status();
+  ASSERT_EQ(listed->sessions_size(), 1);
+  EXPECT_EQ(listed->sessions(0).name(), kName);
+  // A create checks the store's count first: refused with the store's
+  // status, nothing built.
+  injector_->Inject(Operation::kCount, 1, Fault::kFailBefore);
+  EXPECT_EQ(Create(*manager_, "robot-2").status().code(), absl::StatusCode::kUnavailable);
+  EXPECT_EQ(manager_->session_count().value(), 1);
+  ASSERT_TRUE(Create(*manager_, "robot-2").ok());
+  EXPECT_EQ(injector_->faults_met(), 2);
+  ExpectSameAsReference();
+}
+
 }  // namespace
 }  // namespace rbplan::server
