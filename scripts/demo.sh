@@ -31,7 +31,8 @@ stop_server() {
 trap stop_server EXIT
 trap 'exit 130' INT TERM
 
-# Port 0: the OS picks a free port, and the server's first line says which.
+# Port 0: the OS picks a free port, and the server's "listening on" line says
+# which.
 # Metrics off so that the demo never collides with a fixed metrics port.
 "$build_dir/server/rbplan-server" --host 127.0.0.1 --port 0 --metrics-port=-1 \
   >"$server_out" 2>&1 </dev/null &
@@ -39,8 +40,10 @@ server_pid=$!
 
 address=""
 for _ in $(seq 1 300); do  # at most 30 s
-  first_line="$(head -n 1 "$server_out" 2>/dev/null || true)"
-  if [[ "$first_line" =~ listening\ on\ ([^[:space:]]+:[0-9]+) ]]; then
+  # The server may say other things first (its stderr is here too: the open
+  # files limit it raised), so the line is looked for, not taken first.
+  listening_line="$(grep -m 1 -E '^listening on ' "$server_out" 2>/dev/null || true)"
+  if [[ "$listening_line" =~ listening\ on\ ([^[:space:]]+:[0-9]+) ]]; then
     address="${BASH_REMATCH[1]}"
     break
   fi

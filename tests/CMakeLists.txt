@@ -32,6 +32,13 @@ add_test(NAME layers.checker_self_test
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_layers.py --self-test)
 set_tests_properties(layers.includes layers.checker_self_test PROPERTIES LABELS layers TIMEOUT 60)
 
+# The README's first quick-start command, on this build: the demo starts its
+# server, finds the address it listens on and plays one episode.
+add_test(NAME demo.quickstart COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/demo.sh --iterations=50)
+set_tests_properties(demo.quickstart PROPERTIES
+                     ENVIRONMENT "RBPLAN_SKIP_BUILD=1;RBPLAN_BUILD_DIR=${PROJECT_BINARY_DIR}"
+                     PASS_REGULAR_EXPRESSION "summary: 1 episode" LABELS demo TIMEOUT 300)
+
 # Support shared by the suites below (the rbplan-server launcher).
 add_subdirectory(support)
 
