@@ -97,11 +97,6 @@ void SessionAdmission::ReleaseMemory(int64_t bytes) {
   if (metrics_ != nullptr) metrics_->SetReservedSessionMemory(reserved);
 }
 
-int64_t SessionAdmission::reserved_memory_bytes() const {
-  std::lock_guard lock(memory_mutex_);
-  return reserved_memory_bytes_;
-}
-
 absl::Status SessionAdmission::Counted(absl::Status status, PrincipalQuotas::Limit limit) {
   if (!status.ok() && metrics_ != nullptr) {
     metrics_->CountQuotaRefusal(PrincipalQuotas::LimitName(limit));

@@ -63,9 +63,6 @@ class SessionAdmission {
   // A place for a session of `agent` owned by `owner`, or the refusal.
   absl::StatusOr<std::shared_ptr<CreateReservation>> ReserveCreate(const AgentConfig& agent,
                                                                    const std::string& owner);
-  // What the store's atomic create is given (SessionStore::CreateWithin).
-  int64_t max_sessions() const { return limits_.max_sessions; }
-
   // A session the store held at start: its memory and its owner's share
   // count from now on.
   void CountStored(const AgentConfig& agent, const std::string& owner);
@@ -80,8 +77,6 @@ class SessionAdmission {
   absl::Status ReserveStream(const Principal& principal);
   void ReleaseStream(const Principal& principal);
 
-  int64_t reserved_memory_bytes() const;
-
  private:
   void ReleaseMemory(int64_t bytes);
   absl::Status Counted(absl::Status status, PrincipalQuotas::Limit limit);
@@ -95,7 +90,7 @@ class SessionAdmission {
   // Sessions being built in this process, counted against --max-sessions
   // with the store's until stored (the early check).
   std::atomic<int64_t> pending_creates_{0};
-  mutable std::mutex memory_mutex_;
+  std::mutex memory_mutex_;
   // EstimatedAgentMemoryBytes of every stored and pending session of this
   // process, against --session-memory-budget-mib.
   int64_t reserved_memory_bytes_ ABSL_GUARDED_BY(memory_mutex_) = 0;

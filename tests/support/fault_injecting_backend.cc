@@ -18,12 +18,6 @@ int FaultInjectingBackend::faults_met() const {
   return faults_met_;
 }
 
-int FaultInjectingBackend::calls(Operation operation) const {
-  std::lock_guard lock(mutex_);
-  const auto it = calls_.find(operation);
-  return it == calls_.end() ? 0 : it->second;
-}
-
 std::optional<FaultInjectingBackend::Fault> FaultInjectingBackend::Next(Operation operation) {
   std::optional<Fault> fault;
   {

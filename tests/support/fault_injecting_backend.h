@@ -49,8 +49,6 @@ class FaultInjectingBackend final : public server::SessionBackend {
   void Inject(Operation operation, int nth, Fault fault);
   // Faults injected and met so far.
   int faults_met() const;
-  // Calls of `operation` so far (every one, faulty or not).
-  int calls(Operation operation) const;
 
   absl::Status CreateWithin(absl::string_view name, absl::string_view bytes,
                             int64_t max_sessions) override;
