@@ -199,27 +199,13 @@ class Planner {
   }
 
   planner_internal::PomcpowParameters PomcpowParametersFromOptions() const {
-    planner_internal::PomcpowParameters parameters;
-    parameters.num_actions = model_->num_actions();
-    parameters.discount = model_->discount();
-    parameters.max_depth = options_.max_depth;
-    parameters.exploration_constant = options_.exploration_constant;
-    parameters.action_widening_k = options_.action_widening_k;
-    parameters.action_widening_alpha = options_.action_widening_alpha;
-    parameters.observation_widening_k = options_.observation_widening_k;
-    parameters.observation_widening_alpha = options_.observation_widening_alpha;
-    return parameters;
+    return planner_internal::PomcpowParametersOf(options_, model_->num_actions(),
+                                                 model_->discount());
   }
 
   planner_internal::PomcpParameters PomcpParametersFromOptions() const {
-    planner_internal::PomcpParameters parameters;
-    parameters.num_actions = model_->num_actions();
-    parameters.discount = model_->discount();
-    parameters.max_depth = options_.max_depth;
-    parameters.exploration_constant = options_.exploration_constant;
-    parameters.discount_epsilon = options_.discount_epsilon;
-    parameters.observation_key_resolution = options_.observation_key_resolution;
-    return parameters;
+    return planner_internal::PomcpParametersOf(options_, model_->num_actions(),
+                                               model_->discount());
   }
 
   // RB-POMCPOW (Algorithm 2) or RB-POMCP (the appendix) at observation

@@ -15,6 +15,8 @@
 #include "absl/strings/str_cat.h"
 #include "core/math/rng.h"
 #include "core/planners/plan_result.h"
+#include "core/planners/pomcp_search.h"
+#include "core/planners/pomcpow_search.h"
 #include "core/planners/planner_budget.h"
 #include "core/planners/planner_options.h"
 #include "core/planners/root_parallel.h"
@@ -22,6 +24,34 @@
 
 namespace rbplan {
 namespace planner_internal {
+
+// The search constants of PlannerOptions for a model of `num_actions`
+// actions and discount γ, for the two control flows.
+inline PomcpowParameters PomcpowParametersOf(const PlannerOptions& options, int num_actions,
+                                             double discount) {
+  PomcpowParameters parameters;
+  parameters.num_actions = num_actions;
+  parameters.discount = discount;
+  parameters.max_depth = options.max_depth;
+  parameters.exploration_constant = options.exploration_constant;
+  parameters.action_widening_k = options.action_widening_k;
+  parameters.action_widening_alpha = options.action_widening_alpha;
+  parameters.observation_widening_k = options.observation_widening_k;
+  parameters.observation_widening_alpha = options.observation_widening_alpha;
+  return parameters;
+}
+
+inline PomcpParameters PomcpParametersOf(const PlannerOptions& options, int num_actions,
+                                         double discount) {
+  PomcpParameters parameters;
+  parameters.num_actions = num_actions;
+  parameters.discount = discount;
+  parameters.max_depth = options.max_depth;
+  parameters.exploration_constant = options.exploration_constant;
+  parameters.discount_epsilon = options.discount_epsilon;
+  parameters.observation_key_resolution = options.observation_key_resolution;
+  return parameters;
+}
 
 // INVALID_ARGUMENT unless `tree_depth` is -1 (no tree) or >= 0.
 inline absl::Status CheckTreeDepth(int tree_depth) {

@@ -253,5 +253,107 @@ TEST(FastSlamFilterTest, AnImpossibleObservationRecoversWithUniformWeights) {
   EXPECT_EQ(filter.visited(), (std::vector<char>{1, 0}));
 }
 
+// Φ, written here from its definition (not the model's).
+double Phi(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
+
+// What a sensor did not report is evidence. One landmark, prior N((2, 0),
+// 0.5² I) around a robot at the origin whose pose is known; a scan reads it
+// at 1.9 m, bearing 0, and reports no bit: the landmark is beyond the scan
+// radius of 2 m. The reference is the filters' documented likelihood
+// integrated on a grid over the landmark's plane: prior × N(reading;
+// (|l|, ∠l), R) × Φ((|l| − r) / σ_e), σ_e = σ_ρ / 4 (docs/SEARCH_AND_RESCUE.md,
+// What the sensors did not report). The SIR filter over the joint state
+// must match it; the reading alone would leave 3 times the mass inside.
+TEST(JointSirFilterTest, AScanWithoutABitMovesTheLandmarkBeyondTheRadius) {
+  SearchRescueOptions options;
+  options.landmarks = {{Eigen::Vector2d(2.0, 0.0), 0.25 * Eigen::Matrix2d::Identity(), 0.5}};
+  options.initial_pose_covariance = 1e-10 * Eigen::Matrix3d::Identity();
+  const auto model = std::make_shared<const SearchRescueModel>(*SearchRescueModel::Create(options));
+  const double reading = 1.9;
+  const double sigma_range = options.range_noise_stddev;
+  const double sigma_bearing = options.bearing_noise_stddev;
+  const double radius = options.scan_radius;
+  double mass = 0.0;
+  double mass_inside = 0.0;
+  double mass_reading_only = 0.0;
+  double mass_inside_reading_only = 0.0;
+  double distance_sum = 0.0;
+  constexpr double kStep = 0.005;
+  for (double x = -1.0; x <= 5.0; x += kStep) {
+    for (double y = -3.0; y <= 3.0; y += kStep) {
+      const double prior = std::exp(-0.5 * ((x - 2.0) * (x - 2.0) + y * y) / 0.25);
+      const double d = std::hypot(x, y);
+      const double bearing = std::atan2(y, x);
+      const double read = std::exp(-0.5 * std::pow((reading - d) / sigma_range, 2) -
+                                   0.5 * std::pow(bearing / sigma_bearing, 2));
+      const double reading_only = prior * read;
+      const double posterior = reading_only * Phi((d - radius) / (0.25 * sigma_range));
+      mass += posterior;
+      distance_sum += posterior * d;
+      mass_reading_only += reading_only;
+      if (d < radius) {
+        mass_inside += posterior;
+        mass_inside_reading_only += reading_only;
+      }
+    }
+  }
+  const double inside = mass_inside / mass;
+  const double inside_reading_only = mass_inside_reading_only / mass_reading_only;
+  ASSERT_GT(inside_reading_only, 3.0 * inside);  // the test can tell the two apart
+  SirpfOptions sir_options;
+  sir_options.num_particles = 200000;
+  JointSirFilter filter = *JointSirFilter::Create(model, sir_options, 7);
+  SearchRescueObservation observation;
+  observation.readings = {{0, reading, 0.0}};
+  ASSERT_TRUE(filter.Update(SearchRescueModel::kScan, observation).ok());
+  double filter_inside = 0.0;
+  double filter_distance = 0.0;
+  for (int i = 0; i < filter.num_particles(); ++i) {
+    const double* p = filter.particle(i);
+    const double d = std::hypot(p[3] - p[0], p[4] - p[1]);
+    filter_distance += filter.weights()[i] * d;
+    if (d < radius) filter_inside += filter.weights()[i];
+  }
+  // Monte Carlo error: the posterior keeps tens of thousands of effective
+  // particles, so 0.01 in a probability and 5 mm in a mean are > 4 s.e.
+  EXPECT_NEAR(filter_inside, inside, 0.01) << "reading only: " << inside_reading_only;
+  EXPECT_NEAR(filter_distance, distance_sum / mass, 0.005);
+}
+
+// The same for FastSLAM, whose landmark Gaussians keep no such truncation:
+// the evidence weighs the poses. A landmark known to 0.1 m at (6.5, 0), the
+// pose known but along x (σ = 0.5 m), the sensing range 6 m; a scan that
+// reads nothing says the robot is more than 6 m from the landmark. The
+// reference: the prior over x times Φ((|l − p| − R) / √(σ_e² + σ_l²))
+// (the landmark's spread along the line of sight), on a grid.
+TEST(FastSlamFilterTest, ALandmarkNotReadMovesThePoseOutOfItsRange) {
+  SearchRescueOptions options;
+  options.landmarks = {{Eigen::Vector2d(6.5, 0.0), 0.01 * Eigen::Matrix2d::Identity(), 0.5}};
+  options.initial_pose_covariance = Eigen::Vector3d(0.25, 1e-10, 1e-10).asDiagonal();
+  const auto model = std::make_shared<const SearchRescueModel>(*SearchRescueModel::Create(options));
+  const double edge_sigma = std::sqrt(std::pow(0.25 * options.range_noise_stddev, 2) + 0.01);
+  double mass = 0.0;
+  double x_sum = 0.0;
+  for (double x = -3.0; x <= 3.0; x += 0.001) {
+    const double w = std::exp(-0.5 * x * x / 0.25) *
+                     Phi((std::abs(6.5 - x) - options.sensing_range) / edge_sigma);
+    mass += w;
+    x_sum += w * x;
+  }
+  const double expected_mean = x_sum / mass;
+  ASSERT_LT(expected_mean, -0.1);  // far from the prior's 0: the test can fail
+  for (PoseProposal proposal : {PoseProposal::kMeasurement, PoseProposal::kMotion}) {
+    FastSlamOptions filter_options;
+    filter_options.num_particles = 20000;
+    filter_options.proposal = proposal;
+    filter_options.resample_threshold = 0.0;  // read the weights before any resampling
+    FastSlamFilter filter = *FastSlamFilter::Create(model, filter_options, 3);
+    ASSERT_TRUE(filter.Update(SearchRescueModel::kScan, SearchRescueObservation()).ok());
+    const SearchRescueBeliefSummary belief = filter.Summarize();
+    // 20,000 draws of σ 0.5 m, most of them kept: 0.02 m is > 4 s.e.
+    EXPECT_NEAR(belief.pose_mean(0), expected_mean, 0.02) << PoseProposalName(proposal);
+  }
+}
+
 }  // namespace
 }  // namespace rbplan

@@ -17,6 +17,59 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 SearchRescueModel DefaultModel() { return *SearchRescueModel::Create(SearchRescueOptions()); }
 
+TEST(SearchRescueModelTest, LogNormalCdfIsFiniteAndExactIntoTheTail) {
+  // Against log(erfc) wherever erfc is still representable (down to −37),
+  // across the switch to the asymptotic series at −30; and far beyond,
+  // against the series' leading terms −x²/2 − log(−x √(2π)), which the
+  // next term (−1/x²) bounds.
+  for (double x = -37.0; x <= 8.0; x += 0.25) {
+    const double reference = std::log(0.5 * std::erfc(-x / std::sqrt(2.0)));
+    EXPECT_NEAR(LogStandardNormalCdf(x), reference, 1e-12 * std::max(1.0, std::abs(reference)))
+        << x;
+  }
+  for (double x : {-50.0, -200.0, -1e3}) {
+    const double leading = -0.5 * x * x - std::log(-x) - 0.5 * std::log(2.0 * kPi);
+    EXPECT_TRUE(std::isfinite(LogStandardNormalCdf(x)));
+    EXPECT_NEAR(LogStandardNormalCdf(x), leading, 1.01 / (x * x)) << x;
+  }
+}
+
+TEST(SearchRescueModelTest, ReportLikelihoodSeesWhatWasNotReported) {
+  // Far inside an edge a landmark is reported almost surely, far outside
+  // almost never (the world's sensor is hard-edged): a scan that reports
+  // nothing on a landmark 1 m inside the radius is ~5σ_e improbable, and the
+  // same scan is no evidence against a landmark 1 m beyond it.
+  const SearchRescueModel model = DefaultModel();
+  const SearchRescueOptions& o = model.options();
+  const Eigen::Vector3d pose = Eigen::Vector3d::Zero();
+  const double nothing[3] = {kNaN, kNaN, kNaN};
+  const Eigen::Vector2d inside(o.scan_radius - 1.0, 0.0);
+  const Eigen::Vector2d beyond(o.scan_radius + 1.0, 0.0);
+  // Both in sensing range: a step that did not read them is nearly impossible.
+  EXPECT_LT(model.LandmarkReportLogLikelihood(pose, inside, false, SearchRescueModel::kForward,
+                                              nothing),
+            std::log(1e-6));
+  // A reading without a bit after a scan: the absent bit is what counts.
+  const double read_inside[3] = {inside.norm(), 0.0, kNaN};
+  const double read_beyond[3] = {beyond.norm(), 0.0, kNaN};
+  const double scan_inside =
+      model.LandmarkReportLogLikelihood(pose, inside, true, SearchRescueModel::kScan, read_inside);
+  const double move_inside = model.LandmarkReportLogLikelihood(
+      pose, inside, true, SearchRescueModel::kForward, read_inside);
+  const double scan_beyond =
+      model.LandmarkReportLogLikelihood(pose, beyond, true, SearchRescueModel::kScan, read_beyond);
+  const double move_beyond = model.LandmarkReportLogLikelihood(
+      pose, beyond, true, SearchRescueModel::kForward, read_beyond);
+  EXPECT_LT(scan_inside - move_inside, std::log(1e-5));
+  EXPECT_NEAR(scan_beyond - move_beyond, 0.0, 1e-5);
+  // A bit from a landmark beyond the radius is as improbable.
+  const double bit_beyond[3] = {beyond.norm(), 0.0, 1.0};
+  EXPECT_LT(model.LandmarkReportLogLikelihood(pose, beyond, true, SearchRescueModel::kScan,
+                                              bit_beyond) -
+                move_beyond,
+            std::log(1e-5));
+}
+
 TEST(SearchRescueModelTest, MotionSamplesHaveTheStatedMeanAndCovariance) {
   const SearchRescueModel model = DefaultModel();
   const Eigen::Vector3d pose(1.0, -2.0, 0.7);

@@ -84,8 +84,12 @@ TEST(SearchRescueStepperTest, LogWeightIsTheReadingsMarginalDensity) {
   // With the landmark's Gaussian integrated out, a reading's weight is
   // N(o; h(μ), H Σ Hᵀ + R); Monte Carlo over the landmark's positions gives
   // E[N(o; h(l), R)], the same to first order: for a narrow landmark prior
-  // they agree to 2 %.
+  // they agree to 2 %. Both landmarks are read, well inside the sensing
+  // range: a landmark in range but not read would be an observation of
+  // (nearly) zero probability (the model test's ReportLikelihoodSeesWhatWasNotReported).
   SearchRescueOptions options = TwoRooms();
+  options.landmarks[0].covariance = 0.01 * Eigen::Matrix2d::Identity();
+  options.landmarks[1].mean = Eigen::Vector2d(4.0, -2.0);
   options.landmarks[1].covariance = 0.01 * Eigen::Matrix2d::Identity();
   const SearchRescueModel model = *SearchRescueModel::Create(options);
   SarRbParticle particle = ParticleAtStart(options);
@@ -96,6 +100,9 @@ TEST(SearchRescueStepperTest, LogWeightIsTheReadingsMarginalDensity) {
   sar_internal::SarRbStepper::Entry entry;
   entry.predicted = particle;
   ObservationVector o = ObservationVector::Constant(6, kNaN);
+  const Eigen::Vector2d h0 = SearchRescueModel::Measure(particle.pose, particle.landmarks[0].mean);
+  o(0) = h0(0) - 0.05;
+  o(1) = h0(1) + 0.02;
   const Eigen::Vector2d h = SearchRescueModel::Measure(particle.pose, particle.landmarks[1].mean);
   o(3) = h(0) + 0.15;
   o(4) = h(1) - 0.03;
@@ -105,7 +112,8 @@ TEST(SearchRescueStepperTest, LogWeightIsTheReadingsMarginalDensity) {
   constexpr int kSamples = 400000;
   for (int i = 0; i < kSamples; ++i) {
     SarStateParticle state = SampleSarState(particle, rng);
-    sum += std::exp(SarStateObservationLogLikelihood(model, o, state));
+    sum += std::exp(
+        SarStateObservationLogLikelihood(model, SearchRescueModel::kForward, o, state));
   }
   EXPECT_NEAR(weight, sum / kSamples, 0.02 * weight);
 }
@@ -130,8 +138,8 @@ PlannerBudget Iterations(int64_t n) {
 
 TEST(SearchRescuePlannerTest, ScansAtALikelyVictimAndHeadsForTheRoomsOtherwise) {
   const auto cache = std::make_shared<QuadratureRuleCache>();
-  for (PlannerAlgorithm algorithm :
-       {PlannerAlgorithm::kRbPomcpow, PlannerAlgorithm::kPomcpowRbSampled}) {
+  for (PlannerAlgorithm algorithm : {PlannerAlgorithm::kRbPomcpow, PlannerAlgorithm::kRbPomcp,
+                                     PlannerAlgorithm::kPomcpowRbSampled}) {
     // Landmark 0 is 0.85 m off, known to 0.22 m, p = 0.6: a scan now covers
     // it (worth 60 in expectation); anything else delays it. (Known to
     // 0.55 m at 1.6 m, a step closer first is worth more: the scan would
@@ -143,8 +151,8 @@ TEST(SearchRescuePlannerTest, ScansAtALikelyVictimAndHeadsForTheRoomsOtherwise) 
     // (POMCPOW over full states drawn from the belief knows, in each, whether
     // the room holds a victim; with the heuristic leaf it may head on for
     // the other room from the states where it does not.)
-    if (algorithm == PlannerAlgorithm::kRbPomcpow) {
-      EXPECT_EQ(plan->best_action, SearchRescueModel::kScan);
+    if (algorithm != PlannerAlgorithm::kPomcpowRbSampled) {
+      EXPECT_EQ(plan->best_action, SearchRescueModel::kScan) << PlannerAlgorithmName(algorithm);
     }
     // Far from both rooms, facing away from them: turning toward them (or
     // backing up) beats scanning nothing.
@@ -154,6 +162,26 @@ TEST(SearchRescuePlannerTest, ScansAtALikelyVictimAndHeadsForTheRoomsOtherwise) 
     const absl::StatusOr<PlanResult> far_plan = agent->Plan(Iterations(2000));
     ASSERT_TRUE(far_plan.ok());
     EXPECT_NE(far_plan->best_action, SearchRescueModel::kScan) << PlannerAlgorithmName(algorithm);
+  }
+}
+
+TEST(SearchRescuePlannerTest, FullStatePlannersOnTheSirBeliefHeadForTheRooms) {
+  // POMCPOW and POMCP over the joint SIR filter's states, far from both
+  // rooms: a scan there finds nothing in any state of the belief. Victims
+  // are near certain: in a state with none a scan ends the episode, which a
+  // full-state planner rightly counts as worth a step when that state is
+  // likely (at TwoRooms' priors, 0.28).
+  const auto cache = std::make_shared<QuadratureRuleCache>();
+  SearchRescueOptions far = TwoRooms();
+  far.initial_pose_mean = Eigen::Vector3d(-6.0, 0.0, 0.0);
+  for (LandmarkPrior& landmark : far.landmarks) landmark.victim_probability = 0.9;
+  for (PlannerAlgorithm algorithm : {PlannerAlgorithm::kPomcpow, PlannerAlgorithm::kPomcp}) {
+    auto agent =
+        *PlanningAgent::Create(SearchRescueConfig(far, algorithm, FilterKind::kSirpf, 1), cache);
+    const absl::StatusOr<PlanResult> plan = agent->Plan(Iterations(2000));
+    ASSERT_TRUE(plan.ok()) << plan.status();
+    EXPECT_EQ(plan->iterations, 2000);
+    EXPECT_NE(plan->best_action, SearchRescueModel::kScan) << PlannerAlgorithmName(algorithm);
   }
 }
 
@@ -295,8 +323,8 @@ TEST(SearchRescueAgentTest, RestoredAgentGoesOnBitForBitAndPlansTheSame) {
 TEST(SearchRescueAgentTest, PlannersThatDoNotFitAreRefused) {
   const auto cache = std::make_shared<QuadratureRuleCache>();
   for (const auto& [algorithm, filter] :
-       {std::pair{PlannerAlgorithm::kRbPomcp, FilterKind::kRbpf},
-        std::pair{PlannerAlgorithm::kPomcp, FilterKind::kSirpf},
+       {std::pair{PlannerAlgorithm::kRbPomcp, FilterKind::kSirpf},
+        std::pair{PlannerAlgorithm::kPomcp, FilterKind::kRbpf},
         std::pair{PlannerAlgorithm::kPomcpow, FilterKind::kRbpf}}) {
     const absl::StatusOr<std::unique_ptr<PlanningAgent>> agent =
         PlanningAgent::Create(SearchRescueConfig(TwoRooms(), algorithm, filter, 1), cache);

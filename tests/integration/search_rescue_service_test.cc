@@ -112,7 +112,8 @@ TEST_F(SearchRescueServiceTest, StructuredAndFlatObservationsUpdateTheBeliefAlik
   EXPECT_TRUE(belief.landmarks(0).visited());
   EXPECT_FALSE(belief.landmarks(1).visited());
   EXPECT_GT(belief.landmarks(0).victim_probability(), 0.6);  // a detection
-  EXPECT_EQ(belief.landmarks(1).victim_probability(), 0.5);
+  // Never scanned: every particle's 0.5, merged over weights that sum to 1.
+  EXPECT_DOUBLE_EQ(belief.landmarks(1).victim_probability(), 0.5);
   EXPECT_LT(belief.landmarks(0).covariance(0), 1.0);  // the reading shrank it
   EXPECT_EQ(belief.mean_size(), 9);
 

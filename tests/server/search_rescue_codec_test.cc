@@ -112,10 +112,11 @@ TEST(SearchRescueCodecTest, BadFieldsAreNamedUnderTheScenario) {
     l->mutable_mean()->set_x(i);
   }
   EXPECT_NE(error(s).find("session_config.search_rescue.landmarks"), std::string::npos);
-  // A planner this model does not have.
+  // A planner that does not fit the belief: POMCP plans over full states,
+  // and the default filter is FastSLAM's.
   v1::SessionConfig config;
   config.mutable_search_rescue();
-  config.mutable_planner()->set_algorithm(v1::PLANNER_ALGORITHM_RB_POMCP);
+  config.mutable_planner()->set_algorithm(v1::PLANNER_ALGORITHM_POMCP);
   absl::StatusOr<SessionSettings> settings = Convert(config);
   ASSERT_FALSE(settings.ok());
   EXPECT_NE(settings.status().message().find("session_config.planner.algorithm"),

@@ -145,6 +145,23 @@ double FastSlamFilter::StepParticle(int i, int action, const SearchRescueObserva
     pose = model.SampleMotion(previous, action, rng_);
   }
   next_poses_[i] = pose;
+  // What the sensors did not report weighs as much as what they did
+  // (SearchRescueModel::LogReportProbability): at the drawn pose, every
+  // landmark's chance of being in sensing range (and after a scan, in the
+  // scan radius), or not, as this step's report says, over the landmark's
+  // Gaussian before this step's update. A weight only: a landmark not read
+  // keeps its Gaussian (the truncation to "beyond the range" is not
+  // Gaussian; the particles that put it inside lose their weight instead).
+  const SearchRescueOptions& world = model.options();
+  for (int m = 0; m < num_landmarks_; ++m) {
+    const DistanceMoments reach = LandmarkDistance(pose, map[m]);
+    log_weight += model.LogReportProbability(world.sensing_range, reported_read_[m] != 0,
+                                             reach.mean, reach.variance);
+    if (action == SearchRescueModel::kScan) {
+      log_weight += model.LogReportProbability(world.scan_radius, reported_scanned_[m] != 0,
+                                               reach.mean, reach.variance);
+    }
+  }
   for (const LandmarkReading& reading : observation.readings) {
     const Eigen::Vector2d z(reading.range, reading.bearing);
     LandmarkGaussian* landmark = &map[reading.landmark];
@@ -174,6 +191,12 @@ absl::StatusOr<FilterStepReport> FastSlamFilter::Update(
   next_landmarks_.resize(landmarks_.size());
   next_victims_.resize(victims_.size());
   next_log_weights_.resize(n);
+  reported_read_.assign(num_landmarks_, 0);
+  reported_scanned_.assign(num_landmarks_, 0);
+  for (const LandmarkReading& reading : observation.readings) reported_read_[reading.landmark] = 1;
+  for (const ScanDetection& detection : observation.detections) {
+    reported_scanned_[detection.landmark] = 1;
+  }
   for (int i = 0; i < n; ++i) {
     next_log_weights_[i] = log_weights_[i] + StepParticle(i, action, observation, &report);
   }

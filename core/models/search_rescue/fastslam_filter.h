@@ -130,6 +130,9 @@ class FastSlamFilter {
   std::vector<double> weights_;
   std::vector<double> log_weights_;
   std::vector<char> visited_;
+  // This step's report, per landmark: read, scanned (Update's scratch).
+  std::vector<char> reported_read_;
+  std::vector<char> reported_scanned_;
   // The next step's buffers (swapped in), and resampling's.
   std::vector<Eigen::Vector3d> next_poses_;
   std::vector<LandmarkGaussian> next_landmarks_;

@@ -60,30 +60,15 @@ JointSirFilter::JointSirFilter(std::shared_ptr<const SearchRescueModel> model,
 
 double JointSirFilter::normalized_ess() const { return NormalizedEss(weights_); }
 
-double JointSirFilter::LogLikelihood(const double* particle,
-                                     const SearchRescueObservation& observation) const {
-  const SearchRescueModel& model = *model_;
+double JointSirFilter::LogLikelihood(const double* particle, int action,
+                                     const std::vector<double>& flat_observation) const {
   const Eigen::Vector3d pose(particle[0], particle[1], particle[2]);
-  const double range_variance = model.reading_noise_covariance()(0, 0);
-  const double bearing_variance = model.reading_noise_covariance()(1, 1);
-  const double log_normalizer = -kLog2Pi - 0.5 * std::log(range_variance * bearing_variance);
   double log_likelihood = 0.0;
-  for (const LandmarkReading& reading : observation.readings) {
-    const Eigen::Vector2d landmark(particle[3 + 2 * reading.landmark],
-                                   particle[4 + 2 * reading.landmark]);
-    const Eigen::Vector2d predicted = SearchRescueModel::Measure(pose, landmark);
-    const double dr = reading.range - predicted(0);
-    const double db = WrapAngle(reading.bearing - predicted(1));
-    log_likelihood +=
-        log_normalizer - 0.5 * (dr * dr / range_variance + db * db / bearing_variance);
-  }
-  for (const ScanDetection& detection : observation.detections) {
-    const Eigen::Vector2d landmark(particle[3 + 2 * detection.landmark],
-                                   particle[4 + 2 * detection.landmark]);
-    const bool victim = particle[3 + 2 * num_landmarks_ + detection.landmark] == 1.0;
-    const double seen =
-        model.DetectionProbability(victim, (landmark - pose.head<2>()).norm());
-    log_likelihood += std::log(detection.detected ? seen : 1.0 - seen);
+  for (int m = 0; m < num_landmarks_; ++m) {
+    const Eigen::Vector2d landmark(particle[3 + 2 * m], particle[4 + 2 * m]);
+    const bool victim = particle[3 + 2 * num_landmarks_ + m] == 1.0;
+    log_likelihood += model_->LandmarkReportLogLikelihood(pose, landmark, victim, action,
+                                                          &flat_observation[3 * m]);
   }
   return log_likelihood;
 }
@@ -133,8 +118,10 @@ absl::StatusOr<FilterStepReport> JointSirFilter::Update(
     p[1] = pose(1);
     p[2] = pose(2);
   }
+  // Every landmark's report or its absence weighs (the flat form names both).
+  const std::vector<double> flat = FlattenObservation(observation, num_landmarks_);
   for (int i = 0; i < n; ++i) {
-    next_log_weights_[i] = log_weights_[i] + LogLikelihood(particle(i), observation);
+    next_log_weights_[i] = log_weights_[i] + LogLikelihood(particle(i), action, flat);
   }
   for (const ScanDetection& detection : observation.detections) visited_[detection.landmark] = 1;
   report.log_marginal_likelihood = NormalizeLogWeights(next_log_weights_, &weights_);

@@ -70,7 +70,10 @@ class JointSirFilter {
   JointSirFilter(std::shared_ptr<const SearchRescueModel> model, const SirpfOptions& options,
                  uint64_t seed);
 
-  double LogLikelihood(const double* particle, const SearchRescueObservation& observation) const;
+  // log p(o | s) of the whole state: SearchRescueModel::LandmarkReportLogLikelihood
+  // summed over the landmarks, o in its flat form.
+  double LogLikelihood(const double* particle, int action,
+                       const std::vector<double>& flat_observation) const;
   // The weighted covariance of the continuous components (pose and map).
   Eigen::MatrixXd ContinuousCovariance(const std::vector<double>& weights) const;
   void Jitter(const Eigen::MatrixXd& covariance, double bandwidth);

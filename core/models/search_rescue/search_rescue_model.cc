@@ -6,6 +6,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/math/angles.h"
+#include "core/math/gaussian.h"
 
 namespace rbplan {
 namespace {
@@ -20,6 +21,17 @@ absl::Status InvalidField(const std::string& field, const std::string& reason) {
 }  // namespace
 
 double StandardNormalCdf(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
+
+double LogStandardNormalCdf(double x) {
+  // erfc is accurate to its last bits down to x ≈ −37; below −30 the
+  // asymptotic series log Φ(x) = −x²/2 − log(−x √(2π)) + log(1 − 1/x² +
+  // 3/x⁴ − 15/x⁶ + 105/x⁸ − …) has converged past double precision (the
+  // next term, 945/x¹⁰, is < 2e-12 there).
+  if (x > -30.0) return std::log(StandardNormalCdf(x));
+  const double u = 1.0 / (x * x);
+  return -0.5 * x * x - std::log(-x) - 0.5 * std::log(2.0 * kPi) +
+         std::log1p(u * (-1.0 + u * (3.0 + u * (-15.0 + u * 105.0))));
+}
 
 std::vector<double> FlattenObservation(const SearchRescueObservation& observation,
                                        int num_landmarks) {
@@ -190,6 +202,38 @@ double SearchRescueModel::ExpectedDetectionProbability(bool victim, double dista
   const double b = victim ? d.victim_slope : d.empty_slope;
   return StandardNormalCdf((a + b * distance_mean) /
                            std::sqrt(1.0 + b * b * std::max(distance_variance, 0.0)));
+}
+
+double SearchRescueModel::LogReportProbability(double edge, bool reported, double distance_mean,
+                                               double distance_variance) const {
+  const double sigma = report_edge_stddev();
+  const double z =
+      (edge - distance_mean) / std::sqrt(sigma * sigma + std::max(distance_variance, 0.0));
+  return LogStandardNormalCdf(reported ? z : -z);
+}
+
+double SearchRescueModel::LandmarkReportLogLikelihood(const Eigen::Vector3d& pose,
+                                                      const Eigen::Vector2d& landmark,
+                                                      bool victim, int action,
+                                                      const double* report) const {
+  const double distance = (landmark - pose.head<2>()).norm();
+  const bool read = !std::isnan(report[0]);
+  double log_likelihood = LogReportProbability(options_.sensing_range, read, distance, 0.0);
+  if (read) {
+    const Eigen::Vector2d predicted = Measure(pose, landmark);
+    const double dr = report[0] - predicted(0);
+    const double db = WrapAngle(report[1] - predicted(1));
+    log_likelihood += -kLog2Pi - std::log(options_.range_noise_stddev * options_.bearing_noise_stddev) -
+                      0.5 * (dr * dr / reading_noise_(0, 0) + db * db / reading_noise_(1, 1));
+  }
+  if (action != kScan) return log_likelihood;
+  const bool scanned = !std::isnan(report[2]);
+  log_likelihood += LogReportProbability(options_.scan_radius, scanned, distance, 0.0);
+  if (scanned) {
+    const double seen = DetectionProbability(victim, distance);
+    log_likelihood += std::log(report[2] == 1.0 ? seen : 1.0 - seen);
+  }
+  return log_likelihood;
 }
 
 bool SearchRescueModel::InScanRadius(const Eigen::Vector3d& pose,

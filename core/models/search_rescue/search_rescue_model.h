@@ -159,6 +159,36 @@ class SearchRescueModel {
                    absl::Span<const char> visited) const;
   static constexpr double kGreedyScanShare = 0.8;
 
+  // What the sensors did not report is evidence too (docs/SEARCH_AND_RESCUE.md,
+  // "What the sensors did not report"). The world's sensors are hard-edged:
+  // a landmark is read iff its true distance d <= sensing_range, scanned
+  // (on a scan) iff d <= scan_radius. A belief weighs the report — or its
+  // absence — with the edge softened by a Gaussian of kReportEdgeStddev·σ_ρ:
+  // P(reported | d) = Φ((edge − d) / σ_e). The hard edge is the truth for a
+  // hypothesis of the true state, but it gives a particle whose landmark
+  // sits a millimetre inside the radius probability 0, and a finite particle
+  // set is never that exact; σ_e = σ_ρ / 4 (5 cm at the defaults) is soft
+  // at the scale of the filters' own jitter and hard at the scale of a room.
+  // When d is itself uncertain, N(mean, variance) (a FastSLAM landmark's
+  // distance, LandmarkDistance), the expectation is
+  // Φ((edge − mean) / √(σ_e² + variance)), the probit identity again.
+  static constexpr double kReportEdgeStddev = 0.25;
+  double report_edge_stddev() const { return kReportEdgeStddev * options_.range_noise_stddev; }
+  // log P(reported) when `reported`, else log P(not reported), stable in
+  // the tails (no −∞ short of |z| ≈ 1e154).
+  double LogReportProbability(double edge, bool reported, double distance_mean,
+                              double distance_variance) const;
+  // log p(what one step reported of one landmark | the true pose, the
+  // landmark's position and victim flag) after `action`: `report` holds
+  // the landmark's three numbers of the flat observation (range, bearing,
+  // detection; NaN where nothing was reported). The reading's Gaussian
+  // density and its presence (or absence) in sensing range; after a scan,
+  // the bit's probit probability and its presence (or absence) in the scan
+  // radius. The one full-state likelihood: the SIR filter and POMCPOW over
+  // full states sum it over the landmarks.
+  double LandmarkReportLogLikelihood(const Eigen::Vector3d& pose, const Eigen::Vector2d& landmark,
+                                     bool victim, int action, const double* report) const;
+
   // Whether the landmark at `landmark` is within the scan radius of `pose`.
   bool InScanRadius(const Eigen::Vector3d& pose, const Eigen::Vector2d& landmark) const;
   bool InSensingRange(const Eigen::Vector3d& pose, const Eigen::Vector2d& landmark) const;
@@ -170,8 +200,10 @@ class SearchRescueModel {
   Eigen::Matrix2d reading_noise_;
 };
 
-// Φ, the standard normal CDF.
+// Φ, the standard normal CDF, and log Φ, finite far into the lower tail
+// (where Φ itself underflows: x < −38).
 double StandardNormalCdf(double x);
+double LogStandardNormalCdf(double x);
 
 }  // namespace rbplan
 

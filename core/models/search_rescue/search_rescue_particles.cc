@@ -97,23 +97,13 @@ ObservationVector SampleSarObservation(const SearchRescueModel& model,
   return o;
 }
 
-double SarStateObservationLogLikelihood(const SearchRescueModel& model, const ObservationVector& o,
-                                        const SarStateParticle& next) {
-  const Eigen::Matrix2d& noise = model.reading_noise_covariance();
-  const double log_normalizer = -kLog2Pi - 0.5 * std::log(noise(0, 0) * noise(1, 1));
+double SarStateObservationLogLikelihood(const SearchRescueModel& model, int action,
+                                        const ObservationVector& o, const SarStateParticle& next) {
   double log_likelihood = 0.0;
   for (int n = 0; n < next.num_landmarks; ++n) {
-    if (SarHasReading(o, n)) {
-      const Eigen::Vector2d h = SearchRescueModel::Measure(next.pose, next.landmarks[n]);
-      const double dr = o(3 * n) - h(0);
-      const double db = WrapAngle(o(3 * n + 1) - h(1));
-      log_likelihood += log_normalizer - 0.5 * (dr * dr / noise(0, 0) + db * db / noise(1, 1));
-    }
-    if (SarHasDetection(o, n)) {
-      const double seen = model.DetectionProbability(
-          next.victims[n] != 0, (next.landmarks[n] - next.pose.head<2>()).norm());
-      log_likelihood += std::log(o(3 * n + 2) == 1.0 ? seen : 1.0 - seen);
-    }
+    log_likelihood += model.LandmarkReportLogLikelihood(next.pose, next.landmarks[n],
+                                                        next.victims[n] != 0, action,
+                                                        o.data() + 3 * n);
   }
   return log_likelihood;
 }

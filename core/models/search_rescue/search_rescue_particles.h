@@ -72,11 +72,11 @@ SarStateStep StepSarState(const SearchRescueModel& model, int action, Rng& rng,
 // The observation that follows a step, noise drawn (the world's sensor).
 ObservationVector SampleSarObservation(const SearchRescueModel& model,
                                        const SarStateParticle& next, int action, Rng& rng);
-// log p(o | s'): the readings' Gaussian densities and the bits'
-// probabilities given the state (which landmarks were read is not scored:
-// the filters' convention, docs/SEARCH_AND_RESCUE.md).
-double SarStateObservationLogLikelihood(const SearchRescueModel& model, const ObservationVector& o,
-                                        const SarStateParticle& next);
+// log p(o | s') after `action`: SearchRescueModel::LandmarkReportLogLikelihood
+// summed over the landmarks (what was reported and what was not), as the
+// SIR filter weighs.
+double SarStateObservationLogLikelihood(const SearchRescueModel& model, int action,
+                                        const ObservationVector& o, const SarStateParticle& next);
 
 // The greedy searcher's action from a believed map (means for an RB
 // particle, the positions for a state).

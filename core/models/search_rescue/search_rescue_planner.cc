@@ -6,6 +6,7 @@
 #include "absl/strings/str_cat.h"
 #include "core/models/search_rescue/search_rescue_particles.h"
 #include "core/models/search_rescue/search_rescue_steppers.h"
+#include "core/planners/pomcp_search.h"
 #include "core/planners/pomcpow_search.h"
 #include "core/planners/root_belief.h"
 #include "core/planners/tree_searches.h"
@@ -14,22 +15,9 @@ namespace rbplan {
 namespace {
 
 using sar_internal::SarLeafSettings;
+using sar_internal::SarPomcpStepper;
 using sar_internal::SarRbStepper;
 using sar_internal::SarStateStepper;
-
-planner_internal::PomcpowParameters ParametersOf(const PlannerOptions& options,
-                                                 const SearchRescueModel& model) {
-  planner_internal::PomcpowParameters parameters;
-  parameters.num_actions = model.num_actions();
-  parameters.discount = model.discount();
-  parameters.max_depth = options.max_depth;
-  parameters.exploration_constant = options.exploration_constant;
-  parameters.action_widening_k = options.action_widening_k;
-  parameters.action_widening_alpha = options.action_widening_alpha;
-  parameters.observation_widening_k = options.observation_widening_k;
-  parameters.observation_widening_alpha = options.observation_widening_alpha;
-  return parameters;
-}
 
 SarLeafSettings LeafSettingsOf(const PlannerOptions& options, const SearchRescueModel& model) {
   SarLeafSettings settings;
@@ -74,15 +62,13 @@ absl::Status SearchRescuePlanner::CheckAlgorithm(PlannerAlgorithm algorithm) {
     case PlannerAlgorithm::kRbPomcpow:
     case PlannerAlgorithm::kPomcpowRbSampled:
     case PlannerAlgorithm::kPomcpow:
-      return absl::OkStatus();
     case PlannerAlgorithm::kRbPomcp:
     case PlannerAlgorithm::kPomcp:
-      break;
+      return absl::OkStatus();
   }
   return absl::InvalidArgumentError(
       absl::StrCat("planner.algorithm: ", PlannerAlgorithmName(algorithm),
-                   " has no search-and-rescue planner; use rb-pomcpow, pomcpow-rb-sampled or "
-                   "pomcpow"));
+                   " has no search-and-rescue planner"));
 }
 
 absl::StatusOr<SearchRescuePlanner> SearchRescuePlanner::Create(
@@ -110,15 +96,30 @@ absl::StatusOr<PlanResult> SearchRescuePlanner::PlanFromFastSlam(const FastSlamF
   const PlannerClock& clock = budget.clock != nullptr ? *budget.clock : steady_clock;
   const int64_t start_nanos = clock.NowNanos();
   if (absl::Status s = planner_internal::CheckTreeDepth(tree_depth); !s.ok()) return s;
-  if (options_.algorithm == PlannerAlgorithm::kPomcpow) {
-    return absl::InvalidArgumentError(
-        "planner.algorithm: pomcpow plans from full states (the sirpf filter); from an RBPF use "
-        "pomcpow-rb-sampled");
+  if (options_.algorithm == PlannerAlgorithm::kPomcpow ||
+      options_.algorithm == PlannerAlgorithm::kPomcp) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "planner.algorithm: ", PlannerAlgorithmName(options_.algorithm),
+        " plans from full states (the sirpf filter); from an RBPF use pomcpow-rb-sampled"));
   }
   const planner_internal::WeightedIndexSampler sampler(filter.weights());
   const SarLeafSettings leaf = LeafSettingsOf(options_, *model_);
-  const planner_internal::PomcpowParameters parameters = ParametersOf(options_, *model_);
+  const planner_internal::PomcpowParameters parameters =
+      planner_internal::PomcpowParametersOf(options_, model_->num_actions(), model_->discount());
   const int observation_dim = 3 * model_->num_landmarks();
+  if (options_.algorithm == PlannerAlgorithm::kRbPomcp) {
+    return planner_internal::RunTreeSearches(
+        options_, clock, start_nanos, budget, seed, tree_depth,
+        [&](Rng& rng) { return RbParticleOf(filter, sampler.Sample(rng)); },
+        [&](int64_t iterations) {
+          return planner_internal::PomcpSearch<SarPomcpStepper<SarRbStepper>>(
+              SarPomcpStepper<SarRbStepper>(
+                  SarRbStepper(model_.get(), simulate_rule_.ForSearch(), leaf)),
+              planner_internal::PomcpParametersOf(options_, model_->num_actions(),
+                                                  model_->discount()),
+              observation_dim, iterations);
+        });
+  }
   if (options_.algorithm == PlannerAlgorithm::kRbPomcpow) {
     return planner_internal::RunTreeSearches(
         options_, clock, start_nanos, budget, seed, tree_depth,
@@ -146,21 +147,35 @@ absl::StatusOr<PlanResult> SearchRescuePlanner::PlanFromJointSir(const JointSirF
   const PlannerClock& clock = budget.clock != nullptr ? *budget.clock : steady_clock;
   const int64_t start_nanos = clock.NowNanos();
   if (absl::Status s = planner_internal::CheckTreeDepth(tree_depth); !s.ok()) return s;
-  if (options_.algorithm != PlannerAlgorithm::kPomcpow) {
+  if (options_.algorithm != PlannerAlgorithm::kPomcpow &&
+      options_.algorithm != PlannerAlgorithm::kPomcp) {
     return absl::InvalidArgumentError(
         absl::StrCat("planner.algorithm: ", PlannerAlgorithmName(options_.algorithm),
                      " plans from a Rao-Blackwellized belief (the rbpf filter)"));
   }
   const planner_internal::WeightedIndexSampler sampler(filter.weights());
   const SarLeafSettings leaf = LeafSettingsOf(options_, *model_);
-  const planner_internal::PomcpowParameters parameters = ParametersOf(options_, *model_);
+  const int observation_dim = 3 * model_->num_landmarks();
+  if (options_.algorithm == PlannerAlgorithm::kPomcp) {
+    return planner_internal::RunTreeSearches(
+        options_, clock, start_nanos, budget, seed, tree_depth,
+        [&](Rng& rng) { return StateParticleOf(filter, sampler.Sample(rng)); },
+        [&](int64_t iterations) {
+          return planner_internal::PomcpSearch<SarPomcpStepper<SarStateStepper>>(
+              SarPomcpStepper<SarStateStepper>(SarStateStepper(model_.get(), leaf)),
+              planner_internal::PomcpParametersOf(options_, model_->num_actions(),
+                                                  model_->discount()),
+              observation_dim, iterations);
+        });
+  }
+  const planner_internal::PomcpowParameters parameters =
+      planner_internal::PomcpowParametersOf(options_, model_->num_actions(), model_->discount());
   return planner_internal::RunTreeSearches(
       options_, clock, start_nanos, budget, seed, tree_depth,
       [&](Rng& rng) { return StateParticleOf(filter, sampler.Sample(rng)); },
       [&](int64_t iterations) {
         return planner_internal::PomcpowSearch<SarStateStepper>(
-            SarStateStepper(model_.get(), leaf), parameters, 3 * model_->num_landmarks(),
-            iterations);
+            SarStateStepper(model_.get(), leaf), parameters, observation_dim, iterations);
       });
 }
 

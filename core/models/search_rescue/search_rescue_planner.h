@@ -10,10 +10,12 @@
 //   pomcpow-rb-sampled  POMCPOW over full states drawn from them (the
 //                       follow-up paper's RB-MC-POMCPOW: one draw of the
 //                       landmarks and victims per simulation);
-//   pomcpow             POMCPOW over the joint SIR filter's states.
-//
-// The POMCP family is not implemented for this model: Create refuses it
-// with INVALID_ARGUMENT naming planner.algorithm.
+//   pomcpow             POMCPOW over the joint SIR filter's states;
+//   rb-pomcp            RB-POMCP (the paper's appendix) over the FastSLAM
+//                       particles, the RB-POMCPOW step of
+//                       search_rescue_steppers.h, its branches keyed by
+//                       the observation grid (observation_key_resolution);
+//   pomcp               POMCP over the joint SIR filter's states.
 //
 // Immutable after Create; the Plan methods are const and thread-safe.
 
@@ -42,11 +44,11 @@ class SearchRescuePlanner {
                                                     std::shared_ptr<QuadratureRuleCache> cache);
   static absl::Status CheckAlgorithm(PlannerAlgorithm algorithm);
 
-  // From a FastSLAM belief: rb-pomcpow or pomcpow-rb-sampled.
+  // From a FastSLAM belief: rb-pomcpow, pomcpow-rb-sampled or rb-pomcp.
   absl::StatusOr<PlanResult> PlanFromFastSlam(const FastSlamFilter& filter,
                                               const PlannerBudget& budget, uint64_t seed,
                                               int tree_depth) const;
-  // From the joint SIR filter's belief: pomcpow.
+  // From the joint SIR filter's belief: pomcpow or pomcp.
   absl::StatusOr<PlanResult> PlanFromJointSir(const JointSirFilter& filter,
                                               const PlannerBudget& budget, uint64_t seed,
                                               int tree_depth) const;

@@ -218,10 +218,12 @@ absl::Status SearchRescueScenario::ValidateAgentConfig(const AgentConfig& config
       !status.ok()) {
     return status;
   }
-  if (config.filter == FilterKind::kRbpf && config.planner.algorithm == PlannerAlgorithm::kPomcpow) {
-    return absl::InvalidArgumentError(
-        "planner.algorithm: pomcpow plans over full states; with filter rbpf use "
-        "pomcpow-rb-sampled (or filter sirpf)");
+  if (config.filter == FilterKind::kRbpf &&
+      (config.planner.algorithm == PlannerAlgorithm::kPomcpow ||
+       config.planner.algorithm == PlannerAlgorithm::kPomcp)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "planner.algorithm: ", PlannerAlgorithmName(config.planner.algorithm),
+        " plans over full states; with filter rbpf use pomcpow-rb-sampled (or filter sirpf)"));
   }
   return absl::OkStatus();
 }

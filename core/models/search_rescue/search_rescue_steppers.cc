@@ -161,15 +161,24 @@ SarRbStepper::Generated SarRbStepper::Generate(const Particle& particle, int act
   }
   entry.reward = reward;
   entry.continuation = 1.0;
+  entry.action = action;
   return generated;
 }
 
 double SarRbStepper::LogWeight(const ObservationVector& observation, const Entry& entry) const {
   const SearchRescueModel& model = *model_;
   const SarRbParticle& next = entry.predicted;
+  const SearchRescueOptions& options = model.options();
   double log_weight = 0.0;
   for (int n = 0; n < next.num_landmarks; ++n) {
     const LandmarkGaussian& landmark = next.landmarks[n];
+    const DistanceMoments reach = LandmarkDistance(next.pose, landmark);
+    log_weight += model.LogReportProbability(options.sensing_range, SarHasReading(observation, n),
+                                             reach.mean, reach.variance);
+    if (entry.action == SearchRescueModel::kScan && !next.visited[n]) {
+      log_weight += model.LogReportProbability(
+          options.scan_radius, SarHasDetection(observation, n), reach.mean, reach.variance);
+    }
     if (SarHasReading(observation, n)) {
       const Eigen::Vector2d predicted = SearchRescueModel::Measure(next.pose, landmark.mean);
       const Eigen::Matrix2d h = SearchRescueModel::MeasurementJacobianLandmark(next.pose, landmark.mean);
@@ -180,11 +189,10 @@ double SarRbStepper::LogWeight(const ObservationVector& observation, const Entry
       log_weight += GaussianLogDensity2(innovation, s);
     }
     if (SarHasDetection(observation, n)) {
-      const DistanceMoments distance = LandmarkDistance(next.pose, landmark);
       const double p = next.victim_probabilities[n];
       const double seen =
-          p * model.ExpectedDetectionProbability(true, distance.mean, distance.variance) +
-          (1.0 - p) * model.ExpectedDetectionProbability(false, distance.mean, distance.variance);
+          p * model.ExpectedDetectionProbability(true, reach.mean, reach.variance) +
+          (1.0 - p) * model.ExpectedDetectionProbability(false, reach.mean, reach.variance);
       log_weight += std::log(observation(3 * n + 2) == 1.0 ? seen : 1.0 - seen);
     }
   }
@@ -213,17 +221,21 @@ SarRbStepper::Particle SarRbStepper::Update(const Entry& entry,
 
 double SarRbStepper::LeafValue(const Entry& entry, const ObservationVector& observation, int depth,
                                Rng& rng) {
+  if (leaf_.leaf == LeafValueKind::kZero) return 0.0;
+  return ParticleLeafValue(Update(entry, observation, true), depth, rng);
+}
+
+double SarRbStepper::ParticleLeafValue(const Particle& particle, int depth, Rng& rng) {
   switch (leaf_.leaf) {
     case LeafValueKind::kZero:
       return 0.0;
     case LeafValueKind::kHeuristic:
-      return SarHeuristicValue(*model_, Update(entry, observation, true), leaf_.epsilon);
+      return SarHeuristicValue(*model_, particle, leaf_.epsilon);
     case LeafValueKind::kRollout:
       break;
   }
-  // A rollout on a full state drawn from the updated particle.
-  return SarStateRollout(*model_, SampleSarState(Update(entry, observation, true), rng), depth,
-                         leaf_, rng);
+  // A rollout on a full state drawn from the particle.
+  return SarStateRollout(*model_, SampleSarState(particle, rng), depth, leaf_, rng);
 }
 
 SarStateStepper::Generated SarStateStepper::Generate(const Particle& state, int action,
@@ -233,21 +245,26 @@ SarStateStepper::Generated SarStateStepper::Generate(const Particle& state, int 
   const SarStateStep step = StepSarState(*model_, action, rng, &generated.entry.next);
   generated.entry.reward = step.reward;
   generated.entry.continuation = step.terminal ? 0.0 : 1.0;
+  generated.entry.action = action;
   generated.observation = SampleSarObservation(*model_, generated.entry.next, action, rng);
   return generated;
 }
 
 double SarStateStepper::LeafValue(const Entry& entry, const ObservationVector&, int depth,
                                   Rng& rng) {
+  return ParticleLeafValue(entry.next, depth, rng);
+}
+
+double SarStateStepper::ParticleLeafValue(const Particle& state, int depth, Rng& rng) {
   switch (leaf_.leaf) {
     case LeafValueKind::kZero:
       return 0.0;
     case LeafValueKind::kHeuristic:
-      return SarHeuristicValue(*model_, entry.next, leaf_.epsilon);
+      return SarHeuristicValue(*model_, state, leaf_.epsilon);
     case LeafValueKind::kRollout:
       break;
   }
-  return SarStateRollout(*model_, entry.next, depth, leaf_, rng);
+  return SarStateRollout(*model_, state, depth, leaf_, rng);
 }
 
 }  // namespace sar_internal

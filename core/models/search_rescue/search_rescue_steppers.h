@@ -32,7 +32,10 @@
 //   p L₁ + (1 − p) L₀ (a mean of bits is no observation). Line 36,
 //   W = Z(o | ŝ'): each reading's density with the landmark's Gaussian
 //   integrated out, N(o_n; h(pose', μ_n), H Σ_n Hᵀ + R), times each bit's
-//   predictive probability. Lines 39, 43: the EKF update of each landmark
+//   predictive probability, times for every landmark the probability that
+//   it was reported, or not, as o says (SearchRescueModel::
+//   LogReportProbability over its distance's moments; after a scan, for the
+//   unvisited landmarks, whose bits alone Generate draws). Lines 39, 43: the EKF update of each landmark
 //   read and the Bernoulli update of each landmark scanned (as FastSLAM
 //   1.0 does, from the drawn pose), the visited flags those o scanned.
 //
@@ -51,6 +54,7 @@
 #include "core/models/search_rescue/landmark_update.h"
 #include "core/models/search_rescue/search_rescue_model.h"
 #include "core/models/search_rescue/search_rescue_particles.h"
+#include "core/planners/expected_transition.h"
 #include "core/planners/planner_options.h"
 #include "core/planners/quadrature_source.h"
 
@@ -79,6 +83,7 @@ class SarRbStepper {
     SarRbParticle predicted;  // ŝ': the drawn pose, the map and victims as they were
     double reward = 0.0;      // r̂
     double continuation = 1.0;
+    int action = 0;  // a: whether the sensors scanned is part of what o says
   };
   struct Generated {
     Entry entry;
@@ -94,6 +99,8 @@ class SarRbStepper {
   Particle Update(const Entry& entry, const ObservationVector& observation,
                   bool reuses_last_weight) const;
   double LeafValue(const Entry& entry, const ObservationVector& observation, int depth, Rng& rng);
+  // Line 40's value of a particle itself (LeafValue of an updated entry).
+  double ParticleLeafValue(const Particle& particle, int depth, Rng& rng);
   static double Reward(const Entry& entry) { return entry.reward; }
   static double Continuation(const Entry& entry) { return entry.continuation; }
 
@@ -123,6 +130,7 @@ class SarStateStepper {
     SarStateParticle next;
     double reward = 0.0;
     double continuation = 1.0;  // 0 or 1: the step is sampled
+    int action = 0;
   };
   struct Generated {
     Entry entry;
@@ -134,13 +142,14 @@ class SarStateStepper {
 
   Generated Generate(const Particle& state, int action, Rng& rng) const;
   double LogWeight(const ObservationVector& observation, const Entry& entry) const {
-    return SarStateObservationLogLikelihood(*model_, observation, entry.next);
+    return SarStateObservationLogLikelihood(*model_, entry.action, observation, entry.next);
   }
   // The state as it is, its visited flags those its own step set (a full
   // state is one world: an entry drawn into a node whose o scanned other
   // landmarks is weighted by p(o | s') like any other).
   Particle Update(const Entry& entry, const ObservationVector&, bool) const { return entry.next; }
   double LeafValue(const Entry& entry, const ObservationVector& observation, int depth, Rng& rng);
+  double ParticleLeafValue(const Particle& state, int depth, Rng& rng);
   static double Reward(const Entry& entry) { return entry.reward; }
   static double Continuation(const Entry& entry) { return entry.continuation; }
 
@@ -158,6 +167,47 @@ class SarStateStepper {
  private:
   const SearchRescueModel* model_;
   SarLeafSettings leaf_;
+};
+
+// POMCP's stepper (core/planners/pomcp_search.h) from a POMCPOW one: RB-POMCP
+// over FastSLAM particles from SarRbStepper, POMCP over full states from
+// SarStateStepper. Line 12, (ŝ', ô, r̂): the step Generate draws, ô among
+// them (the same predictive readings and bits as RB-POMCPOW's); line 13,
+// p' ← AnalyticalUpdate(p, ŝ', ô, a): Update with that ô (the landmarks'
+// EKF and the victims' Bernoulli updates; a full state as it is); line 9,
+// the rollout or heuristic value of p' (ParticleLeafValue).
+template <typename PomcpowStepper>
+class SarPomcpStepper {
+ public:
+  using Particle = typename PomcpowStepper::Particle;
+  struct Step {
+    Particle next;
+    ObservationVector observation;
+    double reward = 0.0;
+    double continuation = 1.0;
+  };
+
+  explicit SarPomcpStepper(PomcpowStepper stepper) : stepper_(std::move(stepper)) {}
+
+  Step Advance(const Particle& particle, int action, Rng& rng) {
+    typename PomcpowStepper::Generated generated = stepper_.Generate(particle, action, rng);
+    Step step;
+    step.reward = PomcpowStepper::Reward(generated.entry);
+    step.continuation = PomcpowStepper::Continuation(generated.entry);
+    // A terminal step has no p' (nothing uses it).
+    if (step.continuation >= kMinContinuation) {
+      step.next = stepper_.Update(generated.entry, generated.observation, true);
+    }
+    step.observation = std::move(generated.observation);
+    return step;
+  }
+
+  double Rollout(const Particle& particle, int depth, Rng& rng) {
+    return stepper_.ParticleLeafValue(particle, depth, rng);
+  }
+
+ private:
+  PomcpowStepper stepper_;
 };
 
 }  // namespace sar_internal
