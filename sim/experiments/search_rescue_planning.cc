@@ -75,7 +75,8 @@ struct SarArm {
     return greedy ? "greedy" : PlannerAlgorithmName(planner.algorithm);
   }
   std::string RuleLabel() const {
-    return !greedy && planner.algorithm == PlannerAlgorithm::kRbPomcpow
+    return !greedy && (planner.algorithm == PlannerAlgorithm::kRbPomcpow ||
+                       planner.algorithm == PlannerAlgorithm::kRbPomcp)
                ? planner.simulate_quadrature.ToString()
                : "-";
   }
@@ -91,7 +92,7 @@ SarArm PlannerArm(PlannerAlgorithm algorithm, FilterKind filter, int particles,
   arm.planner.algorithm = algorithm;
   arm.planner.simulate_quadrature = rule;
   arm.name = absl::StrCat(arm.PlannerLabel(), " ", arm.FilterLabel());
-  if (algorithm == PlannerAlgorithm::kRbPomcpow) arm.name += " " + rule.ToString();
+  if (arm.RuleLabel() != "-") arm.name += " " + rule.ToString();
   return arm;
 }
 
@@ -145,6 +146,10 @@ struct SarEpisode {
   int open_scans = 0;
   int scans_conditioned = 0;
   int scans_phantom_victim = 0;
+  // Of those, the scans where > 1/2 of the weight has such a victim more
+  // than 3 σ_e inside the radius (SearchRescueModel::report_edge_stddev):
+  // beyond what the likelihood's soft edge allows.
+  int scans_phantom_deep = 0;
 };
 
 // The agent of `arm` in `scenario`, its seed derived from the world's.
@@ -187,23 +192,28 @@ absl::Status CheckOpenScan(const SearchRescueModel& model,
   const int n = model.num_landmarks();
   const size_t stride = static_cast<size_t>(3 + 4 * n);
   const size_t particles = snapshot.weights.size();
-  double kept = 0.0, phantom = 0.0;
+  double kept = 0.0, phantom = 0.0, deep = 0.0;
+  const double deep_radius = model.options().scan_radius - 3.0 * model.report_edge_stddev();
   std::vector<char> running(particles, 0);
   for (size_t i = 0; i < particles; ++i) {
     const double* p = &snapshot.sampled[i * stride];
     const Eigen::Vector3d pose(p[0], p[1], p[2]);
     bool in_radius = false;
+    bool deep_inside = false;
     for (int m = 0; m < n; ++m) {
       if (p[3 + 3 * n + m] != 0.0 || p[3 + 2 * n + m] != 1.0) continue;
       running[i] = 1;
-      in_radius =
-          in_radius || model.InScanRadius(pose, Eigen::Vector2d(p[3 + 2 * m], p[4 + 2 * m]));
+      const Eigen::Vector2d landmark(p[3 + 2 * m], p[4 + 2 * m]);
+      in_radius = in_radius || model.InScanRadius(pose, landmark);
+      deep_inside = deep_inside || (landmark - pose.head<2>()).norm() < deep_radius;
     }
     if (running[i]) kept += snapshot.weights[i];
     if (in_radius) phantom += snapshot.weights[i];
+    if (deep_inside) deep += snapshot.weights[i];
   }
   ++episode->open_scans;
   episode->scans_phantom_victim += phantom > 0.5;
+  episode->scans_phantom_deep += deep > 0.5;
   if (kept <= 0.0 || kept >= 1.0 - 1e-12) return absl::OkStatus();
   ++episode->scans_conditioned;
   if (!condition) return absl::OkStatus();
@@ -444,6 +454,10 @@ absl::Status RunSarPlanning(const ExperimentSettings& settings) {
       // the same rule as gh:1).
       PlannerArm(PlannerAlgorithm::kRbPomcpow, FilterKind::kRbpf, kRbpfParticles,
                  {QuadratureKind::kSmolyak, 2}),
+      // The POMCP family on the same beliefs (observation keys at the
+      // default resolution, 1 in every unit).
+      PlannerArm(PlannerAlgorithm::kPomcp, FilterKind::kSirpf, kSirParticles),
+      PlannerArm(PlannerAlgorithm::kRbPomcp, FilterKind::kRbpf, kRbpfParticles),
   };
   constexpr size_t kGreedy = 0, kSir = 1, kLowest = 4, kReference = 6;
   std::vector<SarBudget> budgets;
@@ -605,8 +619,9 @@ absl::Status RunSarConditioned(const ExperimentSettings& settings) {
   conditioned.name += " conditioned";
   const SarBudget budget{settings.quick ? 40 : 400, 0.0};
   const auto rules = std::make_shared<QuadratureRuleCache>();
-  const std::vector<std::string> extra = {"return_diff", "return_diff_se", "open_scans",
-                                          "scans_conditioned", "scans_phantom_victim"};
+  const std::vector<std::string> extra = {"return_diff",       "return_diff_se",
+                                          "open_scans",        "scans_conditioned",
+                                          "scans_phantom_victim", "scans_phantom_deep"};
   CsvTable table(Concat({"map", "arm"}, Concat(SummaryHeader(), extra)));
   std::vector<std::vector<SarEpisode>> pooled(2);
   const auto add = [&](const std::string& map, const std::vector<SarEpisode>& a,
@@ -615,7 +630,8 @@ absl::Status RunSarConditioned(const ExperimentSettings& settings) {
     const auto counts = [](const std::vector<SarEpisode>& e) {
       return std::vector<std::string>{Cell(Mean(Column(e, &SarEpisode::open_scans))),
                                       Cell(Mean(Column(e, &SarEpisode::scans_conditioned))),
-                                      Cell(Mean(Column(e, &SarEpisode::scans_phantom_victim)))};
+                                      Cell(Mean(Column(e, &SarEpisode::scans_phantom_victim))),
+                                      Cell(Mean(Column(e, &SarEpisode::scans_phantom_deep)))};
     };
     table.AddRow(Concat({map, plain.name},
                         Concat(SummaryCells(a), Concat({Cell(0.0), Cell(0.0)}, counts(a)))));
@@ -624,11 +640,12 @@ absl::Status RunSarConditioned(const ExperimentSettings& settings) {
         Concat(SummaryCells(b), Concat({Cell(Mean(d)), Cell(StandardError(d))}, counts(b)))));
     std::printf(
         "  %-18s conditioned minus plain %+.2f±%.2f; scans %.1f -> %.1f; per episode %.1f open "
-        "scans, %.1f conditioned, %.1f with a phantom victim in the radius\n",
+        "scans, %.1f conditioned, %.1f with a phantom victim in the radius (%.1f deep inside)\n",
         map.c_str(), Mean(d), StandardError(d), Mean(Column(a, &SarEpisode::scans)),
         Mean(Column(b, &SarEpisode::scans)), Mean(Column(a, &SarEpisode::open_scans)),
         Mean(Column(a, &SarEpisode::scans_conditioned)),
-        Mean(Column(a, &SarEpisode::scans_phantom_victim)));
+        Mean(Column(a, &SarEpisode::scans_phantom_victim)),
+        Mean(Column(a, &SarEpisode::scans_phantom_deep)));
   };
   for (const SarWorld& world : *worlds) {
     std::vector<std::vector<SarEpisode>> e(2);

@@ -5,6 +5,7 @@
 
 #include "core/models/search_rescue/fastslam_filter.h"
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <vector>
@@ -353,6 +354,39 @@ TEST(FastSlamFilterTest, ALandmarkNotReadMovesThePoseOutOfItsRange) {
     // 20,000 draws of σ 0.5 m, most of them kept: 0.02 m is > 4 s.e.
     EXPECT_NEAR(belief.pose_mean(0), expected_mean, 0.02) << PoseProposalName(proposal);
   }
+}
+
+// A landmark no scan has reported on has its prior victim probability
+// whatever else the SIR filter learned (only a bit depends on the flag).
+// A filter that collapses often (readings of 5 cm and 0.01 rad of a
+// landmark known to 0.3 m, resampling at every step) must keep it: the
+// share of particles with the flag is a binomial draw of p = 0.3.
+TEST(JointSirFilterTest, AnUnscannedLandmarksVictimStaysAtItsPriorThroughCollapses) {
+  SearchRescueOptions options = SmallMap();
+  options.landmarks[1].victim_probability = 0.3;
+  options.range_noise_stddev = 0.05;
+  options.bearing_noise_stddev = 0.01;
+  const auto model = std::make_shared<const SearchRescueModel>(*SearchRescueModel::Create(options));
+  SirpfOptions sir_options;
+  sir_options.num_particles = 500;
+  sir_options.resample_threshold = 1.0;
+  JointSirFilter filter = *JointSirFilter::Create(model, sir_options, 11);
+  Rng rng(12);
+  SearchRescueState state = model->SampleInitialState(rng);
+  double min_ess = 1.0;
+  for (int t = 0; t < 30; ++t) {
+    const int action = t % 5 == 4 ? SearchRescueModel::kTurnLeft : SearchRescueModel::kForward;
+    state = model->SampleTransition(state, action, rng);
+    const absl::StatusOr<FilterStepReport> report =
+        filter.Update(action, model->SampleObservation(state, action, rng));
+    ASSERT_TRUE(report.ok()) << report.status();
+    min_ess = std::min(min_ess, report->normalized_ess);
+  }
+  ASSERT_LT(min_ess, 0.05);  // the filter did collapse
+  const SearchRescueBeliefSummary belief = filter.Summarize();
+  ASSERT_EQ(belief.visited[1], 0);
+  // 4 binomial standard errors at n = 500.
+  EXPECT_NEAR(belief.victim_probabilities[1], 0.3, 4.0 * std::sqrt(0.3 * 0.7 / 500));
 }
 
 }  // namespace

@@ -1,6 +1,8 @@
 #include "core/models/search_rescue/joint_sir_filter.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <utility>
 
 #include <Eigen/Cholesky>
@@ -61,16 +63,50 @@ JointSirFilter::JointSirFilter(std::shared_ptr<const SearchRescueModel> model,
 double JointSirFilter::normalized_ess() const { return NormalizedEss(weights_); }
 
 double JointSirFilter::LogLikelihood(const double* particle, int action,
-                                     const std::vector<double>& flat_observation) const {
+                                     const std::vector<double>& flat_observation,
+                                     double* presence) const {
   const Eigen::Vector3d pose(particle[0], particle[1], particle[2]);
   double log_likelihood = 0.0;
+  *presence = 0.0;
   for (int m = 0; m < num_landmarks_; ++m) {
     const Eigen::Vector2d landmark(particle[3 + 2 * m], particle[4 + 2 * m]);
     const bool victim = particle[3 + 2 * num_landmarks_ + m] == 1.0;
-    log_likelihood += model_->LandmarkReportLogLikelihood(pose, landmark, victim, action,
-                                                          &flat_observation[3 * m]);
+    const double* report = &flat_observation[3 * m];
+    log_likelihood += model_->LandmarkReportLogLikelihood(pose, landmark, victim, action, report);
+    *presence += model_->LandmarkPresenceLogProbability(pose, landmark, action, report);
   }
   return log_likelihood;
+}
+
+double JointSirFilter::WeighAll(int action, const std::vector<double>& flat_observation) {
+  double best_presence = -std::numeric_limits<double>::infinity();
+  for (int i = 0; i < num_particles(); ++i) {
+    double presence = 0.0;
+    next_log_weights_[i] =
+        log_weights_[i] + LogLikelihood(particle(i), action, flat_observation, &presence);
+    best_presence = std::max(best_presence, presence);
+  }
+  return best_presence;
+}
+
+void JointSirFilter::RedrawUnscannedVictims() {
+  // No observation depends on the victim flag of a landmark no scan has
+  // reported on (only a bit does, and a bit marks it visited), so its
+  // posterior is its prior, independent of the rest of the state: drawing
+  // it afresh from the prior is an exact Gibbs move. Without it the flags
+  // are static discrete components that resampling copies and never
+  // spreads: after a collapse every particle carries one ancestor's flags,
+  // and a belief certain that no victim is left plans as if the search
+  // were over (docs/SEARCH_AND_RESCUE.md, What looks wrong).
+  const SearchRescueOptions& world = model_->options();
+  for (int i = 0; i < num_particles(); ++i) {
+    double* p = &particles_[static_cast<size_t>(i) * particle_dim_];
+    for (int m = 0; m < num_landmarks_; ++m) {
+      if (visited_[m]) continue;
+      p[3 + 2 * num_landmarks_ + m] =
+          rng_.Uniform() < world.landmarks[m].victim_probability ? 1.0 : 0.0;
+    }
+  }
 }
 
 Eigen::MatrixXd JointSirFilter::ContinuousCovariance(const std::vector<double>& weights) const {
@@ -120,8 +156,29 @@ absl::StatusOr<FilterStepReport> JointSirFilter::Update(
   }
   // Every landmark's report or its absence weighs (the flat form names both).
   const std::vector<double> flat = FlattenObservation(observation, num_landmarks_);
-  for (int i = 0; i < n; ++i) {
-    next_log_weights_[i] = log_weights_[i] + LogLikelihood(particle(i), action, flat);
+  if (WeighAll(action, flat) < std::log(kInconsistentPresence)) {
+    // No particle explains which landmarks the sensors reported: the
+    // particles have lost the map (a static map drifts only by the
+    // regularization kernel, and a collapsed set's covariance is ~0). Spread
+    // them with the recovery kernel over the particles' covariance floored
+    // by the prior's (the floor plan's landmark covariances and the start
+    // pose's), and weigh once more, so that the few the spread puts where
+    // the report says carry the belief; the observation is kept.
+    Eigen::MatrixXd covariance = ContinuousCovariance(weights_);
+    const SearchRescueOptions& world = model_->options();
+    for (int k = 0; k < 3; ++k) {
+      covariance(k, k) = std::max(covariance(k, k), world.initial_pose_covariance(k, k));
+    }
+    for (int m = 0; m < num_landmarks_; ++m) {
+      for (int k = 0; k < 2; ++k) {
+        const int index = 3 + 2 * m + k;
+        covariance(index, index) =
+            std::max(covariance(index, index), world.landmarks[m].covariance(k, k));
+      }
+    }
+    Jitter(covariance, options_.recovery_bandwidth);
+    WeighAll(action, flat);
+    report.recovered = true;
   }
   for (const ScanDetection& detection : observation.detections) visited_[detection.landmark] = 1;
   report.log_marginal_likelihood = NormalizeLogWeights(next_log_weights_, &weights_);
@@ -150,6 +207,7 @@ absl::StatusOr<FilterStepReport> JointSirFilter::Update(
     weights_.assign(n, 1.0 / n);
     log_weights_.assign(n, -std::log(static_cast<double>(n)));
     Jitter(covariance, options_.regularization_bandwidth);
+    RedrawUnscannedVictims();
     report.resampled = true;
   }
   ++step_;

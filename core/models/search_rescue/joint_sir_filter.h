@@ -39,8 +39,12 @@ class JointSirFilter {
 
   // As FastSlamFilter::Update; on total degeneracy the observation is
   // dropped, the weights become uniform and the continuous components are
-  // spread by the recovery kernel.
+  // spread by the recovery kernel. When no particle gives the report's
+  // presence part (which landmarks were read and scanned) a probability of
+  // kInconsistentPresence or more, the particles are first spread by the
+  // recovery kernel and weighed again (report.recovered).
   absl::StatusOr<FilterStepReport> Update(int action, const SearchRescueObservation& observation);
+  static constexpr double kInconsistentPresence = 1e-3;
 
   const SearchRescueModel& model() const { return *model_; }
   int num_particles() const { return static_cast<int>(weights_.size()); }
@@ -71,9 +75,16 @@ class JointSirFilter {
                  uint64_t seed);
 
   // log p(o | s) of the whole state: SearchRescueModel::LandmarkReportLogLikelihood
-  // summed over the landmarks, o in its flat form.
+  // summed over the landmarks, o in its flat form; its presence part
+  // (LandmarkPresenceLogProbability summed) into *presence.
   double LogLikelihood(const double* particle, int action,
-                       const std::vector<double>& flat_observation) const;
+                       const std::vector<double>& flat_observation, double* presence) const;
+  // next_log_weights_ from log_weights_ and every particle's likelihood;
+  // the largest presence part.
+  double WeighAll(int action, const std::vector<double>& flat_observation);
+  // After resampling: every particle's flag of each landmark no scan has
+  // reported on, drawn from its prior (an exact Gibbs move).
+  void RedrawUnscannedVictims();
   // The weighted covariance of the continuous components (pose and map).
   Eigen::MatrixXd ContinuousCovariance(const std::vector<double>& weights) const;
   void Jitter(const Eigen::MatrixXd& covariance, double bandwidth);

@@ -212,13 +212,26 @@ double SearchRescueModel::LogReportProbability(double edge, bool reported, doubl
   return LogStandardNormalCdf(reported ? z : -z);
 }
 
+double SearchRescueModel::LandmarkPresenceLogProbability(const Eigen::Vector3d& pose,
+                                                         const Eigen::Vector2d& landmark,
+                                                         int action, const double* report) const {
+  const double distance = (landmark - pose.head<2>()).norm();
+  double log_probability =
+      LogReportProbability(options_.sensing_range, !std::isnan(report[0]), distance, 0.0);
+  if (action == kScan) {
+    log_probability +=
+        LogReportProbability(options_.scan_radius, !std::isnan(report[2]), distance, 0.0);
+  }
+  return log_probability;
+}
+
 double SearchRescueModel::LandmarkReportLogLikelihood(const Eigen::Vector3d& pose,
                                                       const Eigen::Vector2d& landmark,
                                                       bool victim, int action,
                                                       const double* report) const {
   const double distance = (landmark - pose.head<2>()).norm();
   const bool read = !std::isnan(report[0]);
-  double log_likelihood = LogReportProbability(options_.sensing_range, read, distance, 0.0);
+  double log_likelihood = LandmarkPresenceLogProbability(pose, landmark, action, report);
   if (read) {
     const Eigen::Vector2d predicted = Measure(pose, landmark);
     const double dr = report[0] - predicted(0);
@@ -226,10 +239,7 @@ double SearchRescueModel::LandmarkReportLogLikelihood(const Eigen::Vector3d& pos
     log_likelihood += -kLog2Pi - std::log(options_.range_noise_stddev * options_.bearing_noise_stddev) -
                       0.5 * (dr * dr / reading_noise_(0, 0) + db * db / reading_noise_(1, 1));
   }
-  if (action != kScan) return log_likelihood;
-  const bool scanned = !std::isnan(report[2]);
-  log_likelihood += LogReportProbability(options_.scan_radius, scanned, distance, 0.0);
-  if (scanned) {
+  if (action == kScan && !std::isnan(report[2])) {
     const double seen = DetectionProbability(victim, distance);
     log_likelihood += std::log(report[2] == 1.0 ? seen : 1.0 - seen);
   }

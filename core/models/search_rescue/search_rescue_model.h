@@ -188,6 +188,11 @@ class SearchRescueModel {
   // full states sum it over the landmarks.
   double LandmarkReportLogLikelihood(const Eigen::Vector3d& pose, const Eigen::Vector2d& landmark,
                                      bool victim, int action, const double* report) const;
+  // Its dimensionless part: log P(the landmark was reported, or not, as
+  // `report` says), the reading's density and the bit's value aside.
+  double LandmarkPresenceLogProbability(const Eigen::Vector3d& pose,
+                                        const Eigen::Vector2d& landmark, int action,
+                                        const double* report) const;
 
   // Whether the landmark at `landmark` is within the scan radius of `pose`.
   bool InScanRadius(const Eigen::Vector3d& pose, const Eigen::Vector2d& landmark) const;
