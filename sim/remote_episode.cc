@@ -76,6 +76,28 @@ absl::Status FillUpdate(const rbplan::v1::UpdateBeliefResponse& update, StepReco
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 3; ++c) record->belief_covariance[3 * r + c] = belief.covariance(r * dim + c);
   }
+  // Models that map landmarks: one summary per landmark of the world's.
+  const size_t landmarks = record->true_landmarks.size();
+  if (static_cast<size_t>(belief.landmarks_size()) != landmarks) {
+    return absl::InternalError(absl::StrCat("belief summary has ", belief.landmarks_size(),
+                                            " landmarks, the world ", landmarks));
+  }
+  record->belief_landmarks.clear();
+  record->belief_landmarks.reserve(landmarks);
+  for (const rbplan::v1::LandmarkSummary& landmark : belief.landmarks()) {
+    if (landmark.covariance_size() != 4) {
+      return absl::InternalError(absl::StrCat("belief summary: a landmark has ",
+                                              landmark.covariance_size(),
+                                              " covariance entries, expected 4"));
+    }
+    LandmarkBelief out;
+    out.x = landmark.x();
+    out.y = landmark.y();
+    for (int i = 0; i < 4; ++i) out.covariance[i] = landmark.covariance(i);
+    out.victim_probability = landmark.victim_probability();
+    out.visited = landmark.visited();
+    record->belief_landmarks.push_back(out);
+  }
   record->ess = update.normalized_ess();
   record->resampled = update.resampled();
   record->update = update.replayed() ? StepUpdate::kReplayed : StepUpdate::kApplied;
@@ -89,6 +111,7 @@ void MarkUnconfirmed(StepRecord* record) {
   record->belief_covariance.fill(kUnknown);
   record->ess = kUnknown;
   record->resampled = false;
+  record->belief_landmarks.clear();
   record->update = StepUpdate::kUnconfirmed;
 }
 
@@ -115,6 +138,7 @@ absl::Status CheckSeed(const rbplan::v1::Session& session, uint64_t expected_ses
 void StartRecord(const std::string& session, const TrueWorld& world, EpisodeRecord* record) {
   record->session = session;
   record->start_state = StateArray(world.true_state());
+  record->start_landmarks = world.true_landmarks();
   record->upper_bound = world.upper_bound();
   record->steps_log.reserve(static_cast<size_t>(world.max_steps()));
 }
@@ -125,6 +149,7 @@ void FinishRecord(const TrueWorld* world, absl::Time start, EpisodeRecord* recor
     record->steps = world->steps();
     record->discounted_return = world->discounted_return();
     record->undiscounted_return = world->undiscounted_return();
+    record->final_landmarks = world->true_landmarks();
   }
   record->total_plan_ms = 0.0;
   for (const StepRecord& step : record->steps_log) record->total_plan_ms += step.plan_ms;
@@ -566,6 +591,7 @@ class EpisodePlayer {
     record.episode = record_.episode;
     record.step = world_->steps();
     record.true_state = StateArray(world_->true_state());
+    record.true_landmarks = world_->true_landmarks();
     record.reward = step->reward;
     FillPlan(*plan_, plan_call_ms_, &record);
     if (capture()) {

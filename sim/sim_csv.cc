@@ -1,7 +1,9 @@
 #include "sim/sim_csv.h"
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -36,11 +38,74 @@ std::vector<std::string> StepCsvColumns() {
           "plan_ms",    "call_ms",     "update"};
 }
 
-std::vector<std::string> EpisodeCsvColumns() {
-  return {"episode", "world_seed", "session_seed",      "outcome",
-          "steps",   "return",     "discounted_return", "upper_bound",
-          "start_x", "start_y",    "start_theta",       "mean_plan_ms",
-          "wall_s",  "session",    "retries",           "error"};
+std::vector<std::string> EpisodeCsvColumns(bool landmarks) {
+  std::vector<std::string> columns = {"episode", "world_seed", "session_seed",      "outcome",
+                                      "steps",   "return",     "discounted_return", "upper_bound",
+                                      "start_x", "start_y",    "start_theta",       "mean_plan_ms",
+                                      "wall_s",  "session",    "retries",           "error"};
+  // At the end, so that a script reading a localization file by position
+  // reads a search-and-rescue one too.
+  if (landmarks) columns.insert(columns.end(), {"victims_total", "victims_found", "scans"});
+  return columns;
+}
+
+int VictimsTotal(const EpisodeRecord& episode) {
+  int total = 0;
+  for (const TrueLandmark& landmark : episode.final_landmarks) total += landmark.victim ? 1 : 0;
+  return total;
+}
+
+int VictimsFound(const EpisodeRecord& episode) {
+  int found = 0;
+  for (const TrueLandmark& landmark : episode.final_landmarks) {
+    found += landmark.victim && landmark.visited ? 1 : 0;
+  }
+  return found;
+}
+
+int Scans(const EpisodeRecord& episode) {
+  int scans = 0;
+  for (const StepRecord& step : episode.steps_log) scans += step.action_name == "scan" ? 1 : 0;
+  return scans;
+}
+
+std::vector<std::string> LandmarkCsvColumns() {
+  return {"episode",  "step",    "landmark", "true_x",   "true_y",
+          "victim",   "visited", "distance", "mean_x",   "mean_y",
+          "cov_x_x",  "cov_x_y", "cov_y_x",  "cov_y_y",  "victim_probability",
+          "belief_visited"};
+}
+
+std::vector<std::string> LandmarkCsvRows(const StepRecord& s) {
+  std::vector<std::string> rows;
+  rows.reserve(s.true_landmarks.size());
+  // An unconfirmed step has no belief: its belief columns are NaN (and
+  // belief_visited empty), as in the steps file.
+  const bool known = s.belief_landmarks.size() == s.true_landmarks.size();
+  constexpr double kUnknown = std::numeric_limits<double>::quiet_NaN();
+  for (size_t n = 0; n < s.true_landmarks.size(); ++n) {
+    const TrueLandmark& truth = s.true_landmarks[n];
+    std::vector<std::string> fields = {absl::StrCat(s.episode), absl::StrCat(s.step),
+                                       absl::StrCat(n),         Number(truth.x),
+                                       Number(truth.y),         truth.victim ? "1" : "0",
+                                       truth.visited ? "1" : "0"};
+    // From the true pose: what the sensing range and the scan radius apply to.
+    fields.push_back(
+        Number(std::hypot(truth.x - s.true_state[0], truth.y - s.true_state[1])));
+    if (known) {
+      const LandmarkBelief& belief = s.belief_landmarks[n];
+      fields.push_back(Number(belief.x));
+      fields.push_back(Number(belief.y));
+      for (double v : belief.covariance) fields.push_back(Number(v));
+      fields.push_back(Number(belief.victim_probability));
+      fields.push_back(belief.visited ? "1" : "0");
+    } else {
+      for (int i = 0; i < 7; ++i) fields.push_back(Number(kUnknown));
+      fields.push_back("");
+    }
+    rows.push_back(absl::StrJoin(fields, ","));
+  }
+  return rows;
 }
 
 std::string StepCsvRow(const StepRecord& s) {
@@ -62,7 +127,7 @@ std::string StepCsvRow(const StepRecord& s) {
   return absl::StrJoin(fields, ",");
 }
 
-std::string EpisodeCsvRow(const EpisodeRecord& e) {
+std::string EpisodeCsvRow(const EpisodeRecord& e, bool landmarks) {
   std::vector<std::string> fields = {absl::StrCat(e.episode),      absl::StrCat(e.world_seed),
                                      absl::StrCat(e.session_seed), EpisodeOutcomeText(e),
                                      absl::StrCat(e.steps),        Number(e.undiscounted_return),
@@ -73,6 +138,11 @@ std::string EpisodeCsvRow(const EpisodeRecord& e) {
   fields.push_back(Text(e.session));
   fields.push_back(absl::StrCat(e.retries));
   fields.push_back(Text(e.failed() ? e.status.ToString() : ""));
+  if (landmarks) {
+    fields.push_back(absl::StrCat(VictimsTotal(e)));
+    fields.push_back(absl::StrCat(VictimsFound(e)));
+    fields.push_back(absl::StrCat(Scans(e)));
+  }
   return absl::StrJoin(fields, ",");
 }
 

@@ -20,10 +20,28 @@
 namespace rbplan::sim {
 
 std::vector<std::string> StepCsvColumns();
-std::vector<std::string> EpisodeCsvColumns();
+// `landmarks`: the run's model maps landmarks (search and rescue,
+// RunMapsLandmarks): the columns victims_total, victims_found and scans
+// follow the others. Without, the file is what it was before models with
+// landmarks existed, byte for byte.
+std::vector<std::string> EpisodeCsvColumns(bool landmarks = false);
 // One row each, without the line end.
 std::string StepCsvRow(const StepRecord& step);
-std::string EpisodeCsvRow(const EpisodeRecord& episode);
+std::string EpisodeCsvRow(const EpisodeRecord& episode, bool landmarks = false);
+
+// The episode's victims: landmarks that hold one, and those of them a scan
+// has reported on (the model's reward is paid for those), after the last
+// step played; and the steps whose action was the scan (action name
+// "scan").
+int VictimsTotal(const EpisodeRecord& episode);
+int VictimsFound(const EpisodeRecord& episode);
+int Scans(const EpisodeRecord& episode);
+
+// --landmark_csv: one row per step per landmark (docs/SIMULATOR.md), the
+// step's truth after it and its belief after the update.
+std::vector<std::string> LandmarkCsvColumns();
+// The step's rows (as many as it has landmarks), without line ends.
+std::vector<std::string> LandmarkCsvRows(const StepRecord& step);
 
 // A CSV file open for writing; the header goes out on Create. Not
 // thread-safe: the runner writes from one place, in episode order.

@@ -4,6 +4,7 @@
 //
 //   rbplan-sim --server=127.0.0.1:50051 --episodes=20 --concurrency=2
 //              --iterations=100 --steps_csv=steps.csv --episodes_csv=episodes.csv
+//   rbplan-sim --config_json='{"searchRescue": {}}' --landmark_csv=landmarks.csv ...
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
@@ -66,6 +67,9 @@ ABSL_FLAG(absl::Duration, retry_max_backoff, absl::Seconds(10),
           "Cap on the retry wait's ceiling (>= --retry_initial_backoff).");
 ABSL_FLAG(std::string, steps_csv, "", "Write one row per step to this CSV file.");
 ABSL_FLAG(std::string, episodes_csv, "", "Write one row per episode to this CSV file.");
+ABSL_FLAG(std::string, landmark_csv, "",
+          "Models that map landmarks (search_rescue): write one row per step per landmark to "
+          "this CSV file (truth and belief; docs/SIMULATOR.md).");
 ABSL_FLAG(bool, print_steps, false, "Print a line per step.");
 ABSL_FLAG(bool, progress, true, "Print a progress line to stderr (at most once a second).");
 ABSL_FLAG(std::string, html, "",
@@ -140,6 +144,7 @@ absl::StatusOr<SimOptions> OptionsFromFlags() {
   options.retry.max_backoff = absl::GetFlag(FLAGS_retry_max_backoff);
   options.steps_csv = absl::GetFlag(FLAGS_steps_csv);
   options.episodes_csv = absl::GetFlag(FLAGS_episodes_csv);
+  options.landmark_csv = absl::GetFlag(FLAGS_landmark_csv);
   options.print_steps = absl::GetFlag(FLAGS_print_steps);
   options.progress = absl::GetFlag(FLAGS_progress);
   options.html = absl::GetFlag(FLAGS_html);
@@ -174,6 +179,22 @@ absl::StatusOr<SimOptions> OptionsFromFlags() {
   return options;
 }
 
+// Whether the run's model maps landmarks (the episodes CSV's victims
+// columns, --landmark_csv). A scenario this client cannot read is the
+// server's to refuse, as it always was, unless --landmark_csv needs the
+// answer now.
+absl::StatusOr<bool> MapsLandmarks(const SimOptions& options) {
+  absl::StatusOr<bool> maps = RunMapsLandmarks(options.session_config);
+  if (!maps.ok()) {
+    if (options.landmark_csv.empty()) return false;
+    return absl::InvalidArgumentError(
+        absl::StrCat("landmark_csv: cannot tell whether the session's model maps landmarks: ",
+                     maps.status().message()));
+  }
+  if (absl::Status s = ValidateForModel(options, *maps); !s.ok()) return s;
+  return *maps;
+}
+
 int Fail(const absl::Status& status) {
   std::fprintf(stderr, "rbplan-sim: %s\n", status.ToString().c_str());
   return 1;
@@ -185,6 +206,13 @@ int Run() {
     std::fprintf(stderr, "rbplan-sim: %s\n", std::string(options.status().message()).c_str());
     return 2;
   }
+  absl::StatusOr<bool> maps_landmarks = MapsLandmarks(*options);
+  if (!maps_landmarks.ok()) {
+    std::fprintf(stderr, "rbplan-sim: %s\n",
+                 std::string(maps_landmarks.status().message()).c_str());
+    return 2;
+  }
+  const bool landmarks = *maps_landmarks;
   client::ClientOptions client_options;
   client_options.target = options->server;
   client_options.default_deadline = options->call_deadline;
@@ -201,7 +229,7 @@ int Run() {
       client::PlanningClient::Connect(client_options);
   if (!client.ok()) return Fail(client.status());
 
-  std::unique_ptr<CsvFile> steps_csv, episodes_csv;
+  std::unique_ptr<CsvFile> steps_csv, episodes_csv, landmark_csv;
   if (!options->steps_csv.empty()) {
     absl::StatusOr<std::unique_ptr<CsvFile>> file =
         CsvFile::Create(options->steps_csv, StepCsvColumns());
@@ -210,9 +238,15 @@ int Run() {
   }
   if (!options->episodes_csv.empty()) {
     absl::StatusOr<std::unique_ptr<CsvFile>> file =
-        CsvFile::Create(options->episodes_csv, EpisodeCsvColumns());
+        CsvFile::Create(options->episodes_csv, EpisodeCsvColumns(landmarks));
     if (!file.ok()) return Fail(file.status());
     episodes_csv = *std::move(file);
+  }
+  if (!options->landmark_csv.empty()) {
+    absl::StatusOr<std::unique_ptr<CsvFile>> file =
+        CsvFile::Create(options->landmark_csv, LandmarkCsvColumns());
+    if (!file.ok()) return Fail(file.status());
+    landmark_csv = *std::move(file);
   }
 
   std::printf("rbplan-sim: %d episode%s against %s (%s mode), seed %llu, concurrency %d\n",
@@ -239,10 +273,17 @@ int Run() {
       if (steps_csv != nullptr) {
         if (absl::Status s = steps_csv->WriteRow(StepCsvRow(step)); !s.ok()) return s;
       }
+      if (landmark_csv != nullptr) {
+        for (const std::string& row : LandmarkCsvRows(step)) {
+          if (absl::Status s = landmark_csv->WriteRow(row); !s.ok()) return s;
+        }
+      }
     }
     std::printf("%s\n", FormatEpisode(episode).c_str());
     std::fflush(stdout);
-    if (episodes_csv != nullptr) return episodes_csv->WriteRow(EpisodeCsvRow(episode));
+    if (episodes_csv != nullptr) {
+      return episodes_csv->WriteRow(EpisodeCsvRow(episode, landmarks));
+    }
     return absl::OkStatus();
   };
   // One fprintf per line: lines from several episode threads never mix.
@@ -254,7 +295,7 @@ int Run() {
   if (!result.ok()) return Fail(result.status());
   // Whatever was written stays readable, also after a failed episode (every
   // row is flushed as it is written; this reports a write error it hid).
-  for (CsvFile* file : {steps_csv.get(), episodes_csv.get()}) {
+  for (CsvFile* file : {steps_csv.get(), episodes_csv.get(), landmark_csv.get()}) {
     if (file == nullptr) continue;
     if (absl::Status s = file->Close(); !s.ok() && result->error.ok()) result->error = s;
   }

@@ -1,9 +1,12 @@
 #include "sim/sim_options.h"
 
 #include <algorithm>
+#include <memory>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
+#include "wire/config_conversion.h"
+#include "world/world.h"
 
 namespace rbplan::sim {
 
@@ -76,6 +79,26 @@ absl::Status SimOptions::Validate() const {
     if (step < 1) {
       return absl::InvalidArgumentError(absl::StrCat("tree_steps: steps are >= 1, got ", step));
     }
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<bool> RunMapsLandmarks(const rbplan::v1::SessionConfig& config) {
+  absl::StatusOr<std::shared_ptr<const Scenario>> scenario =
+      server::ScenarioFromProto(config, nullptr, "config");
+  if (!scenario.ok()) return scenario.status();
+  // Any seed: whether a world has landmarks is its model's, not its draw's.
+  absl::StatusOr<std::unique_ptr<TrueWorld>> world =
+      WorldFactories::BuiltIn().Create(**scenario, /*seed=*/1);
+  if (!world.ok()) return world.status();
+  return !(*world)->true_landmarks().empty();
+}
+
+absl::Status ValidateForModel(const SimOptions& options, bool maps_landmarks) {
+  if (!options.landmark_csv.empty() && !maps_landmarks) {
+    return absl::InvalidArgumentError(
+        "landmark_csv: the session's model maps no landmarks (search_rescue does: "
+        "--config_json with {\"searchRescue\": {...}})");
   }
   return absl::OkStatus();
 }

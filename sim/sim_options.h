@@ -56,6 +56,9 @@ struct SimOptions {
   // Empty: not written.
   std::string steps_csv;
   std::string episodes_csv;
+  // One row per step per landmark (models that map landmarks: search and
+  // rescue). Empty: not written.
+  std::string landmark_csv;
   // Print a line per step to stdout (the episode lines and the summary are
   // always printed).
   bool print_steps = false;
@@ -79,6 +82,16 @@ struct SimOptions {
   // OK, or INVALID_ARGUMENT naming the option.
   absl::Status Validate() const;
 };
+
+// Whether the true world of `config`'s scenario has landmarks
+// (TrueWorld::true_landmarks; search and rescue): then the episodes CSV has
+// the victims' columns and --landmark_csv may be written. Asks the world
+// layer, so that rbplan-sim names no model. INVALID_ARGUMENT for a scenario
+// that does not validate, UNIMPLEMENTED for a model without a world.
+absl::StatusOr<bool> RunMapsLandmarks(const rbplan::v1::SessionConfig& config);
+
+// `options` with the run's model known: --landmark_csv needs landmarks.
+absl::Status ValidateForModel(const SimOptions& options, bool maps_landmarks);
 
 // Whether step `step` (1-based) of an episode asks its plan for a tree.
 bool WantsTree(const SimOptions& options, int64_t step);

@@ -36,6 +36,17 @@ inline const char* StepUpdateName(StepUpdate update) {
   return "unknown";
 }
 
+// What the belief says of one landmark (BeliefSummary.landmarks): its merged
+// Gaussian over the particles, the probability that it holds a victim, and
+// whether a scan has reported on it.
+struct LandmarkBelief {
+  double x = 0.0;
+  double y = 0.0;
+  std::array<double, 4> covariance = {};  // row-major 2 × 2
+  double victim_probability = 0.0;
+  bool visited = false;
+};
+
 // Step k (1-based): the action planned from the belief after step k − 1,
 // what the world did with it, and the belief after the update with the
 // observation that followed.
@@ -64,6 +75,11 @@ struct StepRecord {
   double call_ms = 0.0;
   // kUnconfirmed: the belief fields above are NaN.
   StepUpdate update = StepUpdate::kApplied;
+  // Models that map landmarks (TrueWorld::true_landmarks not empty): the
+  // landmarks' truth after the step, and the belief's landmarks after the
+  // update (empty when kUnconfirmed). Empty for other models.
+  std::vector<TrueLandmark> true_landmarks;
+  std::vector<LandmarkBelief> belief_landmarks;
   // Only for the viewer (SimOptions::html): the plan that chose `action`
   // with every root action's Q and visits (and its trees when asked for),
   // and the belief's particles after the update (capped).
@@ -77,6 +93,11 @@ struct EpisodeRecord {
   uint64_t session_seed = 0;
   std::string session;  // "sessions/{id}", deleted when the episode ended
   std::array<double, 3> start_state = {0.0, 0.0, 0.0};
+  // Models that map landmarks: the landmarks' truth at the start and after
+  // the last step played (what victims_found counts). Empty for other
+  // models, and when the episode failed before its world was made.
+  std::vector<TrueLandmark> start_landmarks;
+  std::vector<TrueLandmark> final_landmarks;
   EpisodeOutcome outcome = EpisodeOutcome::kRunning;
   int steps = 0;
   double discounted_return = 0.0;

@@ -17,6 +17,16 @@ namespace rbplan::sim {
 enum class EpisodeOutcome { kRunning, kGoal, kObstacle, kStepLimit };
 std::string EpisodeOutcomeName(EpisodeOutcome outcome);  // "running", "goal", ...
 
+// One landmark of a model that maps them (search and rescue), as the world
+// knows it: its position, whether it holds a victim, and whether a scan has
+// reported on it (the model's visited flag).
+struct TrueLandmark {
+  double x = 0.0;
+  double y = 0.0;
+  bool victim = false;
+  bool visited = false;
+};
+
 // What the world returns for one action.
 struct WorldStep {
   std::vector<double> observation;  // the model's documented order
@@ -50,6 +60,11 @@ class TrueWorld {
   virtual double undiscounted_return() const = 0;
   // The paper's theoretical upper bound from this episode's start state.
   virtual double upper_bound() const = 0;
+  // Models that map landmarks: each one's truth now, in the scenario's
+  // order (BeliefSummary.landmarks' order). Empty for a model without (the
+  // default): rbplan-sim writes landmark columns and files only when a
+  // world has landmarks, so it need not know the model.
+  virtual std::vector<TrueLandmark> true_landmarks() const { return {}; }
 };
 
 // Makes the true world of a model's scenario, its start state drawn from

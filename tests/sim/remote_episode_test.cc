@@ -17,12 +17,16 @@
 #include "client/planning_client.h"
 #include "client/session_config.h"
 #include "core/agent/planning_agent.h"
+#include "absl/strings/str_split.h"
 #include "core/models/localization/localization_scenario.h"
+#include "core/models/search_rescue/search_rescue_scenario.h"
+#include "sim/sim_csv.h"
 #include "sim/sim_options.h"
 #include "sim/sim_runner.h"
 #include "tests/support/server_process.h"
 #include "wire/config_conversion.h"
 #include "world/models/localization/localization_world.h"
+#include "world/models/search_rescue/search_rescue_world.h"
 
 namespace rbplan::sim {
 namespace {
@@ -365,6 +369,116 @@ TEST(RemoteEpisodeNoServerTest, RetriesAnUnreachableServerThenGivesUp) {
     ASSERT_EQ(log.size(), 2u);
     EXPECT_EQ(log[0].rfind("episode 0: retry 1 of 2 in ", 0), 0u) << log[0];
     EXPECT_TRUE(record.steps_log.empty());
+  }
+}
+
+// A search-and-rescue episode: the landmarks the records (and so the
+// landmark CSV and the episodes CSV's victims) carry are the true world's,
+// step by step. The reference is the model's world made here from the
+// session's scenario and the episode's world seed, replayed with the
+// recorded actions (the world draws nothing from the belief, so the same
+// actions give the same world); its state is read directly, not through
+// TrueWorld::true_landmarks.
+TEST_P(RemoteEpisodeTest, SearchRescueLandmarksAreTheWorlds) {
+  SimOptions options = Options(GetParam(), /*seed=*/11);
+  options.session_config.clear_localization();
+  options.session_config.mutable_search_rescue()->set_max_steps(25);
+  options.session_config.mutable_filter()->set_particles(30);
+  absl::StatusOr<bool> maps = RunMapsLandmarks(options.session_config);
+  ASSERT_TRUE(maps.ok()) << maps.status();
+  EXPECT_TRUE(*maps);
+  const RemoteEpisodeDriver driver(client_, options);
+  for (int episode = 0; episode < 2; ++episode) {
+    SCOPED_TRACE(episode);
+    const EpisodeRecord record = driver.RunEpisode(episode);
+    ASSERT_TRUE(record.status.ok()) << record.status;
+    ASSERT_FALSE(record.steps_log.empty());
+
+    absl::StatusOr<std::shared_ptr<const Scenario>> scenario =
+        server::ScenarioFromProto(EpisodeSessionConfig(options, episode));
+    ASSERT_TRUE(scenario.ok()) << scenario.status();
+    const rbplan::SearchRescueScenario* sar = SearchRescueScenarioOf(**scenario);
+    ASSERT_NE(sar, nullptr);
+    absl::StatusOr<SearchRescueWorld> world =
+        SearchRescueWorld::Create(sar->options(), WorldSeedForEpisode(options.seed, episode));
+    ASSERT_TRUE(world.ok()) << world.status();
+    const size_t n = sar->options().landmarks.size();
+    ASSERT_EQ(record.start_landmarks.size(), n);
+    for (size_t i = 0; i < n; ++i) {
+      EXPECT_EQ(record.start_landmarks[i].x, world->state().landmarks[i](0));
+      EXPECT_EQ(record.start_landmarks[i].y, world->state().landmarks[i](1));
+      EXPECT_EQ(record.start_landmarks[i].victim, world->state().victims[i] != 0);
+      EXPECT_FALSE(record.start_landmarks[i].visited);
+    }
+    int scans = 0;
+    for (const StepRecord& step : record.steps_log) {
+      SCOPED_TRACE(step.step);
+      scans += step.action == SearchRescueModel::kScan;
+      ASSERT_TRUE(world->Step(step.action).ok());
+      EXPECT_EQ(step.true_state[0], world->state().pose(0));
+      ASSERT_EQ(step.true_landmarks.size(), n);
+      ASSERT_EQ(step.belief_landmarks.size(), n);
+      for (size_t i = 0; i < n; ++i) {
+        EXPECT_EQ(step.true_landmarks[i].x, world->state().landmarks[i](0));
+        EXPECT_EQ(step.true_landmarks[i].y, world->state().landmarks[i](1));
+        EXPECT_EQ(step.true_landmarks[i].victim, world->state().victims[i] != 0);
+        EXPECT_EQ(step.true_landmarks[i].visited, world->state().visited[i] != 0);
+        // The belief knows which landmarks a scan reported on.
+        EXPECT_EQ(step.belief_landmarks[i].visited, step.true_landmarks[i].visited);
+        EXPECT_GE(step.belief_landmarks[i].victim_probability, 0.0);
+        EXPECT_LE(step.belief_landmarks[i].victim_probability, 1.0);
+        EXPECT_GT(step.belief_landmarks[i].covariance[0], 0.0);
+        EXPECT_EQ(step.belief_landmarks[i].covariance[1], step.belief_landmarks[i].covariance[2]);
+      }
+      // One CSV row per landmark, in order, each naming its step.
+      const std::vector<std::string> rows = LandmarkCsvRows(step);
+      ASSERT_EQ(rows.size(), n);
+      for (size_t i = 0; i < n; ++i) {
+        const std::vector<std::string> fields = absl::StrSplit(rows[i], ',');
+        ASSERT_EQ(fields.size(), LandmarkCsvColumns().size());
+        EXPECT_EQ(fields[0], std::to_string(episode));
+        EXPECT_EQ(fields[1], std::to_string(step.step));
+        EXPECT_EQ(fields[2], std::to_string(i));
+      }
+    }
+    EXPECT_TRUE(world->done());
+    EXPECT_EQ(VictimsTotal(record), world->victims());
+    EXPECT_EQ(VictimsFound(record), world->victims_found());
+    EXPECT_EQ(Scans(record), scans);
+    // The episodes CSV row carries them last.
+    const std::vector<std::string> fields = absl::StrSplit(EpisodeCsvRow(record, true), ',');
+    ASSERT_EQ(fields.size(), EpisodeCsvColumns(true).size());
+    EXPECT_EQ(fields[fields.size() - 3], std::to_string(world->victims()));
+    EXPECT_EQ(fields[fields.size() - 2], std::to_string(world->victims_found()));
+    EXPECT_EQ(fields[fields.size() - 1], std::to_string(scans));
+  }
+  ExpectNoSessionsLeft();
+}
+
+// A localization run's files are as they were: no victims columns, no
+// landmarks in the records, and --landmark_csv refused with its reason.
+TEST_P(RemoteEpisodeTest, LocalizationHasNoLandmarkColumns) {
+  SimOptions options = Options(GetParam(), /*seed=*/3);
+  absl::StatusOr<bool> maps = RunMapsLandmarks(options.session_config);
+  ASSERT_TRUE(maps.ok()) << maps.status();
+  EXPECT_FALSE(*maps);
+  EXPECT_EQ(EpisodeCsvColumns(), EpisodeCsvColumns(false));
+  EXPECT_EQ(EpisodeCsvColumns(true).size(), EpisodeCsvColumns().size() + 3);
+  EXPECT_TRUE(ValidateForModel(options, false).ok());
+  options.landmark_csv = "landmarks.csv";
+  const absl::Status refused = ValidateForModel(options, false);
+  EXPECT_TRUE(absl::IsInvalidArgument(refused)) << refused;
+  EXPECT_EQ(refused.message().rfind("landmark_csv: ", 0), 0u) << refused;
+  options.landmark_csv.clear();
+  options.session_config.mutable_localization()->set_max_steps(3);
+  const EpisodeRecord record = RemoteEpisodeDriver(client_, options).RunEpisode(0);
+  ASSERT_TRUE(record.status.ok()) << record.status;
+  EXPECT_TRUE(record.start_landmarks.empty());
+  EXPECT_TRUE(record.final_landmarks.empty());
+  for (const StepRecord& step : record.steps_log) {
+    EXPECT_TRUE(step.true_landmarks.empty());
+    EXPECT_TRUE(step.belief_landmarks.empty());
+    EXPECT_TRUE(LandmarkCsvRows(step).empty());
   }
 }
 

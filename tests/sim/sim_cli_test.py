@@ -33,6 +33,10 @@ STEP_COLUMNS = ["episode", "step", "true_x", "true_y", "true_theta", "action", "
 EPISODE_COLUMNS = ["episode", "world_seed", "session_seed", "outcome", "steps", "return",
                    "discounted_return", "upper_bound", "start_x", "start_y", "start_theta",
                    "mean_plan_ms", "wall_s", "session", "retries", "error"]
+SAR_EPISODE_COLUMNS = EPISODE_COLUMNS + ["victims_total", "victims_found", "scans"]
+LANDMARK_COLUMNS = ["episode", "step", "landmark", "true_x", "true_y", "victim", "visited",
+                    "distance", "mean_x", "mean_y", "cov_x_x", "cov_x_y", "cov_y_x", "cov_y_y",
+                    "victim_probability", "belief_visited"]
 # Columns that measure time: they differ between any two runs.
 TIMING = {"plan_ms", "call_ms", "mean_plan_ms", "wall_s", "session"}
 
@@ -198,6 +202,97 @@ def main() -> int:
             _, err, _, _ = sim.run("--rollout-policy=greedy", expect_code=2)
             assert "--rollout-policy" in err, err
 
+        def search_rescue_csvs() -> None:
+            # Three landmarks of our own (so that every number checked below
+            # comes from this config, not from the model's defaults), a scan
+            # radius and a victim reward that are not the defaults.
+            landmarks = [{"mean": {"x": 3.0, "y": 1.5}, "victimProbability": 0.9},
+                         {"mean": {"x": 3.0, "y": -1.5}, "victimProbability": 0.5},
+                         {"mean": {"x": 7.0, "y": 0.0}, "victimProbability": 0.9,
+                          "covariance": {"xx": 0.25, "xy": 0.0, "yy": 0.25}}]
+            scan_radius, reward, max_steps = 2.5, 80.0, 30
+            config = {"searchRescue": {"landmarks": landmarks, "scanRadius": scan_radius,
+                                       "victimReward": reward, "maxSteps": max_steps},
+                      "filter": {"particles": 30}}
+            path = os.path.join(workdir, "sar.json")
+            with open(path, "w") as f:
+                json.dump(config, f)
+            landmark_path = os.path.join(workdir, "landmarks.csv")
+            _, _, steps_path, episodes_path = sim.run(
+                "--episodes=3", "--seed=21", "--iterations=30", "--progress=false",
+                f"--config_json={path}", f"--landmark_csv={landmark_path}")
+            steps = read_csv(steps_path, STEP_COLUMNS)  # the pose's columns, unchanged
+            episodes = read_csv(episodes_path, SAR_EPISODE_COLUMNS)
+            rows = read_csv(landmark_path, LANDMARK_COLUMNS)
+            n = len(landmarks)
+            # One row per step per landmark, in (episode, step, landmark) order.
+            assert len(rows) == len(steps) * n, (len(rows), len(steps))
+            assert [(r["episode"], r["step"], int(r["landmark"])) for r in rows] == [
+                (s["episode"], s["step"], i) for s in steps for i in range(n)]
+            for e in episodes:
+                assert e["error"] == "" and e["outcome"] in ("goal", "step-limit"), e
+                index = e["episode"]
+                mine = [s for s in steps if s["episode"] == index]
+                assert len(mine) == int(e["steps"]) <= max_steps, e
+                assert int(e["scans"]) == sum(s["action_name"] == "scan" for s in mine), e
+                by_step = {int(s["step"]): [r for r in rows if r["episode"] == index and
+                                            r["step"] == s["step"]] for s in mine}
+                first = by_step[1]
+                visited = [False] * n
+                for s in mine:
+                    k = int(s["step"])
+                    here = by_step[k]
+                    newly_found = 0
+                    for i, r in enumerate(here):
+                        # The landmarks do not move and their victims stay.
+                        for key in ("true_x", "true_y", "victim"):
+                            assert r[key] == first[i][key], (r, first[i])
+                        # The distance is the true pose's (the steps file's).
+                        d = math.hypot(float(r["true_x"]) - float(s["true_x"]),
+                                       float(r["true_y"]) - float(s["true_y"]))
+                        assert math.isclose(d, float(r["distance"]), rel_tol=1e-12), (r, s)
+                        now = r["visited"] == "1"
+                        scanned_here = s["action_name"] == "scan" and d <= scan_radius
+                        # Visited once a scan within the radius reported on it,
+                        # and never unvisited.
+                        assert now == (visited[i] or scanned_here), (r, s, visited)
+                        if now and not visited[i] and r["victim"] == "1":
+                            newly_found += 1
+                        visited[i] = now
+                        # The belief knows what a scan reported on, and holds
+                        # a proper 2 x 2 covariance and a probability.
+                        assert r["belief_visited"] == r["visited"], r
+                        assert float(r["cov_x_x"]) > 0 and float(r["cov_y_y"]) > 0, r
+                        assert r["cov_x_y"] == r["cov_y_x"], r
+                        assert 0.0 <= float(r["victim_probability"]) <= 1.0, r
+                    # The reward pays R0 for each victim first visited at this
+                    # step; what is left is the costs (at most a few units).
+                    rest = float(s["reward"]) - reward * newly_found
+                    assert -10.0 < rest < 0.0, (s, newly_found)
+                last = by_step[int(e["steps"])]
+                victims = [r["victim"] == "1" for r in last]
+                assert int(e["victims_total"]) == sum(victims), (e, last)
+                assert int(e["victims_found"]) == sum(
+                    v and r["visited"] == "1" for v, r in zip(victims, last)), (e, last)
+                # A goal is the scan that leaves no victim unvisited.
+                if e["outcome"] == "goal":
+                    assert e["victims_found"] == e["victims_total"], e
+                    assert mine[-1]["action_name"] == "scan", mine[-1]
+            # The priors place the landmarks: within 6 standard deviations.
+            for r in rows:
+                prior = landmarks[int(r["landmark"])]
+                sd = 0.5 if "covariance" in prior else 1.0
+                assert abs(float(r["true_x"]) - prior["mean"]["x"]) < 6 * sd, r
+                assert abs(float(r["true_y"]) - prior["mean"]["y"]) < 6 * sd, r
+            # Some episode found a victim, or the checks above said little.
+            assert any(int(e["victims_found"]) > 0 for e in episodes), episodes
+
+        def landmark_csv_needs_landmarks() -> None:
+            _, err, _, episodes_path = sim.run(
+                "--progress=false", f"--landmark_csv={os.path.join(workdir, 'no.csv')}",
+                expect_code=2)
+            assert "landmark_csv" in err and "maps no landmarks" in err, err
+
         def unreachable_server() -> None:
             done = subprocess.run([args.rbplan_sim, "--server=127.0.0.1:1", "--deadline=1s",
                                    "--max_retries=2", "--retry_initial_backoff=10ms",
@@ -219,6 +314,8 @@ def main() -> int:
             ("bad flags exit 2", bad_flags),
             ("--config_json scenario", config_json_scenario),
             ("planner flags", planner_flags),
+            ("search and rescue: victims and the landmark CSV", search_rescue_csvs),
+            ("--landmark_csv needs a model with landmarks", landmark_csv_needs_landmarks),
             ("unreachable server exits 1", unreachable_server),
         ]
         return run_named_checks(checks)

@@ -40,6 +40,16 @@ std::vector<double> SearchRescueWorld::true_state() const {
   return out;
 }
 
+std::vector<TrueLandmark> SearchRescueWorld::true_landmarks() const {
+  std::vector<TrueLandmark> out;
+  out.reserve(state_.landmarks.size());
+  for (size_t n = 0; n < state_.landmarks.size(); ++n) {
+    out.push_back({state_.landmarks[n](0), state_.landmarks[n](1), state_.victims[n] != 0,
+                   state_.visited[n] != 0});
+  }
+  return out;
+}
+
 int SearchRescueWorld::victims_found() const {
   int found = 0;
   for (size_t n = 0; n < state_.victims.size(); ++n) found += state_.victims[n] && state_.visited[n];

@@ -39,6 +39,8 @@ class SearchRescueWorld final : public TrueWorld {
   // the rooms with the noise at its mean, each victim found at its first scan
   // (SarHeuristicValue of the true state).
   double upper_bound() const override { return upper_bound_; }
+  // The landmarks' true positions, victims and visited flags.
+  std::vector<TrueLandmark> true_landmarks() const override;
   // Victims found so far, and in all.
   int victims_found() const;
   int victims() const;
