@@ -1,11 +1,22 @@
 #include "sim/sim_viewer.h"
 
 #include <string>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "world/world.h"
 
 namespace rbplan::sim {
+namespace {
+
+std::vector<viewer::ViewerTrueLandmark> ViewerLandmarks(const std::vector<TrueLandmark>& truth) {
+  std::vector<viewer::ViewerTrueLandmark> out;
+  out.reserve(truth.size());
+  for (const TrueLandmark& l : truth) out.push_back({l.x, l.y, l.victim, l.visited});
+  return out;
+}
+
+}  // namespace
 
 viewer::ViewerEpisode ViewerEpisodeFromRecord(const EpisodeRecord& episode) {
   viewer::ViewerEpisode out;
@@ -30,6 +41,7 @@ viewer::ViewerEpisode ViewerEpisodeFromRecord(const EpisodeRecord& episode) {
   viewer::ViewerFrame start;
   start.step = 0;
   start.true_state = episode.start_state;
+  start.true_landmarks = ViewerLandmarks(episode.start_landmarks);
   start.belief = episode.initial_belief;
   if (steps > 0) start.plan = episode.steps_log[0].viewer_plan;
   out.frames.push_back(std::move(start));
@@ -38,6 +50,7 @@ viewer::ViewerEpisode ViewerEpisodeFromRecord(const EpisodeRecord& episode) {
     viewer::ViewerFrame frame;
     frame.step = step.step;
     frame.true_state = step.true_state;
+    frame.true_landmarks = ViewerLandmarks(step.true_landmarks);
     frame.action_taken = step.action_name;
     frame.reward = step.reward;
     frame.update = StepUpdateName(step.update);

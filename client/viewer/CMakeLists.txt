@@ -15,6 +15,7 @@ add_custom_command(
 
 add_library(rbplan_viewer STATIC viewer_document.cc viewer_page.cc viewer_proto.cc viewer_scene.cc
             models/localization/localization_scene.cc
+            models/search_rescue/search_rescue_scene.cc
             ${viewer_template_cc})
 target_include_directories(rbplan_viewer PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rbplan_viewer PUBLIC rbplan_client rbplan_json_writer absl::status

@@ -31,6 +31,7 @@ void Numbers(const Container& values, JsonWriter& json) {
 
 void WriteScenario(const ViewerScenario& scenario, JsonWriter& json) {
   json.BeginObject();
+  json.Key("model").String(scenario.model);
   json.Key("landmarks");
   json.BeginArray();
   for (const auto& landmark : scenario.landmarks) Numbers(landmark, json);
@@ -50,6 +51,26 @@ void WriteScenario(const ViewerScenario& scenario, JsonWriter& json) {
   json.BeginArray();
   for (const ViewerDisc& obstacle : scenario.obstacles) disc(obstacle);
   json.EndArray();
+  if (scenario.search_rescue.has_value()) {
+    const ViewerSearchRescue& sar = *scenario.search_rescue;
+    json.Key("search_rescue");
+    json.BeginObject();
+    json.Key("sensing_range").Number(sar.sensing_range);
+    json.Key("scan_radius").Number(sar.scan_radius);
+    json.Key("landmarks");
+    json.BeginArray();
+    for (const ViewerLandmarkPrior& prior : sar.landmarks) {
+      json.BeginObject();
+      json.Key("x").Number(prior.x);
+      json.Key("y").Number(prior.y);
+      json.Key("covariance");
+      Numbers(prior.covariance, json);
+      json.Key("victim_probability").Number(prior.victim_probability);
+      json.EndObject();
+    }
+    json.EndArray();
+    json.EndObject();
+  }
   json.Key("max_steps").Int(scenario.max_steps);
   json.EndObject();
 }
@@ -63,6 +84,23 @@ void WriteBelief(const ViewerBelief& belief, JsonWriter& json) {
   Numbers(belief.covariance, json);
   json.Key("ess").Number(belief.ess);
   json.Key("total_particles").Int(belief.total_particles);
+  // Only models that map landmarks have the key: a localization document
+  // is what it was.
+  if (!belief.landmarks.empty()) {
+    json.Key("landmarks");
+    json.BeginArray();
+    for (const ViewerLandmarkBelief& landmark : belief.landmarks) {
+      json.BeginObject();
+      json.Key("x").Number(landmark.x);
+      json.Key("y").Number(landmark.y);
+      json.Key("covariance");
+      Numbers(landmark.covariance, json);
+      json.Key("victim_probability").Number(landmark.victim_probability);
+      json.Key("visited").Bool(landmark.visited);
+      json.EndObject();
+    }
+    json.EndArray();
+  }
   json.Key("particles");
   json.BeginArray();
   for (const ViewerParticle& p : belief.particles) {
@@ -166,6 +204,19 @@ void WriteFrame(const ViewerFrame& frame, JsonWriter& json) {
   json.Key("action_taken").String(frame.action_taken);
   json.Key("reward").Number(frame.reward);
   json.Key("update").String(frame.update);
+  if (!frame.true_landmarks.empty()) {
+    json.Key("true_landmarks");
+    json.BeginArray();
+    for (const ViewerTrueLandmark& landmark : frame.true_landmarks) {
+      json.BeginObject();
+      json.Key("x").Number(landmark.x);
+      json.Key("y").Number(landmark.y);
+      json.Key("victim").Bool(landmark.victim);
+      json.Key("visited").Bool(landmark.visited);
+      json.EndObject();
+    }
+    json.EndArray();
+  }
   json.Key("belief");
   if (frame.belief.has_value()) {
     WriteBelief(*frame.belief, json);

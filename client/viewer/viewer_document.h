@@ -31,18 +31,68 @@ struct ViewerDisc {
   double radius = 0.0;
 };
 
+// One landmark of a search-and-rescue map as the scenario gives it: the
+// prior over its position (mean, covariance row-major 2 × 2) and the prior
+// probability that it holds a victim.
+struct ViewerLandmarkPrior {
+  double x = 0.0;
+  double y = 0.0;
+  std::array<double, 4> covariance = {1.0, 0.0, 0.0, 1.0};
+  double victim_probability = 0.5;
+};
+
+// What the page draws of a search-and-rescue world besides its landmarks'
+// truth (ViewerFrame::true_landmarks): the sensors' reach around the robot
+// (NaN: not known) and the priors.
+struct ViewerSearchRescue {
+  double sensing_range = std::numeric_limits<double>::quiet_NaN();
+  double scan_radius = std::numeric_limits<double>::quiet_NaN();
+  std::vector<ViewerLandmarkPrior> landmarks;
+};
+
 // The map under the belief, as a model's scene gives it
 // (client/viewer/viewer_scene.h): the localization model's landmarks, goal
-// and obstacles; empty (no goal) for a model that draws none.
+// and obstacles; search and rescue's sensors and priors; empty (no goal,
+// no model) for a model that draws none.
 struct ViewerScenario {
+  // The scene's model ("localization", "search_rescue"), by which the page
+  // chooses what to draw and how to read the particles; empty for a model
+  // without a scene.
+  std::string model;
   std::vector<std::array<double, 2>> landmarks;
   std::optional<ViewerDisc> goal;
   std::vector<ViewerDisc> obstacles;
+  std::optional<ViewerSearchRescue> search_rescue;
   int max_steps = 0;
 };
 
-// RBPF: `sampled` is θ and (`mean`, `covariance`) the position Gaussian (2,
-// 2×2 row-major). SIRPF: `sampled` is (ξ, η, θ) and the Gaussian is empty.
+// A mapped landmark's truth (models that map landmarks): its position,
+// whether it holds a victim, whether a scan has reported on it.
+struct ViewerTrueLandmark {
+  double x = 0.0;
+  double y = 0.0;
+  bool victim = false;
+  bool visited = false;
+};
+
+// What the belief says of a mapped landmark (BeliefSummary.landmarks): the
+// particles' merged Gaussian (covariance row-major 2 × 2), the probability
+// that it holds a victim, and whether a scan has reported on it.
+struct ViewerLandmarkBelief {
+  double x = 0.0;
+  double y = 0.0;
+  std::array<double, 4> covariance = {};
+  double victim_probability = 0.0;
+  bool visited = false;
+};
+
+// GetBelief's particle (Particle), as the model lays it out. Localization:
+// RBPF `sampled` is θ and (`mean`, `covariance`) the position Gaussian (2,
+// 2×2 row-major); SIRPF `sampled` is (ξ, η, θ) and the Gaussian is empty.
+// Search and rescue (docs/SEARCH_AND_RESCUE.md, The wire): FastSLAM
+// `sampled` is the pose (x, y, θ), `mean` (μ_1, …, μ_N, p_1, …, p_N) and
+// `covariance` Σ_1, …, Σ_N (each 2 × 2 row-major); SIR `sampled` is the full
+// state (x, y, θ, l_1, …, l_N, e_1, …, e_N).
 struct ViewerParticle {
   double weight = 0.0;
   std::vector<double> sampled;
@@ -52,9 +102,13 @@ struct ViewerParticle {
 
 struct ViewerBelief {
   std::string filter;  // "rbpf", "sirpf"
-  // Over the full state (ξ, η, θ); θ's entries circular, as the server's.
+  // Over the pose (ξ, η, θ), the state's first three components (every
+  // model's state starts with the pose): the mean and the covariance's 3 × 3
+  // block; θ's entries circular, as the server's.
   std::array<double, 3> mean = {0.0, 0.0, 0.0};
   std::array<double, 9> covariance = {};
+  // Models that map landmarks: one per landmark, in the scenario's order.
+  std::vector<ViewerLandmarkBelief> landmarks;
   double ess = std::numeric_limits<double>::quiet_NaN();
   // Particles in the belief; `particles` holds the heaviest of them, at most
   // the document's particle cap.
@@ -141,6 +195,9 @@ struct ViewerFrame {
   double reward = 0.0;
   // "applied", "replayed", "unconfirmed" (the belief is then unknown).
   std::string update = "applied";
+  // Models that map landmarks: their truth after the step, in the
+  // scenario's order; empty for other models.
+  std::vector<ViewerTrueLandmark> true_landmarks;
   std::optional<ViewerBelief> belief;
   std::optional<ViewerPlan> plan;
 };

@@ -96,9 +96,27 @@ ViewerBelief BeliefFromProto(const rbplan::v1::Belief& belief, int particle_cap)
   ViewerBelief out;
   out.filter = belief.filter() == rbplan::v1::FILTER_KIND_SIRPF ? "sirpf" : "rbpf";
   const rbplan::v1::BeliefSummary& summary = belief.summary();
-  for (int i = 0; i < 3 && i < summary.mean_size(); ++i) out.mean[i] = summary.mean(i);
-  for (int i = 0; i < 9 && i < summary.covariance_size(); ++i) {
-    out.covariance[i] = summary.covariance(i);
+  // The pose: the state's first three components and their 3 × 3 block of
+  // the covariance (row-major over the whole state: a search-and-rescue
+  // state is 3 + 3N wide, so its first nine entries are not the block).
+  const int dim = summary.mean_size();
+  for (int i = 0; i < 3 && i < dim; ++i) out.mean[i] = summary.mean(i);
+  if (summary.covariance_size() == dim * dim) {
+    for (int r = 0; r < 3 && r < dim; ++r) {
+      for (int c = 0; c < 3 && c < dim; ++c) out.covariance[3 * r + c] = summary.covariance(r * dim + c);
+    }
+  }
+  for (const rbplan::v1::LandmarkSummary& landmark : summary.landmarks()) {
+    ViewerLandmarkBelief view;
+    view.x = landmark.x();
+    view.y = landmark.y();
+    view.covariance.fill(std::numeric_limits<double>::quiet_NaN());
+    for (int i = 0; i < 4 && i < landmark.covariance_size(); ++i) {
+      view.covariance[i] = landmark.covariance(i);
+    }
+    view.victim_probability = landmark.victim_probability();
+    view.visited = landmark.visited();
+    out.landmarks.push_back(view);
   }
   out.ess = summary.normalized_ess();
   out.total_particles = belief.particles_size();

@@ -1,6 +1,7 @@
 #include "client/viewer/viewer_scene.h"
 
 #include "client/viewer/models/localization/localization_scene.h"
+#include "client/viewer/models/search_rescue/search_rescue_scene.h"
 
 namespace rbplan::viewer {
 
@@ -9,6 +10,8 @@ ViewerScenario SceneFromConfig(const rbplan::v1::SessionConfig& config) {
     // One line per model with a scene of its own.
     case rbplan::v1::SessionConfig::kLocalization:
       return LocalizationScene(config.localization());
+    case rbplan::v1::SessionConfig::kSearchRescue:
+      return SearchRescueScene(config.search_rescue());
     case rbplan::v1::SessionConfig::SCENARIO_NOT_SET:
       // A session's config always names its scenario; a config left unset
       // is the canonical (localization) one, shown without the numbers the

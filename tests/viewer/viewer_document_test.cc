@@ -11,6 +11,7 @@
 #include "client/viewer/viewer_document.h"
 #include "client/viewer/viewer_page.h"
 #include "client/viewer/viewer_proto.h"
+#include "client/viewer/viewer_scene.h"
 #include "gtest/gtest.h"
 
 namespace rbplan::viewer {
@@ -131,6 +132,175 @@ TEST(HeaviestParticlesTest, KeepsTheHeaviestInTheirOrder) {
   EXPECT_DOUBLE_EQ(kept[2].weight, 0.15);
   EXPECT_EQ(HeaviestParticles(particles, 10).size(), 5u);
   EXPECT_TRUE(HeaviestParticles(particles, 0).empty());
+}
+
+// A search-and-rescue session's config as the server reports it: three
+// landmarks, one of them without a covariance or a victim probability (the
+// contract's defaults, I and 0.5), sensors that are not the defaults.
+rbplan::v1::SessionConfig SearchRescueConfig() {
+  rbplan::v1::SessionConfig config;
+  rbplan::v1::SearchRescueScenario* sar = config.mutable_search_rescue();
+  const double means[3][2] = {{3.5, 1.25}, {-2.0, 4.0}, {7.0, -1.5}};
+  for (int n = 0; n < 3; ++n) {
+    rbplan::v1::SearchRescueLandmark* landmark = sar->add_landmarks();
+    landmark->mutable_mean()->set_x(means[n][0]);
+    landmark->mutable_mean()->set_y(means[n][1]);
+    if (n < 2) {
+      landmark->mutable_covariance()->set_xx(0.25 * (n + 1));
+      landmark->mutable_covariance()->set_xy(0.05 * (n + 1));
+      landmark->mutable_covariance()->set_yy(0.5 * (n + 1));
+      landmark->set_victim_probability(0.2 + 0.3 * n);
+    }
+  }
+  sar->set_sensing_range(5.5);
+  sar->set_scan_radius(1.75);
+  sar->set_max_steps(77);
+  return config;
+}
+
+TEST(SearchRescueSceneTest, TheSceneIsTheConfigs) {
+  const rbplan::v1::SessionConfig config = SearchRescueConfig();
+  const rbplan::v1::SearchRescueScenario& sar = config.search_rescue();
+  const ViewerScenario scene = SceneFromConfig(config);
+  EXPECT_EQ(scene.model, "search_rescue");
+  // Nothing of the localization map: the page draws no goal, no obstacles.
+  EXPECT_FALSE(scene.goal.has_value());
+  EXPECT_TRUE(scene.obstacles.empty());
+  EXPECT_TRUE(scene.landmarks.empty());
+  EXPECT_EQ(scene.max_steps, sar.max_steps());
+  ASSERT_TRUE(scene.search_rescue.has_value());
+  EXPECT_EQ(scene.search_rescue->sensing_range, sar.sensing_range());
+  EXPECT_EQ(scene.search_rescue->scan_radius, sar.scan_radius());
+  ASSERT_EQ(scene.search_rescue->landmarks.size(), static_cast<size_t>(sar.landmarks_size()));
+  for (int n = 0; n < sar.landmarks_size(); ++n) {
+    SCOPED_TRACE(n);
+    const rbplan::v1::SearchRescueLandmark& in = sar.landmarks(n);
+    const ViewerLandmarkPrior& out = scene.search_rescue->landmarks[n];
+    EXPECT_EQ(out.x, in.mean().x());
+    EXPECT_EQ(out.y, in.mean().y());
+    if (in.has_covariance()) {
+      EXPECT_EQ(out.covariance, (std::array<double, 4>{in.covariance().xx(), in.covariance().xy(),
+                                                       in.covariance().xy(), in.covariance().yy()}));
+      EXPECT_EQ(out.victim_probability, in.victim_probability());
+    } else {
+      // scenario.proto: "Unset: I", "Unset: 0.5".
+      EXPECT_EQ(out.covariance, (std::array<double, 4>{1.0, 0.0, 0.0, 1.0}));
+      EXPECT_EQ(out.victim_probability, 0.5);
+    }
+  }
+  // The JSON the page reads: the model, and the sensors' numbers.
+  ViewerDocument document;
+  ViewerEpisode episode;
+  episode.scenario = scene;
+  document.episodes.push_back(episode);
+  const std::string json = ViewerJson(document);
+  EXPECT_NE(json.find("\"model\":\"search_rescue\""), std::string::npos) << json;
+  EXPECT_NE(json.find("\"sensing_range\":5.5,\"scan_radius\":1.75"), std::string::npos) << json;
+  EXPECT_NE(json.find("{\"x\":-2,\"y\":4,\"covariance\":[0.5,0.1,0.1,1],"
+                      "\"victim_probability\":0.5}"),
+            std::string::npos)
+      << json;
+}
+
+TEST(SearchRescueSceneTest, UnsetSensorsAreUnknownNotGuessed) {
+  rbplan::v1::SessionConfig config;
+  config.mutable_search_rescue();
+  const ViewerScenario scene = SceneFromConfig(config);
+  ASSERT_TRUE(scene.search_rescue.has_value());
+  EXPECT_TRUE(std::isnan(scene.search_rescue->sensing_range));
+  EXPECT_TRUE(std::isnan(scene.search_rescue->scan_radius));
+  ViewerDocument document;
+  ViewerEpisode episode;
+  episode.scenario = scene;
+  document.episodes.push_back(episode);
+  EXPECT_NE(ViewerJson(document).find("\"sensing_range\":null,\"scan_radius\":null"),
+            std::string::npos);
+}
+
+// GetBelief of a search-and-rescue session with N = 2: the state is
+// (x, y, θ, l_1x, l_1y, l_2x, l_2y, e_1, e_2), 9 wide. The pose's mean and
+// its 3 × 3 block of the 9 × 9 covariance, and the landmarks' summaries.
+TEST(SearchRescueBeliefTest, PoseBlockAndLandmarks) {
+  constexpr int kDim = 9;
+  rbplan::v1::Belief belief;
+  belief.set_filter(rbplan::v1::FILTER_KIND_RBPF);
+  rbplan::v1::BeliefSummary* summary = belief.mutable_summary();
+  for (int i = 0; i < kDim; ++i) summary->add_mean(0.5 * i + 0.25);
+  // Entry (r, c) is 100 r + c, so that a misplaced block shows.
+  for (int r = 0; r < kDim; ++r) {
+    for (int c = 0; c < kDim; ++c) summary->add_covariance(100.0 * r + c);
+  }
+  for (int n = 0; n < 2; ++n) {
+    rbplan::v1::LandmarkSummary* landmark = summary->add_landmarks();
+    landmark->set_x(summary->mean(3 + 2 * n));
+    landmark->set_y(summary->mean(4 + 2 * n));
+    for (double v : {0.3 + n, 0.01, 0.01, 0.4 + n}) landmark->add_covariance(v);
+    landmark->set_victim_probability(0.125 + 0.5 * n);
+    landmark->set_visited(n == 1);
+  }
+  rbplan::v1::Particle* particle = belief.add_particles();
+  particle->set_weight(1.0);
+  for (double v : {1.0, 2.0, 0.5}) particle->add_sampled(v);
+  for (int i = 0; i < 6; ++i) particle->add_mean(i);
+  for (int i = 0; i < 8; ++i) particle->add_covariance(i);
+
+  const ViewerBelief view = BeliefFromProto(belief, 10);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(view.mean[i], summary->mean(i));
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(view.covariance[3 * r + c], 100.0 * r + c) << r << c;
+  }
+  ASSERT_EQ(view.landmarks.size(), 2u);
+  for (int n = 0; n < 2; ++n) {
+    SCOPED_TRACE(n);
+    const rbplan::v1::LandmarkSummary& in = summary->landmarks(n);
+    EXPECT_EQ(view.landmarks[n].x, in.x());
+    EXPECT_EQ(view.landmarks[n].y, in.y());
+    for (int i = 0; i < 4; ++i) EXPECT_EQ(view.landmarks[n].covariance[i], in.covariance(i));
+    EXPECT_EQ(view.landmarks[n].victim_probability, in.victim_probability());
+    EXPECT_EQ(view.landmarks[n].visited, in.visited());
+  }
+  // The particle as the wire laid it out: the page reads it by the model.
+  ASSERT_EQ(view.particles.size(), 1u);
+  EXPECT_EQ(view.particles[0].sampled.size(), 3u);
+  EXPECT_EQ(view.particles[0].mean.size(), 6u);
+  EXPECT_EQ(view.particles[0].covariance.size(), 8u);
+
+  ViewerDocument document;
+  ViewerEpisode episode;
+  ViewerFrame frame;
+  frame.belief = view;
+  frame.true_landmarks = {{3.0, 4.0, true, false}, {-1.0, 2.5, false, true}};
+  episode.frames.push_back(frame);
+  document.episodes.push_back(episode);
+  const std::string json = ViewerJson(document);
+  EXPECT_NE(json.find("\"true_landmarks\":[{\"x\":3,\"y\":4,\"victim\":true,\"visited\":false},"
+                      "{\"x\":-1,\"y\":2.5,\"victim\":false,\"visited\":true}]"),
+            std::string::npos)
+      << json;
+  EXPECT_NE(json.find("\"landmarks\":[{\"x\":1.75,\"y\":2.25,\"covariance\":[0.3,0.01,0.01,0.4],"
+                      "\"victim_probability\":0.125,\"visited\":false}"),
+            std::string::npos)
+      << json;
+}
+
+// A localization document has none of the landmark keys: what its page
+// draws is what it was.
+TEST(SearchRescueBeliefTest, LocalizationDocumentsHaveNoLandmarkKeys) {
+  rbplan::v1::SessionConfig config;
+  config.mutable_localization()->set_max_steps(12);
+  ViewerDocument document;
+  ViewerEpisode episode;
+  episode.scenario = SceneFromConfig(config);
+  EXPECT_EQ(episode.scenario.model, "localization");
+  EXPECT_FALSE(episode.scenario.search_rescue.has_value());
+  ViewerFrame frame;
+  frame.belief = ViewerBelief{};
+  episode.frames.push_back(frame);
+  document.episodes.push_back(episode);
+  const std::string json = ViewerJson(document);
+  EXPECT_EQ(json.find("search_rescue"), std::string::npos) << json;
+  EXPECT_EQ(json.find("true_landmarks"), std::string::npos) << json;
+  EXPECT_EQ(json.find("victim"), std::string::npos) << json;
 }
 
 TEST(ViewerHtmlTest, TemplateCarriesTheData) {

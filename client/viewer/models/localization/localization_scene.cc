@@ -11,6 +11,7 @@ ViewerDisc DiscFromProto(const rbplan::v1::Disc& disc) {
 
 ViewerScenario LocalizationScene(const rbplan::v1::LocalizationScenario& scenario) {
   ViewerScenario out;
+  out.model = "localization";
   for (const rbplan::v1::Point& landmark : scenario.landmarks()) {
     out.landmarks.push_back({landmark.x(), landmark.y()});
   }
