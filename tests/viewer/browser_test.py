@@ -26,6 +26,15 @@ Against a running server (tests/clients/with_server.py starts one):
 3. rbplan-episode --html (in process): steps and outcome against its
    summary line; its tree's nodes show observations and beliefs, as printed
    from the page's own data.
+4. A search-and-rescue session (docs/SEARCH_AND_RESCUE.md): rbplan-sim with
+   a config of its own, FastSLAM and the joint SIR filter, writes the page
+   and the steps, episodes and landmark CSVs. Frame by frame, the SAR layers
+   against the CSVs and the config: the true landmarks, victims and visited
+   marks, the belief's landmark means (the config's priors at frame 0) and
+   2-sigma ellipses, one landmark estimate per particle per landmark, the
+   victim probability bars, the sensing range and scan radius around the
+   robot (the config's radii), a scan circle per scan step so far, and the
+   victims-found count; the pose belief and particles where the pose is.
 
 Prints "N passed, 0 failed" last (the launcher's --expect).
 """
@@ -406,6 +415,160 @@ def episode_page(args: argparse.Namespace, browser: Chromium) -> None:
     no_errors(page)
 
 
+def sar_page(args: argparse.Namespace, browser: Chromium) -> None:
+    # Numbers of our own, none the model's defaults, so that what is drawn
+    # can only have come from this config.
+    landmarks = [{"mean": {"x": 3.0, "y": 2.0}, "victimProbability": 0.8,
+                  "covariance": {"xx": 0.5, "xy": 0.1, "yy": 0.3}},
+                 {"mean": {"x": 3.0, "y": -2.0}, "victimProbability": 0.3},
+                 {"mean": {"x": 8.0, "y": 0.5}, "victimProbability": 0.6,
+                  "covariance": {"xx": 0.25, "xy": 0.0, "yy": 0.25}}]
+    sensing_range, scan_radius = 5.0, 2.25
+    for filter_kind, particles in (("rbpf", 20), ("sirpf", 200)):
+        where = f"SAR {filter_kind}"
+        config = {"searchRescue": {"landmarks": landmarks, "sensingRange": sensing_range,
+                                   "scanRadius": scan_radius, "maxSteps": 30},
+                  "filter": {"kind": "FILTER_KIND_" + filter_kind.upper(),
+                             "particles": particles}}
+        out = os.path.join(args.out, f"sar-{filter_kind}")
+        os.makedirs(out, exist_ok=True)
+        config_path, html, steps_csv, episodes_csv, landmark_csv = (
+            os.path.join(out, n) for n in ("config.json", "sar.html", "steps.csv",
+                                           "episodes.csv", "landmarks.csv"))
+        with open(config_path, "w") as f:
+            json.dump(config, f)
+        run([args.rbplan_sim, f"--server={args.server}", "--episodes=1", "--seed=4",
+             "--iterations=40", "--progress=false", "--deadline=20s", "--html_particles=50",
+             f"--config_json={config_path}", f"--html={html}", f"--steps_csv={steps_csv}",
+             f"--episodes_csv={episodes_csv}", f"--landmark_csv={landmark_csv}"])
+        steps, episode = read_csv(steps_csv), read_csv(episodes_csv)[0]
+        rows = read_csv(landmark_csv)
+        n_lm, n = len(landmarks), int(episode["steps"])
+        check(len(rows) == n * n_lm, f"{where}: {len(rows)} landmark rows for {n} steps")
+        page = browser.open_page("file://" + os.path.abspath(html), width=1400, height=1000)
+        no_errors(page)
+        check(page.evaluate("!document.getElementById('sar-panel').hidden"),
+              f"{where}: the landmark panel is hidden")
+        check(page.evaluate("Array.from(document.querySelectorAll('.sar-only')).every(n => !n.hidden)"),
+              f"{where}: the SAR legend is hidden")
+        check(page.evaluate("document.querySelectorAll('#map .sar-prior').length") == n_lm,
+              f"{where}: not one prior per landmark")
+        data = page.evaluate("JSON.parse(document.getElementById('episode-data').textContent)"
+                             ".episodes[0].frames.map(f => f.belief ? f.belief.particles : [])")
+        scans_so_far: List[Dict[str, str]] = []
+        for k in range(0, n + 1):
+            if k > 0:
+                page.press("ArrowRight")
+            at = f"{where} frame {k}"
+            check(text(page, "step-label") == f"Step {k} / {n}", f"{at}: {text(page, 'step-label')!r}")
+            mine = [r for r in rows if int(r["step"]) == max(k, 1)]
+            if k == 0:
+                x, y = float(episode["start_x"]), float(episode["start_y"])
+            else:
+                step = steps[k - 1]
+                x, y = float(step["true_x"]), float(step["true_y"])
+                # The pose belief is the state's first three components.
+                close(float(attr(page, "#belief-mean", "cx")), float(step["mean_x"]), f"{at} mean x")
+                close(float(attr(page, "#belief-mean", "cy")), float(step["mean_y"]), f"{at} mean y")
+                if step["action_name"] == "scan":
+                    scans_so_far.append(step)
+            # The sensors' reach around the true robot, the config's radii.
+            for element, radius in (("#sar-sensing-range", sensing_range),
+                                    ("#sar-scan-radius", scan_radius)):
+                close(float(attr(page, f"#map {element}", "r")), radius, f"{at} {element} r")
+                close(float(attr(page, f"#map {element}", "cx")), x, f"{at} {element} cx")
+                close(float(attr(page, f"#map {element}", "cy")), y, f"{at} {element} cy")
+            # One scan circle per scan so far, where it was taken.
+            circles = page.evaluate("Array.from(document.querySelectorAll('#map .sar-scan')).map(c =>"
+                                    " [Number(c.getAttribute('cx')), Number(c.getAttribute('cy')),"
+                                    " Number(c.getAttribute('r'))])")
+            check(len(circles) == len(scans_so_far),
+                  f"{at}: {len(circles)} scans drawn, {len(scans_so_far)} taken")
+            for (cx, cy, r), s in zip(circles, scans_so_far):
+                close(cx, float(s["true_x"]), f"{at} scan x")
+                close(cy, float(s["true_y"]), f"{at} scan y")
+                close(r, scan_radius, f"{at} scan r")
+            # The truth: positions, victims; visited from the step's row (none
+            # at the start).
+            truth = page.evaluate("Array.from(document.querySelectorAll('#map .sar-landmark')).map(r =>"
+                                  " ({i: Number(r.getAttribute('data-landmark')),"
+                                  " x: Number(r.getAttribute('x')) + Number(r.getAttribute('width')) / 2,"
+                                  " y: Number(r.getAttribute('y')) + Number(r.getAttribute('height')) / 2,"
+                                  " victim: r.getAttribute('data-victim'),"
+                                  " visited: r.getAttribute('data-visited')}))")
+            check([t["i"] for t in truth] == list(range(n_lm)), f"{at}: landmarks drawn {truth}")
+            visited_now = 0
+            for t, r in zip(truth, mine):
+                close(t["x"], float(r["true_x"]), f"{at} L{t['i']} true x")
+                close(t["y"], float(r["true_y"]), f"{at} L{t['i']} true y")
+                check(t["victim"] == ("true" if r["victim"] == "1" else "false"), f"{at}: {t} vs {r}")
+                want_visited = k > 0 and r["visited"] == "1"
+                visited_now += want_visited
+                check(t["visited"] == ("true" if want_visited else "false"), f"{at}: {t} vs {r}")
+            victims = sum(r["victim"] == "1" for r in mine)
+            check(page.evaluate("document.querySelectorAll('#map .sar-victim').length") == victims,
+                  f"{at}: victims drawn")
+            check(page.evaluate("document.querySelectorAll('#map .sar-visited').length") == visited_now,
+                  f"{at}: visited marks drawn")
+            found = sum(k > 0 and r["victim"] == "1" and r["visited"] == "1" for r in mine)
+            check(attr(page, "#sar-summary", "data-found") == str(found), f"{at}: found")
+            check(attr(page, "#sar-summary", "data-victims") == str(victims), f"{at}: victims")
+            check(attr(page, "#sar-summary", "data-scans") == str(len(scans_so_far)), f"{at}: scans")
+            # The belief's landmarks: the config's priors at the start, the
+            # landmark CSV's after every update; one bar per landmark.
+            means = page.evaluate("Array.from(document.querySelectorAll('#map .sar-landmark-mean'))"
+                                  ".map(c => [Number(c.getAttribute('cx')), Number(c.getAttribute('cy'))])")
+            bars_p = page.evaluate("Array.from(document.querySelectorAll('#sar-bars .sar-row'))"
+                                   ".map(r => Number(r.getAttribute('data-p')))")
+            check(len(means) == n_lm and len(bars_p) == n_lm, f"{at}: {means} {bars_p}")
+            check(page.evaluate("document.querySelectorAll('#map .sar-landmark-ellipse').length")
+                  == n_lm, f"{at}: landmark ellipses")
+            for i in range(n_lm):
+                if k == 0 and filter_kind == "sirpf":
+                    # The joint SIR filter starts from draws of the priors:
+                    # their sample moments, within 5 standard errors.
+                    prior = landmarks[i]
+                    cov = prior.get("covariance", {"xx": 1.0, "yy": 1.0})
+                    p0 = prior["victimProbability"]
+                    for got, mu, var in ((means[i][0], prior["mean"]["x"], cov["xx"]),
+                                         (means[i][1], prior["mean"]["y"], cov["yy"]),
+                                         (bars_p[i], p0, p0 * (1 - p0))):
+                        check(abs(got - mu) < 5 * math.sqrt(var / particles),
+                              f"{at} L{i}: the initial belief has {got}, its prior {mu}")
+                    continue
+                if k == 0:
+                    # FastSLAM's landmark Gaussians start as the priors.
+                    want = (landmarks[i]["mean"]["x"], landmarks[i]["mean"]["y"],
+                            landmarks[i]["victimProbability"])
+                else:
+                    want = (float(mine[i]["mean_x"]), float(mine[i]["mean_y"]),
+                            float(mine[i]["victim_probability"]))
+                close(means[i][0], want[0], f"{at} L{i} belief x")
+                close(means[i][1], want[1], f"{at} L{i} belief y")
+                close(bars_p[i], want[2], f"{at} L{i} P(victim)")
+            # Particles: the pose sampled (both filters), and one landmark
+            # estimate per particle per landmark.
+            drawn = page.evaluate("document.querySelectorAll('#particles .particle').length")
+            check(drawn == min(particles, 50) == len(data[k]), f"{at}: {drawn} particles drawn")
+            first = page.evaluate("(() => { const c = document.querySelector('#particles .particle "
+                                  "circle'); return [Number(c.getAttribute('cx')),"
+                                  " Number(c.getAttribute('cy'))]; })()")
+            close(first[0], data[k][0]["s"][0], f"{at} particle 0 x")
+            close(first[1], data[k][0]["s"][1], f"{at} particle 0 y")
+            estimates = page.evaluate("document.querySelectorAll('#map .sar-particle-landmark').length")
+            check(estimates == drawn * n_lm, f"{at}: {estimates} particle landmarks, {drawn} x {n_lm}")
+        # The episode scanned and found a victim (both runs here end with the
+        # scan that finds the last one), or the layers above were checked
+        # empty.
+        check(len(scans_so_far) > 0 and int(episode["victims_found"]) > 0,
+              f"{where}: no scan or no victim found ({episode}); the checks saw too little")
+        png = page.screenshot()
+        check(png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 10000, f"{where}: no screenshot")
+        with open(os.path.join(args.out, f"sar-{filter_kind}.png"), "wb") as f:
+            f.write(png)
+        no_errors(page)
+
+
 def main() -> int:
     parser = argparse.ArgumentParser()
     parser.add_argument("--rbplan-sim", required=True)
@@ -416,7 +579,7 @@ def main() -> int:
     args = parser.parse_args()
     os.makedirs(args.out, exist_ok=True)
     cases: List[Callable[[argparse.Namespace, Chromium], None]] = [sim_page, cli_page,
-                                                                    episode_page]
+                                                                    episode_page, sar_page]
     passed = failed = 0
     with Chromium() as browser:
         for case in cases:
