@@ -70,9 +70,9 @@ int Scans(const EpisodeRecord& episode) {
 }
 
 std::vector<std::string> LandmarkCsvColumns() {
-  return {"episode",  "step",    "landmark", "true_x",   "true_y",
-          "victim",   "visited", "distance", "mean_x",   "mean_y",
-          "cov_x_x",  "cov_x_y", "cov_y_x",  "cov_y_y",  "victim_probability",
+  return {"episode",       "step",    "landmark", "true_x",  "true_y",
+          "victim",        "visited", "distance", "mean_x",  "mean_y",
+          "cov_x_x",       "cov_x_y", "cov_y_x",  "cov_y_y", "victim_probability",
           "belief_visited"};
 }
 
@@ -85,13 +85,12 @@ std::vector<std::string> LandmarkCsvRows(const StepRecord& s) {
   constexpr double kUnknown = std::numeric_limits<double>::quiet_NaN();
   for (size_t n = 0; n < s.true_landmarks.size(); ++n) {
     const TrueLandmark& truth = s.true_landmarks[n];
-    std::vector<std::string> fields = {absl::StrCat(s.episode), absl::StrCat(s.step),
-                                       absl::StrCat(n),         Number(truth.x),
-                                       Number(truth.y),         truth.victim ? "1" : "0",
+    std::vector<std::string> fields = {absl::StrCat(s.episode),  absl::StrCat(s.step),
+                                       absl::StrCat(n),          Number(truth.x),
+                                       Number(truth.y),          truth.victim ? "1" : "0",
                                        truth.visited ? "1" : "0"};
     // From the true pose: what the sensing range and the scan radius apply to.
-    fields.push_back(
-        Number(std::hypot(truth.x - s.true_state[0], truth.y - s.true_state[1])));
+    fields.push_back(Number(std::hypot(truth.x - s.true_state[0], truth.y - s.true_state[1])));
     if (known) {
       const LandmarkBelief& belief = s.belief_landmarks[n];
       fields.push_back(Number(belief.x));

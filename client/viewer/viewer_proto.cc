@@ -103,7 +103,8 @@ ViewerBelief BeliefFromProto(const rbplan::v1::Belief& belief, int particle_cap)
   for (int i = 0; i < 3 && i < dim; ++i) out.mean[i] = summary.mean(i);
   if (summary.covariance_size() == dim * dim) {
     for (int r = 0; r < 3 && r < dim; ++r) {
-      for (int c = 0; c < 3 && c < dim; ++c) out.covariance[3 * r + c] = summary.covariance(r * dim + c);
+      for (int c = 0; c < 3 && c < dim; ++c)
+        out.covariance[3 * r + c] = summary.covariance(r * dim + c);
     }
   }
   for (const rbplan::v1::LandmarkSummary& landmark : summary.landmarks()) {

@@ -12,12 +12,12 @@
 #include <string>
 #include <vector>
 
+#include "absl/strings/str_split.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
 #include "client/planning_client.h"
 #include "client/session_config.h"
 #include "core/agent/planning_agent.h"
-#include "absl/strings/str_split.h"
 #include "core/models/localization/localization_scenario.h"
 #include "core/models/search_rescue/search_rescue_scenario.h"
 #include "sim/sim_csv.h"

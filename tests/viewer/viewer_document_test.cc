@@ -179,8 +179,9 @@ TEST(SearchRescueSceneTest, TheSceneIsTheConfigs) {
     EXPECT_EQ(out.x, in.mean().x());
     EXPECT_EQ(out.y, in.mean().y());
     if (in.has_covariance()) {
-      EXPECT_EQ(out.covariance, (std::array<double, 4>{in.covariance().xx(), in.covariance().xy(),
-                                                       in.covariance().xy(), in.covariance().yy()}));
+      EXPECT_EQ(out.covariance,
+                (std::array<double, 4>{in.covariance().xx(), in.covariance().xy(),
+                                       in.covariance().xy(), in.covariance().yy()}));
       EXPECT_EQ(out.victim_probability, in.victim_probability());
     } else {
       // scenario.proto: "Unset: I", "Unset: 0.5".
