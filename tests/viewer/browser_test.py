@@ -439,6 +439,7 @@ def sar_page(args: argparse.Namespace, browser: Chromium) -> None:
             json.dump(config, f)
         run([args.rbplan_sim, f"--server={args.server}", "--episodes=1", "--seed=4",
              "--iterations=40", "--progress=false", "--deadline=20s", "--html_particles=50",
+             "--mode=unary", "--tree_depth=2", "--tree_steps=1",
              f"--config_json={config_path}", f"--html={html}", f"--steps_csv={steps_csv}",
              f"--episodes_csv={episodes_csv}", f"--landmark_csv={landmark_csv}"])
         steps, episode = read_csv(steps_csv), read_csv(episodes_csv)[0]
@@ -455,6 +456,33 @@ def sar_page(args: argparse.Namespace, browser: Chromium) -> None:
               f"{where}: not one prior per landmark")
         data = page.evaluate("JSON.parse(document.getElementById('episode-data').textContent)"
                              ".episodes[0].frames.map(f => f.belief ? f.belief.particles : [])")
+        # Step 1's tree: a belief node's observation is (range, bearing,
+        # detection) per landmark, null where not read; picked, one ray per
+        # landmark read, from its pose mean along heading + bearing.
+        check(page.evaluate("!document.getElementById('tree-section').hidden"),
+              f"{where}: step 1's tree is not shown")
+        expand_tree(page)
+        nodes = page.evaluate("JSON.parse(document.getElementById('episode-data').textContent)"
+                              ".episodes[0].frames[0].plan.trees[0].nodes")
+        picked = next((i for i, node in enumerate(nodes) if node.get("belief") and any(
+            v is not None for v in node["observation"][0::3])), None)
+        check(picked is not None, f"{where}: no belief node with a reading in the tree")
+        node = nodes[picked]
+        check(len(node["observation"]) == 3 * n_lm, f"{where}: observation {node['observation']}")
+        line = page.evaluate(f"document.querySelector('#tree .tree-node[data-index=\"{picked}\"]"
+                             " > .detail.obs').textContent")
+        read = [i for i in range(n_lm) if node["observation"][3 * i] is not None]
+        check(all(f"L{i} (" in line for i in read) and line.count("L") == len(read),
+              f"{where}: node {picked} prints {line!r}, read {read}")
+        pick_node(page, picked)
+        rays = page.evaluate("Array.from(document.querySelectorAll('#map .tree-obs-ray')).map(r =>"
+                             " [Number(r.getAttribute('x2')), Number(r.getAttribute('y2'))])")
+        check(len(rays) == len(read), f"{where}: {len(rays)} rays, {len(read)} landmarks read")
+        m = node["belief"]["mean"]
+        for (x2, y2), i in zip(rays, read):
+            rho, phi = node["observation"][3 * i], node["observation"][3 * i + 1]
+            close(x2, m[0] + rho * math.cos(m[2] + phi), f"{where} ray L{i} x")
+            close(y2, m[1] + rho * math.sin(m[2] + phi), f"{where} ray L{i} y")
         scans_so_far: List[Dict[str, str]] = []
         for k in range(0, n + 1):
             if k > 0:
