@@ -232,6 +232,17 @@ absl::StatusOr<rbplan::v1::UpdateBeliefResponse> PlanningClient::UpdateBelief(
   return UpdateBelief(request, call);
 }
 
+absl::StatusOr<rbplan::v1::UpdateBeliefResponse> PlanningClient::UpdateBelief(
+    absl::string_view name, int32_t action, const rbplan::v1::LandmarkObservation& observation,
+    int64_t expected_step, const CallOptions& call) {
+  rbplan::v1::UpdateBeliefRequest request;
+  request.set_name(SessionName(name));
+  request.set_action(action);
+  *request.mutable_landmark_observation() = observation;
+  request.set_expected_step(expected_step);
+  return UpdateBelief(request, call);
+}
+
 absl::StatusOr<rbplan::v1::PlanResponse> PlanningClient::Plan(
     const rbplan::v1::PlanRequest& request, const CallOptions& call) {
   auto context = MakeContext(call, options_.default_deadline, request.name());

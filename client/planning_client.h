@@ -162,6 +162,12 @@ class PlanningClient {
   absl::StatusOr<rbplan::v1::UpdateBeliefResponse> UpdateBelief(
       absl::string_view name, int32_t action, absl::Span<const double> observation,
       int64_t expected_step, const CallOptions& call = {});
+  // The same with a structured observation (UpdateBeliefRequest.landmark_observation,
+  // the search-and-rescue model's): readings and detections by landmark index.
+  // Sent even when empty (nothing was read).
+  absl::StatusOr<rbplan::v1::UpdateBeliefResponse> UpdateBelief(
+      absl::string_view name, int32_t action, const rbplan::v1::LandmarkObservation& observation,
+      int64_t expected_step, const CallOptions& call = {});
 
   absl::StatusOr<rbplan::v1::PlanResponse> Plan(const rbplan::v1::PlanRequest& request,
                                                 const CallOptions& call = {});

@@ -3,10 +3,12 @@
 #include <cmath>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <map>
 #include <sstream>
 
 #include "absl/strings/ascii.h"
+#include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
@@ -156,11 +158,32 @@ absl::Status Update(const Arguments& arguments, const CommandOptions& options,
   absl::StatusOr<std::string> name = OneSessionName("update", arguments);
   if (!name.ok()) return name.status();
   if (!options.action) return absl::InvalidArgumentError("update needs --action=INDEX");
-  if (options.observation.empty()) {
-    return absl::InvalidArgumentError("update needs --observation=v1,v2,...");
+  // Two forms of one observation: the model's numbers, or (search_rescue)
+  // readings and detections by landmark. Both are parsed before any call,
+  // so that a typo fails here and never reaches the session.
+  const bool structured = !options.readings.empty() || !options.detections.empty();
+  if (structured && !options.observation.empty()) {
+    return absl::InvalidArgumentError(
+        "update: --observation and --readings/--detections are two forms of one observation; "
+        "give one");
   }
-  absl::StatusOr<std::vector<double>> observation = ParseObservation(options.observation);
-  if (!observation.ok()) return observation.status();
+  if (!structured && options.observation.empty()) {
+    return absl::InvalidArgumentError(
+        "update needs --observation=v1,v2,... (search_rescue: or "
+        "--readings=LANDMARK:RANGE:BEARING,... and/or --detections=LANDMARK:0|1,...)");
+  }
+  std::vector<double> observation;
+  rbplan::v1::LandmarkObservation landmark_observation;
+  if (structured) {
+    absl::StatusOr<rbplan::v1::LandmarkObservation> parsed =
+        ParseLandmarkObservation(options.readings, options.detections);
+    if (!parsed.ok()) return parsed.status();
+    landmark_observation = *std::move(parsed);
+  } else {
+    absl::StatusOr<std::vector<double>> parsed = ParseObservation(options.observation);
+    if (!parsed.ok()) return parsed.status();
+    observation = *std::move(parsed);
+  }
   int64_t expected_step = 0;
   if (options.expected_step) {
     expected_step = *options.expected_step;
@@ -172,7 +195,10 @@ absl::Status Update(const Arguments& arguments, const CommandOptions& options,
     expected_step = session->step();
   }
   absl::StatusOr<rbplan::v1::UpdateBeliefResponse> update =
-      client.UpdateBelief(*name, *options.action, *observation, expected_step, options.call);
+      structured ? client.UpdateBelief(*name, *options.action, landmark_observation, expected_step,
+                                       options.call)
+                 : client.UpdateBelief(*name, *options.action, observation, expected_step,
+                                       options.call);
   if (!update.ok()) return update.status();
   return Print(*update, options.output, UpdateText, out);
 }
@@ -295,14 +321,115 @@ absl::StatusOr<std::vector<double>> ParseObservation(absl::string_view text) {
   std::vector<double> values;
   for (absl::string_view piece : absl::StrSplit(text, ',')) {
     piece = absl::StripAsciiWhitespace(piece);
+    // NaN only as the word: a search_rescue value not read. An infinity is
+    // no sensor's reading in any model.
+    if (absl::EqualsIgnoreCase(piece, "nan")) {
+      values.push_back(std::numeric_limits<double>::quiet_NaN());
+      continue;
+    }
     double value = 0.0;
     if (!absl::SimpleAtod(piece, &value) || !std::isfinite(value)) {
       return absl::InvalidArgumentError(
-          absl::StrCat("--observation: \"", piece, "\" is not a finite number"));
+          absl::StrCat("--observation: \"", piece, "\" is neither a finite number nor nan"));
     }
     values.push_back(value);
   }
   return values;
+}
+
+namespace {
+
+// The fields of piece `index` (from 0) of `flag`, split on ':' and stripped,
+// or INVALID_ARGUMENT naming the flag and the piece when it does not have
+// `form`'s `count` fields.
+absl::StatusOr<std::vector<absl::string_view>> PieceFields(absl::string_view flag, size_t index,
+                                                           absl::string_view piece,
+                                                           absl::string_view form, size_t count) {
+  std::vector<absl::string_view> fields = absl::StrSplit(piece, ':');
+  if (piece.empty() || fields.size() != count) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        flag, ": piece ", index + 1, " \"", piece, "\" is not ", form,
+        piece.empty() ? " (an empty piece: a stray comma?)"
+                      : absl::StrCat(" (", fields.size(), " field(s) separated by ':', not ",
+                                     count, ")")));
+  }
+  for (absl::string_view& field : fields) field = absl::StripAsciiWhitespace(field);
+  return fields;
+}
+
+absl::Status BadField(absl::string_view flag, size_t index, absl::string_view piece,
+                      absl::string_view form, absl::string_view why) {
+  return absl::InvalidArgumentError(
+      absl::StrCat(flag, ": piece ", index + 1, " \"", piece, "\" is not ", form, ": ", why));
+}
+
+// The comma-separated pieces of a flag's value, stripped; none for "none".
+std::vector<absl::string_view> Pieces(absl::string_view text) {
+  text = absl::StripAsciiWhitespace(text);
+  if (text.empty() || absl::EqualsIgnoreCase(text, "none")) return {};
+  std::vector<absl::string_view> pieces = absl::StrSplit(text, ',');
+  for (absl::string_view& piece : pieces) piece = absl::StripAsciiWhitespace(piece);
+  return pieces;
+}
+
+}  // namespace
+
+absl::StatusOr<rbplan::v1::LandmarkObservation> ParseLandmarkObservation(
+    absl::string_view readings, absl::string_view detections) {
+  rbplan::v1::LandmarkObservation observation;
+  constexpr absl::string_view kReadings = "--readings";
+  constexpr absl::string_view kReadingForm = "LANDMARK:RANGE:BEARING";
+  const std::vector<absl::string_view> reading_pieces = Pieces(readings);
+  for (size_t i = 0; i < reading_pieces.size(); ++i) {
+    const absl::string_view piece = reading_pieces[i];
+    absl::StatusOr<std::vector<absl::string_view>> fields =
+        PieceFields(kReadings, i, piece, kReadingForm, 3);
+    if (!fields.ok()) return fields.status();
+    int32_t landmark = 0;
+    if (!absl::SimpleAtoi((*fields)[0], &landmark)) {
+      return BadField(kReadings, i, piece, kReadingForm,
+                      absl::StrCat("LANDMARK \"", (*fields)[0], "\" is not a landmark index"));
+    }
+    double range = 0.0;
+    if (!absl::SimpleAtod((*fields)[1], &range) || !std::isfinite(range)) {
+      return BadField(kReadings, i, piece, kReadingForm,
+                      absl::StrCat("RANGE \"", (*fields)[1], "\" is not a finite number"));
+    }
+    double bearing = 0.0;
+    if (!absl::SimpleAtod((*fields)[2], &bearing) || !std::isfinite(bearing)) {
+      return BadField(kReadings, i, piece, kReadingForm,
+                      absl::StrCat("BEARING \"", (*fields)[2], "\" is not a finite number"));
+    }
+    rbplan::v1::LandmarkObservation::Reading* reading = observation.add_readings();
+    reading->set_landmark(landmark);
+    reading->set_range(range);
+    reading->set_bearing(bearing);
+  }
+  constexpr absl::string_view kDetections = "--detections";
+  constexpr absl::string_view kDetectionForm = "LANDMARK:0 or LANDMARK:1";
+  const std::vector<absl::string_view> detection_pieces = Pieces(detections);
+  for (size_t j = 0; j < detection_pieces.size(); ++j) {
+    const absl::string_view piece = detection_pieces[j];
+    absl::StatusOr<std::vector<absl::string_view>> fields =
+        PieceFields(kDetections, j, piece, kDetectionForm, 2);
+    if (!fields.ok()) return fields.status();
+    int32_t landmark = 0;
+    if (!absl::SimpleAtoi((*fields)[0], &landmark)) {
+      return BadField(kDetections, j, piece, kDetectionForm,
+                      absl::StrCat("LANDMARK \"", (*fields)[0], "\" is not a landmark index"));
+    }
+    // The bit as the sensor gives it; "true" or "yes" would be a second
+    // spelling to document for no gain.
+    const absl::string_view bit = (*fields)[1];
+    if (bit != "0" && bit != "1") {
+      return BadField(kDetections, j, piece, kDetectionForm,
+                      absl::StrCat("the detection \"", bit, "\" is neither 0 nor 1"));
+    }
+    rbplan::v1::LandmarkObservation::Detection* detection = observation.add_detections();
+    detection->set_landmark(landmark);
+    detection->set_detected(bit == "1");
+  }
+  return observation;
 }
 
 }  // namespace rbplan::client::cli

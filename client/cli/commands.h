@@ -42,7 +42,15 @@ struct CommandOptions {
 
   // update
   std::optional<int32_t> action;
-  std::string observation;  // "r1,b1,r2,b2,..."
+  // The model's numbers in its order, "r1,b1,r2,b2,..."; "nan" marks a value
+  // not read (search_rescue's flat form: range, bearing, detection per
+  // landmark).
+  std::string observation;
+  // search_rescue's structured observation (landmark_observation), instead
+  // of `observation`: "LANDMARK:RANGE:BEARING,..." and "LANDMARK:0|1,...";
+  // "none" for no reading (or no detection), "" when the flag is not given.
+  std::string readings;
+  std::string detections;
   // Unset: the session's current step, read with GetSession first.
   std::optional<int64_t> expected_step;
 
@@ -68,8 +76,22 @@ std::vector<std::string> CommandNames();
 absl::Status RunCommand(absl::string_view command, const std::vector<std::string>& arguments,
                         const CommandOptions& options, PlanningClient& client, std::ostream& out);
 
-// "1.5, -0.2,3" -> {1.5, -0.2, 3}; every value must be a finite number.
+// "1.5, -0.2,3" -> {1.5, -0.2, 3}; every value must be a finite number or
+// "nan" (what a search_rescue observation's flat form sends for a value not
+// read; whether NaN is allowed is the session's model's to say, so the
+// server judges it).
 absl::StatusOr<std::vector<double>> ParseObservation(absl::string_view text);
+
+// --readings and --detections into one LandmarkObservation. `readings` is
+// comma-separated LANDMARK:RANGE:BEARING pieces (a landmark index, an
+// integer; range in m and bearing in rad, finite numbers), `detections`
+// LANDMARK:0 or LANDMARK:1 pieces; either may be "none" (nothing) or ""
+// (not given, also nothing). The syntax alone is checked here: a malformed
+// piece is INVALID_ARGUMENT naming the flag, the piece and its position;
+// whether a reading is plausible (a landmark the map has, a range within
+// the sensing range, a detection after a scan) is the server's to judge.
+absl::StatusOr<rbplan::v1::LandmarkObservation> ParseLandmarkObservation(
+    absl::string_view readings, absl::string_view detections);
 
 }  // namespace rbplan::client::cli
 

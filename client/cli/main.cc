@@ -49,7 +49,15 @@ ABSL_FLAG(std::optional<uint64_t>, seed, std::nullopt, "create: seed of the beli
 ABSL_FLAG(std::optional<int32_t>, action, std::nullopt, "update: index of the action taken.");
 ABSL_FLAG(std::string, observation, "",
           "update: the observation as comma-separated numbers, in the session model's order "
-          "(Session.observation_dim values; localization: r1,b1,...,rJ,bJ).");
+          "(Session.observation_dim values; localization: r1,b1,...,rJ,bJ; search_rescue: "
+          "range,bearing,detection per landmark, nan for what was not read).");
+ABSL_FLAG(std::string, readings, "",
+          "update, search_rescue: the landmarks read, as LANDMARK:RANGE:BEARING pieces separated "
+          "by commas (index, m, rad; e.g. 0:4.9:0.63,2:11.3:0.26), or none; sent as "
+          "landmark_observation instead of --observation.");
+ABSL_FLAG(std::string, detections, "",
+          "update, search_rescue: a scan's detection bits, as LANDMARK:0 or LANDMARK:1 pieces "
+          "separated by commas (e.g. 0:1,3:0), or none.");
 ABSL_FLAG(std::optional<int64_t>, expected_step, std::nullopt,
           "update: the session's step before this update (default: read it first).");
 
@@ -107,10 +115,12 @@ int main(int argc, char** argv) {
       "--condition_on_survival, --planner_preset, --config_json)\n"
       "  get NAME | delete NAME     one session\n"
       "  list                       sessions in name order (--page_size, --all)\n"
-      "  update NAME               one belief step (--action, --observation, --expected_step)\n"
+      "  update NAME                one belief step (--action, --observation or --readings "
+      "and --detections, --expected_step)\n"
       "  plan NAME                  the next action (--budget, --iterations, --tree_depth, "
       "--html)\n"
-      "  belief NAME                the particles\n"
+      "  belief NAME                the particles (and the landmarks of a search_rescue "
+      "session)\n"
       "  health [SERVICE]           grpc.health.v1 status\n"
       "  server-info                the server's version and API package\n"
       "NAME is sessions/ID or ID. See docs/CLIENTS.md."));
@@ -151,6 +161,8 @@ int main(int argc, char** argv) {
   options.iterations = absl::GetFlag(FLAGS_iterations);
   options.action = absl::GetFlag(FLAGS_action);
   options.observation = absl::GetFlag(FLAGS_observation);
+  options.readings = absl::GetFlag(FLAGS_readings);
+  options.detections = absl::GetFlag(FLAGS_detections);
   options.expected_step = absl::GetFlag(FLAGS_expected_step);
   options.tree_depth = absl::GetFlag(FLAGS_tree_depth);
   options.html = absl::GetFlag(FLAGS_html);

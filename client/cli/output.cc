@@ -3,6 +3,8 @@
 #include <google/protobuf/util/json_util.h>
 #include <google/protobuf/util/time_util.h>
 
+#include <vector>
+
 #include "absl/status/status.h"
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
@@ -36,6 +38,22 @@ std::string DurationText(const google::protobuf::Duration& duration) {
 std::string SummaryText(const rbplan::v1::BeliefSummary& summary) {
   return absl::StrFormat("step %d, %d particles, ESS %.3f, mean %s", summary.step(),
                          summary.particles(), summary.normalized_ess(), Vector(summary.mean()));
+}
+
+// The mapped landmarks of a summary (search_rescue), one line each, in the
+// label column of the lines around it; "" for a model without landmarks.
+std::string LandmarksText(const rbplan::v1::BeliefSummary& summary) {
+  std::string text;
+  for (int i = 0; i < summary.landmarks_size(); ++i) {
+    const rbplan::v1::LandmarkSummary& landmark = summary.landmarks(i);
+    absl::StrAppend(
+        &text, i == 0 ? "landmarks    " : "             ",
+        absl::StrFormat("%2d  mean %s  covariance %s  victim %.4f  visited %s\n", i,
+                        Vector(std::vector<double>{landmark.x(), landmark.y()}),
+                        Vector(landmark.covariance()), landmark.victim_probability(),
+                        landmark.visited() ? "yes" : "no"));
+  }
+  return text;
 }
 
 }  // namespace
@@ -84,6 +102,7 @@ std::string SessionText(const rbplan::v1::Session& session) {
                     " ", action.name(), " ", Vector(action.parameters()), "\n");
   }
   absl::StrAppend(&text, "belief       ", SummaryText(session.belief()), "\n");
+  absl::StrAppend(&text, LandmarksText(session.belief()));
   if (session.has_create_time()) {
     absl::StrAppend(&text, "created      ",
                     google::protobuf::util::TimeUtil::ToString(session.create_time()), "\n");
@@ -115,6 +134,7 @@ std::string UpdateText(const rbplan::v1::UpdateBeliefResponse& update) {
       update.normalized_ess(), update.resampled() ? "yes" : "no", update.recovered() ? "yes" : "no",
       update.log_marginal_likelihood(), update.replayed() ? " (replayed)" : "");
   absl::StrAppend(&text, "belief: ", SummaryText(update.belief()), "\n");
+  absl::StrAppend(&text, LandmarksText(update.belief()));
   return text;
 }
 
@@ -145,6 +165,7 @@ std::string BeliefText(const rbplan::v1::Belief& belief) {
                       EnumShortName(rbplan::v1::FilterKind_Name(belief.filter()), "FILTER_KIND_"),
                       SummaryText(belief.summary()));
   absl::StrAppend(&text, "covariance   ", Vector(belief.summary().covariance()), "\n");
+  absl::StrAppend(&text, LandmarksText(belief.summary()));
   // Columns: index, weight, the sampled part, and for RBPF particles the
   // Gaussian over the tractable part (mean, row-major covariance).
   absl::StrAppend(&text, "       #  weight      sampled  [mean  covariance]\n");

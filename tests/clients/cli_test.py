@@ -1,7 +1,9 @@
 #!/usr/bin/python3
 """Drives the rbplan CLI through a session's life against a live server:
 create -> get -> list -> update (and its retry) -> plan -> belief -> delete,
-JSON output parsed, plus the exit codes and stderr of failures.
+JSON output parsed, plus the exit codes and stderr of failures; and a
+search-and-rescue session (--config_json, --readings and --detections, the
+flat form with nan, its landmarks in the belief, refusals).
 
     cli_test.py --rbplan PATH --server HOST:PORT
 
@@ -32,6 +34,40 @@ def canonical_observation(x: float, y: float, heading: float) -> List[float]:
     return values
 
 
+# A search-and-rescue map of the test's own: one room within the scan radius
+# of the start (so that a first scan reports on it), one within sensing
+# range only, one out of range.
+SAR_CONFIG = {"searchRescue": {"landmarks": [
+    {"mean": {"x": 1.5, "y": 0.5}, "covariance": {"xx": 0.09, "xy": 0.0, "yy": 0.09},
+     "victimProbability": 0.4},
+    {"mean": {"x": 4.0, "y": -3.0}, "victimProbability": 0.3},
+    {"mean": {"x": 14.0, "y": 3.0}, "victimProbability": 0.6},
+]}}
+
+
+def sar_first_step(scenario: dict) -> Tuple[List[Tuple[int, float, float]], List[int]]:
+    """The noise-free readings from the start pose's mean, of every landmark
+    within sensing range, and the landmarks within the scan radius, from the
+    scenario in force (Session.config.searchRescue)."""
+    x, y, heading = scenario["initialX"], scenario["initialY"], scenario["initialHeading"]
+    readings: List[Tuple[int, float, float]] = []
+    scanned: List[int] = []
+    for index, landmark in enumerate(scenario["landmarks"]):
+        dx, dy = landmark["mean"]["x"] - x, landmark["mean"]["y"] - y
+        distance = math.hypot(dx, dy)
+        if distance > scenario["sensingRange"]:
+            continue
+        bearing = math.atan2(dy, dx) - heading
+        readings.append((index, distance, math.atan2(math.sin(bearing), math.cos(bearing))))
+        if distance <= scenario["scanRadius"]:
+            scanned.append(index)
+    return readings, scanned
+
+
+def trace(covariance: Sequence[float]) -> float:
+    return covariance[0] + covariance[3]
+
+
 class Cli(ScriptChecks):
     def __init__(self, binary: str, server: str):
         super().__init__()
@@ -53,6 +89,106 @@ class Cli(ScriptChecks):
         except json.JSONDecodeError as error:
             self.fail(f"rbplan {' '.join(args)} printed no JSON ({error}): {out!r}")
             raise
+
+
+def check_search_rescue(cli: Cli) -> None:
+    """A search-and-rescue session through the CLI: created from
+    --config_json, updated with --readings and --detections (and the same step
+    in the flat form), its landmarks in the belief, a plan, and refusals that
+    leave the belief as it was."""
+    config = json.dumps(dict(SAR_CONFIG, seed="21"))
+    session = cli.ok("create", f"--config_json={config}", "--particles=50", "--iterations=20")
+    name = session["name"]
+    scenario = session["config"]["searchRescue"]
+    cli.check(len(scenario["landmarks"]) == 3, f"sar create: landmarks {scenario['landmarks']}")
+    cli.check(session["config"]["filter"]["particles"] == 50, "sar create: --particles over JSON")
+    cli.check(session["observationDim"] == 9, f"sar: observation_dim {session['observationDim']}")
+    actions = {action["name"]: action["index"] for action in session["actions"]}
+    cli.check({"forward", "scan"} <= set(actions), f"sar actions: {actions}")
+    prior = session["belief"]["landmarks"]
+    cli.check(len(prior) == 3 and not any(landmark["visited"] for landmark in prior),
+              f"sar create: belief landmarks {prior}")
+    code, text, _ = cli.run("get", name, output="text")
+    cli.check(code == 0 and text.count("victim ") == 3 and "landmarks" in text,
+              f"sar get text shows three landmarks: {text!r}")
+    cli.note(f"sar create {name} from --config_json")
+
+    readings, scanned = sar_first_step(scenario)
+    cli.check([index for index, _, _ in readings] == [0, 1] and scanned == [0],
+              f"the test's map: readings {readings}, scanned {scanned}")
+    readings_flag = ",".join(f"{i}:{r:.6f}:{b:.6f}" for i, r, b in readings)
+    detections_flag = ",".join(f"{i}:1" for i in scanned)
+    update = cli.ok("update", name, f"--action={actions['scan']}",
+                    f"--readings={readings_flag}", f"--detections={detections_flag}",
+                    "--expected_step=0")
+    cli.check(update["step"] == "1" and update["replayed"] is False, f"sar update: {update}")
+    belief = cli.ok("belief", name)
+    landmarks = belief["summary"]["landmarks"]
+    cli.check(len(landmarks) == 3, f"sar belief: {len(landmarks)} landmarks")
+    for landmark in landmarks:
+        cli.check(len(landmark["covariance"]) == 4 and trace(landmark["covariance"]) > 0
+                  and 0.0 <= landmark["victimProbability"] <= 1.0, f"sar landmark: {landmark}")
+    # Scanned and found: visited, and more likely to hold a victim than its
+    # prior says. Read, not scanned: known better, victim prior kept. Never
+    # seen: the prior.
+    cli.check(landmarks[0]["visited"] and landmarks[0]["victimProbability"] > 0.4 + 0.2,
+              f"scanned landmark: {landmarks[0]}")
+    cli.check(not landmarks[1]["visited"]
+              and abs(landmarks[1]["victimProbability"] - 0.3) < 1e-9
+              and trace(landmarks[1]["covariance"]) < trace(prior[1]["covariance"]) / 2,
+              f"read landmark: {landmarks[1]} against the prior {prior[1]}")
+    cli.check(not landmarks[2]["visited"]
+              and abs(landmarks[2]["victimProbability"] - 0.6) < 1e-9
+              and abs(trace(landmarks[2]["covariance"]) - trace(prior[2]["covariance"])) < 1e-6
+              and abs(landmarks[2]["x"] - 14.0) < 1e-6, f"unseen landmark: {landmarks[2]}")
+    code, text, _ = cli.run("belief", name, output="text")
+    cli.check(code == 0 and "visited yes" in text and text.count("visited no") == 2,
+              f"sar belief text: {text[:600]!r}")
+    cli.note("sar update --readings --detections; belief shows the landmarks (json and text)")
+
+    # The same step in the flat form (range, bearing, detection per landmark,
+    # nan for what was not read) on a twin session gives the same belief.
+    twin = cli.ok("create", f"--config_json={config}", "--particles=50", "--iterations=20")
+    flat: List[str] = []
+    read = {i: (r, b) for i, r, b in readings}
+    for index in range(3):
+        r, b = read.get(index, (math.nan, math.nan))
+        flat += [f"{r:.6f}", f"{b:.6f}", "1" if index in scanned else "nan"]
+    cli.ok("update", twin["name"], f"--action={actions['scan']}",
+           "--observation=" + ",".join(flat), "--expected_step=0")
+    twin_belief = cli.ok("belief", twin["name"])
+    cli.check(twin_belief["summary"] == belief["summary"]
+              and twin_belief["particles"] == belief["particles"],
+              "flat and structured forms of one step give the same belief")
+    cli.check(cli.ok("delete", twin["name"]) == {}, "delete the twin")
+    cli.note("sar update --observation with nan: the flat form, the same belief")
+
+    # Refused by the server, naming the field; the belief stays as it was.
+    for flags, field in (
+            ((f"--action={actions['forward']}", "--readings=7:2:0.1"),
+             "landmark_observation.readings[0].landmark"),
+            ((f"--action={actions['forward']}", "--readings=0:1.2:0.3", "--detections=0:1"),
+             "landmark_observation.detections[0]")):
+        code, _, err = cli.run("update", name, *flags, "--expected_step=1")
+        cli.check(code == 1 and err.startswith("rbplan: INVALID_ARGUMENT: ") and field in err,
+                  f"sar update {flags}: {code} {err!r}")
+    after = cli.ok("belief", name)
+    cli.check(after == belief, "refused updates left the belief unchanged")
+    cli.check(cli.ok("get", name)["step"] == "1", "refused updates left the step at 1")
+    cli.note("sar: unknown landmark, detection after a motion: INVALID_ARGUMENT, belief unchanged")
+
+    # Nothing read is "none"; then a plan from the new belief.
+    moved = cli.ok("update", name, f"--action={actions['forward']}", "--readings=none",
+                   "--expected_step=1")
+    cli.check(moved["step"] == "2", f"sar update --readings=none: {moved['step']!r}")
+    plan = cli.ok("plan", name, "--iterations=15")
+    cli.check(plan["action"] in actions.values() and plan["step"] == "2"
+              and 0 < int(plan["statistics"]["iterations"]) <= 15, f"sar plan: {plan}")
+    code, text, _ = cli.run("plan", name, "--iterations=5", output="text")
+    cli.check(code == 0 and text.startswith("action ") and "scan" in text,
+              f"sar plan text: {text!r}")
+    cli.check(cli.ok("delete", name) == {}, "delete the sar session")
+    cli.note(f"sar update --readings=none, plan -> {plan['actionName']}")
 
 
 def main(argv: Sequence[str]) -> int:
@@ -162,6 +298,15 @@ def main(argv: Sequence[str]) -> int:
     cli.check(code == 1 and "--rollout-policy" in err, f"bad --rollout-policy: {code} {err!r}")
     cli.note("create --planner-preset, --leaf-value, --rollout-policy, --condition-on-survival")
 
+    # A localization session takes values, not landmark readings: the server
+    # says so, naming the field.
+    code, _, err = cli.run("update", name, "--action=0", "--readings=0:5:0.1")
+    cli.check(code == 1 and "INVALID_ARGUMENT" in err and "landmark_observation" in err,
+              f"--readings to a localization session: {code} {err!r}")
+    cli.note("--readings to a localization session: INVALID_ARGUMENT")
+
+    check_search_rescue(cli)
+
     cli.check(cli.ok("delete", name) == {}, "delete: prints {}")
     code, _, err = cli.run("get", name)
     cli.check(code == 1 and err.startswith("rbplan: NOT_FOUND: "), f"get deleted: {code} {err!r}")
@@ -170,6 +315,18 @@ def main(argv: Sequence[str]) -> int:
     code, _, err = cli.run("update", "sessions/nope", "--action=0", "--observation=1,abc",
                            "--expected_step=0")
     cli.check(code == 1 and "INVALID_ARGUMENT" in err, f"bad observation: {code} {err!r}")
+    # Malformed landmark pieces fail before any call (the session does not
+    # exist: a call would have been NOT_FOUND), naming the flag and the piece.
+    for flags, says in ((("--readings=0:4.9:0.6,1:abc:0.2",), ("--readings", '"1:abc:0.2"')),
+                        (("--readings=0:4.9",), ("--readings", '"0:4.9"',
+                                                  "LANDMARK:RANGE:BEARING")),
+                        (("--detections=0:yes",), ("--detections", '"0:yes"')),
+                        (("--readings=0:4.9:0.6", "--observation=1,2,3"),
+                         ("--observation", "--readings"))):
+        code, _, err = cli.run("update", "sessions/nope", "--action=4", *flags,
+                               "--expected_step=0")
+        cli.check(code == 1 and err.startswith("rbplan: INVALID_ARGUMENT: ")
+                  and all(part in err for part in says), f"update {flags}: {code} {err!r}")
     code, _, err = cli.run("create", "--particles=0")
     cli.check(code == 1 and "INVALID_ARGUMENT" in err, f"particles=0: {code} {err!r}")
     code, _, err = cli.run("frobnicate")

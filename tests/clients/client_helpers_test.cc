@@ -7,10 +7,15 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "absl/status/status.h"
+#include "absl/strings/match.h"
+#include "absl/strings/str_split.h"
 #include "client/cli/commands.h"
 #include "client/cli/output.h"
 #include "client/rbplan_client.h"
@@ -331,14 +336,87 @@ TEST(EnumParsingTest, AcceptsShortAndFullNames) {
   EXPECT_FALSE(ParsePlannerAlgorithm("").ok());
 }
 
-TEST(CliParsingTest, ObservationIsACommaSeparatedListOfFiniteNumbers) {
+TEST(CliParsingTest, ObservationIsACommaSeparatedListOfFiniteNumbersOrNan) {
   absl::StatusOr<std::vector<double>> values = cli::ParseObservation("1.5, -0.25,3e1");
   ASSERT_TRUE(values.ok()) << values.status();
   EXPECT_EQ(*values, (std::vector<double>{1.5, -0.25, 30.0}));
   EXPECT_TRUE(absl::IsInvalidArgument(cli::ParseObservation("1,,2").status()));
   EXPECT_TRUE(absl::IsInvalidArgument(cli::ParseObservation("1,abc").status()));
-  EXPECT_TRUE(absl::IsInvalidArgument(cli::ParseObservation("1,nan").status()));
   EXPECT_TRUE(absl::IsInvalidArgument(cli::ParseObservation("inf").status()));
+  EXPECT_TRUE(absl::IsInvalidArgument(cli::ParseObservation("1,-inf").status()));
+  // search_rescue's flat form marks what was not read with NaN; the server
+  // refuses it for models that take none.
+  values = cli::ParseObservation("4.9, 0.6, NaN,nan,nan,nan");
+  ASSERT_TRUE(values.ok()) << values.status();
+  ASSERT_EQ(values->size(), 6u);
+  EXPECT_EQ((*values)[0], 4.9);
+  EXPECT_EQ((*values)[1], 0.6);
+  for (size_t i = 2; i < 6; ++i) EXPECT_TRUE(std::isnan((*values)[i])) << i;
+}
+
+TEST(CliParsingTest, ReadingsAndDetectionsByLandmark) {
+  absl::StatusOr<rbplan::v1::LandmarkObservation> observation =
+      cli::ParseLandmarkObservation(" 0:4.9:0.63, 2 : 11.25 : -2.5e-1 ", "0:1,2:0");
+  ASSERT_TRUE(observation.ok()) << observation.status();
+  ASSERT_EQ(observation->readings_size(), 2);
+  EXPECT_EQ(observation->readings(0).landmark(), 0);
+  EXPECT_EQ(observation->readings(0).range(), 4.9);
+  EXPECT_EQ(observation->readings(0).bearing(), 0.63);
+  EXPECT_EQ(observation->readings(1).landmark(), 2);
+  EXPECT_EQ(observation->readings(1).range(), 11.25);
+  EXPECT_EQ(observation->readings(1).bearing(), -0.25);
+  ASSERT_EQ(observation->detections_size(), 2);
+  EXPECT_EQ(observation->detections(0).landmark(), 0);
+  EXPECT_TRUE(observation->detections(0).detected());
+  EXPECT_EQ(observation->detections(1).landmark(), 2);
+  EXPECT_FALSE(observation->detections(1).detected());
+
+  // "none" and a flag not given (empty) are both nothing.
+  for (const auto& [readings, detections] :
+       std::vector<std::pair<std::string, std::string>>{{"none", ""}, {"", "NONE"}, {"", ""}}) {
+    observation = cli::ParseLandmarkObservation(readings, detections);
+    ASSERT_TRUE(observation.ok()) << observation.status();
+    EXPECT_EQ(observation->readings_size(), 0);
+    EXPECT_EQ(observation->detections_size(), 0);
+  }
+  // What the server judges passes: a landmark the map may not have, a range
+  // beyond any sensor, a repeated landmark.
+  observation = cli::ParseLandmarkObservation("-1:500:0,-1:1:1", "7:1");
+  ASSERT_TRUE(observation.ok()) << observation.status();
+  EXPECT_EQ(observation->readings_size(), 2);
+}
+
+TEST(CliParsingTest, MalformedPiecesNameTheFlagAndThePiece) {
+  struct Case {
+    std::string readings;
+    std::string detections;
+    std::vector<std::string> says;
+  };
+  const std::vector<Case> cases = {
+      {"0:4.9", "", {"--readings", "piece 1", "\"0:4.9\"", "LANDMARK:RANGE:BEARING"}},
+      {"0:4.9:0.6,1:2:3:4", "", {"--readings", "piece 2", "\"1:2:3:4\""}},
+      {"0:4.9:0.6,", "", {"--readings", "piece 2", "empty"}},
+      {"x:4.9:0.6", "", {"--readings", "LANDMARK \"x\""}},
+      {"1.5:4.9:0.6", "", {"--readings", "LANDMARK \"1.5\""}},
+      {"99999999999:4.9:0.6", "", {"--readings", "LANDMARK"}},
+      {"0:abc:0.6", "", {"--readings", "RANGE \"abc\""}},
+      {"0:nan:0.6", "", {"--readings", "RANGE \"nan\""}},
+      {"0:4.9:inf", "", {"--readings", "BEARING \"inf\""}},
+      {"none,0:4.9:0.6", "", {"--readings", "piece 1", "\"none\""}},
+      {"", "0", {"--detections", "piece 1", "\"0\"", "LANDMARK:0 or LANDMARK:1"}},
+      {"", "0:1,1:yes", {"--detections", "piece 2", "\"yes\"", "neither 0 nor 1"}},
+      {"", "0:2", {"--detections", "\"2\""}},
+      {"", "a:1", {"--detections", "LANDMARK \"a\""}},
+      {"0:4.9:0.6", "0:1,,", {"--detections", "piece 2", "empty"}},
+  };
+  for (const Case& c : cases) {
+    const absl::Status status = cli::ParseLandmarkObservation(c.readings, c.detections).status();
+    EXPECT_TRUE(absl::IsInvalidArgument(status)) << c.readings << " | " << c.detections;
+    for (const std::string& part : c.says) {
+      EXPECT_THAT(std::string(status.message()), HasSubstr(part))
+          << c.readings << " | " << c.detections;
+    }
+  }
 }
 
 TEST(CliParsingTest, OutputFormats) {
@@ -354,6 +432,44 @@ TEST(CliOutputTest, JsonPrintsZerosSoScriptsFindEveryField) {
   ASSERT_TRUE(json.ok()) << json.status();
   EXPECT_NE(json->find("\"step\": \"0\""), std::string::npos) << *json;
   EXPECT_NE(json->find("\"observationDim\": 0"), std::string::npos) << *json;
+}
+
+TEST(CliOutputTest, TextShowsEachLandmarkOfASummary) {
+  rbplan::v1::Belief belief;
+  belief.set_name("sessions/abc/belief");
+  rbplan::v1::BeliefSummary* summary = belief.mutable_summary();
+  summary->set_step(3);
+  for (int i = 0; i < 2; ++i) {
+    rbplan::v1::LandmarkSummary* landmark = summary->add_landmarks();
+    landmark->set_x(4.25 + i);
+    landmark->set_y(-3.5);
+    for (double v : {0.5, 0.125, 0.125, 0.25 * (i + 1)}) landmark->add_covariance(v);
+    landmark->set_victim_probability(i == 0 ? 0.75 : 0.0625);
+    landmark->set_visited(i == 0);
+  }
+  const std::string text = cli::BeliefText(belief);
+  const std::vector<std::string> lines = absl::StrSplit(text, '\n');
+  const auto line_with = [&](absl::string_view part) {
+    return std::count_if(lines.begin(), lines.end(),
+                         [&](const std::string& line) { return absl::StrContains(line, part); });
+  };
+  EXPECT_EQ(line_with("landmarks"), 1) << text;
+  EXPECT_EQ(line_with("(4.25, -3.5)"), 1) << text;
+  EXPECT_EQ(line_with("(5.25, -3.5)"), 1) << text;
+  EXPECT_EQ(line_with("(0.5, 0.125, 0.125, 0.25)"), 1) << text;
+  EXPECT_EQ(line_with("(0.5, 0.125, 0.125, 0.5)"), 1) << text;
+  EXPECT_EQ(line_with("victim 0.7500  visited yes"), 1) << text;
+  EXPECT_EQ(line_with("victim 0.0625  visited no"), 1) << text;
+  rbplan::v1::Session session;
+  *session.mutable_belief() = *summary;
+  EXPECT_THAT(cli::SessionText(session), HasSubstr("(4.25, -3.5)"));
+  rbplan::v1::UpdateBeliefResponse update;
+  *update.mutable_belief() = *summary;
+  EXPECT_THAT(cli::UpdateText(update), HasSubstr("(5.25, -3.5)"));
+
+  // A model without landmarks (localization) prints no such line.
+  summary->clear_landmarks();
+  EXPECT_THAT(cli::BeliefText(belief), ::testing::Not(HasSubstr("landmarks")));
 }
 
 }  // namespace
