@@ -11,6 +11,7 @@ add_library(rbplan_load_lib STATIC
             load_driver.cc
             load_options.cc
             load_report.cc
+            observation_encoding.cc
             proc_status.cc
             session_workload.cc
             text_report.cc

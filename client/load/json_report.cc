@@ -68,6 +68,8 @@ void WriteOptions(const LoadOptions& options, JsonWriter& json) {
   json.Key("deadline_ms").Number(Ms(options.call_deadline()));
   json.Key("iterations");
   options.iterations ? json.Int(*options.iterations) : json.Null();
+  // The model the sessions (and, in step and run modes, the worlds) are of.
+  json.Key("scenario").String(options.ScenarioName());
   const client::SessionSettings& session = options.session;
   json.Key("filter");
   session.filter ? json.String(rbplan::v1::FilterKind_Name(*session.filter)) : json.Null();

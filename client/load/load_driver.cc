@@ -17,6 +17,8 @@
 #include "absl/strings/str_cat.h"
 #include "client/load/proc_status.h"
 #include "client/load/session_workload.h"
+#include "wire/config_conversion.h"
+#include "world/world.h"
 
 namespace rbplan::load {
 namespace {
@@ -223,8 +225,18 @@ absl::StatusOr<LoadResult> RunLoad(const LoadOptions& options) {
 
   LoadResult result;
   result.options = options;
-  absl::StatusOr<rbplan::v1::SessionConfig> config = client::MakeSessionConfig(options.session);
+  absl::StatusOr<rbplan::v1::SessionConfig> config = options.CreateConfig();
   if (!config.ok()) return config.status();
+  if (options.mode != LoadMode::kPlan) {
+    // The worlds of step and run modes come from the config's scenario: one
+    // that cannot be read, or of a model without a world, fails here, before
+    // a session is made, rather than as every call of the run.
+    absl::StatusOr<std::shared_ptr<const Scenario>> scenario = server::ScenarioFromProto(*config);
+    if (!scenario.ok()) return scenario.status();
+    absl::StatusOr<std::unique_ptr<sim::TrueWorld>> world =
+        sim::WorldFactories::BuiltIn().Create(**scenario, options.world_seed);
+    if (!world.ok()) return world.status();
+  }
 
   const int threads = options.concurrency;
   std::vector<WorkloadContext> contexts(static_cast<size_t>(threads));

@@ -1,5 +1,7 @@
 #include "client/load/load_options.h"
 
+#include <google/protobuf/descriptor.h>
+
 #include <cmath>
 
 #include "absl/strings/ascii.h"
@@ -114,6 +116,31 @@ absl::Status LoadOptions::Validate() const {
   }
   if (server_pid < 0) return absl::InvalidArgumentError("server_pid: must be >= 0");
   return absl::OkStatus();
+}
+
+absl::StatusOr<rbplan::v1::SessionConfig> LoadOptions::CreateConfig() const {
+  rbplan::v1::SessionConfig out = config ? *config : client::DefaultSessionConfig();
+  if (absl::Status applied = client::ApplySessionSettings(session, &out); !applied.ok()) {
+    return applied;
+  }
+  return out;
+}
+
+std::string LoadOptions::ScenarioName() const {
+  if (!config) return "localization";
+  // By the oneof's field, so that a model added to the contract needs no
+  // line here.
+  const google::protobuf::OneofDescriptor* oneof =
+      rbplan::v1::SessionConfig::descriptor()->FindOneofByName("scenario");
+  const google::protobuf::FieldDescriptor* field =
+      oneof != nullptr ? config->GetReflection()->GetOneofFieldDescriptor(*config, oneof)
+                       : nullptr;
+  // Unset: the server's canonical scenario, localization's.
+  if (field == nullptr) return "localization";
+  if (field->number() == rbplan::v1::SessionConfig::kNamedFieldNumber) {
+    return config->named().model();
+  }
+  return field->name();
 }
 
 }  // namespace rbplan::load

@@ -75,8 +75,12 @@ struct LoadOptions {
   // Iteration cap of each plan; unset: the session's (50 by default), which
   // usually ends a plan before a budget of tens of ms.
   std::optional<int64_t> iterations;
-  // How each session is created (filter, particles, planner, threads; a set
-  // seed gives session i the seed seed + i).
+  // The config every session starts from (--config_json): its scenario is
+  // also the simulated worlds' (step and run modes). Unset: the canonical
+  // localization problem (client::DefaultSessionConfig()).
+  std::optional<rbplan::v1::SessionConfig> config;
+  // How each session is created, over `config` (filter, particles, planner,
+  // threads; a set seed gives session i the seed seed + i).
   client::SessionSettings session;
   // Seed of the simulated true worlds (step and run modes): session i's world
   // starts from world_seed + i, episode e of it from a seed derived from both.
@@ -105,6 +109,12 @@ struct LoadOptions {
   // sessions, or concurrency when 0.
   int effective_sessions() const { return sessions > 0 ? sessions : concurrency; }
   absl::Duration call_deadline() const { return budget + deadline_margin; }
+  // `config` (or the default) with `session` applied: what CreateSession is
+  // sent, but for the seed.
+  absl::StatusOr<rbplan::v1::SessionConfig> CreateConfig() const;
+  // The name of the sessions' scenario as the config's oneof names it
+  // ("localization", "search_rescue"; a named model's own name).
+  std::string ScenarioName() const;
 };
 
 }  // namespace rbplan::load

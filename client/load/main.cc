@@ -13,6 +13,7 @@
 #include <fstream>
 #include <iostream>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -20,10 +21,14 @@
 #include "absl/flags/parse.h"
 #include "absl/flags/usage.h"
 #include "absl/status/status.h"
+#include "absl/strings/ascii.h"
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/strip.h"
 #include "client/load/load_driver.h"
 #include "client/load/load_options.h"
 #include "client/load/load_report.h"
+#include "client/session_config.h"
 #include "client/session_flags.h"
 #include "client/tls_flags.h"
 #include "core/util/command_line.h"
@@ -54,6 +59,11 @@ ABSL_FLAG(absl::Duration, deadline_margin, absl::Milliseconds(10),
 ABSL_FLAG(std::optional<int64_t>, iterations, std::nullopt,
           "Iteration cap of each plan; 0: none (default: the session's, none: each plan uses "
           "its whole budget).");
+ABSL_FLAG(std::string, config_json, "",
+          "The SessionConfig every session starts from, as proto3 JSON (as the rbplan CLI's and "
+          "rbplan-sim's): the JSON itself, @FILE or a file path. Its scenario is also the "
+          "simulated worlds' (step, run); the session flags override its fields, --seed its "
+          "seed. Default: the canonical localization problem.");
 ABSL_FLAG(std::optional<int32_t>, planner_threads, std::nullopt, "Planning threads per plan.");
 ABSL_FLAG(std::optional<uint64_t>, seed, std::nullopt,
           "Session seeds: session i gets seed + i (default: drawn by the server).");
@@ -101,6 +111,27 @@ rbplan::client::SessionFlagHelp LoadSessionFlagHelp() {
   return help;
 }
 
+// --config_json as rbplan-sim reads it: JSON when it starts with '{', else a
+// file (a leading '@' allowed, as the CLI spells it).
+absl::StatusOr<rbplan::v1::SessionConfig> ReadConfigJson(const std::string& value) {
+  absl::string_view text = absl::StripAsciiWhitespace(value);
+  std::string json(text);
+  if (!absl::StartsWith(text, "{")) {
+    absl::string_view path = text;
+    absl::ConsumePrefix(&path, "@");
+    std::ifstream file{std::string(path)};
+    if (!file) return absl::NotFoundError(absl::StrCat("config_json: cannot read ", path));
+    std::ostringstream contents;
+    contents << file.rdbuf();
+    json = contents.str();
+  }
+  absl::StatusOr<rbplan::v1::SessionConfig> config = rbplan::client::SessionConfigFromJson(json);
+  if (!config.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat("config_json: ", config.status().message()));
+  }
+  return config;
+}
+
 absl::StatusOr<rbplan::load::LoadOptions> OptionsFromFlags() {
   namespace load = rbplan::load;
   load::LoadOptions options;
@@ -126,6 +157,12 @@ absl::StatusOr<rbplan::load::LoadOptions> OptionsFromFlags() {
   options.budget = absl::GetFlag(FLAGS_budget);
   options.deadline_margin = absl::GetFlag(FLAGS_deadline_margin);
   options.iterations = absl::GetFlag(FLAGS_iterations);
+  if (!absl::GetFlag(FLAGS_config_json).empty()) {
+    absl::StatusOr<rbplan::v1::SessionConfig> config =
+        ReadConfigJson(absl::GetFlag(FLAGS_config_json));
+    if (!config.ok()) return config.status();
+    options.config = *std::move(config);
+  }
   if (absl::Status s = rbplan::client::ApplySessionFlags(&options.session); !s.ok()) return s;
   options.session.threads = absl::GetFlag(FLAGS_planner_threads);
   options.session.seed = absl::GetFlag(FLAGS_seed);

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "client/load/observation_encoding.h"
 #include "wire/config_conversion.h"
 #include "world/world.h"
 
@@ -22,16 +23,20 @@ class Episode {
  public:
   struct Step {
     int action = 0;
-    std::vector<double> observation;
+    // In the form the scenario's model takes on the wire
+    // (observation_encoding.h).
+    EncodedObservation observation;
   };
 
   // The true world of the sessions' scenario (the world layer's factory for
-  // its model: the load tester knows no model itself).
+  // its model: the load tester knows no model itself, but for the wire form
+  // of its observations). `scenario` must outlive the episode.
   absl::Status Start(const Scenario& scenario, uint64_t seed) {
     absl::StatusOr<std::unique_ptr<sim::TrueWorld>> world =
         sim::WorldFactories::BuiltIn().Create(scenario, seed);
     if (!world.ok()) return world.status();
     world_ = *std::move(world);
+    scenario_ = &scenario;
     pending_.reset();
     session_step_ = 0;
     // The start state faces the goal, so driving forward is a sensible first
@@ -49,7 +54,10 @@ class Episode {
     if (!pending_) {
       absl::StatusOr<sim::WorldStep> step = world_->Step(next_action_);
       if (!step.ok()) return step.status();
-      pending_ = Step{next_action_, std::move(step->observation)};
+      absl::StatusOr<EncodedObservation> observation =
+          EncodeObservation(*scenario_, step->observation);
+      if (!observation.ok()) return observation.status();
+      pending_ = Step{next_action_, *std::move(observation)};
     }
     return &*pending_;
   }
@@ -63,6 +71,7 @@ class Episode {
 
  private:
   std::unique_ptr<sim::TrueWorld> world_;
+  const Scenario* scenario_ = nullptr;
   std::optional<Step> pending_;
   int64_t session_step_ = 0;
   int next_action_ = 0;
@@ -141,9 +150,13 @@ class StepWorkload final : public EpisodeWorkload {
     // attempt was in fact applied, the server replays it.
     absl::StatusOr<rbplan::v1::UpdateBeliefResponse> update;
     const absl::Status status = WithRetries(kUpdateBeliefOp, recorder, [&] {
+      rbplan::v1::UpdateBeliefRequest request;
+      request.set_name(name_);
+      request.set_action(next_->action);
+      next_->observation.WriteTo(&request);
+      request.set_expected_step(episode_.session_step());
       const int64_t start = MonotonicNanos();
-      update = context_.client->UpdateBelief(name_, next_->action, next_->observation,
-                                             episode_.session_step(), PerCallOptions());
+      update = context_.client->UpdateBelief(request, PerCallOptions());
       recorder->Record(kUpdateBeliefOp, update.status(), MonotonicNanos() - start);
       NoteStatus(update.status());
       return update.status();
@@ -168,7 +181,7 @@ class RunWorkload final : public EpisodeWorkload {
   absl::Status Call(CallRecorder* recorder) override {
     rbplan::v1::RunStep step;
     step.set_action(next_->action);
-    step.mutable_observation()->Add(next_->observation.begin(), next_->observation.end());
+    next_->observation.WriteTo(&step);
     // Our own count, not the stream's: after a stream broke between applying
     // a step and planning, the resent step must carry the step it was first
     // sent with, to be replayed rather than applied again.

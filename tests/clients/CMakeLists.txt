@@ -10,8 +10,8 @@ rbplan_set_warnings(rbplan_client_helpers_test)
 gtest_discover_tests(rbplan_client_helpers_test TEST_PREFIX clients. DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 60 LABELS clients)
 
-# rbplan-load's histogram, options and report (no server needed).
-foreach(load_test load_histogram_test load_report_test)
+# rbplan-load's histogram, options, report and observation encoding (no server needed).
+foreach(load_test load_histogram_test load_report_test load_observation_test)
   add_executable(rbplan_${load_test} ${load_test}.cc)
   target_link_libraries(rbplan_${load_test} PRIVATE rbplan_load_lib GTest::gtest GTest::gmock
                         GTest::gtest_main)

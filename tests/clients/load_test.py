@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """rbplan-load end to end against a live server: a bounded number of calls in
 each mode (plan, step, run) and open loop, the JSON report parsed and checked
-(count, no error but RESOURCE_EXHAUSTED, percentiles in order), then the exit
+(count, no error but RESOURCE_EXHAUSTED, percentiles in order), the same for
+search-and-rescue sessions from --config_json, then the exit
 codes: 3 for an impossible --max-p99, 2 for a bad flag, 1 for an unreachable
 server. No timing assertions, but one ratio of two throughputs measured one
 after the other, with a wide margin: under 10x overload the server still
@@ -80,6 +81,63 @@ class LoadTest(ScriptChecks):
                    f"{what}: sessions created {setup['CreateSession']}")
         deleted = setup["DeleteSession"]["status_codes"].get("OK", 0)
         self.check(deleted >= sessions, f"{what}: sessions deleted {setup['DeleteSession']}")
+
+
+def check_search_rescue(test: LoadTest) -> None:
+    """Search-and-rescue sessions from --config_json (a file, as a user keeps
+    a map): in step and run modes every observation of the simulated world
+    is sent as landmark_observation, and the server, which refuses an
+    implausible one with INVALID_ARGUMENT, must take them all; a short step
+    limit makes episodes end and start again on new sessions."""
+    config = {"searchRescue": {"maxSteps": 12, "landmarks": [
+        {"mean": {"x": 3.0, "y": 2.5}, "victimProbability": 0.4},
+        {"mean": {"x": 3.0, "y": -2.5}, "victimProbability": 0.6},
+        {"mean": {"x": 6.0, "y": 2.5}, "victimProbability": 0.2},
+        {"mean": {"x": 6.0, "y": -2.5}, "victimProbability": 0.4},
+    ]}}
+    with tempfile.TemporaryDirectory() as directory:
+        path = os.path.join(directory, "sar.json")
+        with open(path, "w", encoding="utf-8") as file:
+            json.dump(config, file)
+        for mode, rpcs in (("step", ["Plan", "UpdateBelief"]), ("run", ["Run.step"]),
+                           ("plan", ["Plan"])):
+            report = test.report(f"--mode={mode}", f"--config_json=@{path}", "--concurrency=2",
+                                 "--sessions=2", "--calls=40", "--seed=5", *COMMON)
+            what = f"sar {mode}"
+            test.check_report(report, 40, what)
+            test.check(report["options"]["scenario"] == "search_rescue",
+                       f"{what}: scenario {report['options']['scenario']!r}")
+            test.check(sorted(report["rpcs"]) == sorted(rpcs), f"{what}: rpcs {report['rpcs']}")
+            for rpc in rpcs:
+                codes = report["rpcs"][rpc]["status_codes"]
+                test.check(set(codes) <= {"OK", "RESOURCE_EXHAUSTED"} and codes.get("OK", 0) > 0,
+                           f"{what}: {rpc} answered {codes} {report['error_examples']}")
+            # Plan latencies reported, client side and server side.
+            latency = report["rpcs"][rpcs[0]]["latency_ms"]
+            test.check(latency["count"] > 0 and 0 < latency["p50"] <= latency["p99"],
+                       f"{what}: {rpcs[0]} latency {latency}")
+            server = report["server"]
+            test.check(server["plans"] == report["ok"] and server["search_ms"]["p50"] > 0
+                       and server["iterations_per_plan"] <= 20, f"{what}: server side {server}")
+            if mode != "plan":
+                # 20 steps a session against a limit of 12.
+                test.check(report["episodes_restarted"] >= 2,
+                           f"{what}: episodes restarted {report['episodes_restarted']}")
+            test.note(f"--config_json=@FILE search_rescue, --mode={mode}: 40 calls, no error")
+        code, out, _ = test.run("--mode=step", f"--config_json={path}", "--calls=4", *COMMON)
+        test.check(code == 0 and "scenario=search_rescue" in out, f"a bare path: {code} {out!r}")
+    code, _, err = test.run("--config_json={\"searchRescue\": {\"landmarkz\": []}}", "--calls=1")
+    test.check(code == 2 and "config_json" in err, f"a typo in the JSON: {code} {err!r}")
+    code, _, err = test.run("--config_json=@/nonexistent/sar.json", "--calls=1")
+    test.check(code == 2 and "cannot read" in err, f"a missing file: {code} {err!r}")
+    code, _, err = test.run("--mode=step", '--config_json={"searchRescue": {"landmarks": []}, '
+                            '"named": {"model": "nope"}}', "--calls=1", *COMMON)
+    test.check(code == 2 and "config_json" in err, f"two scenarios: {code} {err!r}")
+    code, _, err = test.run("--mode=step", '--config_json={"searchRescue": {"speed": -1}}',
+                            "--calls=1", *COMMON)
+    test.check(code == 1 and "speed" in err, f"an invalid scenario fails before any session: "
+                                             f"{code} {err!r}")
+    test.note("--config_json: typos, missing files and invalid scenarios refused")
 
 
 def main(argv: Sequence[str]) -> int:
@@ -202,6 +260,8 @@ def main(argv: Sequence[str]) -> int:
     test.check(search_p10 >= 20 / 4, f"at 10x the plans served still search: p10 {search_p10} ms")
     test.note(f"goodput at 10x overload: {overloaded['accepted_per_sec']:.1f} plans/s, capacity "
               f"{capacity['accepted_per_sec']:.1f}")
+
+    check_search_rescue(test)
 
     code, out, err = test.run("--mode=plan", "--calls=5", *COMMON)
     test.check(code == 0 and "Summary:" in out and "Latency distribution:" in out
