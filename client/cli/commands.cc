@@ -195,10 +195,10 @@ absl::Status Update(const Arguments& arguments, const CommandOptions& options,
     expected_step = session->step();
   }
   absl::StatusOr<rbplan::v1::UpdateBeliefResponse> update =
-      structured ? client.UpdateBelief(*name, *options.action, landmark_observation, expected_step,
-                                       options.call)
-                 : client.UpdateBelief(*name, *options.action, observation, expected_step,
-                                       options.call);
+      structured
+          ? client.UpdateBelief(*name, *options.action, landmark_observation, expected_step,
+                                options.call)
+          : client.UpdateBelief(*name, *options.action, observation, expected_step, options.call);
   if (!update.ok()) return update.status();
   return Print(*update, options.output, UpdateText, out);
 }
@@ -349,9 +349,9 @@ absl::StatusOr<std::vector<absl::string_view>> PieceFields(absl::string_view fla
   if (piece.empty() || fields.size() != count) {
     return absl::InvalidArgumentError(absl::StrCat(
         flag, ": piece ", index + 1, " \"", piece, "\" is not ", form,
-        piece.empty() ? " (an empty piece: a stray comma?)"
-                      : absl::StrCat(" (", fields.size(), " field(s) separated by ':', not ",
-                                     count, ")")));
+        piece.empty()
+            ? " (an empty piece: a stray comma?)"
+            : absl::StrCat(" (", fields.size(), " field(s) separated by ':', not ", count, ")")));
   }
   for (absl::string_view& field : fields) field = absl::StripAsciiWhitespace(field);
   return fields;

@@ -46,12 +46,11 @@ std::string LandmarksText(const rbplan::v1::BeliefSummary& summary) {
   std::string text;
   for (int i = 0; i < summary.landmarks_size(); ++i) {
     const rbplan::v1::LandmarkSummary& landmark = summary.landmarks(i);
-    absl::StrAppend(
-        &text, i == 0 ? "landmarks    " : "             ",
-        absl::StrFormat("%2d  mean %s  covariance %s  victim %.4f  visited %s\n", i,
-                        Vector(std::vector<double>{landmark.x(), landmark.y()}),
-                        Vector(landmark.covariance()), landmark.victim_probability(),
-                        landmark.visited() ? "yes" : "no"));
+    absl::StrAppend(&text, i == 0 ? "landmarks    " : "             ",
+                    absl::StrFormat("%2d  mean %s  covariance %s  victim %.4f  visited %s\n", i,
+                                    Vector(std::vector<double>{landmark.x(), landmark.y()}),
+                                    Vector(landmark.covariance()), landmark.victim_probability(),
+                                    landmark.visited() ? "yes" : "no"));
   }
   return text;
 }

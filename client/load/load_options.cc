@@ -133,8 +133,7 @@ std::string LoadOptions::ScenarioName() const {
   const google::protobuf::OneofDescriptor* oneof =
       rbplan::v1::SessionConfig::descriptor()->FindOneofByName("scenario");
   const google::protobuf::FieldDescriptor* field =
-      oneof != nullptr ? config->GetReflection()->GetOneofFieldDescriptor(*config, oneof)
-                       : nullptr;
+      oneof != nullptr ? config->GetReflection()->GetOneofFieldDescriptor(*config, oneof) : nullptr;
   // Unset: the server's canonical scenario, localization's.
   if (field == nullptr) return "localization";
   if (field->number() == rbplan::v1::SessionConfig::kNamedFieldNumber) {

@@ -28,8 +28,8 @@ absl::StatusOr<EncodedObservation> EncodeObservation(const Scenario& scenario,
       search_rescue != nullptr) {
     // The world's flat form has NaN for what was not read; the structured
     // form lists what was, by landmark, as a robot's software would.
-    absl::StatusOr<SearchRescueObservation> observation = UnflattenObservation(
-        flat, static_cast<int>(search_rescue->options().landmarks.size()));
+    absl::StatusOr<SearchRescueObservation> observation =
+        UnflattenObservation(flat, static_cast<int>(search_rescue->options().landmarks.size()));
     if (!observation.ok()) return observation.status();
     rbplan::v1::LandmarkObservation& landmarks = encoded.landmarks.emplace();
     for (const LandmarkReading& reading : observation->readings) {

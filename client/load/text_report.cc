@@ -16,9 +16,9 @@ using report_internal::Ms;
 std::string OptionsLine(const LoadOptions& options) {
   std::string line = absl::StrCat(
       "rbplan-load: mode=", LoadModeName(options.mode), " scenario=", options.ScenarioName(),
-      " server=", options.server,
-      " sessions=", options.effective_sessions(), " concurrency=", options.concurrency,
-      " connections=", options.connections, " budget=", absl::FormatDuration(options.budget),
+      " server=", options.server, " sessions=", options.effective_sessions(),
+      " concurrency=", options.concurrency, " connections=", options.connections,
+      " budget=", absl::FormatDuration(options.budget),
       " deadline=", absl::FormatDuration(options.call_deadline()),
       " iterations=", options.iterations ? absl::StrCat(*options.iterations) : "session default");
   if (options.rate > 0.0) {

@@ -50,8 +50,7 @@ TEST(LoadObservationTest, SearchRescueWorldsGoOutAsLandmarkObservations) {
       if ((*world)->done()) break;
       absl::StatusOr<sim::WorldStep> step = (*world)->Step(action);
       ASSERT_TRUE(step.ok()) << step.status();
-      absl::StatusOr<EncodedObservation> encoded =
-          EncodeObservation(*scenario, step->observation);
+      absl::StatusOr<EncodedObservation> encoded = EncodeObservation(*scenario, step->observation);
       ASSERT_TRUE(encoded.ok()) << encoded.status();
       ASSERT_TRUE(encoded->landmarks.has_value());
       EXPECT_TRUE(encoded->values.empty());

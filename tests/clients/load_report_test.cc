@@ -198,17 +198,17 @@ TEST(LoadReportTest, OptionsNameThePlannerSettingsGiven) {
 TEST(LoadReportTest, OptionsNameTheScenario) {
   LoadResult result = SyntheticResult();
   // No --config_json: the canonical localization problem.
-  EXPECT_EQ(Field(Object(ParseJson(FormatJsonReport(result)), "options"), "scenario")
-                .string_value(),
-            "localization");
+  EXPECT_EQ(
+      Field(Object(ParseJson(FormatJsonReport(result)), "options"), "scenario").string_value(),
+      "localization");
   rbplan::v1::SessionConfig config;
   result.options.config = config;  // the scenario unset: the server's canonical one
   EXPECT_EQ(result.options.ScenarioName(), "localization");
   config.mutable_search_rescue();
   result.options.config = config;
-  EXPECT_EQ(Field(Object(ParseJson(FormatJsonReport(result)), "options"), "scenario")
-                .string_value(),
-            "search_rescue");
+  EXPECT_EQ(
+      Field(Object(ParseJson(FormatJsonReport(result)), "options"), "scenario").string_value(),
+      "search_rescue");
   EXPECT_NE(FormatTextReport(result).find(" scenario=search_rescue "), std::string::npos);
   config.mutable_named()->set_model("beacon");
   result.options.config = config;
