@@ -196,6 +196,8 @@ def main(argv: Sequence[str]) -> int:
     test.check(code == 2 and "--leaf-value" in err, f"bad leaf value: {code} {err!r}")
     test.note("--planner-preset, --leaf-value, --rollout-policy, --condition-on-survival")
 
+    check_search_rescue(test)
+
     # Client back-off: 16 threads on the server's 2 workers, 20 ms plans and
     # 5 ms of slack, so that admission control refuses some calls; each
     # refused attempt but a call's last is retried, at once (the retry storm)
@@ -260,8 +262,6 @@ def main(argv: Sequence[str]) -> int:
     test.check(search_p10 >= 20 / 4, f"at 10x the plans served still search: p10 {search_p10} ms")
     test.note(f"goodput at 10x overload: {overloaded['accepted_per_sec']:.1f} plans/s, capacity "
               f"{capacity['accepted_per_sec']:.1f}")
-
-    check_search_rescue(test)
 
     code, out, err = test.run("--mode=plan", "--calls=5", *COMMON)
     test.check(code == 0 and "Summary:" in out and "Latency distribution:" in out
