@@ -19,6 +19,9 @@ foreach(load_test load_histogram_test load_report_test load_observation_test)
   gtest_discover_tests(rbplan_${load_test} TEST_PREFIX clients. DISCOVERY_TIMEOUT 60
                        PROPERTIES TIMEOUT 60 LABELS clients)
 endforeach()
+# It reads client/load/sar-corridor-8.json from the source tree.
+target_compile_definitions(rbplan_load_observation_test PRIVATE
+                           RBPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 if(NOT TARGET rbplan-server)
   # A checkout without server/ cannot run the client tests; say so with a

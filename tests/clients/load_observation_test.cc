@@ -4,17 +4,23 @@
 // into the same flat observation; a localization world's as its values.
 
 #include <gmock/gmock.h>
+#include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <memory>
+#include <sstream>
 #include <vector>
 
 #include "client/load/observation_encoding.h"
+#include "client/session_config.h"
 #include "core/agent/scenario.h"
 #include "core/models/search_rescue/search_rescue_model.h"
 #include "core/models/search_rescue/search_rescue_scenario.h"
+#include "wire/config_conversion.h"
 #include "wire/models/search_rescue/search_rescue_codec.h"
+#include "world/maps/search_rescue_maps.h"
 #include "world/world.h"
 
 namespace rbplan::load {
@@ -98,6 +104,30 @@ TEST(LoadObservationTest, LocalizationWorldsGoOutAsValues) {
   encoded->WriteTo(&request);
   EXPECT_FALSE(request.has_landmark_observation());
   EXPECT_THAT(request.observation(), ::testing::ElementsAreArray(step->observation));
+}
+
+// The config of docs/SEARCH_AND_RESCUE.md's load measurement is the map
+// family's sar-corridor-8, and stays so when the family changes.
+TEST(LoadObservationTest, TheSarCorridor8ConfigIsTheFamilysMap) {
+  std::ifstream file(RBPLAN_SOURCE_DIR "/client/load/sar-corridor-8.json");
+  ASSERT_TRUE(file) << "cannot read client/load/sar-corridor-8.json";
+  std::ostringstream json;
+  json << file.rdbuf();
+  absl::StatusOr<rbplan::v1::SessionConfig> config = client::SessionConfigFromJson(json.str());
+  ASSERT_TRUE(config.ok()) << config.status();
+  absl::StatusOr<std::shared_ptr<const Scenario>> scenario = server::ScenarioFromProto(*config);
+  ASSERT_TRUE(scenario.ok()) << scenario.status();
+  const SearchRescueScenario* in_file = SearchRescueScenarioOf(**scenario);
+  ASSERT_NE(in_file, nullptr);
+  absl::StatusOr<std::vector<sim::SearchRescueMap>> maps =
+      sim::SelectSearchRescueMaps("sar-corridor-8");
+  ASSERT_TRUE(maps.ok()) << maps.status();
+  ASSERT_EQ(maps->size(), 1u);
+  EXPECT_EQ(in_file->options().landmarks.size(), 8u);
+  EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(
+      server::SearchRescueToProto(*in_file),
+      server::SearchRescueToProto(SearchRescueScenario(maps->front().scenario))))
+      << "regenerate client/load/sar-corridor-8.json from the map family";
 }
 
 }  // namespace
