@@ -1,7 +1,8 @@
 // The C++ client library against a live rbplan-server (a child process on a
 // free loopback port): every RPC, the status mapping, deadlines and the Run
-// stream; and against a server of its own that it freezes (SIGSTOP): the Run
-// stream's per-step watchdog and keepalive.
+// stream (and a search-and-rescue session's landmark_observation); and
+// against a server of its own that it freezes (SIGSTOP): the Run stream's
+// per-step watchdog and keepalive.
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -11,6 +12,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -174,6 +176,44 @@ TEST_F(ClientLibraryTest, PlanThenUpdateWithRetryAndStepChecks) {
   ASSERT_TRUE(after.ok()) << after.status();
   EXPECT_EQ(after->step(), 1);
   EXPECT_TRUE(client_->DeleteSession(session.name()).ok());
+}
+
+TEST_F(ClientLibraryTest, LandmarkObservationUpdatesASearchRescueSession) {
+  // The default four rooms; the first, at (4, 3), is 5 m from the start
+  // pose (0, 0, 0) and within the 6 m sensing range.
+  rbplan::v1::SessionConfig config;
+  config.mutable_search_rescue();
+  config.mutable_filter()->set_particles(kParticles);
+  config.set_seed(3);
+  absl::StatusOr<rbplan::v1::Session> session = client_->CreateSession(config);
+  ASSERT_TRUE(session.ok()) << session.status();
+  ASSERT_EQ(session->belief().landmarks_size(), 4);
+  const double prior_xx = session->belief().landmarks(0).covariance(0);
+
+  rbplan::v1::LandmarkObservation observation;
+  rbplan::v1::LandmarkObservation::Reading* reading = observation.add_readings();
+  reading->set_landmark(0);
+  reading->set_range(5.0);
+  reading->set_bearing(std::atan2(3.0, 4.0));
+  absl::StatusOr<rbplan::v1::UpdateBeliefResponse> update =
+      client_->UpdateBelief(session->name(), /*action=*/0, observation, /*expected_step=*/0);
+  ASSERT_TRUE(update.ok()) << update.status();
+  EXPECT_EQ(update->step(), 1);
+  ASSERT_EQ(update->belief().landmarks_size(), 4);
+  EXPECT_LT(update->belief().landmarks(0).covariance(0), prior_xx / 2);  // the room was read
+
+  // An empty observation (nothing read) is sent as one, and taken.
+  update = client_->UpdateBelief(session->name(), 0, rbplan::v1::LandmarkObservation(), 1);
+  ASSERT_TRUE(update.ok()) << update.status();
+  EXPECT_EQ(update->step(), 2);
+
+  // A landmark the map does not have: refused, naming the reading.
+  reading->set_landmark(9);
+  update = client_->UpdateBelief(session->name(), 0, observation, 2);
+  EXPECT_TRUE(absl::IsInvalidArgument(update.status())) << update.status();
+  EXPECT_THAT(std::string(update.status().message()),
+              ::testing::HasSubstr("landmark_observation.readings[0].landmark"));
+  EXPECT_TRUE(client_->DeleteSession(session->name()).ok());
 }
 
 TEST_F(ClientLibraryTest, BeliefHasNormalizedParticles) {
