@@ -10,8 +10,8 @@ rbplan_set_warnings(rbplan_client_helpers_test)
 gtest_discover_tests(rbplan_client_helpers_test TEST_PREFIX clients. DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 60 LABELS clients)
 
-# rbplan-load's histogram, options and report (no server needed).
-foreach(load_test load_histogram_test load_report_test)
+# rbplan-load's histogram, options, report and observation encoding (no server needed).
+foreach(load_test load_histogram_test load_report_test load_observation_test)
   add_executable(rbplan_${load_test} ${load_test}.cc)
   target_link_libraries(rbplan_${load_test} PRIVATE rbplan_load_lib GTest::gtest GTest::gmock
                         GTest::gtest_main)
@@ -19,6 +19,9 @@ foreach(load_test load_histogram_test load_report_test)
   gtest_discover_tests(rbplan_${load_test} TEST_PREFIX clients. DISCOVERY_TIMEOUT 60
                        PROPERTIES TIMEOUT 60 LABELS clients)
 endforeach()
+# It reads client/load/sar-corridor-8.json from the source tree.
+target_compile_definitions(rbplan_load_observation_test PRIVATE
+                           RBPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 if(NOT TARGET rbplan-server)
   # A checkout without server/ cannot run the client tests; say so with a
