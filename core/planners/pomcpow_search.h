@@ -48,6 +48,7 @@
 #include <vector>
 
 #include "core/math/rng.h"
+#include "core/planners/block_vector.h"
 #include "core/planners/expected_transition.h"
 #include "core/planners/search_tree.h"
 #include "core/planners/tree_export.h"
@@ -273,7 +274,7 @@ class PomcpowSearch {
   Stepper stepper_;
   PomcpowParameters parameters_;
   SearchTree tree_;
-  std::vector<StoredEntry> entries_;
+  BlockVector<StoredEntry> entries_;  // appended, never moved
   std::vector<PathStep> path_;
   std::vector<char> action_scratch_;
 };
