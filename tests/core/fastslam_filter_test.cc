@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -387,6 +388,53 @@ TEST(JointSirFilterTest, AnUnscannedLandmarksVictimStaysAtItsPriorThroughCollaps
   ASSERT_EQ(belief.visited[1], 0);
   // 4 binomial standard errors at n = 500.
   EXPECT_NEAR(belief.victim_probabilities[1], 0.3, 4.0 * std::sqrt(0.3 * 0.7 / 500));
+}
+
+// When no particle explains which landmarks were reported, the SIR filter
+// spreads its particles and weighs them again with the same observation
+// (not dropped, as on total degeneracy). A landmark known to 0.1 m at 3 m:
+// no particle of 2,000 puts it within the 2 m scan radius (Φ(−10) each), and
+// a scan reads it at 1.5 m with a bit. The control, a prior of 1 m, has
+// particles inside and must not rejuvenate.
+TEST(JointSirFilterTest, AReportNoParticleExplainsRejuvenatesAndKeepsTheObservation) {
+  for (const double prior_sd : {0.1, 1.0}) {
+    SearchRescueOptions options;
+    options.landmarks = {
+        {Eigen::Vector2d(3.0, 0.0), prior_sd * prior_sd * Eigen::Matrix2d::Identity(), 0.5}};
+    options.initial_pose_covariance = 1e-10 * Eigen::Matrix3d::Identity();
+    const auto model =
+        std::make_shared<const SearchRescueModel>(*SearchRescueModel::Create(options));
+    SirpfOptions sir_options;
+    sir_options.num_particles = 2000;
+    sir_options.resample_threshold = 0.0;  // read the weights as the update left them
+    JointSirFilter filter = *JointSirFilter::Create(model, sir_options, 21);
+    double nearest = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < filter.num_particles(); ++i) {
+      const double* p = filter.particle(i);
+      nearest = std::min(nearest, std::hypot(p[3] - p[0], p[4] - p[1]));
+    }
+    // The premise: with the tight prior every particle's bit is more than
+    // 4 σ_e (20 cm) beyond the radius, with the wide one some are inside.
+    if (prior_sd < 0.5) {
+      ASSERT_GT(nearest, options.scan_radius + 0.2);
+    } else {
+      ASSERT_LT(nearest, options.scan_radius);
+    }
+    SearchRescueObservation observation;
+    observation.readings = {{0, 1.5, 0.0}};
+    observation.detections = {{0, true}};
+    const absl::StatusOr<FilterStepReport> report =
+        filter.Update(SearchRescueModel::kScan, observation);
+    ASSERT_TRUE(report.ok()) << report.status();
+    EXPECT_EQ(report->recovered, prior_sd < 0.5) << prior_sd;
+    double distance = 0.0;
+    for (int i = 0; i < filter.num_particles(); ++i) {
+      const double* p = filter.particle(i);
+      distance += filter.weights()[i] * std::hypot(p[3] - p[0], p[4] - p[1]);
+    }
+    // The reading pulled the belief toward 1.5 m: the observation was kept.
+    EXPECT_LT(distance, 3.0 - prior_sd) << prior_sd;
+  }
 }
 
 }  // namespace
