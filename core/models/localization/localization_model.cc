@@ -173,6 +173,18 @@ LocalizationModel::LocalizationModel(const LocalizationOptions& options)
     }
     ++clusters;
   }
+
+  // The heuristic leaf value's way home (cost_to_go_field.h): the field
+  // covers the start's 3σ box, the goal and the obstacles, 5 m beyond.
+  std::vector<FieldDisc> field_obstacles;
+  for (const Disc& obstacle : obstacles) field_obstacles.push_back({obstacle.center, obstacle.radius});
+  const double start_reach = 3.0 * std::sqrt(options_.initial_position_covariance.trace());
+  const Eigen::Vector2d start = options_.initial_position_mean;
+  constexpr double kFieldMargin = 5.0;
+  cost_to_go_ = CostToGoField::Build(
+      {options_.goal.center, options_.goal.radius}, field_obstacles, options_.guidance_clearance,
+      {start - Eigen::Vector2d::Constant(start_reach), start + Eigen::Vector2d::Constant(start_reach)},
+      kFieldMargin);
 }
 
 LocalizationModel::PiState LocalizationModel::SamplePiTransition(const PiState& pi, int action,
@@ -411,11 +423,14 @@ int LocalizationModel::GuidedAction(const PiState& pi, const AlphaState& alpha_m
   return best_action;
 }
 
-// Turn in place towards the guided path at the fastest turn rate, then drive
+// Turn in place towards the way home at the fastest turn rate, then drive
 // along it at the fastest forward speed with the noise at its mean, paying
-// the running cost of each step, and collect the goal reward on arrival.
-// Optimistic: no noise, no re-planning, the turns cost no time when they can
-// be made while driving is ignored.
+// the running cost of each step, and collect the goal reward on arrival. The
+// way and its length are the cost-to-go field's (cost_to_go_field.h: around
+// the obstacles, a narrow gap dear), the numbers of steps real numbers, so
+// that the value is continuous in the position and the heading. Optimistic:
+// no noise, no re-planning, the turns cost no time when they can be made
+// while driving is ignored.
 double LocalizationModel::HeuristicValue(const PiState& pi, const AlphaState& alpha) const {
   double max_speed = 0.0;
   double max_turn = 0.0;
@@ -443,37 +458,49 @@ double LocalizationModel::HeuristicValue(const PiState& pi, const AlphaState& al
     return options_.state_cost(0) * p(0) * p(0) + options_.state_cost(1) * p(1) * p(1) +
            options_.state_cost(2) * heading * heading;
   };
-  const GuidancePath path = Guidance(alpha);
-  const Eigen::Vector2d to_waypoint = path.waypoint - alpha;
-  const double path_heading = to_waypoint.squaredNorm() > 0.0
-                                  ? std::atan2(to_waypoint(1), to_waypoint(0))
-                                  : pi(0);
+  // The way home and its cost from the field (continuous in alpha); the
+  // positions along it for the state cost are taken on the straight line to
+  // the goal, stride by stride (the detour's own positions are not tracked).
+  const CostToGoField::Reading way = cost_to_go_->Read(alpha);
+  const double path_heading = std::atan2(way.direction(1), way.direction(0));
   const double heading_error = std::abs(WrapAngle(path_heading - pi(0)));
   const double turn_per_step = options_.dt * max_turn * std::abs(options_.control_noise_mean(1));
-  const int turn_steps =
-      turning >= 0 && turn_per_step > 0.0 ? static_cast<int>(heading_error / turn_per_step) : 0;
-  const int drive_steps = std::max(
-      1, static_cast<int>(std::ceil((path.length - options_.goal.radius) / stride - 1e-9)));
+  // The turn takes heading_error / turn_per_step steps, a real number too:
+  // Σ_{t<T} γ^t = (1 − γ^T) / (1 − γ) of its running cost, then γ^T on the
+  // drive. On a ridge where the way home divides the turn fades out with the
+  // field's agreement (either way will do there, the turn to the nearer is
+  // at most this one): the value stays continuous across the ridge.
+  const double turn_steps = turning >= 0 && turn_per_step > 0.0
+                                ? way.agreement * heading_error / turn_per_step
+                                : 0.0;
+  // The drive takes cost / stride steps (at least one), a real number: the
+  // value is interpolated between the whole numbers of steps either side, so
+  // that it is continuous in the position, as the field is.
+  const double drive_steps = std::max(1.0, way.cost / stride);
+  const int whole_steps = static_cast<int>(drive_steps);
+  const double fraction = drive_steps - whole_steps;
+  const int last_step = whole_steps + (fraction > 0.0 ? 1 : 0);
   constexpr int kMaxValueSteps = 500;
-  double value = 0.0;
-  double weight = 1.0;
-  int t = 0;
-  for (; t < turn_steps && t < kMaxValueSteps; ++t) {
-    value -= weight * (state_cost(alpha, pi(0)) + action_cost(turning));
-    weight *= options_.discount;
-  }
-  // Along the polyline alpha → waypoint → goal, one stride per step.
-  const Eigen::Vector2d goal = options_.goal.center;
-  const double first_leg = to_waypoint.norm();
-  for (int k = 1; k <= drive_steps && t < kMaxValueSteps; ++k, ++t) {
-    const double s = std::min(k * stride, path.length);
-    const Eigen::Vector2d p =
-        s <= first_leg || path.length <= first_leg
-            ? Eigen::Vector2d(alpha + (first_leg > 0.0 ? s / first_leg : 0.0) * to_waypoint)
-            : Eigen::Vector2d(path.waypoint + ((s - first_leg) / (path.length - first_leg)) *
-                                                  (goal - path.waypoint));
+  const double gamma = options_.discount;
+  double weight = std::pow(gamma, turn_steps);
+  double value = turn_steps > 0.0
+                     ? -(state_cost(alpha, pi(0)) + action_cost(turning)) *
+                           (gamma < 1.0 ? (1.0 - weight) / (1.0 - gamma) : turn_steps)
+                     : 0.0;
+  int t = static_cast<int>(std::ceil(turn_steps));
+  const Eigen::Vector2d to_goal_edge =
+      (options_.goal.center - alpha) *
+      std::max(0.0, 1.0 - options_.goal.radius /
+                              std::max((options_.goal.center - alpha).norm(), options_.goal.radius));
+  double arrived_before = 0.0;  // the value had the drive taken whole_steps
+  for (int k = 1; k <= last_step && t < kMaxValueSteps; ++k, ++t) {
+    const Eigen::Vector2d p = alpha + std::min(1.0, k / drive_steps) * to_goal_edge;
     value -= weight * (state_cost(p, path_heading) + action_cost(fastest));
-    if (k == drive_steps) value += weight * options_.goal_reward;
+    if (k == whole_steps) arrived_before = value + weight * options_.goal_reward;
+    if (k == last_step) {
+      value += weight * options_.goal_reward;
+      if (last_step > whole_steps) value = (1.0 - fraction) * arrived_before + fraction * value;
+    }
     weight *= options_.discount;
   }
   return value;

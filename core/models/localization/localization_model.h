@@ -2,6 +2,7 @@
 #define RBPLAN_CORE_MODELS_LOCALIZATION_LOCALIZATION_MODEL_H_
 
 #include <array>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,7 @@
 #include "core/math/angles.h"
 #include "core/math/fast_atan2.h"
 #include "core/math/rng.h"
+#include "core/models/localization/cost_to_go_field.h"
 #include "core/models/rb_model.h"
 
 namespace rbplan {
@@ -177,7 +179,11 @@ class LocalizationModel {
   // GuidancePath (around the obstacles), never into an obstacle when another
   // action avoids it.
   int GuidedAction(const PiState& pi, const AlphaState& alpha_mean) const;
+  // The leaf value (Algorithm 2, line 40, leaf_value = heuristic): the
+  // discounted return of turning to and driving the cost-to-go field's way
+  // home with the noise at its mean; continuous in pi and alpha.
   double HeuristicValue(const PiState& pi, const AlphaState& alpha) const;
+  const CostToGoField& cost_to_go() const { return *cost_to_go_; }
 
   // The guided path from `position`: the point to head for now (the goal, or
   // a tangent point of the first obstacle disc, grown by guidance_clearance,
@@ -230,6 +236,9 @@ class LocalizationModel {
   // (connected components), which the guide goes around as one.
   std::vector<double> grown_radius_;
   std::vector<int> obstacle_cluster_;
+  // HeuristicValue's cost to the goal around the obstacles, solved once and
+  // shared by the copies of the model (immutable).
+  std::shared_ptr<const CostToGoField> cost_to_go_;
 };
 
 }  // namespace rbplan
