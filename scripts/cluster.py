@@ -71,14 +71,19 @@ def wait_for_port(port: int, timeout: float, what: str,
 class Redis:
     """redis-server on loopback, keeping its data in `folder` across restarts."""
 
-    def __init__(self, folder: str, binary: str = "redis-server"):
+    def __init__(self, folder: str, binary: str = "redis-server", bind: Sequence[str] = ()):
         self.binary = shutil.which(binary) or binary
         self.folder = folder
+        # Addresses besides 127.0.0.1 (e.g. a network namespace's peer).
+        self.bind = ["127.0.0.1", *bind]
         self.port = free_port()
         self.process: Optional[subprocess.Popen] = None
 
     def start(self, timeout: float = 10.0) -> None:
-        command = [self.binary, "--bind", "127.0.0.1", "--port", str(self.port),
+        # Off loopback Redis' protected mode refuses a user without a
+        # password: the extra addresses are the test's own namespaces.
+        protected = ["--protected-mode", "no"] if len(self.bind) > 1 else []
+        command = [self.binary, "--bind", *self.bind, *protected, "--port", str(self.port),
                    "--save", "", "--appendonly", "yes", "--appendfsync", "always",
                    "--dir", self.folder, "--logfile", os.path.join(self.folder, "redis.log")]
         self.process = subprocess.Popen(command, stdin=subprocess.DEVNULL,
@@ -102,11 +107,19 @@ class Redis:
 
 
 class Cluster:
-    """Redis, `replicas` rbplan-server processes and HAProxy in front."""
+    """Redis, `replicas` rbplan-server processes and HAProxy in front.
+
+    On loopback by default. The partition tests (tests/cluster/partition_test.py)
+    put replica i in a network namespace: it listens on replica_hosts[i], is
+    started through replica_prefixes[i] (`ip netns exec NAME`), reaches Redis
+    at store_urls[i], and Redis also binds redis_bind."""
 
     def __init__(self, server_binary: str, replicas: int = 3, proxy_port: int = 0,
                  server_args: Sequence[str] = (), haproxy: str = "haproxy",
-                 redis_server: str = "redis-server", quiet: bool = True):
+                 redis_server: str = "redis-server", quiet: bool = True,
+                 replica_hosts: Sequence[str] = (),
+                 replica_prefixes: Sequence[Sequence[str]] = (),
+                 store_urls: Sequence[str] = (), redis_bind: Sequence[str] = ()):
         if replicas < 1:
             raise ValueError("replicas: must be >= 1")
         self.folder = tempfile.mkdtemp(prefix="rbplan-cluster-")
@@ -114,7 +127,10 @@ class Cluster:
         self.server_args = list(server_args)
         self.haproxy = shutil.which(haproxy) or haproxy
         self.quiet = quiet
-        self.redis = Redis(self.folder, redis_server)
+        self.redis = Redis(self.folder, redis_server, redis_bind)
+        self.replica_hosts = list(replica_hosts) or ["127.0.0.1"] * replicas
+        self.replica_prefixes = [list(p) for p in replica_prefixes] or [[]] * replicas
+        self.store_urls = list(store_urls)
         self.replica_ports = [free_port() for _ in range(replicas)]
         self.metrics_ports = [free_port() for _ in range(replicas)]
         self.replicas: List[Optional[Server]] = [None] * replicas
@@ -126,7 +142,7 @@ class Cluster:
         return f"127.0.0.1:{self.proxy_port}"
 
     def replica_address(self, index: int) -> str:
-        return f"127.0.0.1:{self.replica_ports[index]}"
+        return f"{self.replica_hosts[index]}:{self.replica_ports[index]}"
 
     def start(self) -> None:
         try:
@@ -141,10 +157,16 @@ class Cluster:
     def replica_flags(self, index: int) -> List[str]:
         return [f"--port={self.replica_ports[index]}",
                 f"--metrics-port={self.metrics_ports[index]}",
-                f"--store=redis://127.0.0.1:{self.redis.port}/0", *self.server_args]
+                f"--store={self.store_url(index)}", *self.server_args]
+
+    def store_url(self, index: int) -> str:
+        if index < len(self.store_urls):
+            return self.store_urls[index]
+        return f"redis://127.0.0.1:{self.redis.port}/0"
 
     def start_replica(self, index: int) -> None:
-        replica = Server(self.server_binary, self.replica_flags(index), 30.0)
+        replica = Server(self.server_binary, self.replica_flags(index), 30.0,
+                         host=self.replica_hosts[index], prefix=self.replica_prefixes[index])
         if self.quiet:
             # Its stdout still read (a full pipe would block it), not shown.
             replica._forward_stdout = lambda: [  # type: ignore[assignment]
@@ -162,7 +184,7 @@ class Cluster:
 
     def replica_metric(self, index: int, name: str) -> float:
         """The value of an unlabelled metric on one replica's /metrics."""
-        url = f"http://127.0.0.1:{self.metrics_ports[index]}/metrics"
+        url = f"http://{self.replica_hosts[index]}:{self.metrics_ports[index]}/metrics"
         with urllib.request.urlopen(url, timeout=5) as response:
             for line in response.read().decode().splitlines():
                 if line.startswith(name + " ") or line.startswith(name + "{}"):
@@ -173,8 +195,8 @@ class Cluster:
         servers = os.path.join(self.folder, "servers.cfg")
         with open(servers, "w") as out:
             out.write("backend replicas from rbplan\n")
-            for index, port in enumerate(self.replica_ports):
-                out.write(f"  server replica{index + 1} 127.0.0.1:{port}\n")
+            for index in range(len(self.replica_ports)):
+                out.write(f"  server replica{index + 1} {self.replica_address(index)}\n")
         environment = dict(os.environ, RBPLAN_PROXY_BIND=self.proxy_address)
         check = subprocess.run([self.haproxy, "-c", "-q", "-f", HAPROXY_CONFIG, "-f", servers],
                                env=environment, capture_output=True, text=True, timeout=30)

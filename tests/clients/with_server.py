@@ -40,10 +40,15 @@ def die_with_parent() -> None:
 
 
 class Server:
-    """rbplan-server on a free loopback port, stopped by stop() or on exit."""
+    """rbplan-server on a free loopback port, stopped by stop() or on exit.
 
-    def __init__(self, binary: str, extra_args: Sequence[str], startup_timeout: float):
-        command = [binary, "--host", "127.0.0.1", "--port", "0", *extra_args]
+    `host` is the address it listens on; `prefix` runs it through another
+    command that execs it (e.g. `ip netns exec NAME`: the process is still
+    the server's)."""
+
+    def __init__(self, binary: str, extra_args: Sequence[str], startup_timeout: float,
+                 host: str = "127.0.0.1", prefix: Sequence[str] = ()):
+        command = [*prefix, binary, "--host", host, "--port", "0", *extra_args]
         print(f"with_server: starting {' '.join(command)}", flush=True)
         self.process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=None,
                                         stdin=subprocess.DEVNULL, preexec_fn=die_with_parent)

@@ -62,7 +62,8 @@ SIM_FLAGS = ["--iterations=6000", "--particles=50", "--progress=false", "--deadl
 
 def reference_run(args: argparse.Namespace, workdir: str, name: str, flags: List[str]):
     """The undisturbed episodes, on one in-memory server."""
-    server = Server(args.server_binary, ["--metrics-port=-1", "--workers=1"], 30.0)
+    server = Server(args.server_binary, ["--metrics-port=-1", "--workers=1", "--drain-delay=0"],
+                    30.0)
     try:
         server.wait_listening()
         sim = SimProcess(args.rbplan_sim, server.address, workdir, name, flags)
@@ -229,7 +230,7 @@ def racing_replicas(args: argparse.Namespace) -> None:
 
 def _calls(cluster: Cluster, index: int, method: str) -> float:
     """How many calls of `method` one replica finished."""
-    url = f"http://127.0.0.1:{cluster.metrics_ports[index]}/metrics"
+    url = f"http://{cluster.replica_hosts[index]}:{cluster.metrics_ports[index]}/metrics"
     with urllib.request.urlopen(url, timeout=5) as response:
         text = response.read().decode()
     return sum(float(line.split()[-1]) for line in text.splitlines()
