@@ -8,6 +8,16 @@ if(TARGET rbplan_python_stubs)
                    --server-binary $<TARGET_FILE:rbplan-server>
                    --stubs ${RBPLAN_PYTHON_STUBS_DIR})
   set_tests_properties(cluster.failover PROPERTIES TIMEOUT 600 LABELS cluster)
+  # Partitions (issue 26): network namespaces and nftables cuts made by the
+  # test (root), slow links through tests/support/fault_proxy.py. Skipped
+  # (exit 77) where namespaces cannot be made.
+  add_test(NAME cluster.partitions
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/partition_test.py
+                   --rbplan-sim $<TARGET_FILE:rbplan-sim>
+                   --server-binary $<TARGET_FILE:rbplan-server>
+                   --stubs ${RBPLAN_PYTHON_STUBS_DIR})
+  set_tests_properties(cluster.partitions PROPERTIES TIMEOUT 180 LABELS cluster
+                       SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 else()
   add_test(NAME cluster.failover_needs_python_stubs COMMAND ${CMAKE_COMMAND} -E false)
   set_tests_properties(cluster.failover_needs_python_stubs PROPERTIES LABELS cluster)
