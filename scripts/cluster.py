@@ -211,18 +211,23 @@ class Cluster:
         wait_for_port(self.proxy_port, 10.0, "haproxy", self.proxy)
 
     def stop(self) -> None:
-        if self.proxy is not None and self.proxy.poll() is None:
-            self.proxy.terminate()
-            try:
-                self.proxy.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                self.proxy.kill()
-        for index, replica in enumerate(self.replicas):
-            if replica is not None:
-                replica.stop()
-                self.replicas[index] = None
-        self.redis.stop()
-        shutil.rmtree(self.folder, ignore_errors=True)
+        # Interrupted (a SIGTERM turned into SystemExit while it waits), it
+        # still removes its folder; what is still running gets its
+        # PR_SET_PDEATHSIG when this process ends.
+        try:
+            if self.proxy is not None and self.proxy.poll() is None:
+                self.proxy.terminate()
+                try:
+                    self.proxy.wait(timeout=10)
+                except subprocess.TimeoutExpired:
+                    self.proxy.kill()
+            for index, replica in enumerate(self.replicas):
+                if replica is not None:
+                    replica.stop()
+                    self.replicas[index] = None
+            self.redis.stop()
+        finally:
+            shutil.rmtree(self.folder, ignore_errors=True)
 
 
 def main() -> int:
