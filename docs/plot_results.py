@@ -196,45 +196,70 @@ def write_table1(results):
         out.write("\n".join(lines) + "\n")
 
 
+EQUAL_TIME_COLORS = ("tab:blue", "tab:green", "tab:orange", "tab:red")
+
+
+def arms_of(rows):
+    arms = []
+    for r in rows:
+        if r["planner"] not in arms:
+            arms.append(r["planner"])
+    return arms
+
+
 def plot_equal_time_maps(results):
-    """One panel per map: return against the per-plan budget, both planners,
-    with the paired difference RB-POMCPOW − POMCPOW (± s.e.) below it."""
+    """One panel per map: return against the total step time (belief update +
+    plan) for every arm; then equal_time_pooled.png, the reference minus each
+    arm pooled over the held-out and the tuning maps (seed-clustered s.e.)
+    against the plan budget."""
     rows = read(results, "equal_time_maps.csv")
     maps = []
     for r in rows:
         if r["map"] not in maps:
             maps.append(r["map"])
+    arms = arms_of(rows)
     cols = 4
     nrows = (len(maps) + cols - 1) // cols
     fig, axes = plt.subplots(nrows, cols, figsize=(3.2 * cols, 2.8 * nrows), squeeze=False)
     for i, name in enumerate(maps):
         ax = axes[i // cols][i % cols]
-        for planner, color in (("pomcpow", "tab:orange"), ("rb-pomcpow", "tab:blue")):
-            pts = sorted((f(r, "budget_ms"), f(r, "mean_return"), f(r, "se_return"))
-                         for r in rows if r["map"] == name and r["planner"] == planner)
-            if not pts:
-                continue
+        for arm, color in zip(arms, EQUAL_TIME_COLORS):
+            pts = sorted((f(r, "mean_step_ms"), f(r, "mean_return"), f(r, "se_return"))
+                         for r in rows if r["map"] == name and r["planner"] == arm)
             ax.errorbar([p[0] for p in pts], [p[1] for p in pts], yerr=[p[2] for p in pts],
-                        color=color, marker="o", ms=3, capsize=2, label=planner)
-        diffs = sorted((f(r, "budget_ms"), f(r, "diff_vs_reference"), f(r, "se_diff"))
-                       for r in rows if r["map"] == name and r["planner"] == "rb-pomcpow")
+                        color=color, marker="o", ms=2.5, capsize=1.5, lw=1, label=arm)
         tuning = any(r["tuning_map"] == "1" for r in rows if r["map"] == name)
         ax.set_xscale("log")
-        ticks = sorted({d[0] for d in diffs})
-        ax.set_xticks(ticks)
-        ax.set_xticklabels(["%g" % t for t in ticks])
-        ax.minorticks_off()
-        ax.set_title("%s (%s)\npaired diff: %s" % (
-            name, "tuning" if tuning else "held out",
-            ", ".join("%+.1f±%.1f" % (d[1], d[2]) for d in diffs)), fontsize=7)
-        ax.set_xlabel("budget per plan (ms)", fontsize=7)
+        ax.set_title("%s (%s)" % (name, "tuning" if tuning else "held out"), fontsize=8)
+        ax.set_xlabel("step time: update + plan (ms)", fontsize=7)
         ax.set_ylabel("discounted return", fontsize=7)
         ax.tick_params(labelsize=7)
         if i == 0:
-            ax.legend(fontsize=7)
+            ax.legend(fontsize=6)
     for j in range(len(maps), nrows * cols):
         axes[j // cols][j % cols].axis("off")
     save(fig, results, "equal_time_maps.png")
+
+    pooled_path = os.path.join(results, "equal_time_pooled.csv")
+    if not os.path.exists(pooled_path):
+        return
+    pooled = read(results, "equal_time_pooled.csv")
+    sets = [s for s in ("held-out", "tuning") if any(r["maps"] == s for r in pooled)]
+    fig, axes = plt.subplots(1, len(sets), figsize=(6 * len(sets), 4), squeeze=False)
+    for ax, which in zip(axes[0], sets):
+        chosen = [r for r in pooled if r["maps"] == which]
+        for arm, color in zip(arms_of(chosen), EQUAL_TIME_COLORS[1:]):
+            pts = sorted((f(r, "budget_ms"), f(r, "rb_minus_arm"), f(r, "se_rb_minus_arm"))
+                         for r in chosen if r["planner"] == arm)
+            ax.errorbar([p[0] for p in pts], [p[1] for p in pts], yerr=[p[2] for p in pts],
+                        color=color, marker="o", ms=3, capsize=2, label="minus " + arm)
+        ax.axhline(0.0, color="gray", lw=0.8)
+        ax.set_xscale("log")
+        ax.set_xlabel("plan budget (ms)")
+        ax.set_ylabel("%s minus arm (return, ± s.e. over seeds)" % chosen[0]["reference"])
+        ax.set_title("pooled over the %s maps" % which)
+        ax.legend(fontsize=7)
+    save(fig, results, "equal_time_pooled.png")
 
 
 def plot_speedup_curves(results):
@@ -256,29 +281,35 @@ def plot_speedup_curves(results):
 
 
 def plot_root_q(results):
+    """Root Q (mean ± spread over plan seeds) against each truth, one panel
+    per continuation that defines the truth."""
     rows = read(results, "root_q_actions.csv")
-    planners = []
+    truths = []
     for r in rows:
-        if r["planner"] not in planners:
-            planners.append(r["planner"])
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    for i, planner in enumerate(planners):
-        pts = [(f(r, "true_q"), f(r, "mean_q"), f(r, "spread_q")) for r in rows
-               if r["planner"] == planner and f(r, "visited_share") > 0]
-        ax.errorbar([p[0] for p in pts], [p[1] for p in pts], yerr=[p[2] for p in pts],
-                    marker="os^v<>dP*X"[i % 10], ls="none", ms=4, capsize=2, label=planner)
-    lo = min(min(f(r, "true_q"), f(r, "mean_q")) for r in rows)
-    hi = max(max(f(r, "true_q"), f(r, "mean_q")) for r in rows)
-    ax.plot([lo, hi], [lo, hi], color="gray", ls="--", lw=1)
-    ax.set_xlabel("true action value from the canonical start")
-    ax.set_ylabel("root Q at 50 iterations (mean ± spread over plan seeds)")
-    ax.legend(fontsize=6, ncol=2)
+        if r["truth"] not in truths:
+            truths.append(r["truth"])
+    fig, axes = plt.subplots(1, len(truths), figsize=(6 * len(truths), 4.5), squeeze=False)
+    for ax, truth in zip(axes[0], truths):
+        chosen = [r for r in rows if r["truth"] == truth]
+        for i, planner in enumerate(arms_of(chosen)):
+            pts = [(f(r, "true_q"), f(r, "true_q_se"), f(r, "mean_q"), f(r, "spread_q"))
+                   for r in chosen if r["planner"] == planner and f(r, "visited_share") > 0]
+            ax.errorbar([p[0] for p in pts], [p[2] for p in pts], xerr=[p[1] for p in pts],
+                        yerr=[p[3] for p in pts], marker="os^v<>dP*X"[i % 10], ls="none", ms=4,
+                        capsize=2, label=planner)
+        lo = min(min(f(r, "true_q"), f(r, "mean_q")) for r in chosen)
+        hi = max(max(f(r, "true_q"), f(r, "mean_q")) for r in chosen)
+        ax.plot([lo, hi], [lo, hi], color="gray", ls="--", lw=1)
+        ax.set_xlabel("true action value (± s.e.), continuation: %s" % truth)
+        ax.set_ylabel("root Q (mean ± spread over plan seeds)")
+        ax.legend(fontsize=6, ncol=2)
     save(fig, results, "root_q.png")
 
 
 def write_map_tables(results):
-    """maps.md: the equal-time paired differences (map × budget), the speed-up
-    rows, the root-Q summary and the preset comparison, as Markdown."""
+    """maps.md: the equal-time paired differences (reference minus each arm,
+    map × budget), the pooled ones, the step times, the speed-up rows, the
+    root-Q summary and the preset comparison, as Markdown."""
     out = []
     rows = read(results, "equal_time_maps.csv")
     budgets = sorted({f(r, "budget_ms") for r in rows})
@@ -286,35 +317,59 @@ def write_map_tables(results):
     for r in rows:
         if r["map"] not in maps:
             maps.append(r["map"])
-    out.append("| map | set | " + " | ".join("%g ms" % b for b in budgets) + " |")
-    out.append("|---|---|" + "---|" * len(budgets))
-    for name in maps:
-        cells = []
-        for b in budgets:
-            rb = [r for r in rows if r["map"] == name and f(r, "budget_ms") == b
-                  and r["planner"] == "rb-pomcpow"]
-            pc = [r for r in rows if r["map"] == name and f(r, "budget_ms") == b
-                  and r["planner"] == "pomcpow"]
-            if not rb or not pc:
-                cells.append("")
+    arms = arms_of(rows)
+    reference = arms[0]
+    for arm in arms[1:]:
+        out.append("<!-- %s minus %s, per map (return difference ± s.e.; goal rates %s / arm) -->"
+                   % (reference, arm, reference))
+        out.append("| map | set | " + " | ".join("%g ms" % b for b in budgets) + " |")
+        out.append("|---|---|" + "---|" * len(budgets))
+        for name in maps:
+            cells = []
+            for b in budgets:
+                pick = lambda planner: [r for r in rows if r["map"] == name  # noqa: E731
+                                        and f(r, "budget_ms") == b and r["planner"] == planner]
+                a, ref = pick(arm), pick(reference)
+                if not a or not ref:
+                    cells.append("")
+                    continue
+                cells.append("%+.2f ± %.2f" % (-f(a[0], "diff_vs_reference"), f(a[0], "se_diff")))
+            tuning = rows[[r["map"] for r in rows].index(name)]["tuning_map"] == "1"
+            out.append("| %s | %s | %s |" % (name, "tuning" if tuning else "held out",
+                                             " | ".join(cells)))
+        out.append("")
+    pooled_path = os.path.join(results, "equal_time_pooled.csv")
+    if os.path.exists(pooled_path):
+        pooled = read(results, "equal_time_pooled.csv")
+        for which in ("held-out", "tuning"):
+            chosen = [r for r in pooled if r["maps"] == which]
+            if not chosen:
                 continue
-            cells.append("%+.2f ± %.2f (%.1f / %.1f)" % (
-                f(rb[0], "diff_vs_reference"), f(rb[0], "se_diff"),
-                f(rb[0], "mean_return"), f(pc[0], "mean_return")))
-        tuning = rows[[r["map"] for r in rows].index(name)]["tuning_map"] == "1"
-        out.append("| %s | %s | %s |" % (name, "tuning" if tuning else "held out",
-                                         " | ".join(cells)))
-    out.append("")
-    out.append("| budget | mean ms / plan (POMCPOW, RB-POMCPOW) | iterations / plan "
-               "(POMCPOW, RB-POMCPOW) |")
-    out.append("|---|---|---|")
+            pooled_arms = arms_of(chosen)
+            out.append("<!-- pooled over the %s maps: %s minus each arm, seed-clustered s.e. "
+                       "(step ms: arm / reference) -->" % (which, reference))
+            out.append("| budget | " + " | ".join(pooled_arms) + " |")
+            out.append("|---|" + "---|" * len(pooled_arms))
+            for b in budgets:
+                cells = []
+                for arm in pooled_arms:
+                    r = [x for x in chosen if x["planner"] == arm and f(x, "budget_ms") == b]
+                    cells.append("%+.2f ± %.2f (%.3f / %.3f)" % (
+                        f(r[0], "rb_minus_arm"), f(r[0], "se_rb_minus_arm"),
+                        f(r[0], "arm_step_ms"), f(r[0], "reference_step_ms")) if r else "")
+                out.append("| %g ms | %s |" % (b, " | ".join(cells)))
+            out.append("")
+    out.append("| budget | " + " | ".join("%s: plan + update ms, iterations" % a for a in arms)
+               + " |")
+    out.append("|---|" + "---|" * len(arms))
     for b in budgets:
-        pc = [r for r in rows if f(r, "budget_ms") == b and r["planner"] == "pomcpow"]
-        rb = [r for r in rows if f(r, "budget_ms") == b and r["planner"] == "rb-pomcpow"]
-        mean = lambda rs, k: sum(f(r, k) for r in rs) / len(rs)  # noqa: E731
-        out.append("| %g ms | %.2f, %.2f | %.0f, %.0f |" % (
-            b, mean(pc, "mean_plan_ms"), mean(rb, "mean_plan_ms"),
-            mean(pc, "mean_iterations"), mean(rb, "mean_iterations")))
+        cells = []
+        for arm in arms:
+            rs = [r for r in rows if f(r, "budget_ms") == b and r["planner"] == arm]
+            mean = lambda k: sum(f(r, k) for r in rs) / len(rs)  # noqa: E731
+            cells.append("%.3f + %.3f, %.0f" % (mean("mean_plan_ms"), mean("mean_update_ms"),
+                                                mean("mean_iterations")))
+        out.append("| %g ms | %s |" % (b, " | ".join(cells)))
     for name, title in (("speedup_equal_reward.csv", "speed-up"),
                         ("root_q_summary.csv", "root Q"), ("presets_maps.csv", "presets")):
         path = os.path.join(results, name)

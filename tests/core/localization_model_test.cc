@@ -182,24 +182,23 @@ TEST(LocalizationModelTest, SeveralObstaclesEachEndTheEpisode) {
   EXPECT_FALSE(model.EvaluateStep(heading, Eigen::Vector2d(-3.0, -2.0), 0).terminal);
 }
 
-TEST(LocalizationModelTest, GuidanceGoesAroundABlockingObstacleAndStraightOtherwise) {
+TEST(LocalizationModelTest, GuidedActionGoesAroundABlockingObstacleAndStraightOtherwise) {
   const LocalizationModel model = CanonicalModel();
-  // From the canonical start the straight line to the goal passes through
-  // the obstacle (centre on the line): the waypoint is a tangent point of the
-  // disc grown by the clearance (radius 3), off the line, and the path is
-  // longer than the straight distance.
+  // From the canonical start, facing the goal, the obstacle (centre on the
+  // line) is in the way: the guided action turns off the line (either
+  // forward-turn or a turn in place), where the goal-seeking one drives on.
   const Eigen::Vector2d start(-10.0, -10.0);
-  const LocalizationModel::GuidancePath around = model.Guidance(start);
-  const Eigen::Vector2d centre(-5.0, -5.0);
-  EXPECT_NEAR((around.waypoint - centre).norm(), 3.0 * 1.02, 1e-9);
-  // Tangent: the radius to the waypoint is perpendicular to the way there.
-  EXPECT_NEAR((around.waypoint - centre).dot(around.waypoint - start), 0.0, 1e-9);
-  EXPECT_GT(around.length, start.norm());
-  // Beside the obstacle, with the goal in clear view, the path is straight.
+  const LocalizationModel::PiState facing(kPi / 4);
+  const int guided = model.GuidedAction(facing, Eigen::Vector2d(-7.2, -7.2));
+  EXPECT_NE(model.action(guided).turn_rate, 0.0);
+  EXPECT_EQ(model.action(model.HeuristicAction(facing, Eigen::Vector2d(-7.2, -7.2))).turn_rate,
+            0.0);
+  // Beside the obstacle, with the goal in clear view and faced, straight on.
   const Eigen::Vector2d clear(-2.0, -6.0);
-  const LocalizationModel::GuidancePath straight = model.Guidance(clear);
-  EXPECT_EQ(straight.waypoint, Eigen::Vector2d(0.0, 0.0));
-  EXPECT_NEAR(straight.length, clear.norm(), 1e-12);
+  const LocalizationModel::PiState at_goal(std::atan2(6.0, 2.0));
+  const int onward = model.GuidedAction(at_goal, clear);
+  EXPECT_EQ(model.action(onward).turn_rate, 0.0);
+  EXPECT_GT(model.action(onward).speed, 0.0);
   // With no obstacle the guided action is the goal-seeking heuristic's.
   LocalizationOptions open;
   open.obstacles.clear();

@@ -1,7 +1,8 @@
 // A planner-quality test that can fail (issue 25, item 7): closed-loop
 // episodes on the held-out maps of the map family (world/maps/map_family.h:
-// canonical, wall, near-landmark, gap; the defaults were tuned on the
-// others), fixed world seeds and fixed iteration caps (no wall-clock budget),
+// canonical, wall, near-landmark, gap and the harder passage, clutter,
+// slit-sparse, gaps-sparse; the defaults were tuned on the others), fixed
+// world seeds and fixed iteration caps (no wall-clock budget),
 // so that what a run computes does not depend on the machine's speed.
 //
 // The check: over paired episodes (the same world seed for both planners on
@@ -16,15 +17,16 @@
 //
 // Why 4 s.e. Measured on this design (rbplan_planner_sweep, held-out maps,
 // 100 iterations): the defaults beat the random-rollout leaf by 32.1 ± 0.9
-// over 120 paired episodes (a paired s.d. of about 10), here +33.5 ± 2.9
-// over 16 (z ≈ 11). The episodes are deterministic given the seeds, but
+// over 120 paired episodes (a paired s.d. of about 10) on the first four
+// maps; with the cost-to-go leaf value on all eight, +36.9 ± 2.1 over 32
+// (z ≈ 17). The episodes are deterministic given the seeds, but
 // the exact numbers may move on another machine (glibc picks sincos, exp and
 // atan2 variants by CPU, and one last bit that differs changes an episode
 // from there on), so the threshold must hold with room: 4 s.e. (about 12
 // return points here) fails a planner that has lost two thirds of the
 // defaults' advantage, and a noise difference of 4 s.e. has probability
-// below 1e-4. Sixteen episodes per planner keep both tests near 11 s in
-// Release (the random-rollout leaves are most of it).
+// below 1e-4. Four episodes per map and planner keep both tests near 20 s
+// in Release (the random-rollout leaves are most of it).
 //
 // What the check detects and what it does not (docs/RESULTS.md, "A planner
 // test that can fail"): it fails for a planner whose value estimate is as
@@ -122,7 +124,7 @@ std::vector<Separation> CheckAgainstBrokenValueEstimate(
 
 TEST(PlannerQualityTest, DefaultsBeatABrokenValueEstimateOnHeldOutMaps) {
   const Separation s = CheckAgainstBrokenValueEstimate({"defaults:algo=rb-pomcpow"})[0];
-  EXPECT_EQ(s.pairs, 4 * kEpisodesPerMap);
+  EXPECT_EQ(s.pairs, static_cast<int>(SelectMaps("held-out")->size()) * kEpisodesPerMap);
   EXPECT_TRUE(s.passes) << "the defaults beat a random-rollout leaf by " << s.difference << " ± "
                         << s.standard_error << ", not by " << kMinStandardErrors << " s.e.";
 }

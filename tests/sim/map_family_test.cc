@@ -1,7 +1,8 @@
 // The map family (world/maps/map_family.h): every map is a valid scenario of
 // the kind it says it is, and the model's obstacle-aware guided policy,
 // given the true state, reaches the goal on every one of them while the
-// goal-seeking heuristic does not (issue 10, item 3).
+// goal-seeking heuristic does not (issue 10, item 3; the narrow gaps of
+// issue 25's harder maps at a stated risk).
 
 #include "world/maps/map_family.h"
 
@@ -111,16 +112,42 @@ PolicyRates PlayWithTrueState(const LocalizationOptions& scenario, Policy policy
   return rates;
 }
 
+// True when two obstacles leave a gap narrower than twice the guidance
+// clearance: a way the guided policy may take at a price (cost_to_go_field.h).
+bool HasNarrowGap(const LocalizationOptions& s) {
+  for (size_t i = 0; i < s.obstacles.size(); ++i) {
+    for (size_t j = i + 1; j < s.obstacles.size(); ++j) {
+      const double gap = (s.obstacles[i].center - s.obstacles[j].center).norm() -
+                         s.obstacles[i].radius - s.obstacles[j].radius;
+      if (gap > 0.0 && gap < 2.0 * s.guidance_clearance) return true;
+    }
+  }
+  return false;
+}
+
 TEST(MapFamilyTest, GuidedPolicyReachesTheGoalFromTheTrueStateOnEveryMap) {
   constexpr int kEpisodes = 60;
+  int narrow = 0;
   for (const NamedMap& map : MapFamily()) {
     SCOPED_TRACE(map.name);
     const PolicyRates guided = PlayWithTrueState(map.scenario, Policy::kGuided, kEpisodes);
-    // With the true state the only risk left is the control noise over one
-    // step (σ = 0.32 m along the track), which the 1 m clearance covers.
-    EXPECT_EQ(guided.collisions, 0);
-    EXPECT_GE(guided.goals, kEpisodes - 1);
+    if (!HasNarrowGap(map.scenario)) {
+      // With the true state and every way at least the clearance from the
+      // obstacles, the only risk left is the control noise over one step
+      // (σ = 0.32 m along the track), which the 1 m clearance covers.
+      EXPECT_EQ(guided.collisions, 0);
+      EXPECT_GE(guided.goals, kEpisodes - 1);
+    } else {
+      // Through a gap narrower than twice the clearance a turn's noise can
+      // touch a disc: the policy must still get home in nine episodes of
+      // ten and crash in fewer than one in ten (a rollout policy that does
+      // worse makes rollout leaves worthless at a gap).
+      ++narrow;
+      EXPECT_LT(guided.collisions, kEpisodes / 10);
+      EXPECT_GE(guided.goals, kEpisodes * 9 / 10);
+    }
   }
+  EXPECT_GE(narrow, 4);  // the harder maps of issue 25 are in the family
 }
 
 TEST(MapFamilyTest, GoalSeekingHeuristicCrashesWhereTheObstacleIsOnTheLine) {

@@ -177,6 +177,7 @@ CostToGoField::Reading CostToGoField::Read(const Eigen::Vector2d& position) cons
     Reading reading;
     reading.cost = std::max(0.0, distance - goal_radius_);
     reading.direction = distance > 0.0 ? Eigen::Vector2d(to_goal / distance) : Eigen::Vector2d(1.0, 0.0);
+    reading.agreement = distance > 0.0 ? 1.0 : 0.0;
     return reading;
   }
   const double h = spacing_;

@@ -146,34 +146,6 @@ LocalizationModel::LocalizationModel(const LocalizationOptions& options)
   observation_log_normalizer_ = -0.5 * (log_det + m * kLog2Pi);
 
   const std::vector<Disc>& obstacles = options_.obstacles;
-  const size_t n = obstacles.size();
-  for (const Disc& obstacle : obstacles) {
-    grown_radius_.push_back(
-        std::min(obstacle.radius + options_.guidance_clearance,
-                 std::max(obstacle.radius, (options_.goal.center - obstacle.center).norm())));
-  }
-  // Connected components of the overlap graph (a few discs: quadratic is fine).
-  obstacle_cluster_.assign(n, -1);
-  int clusters = 0;
-  for (size_t seed = 0; seed < n; ++seed) {
-    if (obstacle_cluster_[seed] >= 0) continue;
-    std::vector<size_t> stack = {seed};
-    obstacle_cluster_[seed] = clusters;
-    while (!stack.empty()) {
-      const size_t i = stack.back();
-      stack.pop_back();
-      for (size_t j = 0; j < n; ++j) {
-        if (obstacle_cluster_[j] >= 0) continue;
-        if ((obstacles[i].center - obstacles[j].center).norm() <
-            grown_radius_[i] + grown_radius_[j]) {
-          obstacle_cluster_[j] = clusters;
-          stack.push_back(j);
-        }
-      }
-    }
-    ++clusters;
-  }
-
   // The heuristic leaf value's way home (cost_to_go_field.h): the field
   // covers the start's 3σ box, the goal and the obstacles, 5 m beyond.
   std::vector<FieldDisc> field_obstacles;
@@ -310,94 +282,12 @@ Eigen::Vector2d Direction(double angle) { return Eigen::Vector2d(std::cos(angle)
 
 }  // namespace
 
-// A tangent-point ("visibility") guide around discs: head for the goal; if
-// an obstacle disc, grown by guidance_clearance, blocks the straight segment,
-// head instead for a tangent point of the cluster of overlapping grown discs
-// it belongs to (the outermost tangent on either side, so that a wall of
-// discs is gone around as a whole), on the side with the shorter path
-// |p − t| + |t − goal|; repeat for the segment to that point. Recomputed at
-// every step from the current position, it wraps around a cluster and then
-// leaves it for the goal. Inside a grown disc (but outside the obstacle), it
-// moves along that circle and outwards, on the goal's side.
-LocalizationModel::GuidancePath LocalizationModel::Guidance(const Eigen::Vector2d& position) const {
-  const Eigen::Vector2d goal = options_.goal.center;
-  const std::vector<Disc>& obstacles = options_.obstacles;
-  // Tangent points lie a little outside the grown disc, so that the segment
-  // to one does not count as blocked by the same disc.
-  constexpr double kTangentMargin = 1.02;
-  Eigen::Vector2d target = goal;
-  const int rounds = 2 * static_cast<int>(obstacles.size()) + 1;
-  for (int round = 0; round < rounds; ++round) {
-    const Eigen::Vector2d segment = target - position;
-    const double segment_squared = segment.squaredNorm();
-    int blocker = -1;
-    double blocker_along = std::numeric_limits<double>::infinity();
-    for (size_t i = 0; i < obstacles.size(); ++i) {
-      const double radius = grown_radius_[i];
-      const Eigen::Vector2d to_center = obstacles[i].center - position;
-      const double along = segment_squared > 0.0 ? to_center.dot(segment) / segment_squared : 0.0;
-      if (along <= 0.0 && to_center.norm() > radius) continue;  // behind, and not around us
-      const double t = std::clamp(along, 0.0, 1.0);
-      if ((position + t * segment - obstacles[i].center).norm() >= radius) continue;
-      if (along < blocker_along) {
-        blocker = static_cast<int>(i);
-        blocker_along = along;
-      }
-    }
-    if (blocker < 0) break;
-    const size_t b = static_cast<size_t>(blocker);
-    const Eigen::Vector2d to_blocker = obstacles[b].center - position;
-    const double blocker_distance = to_blocker.norm();
-    if (blocker_distance <= grown_radius_[b] * kTangentMargin) {
-      // Inside the clearance zone: along the circle (the turn that points
-      // more towards the goal) and outwards.
-      const Eigen::Vector2d outward = blocker_distance > 0.0
-                                          ? Eigen::Vector2d(-to_blocker / blocker_distance)
-                                          : Eigen::Vector2d(1.0, 0.0);
-      const Eigen::Vector2d left(-outward(1), outward(0));
-      const Eigen::Vector2d along_circle = left.dot(goal - position) >= 0.0 ? left : -left;
-      target = position + grown_radius_[b] * (along_circle + 0.5 * outward).normalized();
-      break;
-    }
-    // The outermost tangents of the blocker's cluster, as angles relative to
-    // the direction of the segment.
-    const double reference = std::atan2(segment(1), segment(0));
-    double left_angle = -std::numeric_limits<double>::infinity();
-    double right_angle = std::numeric_limits<double>::infinity();
-    double left_length = 0.0, right_length = 0.0;
-    for (size_t j = 0; j < obstacles.size(); ++j) {
-      if (obstacle_cluster_[j] != obstacle_cluster_[b]) continue;
-      const Eigen::Vector2d to_center = obstacles[j].center - position;
-      const double distance = to_center.norm();
-      const double grown = grown_radius_[j] * kTangentMargin;
-      if (distance <= grown) continue;  // around us: its neighbours bound the way out
-      const double relative = WrapAngle(std::atan2(to_center(1), to_center(0)) - reference);
-      const double half_angle = std::asin(grown / distance);
-      const double length = std::sqrt(distance * distance - grown * grown);
-      if (relative + half_angle > left_angle) {
-        left_angle = relative + half_angle;
-        left_length = length;
-      }
-      if (relative - half_angle < right_angle) {
-        right_angle = relative - half_angle;
-        right_length = length;
-      }
-    }
-    const Eigen::Vector2d left_point = position + left_length * Direction(reference + left_angle);
-    const Eigen::Vector2d right_point =
-        position + right_length * Direction(reference + right_angle);
-    const double left_path = left_length + (goal - left_point).norm();
-    const double right_path = right_length + (goal - right_point).norm();
-    target = left_path <= right_path ? left_point : right_point;
-  }
-  GuidancePath path;
-  path.waypoint = target;
-  path.length = (target - position).norm() + (goal - target).norm();
-  return path;
-}
-
-// The greedy one-step score of HeuristicAction with the guided path length
-// in place of the straight distance, and a collision ruled out.
+// The greedy one-step score of HeuristicAction with the cost-to-go field's
+// way home in place of the straight line (the same way the heuristic leaf
+// value reads, so that a guided rollout and the leaf value agree), and a
+// collision ruled out: the field's cost at the next position plus one metre
+// per radian of heading error against the way there (faded on a ridge, as
+// in HeuristicValue).
 int LocalizationModel::GuidedAction(const PiState& pi, const AlphaState& alpha_mean) const {
   constexpr double kCollisionPenalty = 1e6;
   int best_action = 0;
@@ -407,13 +297,12 @@ int LocalizationModel::GuidedAction(const PiState& pi, const AlphaState& alpha_m
     const double step = options_.dt * a.speed * options_.control_noise_mean(0);
     const Eigen::Vector2d position = alpha_mean + step * Direction(pi(0));
     const double heading = pi(0) + options_.dt * a.turn_rate * options_.control_noise_mean(1);
-    const GuidancePath path = Guidance(position);
-    const Eigen::Vector2d to_waypoint = path.waypoint - position;
+    const CostToGoField::Reading way = cost_to_go_->Read(position);
     const double heading_error =
-        path.length > options_.goal.radius && to_waypoint.squaredNorm() > 0.0
-            ? std::abs(WrapAngle(std::atan2(to_waypoint(1), to_waypoint(0)) - heading))
-            : 0.0;
-    double score = path.length + heading_error;
+        way.cost > 0.0 ? way.agreement * std::abs(WrapAngle(
+                                              std::atan2(way.direction(1), way.direction(0)) - heading))
+                       : 0.0;
+    double score = way.cost + heading_error;
     if (options_.InObstacle(position)) score += kCollisionPenalty;
     if (score < best_score) {
       best_score = score;

@@ -65,8 +65,10 @@ struct LocalizationOptions {
   Eigen::Vector2d initial_position_mean = Eigen::Vector2d(-10.0, -10.0);
   Eigen::Matrix2d initial_position_covariance = Eigen::Matrix2d::Identity();
   int max_steps = 50;
-  // The guided rollout policy and the heuristic leaf value steer this far
-  // clear of every obstacle disc (m). A planning aid, not part of the world.
+  // Within this distance of an obstacle disc (m) a metre of the guided
+  // rollout policy's and the heuristic leaf value's way home costs more, up
+  // to 1 + CostToGoField::kClearanceCostFactor at the surface
+  // (cost_to_go_field.h). A planning aid, not part of the world.
   double guidance_clearance = 1.0;
 
   static std::vector<LocalizationAction> DefaultActions();
@@ -175,24 +177,15 @@ class LocalizationModel {
   }
   // Obstacle-blind: the one-step greedy move towards the goal.
   int HeuristicAction(const PiState& pi, const AlphaState& alpha_mean) const;
-  // Obstacle-aware: the same greedy move towards the first waypoint of
-  // GuidancePath (around the obstacles), never into an obstacle when another
-  // action avoids it.
+  // Obstacle-aware: the same greedy move along the cost-to-go field's way
+  // home (around the obstacles, through a gap when it is worth its price),
+  // never into an obstacle when another action avoids it.
   int GuidedAction(const PiState& pi, const AlphaState& alpha_mean) const;
   // The leaf value (Algorithm 2, line 40, leaf_value = heuristic): the
   // discounted return of turning to and driving the cost-to-go field's way
   // home with the noise at its mean; continuous in pi and alpha.
   double HeuristicValue(const PiState& pi, const AlphaState& alpha) const;
   const CostToGoField& cost_to_go() const { return *cost_to_go_; }
-
-  // The guided path from `position`: the point to head for now (the goal, or
-  // a tangent point of the first obstacle disc, grown by guidance_clearance,
-  // that blocks the way) and the length of the path through it to the goal.
-  struct GuidancePath {
-    Eigen::Vector2d waypoint;
-    double length = 0.0;
-  };
-  GuidancePath Guidance(const Eigen::Vector2d& position) const;
 
   PiState SampleInitialPi(Rng& rng) const;
   const AlphaState& initial_alpha_mean() const { return options_.initial_position_mean; }
@@ -231,13 +224,8 @@ class LocalizationModel {
       inverse_noise_variance_;
   double observation_log_normalizer_ = 0.0;
   double control_noise_stddev_ = 0.0;
-  // Guidance: each obstacle's radius grown by the clearance (never over the
-  // goal's centre), and the cluster of grown discs it overlaps with
-  // (connected components), which the guide goes around as one.
-  std::vector<double> grown_radius_;
-  std::vector<int> obstacle_cluster_;
-  // HeuristicValue's cost to the goal around the obstacles, solved once and
-  // shared by the copies of the model (immutable).
+  // GuidedAction's and HeuristicValue's cost to the goal around the
+  // obstacles, solved once and shared by the copies of the model (immutable).
   std::shared_ptr<const CostToGoField> cost_to_go_;
 };
 
