@@ -417,7 +417,7 @@ absl::StatusOr<std::vector<std::vector<double>>> ForcedActionReturns(
 
 // The true value of each first action under one continuation, and whether
 // it identifies the best action: the best's lead over the second exceeds
-// the paired standard error of that lead.
+// twice the paired standard error of that lead.
 struct TrueValues {
   std::string continuation;
   int starts = 0;
@@ -427,7 +427,10 @@ struct TrueValues {
   int second = 0;
   double lead = 0.0;     // value[best] - value[second]
   double lead_se = 0.0;  // paired over the starts
-  bool identified() const { return lead > lead_se; }
+  // The best action is identified when its lead is two paired standard
+  // errors (a one-sided chance of about 2 % that the second is the better):
+  // at one s.e. (16 %) regret against the truth would be half noise.
+  bool identified() const { return lead > 2.0 * lead_se; }
 };
 
 TrueValues SummarizeTruth(const std::string& name,
