@@ -19,7 +19,8 @@ int64_t EstimatedAgentMemoryBytes(const AgentConfig& config) {
   constexpr int64_t kFixedBytes = 64 * 1024;
   const int64_t per_particle =
       config.scenario != nullptr ? config.scenario->BytesPerParticle(config.filter) : 0;
-  return kFixedBytes + static_cast<int64_t>(config.num_particles()) * per_particle;
+  const int64_t model = config.scenario != nullptr ? config.scenario->ModelBytes() : 0;
+  return kFixedBytes + model + static_cast<int64_t>(config.num_particles()) * per_particle;
 }
 
 std::string FilterKindName(FilterKind kind) {

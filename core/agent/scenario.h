@@ -46,6 +46,9 @@ class Scenario {
   }
   // Bytes one particle of a `kind` filter holds (EstimatedAgentMemoryBytes).
   virtual int64_t BytesPerParticle(FilterKind kind) const = 0;
+  // Bytes the model itself holds beyond the fixed part (a table it solves
+  // once from its options, as the localization model's cost-to-go field).
+  virtual int64_t ModelBytes() const { return 0; }
   // The agent of `config` (whose scenario is this one, already validated):
   // the model built from these options, the initial belief drawn from the
   // config's seed, the planner set up.

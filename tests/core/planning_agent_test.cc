@@ -235,11 +235,12 @@ TEST(PlanningAgentTest, MemoryEstimateBoundsWhatAnAgentAllocates) {
       const struct mallinfo2 info = mallinfo2();
       return static_cast<int64_t>(info.uordblks + info.hblkhd);
     };
+    // The test's own model (for the true state) is made before the count.
+    absl::StatusOr<LocalizationModel> model = LocalizationModel::Create(*LocalizationOptionsOf(config));
+    ASSERT_TRUE(model.ok());
     const int64_t before = heap_in_use();
     auto agent = PlanningAgent::Create(config, rules);
     ASSERT_TRUE(agent.ok()) << agent.status();
-    absl::StatusOr<LocalizationModel> model = LocalizationModel::Create(*LocalizationOptionsOf(config));
-    ASSERT_TRUE(model.ok());
     Rng rng(2);
     const auto truth = model->SampleTransition(model->SampleInitialState(rng), 0, rng);
     ASSERT_TRUE((*agent)->UpdateBelief(0, ToStd(model->SampleObservation(truth, rng))).ok());

@@ -30,9 +30,9 @@ double MetreCost(const Eigen::Vector2d& position, const std::vector<FieldDisc>& 
 
 }  // namespace
 
-std::shared_ptr<const CostToGoField> CostToGoField::Build(
-    const FieldDisc& goal, const std::vector<FieldDisc>& obstacles, double clearance,
-    const std::vector<Eigen::Vector2d>& must_cover, double margin) {
+void CostToGoField::Lay(const FieldDisc& goal, const std::vector<FieldDisc>& obstacles,
+                        double clearance, const std::vector<Eigen::Vector2d>& must_cover,
+                        double margin) {
   Eigen::Vector2d low = goal.center - Eigen::Vector2d::Constant(goal.radius);
   Eigen::Vector2d high = goal.center + Eigen::Vector2d::Constant(goal.radius);
   for (const Eigen::Vector2d& point : must_cover) {
@@ -47,17 +47,34 @@ std::shared_ptr<const CostToGoField> CostToGoField::Build(
   low -= Eigen::Vector2d::Constant(margin);
   high += Eigen::Vector2d::Constant(margin);
   const Eigen::Vector2d extent = high - low;
+  spacing_ = std::max(kFinestSpacing, std::sqrt(extent(0) * extent(1) / kMaxCells));
+  columns_ = static_cast<int>(std::ceil(extent(0) / spacing_)) + 1;
+  rows_ = static_cast<int>(std::ceil(extent(1) / spacing_)) + 1;
+  origin_ = low;
+  goal_center_ = goal.center;
+  goal_radius_ = goal.radius;
+  open_ = obstacles.empty();
+}
 
+int64_t CostToGoField::Bytes(const FieldDisc& goal, const std::vector<FieldDisc>& obstacles,
+                             double clearance, const std::vector<Eigen::Vector2d>& must_cover,
+                             double margin) {
+  if (obstacles.empty()) return 0;
+  CostToGoField layout;
+  layout.Lay(goal, obstacles, clearance, must_cover, margin);
+  // The cost, the two gradient components and the gradient's norm per node.
+  return static_cast<int64_t>(layout.columns_) * layout.rows_ * 4 *
+         static_cast<int64_t>(sizeof(double));
+}
+
+std::shared_ptr<const CostToGoField> CostToGoField::Build(
+    const FieldDisc& goal, const std::vector<FieldDisc>& obstacles, double clearance,
+    const std::vector<Eigen::Vector2d>& must_cover, double margin) {
   std::shared_ptr<CostToGoField> field(new CostToGoField());
-  field->spacing_ = std::max(kFinestSpacing, std::sqrt(extent(0) * extent(1) / kMaxCells));
-  const double h = field->spacing_;
-  field->columns_ = static_cast<int>(std::ceil(extent(0) / h)) + 1;
-  field->rows_ = static_cast<int>(std::ceil(extent(1) / h)) + 1;
-  field->origin_ = low;
-  field->goal_center_ = goal.center;
-  field->goal_radius_ = goal.radius;
-  field->open_ = obstacles.empty();
+  field->Lay(goal, obstacles, clearance, must_cover, margin);
   if (field->open_) return field;
+  const double h = field->spacing_;
+  const Eigen::Vector2d low = field->origin_;
   const int columns = field->columns_;
   const int rows = field->rows_;
   const size_t cells = static_cast<size_t>(columns) * rows;

@@ -19,6 +19,7 @@
 // metre, so a narrow gap is a short but dear way and going around is the
 // long cheap one, and every point gets the same kind of answer.
 
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -51,6 +52,11 @@ class CostToGoField {
                                                     const std::vector<Eigen::Vector2d>& must_cover,
                                                     double margin);
 
+  // What Build's field holds in bytes (its node arrays), without solving it.
+  static int64_t Bytes(const FieldDisc& goal, const std::vector<FieldDisc>& obstacles,
+                       double clearance, const std::vector<Eigen::Vector2d>& must_cover,
+                       double margin);
+
   struct Reading {
     double cost = 0.0;           // metre-equivalents from the point to the goal disc
     Eigen::Vector2d direction;   // unit: the way the cost falls fastest
@@ -69,6 +75,9 @@ class CostToGoField {
 
  private:
   CostToGoField() = default;
+  // The grid over the box of Build's arguments: origin_, spacing_, columns_, rows_.
+  void Lay(const FieldDisc& goal, const std::vector<FieldDisc>& obstacles, double clearance,
+           const std::vector<Eigen::Vector2d>& must_cover, double margin);
   double Node(int column, int row) const { return cost_[static_cast<size_t>(row) * columns_ + column]; }
 
   Eigen::Vector2d origin_ = Eigen::Vector2d::Zero();

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <tuple>
+#include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "core/math/angles.h"
@@ -130,6 +132,30 @@ absl::StatusOr<LocalizationModel> LocalizationModel::Create(const LocalizationOp
   return LocalizationModel(options);
 }
 
+namespace {
+
+// The heuristic leaf value's way home (cost_to_go_field.h): the field covers
+// the start's 3σ box, the goal and the obstacles, 5 m beyond.
+std::tuple<FieldDisc, std::vector<FieldDisc>, double, std::vector<Eigen::Vector2d>, double>
+CostToGoInputs(const LocalizationOptions& options) {
+  std::vector<FieldDisc> obstacles;
+  for (const Disc& obstacle : options.obstacles) obstacles.push_back({obstacle.center, obstacle.radius});
+  const double start_reach = 3.0 * std::sqrt(options.initial_position_covariance.trace());
+  const Eigen::Vector2d start = options.initial_position_mean;
+  constexpr double kFieldMargin = 5.0;
+  return {FieldDisc{options.goal.center, options.goal.radius}, std::move(obstacles),
+          options.guidance_clearance,
+          std::vector<Eigen::Vector2d>{start - Eigen::Vector2d::Constant(start_reach),
+                                       start + Eigen::Vector2d::Constant(start_reach)},
+          kFieldMargin};
+}
+
+}  // namespace
+
+int64_t LocalizationModel::CostToGoBytes(const LocalizationOptions& options) {
+  return std::apply(CostToGoField::Bytes, CostToGoInputs(options));
+}
+
 LocalizationModel::LocalizationModel(const LocalizationOptions& options)
     : options_(options), control_noise_stddev_(std::sqrt(options.control_noise_variance)) {
   const int m = observation_dim();
@@ -145,18 +171,7 @@ LocalizationModel::LocalizationModel(const LocalizationOptions& options)
   }
   observation_log_normalizer_ = -0.5 * (log_det + m * kLog2Pi);
 
-  const std::vector<Disc>& obstacles = options_.obstacles;
-  // The heuristic leaf value's way home (cost_to_go_field.h): the field
-  // covers the start's 3σ box, the goal and the obstacles, 5 m beyond.
-  std::vector<FieldDisc> field_obstacles;
-  for (const Disc& obstacle : obstacles) field_obstacles.push_back({obstacle.center, obstacle.radius});
-  const double start_reach = 3.0 * std::sqrt(options_.initial_position_covariance.trace());
-  const Eigen::Vector2d start = options_.initial_position_mean;
-  constexpr double kFieldMargin = 5.0;
-  cost_to_go_ = CostToGoField::Build(
-      {options_.goal.center, options_.goal.radius}, field_obstacles, options_.guidance_clearance,
-      {start - Eigen::Vector2d::Constant(start_reach), start + Eigen::Vector2d::Constant(start_reach)},
-      kFieldMargin);
+  cost_to_go_ = std::apply(CostToGoField::Build, CostToGoInputs(options_));
 }
 
 LocalizationModel::PiState LocalizationModel::SamplePiTransition(const PiState& pi, int action,

@@ -112,6 +112,8 @@ class LocalizationModel {
   using State = Eigen::Vector3d;
 
   static absl::StatusOr<LocalizationModel> Create(const LocalizationOptions& options);
+  // The bytes a model of these options holds in its cost-to-go field.
+  static int64_t CostToGoBytes(const LocalizationOptions& options);
 
   const LocalizationOptions& options() const { return options_; }
   int num_actions() const { return static_cast<int>(options_.actions.size()); }

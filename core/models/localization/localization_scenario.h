@@ -28,6 +28,7 @@ class LocalizationScenario final : public Scenario {
   int analytic_dim() const override { return LocalizationModel::kAlphaDim; }
   int max_steps() const override { return options_.max_steps; }
   int64_t BytesPerParticle(FilterKind kind) const override;
+  int64_t ModelBytes() const override { return LocalizationModel::CostToGoBytes(options_); }
   absl::StatusOr<std::unique_ptr<PlanningAgent>> CreateAgent(
       const AgentConfig& config, std::shared_ptr<QuadratureRuleCache> rules) const override;
 
