@@ -318,8 +318,13 @@ TEST_F(SessionManagerTest, MemoryBudgetAdmitsWhatFitsAndDeletesGiveItBack) {
       [&](Reply<v1::Session> reply) { manager_->CreateSession(request, {}, reply); });
   EXPECT_EQ(over.status().code(), absl::StatusCode::kResourceExhausted);
 
-  // A session larger than the whole budget is refused even on an empty server.
-  limits.session_memory_budget_bytes = int64_t{1} << 20;
+  // A session larger than the whole budget is refused even on an empty server
+  // (a budget of two default sessions: 20,000 particles need more than that,
+  // the model's own bytes being the same in both).
+  AgentConfig large_config;
+  large_config.rbpf.num_particles = 20000;
+  ASSERT_GT(EstimatedAgentMemoryBytes(large_config), 2 * per_session);
+  limits.session_memory_budget_bytes = 2 * per_session;
   StartManager(limits);
   v1::CreateSessionRequest large;
   large.mutable_session_config()->mutable_filter()->set_particles(20000);
