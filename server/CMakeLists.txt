@@ -21,7 +21,8 @@ add_library(rbplan_server_store STATIC
   store/session_listing.cc
   store/session_snapshot_codec.cc
   store/session_store_factory.cc
-  store/sqlite_session_backend.cc)
+  store/sqlite_session_backend.cc
+  store/store_reachability_probe.cc)
 target_include_directories(rbplan_server_store PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rbplan_server_store
   PUBLIC rbplan_wire rbplan_core rbplan_proto absl::status absl::statusor absl::strings

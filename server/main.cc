@@ -162,6 +162,11 @@ ABSL_FLAG(int, store_wait_replicas, rbplan::server::StoreOptions().redis_wait_re
 ABSL_FLAG(absl::Duration, store_wait_timeout, rbplan::server::StoreOptions().redis_wait_timeout,
           "Redis store: how long a write waits for --store-wait-replicas (below "
           "--store-timeout); a write not replicated by then is UNAVAILABLE.");
+ABSL_FLAG(absl::Duration, store_health_interval,
+          rbplan::server::StoreOptions().health_check_interval,
+          "SQLite and Redis stores: how often to check that the store answers (within "
+          "--store-timeout); gRPC health is NOT_SERVING while it does not, so that a load "
+          "balancer sends this replica's sessions to others. 0: never checked.");
 ABSL_FLAG(std::string, store_key_prefix, rbplan::server::StoreOptions().redis_key_prefix,
           "Redis store: the prefix of every key rbplan uses.");
 ABSL_FLAG(absl::Duration, store_timeout, rbplan::server::StoreOptions().redis_timeout,
@@ -225,6 +230,7 @@ absl::StatusOr<rbplan::server::ServerOptions> OptionsFromFlags() {
   options.store.redis_wait_timeout = absl::GetFlag(FLAGS_store_wait_timeout);
   options.store.sqlite_sync_every_commit = absl::GetFlag(FLAGS_store_sync);
   options.store.decoded_cache_bytes = absl::GetFlag(FLAGS_store_cache_mib) * (int64_t{1} << 20);
+  options.store.health_check_interval = absl::GetFlag(FLAGS_store_health_interval);
   rbplan::server::SessionLimits& limits = options.limits;
   limits.max_sessions = absl::GetFlag(FLAGS_max_sessions);
   limits.max_particles = absl::GetFlag(FLAGS_max_particles);

@@ -1,6 +1,8 @@
 #include "server/rbplan_server.h"
 
 #include <grpcpp/health_check_service_interface.h>
+
+#include <iostream>
 #include <prometheus/exposer.h>
 
 #include <exception>
@@ -95,6 +97,7 @@ absl::StatusOr<std::unique_ptr<RbplanServer>> RbplanServer::Start(
                            [metrics](int64_t bytes) { metrics->SetStoreCacheBytes(bytes); },
                            [metrics] { metrics->CountStoreCacheEviction(); }});
   if (!store.ok()) return store.status();
+  const std::shared_ptr<const SessionStore> probed_store = *store;
 
   server->sessions_ = std::make_unique<SessionManager>(
       options.limits, *std::move(store), std::move(agent_factory), server->metrics_.get());
@@ -143,6 +146,11 @@ absl::StatusOr<std::unique_ptr<RbplanServer>> RbplanServer::Start(
   }
   server->listener_ = *std::move(listener);
   RbplanServer* self = server.get();
+  if (options.store.health_check_interval > absl::ZeroDuration()) {
+    server->store_probe_ = std::make_unique<StoreReachabilityProbe>(
+        probed_store, options.store.health_check_interval,
+        [self](const absl::Status& reachable) { self->SetStoreReachability(reachable); });
+  }
   server->listener_->Start(
       [self](int listener_fd, int connection_fd) {
         grpc::experimental::ExternalConnectionAcceptor::NewConnectionParameters connection;
@@ -189,7 +197,7 @@ RbplanServer::~RbplanServer() {
 
 void RbplanServer::PublishHealth() {
   if (server_ == nullptr) return;
-  const bool serving = !draining_ && !refusing_connections_;
+  const bool serving = !draining_ && !refusing_connections_ && !store_unreachable_;
   grpc::HealthCheckServiceInterface* health = server_->GetHealthCheckService();
   health->SetServingStatus(serving);
   health->SetServingStatus(kServiceName, serving);
@@ -198,6 +206,21 @@ void RbplanServer::PublishHealth() {
 void RbplanServer::SetRefusingConnections(bool refusing) {
   std::lock_guard lock(health_mutex_);
   refusing_connections_ = refusing;
+  PublishHealth();
+}
+
+void RbplanServer::SetStoreReachability(const absl::Status& reachable) {
+  metrics_->SetStoreReachable(reachable.ok());
+  // A change of health is an operator's event: one line each way.
+  if (reachable.ok()) {
+    std::cerr << "rbplan-server: the session store answers again: health SERVING unless "
+                 "draining\n";
+  } else {
+    std::cerr << "rbplan-server: " << reachable.message() << ": health NOT_SERVING until the "
+                 "store answers\n";
+  }
+  std::lock_guard lock(health_mutex_);
+  store_unreachable_ = !reachable.ok();
   PublishHealth();
 }
 
@@ -222,6 +245,8 @@ void RbplanServer::CancelCallsNow() {
 void RbplanServer::Shutdown(absl::Duration grace) {
   if (shut_down_) return;
   shut_down_ = true;
+  // Its thread publishes health through server_, which ends below.
+  store_probe_.reset();
   if (server_ != nullptr) {
     BeginDrain();
     // New connections are refused by the system from now on; gRPC refuses

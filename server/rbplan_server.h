@@ -19,6 +19,7 @@
 #include "server/metrics/server_metrics.h"
 #include "server/server_options.h"
 #include "server/session_manager.h"
+#include "server/store/store_reachability_probe.h"
 
 namespace prometheus {
 class Exposer;
@@ -63,10 +64,12 @@ class RbplanServer {
 
  private:
   RbplanServer() = default;
-  // The health both names report: SERVING unless draining or refusing
-  // connections.
+  // The health both names report: SERVING unless draining, refusing
+  // connections or unable to reach the session store.
   void PublishHealth() ABSL_EXCLUSIVE_LOCKS_REQUIRED(health_mutex_);
   void SetRefusingConnections(bool refusing);
+  // From the store's reachability probe: OK when the store answers again.
+  void SetStoreReachability(const absl::Status& reachable);
 
   ServerOptions options_;
   std::string address_;
@@ -89,11 +92,17 @@ class RbplanServer {
   std::mutex health_mutex_;
   bool draining_ ABSL_GUARDED_BY(health_mutex_) = false;
   bool refusing_connections_ ABSL_GUARDED_BY(health_mutex_) = false;
+  bool store_unreachable_ ABSL_GUARDED_BY(health_mutex_) = false;
 
   std::mutex grace_mutex_;
   std::condition_variable grace_changed_;
   bool grace_cut_ ABSL_GUARDED_BY(grace_mutex_) = false;
   bool calls_done_ ABSL_GUARDED_BY(grace_mutex_) = false;
+
+  // Null with --store-health-interval=0. Last: its thread publishes health
+  // through everything above, so it is stopped first (Shutdown stops it
+  // before it takes the gRPC server down).
+  std::unique_ptr<StoreReachabilityProbe> store_probe_;
 };
 
 }  // namespace rbplan::server

@@ -200,3 +200,28 @@ tests:
             exp_annotations:
               summary: "rbplan-server gone is not scraped"
               runbook: "docs/OPERATIONS.md#rbplandown"
+
+  - interval: 15s
+    input_series:
+      # Cut from the store for two minutes, then back; the other never cut;
+      # a third cut for 45 s only (a failover's length: no page).
+      - series: 'rbplan_store_reachable{job="rbplan",instance="cut"}'
+        values: '1 1 0x8 1 1 1'
+      - series: 'rbplan_store_reachable{job="rbplan",instance="fine"}'
+        values: '1x13'
+      - series: 'rbplan_store_reachable{job="rbplan",instance="blip"}'
+        values: '1 1 0 0 0 1x8'
+    alert_rule_test:
+      - eval_time: 2m15s
+        alertname: RbplanStoreUnreachable
+        exp_alerts:
+          - exp_labels:
+              severity: page
+              job: rbplan
+              instance: cut
+            exp_annotations:
+              summary: "cut cannot reach its session store"
+              runbook: "docs/OPERATIONS.md#rbplanstoreunreachable"
+      - eval_time: 3m
+        alertname: RbplanStoreUnreachable
+        exp_alerts: []

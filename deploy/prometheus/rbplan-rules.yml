@@ -76,6 +76,18 @@ groups:
           summary: "rbplan-server {{ $labels.instance }} is not scraped"
           runbook: "docs/OPERATIONS.md#rbplandown"
 
+      - alert: RbplanStoreUnreachable
+        # The replica answers gRPC health NOT_SERVING meanwhile; its load
+        # balancer should have moved its sessions. Every replica at once is
+        # the store itself down.
+        expr: rbplan_store_reachable == 0
+        for: 1m
+        labels:
+          severity: page
+        annotations:
+          summary: "{{ $labels.instance }} cannot reach its session store"
+          runbook: "docs/OPERATIONS.md#rbplanstoreunreachable"
+
       - alert: RbplanPlanLatencyOverBudget
         # Only with traffic: a p99 over a handful of plans says little.
         expr: >

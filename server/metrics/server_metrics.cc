@@ -101,6 +101,14 @@ ServerMetrics::ServerMetrics() : registry_(std::make_shared<prometheus::Registry
                                       "--store-cache-mib (each costs a decode at its next use)")
                                 .Register(*registry_)
                                 .Add({});
+  store_reachable_ = &prometheus::BuildGauge()
+                          .Name("rbplan_store_reachable")
+                          .Help("1 while the session store answers the check made every "
+                                "--store-health-interval, 0 while it does not (gRPC health is "
+                                "NOT_SERVING then)")
+                          .Register(*registry_)
+                          .Add({});
+  store_reachable_->Set(1);
   refused_connections_ = &prometheus::BuildCounter()
                               .Name("rbplan_connections_refused_total")
                               .Help("Connections accepted and closed at once because the server "
@@ -155,6 +163,8 @@ void ServerMetrics::SetStoreCacheBytes(int64_t bytes) {
 }
 
 void ServerMetrics::CountStoreCacheEviction() { store_cache_evictions_->Increment(); }
+
+void ServerMetrics::SetStoreReachable(bool reachable) { store_reachable_->Set(reachable ? 1 : 0); }
 
 void ServerMetrics::CountQuotaRefusal(const char* limit) {
   quota_refusals_->Add({{"limit", limit}}).Increment();

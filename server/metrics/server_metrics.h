@@ -48,6 +48,9 @@ class ServerMetrics {
   // session dropped to keep it within --store-cache-mib.
   void SetStoreCacheBytes(int64_t bytes);
   void CountStoreCacheEviction();
+  // 1 while the session store answers the reachability probe, 0 while it
+  // does not (health is NOT_SERVING then).
+  void SetStoreReachable(bool reachable);
   // A call refused because its principal is over a quota: "sessions",
   // "streams", "plans" or "updates".
   void CountQuotaRefusal(const char* limit);
@@ -75,6 +78,7 @@ class ServerMetrics {
   prometheus::Counter* refused_connections_;
   prometheus::Gauge* store_cache_bytes_;
   prometheus::Counter* store_cache_evictions_;
+  prometheus::Gauge* store_reachable_;
   prometheus::Family<prometheus::Counter>* quota_refusals_;
   prometheus::Family<prometheus::Counter>* rpcs_;
   prometheus::Family<prometheus::Counter>* errors_;

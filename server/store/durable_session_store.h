@@ -60,6 +60,7 @@ class DurableSessionStore final : public SessionStore {
   absl::Status Delete(absl::string_view name) override;
   absl::StatusOr<SessionPage> List(int page_size, absl::string_view after_name) const override;
   absl::StatusOr<int64_t> Count() const override;
+  absl::Status CheckReachable() const override { return backend_->CheckReachable(); }
   bool ExpiresIdleSessions() const override { return backend_->ExpiresIdleValues(); }
 
   // How many Gets decoded a stored value (for tests and metrics).

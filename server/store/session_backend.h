@@ -60,6 +60,18 @@ class SessionBackend {
   // byte order.
   virtual absl::StatusOr<NamePage> List(int page_size, absl::string_view after_name) = 0;
   virtual absl::StatusOr<int64_t> Count() = 0;
+  // OK when the engine answers a read now, else why not (UNAVAILABLE
+  // naming the store): the question of the server's reachability probe
+  // (store_reachability_probe.h). A read of a name no session can have,
+  // through the same connections, log-in and scripts as every call.
+  absl::Status CheckReachable() {
+    const absl::StatusOr<int64_t> version = Version(kReachabilityProbeName);
+    if (version.ok() || absl::IsNotFound(version.status())) return absl::OkStatus();
+    return version.status();
+  }
+  // Session names are "sessions/{id}" (wire/session_name.h); this is none.
+  static constexpr absl::string_view kReachabilityProbeName = "\x01reachable?";
+
   // True when the engine deletes a value unused for the idle TTL itself.
   virtual bool ExpiresIdleValues() const { return false; }
   // "sqlite:/var/lib/rbplan/sessions.db", for messages and logs.

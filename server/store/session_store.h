@@ -79,6 +79,10 @@ class SessionStore {
 
   virtual absl::StatusOr<int64_t> Count() const = 0;
 
+  // OK when the store's engine answers now, else why not (UNAVAILABLE
+  // naming the store). A store in this process's memory always answers.
+  virtual absl::Status CheckReachable() const { return absl::OkStatus(); }
+
   // True when the store itself deletes sessions unused for the idle TTL
   // (Redis key expiry), so that no replica evicts a session another one is
   // using; the server's own evictor then stays off.

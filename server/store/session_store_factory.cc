@@ -155,6 +155,9 @@ absl::Status StoreOptions::Validate() const {
   if (redis_timeout <= absl::ZeroDuration()) {
     return absl::InvalidArgumentError("--store-timeout: must be > 0");
   }
+  if (health_check_interval < absl::ZeroDuration()) {
+    return absl::InvalidArgumentError("--store-health-interval: must be >= 0 (0: never checked)");
+  }
   if (decoded_cache_bytes < 0) {
     return absl::InvalidArgumentError("--store-cache-mib: must be >= 0 (0: no bound)");
   }

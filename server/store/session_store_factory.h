@@ -47,6 +47,10 @@ struct StoreOptions {
   // SQLite and Redis: the decoded sessions a replica keeps, in stored bytes
   // (--store-cache-mib; DurableSessionStore). <= 0: no bound.
   int64_t decoded_cache_bytes = DurableSessionStore::kDefaultMaxCachedBytes;
+  // How often the server asks the store whether it answers
+  // (--store-health-interval; StoreReachabilityProbe): health is NOT_SERVING
+  // while it does not. Zero: never asked.
+  absl::Duration health_check_interval = absl::Seconds(1);
 
   // OK, or INVALID_ARGUMENT naming the flag and the reason.
   absl::Status Validate() const;

@@ -16,8 +16,10 @@ world step applied twice, none lost once answered) and that the sim retried:
 
 - replica cut from Redis: the replica serving the episode loses Redis
   mid-episode for 4 s; its calls fail with UNAVAILABLE (`session store
-  redis://...`), the sim retries through HAProxy and the episode goes on
-  once the cut heals, on that replica, which serves again;
+  redis://...`); within its --store-health-interval it reports gRPC health
+  NOT_SERVING (rbplan_store_reachable 0), HAProxy marks it down, and the
+  sim's retries resume the episode on another replica, which loads the
+  session from Redis; healed, the replica reports SERVING and serves again;
 - client cut from its replica: rbplan-sim talks to one replica directly and
   is cut from it for 3 s mid-episode, Run mode: the stream's watchdog fires,
   the sim retries and resumes the episode on its session, same replica;
@@ -156,9 +158,22 @@ class PartitionedCluster:
             state["before"] = self.updates()
             time.sleep(seconds - 0.5)
         finally:
-            state["during"] = self.updates()
-            space.heal()
+            try:
+                state["during"] = self.updates()
+                if from_redis:
+                    # Asked directly: this namespace still reaches the replica.
+                    state["health_during"] = self.health(index)
+                    state["reachable_during"] = self.cluster.replica_metric(
+                        index, "rbplan_store_reachable")
+            finally:
+                space.heal()
         return state
+
+    def health(self, index: int) -> int:
+        """The replica's grpc.health.v1 status, asked directly (not through HAProxy)."""
+        import rbplan_client as rb
+        with rb.RbplanClient(self.cluster.replica_address(index), default_timeout=2.0) as client:
+            return client.check_health()
 
 
 def run_sim(args, workdir: str, name: str, address: str, mode: str,
@@ -199,17 +214,28 @@ def run_with_cut(args, workdir: str, references: References, name: str, from_red
 
 
 def replica_cut_from_redis(args, workdir: str, references: References) -> None:
-    run_with_cut(args, workdir, references, "redis_cut", True, True, _healed_replica_serves)
+    run_with_cut(args, workdir, references, "redis_cut", True, True, _moved_then_healed)
 
 
-def _healed_replica_serves(parts: PartitionedCluster, sim: SimProcess, state: Dict) -> None:
+def _moved_then_healed(parts: PartitionedCluster, sim: SimProcess, state: Dict) -> None:
+    from rbplan_client import health_pb2
     cluster = parts.cluster
     stderr = sim.stderr_text()
     assert "UNAVAILABLE" in stderr and "session store redis://" in stderr, stderr[-4000:]
-    # Healed, the replica serves again: the sim's later updates, and a
-    # session of our own (written to Redis, read back by another replica).
+    # Cut from the store, the replica said so through health, and the
+    # episode went on elsewhere (asserted as for HAProxy's own cut).
+    assert state["health_during"] == health_pb2.HealthCheckResponse.NOT_SERVING, state
+    assert state["reachable_during"] == 0, state
+    _moved_to_another(parts, sim, state)
+    # Healed, the replica reports SERVING within its check interval (1 s)
+    # and serves again: a session of our own, written to Redis through it
+    # and read back by another replica.
     index = state["index"]
-    assert parts.updates()[index] > state["during"][index], (parts.updates(), state)
+    deadline = time.monotonic() + 10
+    while parts.health(index) != health_pb2.HealthCheckResponse.SERVING:
+        assert time.monotonic() < deadline, "the healed replica still reports NOT_SERVING"
+        time.sleep(0.2)
+    assert cluster.replica_metric(index, "rbplan_store_reachable") == 1
     import rbplan_client as rb
     config = rb.session_config(particles=30)
     with rb.RbplanClient(cluster.replica_address(index), default_timeout=5.0) as healed, \

@@ -30,6 +30,9 @@ foreach(test_name ${RBPLAN_INTEGRATION_TESTS})
   target_link_libraries(rbplan_integration_${test_name} PRIVATE rbplan_integration_support
                         rbplan_reflection_proto GTest::gtest GTest::gtest_main)
   add_dependencies(rbplan_integration_${test_name} rbplan-server)
+  if(test_name STREQUAL "operations_test")
+    target_link_libraries(rbplan_integration_${test_name} PRIVATE rbplan_test_redis_process)
+  endif()
   rbplan_set_warnings(rbplan_integration_${test_name})
   # Each test spawns servers: run them one binary at a time per label so the
   # overload test is not starved by its neighbours.

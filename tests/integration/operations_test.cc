@@ -13,12 +13,14 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
 #include "absl/synchronization/notification.h"
 #include "absl/time/clock.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "grpc/reflection/v1alpha/reflection.grpc.pb.h"
 #include "tests/integration/http_get.h"
 #include "tests/integration/service_test_util.h"
+#include "tests/support/redis_process.h"
 #include "tests/support/server_process.h"
 
 namespace rbplan::testing {
@@ -171,6 +173,42 @@ TEST(MetricsTest, RefusalsAreTimedAtTheServer) {
   ASSERT_TRUE(seconds.has_value());
   EXPECT_GT(*seconds, 0.0);
   EXPECT_EQ((*server)->Stop(), 0);
+}
+
+// A replica that cannot reach its shared store says so through health, so
+// that a load balancer moves its sessions (docs/SCALING.md, Partitions);
+// once the store answers again, SERVING again.
+TEST(HealthTest, NotServingWhileTheStoreDoesNotAnswer) {
+  absl::StatusOr<std::unique_ptr<RedisProcess>> redis = RedisProcess::Start();
+  ASSERT_TRUE(redis.ok()) << redis.status();
+  absl::StatusOr<std::unique_ptr<ServerProcess>> started = ServerProcess::Start(
+      {absl::StrCat("--store=redis://", (*redis)->host(), ":", (*redis)->port(), "/0"),
+       "--store-health-interval=100ms", "--store-timeout=300ms"});
+  ASSERT_TRUE(started.ok()) << started.status();
+  ServerProcess& server = **started;
+  std::unique_ptr<Health::Stub> health = Health::NewStub(server.Channel());
+  grpc::ClientContext watch_context;
+  SetTimeout(&watch_context, kCallTimeout);
+  auto watch = health->Watch(&watch_context, HealthCheckRequest());
+  HealthCheckResponse watched;
+  ASSERT_TRUE(watch->Read(&watched));
+  EXPECT_EQ(watched.status(), HealthCheckResponse::SERVING);
+
+  (*redis)->Kill();
+  ASSERT_TRUE(watch->Read(&watched));
+  EXPECT_EQ(watched.status(), HealthCheckResponse::NOT_SERVING);
+  EXPECT_EQ(CheckHealth(*health, "rbplan.v1.PlanningService"), HealthCheckResponse::NOT_SERVING);
+  absl::StatusOr<std::string> metrics = HttpGet(server.metrics_port(), "/metrics");
+  ASSERT_TRUE(metrics.ok()) << metrics.status();
+  EXPECT_EQ(MetricValue(*metrics, "rbplan_store_reachable"), 0.0);
+
+  ASSERT_TRUE((*redis)->Restart().ok());
+  ASSERT_TRUE(watch->Read(&watched));
+  EXPECT_EQ(watched.status(), HealthCheckResponse::SERVING);
+  PlanningClient client(server.Channel());
+  EXPECT_FALSE(client.MustCreate(SmallConfig(1)).empty());
+  watch_context.TryCancel();
+  EXPECT_EQ(server.Stop(), 0);
 }
 
 TEST(ShutdownTest, SigtermDrainsThenExitsAfterInFlightCallsFinish) {

@@ -9,7 +9,8 @@ set(RBPLAN_STORE_TESTS
     redis_session_backend_test
     redis_production_test
     cluster_limits_test
-    fault_injection_test)
+    fault_injection_test
+    store_reachability_test)
 foreach(test_name ${RBPLAN_STORE_TESTS})
   add_executable(rbplan_store_${test_name} ${test_name}.cc)
   target_link_libraries(rbplan_store_${test_name} PRIVATE rbplan_server_lib rbplan_test_redis_process

@@ -19,6 +19,7 @@ here (not root, no `ip`/`nft`, no netns support), for a test to skip.
 from __future__ import annotations
 
 import ipaddress
+import itertools
 import os
 import shutil
 import subprocess
@@ -94,13 +95,23 @@ class Namespace:
                        timeout=TIMEOUT_S)
 
 
+# Numbers the Namespaces sets a process makes (names and subnets unique).
+_SETS = itertools.count()
+
+
 class Namespaces:
     """The namespaces of one test run, all deleted by close()."""
 
     def __init__(self, tag: str):
-        self.tag = f"{tag}{os.getpid()}"
-        # A /26 of 10/8 per process: 16 namespaces of a /30 each.
-        base = int(ipaddress.IPv4Address("10.0.0.0")) + (os.getpid() % (1 << 18)) * 64
+        # Fresh names and addresses for each set of this process: the kernel
+        # deletes a namespace's veth pair asynchronously, so the previous
+        # set's may still exist when the next check starts.
+        sequence = next(_SETS) % 16
+        self.tag = f"{tag}{os.getpid()}{chr(ord('a') + sequence)}"
+        # A /22 of 10/8 per process, a /26 of it per set: 16 namespaces of a
+        # /30 each.
+        base = (int(ipaddress.IPv4Address("10.0.0.0")) + (os.getpid() % (1 << 14)) * 1024
+                + sequence * 64)
         self._subnets = ipaddress.IPv4Network(f"{ipaddress.IPv4Address(base)}/26").subnets(
             new_prefix=30)
         self.spaces: List[Namespace] = []
