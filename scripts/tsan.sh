@@ -27,6 +27,7 @@ tests=(
   store:rbplan_store_fault_injection_test
   store:rbplan_store_redis_session_backend_test
   store:rbplan_store_redis_production_test
+  store:rbplan_store_store_reachability_test
 )
 targets=()
 for entry in "${tests[@]}"; do targets+=("${entry#*:}"); done

@@ -155,7 +155,8 @@ ABSL_FLAG(std::string, store_tls_cert, "",
           "Redis over TLS: a client certificate (PEM), for a Redis that asks for one.");
 ABSL_FLAG(std::string, store_tls_key, "", "Redis over TLS: the client certificate's key (PEM).");
 ABSL_FLAG(std::string, store_tls_server_name, "",
-          "Redis over TLS: the name Redis' certificate must carry (default: the host).");
+          "Redis over TLS: the name Redis' certificate must carry (default: the host "
+          "connected to); behind Sentinels, every Sentinel's and master's.");
 ABSL_FLAG(int, store_wait_replicas, rbplan::server::StoreOptions().redis_wait_replicas,
           "Redis store: a write is acknowledged only once this many replicas have it (WAIT); "
           "0: once the master has it. See docs/SCALING.md for what each setting can lose.");

@@ -227,10 +227,8 @@ absl::Status RedisConnection::Handshake(const RedisTlsContext& tls, const std::s
     const int done = SSL_connect(ssl_);
     if (done == 1) return absl::OkStatus();
     const int error = SSL_get_error(ssl_, done);
-    if (error == SSL_ERROR_WANT_READ || error == SSL_ERROR_WANT_WRITE) {
-      if (absl::Status status = Await(error == SSL_ERROR_WANT_READ ? POLLIN : POLLOUT, deadline,
-                                      "the TLS handshake");
-          !status.ok()) {
+    if (WantsIo(error)) {
+      if (absl::Status status = AwaitTls(error, deadline, "the TLS handshake"); !status.ok()) {
         return status;
       }
       continue;
@@ -258,6 +256,14 @@ absl::Status RedisConnection::Await(short events, absl::Time deadline, absl::str
   return Break(absl::StrCat(address_, ": ", what, ": ", std::strerror(errno)));
 }
 
+bool RedisConnection::WantsIo(int ssl_error) {
+  return ssl_error == SSL_ERROR_WANT_READ || ssl_error == SSL_ERROR_WANT_WRITE;
+}
+
+absl::Status RedisConnection::AwaitTls(int ssl_error, absl::Time deadline, absl::string_view what) {
+  return Await(ssl_error == SSL_ERROR_WANT_READ ? POLLIN : POLLOUT, deadline, what);
+}
+
 absl::Status RedisConnection::Send(absl::string_view bytes, absl::Time deadline) {
   while (!bytes.empty()) {
     if (ssl_ == nullptr) {
@@ -282,17 +288,15 @@ absl::Status RedisConnection::Send(absl::string_view bytes, absl::Time deadline)
       continue;
     }
     const int error = SSL_get_error(ssl_, sent);
-    if (error == SSL_ERROR_WANT_READ || error == SSL_ERROR_WANT_WRITE) {
-      if (absl::Status status =
-              Await(error == SSL_ERROR_WANT_READ ? POLLIN : POLLOUT, deadline, "sending");
-          !status.ok()) {
+    if (WantsIo(error)) {
+      if (absl::Status status = AwaitTls(error, deadline, "sending"); !status.ok()) {
         return status;
       }
       continue;
     }
-    return Break(absl::StrCat(address_, ": sending over TLS: ",
-                              error == SSL_ERROR_SYSCALL && errno != 0 ? std::strerror(errno)
-                                                                        : OpenSslErrors()));
+    return Break(absl::StrCat(
+        address_, ": sending over TLS: ",
+        error == SSL_ERROR_SYSCALL && errno != 0 ? std::strerror(errno) : OpenSslErrors()));
   }
   return absl::OkStatus();
 }
@@ -320,18 +324,16 @@ absl::StatusOr<RedisReply> RedisConnection::Receive(absl::Time deadline) {
       got = count;
       if (count <= 0) {
         const int error = SSL_get_error(ssl_, count);
-        if (error == SSL_ERROR_WANT_READ || error == SSL_ERROR_WANT_WRITE) {
-          if (absl::Status status =
-                  Await(error == SSL_ERROR_WANT_READ ? POLLIN : POLLOUT, deadline, "reading");
-              !status.ok()) {
+        if (WantsIo(error)) {
+          if (absl::Status status = AwaitTls(error, deadline, "reading"); !status.ok()) {
             return status;
           }
           continue;
         }
         if (error != SSL_ERROR_ZERO_RETURN && !(error == SSL_ERROR_SYSCALL && errno == 0)) {
-          return Break(absl::StrCat(address_, ": reading over TLS: ",
-                                    error == SSL_ERROR_SYSCALL ? std::strerror(errno)
-                                                               : OpenSslErrors()));
+          return Break(
+              absl::StrCat(address_, ": reading over TLS: ",
+                           error == SSL_ERROR_SYSCALL ? std::strerror(errno) : OpenSslErrors()));
         }
         got = 0;
       }
@@ -393,7 +395,7 @@ bool RedisConnection::ClosedByPeer() {
   const int peeked = SSL_peek(ssl_, &byte, 1);
   if (peeked > 0) return true;  // data no request asked for
   const int error = SSL_get_error(ssl_, peeked);
-  return !(error == SSL_ERROR_WANT_READ || error == SSL_ERROR_WANT_WRITE);
+  return !WantsIo(error);
 }
 
 }  // namespace rbplan::server

@@ -103,6 +103,10 @@ class RedisConnection {
   absl::StatusOr<RedisReply> Receive(absl::Time deadline);
   // Waits for `events` (POLLIN, POLLOUT) on the socket until `deadline`.
   absl::Status Await(short events, absl::Time deadline, absl::string_view what);
+  // OpenSSL's SSL_ERROR_WANT_READ or _WRITE: the call is to be made again
+  // once the socket is ready for what it wants (AwaitTls waits for that).
+  static bool WantsIo(int ssl_error);
+  absl::Status AwaitTls(int ssl_error, absl::Time deadline, absl::string_view what);
   // Marks the connection broken and returns UNAVAILABLE with `message`.
   absl::Status Break(absl::string_view message);
 

@@ -105,7 +105,8 @@ TEST_F(SqliteReachabilityTest, TheCheckIsTheStoresReadAndFailsAsItDoes) {
 TEST_F(SqliteReachabilityTest, TheProbeReportsEachChangeOnceInOrder) {
   // Checks 3 to 5 fail, the rest succeed: one report of the failure, one of
   // the recovery, and none for the checks that repeat an answer.
-  for (int nth = 3; nth <= 5; ++nth) injector_->Inject(Operation::kVersion, nth, Fault::kFailBefore);
+  for (int nth = 3; nth <= 5; ++nth)
+    injector_->Inject(Operation::kVersion, nth, Fault::kFailBefore);
   Reports reports;
   {
     StoreReachabilityProbe probe(store_, absl::Milliseconds(5), reports.Listener());
