@@ -3,7 +3,8 @@
 # rbplan-server, its unit tests, the store tests and the integration tests in
 # build-asan with -DRBPLAN_SANITIZE=ON, then runs them, and the cluster test
 # (three sanitized replicas on one Redis behind HAProxy, killed and
-# restarted: tests/cluster); the integration and cluster tests start the
+# restarted, and cut from Redis and HAProxy in network namespaces:
+# tests/cluster); the integration and cluster tests start the
 # sanitized server as a child process, so a leak, overflow or UB in the
 # server fails them (the server exits non-zero, or its stderr shows the report).
 set -euo pipefail
@@ -27,6 +28,7 @@ store_tests=(
   rbplan_store_redis_session_backend_test
   rbplan_store_redis_production_test
   rbplan_store_session_snapshot_codec_test
+  rbplan_store_store_reachability_test
 )
 integration_tests=(
   rbplan_integration_session_lifecycle_test
@@ -53,6 +55,7 @@ for test in "${integration_tests[@]}"; do
   echo "asan: $test"
   "$build_dir/tests/integration/$test" "$@"
 done
-echo "asan: cluster.failover"
-ctest --test-dir "$build_dir" -R '^cluster\.failover$' --output-on-failure
+echo "asan: cluster.failover, cluster.partitions"
+# partitions needs root for its namespaces (skipped, exit 77, without).
+ctest --test-dir "$build_dir" -R '^cluster\.(failover|partitions)$' --output-on-failure
 echo "asan: all passed"
