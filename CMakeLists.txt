@@ -33,6 +33,8 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(absl REQUIRED)
 
 add_subdirectory(core)
+# Model plug-ins: loading them (dlopen), and the contract checker.
+add_subdirectory(plugins)
 # The world layer: the true world and the map family, on the core alone.
 add_subdirectory(world)
 

@@ -18,7 +18,8 @@ set(RBPLAN_INSTALL_INCLUDEDIR ${CMAKE_INSTALL_INCLUDEDIR}/rbplan)
 set_target_properties(rbplan_core PROPERTIES EXPORT_NAME core)
 set_target_properties(rbplan_client PROPERTIES EXPORT_NAME client)
 set_target_properties(rbplan_proto PROPERTIES EXPORT_NAME proto)
-install(TARGETS rbplan_core rbplan_client rbplan_proto
+set_target_properties(rbplan_model_plugin PROPERTIES EXPORT_NAME model_plugin)
+install(TARGETS rbplan_core rbplan_client rbplan_proto rbplan_model_plugin
         EXPORT rbplanTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT development
         INCLUDES DESTINATION ${RBPLAN_INSTALL_INCLUDEDIR})
@@ -70,7 +71,8 @@ install(FILES ${PROJECT_BINARY_DIR}/rbplan.pc DESTINATION ${CMAKE_INSTALL_LIBDIR
         COMPONENT development)
 
 # --- programs, contract, service ------------------------------------------------
-set(RBPLAN_INSTALLED_PROGRAMS rbplan-server rbplan rbplan-sim rbplan-load rbplan-experiments)
+set(RBPLAN_INSTALLED_PROGRAMS rbplan-server rbplan rbplan-sim rbplan-load rbplan-experiments
+    rbplan-model-check)
 install(TARGETS ${RBPLAN_INSTALLED_PROGRAMS} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
         COMPONENT server)
 # The .proto files of the public contract, for clients in other languages

@@ -1,6 +1,6 @@
 # CPack: `cpack -G DEB` in the build tree makes rbplan_<version>_<arch>.deb,
 # the server and tools (component "server" of cmake/RbplanInstall.cmake): the
-# five programs in /usr/bin, the .proto contract in /usr/share/rbplan/proto,
+# six programs in /usr/bin, the .proto contract in /usr/share/rbplan/proto,
 # a systemd unit that runs rbplan-server as the unprivileged user rbplan with
 # its flags from /etc/rbplan/rbplan-server.flags (a conffile). The libraries
 # and headers are for a `cmake --install` prefix, not in the .deb: static
@@ -25,7 +25,8 @@ set(CPACK_DEBIAN_PACKAGE_DESCRIPTION
     "rbplan keeps a Rao-Blackwellized particle-filter belief per session and picks
  the next action with the RB-POMCPOW planner under a time budget. This package
  carries rbplan-server (a systemd service), the rbplan CLI, rbplan-sim,
- rbplan-load, rbplan-experiments and the rbplan.v1 .proto files.")
+ rbplan-load, rbplan-experiments, rbplan-model-check (a model plug-in's
+ contract checker) and the rbplan.v1 .proto files.")
 # Depends from the shared libraries the programs link (dpkg-shlibdeps), plus
 # what the maintainer scripts run (useradd, getent).
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)

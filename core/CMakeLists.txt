@@ -8,7 +8,8 @@ file(GLOB RBPLAN_CORE_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/models/*/*.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/filters/*.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/planners/*.cc
-     ${CMAKE_CURRENT_SOURCE_DIR}/agent/*.cc)
+     ${CMAKE_CURRENT_SOURCE_DIR}/agent/*.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/plugin/*.cc)
 add_library(rbplan_core STATIC ${RBPLAN_CORE_SOURCES})
 # The model's batched likelihood loops over particles with sqrt and selects
 # in them: without errno (which nothing reads) GCC can vectorize sqrt, and
@@ -39,6 +40,16 @@ target_compile_features(rbplan_core PUBLIC cxx_std_17)
 # templates compiled in their users.
 target_compile_options(rbplan_core PUBLIC -ffp-contract=off)
 rbplan_set_warnings(rbplan_core)
+
+# What a model plug-in compiles against (docs/MODELS.md): the C ABI and the
+# C++ helper of core/plugin/, header-only, with Eigen. A plug-in links none
+# of rbplan's libraries: the server's core is the one in the process.
+add_library(rbplan_model_plugin INTERFACE)
+target_include_directories(rbplan_model_plugin INTERFACE
+                           $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/rbplan>)
+target_link_libraries(rbplan_model_plugin INTERFACE Eigen3::Eigen)
+target_compile_features(rbplan_model_plugin INTERFACE cxx_std_17)
 
 # The flag-name spelling every rbplan program accepts (--max-sessions or
 # --max_sessions). Plain std::string work with no dependency, so that the

@@ -3,7 +3,7 @@
 
 Fails (exit 1, one line per offence) on:
 - an #include that runs up a layer: core < proto < wire < server, and
-  world (on the core alone) beside wire and server; client/, sim/, tools/,
+  world and plugins (each on the core alone) beside wire and server; client/, sim/, tools/,
   bench/, fuzz/ on top, never including server/ (bench/ and fuzz/ may
   include the store room, server/store/, for the stored-session codec);
 - an include across the server's rooms that docs/ARCHITECTURE.md does not
@@ -35,6 +35,7 @@ LAYER_OF_INCLUDE = {
     "grpc": "proto",
     "wire": "wire",
     "world": "world",
+    "plugins": "plugins",
     "server": "server",
     "client": "client",
     "sim": "client",
@@ -48,8 +49,9 @@ ALLOWED = {
     "proto": {"proto"},
     "wire": {"core", "proto", "wire"},
     "world": {"core", "world"},
-    "server": {"core", "proto", "wire", "server"},
-    "client": {"core", "proto", "wire", "world", "client"},
+    "plugins": {"core", "plugins"},
+    "server": {"core", "proto", "wire", "plugins", "server"},
+    "client": {"core", "proto", "wire", "world", "plugins", "client"},
     "tests": None,  # everything
 }
 # The server's rooms and what each may include of server/ (besides itself).
@@ -71,7 +73,7 @@ BRIEF_CITATION = re.compile("DES" + "IGN" + r"\s*(§|'s\b)")
 
 def layer_of_file(path: pathlib.PurePosixPath) -> str:
     top = path.parts[0]
-    if top in ("core", "wire", "world", "server", "tests"):
+    if top in ("core", "wire", "world", "plugins", "server", "tests"):
         return top
     if top == "proto":
         return "proto"
@@ -145,6 +147,8 @@ def self_test() -> int:
         "core/b.h": "#include <grpcpp/grpcpp.h>\n",
         "wire/c.h": '#include "server/x.h"\n',
         "world/d.h": '#include "wire/x.h"\n',
+        "plugins/i.h": '#include "server/x.h"\n',
+        "core/j.h": '#include "plugins/x.h"\n',
         "server/store/e.h": '#include "server/network/x.h"\n',
         "server/scheduling/f.h": '#include "server/session_manager.h"\n',
         "client/g.h": '#include "server/session_manager.h"\n',

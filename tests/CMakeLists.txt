@@ -44,7 +44,8 @@ add_subdirectory(support)
 
 # Service-side suites (unit tests of the server's parts, integration tests
 # over loopback gRPC, client examples) live in their own folders.
-foreach(suite server store integration clients sim cluster experiments install viewer alerts)
+foreach(suite server store integration clients sim cluster experiments install viewer alerts
+              plugins)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${suite}/CMakeLists.txt)
     add_subdirectory(${suite})
   endif()
@@ -64,7 +65,7 @@ set(RBPLAN_HELP_CASES
     "rbplan-server:--max_budget" "rbplan-sim:--budget_ms" "rbplan:--iterations"
     "rbplan-load:--concurrency" "rbplan-episode:--seed" "rbplan-experiments:--out"
     "rbplan_planner_sweep:--config" "rbplan_budget_floor:--budget"
-    "rbplan-plan-overhead:--calls")
+    "rbplan-plan-overhead:--calls" "rbplan-model-check:--param")
 # The programs are defined in directories configured after this one: the
 # tests name them by generator expression, resolved once all exist.
 foreach(help_case ${RBPLAN_HELP_CASES})

@@ -8,7 +8,7 @@ set(python /usr/bin/python3)  # the one interpreter that sees Debian's python3-g
 set(with_server ${PROJECT_SOURCE_DIR}/tests/clients/with_server.py)
 
 # Every installed program says the project's version.
-foreach(program rbplan-server rbplan rbplan-sim rbplan-load rbplan-experiments)
+foreach(program rbplan-server rbplan rbplan-sim rbplan-load rbplan-experiments rbplan-model-check)
   add_test(NAME version.${program} COMMAND $<TARGET_FILE:${program}> --version)
   string(REPLACE "." "\\." version_regex ${PROJECT_VERSION})
   set_tests_properties(version.${program} PROPERTIES
@@ -45,6 +45,17 @@ add_test(NAME install.consumer
                  --cxx ${CMAKE_CXX_COMPILER} ${consumer_launcher}
                  --server-binary $<TARGET_FILE:rbplan-server> --with-server ${with_server})
 set_tests_properties(install.consumer PROPERTIES LABELS install TIMEOUT 300
+                     FIXTURES_REQUIRED rbplan_prefix)
+
+# examples/light_dark_plugin built out of tree against the prefix, the way a
+# model's author builds one (docs/MODELS.md), and checked by the installed
+# rbplan-model-check.
+add_test(NAME install.plugin_example
+         COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/plugin_example_test.py
+                 --source ${PROJECT_SOURCE_DIR}/examples/light_dark_plugin
+                 --prefix ${install_prefix} --build ${CMAKE_CURRENT_BINARY_DIR}/plugin_example
+                 --cmake ${CMAKE_COMMAND} --cxx ${CMAKE_CXX_COMPILER} ${consumer_launcher})
+set_tests_properties(install.plugin_example PROPERTIES LABELS install TIMEOUT 300
                      FIXTURES_REQUIRED rbplan_prefix)
 
 # pip install --no-build-isolation client/python into a fresh virtual

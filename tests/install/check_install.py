@@ -4,9 +4,9 @@
     check_install.py --build BUILD --prefix PREFIX --cmake CMAKE --version X.Y.Z
 
 Removes PREFIX, runs `CMAKE --install BUILD --prefix PREFIX`, then checks: the
-five programs in bin/; the libraries and the CMake package (rbplanConfig,
+six programs in bin/; the libraries and the CMake package (rbplanConfig,
 its version file, the exported targets naming rbplan::core, ::client,
-::proto); rbplan.pc, which pkg-config resolves with Debian's .pc files; the
+::proto, ::model_plugin); rbplan.pc, which pkg-config resolves with Debian's .pc files; the
 .proto contract; the systemd unit pointing at PREFIX's binary and flag file;
 public headers only (no quadrature_internal.h, core/util, the server's
 stored-session or token messages, the programs' TLS flags); and that every
@@ -25,7 +25,8 @@ import shutil
 import subprocess
 import sys
 
-PROGRAMS = ["rbplan-server", "rbplan", "rbplan-sim", "rbplan-load", "rbplan-experiments"]
+PROGRAMS = ["rbplan-server", "rbplan", "rbplan-sim", "rbplan-load", "rbplan-experiments",
+            "rbplan-model-check"]
 INTERNAL = ["core/quadrature/quadrature_internal.h", "core/util", "client/tls_flags.h",
             "rbplan/store", "rbplan/auth", "server", "sim"]
 OUR_INCLUDE = re.compile(r'^\s*#\s*include\s+"((?:core|client|rbplan|grpc/health)/[^"]+)"', re.M)
@@ -70,6 +71,8 @@ def main() -> int:
         targets = open(os.path.join(config_dirs[0], "rbplanTargets.cmake"), encoding="utf-8").read()
         for target in ("rbplan::core", "rbplan::client", "rbplan::proto"):
             check(f"exported target {target}", f"add_library({target} STATIC IMPORTED)" in targets)
+        check("exported target rbplan::model_plugin (header-only)",
+              "add_library(rbplan::model_plugin INTERFACE IMPORTED)" in targets)
         check("no source or build path in the exported targets",
               os.path.abspath(args.build) not in targets and "/tests/" not in targets)
 

@@ -12,7 +12,7 @@ check() {
 absent() { [ ! -e "$1" ]; }
 unit=/usr/lib/systemd/system/rbplan-server.service
 flags=/etc/rbplan/rbplan-server.flags
-programs=(rbplan-server rbplan rbplan-sim rbplan-load rbplan-experiments)
+programs=(rbplan-server rbplan rbplan-sim rbplan-load rbplan-experiments rbplan-model-check)
 
 export DEBIAN_FRONTEND=noninteractive
 # systemd only for systemd-analyze (it does not run here: no PID 1 systemd,

@@ -1,0 +1,253 @@
+#include "core/plugin/model_contract.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <cstring>
+#include <thread>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "core/math/rng.h"
+
+namespace rbplan {
+namespace {
+
+using Vector = Eigen::VectorXd;
+using Matrix = Eigen::MatrixXd;
+
+// What one walk saw: every number the model returned, in order (compared
+// bit for bit between runs), and the first breach of each kind.
+struct WalkRecord {
+  std::vector<double> numbers;
+  absl::Status numbers_status;
+  absl::Status observation_status;
+};
+
+class Walker {
+ public:
+  explicit Walker(const PluginModel& model) : model_(model), s_(model.shape()) {}
+
+  WalkRecord Walk(uint64_t seed, int steps) const {
+    WalkRecord record;
+    Rng rng(seed);
+    const int ns = s_.sampled_dim, na = s_.analytic_dim, nm = s_.observation_dim;
+    Vector pi(ns), pi_next(ns), mean(na), alpha(na), alpha_next(na), b(na), z(nm), noisy(nm);
+    Matrix covariance(na, na), f(na, na), q(na, na), r(nm, nm);
+    const auto keep = [&](const double* values, int count, const std::string& what) {
+      for (int i = 0; i < count; ++i) {
+        if (!std::isfinite(values[i]) && record.numbers_status.ok()) {
+          record.numbers_status = Breach(absl::StrCat(what, "[", i, "] is ", values[i]));
+        }
+        record.numbers.push_back(values[i]);
+      }
+    };
+    model_.SampleInitialSampled(rng, pi.data());
+    keep(pi.data(), ns, "sample_initial_sampled: sampled");
+    model_.InitialAnalytic(mean.data(), covariance.data());
+    keep(mean.data(), na, "initial_analytic: mean");
+    keep(covariance.data(), na * na, "initial_analytic: covariance");
+    if (!record.numbers_status.ok()) return record;
+    if (absl::Status valid = CheckCovariance(covariance, "initial_analytic: covariance", true);
+        !valid.ok()) {
+      record.numbers_status = valid;
+      return record;
+    }
+    alpha = mean + Draw(covariance, rng);
+    for (int step = 0; step < steps; ++step) {
+      const int action = static_cast<int>(rng.UniformInt(static_cast<uint64_t>(s_.num_actions)));
+      const std::string at = absl::StrCat("step ", step, ", action ", action, ": ");
+      model_.SampleSampledTransition(pi.data(), action, rng, pi_next.data());
+      keep(pi_next.data(), ns, at + "sample_sampled_transition");
+      model_.AnalyticTransition(pi.data(), pi_next.data(), action, f.data(), b.data(), q.data());
+      keep(f.data(), na * na, at + "analytic_transition: F");
+      keep(b.data(), na, at + "analytic_transition: b");
+      keep(q.data(), na * na, at + "analytic_transition: Q");
+      if (!record.numbers_status.ok()) return record;
+      if (absl::Status valid = CheckCovariance(q, at + "analytic_transition: Q", false);
+          !valid.ok()) {
+        record.numbers_status = valid;
+        return record;
+      }
+      alpha_next = f * alpha + b + Draw(q, rng);
+      model_.Measure(pi_next.data(), alpha_next.data(), z.data());
+      keep(z.data(), nm, at + "measure");
+      model_.ObservationNoise(pi_next.data(), r.data());
+      keep(r.data(), nm * nm, at + "observation_noise: R");
+      if (!record.numbers_status.ok()) return record;
+      if (absl::Status valid = CheckCovariance(r, at + "observation_noise: R", true); !valid.ok()) {
+        record.numbers_status = valid;
+        return record;
+      }
+      noisy = z + Draw(r, rng);
+      if (absl::Status accepted = model_.CheckObservation(noisy.data());
+          !accepted.ok() && record.observation_status.ok()) {
+        record.observation_status =
+            Breach(absl::StrCat(at,
+                                "check_observation refuses an observation its own sensor "
+                                "gave (h plus noise drawn from R): ",
+                                accepted.message()));
+      }
+      const rbplan_step_outcome outcome =
+          model_.EvaluateStep(pi_next.data(), alpha_next.data(), action);
+      keep(&outcome.running_reward, 1, at + "evaluate_step: running_reward");
+      if (outcome.terminal_event < -1 || outcome.terminal_event >= s_.num_terminal_events) {
+        record.numbers_status =
+            Breach(absl::StrCat(at, "evaluate_step: terminal_event ", outcome.terminal_event,
+                                " is not -1 or in [0, ", s_.num_terminal_events, ")"));
+        return record;
+      }
+      record.numbers.push_back(outcome.terminal_event);
+      if (model_.family().has_rollout_policy()) {
+        const int rollout = model_.RolloutAction(pi_next.data(), alpha_next.data());
+        if (rollout < 0 || rollout >= s_.num_actions) {
+          record.numbers_status = Breach(absl::StrCat(at, "rollout_action returned ", rollout,
+                                                      ", not in [0, ", s_.num_actions, ")"));
+          return record;
+        }
+        record.numbers.push_back(rollout);
+      }
+      if (model_.family().has_leaf_value()) {
+        const double value = model_.LeafValue(pi_next.data(), alpha_next.data());
+        keep(&value, 1, at + "leaf_value");
+      }
+      if (!record.numbers_status.ok()) return record;
+      pi = pi_next;
+      alpha = alpha_next;
+      if (outcome.terminal_event >= 0) break;
+    }
+    // NaN is what a client that lost a reading might send: it must not
+    // reach the filters.
+    noisy(0) = std::nan("");
+    if (model_.CheckObservation(noisy.data()).ok() && record.observation_status.ok()) {
+      record.observation_status =
+          Breach("check_observation accepts an observation whose component 0 is NaN");
+    }
+    return record;
+  }
+
+ private:
+  static absl::Status Breach(const std::string& why) { return absl::FailedPreconditionError(why); }
+
+  // Symmetric (to rounding) and positive definite, or with `definite`
+  // false, semidefinite (a transition may leave a component noise-free).
+  static absl::Status CheckCovariance(const Matrix& c, const std::string& what, bool definite) {
+    const double scale = std::max(1.0, c.cwiseAbs().maxCoeff());
+    if ((c - c.transpose()).cwiseAbs().maxCoeff() > 1e-12 * scale) {
+      return Breach(absl::StrCat(what, " is not symmetric"));
+    }
+    const Eigen::SelfAdjointEigenSolver<Matrix> eigen(c, Eigen::EigenvaluesOnly);
+    const double least = eigen.eigenvalues().minCoeff();
+    if (definite ? !(least > 0.0) : least < -1e-12 * scale) {
+      return Breach(absl::StrCat(what, " is not positive ", definite ? "definite" : "semidefinite",
+                                 " (least eigenvalue ", least, ")"));
+    }
+    return absl::OkStatus();
+  }
+
+  // A draw from N(0, c), c positive semidefinite.
+  static Vector Draw(const Matrix& c, Rng& rng) {
+    Vector z(c.rows());
+    for (int i = 0; i < z.size(); ++i) z(i) = rng.Normal();
+    const Eigen::SelfAdjointEigenSolver<Matrix> eigen(c);
+    const Vector root = eigen.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+    return eigen.eigenvectors() * root.asDiagonal() * z;
+  }
+
+  const PluginModel& model_;
+  const rbplan_model_shape s_;
+};
+
+bool SameBits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() &&
+         (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
+}
+
+uint64_t WalkSeed(uint64_t seed, int walk) {
+  return Rng(seed).Fork(static_cast<uint64_t>(walk)).NextU64();
+}
+
+}  // namespace
+
+std::vector<ContractCheck> CheckModelContract(const PluginModelFamily& family,
+                                              const std::vector<double>& values,
+                                              const ContractOptions& options) {
+  std::vector<ContractCheck> checks;
+  absl::StatusOr<std::shared_ptr<const PluginModel>> model = family.Create(values, "parameters");
+  checks.push_back({"makes a model of these parameters", model.status()});
+  if (!model.ok()) return checks;
+
+  const Walker walker(**model);
+  std::vector<WalkRecord> walks;
+  for (int k = 0; k < options.walks; ++k)
+    walks.push_back(walker.Walk(WalkSeed(options.seed, k), options.steps));
+
+  absl::Status numbers = absl::OkStatus();
+  absl::Status observations = absl::OkStatus();
+  for (const WalkRecord& walk : walks) {
+    if (numbers.ok()) numbers = walk.numbers_status;
+    if (observations.ok()) observations = walk.observation_status;
+  }
+  checks.push_back(
+      {"finite numbers, covariances symmetric and positive definite, events and "
+       "actions in range",
+       numbers});
+  checks.push_back({"check_observation accepts what the sensor gives, refuses NaN", observations});
+
+  // Determinism: the same seed again, on the same model and on a second one.
+  const WalkRecord again = walker.Walk(WalkSeed(options.seed, 0), options.steps);
+  checks.push_back(
+      {"deterministic with a seed",
+       SameBits(again.numbers, walks[0].numbers)
+           ? absl::OkStatus()
+           : absl::FailedPreconditionError(
+                 "the same seed gave other numbers: the model draws randomness from somewhere "
+                 "other than the rbplan_random it is given, or keeps state between calls")});
+  absl::StatusOr<std::shared_ptr<const PluginModel>> twin = family.Create(values, "parameters");
+  absl::Status independent = twin.status();
+  if (twin.ok() && !SameBits(Walker(**twin).Walk(WalkSeed(options.seed, 0), options.steps).numbers,
+                             walks[0].numbers)) {
+    independent = absl::FailedPreconditionError(
+        "a second model of the same parameters gave other numbers for the same seed: models "
+        "share state");
+  }
+  checks.push_back({"two models of the same parameters agree", independent});
+
+  if (options.threads) {
+    // The planners call one model from every search thread at once.
+    std::vector<WalkRecord> parallel(walks.size());
+    std::thread other([&] {
+      for (size_t k = 0; k < walks.size(); k += 2) {
+        parallel[k] = walker.Walk(WalkSeed(options.seed, static_cast<int>(k)), options.steps);
+      }
+    });
+    for (size_t k = 1; k < walks.size(); k += 2) {
+      parallel[k] = walker.Walk(WalkSeed(options.seed, static_cast<int>(k)), options.steps);
+    }
+    other.join();
+    absl::Status agree = absl::OkStatus();
+    for (size_t k = 0; k < walks.size() && agree.ok(); ++k) {
+      if (!SameBits(parallel[k].numbers, walks[k].numbers)) {
+        agree = absl::FailedPreconditionError(
+            absl::StrCat("walk ", k,
+                         " gave other numbers when another thread used the model at the same "
+                         "time: it is not safe to call from several threads"));
+      }
+    }
+    checks.push_back({"calls from two threads at once agree with calls from one", agree});
+  }
+  return checks;
+}
+
+absl::Status ContractStatus(const std::vector<ContractCheck>& checks) {
+  for (const ContractCheck& check : checks) {
+    if (!check.result.ok()) {
+      return absl::Status(check.result.code(),
+                          absl::StrCat(check.name, ": ", check.result.message()));
+    }
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace rbplan
