@@ -134,7 +134,7 @@ absl::StatusOr<std::vector<double>> PluginModelFamily::ResolveParameters(
     }
     ++used;
     const double value = found->second;
-    const std::string where = absl::StrCat(field, "[\"", p.name, "\"]");
+    const std::string where = absl::StrCat(field, ".", p.name);
     if (!std::isfinite(value) || value < p.minimum || value > p.maximum) {
       return absl::InvalidArgumentError(
           absl::StrCat(where, ": ", value, " is outside [", p.minimum, ", ", p.maximum, "]"));
@@ -151,7 +151,7 @@ absl::StatusOr<std::vector<double>> PluginModelFamily::ResolveParameters(
       for (const PluginParameter& p : parameters_) known = known || p.name == name;
       if (!known) {
         return absl::InvalidArgumentError(
-            absl::StrCat(field, "[\"", name, "\"]: model ", name_, " has no such parameter"));
+            absl::StrCat(field, ".", name, ": model ", name_, " has no such parameter"));
       }
     }
   }

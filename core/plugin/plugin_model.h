@@ -62,7 +62,7 @@ class PluginModelFamily : public std::enable_shared_from_this<PluginModelFamily>
 
   // Every parameter's value: those given by name, the defaults for the
   // rest, each checked (finite, within its bounds, whole if an integer).
-  // INVALID_ARGUMENT naming `field` + "[\"name\"]" for an unknown name or a
+  // INVALID_ARGUMENT naming `field` + ".name" for an unknown name or a
   // bad value.
   absl::StatusOr<std::vector<double>> ResolveParameters(const std::map<std::string, double>& given,
                                                         const std::string& field) const;

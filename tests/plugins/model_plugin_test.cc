@@ -171,7 +171,7 @@ class LineFamilyTest : public ::testing::Test {
 };
 
 TEST_F(LineFamilyTest, ParametersAreCheckedByNameAgainstTheSchema) {
-  const std::string field = "scenario.plugin.parameters";
+  const std::string field = "session_config.named.parameters";
   absl::StatusOr<std::vector<double>> defaults = family_->ResolveParameters({}, field);
   ASSERT_TRUE(defaults.ok());
   EXPECT_EQ(*defaults, (std::vector<double>{0.25, 3}));
@@ -184,18 +184,18 @@ TEST_F(LineFamilyTest, ParametersAreCheckedByNameAgainstTheSchema) {
     return Message(status);
   };
   EXPECT_THAT(refused({{"walls", 1}}),
-              HasSubstr("scenario.plugin.parameters[\"walls\"]: model line has no such parameter"));
-  EXPECT_THAT(refused({{"noise", 11}}), HasSubstr("[\"noise\"]: 11 is outside [0.01, 10]"));
-  EXPECT_THAT(refused({{"noise", std::nan("")}}), HasSubstr("[\"noise\"]: nan is outside"));
-  EXPECT_THAT(refused({{"rooms", 2.5}}), HasSubstr("[\"rooms\"]: must be a whole number"));
+              HasSubstr("session_config.named.parameters.walls: model line has no such parameter"));
+  EXPECT_THAT(refused({{"noise", 11}}), HasSubstr("parameters.noise: 11 is outside [0.01, 10]"));
+  EXPECT_THAT(refused({{"noise", std::nan("")}}), HasSubstr("parameters.noise: nan is outside"));
+  EXPECT_THAT(refused({{"rooms", 2.5}}), HasSubstr("parameters.rooms: must be a whole number"));
 }
 
 TEST_F(LineFamilyTest, ThePluginsOwnRefusalNamesTheFieldAndItsReason) {
-  const absl::Status status = family_->Create({0.25, 7}, "scenario.plugin.parameters").status();
+  const absl::Status status = family_->Create({0.25, 7}, "session_config.named.parameters").status();
   EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_THAT(Message(status), HasSubstr("scenario.plugin.parameters: model line: rooms: 7 rooms"));
+  EXPECT_THAT(Message(status), HasSubstr("session_config.named.parameters: model line: rooms: 7 rooms"));
   absl::StatusOr<std::shared_ptr<const PluginModel>> model =
-      family_->Create({0.25, 3}, "scenario.plugin.parameters");
+      family_->Create({0.25, 3}, "session_config.named.parameters");
   ASSERT_TRUE(model.ok()) << model.status();
   EXPECT_EQ((*model)->action_name(2), "right");
   EXPECT_EQ((*model)->state_component_name(1), "b");
