@@ -8,7 +8,10 @@
 //
 //   ActionInfo DescribeAction(const Model&, int index);
 //
-// in the model's namespace (found by argument-dependent lookup). A model
+// in the model's namespace (found by argument-dependent lookup). The model
+// may have run-time sizes (rb_model.h): every size here is asked of the
+// model (StateDim, AlphaDim, AngleStateComponents), so the same agent serves
+// a fixed-size and a run-time-sized model. A model
 // whose belief does not fit these filters (analytic parts that are not
 // Gaussian, observations of varying length) implements PlanningAgent itself;
 // the service sees agents only (docs/ARCHITECTURE.md, Adding a model).
@@ -69,7 +72,7 @@ class FilterAgent : public PlanningAgent {
   // argument-dependent lookup where the agent is instantiated.
   ActionInfo action(int index) const override { return DescribeAction(filter_.model(), index); }
   int observation_dim() const override { return filter_.model().observation_dim(); }
-  int state_dim() const override { return Model::kStateDim; }
+  int state_dim() const override { return StateDim(filter_.model()); }
   absl::Status CheckObservation(int /*action*/,
                                 absl::Span<const double> observation) const override {
     if (static_cast<int>(observation.size()) != observation_dim()) {
@@ -92,16 +95,17 @@ class FilterAgent : public PlanningAgent {
 
   BeliefSummary Summary() const override {
     const std::vector<State> states = ParticleStates();
-    const AngleAwareMoments<Model::kStateDim> moments = AngleAwareBeliefMoments<Model::kStateDim>(
-        states, filter_.weights(), WithinParticleCovariance(), Model::kAngleStateComponents);
+    const absl::Span<const int> angle_components = AngleStateComponents(filter_.model());
+    const AngleAwareMoments<Model::kStateDim, kMaxStateDimOf<Model>> moments =
+        AngleAwareBeliefMoments<Model::kStateDim, kMaxStateDimOf<Model>>(
+            states, filter_.weights(), WithinParticleCovariance(), angle_components);
     BeliefSummary summary;
     summary.step = filter_.step();
     summary.num_particles = filter_.num_particles();
     summary.normalized_ess = filter_.normalized_ess();
     summary.mean = moments.mean;
     summary.covariance = moments.covariance;
-    summary.angle_components.assign(Model::kAngleStateComponents.begin(),
-                                    Model::kAngleStateComponents.end());
+    summary.angle_components.assign(angle_components.begin(), angle_components.end());
     summary.angles = moments.angles;
     return summary;
   }
@@ -112,16 +116,16 @@ class FilterAgent : public PlanningAgent {
   }
 
   using State = typename Model::State;
-  using StateCovariance = Eigen::Matrix<double, Model::kStateDim, Model::kStateDim>;
+  using StateCovariance = StateCovarianceOf<Model>;
 
   // Each particle's full-state mean, and Σ wᵢ Cᵢ of their own covariances.
   virtual std::vector<State> ParticleStates() const = 0;
   virtual StateCovariance WithinParticleCovariance() const = 0;
 
   // A copy of `values` with the listed components wrapped to (−π, π].
-  template <typename Vector, size_t N>
+  template <typename Vector>
   static std::vector<double> WrappedAngles(const Vector& values,
-                                           const std::array<int, N>& angle_components) {
+                                           absl::Span<const int> angle_components) {
     std::vector<double> out = ToStdVector(values);
     for (const int component : angle_components) out[component] = WrapAngle(out[component]);
     return out;
@@ -150,9 +154,11 @@ class RbpfAgent final : public FilterAgent<Model, RbParticleFilter<Model>> {
     views.reserve(this->filter_.num_particles());
     for (int i = 0; i < this->filter_.num_particles(); ++i) {
       const auto& particle = this->filter_.particles()[i];
-      const Eigen::Matrix<double, Model::kAlphaDim, Model::kAlphaDim, Eigen::RowMajor> row_major =
-          particle.covariance;
-      views.push_back(ParticleView{Base::WrappedAngles(particle.pi, Model::kAnglePiComponents),
+      const Eigen::Matrix<double, Model::kAlphaDim, Model::kAlphaDim, Eigen::RowMajor,
+                          kMaxAlphaDimOf<Model>, kMaxAlphaDimOf<Model>>
+          row_major = particle.covariance;
+      views.push_back(ParticleView{Base::WrappedAngles(particle.pi,
+                                                       AnglePiComponents(this->filter_.model())),
                                    this->filter_.weights()[i], ToStdVector(particle.mean),
                                    ToStdVector(row_major)});
     }
@@ -164,7 +170,7 @@ class RbpfAgent final : public FilterAgent<Model, RbParticleFilter<Model>> {
     std::vector<typename Base::State> states;
     states.reserve(this->filter_.num_particles());
     for (const auto& particle : this->filter_.particles()) {
-      states.push_back(Model::Compose(particle.pi, particle.mean));
+      states.push_back(this->filter_.model().Compose(particle.pi, particle.mean));
     }
     return states;
   }
@@ -172,11 +178,12 @@ class RbpfAgent final : public FilterAgent<Model, RbParticleFilter<Model>> {
   typename Base::StateCovariance WithinParticleCovariance() const override {
     // AlphaBlock only places entries, so the embedding of the weighted sum
     // is the sum of the embeddings, bit for bit: sum first, embed once.
-    typename Model::AlphaCovariance within = Model::AlphaCovariance::Zero();
+    const int alpha_dim = AlphaDim(this->filter_.model());
+    typename Model::AlphaCovariance within = Model::AlphaCovariance::Zero(alpha_dim, alpha_dim);
     for (int i = 0; i < this->filter_.num_particles(); ++i) {
       within += this->filter_.weights()[i] * this->filter_.particles()[i].covariance;
     }
-    return RbParticleFilter<Model>::AlphaBlock(within);
+    return this->filter_.AlphaBlock(within);
   }
 
   std::unique_ptr<PlanningAgent> Clone() const override {
@@ -202,7 +209,8 @@ class SirpfAgent final : public FilterAgent<Model, SirParticleFilter<Model>> {
     views.reserve(this->filter_.num_particles());
     for (int i = 0; i < this->filter_.num_particles(); ++i) {
       views.push_back(ParticleView{
-          Base::WrappedAngles(this->filter_.particles()[i], Model::kAngleStateComponents),
+          Base::WrappedAngles(this->filter_.particles()[i],
+                              AngleStateComponents(this->filter_.model())),
           this->filter_.weights()[i],
           {},
           {}});
@@ -217,7 +225,8 @@ class SirpfAgent final : public FilterAgent<Model, SirParticleFilter<Model>> {
   }
 
   typename Base::StateCovariance WithinParticleCovariance() const override {
-    return Base::StateCovariance::Zero();  // a full-state particle is a point
+    const int state_dim = StateDim(this->filter_.model());
+    return Base::StateCovariance::Zero(state_dim, state_dim);  // a full-state particle is a point
   }
 
   std::unique_ptr<PlanningAgent> Clone() const override {

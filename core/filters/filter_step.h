@@ -43,12 +43,38 @@ inline bool EssCollapsed(const FilterStepReport& report, int num_particles) {
          report.normalized_ess * num_particles < kCollapsedEffectiveParticles;
 }
 
-// Weighted mean and covariance of a belief over the full state.
-template <int D>
+// Weighted mean and covariance of a belief over the full state (or a part
+// of it); MaxD bounds a run-time D.
+template <int D, int MaxD = D>
 struct BeliefMoments {
-  Eigen::Matrix<double, D, 1> mean;
-  Eigen::Matrix<double, D, D> covariance;
+  VectorOf<D, MaxD> mean;
+  SquareMatrixOf<D, MaxD> covariance;
 };
+
+// OK when a model's run-time sizes fit its bounds (rb_model.h): each
+// dynamic part in [1, kMax...], and the state the two parts together. A
+// fixed-size model always passes. INVALID_ARGUMENT naming the size otherwise.
+template <typename Model>
+absl::Status ValidateModelDimensions(const Model& model) {
+  const auto check = [](const char* name, int value, int bound) -> absl::Status {
+    if (value < 1 || value > bound) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("model.", name, ": must be in [1, ", bound, "], got ", value));
+    }
+    return absl::OkStatus();
+  };
+  for (absl::Status status : {check("pi_dim", PiDim(model), kMaxPiDimOf<Model>),
+                              check("alpha_dim", AlphaDim(model), kMaxAlphaDimOf<Model>),
+                              check("state_dim", StateDim(model), kMaxStateDimOf<Model>)}) {
+    if (!status.ok()) return status;
+  }
+  if (StateDim(model) != PiDim(model) + AlphaDim(model)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "model.state_dim: must be pi_dim + alpha_dim = ", PiDim(model) + AlphaDim(model),
+        ", got ", StateDim(model)));
+  }
+  return absl::OkStatus();
+}
 
 // The checks every filter step makes before touching its belief: a known
 // action and a finite observation of the model's length that the model's

@@ -56,7 +56,10 @@ class RbParticleFilter {
   using Particle = RbParticle<Model>;
   using PiState = typename Model::PiState;
   using State = typename Model::State;
+  using AlphaCovariance = typename Model::AlphaCovariance;
   static constexpr int kStateDim = Model::kStateDim;
+  static constexpr int kMaxStateDim = kMaxStateDimOf<Model>;
+  static constexpr int kMaxAlphaDim = kMaxAlphaDimOf<Model>;
 
   // Draws the initial belief from the model: s^π from its prior, each
   // particle's Gaussian the model's initial N(μ₀, Σ₀) (s^α independent of s^π
@@ -64,7 +67,8 @@ class RbParticleFilter {
   static absl::StatusOr<RbParticleFilter> Create(std::shared_ptr<const Model> model,
                                                  const RbpfOptions& options, uint64_t seed) {
     if (model == nullptr) return absl::InvalidArgumentError("model: must not be null");
-    if (absl::Status status = options.Validate(Model::kAlphaDim); !status.ok()) return status;
+    if (absl::Status status = ValidateModelDimensions(*model); !status.ok()) return status;
+    if (absl::Status status = options.Validate(AlphaDim(*model)); !status.ok()) return status;
     return RbParticleFilter(std::move(model), options, seed);
   }
 
@@ -123,7 +127,7 @@ class RbParticleFilter {
   const Model& model() const { return *model_; }
   const std::shared_ptr<const Model>& shared_model() const { return model_; }
   const RbpfOptions& options() const { return options_; }
-  const UnscentedKalmanFilter<Model::kAlphaDim>& ukf() const { return ukf_; }
+  const AlphaUkf<Model>& ukf() const { return ukf_; }
   int num_particles() const { return static_cast<int>(particles_.size()); }
   const std::vector<Particle>& particles() const { return particles_; }
   // Normalized weights (sum to one).
@@ -138,13 +142,15 @@ class RbParticleFilter {
     FilterSnapshot snapshot;
     snapshot.step = step_;
     snapshot.rng = rng_.state();
+    const int pi_dim = PiDim(*model_);
+    const int alpha_dim = AlphaDim(*model_);
     for (const Particle& particle : particles_) {
       snapshot.sampled.insert(snapshot.sampled.end(), particle.pi.data(),
-                              particle.pi.data() + Model::kPiDim);
+                              particle.pi.data() + pi_dim);
       snapshot.means.insert(snapshot.means.end(), particle.mean.data(),
-                            particle.mean.data() + Model::kAlphaDim);
+                            particle.mean.data() + alpha_dim);
       snapshot.covariances.insert(snapshot.covariances.end(), particle.covariance.data(),
-                                  particle.covariance.data() + Model::kAlphaDim * Model::kAlphaDim);
+                                  particle.covariance.data() + alpha_dim * alpha_dim);
     }
     snapshot.weights = weights_;
     snapshot.log_weights = log_weights_;
@@ -156,18 +162,20 @@ class RbParticleFilter {
   // as the one it was taken from. INVALID_ARGUMENT naming the field, and the
   // filter unchanged, when the snapshot does not fit.
   absl::Status Restore(const FilterSnapshot& snapshot) {
-    if (absl::Status status = CheckFilterSnapshot(snapshot, options_.num_particles,
-                                                  Model::kPiDim, Model::kAlphaDim);
+    const int pi_dim = PiDim(*model_);
+    const int alpha_dim = AlphaDim(*model_);
+    if (absl::Status status =
+            CheckFilterSnapshot(snapshot, options_.num_particles, pi_dim, alpha_dim);
         !status.ok()) {
       return status;
     }
     std::vector<Particle> particles(options_.num_particles);
     for (size_t i = 0; i < particles.size(); ++i) {
-      particles[i].pi = Eigen::Map<const PiState>(&snapshot.sampled[i * Model::kPiDim]);
+      particles[i].pi = Eigen::Map<const PiState>(&snapshot.sampled[i * pi_dim], pi_dim);
       particles[i].mean = Eigen::Map<const typename Model::AlphaState>(
-          &snapshot.means[i * Model::kAlphaDim]);
-      particles[i].covariance = Eigen::Map<const typename Model::AlphaCovariance>(
-          &snapshot.covariances[i * Model::kAlphaDim * Model::kAlphaDim]);
+          &snapshot.means[i * alpha_dim], alpha_dim);
+      particles[i].covariance = Eigen::Map<const AlphaCovariance>(
+          &snapshot.covariances[i * alpha_dim * alpha_dim], alpha_dim, alpha_dim);
     }
     rng_.Restore(snapshot.rng);  // checked: never the all-zero state
     particles_ = std::move(particles);
@@ -179,18 +187,20 @@ class RbParticleFilter {
 
   // Mixture moments over the full state: Σ_i w_i [Σ_i^full + (x_i − x̄)(x_i − x̄)ᵀ],
   // where Σ_i^full has the particle's Gaussian in the s^α block.
-  BeliefMoments<kStateDim> Moments() const {
-    BeliefMoments<kStateDim> moments;
-    moments.mean.setZero();
+  BeliefMoments<kStateDim, kMaxStateDim> Moments() const {
+    BeliefMoments<kStateDim, kMaxStateDim> moments;
+    const int state_dim = StateDim(*model_);
+    const int alpha_dim = AlphaDim(*model_);
+    moments.mean.setZero(state_dim);
     for (int i = 0; i < num_particles(); ++i) {
-      moments.mean += weights_[i] * Model::Compose(particles_[i].pi, particles_[i].mean);
+      moments.mean += weights_[i] * model_->Compose(particles_[i].pi, particles_[i].mean);
     }
-    moments.covariance.setZero();
-    typename Model::AlphaCovariance within = Model::AlphaCovariance::Zero();
+    moments.covariance.setZero(state_dim, state_dim);
+    AlphaCovariance within = AlphaCovariance::Zero(alpha_dim, alpha_dim);
     for (int i = 0; i < num_particles(); ++i) {
       const State deviation =
-          Model::Compose(particles_[i].pi, particles_[i].mean) - moments.mean;
-      moments.covariance += weights_[i] * deviation * deviation.transpose();
+          model_->Compose(particles_[i].pi, particles_[i].mean) - moments.mean;
+      AddWeightedOuterProduct(moments.covariance, weights_[i], deviation);
       within += weights_[i] * particles_[i].covariance;
     }
     // AlphaBlock only places entries: one embedding of the weighted sum.
@@ -199,25 +209,30 @@ class RbParticleFilter {
   }
 
   // A particle's s^α covariance placed in the full state (zero elsewhere).
-  static Eigen::Matrix<double, kStateDim, kStateDim> AlphaBlock(
-      const typename Model::AlphaCovariance& covariance) {
+  // Through the model instance: a dynamic model's Compose is a member.
+  StateCovarianceOf<Model> AlphaBlock(const AlphaCovariance& covariance) const {
     // Compose places s^α and s^π somewhere in the state; find the s^α block by
     // composing unit vectors, which keeps this independent of the layout.
-    Eigen::Matrix<double, kStateDim, Model::kAlphaDim> embed;
-    for (int j = 0; j < Model::kAlphaDim; ++j) {
-      typename Model::AlphaState unit = Model::AlphaState::Zero();
+    const int alpha_dim = AlphaDim(*model_);
+    Eigen::Matrix<double, kStateDim, Model::kAlphaDim, Eigen::ColMajor, kMaxStateDim,
+                  kMaxAlphaDim>
+        embed;
+    embed.resize(StateDim(*model_), alpha_dim);
+    for (int j = 0; j < alpha_dim; ++j) {
+      typename Model::AlphaState unit = Model::AlphaState::Zero(alpha_dim);
       unit(j) = 1.0;
-      embed.col(j) = Model::Compose(PiState::Zero(), unit);
+      embed.col(j) = model_->Compose(PiState::Zero(PiDim(*model_)), unit);
     }
     return embed * covariance * embed.transpose();
   }
 
   // The Gaussian mixture marginal of s^α: its mean and covariance.
-  BeliefMoments<Model::kAlphaDim> AlphaMoments() const {
-    BeliefMoments<Model::kAlphaDim> moments;
-    moments.mean.setZero();
+  BeliefMoments<Model::kAlphaDim, kMaxAlphaDim> AlphaMoments() const {
+    BeliefMoments<Model::kAlphaDim, kMaxAlphaDim> moments;
+    const int alpha_dim = AlphaDim(*model_);
+    moments.mean.setZero(alpha_dim);
     for (int i = 0; i < num_particles(); ++i) moments.mean += weights_[i] * particles_[i].mean;
-    moments.covariance.setZero();
+    moments.covariance.setZero(alpha_dim, alpha_dim);
     for (int i = 0; i < num_particles(); ++i) {
       const auto deviation = (particles_[i].mean - moments.mean).eval();
       moments.covariance +=
@@ -228,7 +243,10 @@ class RbParticleFilter {
 
  private:
   RbParticleFilter(std::shared_ptr<const Model> model, const RbpfOptions& options, uint64_t seed)
-      : model_(std::move(model)), options_(options), ukf_(options.ukf), rng_(seed) {
+      : model_(std::move(model)),
+        options_(options),
+        ukf_(options.ukf, AlphaDim(*model_)),
+        rng_(seed) {
     const int n = options.num_particles;
     particles_.resize(n);
     for (int i = 0; i < n; ++i) {
@@ -242,22 +260,29 @@ class RbParticleFilter {
   // Lines 2–4 of Algorithm 1 for every particle, into next_particles_ and
   // next_log_weights_ (unnormalized), with the observation length M fixed at
   // compile time (or Eigen::Dynamic). The observation and R are converted to
-  // M-sized types once here, not per particle.
+  // M-sized types once here, not per particle; a model with state-dependent
+  // noise gets R(s'^π) of each particle instead (rb_model.h).
   template <int M>
   void PredictAndCorrectParticles(int action, const ObservationVector& observation,
                                   FilterStepReport& report) {
+    constexpr bool kStateDependentNoise = HasStateDependentObservationNoise<Model>::value;
     const int n = num_particles();
     next_particles_.resize(n);
     next_log_weights_.resize(n);
     const ObservationVectorOf<M> observation_m = observation;
-    const ObservationMatrixOf<M> noise_covariance = model_->observation_noise_covariance();
+    ObservationMatrixOf<M> noise_covariance;
+    if constexpr (!kStateDependentNoise) noise_covariance = model_->observation_noise_covariance();
     for (int i = 0; i < n; ++i) {
       // Line 2: draw s'^π ~ p(· | s^π, a).
       const PiState pi_next = model_->SamplePiTransition(particles_[i].pi, action, rng_);
       // Line 3: AnalytUpd — exact Kalman predict, unscented update, Λ.
       const Particle predicted = PredictRbParticle(*model_, particles_[i], pi_next, action);
+      if constexpr (kStateDependentNoise && M != Eigen::Dynamic) {
+        // R(s'^π): the noise of the reading taken at the particle's new s^π.
+        noise_covariance = model_->ObservationNoiseCovariance(pi_next);
+      }
       UkfIterationReport iteration;
-      const UkfUpdateResult<Model::kAlphaDim, M> corrected = [&] {
+      const typename AlphaUkf<Model>::template Result<M> corrected = [&] {
         if constexpr (M == Eigen::Dynamic) {
           return CorrectRbParticle(*model_, ukf_, predicted, observation, &iteration);
         } else {
@@ -310,7 +335,7 @@ class RbParticleFilter {
  private:
   std::shared_ptr<const Model> model_;
   RbpfOptions options_;
-  UnscentedKalmanFilter<Model::kAlphaDim> ukf_;
+  AlphaUkf<Model> ukf_;
   Rng rng_;
   std::vector<Particle> particles_;
   std::vector<double> weights_;

@@ -60,10 +60,14 @@ class SirParticleFilter {
  public:
   using State = typename Model::State;
   static constexpr int kStateDim = Model::kStateDim;
+  static constexpr int kMaxStateDim = kMaxStateDimOf<Model>;
+  using StateMoments = BeliefMoments<kStateDim, kMaxStateDim>;
+  using StateCovariance = StateCovarianceOf<Model>;
 
   static absl::StatusOr<SirParticleFilter> Create(std::shared_ptr<const Model> model,
                                                   const SirpfOptions& options, uint64_t seed) {
     if (model == nullptr) return absl::InvalidArgumentError("model: must not be null");
+    if (absl::Status status = ValidateModelDimensions(*model); !status.ok()) return status;
     if (absl::Status status = options.Validate(); !status.ok()) return status;
     return SirParticleFilter(std::move(model), options, seed);
   }
@@ -91,7 +95,7 @@ class SirParticleFilter {
     if (!std::isfinite(report.log_marginal_likelihood)) {
       // Documented recovery: drop the observation, keep the predicted
       // particles with uniform weights and spread them with a wide kernel.
-      const BeliefMoments<kStateDim> moments = MomentsWith(UniformWeights());
+      const StateMoments moments = MomentsWith(UniformWeights());
       weights_.assign(n, 1.0 / n);
       log_weights_.assign(n, -std::log(static_cast<double>(n)));
       Jitter(moments.covariance, options_.recovery_bandwidth);
@@ -106,7 +110,7 @@ class SirParticleFilter {
     }
     report.normalized_ess = NormalizedEss(weights_);
     if (report.normalized_ess < options_.resample_threshold) {
-      const BeliefMoments<kStateDim> moments = Moments();
+      const StateMoments moments = Moments();
       Resample(options_.resampling, weights_, n, rng_, &ancestors_, &resampling_scratch_);
       next_particles_.resize(n);
       for (int i = 0; i < n; ++i) next_particles_[i] = particles_[ancestors_[i]];
@@ -135,9 +139,10 @@ class SirParticleFilter {
     FilterSnapshot snapshot;
     snapshot.step = step_;
     snapshot.rng = rng_.state();
+    const int state_dim = StateDim(*model_);
     for (const State& particle : particles_) {
       snapshot.sampled.insert(snapshot.sampled.end(), particle.data(),
-                              particle.data() + kStateDim);
+                              particle.data() + state_dim);
     }
     snapshot.weights = weights_;
     snapshot.log_weights = log_weights_;
@@ -146,14 +151,15 @@ class SirParticleFilter {
 
   // As RbParticleFilter::Restore.
   absl::Status Restore(const FilterSnapshot& snapshot) {
+    const int state_dim = StateDim(*model_);
     if (absl::Status status =
-            CheckFilterSnapshot(snapshot, options_.num_particles, kStateDim, /*alpha_dim=*/0);
+            CheckFilterSnapshot(snapshot, options_.num_particles, state_dim, /*alpha_dim=*/0);
         !status.ok()) {
       return status;
     }
     std::vector<State> particles(options_.num_particles);
     for (size_t i = 0; i < particles.size(); ++i) {
-      particles[i] = Eigen::Map<const State>(&snapshot.sampled[i * kStateDim]);
+      particles[i] = Eigen::Map<const State>(&snapshot.sampled[i * state_dim], state_dim);
     }
     rng_.Restore(snapshot.rng);  // checked: never the all-zero state
     particles_ = std::move(particles);
@@ -163,7 +169,7 @@ class SirParticleFilter {
     return absl::OkStatus();
   }
 
-  BeliefMoments<kStateDim> Moments() const { return MomentsWith(weights_); }
+  StateMoments Moments() const { return MomentsWith(weights_); }
 
  private:
   SirParticleFilter(std::shared_ptr<const Model> model, const SirpfOptions& options,
@@ -172,13 +178,14 @@ class SirParticleFilter {
     const int n = options.num_particles;
     particles_.resize(n);
     // Same prior as the RBPF: s^π from its prior, s^α ~ N(μ₀, Σ₀).
-    const Eigen::Matrix<double, Model::kAlphaDim, Model::kAlphaDim> l =
-        model_->initial_alpha_covariance().llt().matrixL();
+    const typename Model::AlphaCovariance l = model_->initial_alpha_covariance().llt().matrixL();
+    const int alpha_dim = AlphaDim(*model_);
     for (int i = 0; i < n; ++i) {
       const typename Model::PiState pi = model_->SampleInitialPi(rng_);
       typename Model::AlphaState z;
-      for (int j = 0; j < Model::kAlphaDim; ++j) z(j) = rng_.Normal();
-      particles_[i] = Model::Compose(pi, model_->initial_alpha_mean() + l * z);
+      z.resize(alpha_dim);
+      for (int j = 0; j < alpha_dim; ++j) z(j) = rng_.Normal();
+      particles_[i] = model_->Compose(pi, model_->initial_alpha_mean() + l * z);
     }
     weights_.assign(n, 1.0 / n);
     log_weights_.assign(n, -std::log(static_cast<double>(n)));
@@ -188,27 +195,30 @@ class SirParticleFilter {
     return std::vector<double>(particles_.size(), 1.0 / particles_.size());
   }
 
-  BeliefMoments<kStateDim> MomentsWith(const std::vector<double>& weights) const {
-    BeliefMoments<kStateDim> moments;
-    moments.mean.setZero();
+  StateMoments MomentsWith(const std::vector<double>& weights) const {
+    StateMoments moments;
+    const int state_dim = StateDim(*model_);
+    moments.mean.setZero(state_dim);
     for (int i = 0; i < num_particles(); ++i) moments.mean += weights[i] * particles_[i];
-    moments.covariance.setZero();
+    moments.covariance.setZero(state_dim, state_dim);
     for (int i = 0; i < num_particles(); ++i) {
       const State deviation = particles_[i] - moments.mean;
-      moments.covariance += weights[i] * deviation * deviation.transpose();
+      AddWeightedOuterProduct(moments.covariance, weights[i], deviation);
     }
     return moments;
   }
 
   // x_i += h L z_i, L L ᵀ = Ĉ (regularized particle filter kernel).
-  void Jitter(const Eigen::Matrix<double, kStateDim, kStateDim>& covariance, double bandwidth) {
+  void Jitter(const StateCovariance& covariance, double bandwidth) {
     if (bandwidth <= 0.0) return;
-    Eigen::Matrix<double, kStateDim, kStateDim> c = covariance;
+    StateCovariance c = covariance;
     RepairCovariance(c, 1e-12);
-    const Eigen::Matrix<double, kStateDim, kStateDim> l = c.llt().matrixL();
+    const StateCovariance l = c.llt().matrixL();
+    const int state_dim = StateDim(*model_);
     for (State& particle : particles_) {
       State z;
-      for (int j = 0; j < kStateDim; ++j) z(j) = rng_.Normal();
+      z.resize(state_dim);
+      for (int j = 0; j < state_dim; ++j) z(j) = rng_.Normal();
       particle += bandwidth * (l * z);
     }
   }

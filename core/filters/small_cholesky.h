@@ -17,17 +17,23 @@ namespace rbplan {
 // (docs/PERFORMANCE.md, "Where the time goes"). Here every loop bound is a
 // compile-time constant and the solves are plain substitutions.
 //
+// Size = Eigen::Dynamic (with the bound MaxSize) runs the same elimination
+// with the matrix's run-time size as the loop bound, on fixed-capacity
+// storage: the tractable part of a run-time-sized model (rb_model.h). A
+// fixed Size keeps every bound a constant, as before.
+//
 // The member names follow Eigen::LLT (compute, info, matrixL, matrixLLT) so
 // that the UKF's generic code reads the same for both. Like Eigen::LLT it
 // reads only the lower triangle and fails only on a pivot <= 0: a NaN input
 // propagates into the factor instead of reporting failure, so that a NaN
 // observation or mean still comes out as a NaN (unusable) update rather than
 // as a "repaired" finite one.
-template <int Size>
+template <int Size, int MaxSize = Size>
 class SmallCholesky {
  public:
-  static_assert(Size > 0, "SmallCholesky needs a fixed size");
-  using Matrix = Eigen::Matrix<double, Size, Size>;
+  static_assert(Size > 0 || (Size == Eigen::Dynamic && MaxSize > 0),
+                "SmallCholesky needs a fixed size or a bounded run-time one");
+  using Matrix = Eigen::Matrix<double, Size, Size, Eigen::ColMajor, MaxSize, MaxSize>;
 
   SmallCholesky() = default;
   explicit SmallCholesky(const Matrix& a) { compute(a); }
@@ -37,8 +43,10 @@ class SmallCholesky {
   // triangle, whose inner loop runs down contiguous column entries.
   SmallCholesky& compute(const Matrix& a) {
     factor_ = a;
+    inverse_diagonal_.resize(factor_.rows());
     success_ = true;
-    for (int k = 0; k < Size; ++k) {
+    const int size = this->size();
+    for (int k = 0; k < size; ++k) {
       const double pivot = factor_(k, k);
       if (pivot <= 0.0) {
         success_ = false;
@@ -48,10 +56,10 @@ class SmallCholesky {
       const double inverse = 1.0 / diagonal;
       factor_(k, k) = diagonal;
       inverse_diagonal_(k) = inverse;
-      for (int i = k + 1; i < Size; ++i) factor_(i, k) *= inverse;
-      for (int j = k + 1; j < Size; ++j) {
+      for (int i = k + 1; i < size; ++i) factor_(i, k) *= inverse;
+      for (int j = k + 1; j < size; ++j) {
         const double l_jk = factor_(j, k);
-        for (int i = j; i < Size; ++i) factor_(i, j) -= factor_(i, k) * l_jk;
+        for (int i = j; i < size; ++i) factor_(i, j) -= factor_(i, k) * l_jk;
       }
     }
     return *this;
@@ -59,6 +67,15 @@ class SmallCholesky {
 
   Eigen::ComputationInfo info() const {
     return success_ ? Eigen::Success : Eigen::NumericalIssue;
+  }
+
+  // The matrix's order: the constant Size, or the run-time one.
+  int size() const {
+    if constexpr (Size == Eigen::Dynamic) {
+      return static_cast<int>(factor_.rows());
+    } else {
+      return Size;
+    }
   }
 
   // L in the lower triangle; the strict upper triangle holds what the input
@@ -69,22 +86,24 @@ class SmallCholesky {
   // X ← L⁻¹ X (forward substitution), for any X with `Size` rows.
   template <typename Derived>
   void SolveLowerInPlace(Eigen::MatrixBase<Derived>& x) const {
-    for (int k = 0; k < Size; ++k) {
+    const int size = this->size();
+    for (int k = 0; k < size; ++k) {
       x.row(k) *= inverse_diagonal_(k);
-      for (int i = k + 1; i < Size; ++i) x.row(i) -= factor_(i, k) * x.row(k);
+      for (int i = k + 1; i < size; ++i) x.row(i) -= factor_(i, k) * x.row(k);
     }
   }
 
   // Π L_ii = sqrt(det A).
   double DiagonalProduct() const {
     double product = 1.0;
-    for (int i = 0; i < Size; ++i) product *= factor_(i, i);
+    const int size = this->size();
+    for (int i = 0; i < size; ++i) product *= factor_(i, i);
     return product;
   }
 
  private:
   Matrix factor_;
-  Eigen::Matrix<double, Size, 1> inverse_diagonal_;
+  Eigen::Matrix<double, Size, 1, Eigen::ColMajor, MaxSize, 1> inverse_diagonal_;
   bool success_ = false;
 };
 

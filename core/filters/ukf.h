@@ -80,29 +80,52 @@ using InnovationFactorization =
     std::conditional_t<M == Eigen::Dynamic, Eigen::LLT<ObservationMatrix>,
                        SmallLdlt<M == Eigen::Dynamic ? 1 : M>>;
 
-// N × M (the cross covariance P_xz); a 1 × M matrix must be row-major.
-template <int N, int M>
+// N × M (the cross covariance P_xz); a matrix of at most one row (N = 1, or
+// a run-time N bounded by MaxN = 1) must be row-major.
+template <int N, int M, int MaxN = N>
 using CrossCovarianceMatrix =
-    Eigen::Matrix<double, N, M, (N == 1 && M != 1 ? Eigen::RowMajor : Eigen::ColMajor), N,
+    Eigen::Matrix<double, N, M, (MaxN == 1 && M != 1 ? Eigen::RowMajor : Eigen::ColMajor), MaxN,
                   (M == Eigen::Dynamic ? kMaxObservationDim : M)>;
+
+// The first n columns of x: a fixed-width block when N is fixed (as the
+// fixed-size code always had it), a run-time one for N = Eigen::Dynamic.
+template <int N, typename Derived>
+auto LeftColumns(Eigen::MatrixBase<Derived>& x, int n) {
+  if constexpr (N == Eigen::Dynamic) {
+    return x.leftCols(n);
+  } else {
+    static_cast<void>(n);
+    return x.template leftCols<N>();
+  }
+}
+template <int N, typename Derived>
+auto LeftColumns(const Eigen::MatrixBase<Derived>& x, int n) {
+  if constexpr (N == Eigen::Dynamic) {
+    return x.leftCols(n);
+  } else {
+    static_cast<void>(n);
+    return x.template leftCols<N>();
+  }
+}
 
 // What the unscented transform predicts of the measurement: ẑ, the
 // innovation covariance S = Cov[h] + R, and the cross covariance P_xz. M is
 // the observation length when it is fixed at compile time (the RBPF's
-// dispatch, core/filters/rb_particle.h), or Eigen::Dynamic.
-template <int N, int M = Eigen::Dynamic>
+// dispatch, core/filters/rb_particle.h), or Eigen::Dynamic. MaxN bounds a
+// run-time N (rb_model.h).
+template <int N, int M = Eigen::Dynamic, int MaxN = N>
 struct UkfMeasurementPrediction {
   ObservationVectorOf<M> mean;
   ObservationMatrixOf<M> innovation_covariance;
-  CrossCovarianceMatrix<N, M> cross_covariance;
+  CrossCovarianceMatrix<N, M, MaxN> cross_covariance;
   InnovationFactorization<M> innovation_llt;
   int repairs = 0;
 };
 
-template <int N, int M = Eigen::Dynamic>
+template <int N, int M = Eigen::Dynamic, int MaxN = N>
 struct UkfUpdateResult {
-  Eigen::Matrix<double, N, 1> mean;
-  Eigen::Matrix<double, N, N> covariance;
+  VectorOf<N, MaxN> mean;
+  SquareMatrixOf<N, MaxN> covariance;
   // log Λ = log N(ν; 0, S): the innovation likelihood that reweights the
   // particle (Algorithm 1, lines 3–4).
   double log_likelihood = 0.0;
@@ -128,9 +151,9 @@ struct UkfIterationReport {
 };
 
 // Exact Kalman predict through s' = F s + b + w, w ~ N(0, Q).
-template <int N>
-void KalmanPredict(const LinearGaussianTransition<N>& transition,
-                   Eigen::Matrix<double, N, 1>& mean, Eigen::Matrix<double, N, N>& covariance) {
+template <int N, int MaxN>
+void KalmanPredict(const LinearGaussianTransition<N, MaxN>& transition, VectorOf<N, MaxN>& mean,
+                   SquareMatrixOf<N, MaxN>& covariance) {
   mean = transition.F * mean + transition.b;
   covariance = transition.F * covariance * transition.F.transpose() + transition.Q;
 }
@@ -147,67 +170,103 @@ void KalmanPredict(const LinearGaussianTransition<N>& transition,
 // (UpdateFromPrediction), with every loop bound known to the compiler. The
 // measure and residual functions must then return (or convert to)
 // ObservationVectorOf<M>.
-template <int N>
+//
+// N = Eigen::Dynamic (a run-time-sized tractable part, rb_model.h) takes the
+// state dimension n ≤ MaxN at construction; the sigma points (2n + 1) and
+// every N-sized matrix are then bounded-dynamic (fixed-capacity storage, no
+// heap), and the algorithm is the same, step for step.
+template <int N, int MaxN = N>
 class UnscentedKalmanFilter {
  public:
-  using Vector = Eigen::Matrix<double, N, 1>;
-  using Matrix = Eigen::Matrix<double, N, N>;
-  static constexpr int kSigmaPoints = 2 * N + 1;
+  static_assert(N > 0 || (N == Eigen::Dynamic && MaxN > 0),
+                "UnscentedKalmanFilter: a fixed N or a bounded run-time one");
+  using Vector = VectorOf<N, MaxN>;
+  using Matrix = SquareMatrixOf<N, MaxN>;
+  static constexpr int kSigmaPoints = N == Eigen::Dynamic ? Eigen::Dynamic : 2 * N + 1;
+  static constexpr int kMaxSigmaPoints = 2 * MaxN + 1;
+  using SigmaWeights = Eigen::Matrix<double, kSigmaPoints, 1, Eigen::ColMajor, kMaxSigmaPoints, 1>;
+  // N × (2N + 1): one row (N, or its bound, 1) must be row-major, which is
+  // also what Eigen::Matrix<double, 1, 3> always was here.
+  using SigmaMatrix =
+      Eigen::Matrix<double, N, kSigmaPoints, (MaxN == 1 ? Eigen::RowMajor : Eigen::ColMajor), MaxN,
+                    kMaxSigmaPoints>;
+  template <int M>
+  using Prediction = UkfMeasurementPrediction<N, M, MaxN>;
+  template <int M>
+  using Result = UkfUpdateResult<N, M, MaxN>;
 
-  explicit UnscentedKalmanFilter(const UkfOptions& options = UkfOptions()) : options_(options) {
-    const double lambda = options.alpha * options.alpha * (N + options.kappa) - N;
-    spread_ = std::sqrt(N + lambda);
-    mean_weights_.setConstant(0.5 / (N + lambda));
+  // `n`: the state dimension, read only when N is Eigen::Dynamic (then in
+  // [1, MaxN]).
+  explicit UnscentedKalmanFilter(const UkfOptions& options = UkfOptions(),
+                                 int n = N == Eigen::Dynamic ? 1 : N)
+      : options_(options), n_(N == Eigen::Dynamic ? n : N) {
+    const int dim = this->dim();
+    const double lambda = options.alpha * options.alpha * (dim + options.kappa) - dim;
+    spread_ = std::sqrt(dim + lambda);
+    mean_weights_.setConstant(2 * dim + 1, 0.5 / (dim + lambda));
     covariance_weights_ = mean_weights_;
-    mean_weights_(0) = lambda / (N + lambda);
+    mean_weights_(0) = lambda / (dim + lambda);
     covariance_weights_(0) =
         mean_weights_(0) + (1.0 - options.alpha * options.alpha + options.beta);
   }
 
   const UkfOptions& options() const { return options_; }
+  // The state dimension: the constant N, or the run-time one.
+  int dim() const {
+    if constexpr (N == Eigen::Dynamic) {
+      return n_;
+    } else {
+      return N;
+    }
+  }
+  int sigma_points() const { return 2 * dim() + 1; }
 
   // The unscented transform of h over N(mean, covariance). `covariance` is
   // repaired in place if it is not positive definite.
   template <int M = Eigen::Dynamic, typename MeasureFn, typename ResidualFn>
-  UkfMeasurementPrediction<N, M> PredictMeasurement(const Vector& mean, Matrix& covariance,
-                                                    const ObservationMatrixOf<M>& noise_covariance,
-                                                    MeasureFn&& measure,
-                                                    ResidualFn&& residual) const {
+  Prediction<M> PredictMeasurement(const Vector& mean, Matrix& covariance,
+                                   const ObservationMatrixOf<M>& noise_covariance,
+                                   MeasureFn&& measure, ResidualFn&& residual) const {
     using ObservationVectorM = ObservationVectorOf<M>;
-    UkfMeasurementPrediction<N, M> prediction;
-    SmallCholesky<N> llt(covariance);
+    const int n = dim();
+    const int sigma_points = 2 * n + 1;
+    Prediction<M> prediction;
+    SmallCholesky<N, MaxN> llt(covariance);
     if (llt.info() != Eigen::Success) {
       RepairCovariance(covariance, options_.min_eigenvalue);
       ++prediction.repairs;
       llt.compute(covariance);
     }
     const Matrix offsets = spread_ * Matrix(llt.matrixL());
-    Eigen::Matrix<double, N, kSigmaPoints> sigma;
+    SigmaMatrix sigma;
+    sigma.resize(n, sigma_points);
     sigma.col(0) = mean;
-    for (int i = 0; i < N; ++i) {
+    for (int i = 0; i < n; ++i) {
       sigma.col(1 + i) = mean + offsets.col(i);
-      sigma.col(1 + N + i) = mean - offsets.col(i);
+      sigma.col(1 + n + i) = mean - offsets.col(i);
     }
     const int m = static_cast<int>(noise_covariance.rows());
     Eigen::Matrix<double, M, kSigmaPoints, Eigen::ColMajor,
-                  (M == Eigen::Dynamic ? kMaxObservationDim : M), kSigmaPoints>
-        deviations(m, kSigmaPoints);
+                  (M == Eigen::Dynamic ? kMaxObservationDim : M), kMaxSigmaPoints>
+        deviations;
+    deviations.resize(m, sigma_points);
     const ObservationVectorM centre = measure(sigma.col(0).eval());
     // ẑ = h(χ₀) + Σ Wᵢ (h(χᵢ) ⊖ h(χ₀)): averaging residuals about the centre
     // keeps the mean of angles on the right branch.
     ObservationVectorM offset_sum = ObservationVectorM::Zero(m);
-    for (int i = 1; i < kSigmaPoints; ++i) {
+    for (int i = 1; i < sigma_points; ++i) {
       deviations.col(i) = residual(measure(sigma.col(i).eval()), centre);
       offset_sum += mean_weights_(i) * deviations.col(i);
     }
     deviations.col(0).setZero();
     // Residual against zero wraps the angular components of the mean itself.
     prediction.mean = residual((centre + offset_sum).eval(), ObservationVectorM::Zero(m).eval());
-    for (int i = 0; i < kSigmaPoints; ++i) deviations.col(i) -= offset_sum;
+    for (int i = 0; i < sigma_points; ++i) deviations.col(i) -= offset_sum;
     // S = R + D W_c Dᵀ and P_xz = X W_c Dᵀ. Coefficient-wise (lazy) products:
     // at these sizes the blocked kernels cost more than they save.
-    Eigen::Matrix<double, N, kSigmaPoints> weighted_state_deviations;
-    for (int i = 0; i < kSigmaPoints; ++i) {
+    SigmaMatrix weighted_state_deviations;
+    weighted_state_deviations.resize(n, sigma_points);
+    for (int i = 0; i < sigma_points; ++i) {
       weighted_state_deviations.col(i) = covariance_weights_(i) * (sigma.col(i) - mean);
     }
     const auto weighted_deviations = (deviations * covariance_weights_.asDiagonal()).eval();
@@ -227,7 +286,7 @@ class UnscentedKalmanFilter {
   // LDLᵀ of S as UpdateFromPrediction does it: one forward substitution
   // y = L⁻¹ ν, νᵀ S⁻¹ ν = yᵀ D⁻¹ y, det S = Π D_kk (one logarithm).
   template <int M = Eigen::Dynamic, typename ResidualFn>
-  static double LogLikelihood(const UkfMeasurementPrediction<N, M>& prediction,
+  static double LogLikelihood(const Prediction<M>& prediction,
                               const ObservationVectorOf<M>& observation, ResidualFn&& residual) {
     const ObservationVectorOf<M> innovation = residual(observation, prediction.mean);
     if constexpr (M == Eigen::Dynamic) {
@@ -244,12 +303,12 @@ class UnscentedKalmanFilter {
   // The measurement update of AnalytUpd (Algorithm 1, line 3): the posterior
   // N(μ⁺, Σ⁺) given the observation, and the innovation likelihood Λ.
   template <int M = Eigen::Dynamic, typename MeasureFn, typename ResidualFn>
-  UkfUpdateResult<N, M> Update(const Vector& mean, const Matrix& covariance,
-                               const ObservationVectorOf<M>& observation,
-                               const ObservationMatrixOf<M>& noise_covariance,
-                               MeasureFn&& measure, ResidualFn&& residual) const {
+  Result<M> Update(const Vector& mean, const Matrix& covariance,
+                   const ObservationVectorOf<M>& observation,
+                   const ObservationMatrixOf<M>& noise_covariance, MeasureFn&& measure,
+                   ResidualFn&& residual) const {
     Matrix prior_covariance = covariance;
-    UkfMeasurementPrediction<N, M> prediction =
+    Prediction<M> prediction =
         PredictMeasurement<M>(mean, prior_covariance, noise_covariance, measure, residual);
     return UpdateFromPrediction(mean, prior_covariance, prediction, observation, residual);
   }
@@ -292,21 +351,20 @@ class UnscentedKalmanFilter {
   // re-linearizations, whether the residual met the tolerance and the final
   // step length.
   template <int M = Eigen::Dynamic, typename MeasureFn, typename ResidualFn>
-  UkfUpdateResult<N, M> IteratedUpdate(const Vector& mean, const Matrix& covariance,
-                                       const ObservationVectorOf<M>& observation,
-                                       const ObservationMatrixOf<M>& noise_covariance,
-                                       MeasureFn&& measure, ResidualFn&& residual,
-                                       UkfIterationReport* iteration = nullptr) const {
+  Result<M> IteratedUpdate(const Vector& mean, const Matrix& covariance,
+                           const ObservationVectorOf<M>& observation,
+                           const ObservationMatrixOf<M>& noise_covariance, MeasureFn&& measure,
+                           ResidualFn&& residual, UkfIterationReport* iteration = nullptr) const {
     using ObservationVectorM = ObservationVectorOf<M>;
     UkfIterationReport unused;
     UkfIterationReport& report = iteration != nullptr ? *iteration : unused;
     report = UkfIterationReport();
     Matrix prior_covariance = covariance;
-    const UkfMeasurementPrediction<N, M> prediction =
+    const Prediction<M> prediction =
         PredictMeasurement<M>(mean, prior_covariance, noise_covariance, measure, residual);
     // One named result, returned from every exit, so that it is built in
     // place (no copy on the common single-pass path).
-    UkfUpdateResult<N, M> result =
+    Result<M> result =
         UpdateFromPrediction(mean, prior_covariance, prediction, observation, residual);
     if (options_.max_relinearizations <= 0) return result;
     // The trigger statistic max_i Ω_ii / R_ii, Ω_ii = Cov[h]_ii − (P_xzᵀ P⁻¹
@@ -345,12 +403,12 @@ class UnscentedKalmanFilter {
     Matrix linearization_covariance = result.covariance;
     double step_length = 1.0;
     double previous_residual_squared = std::numeric_limits<double>::infinity();
-    Vector previous_residual = Vector::Zero();
+    Vector previous_residual = Vector::Zero(dim());
     constexpr double kMinStepLength = 1.0 / 1024.0;
     for (int j = 0; j < options_.max_relinearizations; ++j) {
       // SLR of h over the current posterior estimate q_j = N(μ_j, Σ_j);
       // PredictMeasurement repairs linearization_covariance if it must.
-      const UkfMeasurementPrediction<N, M> slr = PredictMeasurement<M>(
+      const Prediction<M> slr = PredictMeasurement<M>(
           linearization_mean, linearization_covariance, noise_covariance, measure, residual);
       Matrix linearization_information;
       if (!Invert(linearization_covariance, &linearization_information)) break;
@@ -358,7 +416,7 @@ class UnscentedKalmanFilter {
       const auto gain_basis = linearization_information.lazyProduct(slr.cross_covariance).eval();
       // The linear model at the prior: ẑ = z̄_j + A (μ − μ_j), S = A Σ Aᵀ +
       // Ω_j + R = S_j + A (Σ − Σ_j) Aᵀ (S_j = Cov_j[h] + R), P_xz = Σ Aᵀ.
-      UkfMeasurementPrediction<N, M> linearized;
+      Prediction<M> linearized;
       linearized.repairs = slr.repairs;
       linearized.mean = residual(
           (slr.mean + gain_basis.transpose().lazyProduct(mean - linearization_mean)).eval(),
@@ -377,7 +435,7 @@ class UnscentedKalmanFilter {
         ++linearized.repairs;
         linearized.innovation_llt.compute(linearized.innovation_covariance);
       }
-      const UkfUpdateResult<N, M> next =
+      const Result<M> next =
           UpdateFromPrediction(mean, prior_covariance, linearized, observation, residual);
       if (!next.mean.allFinite() || !next.covariance.allFinite() ||
           !std::isfinite(next.log_likelihood)) {
@@ -420,18 +478,34 @@ class UnscentedKalmanFilter {
   }
 
   template <int M, typename ResidualFn>
-  UkfUpdateResult<N, M> UpdateFromPrediction(const Vector& mean, const Matrix& covariance,
-                                             const UkfMeasurementPrediction<N, M>& prediction,
-                                             const ObservationVectorOf<M>& observation,
-                                             ResidualFn&& residual) const {
-    UkfUpdateResult<N, M> result;
+  Result<M> UpdateFromPrediction(const Vector& mean, const Matrix& covariance,
+                                 const Prediction<M>& prediction,
+                                 const ObservationVectorOf<M>& observation,
+                                 ResidualFn&& residual) const {
+    Result<M> result;
     result.repairs = prediction.repairs;
     result.innovation = residual(observation, prediction.mean);
     double log_det = 0.0;  // log det S (S ≥ R keeps the products below in range)
     if constexpr (M == Eigen::Dynamic) {
       // K = P_xz S⁻¹, computed as (S⁻¹ P_xzᵀ)ᵀ through the Cholesky factor.
-      const auto gain_transposed =
-          prediction.innovation_llt.solve(prediction.cross_covariance.transpose()).eval();
+      // At a run-time N, one vector solve per column: Eigen's solve with a
+      // matrix right-hand side multiplies by each pivot's reciprocal where
+      // its vector solve (N = 1 at compile time) divides, so a run-time N of
+      // 1 would round otherwise than the fixed one.
+      const auto gain_transposed = [&] {
+        if constexpr (N == Eigen::Dynamic) {
+          const int n = dim();
+          Eigen::Matrix<double, Eigen::Dynamic, N, Eigen::ColMajor, kMaxObservationDim, MaxN> gain;
+          gain.resize(prediction.cross_covariance.cols(), n);
+          for (int j = 0; j < n; ++j) {
+            gain.col(j) = prediction.innovation_llt.solve(
+                prediction.cross_covariance.row(j).transpose());
+          }
+          return gain;
+        } else {
+          return prediction.innovation_llt.solve(prediction.cross_covariance.transpose()).eval();
+        }
+      }();
       result.mean = mean + gain_transposed.transpose() * result.innovation;
       result.covariance =
           covariance - gain_transposed.transpose() * prediction.cross_covariance.transpose();
@@ -448,20 +522,24 @@ class UnscentedKalmanFilter {
       // whole update: with Z = D⁻¹ Y, K ν = P_xz S⁻¹ ν = Y_xᵀ z_ν,
       // K P_xzᵀ = P_xz S⁻¹ P_xzᵀ = Y_xᵀ Z_x and νᵀ S⁻¹ ν = y_νᵀ z_ν, so no
       // back substitution is needed; det S = Π D_kk.
-      Eigen::Matrix<double, M, N + 1> solved;
-      solved.template leftCols<N>() = prediction.cross_covariance.transpose();
-      solved.col(N) = result.innovation;
+      // [P_xzᵀ ν] is M × (n + 1); at a run-time n, bounded by MaxN + 1.
+      const int n = dim();
+      using Solved = Eigen::Matrix<double, M, (N == Eigen::Dynamic ? Eigen::Dynamic : N + 1),
+                                   (M == 1 ? Eigen::RowMajor : Eigen::ColMajor), M, MaxN + 1>;
+      Solved solved;
+      solved.resize(M, n + 1);
+      LeftColumns<N>(solved, n) = prediction.cross_covariance.transpose();
+      solved.col(n) = result.innovation;
       prediction.innovation_llt.SolveUnitLowerInPlace(solved);
-      const Eigen::Matrix<double, M, N + 1> scaled =
-          prediction.innovation_llt.inverse_pivots().asDiagonal() * solved;
-      const auto solved_cross = solved.template leftCols<N>();
-      result.mean = mean + solved_cross.transpose() * scaled.col(N);
-      result.covariance = covariance - solved_cross.transpose() * scaled.template leftCols<N>();
-      result.normalized_innovation_squared = solved.col(N).dot(scaled.col(N));
+      const Solved scaled = prediction.innovation_llt.inverse_pivots().asDiagonal() * solved;
+      const auto solved_cross = LeftColumns<N>(solved, n);
+      result.mean = mean + solved_cross.transpose() * scaled.col(n);
+      result.covariance = covariance - solved_cross.transpose() * LeftColumns<N>(scaled, n);
+      result.normalized_innovation_squared = solved.col(n).dot(scaled.col(n));
       log_det = std::log(prediction.innovation_llt.PivotProduct());
     }
     result.covariance = 0.5 * (result.covariance + result.covariance.transpose()).eval();
-    if (SmallCholesky<N>(result.covariance).info() != Eigen::Success) {
+    if (SmallCholesky<N, MaxN>(result.covariance).info() != Eigen::Success) {
       RepairCovariance(result.covariance, options_.min_eigenvalue);
       ++result.repairs;
     }
@@ -474,15 +552,16 @@ class UnscentedKalmanFilter {
   // The inverse of a positive definite N × N matrix, or false if it is not
   // positive definite (closed form for N ≤ 4).
   static bool Invert(const Matrix& covariance, Matrix* information) {
-    if (SmallCholesky<N>(covariance).info() != Eigen::Success) return false;
+    if (SmallCholesky<N, MaxN>(covariance).info() != Eigen::Success) return false;
     *information = covariance.inverse();
     return information->allFinite();
   }
 
   UkfOptions options_;
+  int n_ = 0;  // the run-time N (read only when N is Eigen::Dynamic)
   double spread_ = 0.0;
-  Eigen::Matrix<double, kSigmaPoints, 1> mean_weights_;
-  Eigen::Matrix<double, kSigmaPoints, 1> covariance_weights_;
+  SigmaWeights mean_weights_;
+  SigmaWeights covariance_weights_;
 };
 
 }  // namespace rbplan

@@ -4,12 +4,14 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "absl/types/span.h"
 #include "core/math/angles.h"
+#include "core/math/gaussian.h"
 
 namespace rbplan {
 
@@ -55,21 +57,28 @@ inline CircularMoments WeightedCircularMoments(absl::Span<const double> angles,
 //   Σ wᵢ dᵢ dᵢᵀ + within,   dᵢ = xᵢ − mean with angle entries wrapped,
 // i.e. each angle's deviation is measured the short way round its circular
 // mean — the local picture a tracker needs, and the linear covariance
-// whenever the angles do not straddle ±π around their mean.
-template <int D>
+// whenever the angles do not straddle ±π around their mean. D may be
+// Eigen::Dynamic with the bound MaxD (a run-time-sized model's state); the
+// size is then `within`'s.
+template <int D, int MaxD = D>
 struct AngleAwareMoments {
-  Eigen::Matrix<double, D, 1> mean;
-  Eigen::Matrix<double, D, D> covariance;
+  Eigen::Matrix<double, D, 1, Eigen::ColMajor, MaxD, 1> mean;
+  Eigen::Matrix<double, D, D, Eigen::ColMajor, MaxD, MaxD> covariance;
   // One per angle component, in the order of `angle_components`.
   std::vector<CircularMoments> angles;
 };
 
-template <int D>
-AngleAwareMoments<D> AngleAwareBeliefMoments(
-    absl::Span<const Eigen::Matrix<double, D, 1>> states, absl::Span<const double> weights,
-    const Eigen::Matrix<double, D, D>& within, absl::Span<const int> angle_components) {
-  AngleAwareMoments<D> out;
-  out.mean.setZero();
+// (D and MaxD are given, never deduced: the arguments may be spans made
+// from vectors and Eigen expressions.)
+template <int D, int MaxD = D>
+AngleAwareMoments<D, MaxD> AngleAwareBeliefMoments(
+    absl::Span<const std::common_type_t<Eigen::Matrix<double, D, 1, Eigen::ColMajor, MaxD, 1>>>
+        states,
+    absl::Span<const double> weights,
+    const std::common_type_t<Eigen::Matrix<double, D, D, Eigen::ColMajor, MaxD, MaxD>>& within,
+    absl::Span<const int> angle_components) {
+  AngleAwareMoments<D, MaxD> out;
+  out.mean.setZero(within.rows());
   for (size_t i = 0; i < states.size(); ++i) out.mean += weights[i] * states[i];
   std::vector<double> angle(states.size());
   for (const int component : angle_components) {
@@ -79,11 +88,11 @@ AngleAwareMoments<D> AngleAwareBeliefMoments(
   }
   out.covariance = within;
   for (size_t i = 0; i < states.size(); ++i) {
-    Eigen::Matrix<double, D, 1> deviation = states[i] - out.mean;
+    Eigen::Matrix<double, D, 1, Eigen::ColMajor, MaxD, 1> deviation = states[i] - out.mean;
     for (const int component : angle_components) {
       deviation(component) = WrapAngle(deviation(component));
     }
-    out.covariance += weights[i] * deviation * deviation.transpose();
+    AddWeightedOuterProduct(out.covariance, weights[i], deviation);
   }
   return out;
 }

@@ -40,6 +40,21 @@ bool RepairCovariance(Matrix& covariance, double min_eigenvalue) {
   return true;
 }
 
+// covariance += w d dᵀ, the weighted sums of the belief moments. A
+// compile-time size evaluates the product coefficient by coefficient as
+// (w d_i) d_j; at a run-time size Eigen takes its outer-product kernel,
+// which pulls w out and rounds otherwise, so that size asks for the same
+// coefficient-wise product (a run-time-sized model's moments are then the
+// fixed-size twin's, bit for bit). The fixed-size expression is kept as it was.
+template <typename Matrix, typename Vector>
+void AddWeightedOuterProduct(Matrix& covariance, double w, const Vector& d) {
+  if constexpr (Vector::RowsAtCompileTime == Eigen::Dynamic) {
+    covariance += (w * d).lazyProduct(d.transpose());
+  } else {
+    covariance += w * d * d.transpose();
+  }
+}
+
 // log N(residual; 0, covariance) from a Cholesky factorization that the
 // caller has already checked for success.
 template <typename Vector, typename Llt>

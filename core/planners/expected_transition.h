@@ -54,6 +54,13 @@ namespace rbplan {
 // Below this probability of continuing, a step is treated as terminal.
 inline constexpr double kMinContinuation = 1e-3;
 
+// The quadrature rules over a model's tractable part (bounded run-time
+// dimension for a dynamic model, rb_model.h).
+template <typename Model>
+using AlphaQuadratureRule = FixedQuadratureRule<Model::kAlphaDim, kMaxAlphaDimOf<Model>>;
+template <typename Model>
+using AlphaQuadratureSource = QuadratureSource<Model::kAlphaDim, kMaxAlphaDimOf<Model>>;
+
 // The observation algebra of the planners at observation length M: fixed at
 // compile time when the planner has dispatched on the model's observation
 // length (Planner::PlanFromRb, the lengths of RbParticleFilter::Update), so
@@ -136,7 +143,7 @@ struct ExpectationRequest {
 template <int M = Eigen::Dynamic, typename Model>
 ExpectedTransition<Model, M> ComputeExpectedTransition(
     const Model& model, const RbParticle<Model>& particle, int action,
-    const typename Model::PiState& pi_next, const FixedQuadratureRule<Model::kAlphaDim>& rule,
+    const typename Model::PiState& pi_next, const AlphaQuadratureRule<Model>& rule,
     const ExpectationRequest& request = ExpectationRequest()) {
   using AlphaState = typename Model::AlphaState;
   using AlphaCovariance = typename Model::AlphaCovariance;
@@ -144,6 +151,7 @@ ExpectedTransition<Model, M> ComputeExpectedTransition(
   ExpectedTransition<Model, M> result;
   result.predicted = PredictRbParticle(model, particle, pi_next, action);
   const AlphaState mean = result.predicted.mean;
+  const int alpha_dim = AlphaDim(model);
 
   // L with L Lᵀ = Σ'. Σ' = F Σ Fᵀ + Q is positive definite whenever Σ is and
   // Q has its floor; a covariance that is not (corrupt input) is repaired on
@@ -168,20 +176,23 @@ ExpectedTransition<Model, M> ComputeExpectedTransition(
   // Moments of the surviving points, about μ' (so that a rule's points
   // enter as L z_k and the sums stay well scaled).
   double survivor_weight = 0.0;
-  AlphaState survivor_first = AlphaState::Zero();
-  AlphaCovariance survivor_second = AlphaCovariance::Zero();
+  AlphaState survivor_first = AlphaState::Zero(alpha_dim);
+  AlphaCovariance survivor_second = AlphaCovariance::Zero(alpha_dim, alpha_dim);
   for (int k = 0; k < rule.size(); ++k) {
     const double w = rule.weights(k);
     const bool at_mean = k == rule.mean_point;
-    const AlphaState delta = at_mean ? AlphaState::Zero().eval()
+    const AlphaState delta = at_mean ? AlphaState::Zero(alpha_dim).eval()
                                      : AlphaState(factor * rule.points.col(k));
     const AlphaState x = mean + delta;
     const StepOutcome outcome = model.EvaluateStep(pi_next, x, action);
     running_reward += w * outcome.running_reward;
-    Observation residual;
     if (request.observation && !at_mean) {
-      residual = ObservationDifference<M>(model, MeasureObservation<M>(model, pi_next, x), centre);
+      // Both offset sums here, in the order of k as ever: a residual kept
+      // for a later branch drew a false maybe-uninitialized from GCC.
+      const Observation residual =
+          ObservationDifference<M>(model, MeasureObservation<M>(model, pi_next, x), centre);
       offset_sum.noalias() += w * residual;
+      if (!outcome.terminal) survivor_offset_sum.noalias() += w * residual;
     }
     if (outcome.terminal) {
       event_mass[outcome.terminal_event] += w;
@@ -191,7 +202,6 @@ ExpectedTransition<Model, M> ComputeExpectedTransition(
     survivor_weight += w;
     survivor_first.noalias() += w * delta;
     survivor_second.noalias() += w * delta * delta.transpose();
-    if (request.observation && !at_mean) survivor_offset_sum.noalias() += w * residual;
   }
 
   // Terminal rewards as clamped probability × reward.
@@ -239,7 +249,7 @@ ExpectedTransition<Model, M> ComputeExpectedTransition(
 template <int M = Eigen::Dynamic, typename Model>
 ExpectedTransition<Model, M> SampleExpectedTransition(
     const Model& model, const RbParticle<Model>& particle, int action,
-    const FixedQuadratureRule<Model::kAlphaDim>& rule, Rng& rng,
+    const AlphaQuadratureRule<Model>& rule, Rng& rng,
     const ExpectationRequest& request = ExpectationRequest()) {
   const typename Model::PiState pi_next = model.SamplePiTransition(particle.pi, action, rng);
   return ComputeExpectedTransition<M>(model, particle, action, pi_next, rule, request);
@@ -247,13 +257,13 @@ ExpectedTransition<Model, M> SampleExpectedTransition(
 
 // The unscented prediction of the measurement of a predicted particle: the
 // Gaussian N(ẑ, S) that gives the Rao-Blackwellized weight Z(o | ŝ, a, ŝ')
-// and that the analytical update starts from.
+// and that the analytical update starts from. R is R(ŝ'^π) for a model with
+// state-dependent noise (rb_model.h).
 template <typename Model>
-UkfMeasurementPrediction<Model::kAlphaDim> PredictParticleMeasurement(
-    const Model& model, const UnscentedKalmanFilter<Model::kAlphaDim>& ukf,
-    RbParticle<Model>& predicted) {
+typename AlphaUkf<Model>::template Prediction<Eigen::Dynamic> PredictParticleMeasurement(
+    const Model& model, const AlphaUkf<Model>& ukf, RbParticle<Model>& predicted) {
   return ukf.PredictMeasurement(
-      predicted.mean, predicted.covariance, model.observation_noise_covariance(),
+      predicted.mean, predicted.covariance, ObservationNoiseCovarianceAt(model, predicted.pi),
       [&](const typename Model::AlphaState& alpha) { return model.Measure(predicted.pi, alpha); },
       [&](const ObservationVector& a, const ObservationVector& b) {
         return model.ObservationResidual(a, b);
@@ -262,10 +272,11 @@ UkfMeasurementPrediction<Model::kAlphaDim> PredictParticleMeasurement(
 
 // log Z(o | ŝ, a, ŝ') = log N(o; ẑ, S) (Algorithm 2, line 36).
 template <typename Model>
-double ObservationLogWeight(const Model& model,
-                            const UkfMeasurementPrediction<Model::kAlphaDim>& prediction,
-                            const ObservationVector& observation) {
-  return UnscentedKalmanFilter<Model::kAlphaDim>::LogLikelihood(
+double ObservationLogWeight(
+    const Model& model,
+    const typename AlphaUkf<Model>::template Prediction<Eigen::Dynamic>& prediction,
+    const ObservationVector& observation) {
+  return AlphaUkf<Model>::LogLikelihood(
       prediction, observation, [&](const ObservationVector& a, const ObservationVector& b) {
         return model.ObservationResidual(a, b);
       });
@@ -275,9 +286,8 @@ double ObservationLogWeight(const Model& model,
 // update of the predicted particle with o, from its measurement prediction.
 template <typename Model>
 RbParticle<Model> AnalyticalUpdateFromPrediction(
-    const Model& model, const UnscentedKalmanFilter<Model::kAlphaDim>& ukf,
-    const RbParticle<Model>& predicted,
-    const UkfMeasurementPrediction<Model::kAlphaDim>& prediction,
+    const Model& model, const AlphaUkf<Model>& ukf, const RbParticle<Model>& predicted,
+    const typename AlphaUkf<Model>::template Prediction<Eigen::Dynamic>& prediction,
     const ObservationVector& observation) {
   const auto updated =
       ukf.UpdateFromPrediction(predicted.mean, predicted.covariance, prediction, observation,
@@ -292,12 +302,11 @@ RbParticle<Model> AnalyticalUpdateFromPrediction(
 
 // AnalyticalUpdate from scratch (prediction and update).
 template <typename Model>
-RbParticle<Model> AnalyticalUpdate(const Model& model,
-                                   const UnscentedKalmanFilter<Model::kAlphaDim>& ukf,
+RbParticle<Model> AnalyticalUpdate(const Model& model, const AlphaUkf<Model>& ukf,
                                    const RbParticle<Model>& predicted,
                                    const ObservationVector& observation) {
   RbParticle<Model> prior = predicted;
-  const UkfMeasurementPrediction<Model::kAlphaDim> prediction =
+  const typename AlphaUkf<Model>::template Prediction<Eigen::Dynamic> prediction =
       PredictParticleMeasurement(model, ukf, prior);
   return AnalyticalUpdateFromPrediction(model, ukf, prior, prediction, observation);
 }
@@ -307,18 +316,26 @@ RbParticle<Model> AnalyticalUpdate(const Model& model,
 // Eigen::Dynamic: the measurement prediction N(ẑ, S) of a predicted
 // particle, the weight log N(o; ẑ, S) and the analytical update. R is
 // converted to the M-sized type once, when the search is built, not at every
-// step. The free functions above are the Eigen::Dynamic case one call at a
-// time (the filters' tests compare against them).
+// step; a model with state-dependent noise (rb_model.h) gets R(ŝ'^π) of each
+// predicted particle instead, converted per prediction. The free functions
+// above are the Eigen::Dynamic case one call at a time (the filters' tests
+// compare against them).
 template <typename Model, int M>
 class RbMeasurementUpdater {
  public:
   static constexpr int kAlphaDim = Model::kAlphaDim;
+  static constexpr bool kStateDependentNoise = HasStateDependentObservationNoise<Model>::value;
+  using Ukf = AlphaUkf<Model>;
   using Observation = ObservationVectorOf<M>;
-  using Prediction = UkfMeasurementPrediction<kAlphaDim, M>;
+  using Prediction = typename Ukf::template Prediction<M>;
 
-  RbMeasurementUpdater(const Model* model, const UnscentedKalmanFilter<kAlphaDim>* ukf)
-      : model_(model), ukf_(ukf), noise_covariance_(model->observation_noise_covariance()) {
+  RbMeasurementUpdater(const Model* model, const Ukf* ukf) : model_(model), ukf_(ukf) {
     static_assert(M == Eigen::Dynamic || M > 0, "M: a positive length or Eigen::Dynamic");
+    if constexpr (!kStateDependentNoise) {
+      noise_covariance_ = model->observation_noise_covariance();
+    } else if constexpr (M != Eigen::Dynamic) {
+      noise_covariance_.setZero();  // unread; set so that copies copy numbers
+    }
   }
 
   const Model& model() const { return *model_; }
@@ -326,9 +343,21 @@ class RbMeasurementUpdater {
   // N(ẑ, S) of `predicted`, whose covariance is repaired in place if it is
   // not positive definite (as PredictParticleMeasurement).
   Prediction Predict(RbParticle<Model>& predicted) const {
+    if constexpr (kStateDependentNoise) {
+      // R(ŝ'^π): the noise of a reading taken at the predicted s^π.
+      const ObservationMatrixOf<M> noise = model_->ObservationNoiseCovariance(predicted.pi);
+      return PredictWith(predicted, noise);
+    } else {
+      return PredictWith(predicted, noise_covariance_);
+    }
+  }
+
+ private:
+  Prediction PredictWith(RbParticle<Model>& predicted,
+                         const ObservationMatrixOf<M>& noise_covariance) const {
     const auto& pi = predicted.pi;
     return ukf_->template PredictMeasurement<M>(
-        predicted.mean, predicted.covariance, noise_covariance_,
+        predicted.mean, predicted.covariance, noise_covariance,
         [&](const typename Model::AlphaState& alpha) {
           return MeasureObservation<M>(*model_, pi, alpha);
         },
@@ -337,6 +366,7 @@ class RbMeasurementUpdater {
         });
   }
 
+ public:
   // ẑ wrapped like an observation (ô of lines 28 and 12): a residual
   // against zero wraps the angles.
   Observation PredictedObservation(const Prediction& prediction) const {
@@ -346,7 +376,7 @@ class RbMeasurementUpdater {
 
   // log Z(o | ŝ, a, ŝ') = log N(o; ẑ, S) (Algorithm 2, line 36).
   double LogWeight(const Prediction& prediction, const Observation& observation) const {
-    return UnscentedKalmanFilter<kAlphaDim>::template LogLikelihood<M>(
+    return Ukf::template LogLikelihood<M>(
         prediction, observation, [&](const Observation& a, const Observation& b) {
           return ObservationDifference<M>(*model_, a, b);
         });
@@ -382,7 +412,8 @@ class RbMeasurementUpdater {
 
  private:
   const Model* model_;
-  const UnscentedKalmanFilter<kAlphaDim>* ukf_;
+  const Ukf* ukf_;
+  // The constant R at length M (unset for state-dependent noise).
   ObservationMatrixOf<M> noise_covariance_;
 };
 

@@ -30,6 +30,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/str_cat.h"
+#include "core/filters/filter_step.h"
 #include "core/filters/rb_particle.h"
 #include "core/filters/ukf.h"
 #include "core/math/rng.h"
@@ -55,24 +56,28 @@ class Planner {
  public:
   using Particle = RbParticle<Model>;
   using State = typename Model::State;
-  static constexpr int kAlphaDim = Model::kAlphaDim;
+  using Ukf = AlphaUkf<Model>;
+  using RuleSource = AlphaQuadratureSource<Model>;
 
   // Validates the options and fetches the deterministic quadrature rules
-  // from `cache` (built there once). A null cache gets a private one.
+  // from `cache` (built there once; at the model's run-time dimension of
+  // s^α for a dynamic model). A null cache gets a private one.
   static absl::StatusOr<Planner> Create(std::shared_ptr<const Model> model,
                                         const PlannerOptions& options,
                                         std::shared_ptr<QuadratureRuleCache> cache) {
     if (model == nullptr) return absl::InvalidArgumentError("model: must not be null");
+    if (absl::Status status = ValidateModelDimensions(*model); !status.ok()) return status;
     if (absl::Status status = options.Validate(); !status.ok()) return status;
     if (cache == nullptr) cache = std::make_shared<QuadratureRuleCache>();
-    absl::StatusOr<QuadratureSource<kAlphaDim>> simulate_rule =
-        QuadratureSource<kAlphaDim>::Create(options.simulate_quadrature, *cache);
+    const int alpha_dim = AlphaDim(*model);
+    absl::StatusOr<RuleSource> simulate_rule =
+        RuleSource::Create(options.simulate_quadrature, *cache, alpha_dim);
     if (!simulate_rule.ok()) {
       return absl::InvalidArgumentError(
           absl::StrCat("planner.simulate_quadrature: ", simulate_rule.status().message()));
     }
-    absl::StatusOr<QuadratureSource<kAlphaDim>> rollout_rule =
-        QuadratureSource<kAlphaDim>::Create(options.rollout_quadrature, *cache);
+    absl::StatusOr<RuleSource> rollout_rule =
+        RuleSource::Create(options.rollout_quadrature, *cache, alpha_dim);
     if (!rollout_rule.ok()) {
       return absl::InvalidArgumentError(
           absl::StrCat("planner.rollout_quadrature: ", rollout_rule.status().message()));
@@ -97,15 +102,19 @@ class Planner {
     if (absl::Status s = planner_internal::ValidateRbParticles<Model>(particles); !s.ok()) {
       return s;
     }
-    if (absl::Status s = ukf_options.Validate(kAlphaDim); !s.ok()) return s;
+    if (absl::Status s = planner_internal::ValidateRbParticleSizes(*model_, particles); !s.ok()) {
+      return s;
+    }
+    const int alpha_dim = AlphaDim(*model_);
+    if (absl::Status s = ukf_options.Validate(alpha_dim); !s.ok()) return s;
     const planner_internal::WeightedIndexSampler sampler(weights);
-    const UnscentedKalmanFilter<kAlphaDim> ukf(ukf_options);
+    const Ukf ukf(ukf_options, alpha_dim);
     const auto draw_particle = [&](Rng& rng) -> const Particle& {
       return particles[static_cast<size_t>(sampler.Sample(rng))];
     };
     const auto draw_state = [&](Rng& rng) -> State {
-      return planner_internal::SampleFullState<Model>(
-          particles[static_cast<size_t>(sampler.Sample(rng))], rng);
+      return planner_internal::SampleFullState(
+          *model_, particles[static_cast<size_t>(sampler.Sample(rng))], rng);
     };
     switch (options_.algorithm) {
       case PlannerAlgorithm::kRbPomcpow:
@@ -156,6 +165,7 @@ class Planner {
       return s;
     }
     if (absl::Status s = planner_internal::ValidateStates<Model>(states); !s.ok()) return s;
+    if (absl::Status s = planner_internal::ValidateStateSizes(*model_, states); !s.ok()) return s;
     const planner_internal::WeightedIndexSampler sampler(weights);
     const auto draw_state = [&](Rng& rng) -> const State& {
       return states[static_cast<size_t>(sampler.Sample(rng))];
@@ -171,7 +181,7 @@ class Planner {
 
  private:
   Planner(std::shared_ptr<const Model> model, const PlannerOptions& options,
-          QuadratureSource<kAlphaDim> simulate_rule, QuadratureSource<kAlphaDim> rollout_rule)
+          RuleSource simulate_rule, RuleSource rollout_rule)
       : model_(std::move(model)),
         options_(options),
         simulate_rule_(std::move(simulate_rule)),
@@ -206,7 +216,7 @@ class Planner {
   template <int M, typename DrawParticle>
   absl::StatusOr<PlanResult> RunRb(const PlanStart& start, const PlannerBudget& budget,
                                    uint64_t seed, int tree_depth, const DrawParticle& draw_particle,
-                                   const UnscentedKalmanFilter<kAlphaDim>& ukf) const {
+                                   const Ukf& ukf) const {
     if (options_.algorithm == PlannerAlgorithm::kRbPomcp) {
       return Run(start, budget, seed, tree_depth, draw_particle, [&](int64_t iterations) {
         return planner_internal::RbPomcpSearch<Model, M>(
@@ -257,8 +267,8 @@ class Planner {
 
   std::shared_ptr<const Model> model_;
   PlannerOptions options_;
-  QuadratureSource<kAlphaDim> simulate_rule_;
-  QuadratureSource<kAlphaDim> rollout_rule_;
+  RuleSource simulate_rule_;
+  RuleSource rollout_rule_;
 };
 
 }  // namespace rbplan

@@ -33,7 +33,7 @@ class PomcpStepper {
     Step step;
     step.next = model_->SampleTransition(state, action, rng);
     const StepOutcome outcome =
-        model_->EvaluateStep(Model::PiPart(step.next), Model::AlphaPart(step.next), action);
+        model_->EvaluateStep(model_->PiPart(step.next), model_->AlphaPart(step.next), action);
     step.reward = outcome.reward;
     step.continuation = outcome.terminal ? 0.0 : 1.0;
     // A terminal step ends the simulation: its observation would be unused.

@@ -41,7 +41,7 @@ class PomcpowStepper {
     Generated generated;
     generated.entry.state = model_->SampleTransition(state, action, rng);
     const StepOutcome outcome = model_->EvaluateStep(
-        Model::PiPart(generated.entry.state), Model::AlphaPart(generated.entry.state), action);
+        model_->PiPart(generated.entry.state), model_->AlphaPart(generated.entry.state), action);
     generated.entry.reward = outcome.reward;
     generated.entry.continuation = outcome.terminal ? 0.0 : 1.0;
     generated.observation = model_->SampleObservation(generated.entry.state, rng);
@@ -69,14 +69,15 @@ class PomcpowStepper {
 
   // The tree export: B(hao)'s particle is s' itself, a point.
   using StateVector = typename Model::State;
-  using StateMatrix = Eigen::Matrix<double, Model::kStateDim, Model::kStateDim>;
+  using StateMatrix = StateCovarianceOf<Model>;
   void EntryMoments(const Entry& entry, const ObservationVector& /*observation*/, StateVector* mean,
                     StateMatrix* covariance) const {
     *mean = entry.state;
-    covariance->setZero();
+    const int state_dim = StateDim(*model_);
+    covariance->setZero(state_dim, state_dim);
   }
-  static absl::Span<const int> AngleStateComponents() {
-    return AngleStateComponentsOf<Model>::Get();
+  absl::Span<const int> AngleStateComponents() const {
+    return rbplan::AngleStateComponents(*model_);
   }
 
  private:

@@ -30,10 +30,10 @@
 //   // For the tree export only (ExportTree, tree_export.h): the particle an
 //   // entry of the node keyed on o stands for — its full-state mean and its
 //   // own covariance (zero for a point) — and the state's angle components.
-//   using StateVector; using StateMatrix;  // fixed-size Eigen types
+//   using StateVector; using StateMatrix;  // fixed-size or bounded-dynamic Eigen types
 //   void EntryMoments(const Entry&, const ObservationVector& o, StateVector* mean,
 //                     StateMatrix* covariance) const;
-//   static absl::Span<const int> AngleStateComponents();
+//   absl::Span<const int> AngleStateComponents() const;  // may be static
 //
 // Simulate is written as a loop that walks down the tree and then backs the
 // values up the path: nothing in the recursive pseudocode happens after the
@@ -186,8 +186,9 @@ class PomcpowSearch {
         stepper_.EntryMoments(stored.entry, observation, &means.back(), &covariances.back());
         weights.push_back(stored.relative_weight);
       });
-      flat->belief = SummarizeNodeBelief<StateVector::RowsAtCompileTime>(
-          means, covariances, weights, Stepper::AngleStateComponents());
+      flat->belief = SummarizeNodeBelief<StateVector::RowsAtCompileTime,
+                                         StateVector::MaxRowsAtCompileTime>(
+          means, covariances, weights, stepper_.AngleStateComponents());
     });
   }
 

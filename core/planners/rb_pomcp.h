@@ -34,9 +34,9 @@ class RbPomcpStepper {
     double continuation = 1.0;
   };
 
-  RbPomcpStepper(const Model* model, const UnscentedKalmanFilter<Model::kAlphaDim>* ukf,
-                 QuadratureSource<Model::kAlphaDim> simulate_rule,
-                 QuadratureSource<Model::kAlphaDim> rollout_rule, const RolloutSettings& rollout)
+  RbPomcpStepper(const Model* model, const AlphaUkf<Model>* ukf,
+                 AlphaQuadratureSource<Model> simulate_rule,
+                 AlphaQuadratureSource<Model> rollout_rule, const RolloutSettings& rollout)
       : model_(model),
         updater_(model, ukf),
         simulate_rule_(std::move(simulate_rule)),
@@ -69,8 +69,8 @@ class RbPomcpStepper {
  private:
   const Model* model_;
   Updater updater_;
-  QuadratureSource<Model::kAlphaDim> simulate_rule_;
-  QuadratureSource<Model::kAlphaDim> rollout_rule_;
+  AlphaQuadratureSource<Model> simulate_rule_;
+  AlphaQuadratureSource<Model> rollout_rule_;
   RolloutSettings rollout_;
 };
 

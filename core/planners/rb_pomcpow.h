@@ -57,9 +57,9 @@ class RbPomcpowStepper {
     ObservationVector observation;  // ô
   };
 
-  RbPomcpowStepper(const Model* model, const UnscentedKalmanFilter<Model::kAlphaDim>* ukf,
-                   QuadratureSource<Model::kAlphaDim> simulate_rule,
-                   QuadratureSource<Model::kAlphaDim> rollout_rule, const RolloutSettings& rollout)
+  RbPomcpowStepper(const Model* model, const AlphaUkf<Model>* ukf,
+                   AlphaQuadratureSource<Model> simulate_rule,
+                   AlphaQuadratureSource<Model> rollout_rule, const RolloutSettings& rollout)
       : model_(model),
         updater_(model, ukf),
         simulate_rule_(std::move(simulate_rule)),
@@ -141,22 +141,22 @@ class RbPomcpowStepper {
   // update per exported entry, once per plan) rather than kept in the tree,
   // which would cost every iteration a particle's worth of memory.
   using StateVector = typename Model::State;
-  using StateMatrix = Eigen::Matrix<double, Model::kStateDim, Model::kStateDim>;
+  using StateMatrix = StateCovarianceOf<Model>;
   void EntryMoments(const Entry& entry, const ObservationVector& observation, StateVector* mean,
                     StateMatrix* covariance) const {
     const Particle updated = updater_.Update(entry.predicted, Observation(observation));
-    *mean = Model::Compose(updated.pi, updated.mean);
-    *covariance = EmbedAlphaCovariance<Model>(updated.covariance);
+    *mean = model_->Compose(updated.pi, updated.mean);
+    *covariance = EmbedAlphaCovariance(*model_, updated.covariance);
   }
-  static absl::Span<const int> AngleStateComponents() {
-    return AngleStateComponentsOf<Model>::Get();
+  absl::Span<const int> AngleStateComponents() const {
+    return rbplan::AngleStateComponents(*model_);
   }
 
  private:
   const Model* model_;
   Updater updater_;
-  QuadratureSource<Model::kAlphaDim> simulate_rule_;
-  QuadratureSource<Model::kAlphaDim> rollout_rule_;
+  AlphaQuadratureSource<Model> simulate_rule_;
+  AlphaQuadratureSource<Model> rollout_rule_;
   RolloutSettings rollout_;
   // The last LogWeight's predicted particle (its covariance as repaired by
   // the prediction, if it had to be) and measurement prediction. On the heap:

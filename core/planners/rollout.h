@@ -59,8 +59,8 @@ int ChooseRolloutAction(const Model& model, RolloutPolicyKind policy,
 // reads only the particle's mean, so its analytical updates (whose mean
 // change with ô = h(μ') is only the sigma points' second-order term) and its
 // ô are skipped — the work no one reads (issue: cheaper RB iterations).
-template <int D>
-bool IsMeanOnlyRule(const FixedQuadratureRule<D>& rule) {
+template <int D, int MaxD>
+bool IsMeanOnlyRule(const FixedQuadratureRule<D, MaxD>& rule) {
   return rule.size() == 1 && rule.mean_point == 0;
 }
 
@@ -69,8 +69,8 @@ bool IsMeanOnlyRule(const FixedQuadratureRule<D>& rule) {
 // the updater's observation length M.
 template <typename Model, int M>
 double RbRollout(const RbMeasurementUpdater<Model, M>& updater, RbParticle<Model> particle,
-                 int depth, const RolloutSettings& settings,
-                 QuadratureSource<Model::kAlphaDim>& rule, Rng& rng) {
+                 int depth, const RolloutSettings& settings, AlphaQuadratureSource<Model>& rule,
+                 Rng& rng) {
   const Model& model = updater.model();
   double discount_power = std::pow(settings.discount, depth);  // γ^depth
   double value = 0.0;
@@ -79,7 +79,7 @@ double RbRollout(const RbMeasurementUpdater<Model, M>& updater, RbParticle<Model
     if (discount_power < settings.epsilon) break;  // lines 13–14
     const int action =
         ChooseRolloutAction(model, settings.policy, particle.pi, particle.mean, rng);  // 16
-    const FixedQuadratureRule<Model::kAlphaDim>& points = rule.Draw(rng);
+    const AlphaQuadratureRule<Model>& points = rule.Draw(rng);
     const bool mean_only = IsMeanOnlyRule(points);
     ExpectationRequest request;
     request.observation = !mean_only;
@@ -108,8 +108,8 @@ double RbRollout(const RbMeasurementUpdater<Model, M>& updater, RbParticle<Model
 // over the particle's Gaussian, by the rollout rule.
 template <typename Model>
 double RbHeuristicValue(const Model& model, const RbParticle<Model>& particle,
-                        QuadratureSource<Model::kAlphaDim>& rule, Rng& rng) {
-  const FixedQuadratureRule<Model::kAlphaDim>& points = rule.Draw(rng);
+                        AlphaQuadratureSource<Model>& rule, Rng& rng) {
+  const AlphaQuadratureRule<Model>& points = rule.Draw(rng);
   if (IsMeanOnlyRule(points)) return model.HeuristicValue(particle.pi, particle.mean);
   Eigen::LLT<typename Model::AlphaCovariance> llt(particle.covariance);
   if (llt.info() != Eigen::Success) return model.HeuristicValue(particle.pi, particle.mean);
@@ -126,7 +126,7 @@ double RbHeuristicValue(const Model& model, const RbParticle<Model>& particle,
 template <typename Model, int M>
 double RbLeafValue(const RbMeasurementUpdater<Model, M>& updater,
                    const RbParticle<Model>& particle, int depth, const RolloutSettings& settings,
-                   QuadratureSource<Model::kAlphaDim>& rule, Rng& rng) {
+                   AlphaQuadratureSource<Model>& rule, Rng& rng) {
   switch (settings.leaf) {
     case LeafValueKind::kZero:
       return 0.0;
@@ -148,11 +148,11 @@ double StateRollout(const Model& model, typename Model::State state, int depth,
   double weight = 1.0;
   for (int step = 0; step < settings.max_steps; ++step) {
     if (discount_power < settings.epsilon) break;
-    const int action = ChooseRolloutAction(model, settings.policy, Model::PiPart(state),
-                                           Model::AlphaPart(state), rng);
+    const int action = ChooseRolloutAction(model, settings.policy, model.PiPart(state),
+                                           model.AlphaPart(state), rng);
     state = model.SampleTransition(state, action, rng);
     const StepOutcome outcome =
-        model.EvaluateStep(Model::PiPart(state), Model::AlphaPart(state), action);
+        model.EvaluateStep(model.PiPart(state), model.AlphaPart(state), action);
     value += weight * outcome.reward;
     if (outcome.terminal) break;
     weight *= settings.discount;
@@ -169,7 +169,7 @@ double StateLeafValue(const Model& model, const typename Model::State& state, in
     case LeafValueKind::kZero:
       return 0.0;
     case LeafValueKind::kHeuristic:
-      return model.HeuristicValue(Model::PiPart(state), Model::AlphaPart(state));
+      return model.HeuristicValue(model.PiPart(state), model.AlphaPart(state));
     case LeafValueKind::kRollout:
       break;
   }

@@ -66,6 +66,41 @@ absl::Status ValidateStates(const std::vector<typename Model::State>& states) {
   return absl::OkStatus();
 }
 
+// The sizes of a run-time-sized model's particles (rb_model.h): s^π, the
+// mean and the covariance of each of the model's sizes. Always OK for a
+// fixed-size model, whose types carry their sizes.
+template <typename Model>
+absl::Status ValidateRbParticleSizes(const Model& model,
+                                     const std::vector<RbParticle<Model>>& particles) {
+  const int pi_dim = PiDim(model);
+  const int alpha_dim = AlphaDim(model);
+  for (size_t i = 0; i < particles.size(); ++i) {
+    const RbParticle<Model>& p = particles[i];
+    if (p.pi.size() != pi_dim || p.mean.size() != alpha_dim ||
+        p.covariance.rows() != alpha_dim || p.covariance.cols() != alpha_dim) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "belief.particles[", i, "]: expected s^π of ", pi_dim, " values and a Gaussian over ",
+          alpha_dim, ", got ", p.pi.size(), " and ", p.mean.size(), " (", p.covariance.rows(),
+          " x ", p.covariance.cols(), ")"));
+    }
+  }
+  return absl::OkStatus();
+}
+
+template <typename Model>
+absl::Status ValidateStateSizes(const Model& model,
+                                const std::vector<typename Model::State>& states) {
+  const int state_dim = StateDim(model);
+  for (size_t i = 0; i < states.size(); ++i) {
+    if (states[i].size() != state_dim) {
+      return absl::InvalidArgumentError(absl::StrCat("belief.particles[", i, "]: expected ",
+                                                     state_dim, " values, got ",
+                                                     states[i].size()));
+    }
+  }
+  return absl::OkStatus();
+}
+
 // Draws an index with probability weights[i] / Σ weights: one uniform and a
 // binary search in the cumulative sums, built once per plan and shared
 // read-only by the trees.
@@ -96,9 +131,11 @@ class WeightedIndexSampler {
 };
 
 // A full state from an RB particle: s^π as it is, s^α ~ N(μ, Σ) (the
-// paper's third arm, POMCPOW fed from the RBPF).
+// paper's third arm, POMCPOW fed from the RBPF). Composed through the model
+// instance (a dynamic model's Compose is a member, rb_model.h).
 template <typename Model>
-typename Model::State SampleFullState(const RbParticle<Model>& particle, Rng& rng) {
+typename Model::State SampleFullState(const Model& model, const RbParticle<Model>& particle,
+                                      Rng& rng) {
   using AlphaCovariance = typename Model::AlphaCovariance;
   Eigen::LLT<AlphaCovariance> llt(particle.covariance);
   if (llt.info() != Eigen::Success) {
@@ -106,9 +143,11 @@ typename Model::State SampleFullState(const RbParticle<Model>& particle, Rng& rn
     RepairCovariance(repaired, 1e-12);
     llt.compute(repaired);
   }
+  const int alpha_dim = AlphaDim(model);
   typename Model::AlphaState z;
-  for (int j = 0; j < Model::kAlphaDim; ++j) z(j) = rng.Normal();
-  return Model::Compose(particle.pi, particle.mean + llt.matrixL() * z);
+  z.resize(alpha_dim);
+  for (int j = 0; j < alpha_dim; ++j) z(j) = rng.Normal();
+  return model.Compose(particle.pi, particle.mean + llt.matrixL() * z);
 }
 
 }  // namespace planner_internal

@@ -8,9 +8,10 @@
 //
 // Angles: a model may declare the state components that are angles,
 //   static constexpr std::array<int, K> kAngleStateComponents;
-// (LocalizationModel: {2}, the heading). Those get circular moments, as a
-// session's belief summary does; a model without the declaration has none.
-// This is the only thing the export asks of a model beyond rb_model.h.
+// (LocalizationModel: {2}, the heading), or answer at run time with
+// angle_state_components() (AngleStateComponents, core/models/rb_model.h).
+// Those get circular moments, as a session's belief summary does; a model
+// without either has none.
 
 #include <Eigen/Core>
 #include <cmath>
@@ -20,34 +21,27 @@
 
 #include "absl/types/span.h"
 #include "core/math/circular_statistics.h"
+#include "core/models/rb_model.h"
 #include "core/planners/plan_result.h"
 
 namespace rbplan {
 namespace planner_internal {
 
-template <typename Model, typename = void>
-struct AngleStateComponentsOf {
-  static absl::Span<const int> Get() { return {}; }
-};
-template <typename Model>
-struct AngleStateComponentsOf<Model, std::void_t<decltype(Model::kAngleStateComponents)>> {
-  static absl::Span<const int> Get() {
-    return absl::Span<const int>(Model::kAngleStateComponents.data(),
-                                 Model::kAngleStateComponents.size());
-  }
-};
-
 // A covariance over s^α placed in the full state, zero elsewhere. Compose
 // places s^α somewhere in the state; composing unit vectors finds where,
 // whatever the model's layout.
 template <typename Model>
-Eigen::Matrix<double, Model::kStateDim, Model::kStateDim> EmbedAlphaCovariance(
-    const typename Model::AlphaCovariance& covariance) {
-  Eigen::Matrix<double, Model::kStateDim, Model::kAlphaDim> embed;
-  for (int j = 0; j < Model::kAlphaDim; ++j) {
-    typename Model::AlphaState unit = Model::AlphaState::Zero();
+StateCovarianceOf<Model> EmbedAlphaCovariance(const Model& model,
+                                              const typename Model::AlphaCovariance& covariance) {
+  const int alpha_dim = AlphaDim(model);
+  Eigen::Matrix<double, Model::kStateDim, Model::kAlphaDim, Eigen::ColMajor,
+                kMaxStateDimOf<Model>, kMaxAlphaDimOf<Model>>
+      embed;
+  embed.resize(StateDim(model), alpha_dim);
+  for (int j = 0; j < alpha_dim; ++j) {
+    typename Model::AlphaState unit = Model::AlphaState::Zero(alpha_dim);
     unit(j) = 1.0;
-    embed.col(j) = Model::Compose(Model::PiState::Zero(), unit);
+    embed.col(j) = model.Compose(Model::PiState::Zero(PiDim(model)), unit);
   }
   return embed * covariance * embed.transpose();
 }
@@ -58,10 +52,11 @@ Eigen::Matrix<double, Model::kStateDim, Model::kStateDim> EmbedAlphaCovariance(
 // non-finite weights count as zero, as in the search; when no weight is
 // positive every particle counts the same, which is how the search then
 // draws from B(hao) (PomcpowSearch::SelectEntry). None for no particles.
-template <int D>
+// D may be Eigen::Dynamic with the bound MaxD (the size is then the means').
+template <int D, int MaxD = D>
 std::optional<PlanTreeBelief> SummarizeNodeBelief(
-    const std::vector<Eigen::Matrix<double, D, 1>>& means,
-    const std::vector<Eigen::Matrix<double, D, D>>& covariances, std::vector<double> weights,
+    const std::vector<VectorOf<D, MaxD>>& means,
+    const std::vector<SquareMatrixOf<D, MaxD>>& covariances, std::vector<double> weights,
     absl::Span<const int> angle_components) {
   if (means.empty() || weights.size() != means.size() ||
       (!covariances.empty() && covariances.size() != means.size())) {
@@ -81,15 +76,16 @@ std::optional<PlanTreeBelief> SummarizeNodeBelief(
     w /= sum;
     sum_squares += w * w;
   }
-  Eigen::Matrix<double, D, D> within = Eigen::Matrix<double, D, D>::Zero();
+  const int d = static_cast<int>(means.front().size());
+  SquareMatrixOf<D, MaxD> within = SquareMatrixOf<D, MaxD>::Zero(d, d);
   for (size_t i = 0; i < covariances.size(); ++i) within += weights[i] * covariances[i];
-  const AngleAwareMoments<D> moments = AngleAwareBeliefMoments<D>(
+  const AngleAwareMoments<D, MaxD> moments = AngleAwareBeliefMoments<D, MaxD>(
       absl::MakeConstSpan(means), absl::MakeConstSpan(weights), within, angle_components);
   PlanTreeBelief belief;
-  belief.mean.assign(moments.mean.data(), moments.mean.data() + D);
-  belief.covariance.reserve(static_cast<size_t>(D * D));
-  for (int r = 0; r < D; ++r) {
-    for (int c = 0; c < D; ++c) belief.covariance.push_back(moments.covariance(r, c));
+  belief.mean.assign(moments.mean.data(), moments.mean.data() + d);
+  belief.covariance.reserve(static_cast<size_t>(d * d));
+  for (int r = 0; r < d; ++r) {
+    for (int c = 0; c < d; ++c) belief.covariance.push_back(moments.covariance(r, c));
   }
   for (size_t i = 0; i < moments.angles.size(); ++i) {
     belief.angles.push_back({angle_components[i], moments.angles[i].mean,
