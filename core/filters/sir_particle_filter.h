@@ -215,11 +215,19 @@ class SirParticleFilter {
     RepairCovariance(c, 1e-12);
     const StateCovariance l = c.llt().matrixL();
     const int state_dim = StateDim(*model_);
+    // At a fixed size Eigen evaluates h (L z) as (L h) z, coefficient-wise;
+    // at a run-time size its matrix-vector kernel scales otherwise, so that
+    // size is written as (L h) z itself (the same numbers as a fixed size).
+    [[maybe_unused]] const StateCovariance scaled = l * bandwidth;
     for (State& particle : particles_) {
       State z;
       z.resize(state_dim);
       for (int j = 0; j < state_dim; ++j) z(j) = rng_.Normal();
-      particle += bandwidth * (l * z);
+      if constexpr (kStateDim == Eigen::Dynamic) {
+        particle += scaled.lazyProduct(z);
+      } else {
+        particle += bandwidth * (l * z);
+      }
     }
   }
 
