@@ -3,27 +3,13 @@
 // step). This binary replaces the global operator new with one that counts,
 // so that the count is exact rather than inferred from heap statistics.
 
-#include <atomic>
-#include <cstdlib>
 #include <memory>
-#include <new>
 
 #include <gtest/gtest.h>
 
 #include "core/filters/sir_particle_filter.h"
 #include "core/models/localization/localization_model.h"
-
-namespace {
-std::atomic<long> allocations{0};
-}  // namespace
-
-void* operator new(std::size_t size) {
-  allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* memory = std::malloc(size == 0 ? 1 : size)) return memory;
-  throw std::bad_alloc();
-}
-void operator delete(void* memory) noexcept { std::free(memory); }
-void operator delete(void* memory, std::size_t) noexcept { std::free(memory); }
+#include "tests/core/counting_operator_new.h"
 
 namespace rbplan {
 namespace {
@@ -31,7 +17,7 @@ namespace {
 template <typename Filter>
 long AllocationsOverSteps(Filter& filter, const LocalizationModel& model, int steps, Rng& world,
                           LocalizationModel::State& truth, int64_t* resamples) {
-  const long before = allocations.load();
+  const long before = rbplan::testing::Allocations();
   for (int k = 0; k < steps; ++k) {
     const int action = k % 3 == 0 ? 4 : 0;
     truth = model.SampleTransition(truth, action, world);
@@ -42,7 +28,7 @@ long AllocationsOverSteps(Filter& filter, const LocalizationModel& model, int st
     EXPECT_TRUE(report.ok());
     *resamples += report->resampled;
   }
-  return allocations.load() - before;
+  return rbplan::testing::Allocations() - before;
 }
 
 TEST(FilterAllocationTest, AWarmSirFilterStepAllocatesNothing) {

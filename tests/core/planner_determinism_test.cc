@@ -4,7 +4,6 @@
 
 #include <gtest/gtest.h>
 
-#include <cstring>
 #include <memory>
 #include <string>
 #include <vector>
@@ -15,40 +14,10 @@
 #include "core/models/localization/localization_model.h"
 #include "core/planners/planner.h"
 #include "core/planners/planner_options.h"
+#include "tests/core/plan_comparison.h"
 
 namespace rbplan {
 namespace {
-
-bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof(double)) == 0; }
-
-// Every statistic of the two plans, bitwise (elapsed time aside).
-void ExpectIdentical(const PlanResult& a, const PlanResult& b) {
-  EXPECT_EQ(a.best_action, b.best_action);
-  EXPECT_TRUE(SameBits(a.best_q, b.best_q)) << a.best_q << " vs " << b.best_q;
-  EXPECT_EQ(a.best_visits, b.best_visits);
-  EXPECT_EQ(a.iterations, b.iterations);
-  EXPECT_EQ(a.tree_nodes, b.tree_nodes);
-  EXPECT_EQ(a.max_depth_reached, b.max_depth_reached);
-  EXPECT_EQ(a.stop_reason, b.stop_reason);
-  ASSERT_EQ(a.actions.size(), b.actions.size());
-  for (size_t i = 0; i < a.actions.size(); ++i) {
-    EXPECT_EQ(a.actions[i].action, b.actions[i].action);
-    EXPECT_EQ(a.actions[i].visits, b.actions[i].visits);
-    EXPECT_TRUE(SameBits(a.actions[i].q, b.actions[i].q)) << i;
-  }
-  ASSERT_EQ(a.trees.size(), b.trees.size());
-  for (size_t t = 0; t < a.trees.size(); ++t) {
-    ASSERT_EQ(a.trees[t].nodes.size(), b.trees[t].nodes.size());
-    for (size_t n = 0; n < a.trees[t].nodes.size(); ++n) {
-      const PlanTreeNode& x = a.trees[t].nodes[n];
-      const PlanTreeNode& y = b.trees[t].nodes[n];
-      EXPECT_EQ(x.visits, y.visits);
-      EXPECT_TRUE(SameBits(x.q, y.q));
-      EXPECT_EQ(x.children, y.children);
-      EXPECT_EQ(x.particles, y.particles);
-    }
-  }
-}
 
 bool AnyDifference(const PlanResult& a, const PlanResult& b) {
   if (a.actions.size() != b.actions.size() || a.tree_nodes != b.tree_nodes) return true;
