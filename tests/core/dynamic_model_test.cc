@@ -4,20 +4,19 @@
 //
 //  * With k = 1 beacon the twin's numbers are BeaconModel's, so with common
 //    seeds every filter and planner must give the same particles, weights,
-//    moments and plans: every discrete outcome (resampling, actions, visits,
-//    iterations, tree shape) and Q exactly, the continuous numbers within
-//    kMaxUlps. Why not bitwise: Eigen picks some kernels by whether a size
-//    is known at compile time, and two of them rounded differently here
-//    (its triangular solve with a matrix right-hand side multiplies by the
-//    pivots' reciprocals where the vector solve divides; its outer-product
-//    kernel pulls the scalar weight out of w d dᵀ). The core's run-time
-//    paths now take the fixed paths' kernels for both
-//    (UnscentedKalmanFilter::UpdateFromPrediction, AddWeightedOuterProduct),
-//    but other such kernel choices would show up as a last-bit difference,
-//    not as a bug; a bug in the size-aware code (a wrong size, a wrong
-//    block, a wrong R) moves the numbers by many orders of magnitude more.
-//    The covariance recursion is contracting, so a rounding does not grow
-//    over the steps.
+//    moments and plans, bit for bit (kMaxUlps = 0). That is not automatic:
+//    Eigen picks some kernels by whether a size is known at compile time,
+//    and three of them rounded differently here until the core's run-time
+//    paths were written to take the fixed paths' kernels (its triangular
+//    solve with a matrix right-hand side multiplies by the pivots'
+//    reciprocals where the vector solve divides: UnscentedKalmanFilter::
+//    UpdateFromPrediction; its outer-product kernel pulls the weight out of
+//    w d dᵀ: AddWeightedOuterProduct; its matrix-vector kernel scales
+//    h (L z) otherwise: SirParticleFilter's jitter). Should another Eigen
+//    version round a last bit otherwise, kMaxUlps may allow a few ulps
+//    (the covariance recursion is contracting, so a rounding does not grow
+//    over the steps); a bug in the size-aware code (a wrong size, block or
+//    R) moves the numbers by many orders of magnitude more.
 //  * k > 1 (up to 12, beyond the localization model's 2): with every particle
 //    at the same x (no control noise) each beacon is an independent
 //    one-dimensional Kalman filter, the closed-form reference.
@@ -25,8 +24,8 @@
 //    analytic part and the planners' measurement update must be the exact
 //    Kalman filter with R(x), which the constant R would miss by far.
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <iostream>
 #include <memory>
@@ -85,7 +84,7 @@ std::vector<Step> Drive(const Model& model, int steps, uint64_t seed) {
 }
 
 // See the top of this file.
-constexpr int64_t kMaxUlps = 4;
+constexpr int64_t kMaxUlps = 0;
 
 template <typename A, typename B>
 void ExpectSameValues(const A& a, const B& b, const char* what) {
