@@ -150,10 +150,78 @@ struct UkfIterationReport {
   double step_length = 1.0;
 };
 
-// Exact Kalman predict through s' = F s + b + w, w ~ N(0, Q).
+// The largest run-time N whose algebra runs on fixed-size K × K kernels (the
+// smallest sizes, where loops with run-time bounds, Eigen's run-time product
+// dispatch and copies through memmove cost a run-time-sized model twice the
+// fixed one's time, docs/PERFORMANCE.md, Run-time model sizes). A run-time n
+// ≤ kMaxFixedKernelDim computes exactly what the fixed-size code at N = n
+// computes (the same functions on the same numbers), so that a run-time-sized
+// model agrees bit for bit with its fixed-size twin.
+inline constexpr int kMaxFixedKernelDim = 4;
+
+// Calls fn(std::integral_constant<int, K>()) with K = n when n is in [1,
+// min(MaxN, kMaxFixedKernelDim)] and returns true; false (fn not called)
+// otherwise.
+template <int MaxN, typename Fn>
+bool WithFixedKernelDim(int n, Fn&& fn) {
+  switch (n) {
+    case 1:
+      fn(std::integral_constant<int, 1>());
+      return true;
+    case 2:
+      if constexpr (MaxN >= 2) {
+        fn(std::integral_constant<int, 2>());
+        return true;
+      }
+      break;
+    case 3:
+      if constexpr (MaxN >= 3) {
+        fn(std::integral_constant<int, 3>());
+        return true;
+      }
+      break;
+    case 4:
+      if constexpr (MaxN >= 4) {
+        fn(std::integral_constant<int, 4>());
+        return true;
+      }
+      break;
+    default:
+      break;
+  }
+  return false;
+}
+
+// dst ← src, src fixed-size and dst run-time-sized, coefficient by
+// coefficient (Eigen's vectorized assignment of a 1 × 1 source into a bounded
+// matrix has a packet path that GCC's -Warray-bounds flags as reading past the
+// source; at run time it is never taken).
+template <typename Dst, typename Src>
+void AssignFromFixed(Dst& dst, const Src& src) {
+  dst.resize(src.rows(), src.cols());
+  for (Eigen::Index j = 0; j < src.cols(); ++j) {
+    for (Eigen::Index i = 0; i < src.rows(); ++i) dst(i, j) = src(i, j);
+  }
+}
+
+// Exact Kalman predict through s' = F s + b + w, w ~ N(0, Q). A run-time N
+// of at most kMaxFixedKernelDim runs the fixed-size predict.
 template <int N, int MaxN>
 void KalmanPredict(const LinearGaussianTransition<N, MaxN>& transition, VectorOf<N, MaxN>& mean,
                    SquareMatrixOf<N, MaxN>& covariance) {
+  if constexpr (N == Eigen::Dynamic) {
+    if (WithFixedKernelDim<MaxN>(static_cast<int>(mean.size()), [&](auto size_tag) {
+          constexpr int K = decltype(size_tag)::value;
+          const LinearGaussianTransition<K> fixed{transition.F, transition.b, transition.Q};
+          VectorOf<K> fixed_mean = mean;
+          SquareMatrixOf<K> fixed_covariance = covariance;
+          KalmanPredict(fixed, fixed_mean, fixed_covariance);
+          AssignFromFixed(mean, fixed_mean);
+          AssignFromFixed(covariance, fixed_covariance);
+        })) {
+      return;
+    }
+  }
   mean = transition.F * mean + transition.b;
   covariance = transition.F * covariance * transition.F.transpose() + transition.Q;
 }
@@ -176,6 +244,19 @@ void KalmanPredict(const LinearGaussianTransition<N, MaxN>& transition, VectorOf
 // every N-sized matrix are then bounded-dynamic (fixed-capacity storage, no
 // heap), and the algorithm is the same, step for step.
 template <int N, int MaxN = N>
+class UnscentedKalmanFilter;
+
+namespace ukf_internal {
+// The fixed-size filters a run-time-sized one hands its smallest sizes to
+// (kMaxFixedKernelDim, defined below the filter); nothing for a fixed N.
+struct NoKernels {
+  explicit NoKernels(const UkfOptions&) {}
+};
+template <int MaxN>
+struct FixedKernels;
+}  // namespace ukf_internal
+
+template <int N, int MaxN>
 class UnscentedKalmanFilter {
  public:
   static_assert(N > 0 || (N == Eigen::Dynamic && MaxN > 0),
@@ -199,7 +280,7 @@ class UnscentedKalmanFilter {
   // [1, MaxN]).
   explicit UnscentedKalmanFilter(const UkfOptions& options = UkfOptions(),
                                  int n = N == Eigen::Dynamic ? 1 : N)
-      : options_(options), n_(N == Eigen::Dynamic ? n : N) {
+      : options_(options), n_(N == Eigen::Dynamic ? n : N), kernels_(options) {
     const int dim = this->dim();
     const double lambda = options.alpha * options.alpha * (dim + options.kappa) - dim;
     spread_ = std::sqrt(dim + lambda);
@@ -231,6 +312,19 @@ class UnscentedKalmanFilter {
     const int n = dim();
     const int sigma_points = 2 * n + 1;
     Prediction<M> prediction;
+    if constexpr (N == Eigen::Dynamic) {
+      if (WithKernel([&](const auto& kernel) {
+            using Kernel = std::decay_t<decltype(kernel)>;
+            typename Kernel::Matrix fixed_covariance = covariance;
+            const auto fixed = kernel.template PredictMeasurement<M>(
+                typename Kernel::Vector(mean), fixed_covariance, noise_covariance, measure,
+                residual);
+            AssignFromFixed(covariance, fixed_covariance);
+            FromKernelPrediction<M>(fixed, prediction);
+          })) {
+        return prediction;
+      }
+    }
     SmallCholesky<N, MaxN> llt(covariance);
     if (llt.info() != Eigen::Success) {
       RepairCovariance(covariance, options_.min_eigenvalue);
@@ -356,6 +450,17 @@ class UnscentedKalmanFilter {
                            const ObservationMatrixOf<M>& noise_covariance, MeasureFn&& measure,
                            ResidualFn&& residual, UkfIterationReport* iteration = nullptr) const {
     using ObservationVectorM = ObservationVectorOf<M>;
+    if constexpr (N == Eigen::Dynamic) {
+      Result<M> dispatched;
+      if (WithKernel([&](const auto& kernel) {
+            using Kernel = std::decay_t<decltype(kernel)>;
+            dispatched = FromKernelResult<M>(kernel.template IteratedUpdate<M>(
+                typename Kernel::Vector(mean), typename Kernel::Matrix(covariance), observation,
+                noise_covariance, measure, residual, iteration));
+          })) {
+        return dispatched;
+      }
+    }
     UkfIterationReport unused;
     UkfIterationReport& report = iteration != nullptr ? *iteration : unused;
     report = UkfIterationReport();
@@ -483,6 +588,22 @@ class UnscentedKalmanFilter {
                                  const ObservationVectorOf<M>& observation,
                                  ResidualFn&& residual) const {
     Result<M> result;
+    if constexpr (N == Eigen::Dynamic) {
+      if (WithKernel([&](const auto& kernel) {
+            using Kernel = std::decay_t<decltype(kernel)>;
+            // What the update reads of the prediction (not S itself).
+            typename Kernel::template Prediction<M> fixed;
+            fixed.mean = prediction.mean;
+            fixed.cross_covariance = prediction.cross_covariance;
+            fixed.innovation_llt = prediction.innovation_llt;
+            fixed.repairs = prediction.repairs;
+            result = FromKernelResult<M>(kernel.UpdateFromPrediction(
+                typename Kernel::Vector(mean), typename Kernel::Matrix(covariance), fixed,
+                observation, residual));
+          })) {
+        return result;
+      }
+    }
     result.repairs = prediction.repairs;
     result.innovation = residual(observation, prediction.mean);
     double log_det = 0.0;  // log det S (S ≥ R keeps the products below in range)
@@ -557,12 +678,74 @@ class UnscentedKalmanFilter {
     return information->allFinite();
   }
 
+  // A fixed-size result or prediction in this filter's types (N dynamic).
+  template <int M, typename Fixed>
+  static Result<M> FromKernelResult(const Fixed& fixed) {
+    Result<M> result;
+    AssignFromFixed(result.mean, fixed.mean);
+    AssignFromFixed(result.covariance, fixed.covariance);
+    result.log_likelihood = fixed.log_likelihood;
+    result.innovation = fixed.innovation;
+    result.normalized_innovation_squared = fixed.normalized_innovation_squared;
+    result.repairs = fixed.repairs;
+    return result;
+  }
+  template <int M, typename Fixed>
+  static void FromKernelPrediction(const Fixed& fixed, Prediction<M>& prediction) {
+    prediction.mean = fixed.mean;
+    prediction.innovation_covariance = fixed.innovation_covariance;
+    AssignFromFixed(prediction.cross_covariance, fixed.cross_covariance);
+    prediction.innovation_llt = fixed.innovation_llt;
+    prediction.repairs = fixed.repairs;
+  }
+
+  // Calls fn(kernel), the fixed-size filter of the run-time n, when N is
+  // dynamic and n ≤ kMaxFixedKernelDim; false (fn not called) otherwise.
+  template <typename Fn>
+  bool WithKernel(Fn&& fn) const {
+    if constexpr (N == Eigen::Dynamic) {
+      return WithFixedKernelDim<MaxN>(n_, [&](auto size_tag) {
+        fn(kernels_.template Get<decltype(size_tag)::value>());
+      });
+    } else {
+      static_cast<void>(fn);
+      return false;
+    }
+  }
+
   UkfOptions options_;
   int n_ = 0;  // the run-time N (read only when N is Eigen::Dynamic)
+  std::conditional_t<N == Eigen::Dynamic, ukf_internal::FixedKernels<MaxN>,
+                     ukf_internal::NoKernels>
+      kernels_;
   double spread_ = 0.0;
   SigmaWeights mean_weights_;
   SigmaWeights covariance_weights_;
 };
+
+namespace ukf_internal {
+template <int MaxN>
+struct FixedKernels {
+  explicit FixedKernels(const UkfOptions& options)
+      : k1(options), k2(options), k3(options), k4(options) {}
+  template <int K>
+  const UnscentedKalmanFilter<K>& Get() const {
+    if constexpr (K == 1) {
+      return k1;
+    } else if constexpr (K == 2) {
+      return k2;
+    } else if constexpr (K == 3) {
+      return k3;
+    } else {
+      return k4;
+    }
+  }
+  UnscentedKalmanFilter<1> k1;
+  UnscentedKalmanFilter<2> k2;
+  UnscentedKalmanFilter<3> k3;
+  UnscentedKalmanFilter<4> k4;
+};
+}  // namespace ukf_internal
 
 }  // namespace rbplan
 

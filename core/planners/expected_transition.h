@@ -43,6 +43,7 @@
 
 #include "absl/base/attributes.h"
 #include "core/filters/rb_particle.h"
+#include "core/filters/small_cholesky.h"
 #include "core/filters/ukf.h"
 #include "core/math/gaussian.h"
 #include "core/math/rng.h"
@@ -156,7 +157,14 @@ ExpectedTransition<Model, M> ComputeExpectedTransition(
   // L with L Lᵀ = Σ'. Σ' = F Σ Fᵀ + Q is positive definite whenever Σ is and
   // Q has its floor; a covariance that is not (corrupt input) is repaired on
   // a copy, so that the quadrature never sees NaN.
-  Eigen::LLT<AlphaCovariance> llt(result.predicted.covariance);
+  // At a run-time size SmallCholesky's elimination (Eigen's LLT goes through
+  // its run-time-sized blocks; at n = 1 both are one square root, so the
+  // run-time-sized twin of a fixed model keeps the fixed model's numbers).
+  using Factorization =
+      std::conditional_t<Model::kAlphaDim == Eigen::Dynamic,
+                         SmallCholesky<Eigen::Dynamic, kMaxAlphaDimOf<Model>>,
+                         Eigen::LLT<AlphaCovariance>>;
+  Factorization llt(result.predicted.covariance);
   if (llt.info() != Eigen::Success) {
     AlphaCovariance repaired = result.predicted.covariance;
     RepairCovariance(repaired, 1e-12);
