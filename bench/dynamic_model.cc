@@ -11,7 +11,10 @@
 //   BM_PomcpowIteration/<model>: the same for POMCPOW from a 1000-particle
 //       SIR belief (full states; no Gaussian algebra).
 // <model>: 0 BeaconModel, 1 DynamicBeaconModel (k = 1), 2 DynamicBeaconModel
-// with k = 4 beacons (what a larger analytic part costs; no fixed twin).
+// with k = 4 beacons (what a larger analytic part costs; no fixed twin), both
+// at the roomy capacities 4 / 12 (s^π / s^α); 3 and 4 the same twins at the
+// tightest capacities of the 2 / 4 / 8 / 16 ladder that fit (2 / 2 for k = 1,
+// 2 / 4 for k = 4), as a session would choose them (BoundedBeaconModel).
 
 #include <benchmark/benchmark.h>
 
@@ -33,12 +36,15 @@ namespace {
 
 using testing::BeaconModel;
 using testing::DynamicBeaconModel;
+using TightTwin1 = testing::BoundedBeaconModel<2, 2>;  // k = 1
+using TightTwin4 = testing::BoundedBeaconModel<2, 4>;  // k = 4
 
 std::shared_ptr<const BeaconModel> Fixed() {
   return std::make_shared<const BeaconModel>(testing::NoisyBeaconOptions());
 }
-std::shared_ptr<const DynamicBeaconModel> Dynamic(int beacons) {
-  return std::make_shared<const DynamicBeaconModel>(
+template <typename Model = DynamicBeaconModel>
+std::shared_ptr<const Model> Dynamic(int beacons) {
+  return std::make_shared<const Model>(
       testing::DynamicBeaconOptionsOf(testing::NoisyBeaconOptions(), beacons));
 }
 
@@ -85,13 +91,17 @@ void BM_RbpfStep(benchmark::State& state) {
       return RbpfSteps(state, Fixed());
     case 1:
       return RbpfSteps(state, Dynamic(1));
-    default:
+    case 2:
       return RbpfSteps(state, Dynamic(4));
+    case 3:
+      return RbpfSteps(state, Dynamic<TightTwin1>(1));
+    default:
+      return RbpfSteps(state, Dynamic<TightTwin4>(4));
   }
 }
 BENCHMARK(BM_RbpfStep)
     ->ArgNames({"model", "particles"})
-    ->ArgsProduct({{0, 1, 2}, {1000}})
+    ->ArgsProduct({{0, 1, 2, 3, 4}, {1000}})
     ->Unit(benchmark::kMicrosecond);
 
 template <typename Model>
@@ -133,13 +143,17 @@ void BM_RbPomcpowIteration(benchmark::State& state) {
       return Iterations(state, Fixed(), PlannerAlgorithm::kRbPomcpow, leaf);
     case 1:
       return Iterations(state, Dynamic(1), PlannerAlgorithm::kRbPomcpow, leaf);
-    default:
+    case 2:
       return Iterations(state, Dynamic(4), PlannerAlgorithm::kRbPomcpow, leaf);
+    case 3:
+      return Iterations(state, Dynamic<TightTwin1>(1), PlannerAlgorithm::kRbPomcpow, leaf);
+    default:
+      return Iterations(state, Dynamic<TightTwin4>(4), PlannerAlgorithm::kRbPomcpow, leaf);
   }
 }
 BENCHMARK(BM_RbPomcpowIteration)
     ->ArgNames({"model", "leaf"})
-    ->ArgsProduct({{0, 1, 2}, {0, 2}})
+    ->ArgsProduct({{0, 1, 2, 3, 4}, {0, 2}})
     ->Unit(benchmark::kMillisecond);
 
 void BM_PomcpowIteration(benchmark::State& state) {

@@ -124,14 +124,18 @@ void ExpectSameRbBelief(const FixedFilter& fixed, const DynamicFilter& dynamic) 
                    "moments.covariance");
 }
 
-TEST(DynamicModelTest, RbpfOnTheDynamicTwinIsTheFixedModelsBitForBit) {
+// TwinModel: DynamicBeaconModel, or the twin at the tightest capacities
+// (BoundedBeaconModel<2, 2>, as a session would pick them): the capacity
+// must not change a number.
+template <typename TwinModel>
+void ExpectRbpfBitForBit() {
   const auto fixed = std::make_shared<const BeaconModel>(NoisyBeacon());
-  const auto dynamic = std::make_shared<const DynamicBeaconModel>(Twin(NoisyBeacon()));
+  const auto dynamic = std::make_shared<const TwinModel>(Twin(NoisyBeacon()));
   RbpfOptions options;
   options.num_particles = 200;
   options.resample_threshold = 0.8;
   auto a = *RbParticleFilter<BeaconModel>::Create(fixed, options, 11);
-  auto b = *RbParticleFilter<DynamicBeaconModel>::Create(dynamic, options, 11);
+  auto b = *RbParticleFilter<TwinModel>::Create(dynamic, options, 11);
   ExpectSameRbBelief(a, b);
   int resamples = 0;
   for (const Step& step : Drive(*fixed, 20, 5)) {
@@ -154,12 +158,20 @@ TEST(DynamicModelTest, RbpfOnTheDynamicTwinIsTheFixedModelsBitForBit) {
   const FilterSnapshot snapshot = b.Snapshot();
   ExpectWithinUlps(snapshot.sampled, a.Snapshot().sampled, kMaxUlps);
   ExpectWithinUlps(snapshot.covariances, a.Snapshot().covariances, kMaxUlps);
-  auto restored = *RbParticleFilter<DynamicBeaconModel>::Create(dynamic, options, 99);
+  auto restored = *RbParticleFilter<TwinModel>::Create(dynamic, options, 99);
   ASSERT_TRUE(restored.Restore(snapshot).ok());
   const Step next = Drive(*fixed, 21, 5).back();
   ASSERT_TRUE(a.Update(next.action, next.observation).ok());
   ASSERT_TRUE(restored.Update(next.action, next.observation).ok());
   ExpectSameRbBelief(a, restored);
+}
+
+TEST(DynamicModelTest, RbpfOnTheDynamicTwinIsTheFixedModelsBitForBit) {
+  ExpectRbpfBitForBit<DynamicBeaconModel>();
+}
+
+TEST(DynamicModelTest, RbpfOnTheTightCapacityTwinIsTheFixedModelsBitForBit) {
+  ExpectRbpfBitForBit<BoundedBeaconModel<2, 2>>();
 }
 
 TEST(DynamicModelTest, SirFilterOnTheDynamicTwinIsTheFixedModelsBitForBit) {
@@ -213,17 +225,18 @@ std::vector<std::pair<std::string, PlannerOptions>> PlannerVariants() {
   return variants;
 }
 
-TEST(DynamicModelTest, EveryPlannerOnTheDynamicTwinPlansAsOnTheFixedModel) {
+template <typename TwinModel>
+void ExpectEveryPlannerAsOnTheFixedModel() {
   const auto fixed = std::make_shared<const BeaconModel>(NoisyBeacon());
-  const auto dynamic = std::make_shared<const DynamicBeaconModel>(Twin(NoisyBeacon()));
+  const auto dynamic = std::make_shared<const TwinModel>(Twin(NoisyBeacon()));
   RbpfOptions rbpf_options;
   rbpf_options.num_particles = 60;
   auto rb_fixed = *RbParticleFilter<BeaconModel>::Create(fixed, rbpf_options, 21);
-  auto rb_dynamic = *RbParticleFilter<DynamicBeaconModel>::Create(dynamic, rbpf_options, 21);
+  auto rb_dynamic = *RbParticleFilter<TwinModel>::Create(dynamic, rbpf_options, 21);
   SirpfOptions sir_options;
   sir_options.num_particles = 200;
   auto sir_fixed = *SirParticleFilter<BeaconModel>::Create(fixed, sir_options, 22);
-  auto sir_dynamic = *SirParticleFilter<DynamicBeaconModel>::Create(dynamic, sir_options, 22);
+  auto sir_dynamic = *SirParticleFilter<TwinModel>::Create(dynamic, sir_options, 22);
   for (const Step& step : Drive(*fixed, 3, 7)) {
     ASSERT_TRUE(rb_fixed.Update(step.action, step.observation).ok());
     ASSERT_TRUE(rb_dynamic.Update(step.action, step.observation).ok());
@@ -233,7 +246,7 @@ TEST(DynamicModelTest, EveryPlannerOnTheDynamicTwinPlansAsOnTheFixedModel) {
   const auto cache = std::make_shared<QuadratureRuleCache>();
   for (const auto& [label, options] : PlannerVariants()) {
     const auto planner_fixed = *Planner<BeaconModel>::Create(fixed, options, cache);
-    const auto planner_dynamic = *Planner<DynamicBeaconModel>::Create(dynamic, options, cache);
+    const auto planner_dynamic = *Planner<TwinModel>::Create(dynamic, options, cache);
     const absl::StatusOr<PlanResult> a = planner_fixed.PlanFromRb(
         rb_fixed.particles(), rb_fixed.weights(), rbpf_options.ukf, PlannerBudget(), 31, 2);
     const absl::StatusOr<PlanResult> b = planner_dynamic.PlanFromRb(
@@ -254,6 +267,14 @@ TEST(DynamicModelTest, EveryPlannerOnTheDynamicTwinPlansAsOnTheFixedModel) {
       ExpectIdentical(*c, *d, kMaxUlps);
     }
   }
+}
+
+TEST(DynamicModelTest, EveryPlannerOnTheDynamicTwinPlansAsOnTheFixedModel) {
+  ExpectEveryPlannerAsOnTheFixedModel<DynamicBeaconModel>();
+}
+
+TEST(DynamicModelTest, EveryPlannerOnTheTightCapacityTwinPlansAsOnTheFixedModel) {
+  ExpectEveryPlannerAsOnTheFixedModel<BoundedBeaconModel<2, 2>>();
 }
 
 // One beacon's Kalman filter: b ~ N(mean, variance), z = b − x + v,

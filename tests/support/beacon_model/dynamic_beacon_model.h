@@ -42,15 +42,22 @@ struct DynamicBeaconOptions {
   double spacing = 1.5;  // prior mean of b_j: beacon_mean + j · spacing
 };
 
-class DynamicBeaconModel {
+//
+// The capacities are template arguments (BoundedBeaconModel<MaxPi, MaxAlpha>),
+// as a plug-in model's would be: instantiated at a few capacities, the
+// smallest that fits chosen when the model is built, so that a particle's
+// storage and copies are proportional to what it uses (docs/PERFORMANCE.md,
+// Run-time model sizes). DynamicBeaconModel is the roomy instantiation
+// (s^π has room for more than the one coordinate it uses, so that the
+// bounded types are exercised with a capacity above their size).
+template <int MaxPi, int MaxAlpha>
+class BoundedBeaconModel {
  public:
   static constexpr int kPiDim = Eigen::Dynamic;
   static constexpr int kAlphaDim = Eigen::Dynamic;
   static constexpr int kStateDim = Eigen::Dynamic;
-  // Bounds: s^π has room for more than the one coordinate it uses, so that
-  // the bounded types are exercised with a capacity above their size.
-  static constexpr int kMaxPiDim = 4;
-  static constexpr int kMaxAlphaDim = 12;
+  static constexpr int kMaxPiDim = MaxPi;
+  static constexpr int kMaxAlphaDim = MaxAlpha;
   static constexpr int kMaxStateDim = kMaxPiDim + kMaxAlphaDim;
   using PiState = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxPiDim, 1>;
   using AlphaState = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxAlphaDim, 1>;
@@ -60,7 +67,7 @@ class DynamicBeaconModel {
   static constexpr int kReachedEvent = 0;
 
   // `options` must be valid (Validate).
-  explicit DynamicBeaconModel(const DynamicBeaconOptions& options)
+  explicit BoundedBeaconModel(const DynamicBeaconOptions& options)
       : options_(options), beacon_(options.beacon), k_(options.beacons) {
     noise_covariance_ = ObservationMatrix::Identity(k_, k_) * options.beacon.offset_noise_variance;
     initial_alpha_mean_.resize(k_);
@@ -110,7 +117,7 @@ class DynamicBeaconModel {
     return Pi(beacon_.SamplePiTransition(BeaconModel::PiState(pi(0)), action, rng)(0));
   }
   // The beacons do not move: F = I, b = 0, Q = 0.
-  AlphaTransitionOf<DynamicBeaconModel> TractableTransition(const PiState&, const PiState&,
+  AlphaTransitionOf<BoundedBeaconModel> TractableTransition(const PiState&, const PiState&,
                                                             int) const {
     return {AlphaCovariance::Identity(k_, k_), AlphaState::Zero(k_),
             AlphaCovariance::Zero(k_, k_)};
@@ -222,6 +229,8 @@ class DynamicBeaconModel {
   AlphaState initial_alpha_mean_;
   AlphaCovariance initial_alpha_covariance_;
 };
+
+using DynamicBeaconModel = BoundedBeaconModel<4, 12>;
 
 // DynamicBeaconModel with R(x) = r (1 + growth (x − light)²) I: the model
 // declares ObservationNoiseCovariance(pi) (rb_model.h), and its full-state
