@@ -9,6 +9,12 @@ if(RBPLAN_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(RBPLAN_TSAN)
-  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  # GCC 12's -Wmaybe-uninitialized is flow analysis after inlining, and
+  # TSan's instrumentation changes the inlining: at -O2 it reports vectors
+  # that are written before every read (core/planners/expected_transition.h's
+  # residual, read only under the condition that writes it), which the
+  # uninstrumented -O3 build and the ASan build do not. The warning stays on,
+  # as a warning; -Werror keeps every other one fatal.
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer -Wno-error=maybe-uninitialized)
   add_link_options(-fsanitize=thread)
 endif()
