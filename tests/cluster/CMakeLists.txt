@@ -7,7 +7,9 @@ if(TARGET rbplan_python_stubs)
                    --rbplan-sim $<TARGET_FILE:rbplan-sim>
                    --server-binary $<TARGET_FILE:rbplan-server>
                    --stubs ${RBPLAN_PYTHON_STUBS_DIR})
-  set_tests_properties(cluster.failover PROPERTIES TIMEOUT 600 LABELS cluster)
+  # Timeouts with room for scripts/asan.sh's sanitized servers (about 3x
+  # slower: failover took 562 s there, 2026-12-24).
+  set_tests_properties(cluster.failover PROPERTIES TIMEOUT 1200 LABELS cluster)
   # Partitions (issue 26): network namespaces and nftables cuts made by the
   # test (root), slow links through tests/support/fault_proxy.py. Skipped
   # (exit 77) where namespaces cannot be made.
@@ -16,7 +18,7 @@ if(TARGET rbplan_python_stubs)
                    --rbplan-sim $<TARGET_FILE:rbplan-sim>
                    --server-binary $<TARGET_FILE:rbplan-server>
                    --stubs ${RBPLAN_PYTHON_STUBS_DIR})
-  set_tests_properties(cluster.partitions PROPERTIES TIMEOUT 180 LABELS cluster
+  set_tests_properties(cluster.partitions PROPERTIES TIMEOUT 600 LABELS cluster
                        SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 else()
   add_test(NAME cluster.failover_needs_python_stubs COMMAND ${CMAKE_COMMAND} -E false)

@@ -202,19 +202,24 @@ def run_sim(args, workdir: str, name: str, address: str, mode: str,
 
 
 def run_with_cut(args, workdir: str, references: References, name: str, from_redis: bool,
-                 retried: bool, then: Callable[[PartitionedCluster, SimProcess, Dict], None]):
-    """Three replicas behind HAProxy; the episode's replica cut for 4 s
+                 retried: bool, seconds: float,
+                 then: Callable[[PartitionedCluster, SimProcess, Dict], None]):
+    """Three replicas behind HAProxy; the episode's replica cut for `seconds`
     (cut_serving_replica); then(parts, sim, state) checks more, cluster still up."""
     with netns.Namespaces("rp") as spaces, PartitionedCluster(args, spaces) as parts:
         state: Dict[str, object] = {}
         sim = run_sim(args, workdir, name, parts.cluster.proxy_address, "unary",
-                      lambda _sim: state.update(parts.cut_serving_replica(from_redis, 4.0)),
+                      lambda _sim: state.update(parts.cut_serving_replica(from_redis, seconds)),
                       references, retried)
         then(parts, sim, state)
 
 
 def replica_cut_from_redis(args, workdir: str, references: References) -> None:
-    run_with_cut(args, workdir, references, "redis_cut", True, True, _moved_then_healed)
+    # 6 s: the replica notices within its store check (1 s, plus the 500 ms
+    # store timeout), HAProxy within two failed health checks (1 s), the sim
+    # within its next retry (up to 1 s) — with room for a slow (sanitized)
+    # build to resume the episode elsewhere before the cut heals.
+    run_with_cut(args, workdir, references, "redis_cut", True, True, 6.0, _moved_then_healed)
 
 
 def _moved_then_healed(parts: PartitionedCluster, sim: SimProcess, state: Dict) -> None:
@@ -226,7 +231,7 @@ def _moved_then_healed(parts: PartitionedCluster, sim: SimProcess, state: Dict) 
     # episode went on elsewhere (asserted as for HAProxy's own cut).
     assert state["health_during"] == health_pb2.HealthCheckResponse.NOT_SERVING, state
     assert state["reachable_during"] == 0, state
-    _moved_to_another(parts, sim, state)
+    _moved_to_another(parts, sim, state, cut_replica_idle=False)
     # Healed, the replica reports SERVING within its check interval (1 s)
     # and serves again: a session of our own, written to Redis through it
     # and read back by another replica.
@@ -267,15 +272,22 @@ def client_cut_from_replica(args, workdir: str, references: References) -> None:
 def proxy_cut_from_replica(args, workdir: str, references: References) -> None:
     # HAProxy resends a call that got no answer (retry-on conn-failure,
     # shutdown-sessions on marking it down): the sim may not see the cut.
-    run_with_cut(args, workdir, references, "proxy_cut", False, False, _moved_to_another)
+    run_with_cut(args, workdir, references, "proxy_cut", False, False, 4.0, _moved_to_another)
 
 
-def _moved_to_another(parts: PartitionedCluster, _sim: SimProcess, state: Dict) -> None:
+def _moved_to_another(parts: PartitionedCluster, _sim: SimProcess, state: Dict,
+                      cut_replica_idle: bool = True) -> None:
+    """The episode resumed on another replica during the cut, which loaded
+    the session from Redis; with `cut_replica_idle`, the cut replica got no
+    call after the first half second (HAProxy's cut: nothing reaches it).
+    Cut from Redis, it still takes calls (and fails them) until its store
+    check and HAProxy's health checks have run: not idle."""
     cluster = parts.cluster
     index, before, during = state["index"], state["before"], state["during"]
     others = [i for i in range(len(before)) if i != index]
     print(f"updates per replica before the cut {before}, at its end {during}", flush=True)
-    assert during[index] == before[index], (before, during)
+    if cut_replica_idle:
+        assert during[index] == before[index], (before, during)
     # Resumed on another replica while the cut lasted.
     assert any(during[i] > before[i] for i in others), (before, during)
     assert cluster.replica_metric(
