@@ -488,8 +488,17 @@ double LocalizationModel::ObservationLogLikelihood(const ObservationVector& obse
 // over the landmarks in the same order as above: identical results. Built
 // twice, for AVX2 (four lanes) and for the baseline (two), the one the CPU
 // has chosen at load time; both do the same IEEE operations without fused
-// multiply-adds (-ffp-contract=off), so they give the same bits.
-__attribute__((target_clones("avx2", "default"))) void
+// multiply-adds (-ffp-contract=off), so they give the same bits. Not under
+// ThreadSanitizer: the resolver that picks a clone runs while the dynamic
+// loader relocates the program, before TSan's runtime is up, and its
+// instrumented code crashes the program before main (scripts/tsan.sh); a
+// TSan build takes the baseline version, the same bits.
+#if defined(__SANITIZE_THREAD__)
+#define RBPLAN_LIKELIHOOD_CLONES
+#else
+#define RBPLAN_LIKELIHOOD_CLONES __attribute__((target_clones("avx2", "default")))
+#endif
+RBPLAN_LIKELIHOOD_CLONES void
 LocalizationModel::ObservationLogLikelihoods(const ObservationVector& observation,
                                                   const State* states, int count,
                                                   double* log_likelihoods) const {
