@@ -44,7 +44,7 @@ sys.path.insert(0, os.path.join(ROOT, "tests", "support"))
 sys.path.insert(0, os.path.join(ROOT, "client", "python"))
 
 import resilience_harness  # noqa: E402
-from with_server import Server  # noqa: E402  (the shared launcher's server class)
+from with_server import Server, die_with_parent  # noqa: E402  (the shared launcher)
 
 STEP_DEADLINE_S = 1.0
 # Columns that differ between two runs of the same episodes: timings, the
@@ -81,8 +81,10 @@ class SimProcess:
         command = [binary, f"--server={server}", f"--steps_csv={self.steps_csv}",
                    f"--episodes_csv={self.episodes_csv}", *flags]
         print(f"running {' '.join(command)}", flush=True)
+        # PR_SET_PDEATHSIG: a sim must not outlive the test that started it.
         self.process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                                        stdin=subprocess.DEVNULL, text=True)
+                                        stdin=subprocess.DEVNULL, text=True,
+                                        preexec_fn=die_with_parent)
         self.lines: List[Tuple[float, str]] = []
         self._stdout: List[str] = []
         self._lock = threading.Lock()
