@@ -236,7 +236,7 @@ class EpisodeChannel {
   // effort: a session left behind goes with the server's idle TTL.
   virtual void Close(bool failed) {
     Drop();
-    if (!create_attempted_ || lost_) return;
+    if (!create_attempted_ || lost_ || options_.keep_sessions) return;
     client::CallOptions call = Call();
     // After a failure the server may well be gone: do not wait long for it.
     if (failed) call.deadline = std::min(options_.call_deadline, absl::Seconds(2));
@@ -550,6 +550,7 @@ class EpisodePlayer {
       world_ = *std::move(world);
       StartRecord(opened->session.name(), *world_, &record_);
       session_step_ = opened->session.step();
+      if (options_.log_steps) Log(absl::StrCat("session opened at step ", session_step_));
       if (capture()) {
         record_.scenario = viewer::ScenarioFromSession(opened->session);
         record_.filter = viewer::FilterName(opened->session.config());
@@ -617,6 +618,7 @@ class EpisodePlayer {
     if (absl::Status s = FillUpdate(answer->update, &record); !s.ok()) return s;
     session_step_ = answer->update.step();
     done_ = absl::StrCat("step ", record.step, " confirmed (", StepUpdateName(record.update), ")");
+    if (options_.log_steps) Log(done_);
     record_.steps_log.push_back(std::move(record));
     belief_due_ = capture();
     if (answer->plan.has_value()) {

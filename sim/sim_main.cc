@@ -72,6 +72,12 @@ ABSL_FLAG(std::string, landmark_csv, "",
           "this CSV file (truth and belief; docs/SIMULATOR.md).");
 ABSL_FLAG(bool, print_steps, false, "Print a line per step.");
 ABSL_FLAG(bool, progress, true, "Print a progress line to stderr (at most once a second).");
+ABSL_FLAG(bool, keep_sessions, false,
+          "Leave each episode's session on the server when the episode ends (default: delete "
+          "it), so that its final step can be read back and checked against the steps played.");
+ABSL_FLAG(bool, log_steps, false,
+          "Print a line to stderr when an episode's session is opened and when each step is "
+          "confirmed (a reader timing the lines has each step's latency, retries included).");
 ABSL_FLAG(std::string, html, "",
           "Write the episode viewer to this HTML file (self-contained: open it in a browser). "
           "Fetches the belief's particles after every step. See docs/VIEWER.md.");
@@ -147,6 +153,8 @@ absl::StatusOr<SimOptions> OptionsFromFlags() {
   options.landmark_csv = absl::GetFlag(FLAGS_landmark_csv);
   options.print_steps = absl::GetFlag(FLAGS_print_steps);
   options.progress = absl::GetFlag(FLAGS_progress);
+  options.keep_sessions = absl::GetFlag(FLAGS_keep_sessions);
+  options.log_steps = absl::GetFlag(FLAGS_log_steps);
   options.html = absl::GetFlag(FLAGS_html);
   options.html_episodes = absl::GetFlag(FLAGS_html_episodes);
   options.html_particles = absl::GetFlag(FLAGS_html_particles);

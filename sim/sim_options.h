@@ -64,6 +64,14 @@ struct SimOptions {
   bool print_steps = false;
   // A progress line on stderr, at most once a second, while episodes run.
   bool progress = true;
+  // Leave each episode's session on the server when the episode ends
+  // (instead of deleting it), so that a test can read its final step back
+  // and check it against the steps this run confirmed (scripts/chaos.py).
+  bool keep_sessions = false;
+  // A line on stderr when an episode's session is first opened and when
+  // each step is confirmed, so that a reader timing the lines as they
+  // arrive has every step's latency, retries included (scripts/chaos.py).
+  bool log_steps = false;
   // Non-empty: write the episode viewer (docs/VIEWER.md) to this HTML file.
   // The belief's particles are then fetched (GetBelief) after every update,
   // one call more per step.
