@@ -265,8 +265,15 @@ class EpisodeChannel {
   // refused with ALREADY_EXISTS after an earlier attempt of ours means that
   // attempt made it: the session is ours, open it.
   bool ShouldCreate() const { return !confirmed_; }
+  // ALREADY_EXISTS for this episode's own id (128 random bits: no other
+  // client has it) means an earlier create of ours was applied, its answer
+  // lost. That may be the first attempt as far as this client knows: a
+  // layer below it resent a create whose first try went unanswered
+  // (HAProxy's retry-on empty-response in front of replicas, or gRPC's
+  // transparent retry of a stream the proxy refused after forwarding it),
+  // and the replica that got it again found the session the first one made.
   bool CreatedEarlier(const absl::Status& status) const {
-    return absl::IsAlreadyExists(status) && create_attempts_ > 1;
+    return absl::IsAlreadyExists(status) && create_attempts_ >= 1;
   }
   void NoteCreateAttempt() {
     create_attempted_ = true;
