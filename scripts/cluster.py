@@ -116,9 +116,13 @@ class Redis:
         # password: the extra addresses are the test's own namespaces.
         protected = ["--protected-mode", "no"] if len(self.bind) > 1 else []
         replica = ["--replicaof", "127.0.0.1", str(self.replicaof)] if self.replicaof else []
+        # A replica that (re)joins is sent the data at once, not after the
+        # 5 s Redis waits by default for others to share the transfer: with
+        # one replica and writes that wait for it, that wait would be 5 s
+        # more of refused writes after every failover.
         command = [self.binary, "--bind", *self.bind, *protected, "--port", str(self.port),
                    "--save", "", "--appendonly", "yes", "--appendfsync", "always",
-                   *replica,
+                   "--repl-diskless-sync-delay", "0", *replica,
                    "--dir", self.folder, "--logfile", os.path.join(self.folder, "redis.log")]
         self.process = subprocess.Popen(command, stdin=subprocess.DEVNULL,
                                         stdout=subprocess.DEVNULL, preexec_fn=die_with_parent)
@@ -243,29 +247,36 @@ class SentinelRedis:
             sentinel.start()
         self.wait_replicated(timeout)
 
-    def wait_replicated(self, timeout: float) -> None:
+    def wait_replicated(self, timeout: float) -> float:
         """Until the replica is in sync with the master and every Sentinel
         that runs names the master and knows the replica: until a failover
-        can promote it."""
+        can promote it. Returns when (monotonic) the replica was first seen
+        in sync: from then on writes that wait for a replica are acknowledged."""
         deadline = time.monotonic() + timeout
         master, replica = self.servers[self.master], self.replica
+        synced: Optional[float] = None
         while time.monotonic() < deadline:
             try:
                 linked = "master_link_status:up" in replica.command("INFO", "replication")
             except (RuntimeError, subprocess.TimeoutExpired):
                 linked = False
+            if linked and synced is None:
+                synced = time.monotonic()
             running = [s for s in self.sentinels if s.process and s.process.poll() is None]
+            # A Sentinel learns of a replica from the master's INFO, asked
+            # every 10 s: this part of the wait is the Sentinels'.
             if linked and all(s.master_port() == master.port and
                               replica.port in s.replica_ports() for s in running):
-                return
+                return synced
             time.sleep(0.1)
         raise RuntimeError(f"the replica on port {replica.port} did not sync with the master "
                            f"on {master.port} (or the Sentinels did not see it) in {timeout} s")
 
     def fail_over(self, timeout: float = 30.0) -> Dict[str, float]:
         """SIGKILL the master; returns once the Sentinels have promoted the
-        replica ("promoted_s") and the old master, started again as its
-        replica, is in sync ("resynced_s"). Both bounded by `timeout`."""
+        replica ("promoted_s"), the old master, started again as its replica,
+        is in sync ("resynced_s") and the Sentinels know it ("known_s"), all
+        seconds from the kill, bounded by `timeout`."""
         started = time.monotonic()
         old = self.servers[self.master]
         new = self.replica
@@ -289,8 +300,9 @@ class SentinelRedis:
         # As the new master's replica from its first moment: it never
         # serves as a master with what it had.
         old.start(replicaof=new.port)
-        self.wait_replicated(max(deadline - time.monotonic(), 5.0))
-        return {"promoted_s": promoted_s, "resynced_s": time.monotonic() - started}
+        synced = self.wait_replicated(max(deadline - time.monotonic(), 5.0))
+        return {"promoted_s": promoted_s, "resynced_s": synced - started,
+                "known_s": time.monotonic() - started}
 
     def kill(self) -> None:
         for process in (*self.sentinels, *self.servers):
