@@ -170,11 +170,18 @@ std::string NewSessionId() {
 // UNKNOWN with gRPC's own "No status received" / "Stream removed": the stream
 // was cut without an answer — a proxy in front of replicas ends a dead
 // replica's streams so — which is a transport failure, not the server's
-// verdict (rbplan-server never answers UNKNOWN itself).
+// verdict (rbplan-server never answers UNKNOWN itself). So is CANCELLED
+// with gRPC's own "Received RST_STREAM": the far end reset the stream
+// (HAProxy does, now and then, to the stream of a replica that is stopping);
+// this client's own cancellations (its deadlines, the Run watchdog) never
+// read so, and the server's CANCELLED is a status, not a reset.
 bool IsTransient(const absl::Status& status) {
   if (absl::IsUnknown(status)) {
     return absl::StrContains(status.message(), "No status received") ||
            absl::StrContains(status.message(), "Stream removed");
+  }
+  if (absl::IsCancelled(status)) {
+    return absl::StrContains(status.message(), "Received RST_STREAM");
   }
   return absl::IsUnavailable(status) || absl::IsDeadlineExceeded(status) ||
          absl::IsResourceExhausted(status) || absl::IsAborted(status);
