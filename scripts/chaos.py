@@ -50,9 +50,11 @@ Then it checks the history (check_history): every episode equal to its
 undisturbed run, step row for step row (the same seeds played on one
 in-memory server: actions, beliefs, rewards), which holds only if every
 world step was applied exactly once and no acknowledged step was lost; and,
-from the server side, each episode's session (kept by --keep_sessions) read
-back from every replica: its step must equal the steps its robot had
-confirmed (more: a step applied twice; fewer or gone: a step lost). It
+from the server side, each episode's session (kept by rbplan-sim
+--keep_sessions) read back from every replica as soon as its robot's batch
+ends, faults or not, and then deleted: its step must equal the steps its
+robot had confirmed (more: a step applied twice; fewer or gone: a step
+lost). It
 prints the faults by kind, episodes and steps played, steps lost and
 doubled, and the step latency (the time between a robot's consecutive step
 confirmations, retries and back-off included: rbplan-sim --log_steps, timed
@@ -102,8 +104,9 @@ from with_server import Server  # noqa: E402
 # clients do not retry (a shorter grace fails episodes on a loaded machine;
 # see docs/SCALING.md, "Chaos"). A store
 # call that gets no answer fails within a second (--store-timeout), before
-# the robots' 2 s deadline, as UNAVAILABLE. Sessions are kept to the end of
-# the run (--keep_sessions), so the limits leave room for all of them.
+# the robots' 2 s deadline, as UNAVAILABLE. The robots' sessions outlive
+# their episodes until they are read back (--keep_sessions): the limits
+# leave room for them.
 REPLICA_FLAGS = ["--workers=1", "--drain-delay=1s",
                  "--store-wait-replicas=1", "--store-wait-timeout=500ms", "--store-timeout=1s",
                  "--max-sessions=100000", "--session-memory-budget-mib=65536",
@@ -118,6 +121,9 @@ CHAOS_SIM_FLAGS = ["--keep_sessions", "--log_steps"]
 # A step is "during a fault" when its interval overlaps [fault start, fault
 # end + FAULT_WINDOW_S]: what a fault costs shows in the seconds after it.
 FAULT_WINDOW_S = 3.0
+# How long a read back of a session's step is retried on one replica (a
+# replica being restarted, or Redis failing over, answers nothing meanwhile).
+READ_BACK_S = 20.0
 # Seeds of robot r start at seed * SEED_STRIDE + r * ROBOT_STRIDE + 1, so
 # that no two robots (or two runs of different --seed) play the same episode.
 SEED_STRIDE, ROBOT_STRIDE = 10_000_000, 1_000_000
@@ -287,7 +293,7 @@ class Robot(threading.Thread):
 
     def __init__(self, index: int, mode: str, first_seed: int, batch: int, address: str,
                  workdir: str, sim_binary: str, started: float, until: float,
-                 batch_timeout: float):
+                 batch_timeout: float, replica_addresses: Sequence[str]):
         super().__init__(name=f"robot-{index}", daemon=True)
         self.index, self.mode, self.first_seed, self.batch = index, mode, first_seed, batch
         self.address, self.workdir, self.sim_binary = address, workdir, sim_binary
@@ -295,6 +301,10 @@ class Robot(threading.Thread):
         self.runs: List[SimProcess] = []
         self.exits: List[Optional[int]] = []
         self.errors: List[str] = []
+        self.replica_addresses = list(replica_addresses)
+        self.clients: List = []
+        # Each session's step as the replicas read it back (read_back).
+        self.server_steps: Dict[str, Optional[List[int]]] = {}
 
     @property
     def flags(self) -> List[str]:
@@ -305,6 +315,16 @@ class Robot(threading.Thread):
         return self.batch * len(self.runs)
 
     def run(self) -> None:
+        import rbplan_client as rb
+        self.clients = [rb.RbplanClient(address, default_timeout=2.0)
+                        for address in self.replica_addresses]
+        try:
+            self._play()
+        finally:
+            for client in self.clients:
+                client.close()
+
+    def _play(self) -> None:
         # The sims are this thread's children: PR_SET_PDEATHSIG fires when
         # the thread that started them ends, so it outlives them (it waits).
         while time.monotonic() < self.until:
@@ -324,6 +344,50 @@ class Robot(threading.Thread):
             with open(sim.steps_csv.replace("_steps.csv", "_stderr.log"), "w") as log:
                 for at, line in sim.stderr_lines():
                     log.write(f"+{at - self.started:8.3f} s {line}\n")
+            self.read_back(sim)
+
+    def read_back(self, sim: SimProcess) -> None:
+        """Each session of a finished batch: its step as every replica that
+        answers reads it from Redis (GetSession on each replica directly, so
+        that a replica holding a stale decoded copy would show; None when one
+        answers NOT_FOUND), then deleted, so that the sessions do not pile
+        up in Redis (a replica's start reads every stored session). Under
+        faults: each read retried for up to READ_BACK_S per replica; a
+        replica down that long is skipped, but one must answer."""
+        import rbplan_client as rb
+        if not os.path.exists(sim.episodes_csv):
+            return
+        for row in read_csv(sim.episodes_csv):
+            if row["error"]:
+                continue  # no step count to hold it to; check_history flags it
+            name = row["session"]
+            steps: Optional[List[int]] = []
+            for client in self.clients:
+                deadline = time.monotonic() + READ_BACK_S
+                while True:
+                    try:
+                        steps.append(client.get_session(name).step)
+                        break
+                    except rb.RbplanError as error:
+                        if error.code.name == "NOT_FOUND":
+                            steps = None
+                            break
+                        if time.monotonic() > deadline:
+                            break  # this replica down throughout: skipped
+                        time.sleep(0.25)
+                if steps is None:
+                    break
+            if steps == []:
+                self.errors.append(f"robot {self.index}: no replica answered for {name} "
+                                   f"within {READ_BACK_S} s each")
+                continue
+            self.server_steps[name] = steps
+            for client in self.clients:
+                try:
+                    client.delete_session(name)
+                    break
+                except rb.RbplanError:
+                    continue  # another replica; left behind, it expires (idle TTL)
 
     def abort(self) -> None:
         """No more batches, and the one under way killed (the run failed)."""
@@ -366,6 +430,12 @@ class Chaos:
     def close(self) -> None:
         for link in self.links:
             link.close()
+        if self.args.keep_workdir and os.path.isdir(self.cluster.folder):
+            # Redis' and the Sentinels' logs, before the cluster's folder goes.
+            for base, _folders, files in os.walk(self.cluster.folder):
+                for log in (f for f in files if f.endswith(".log")):
+                    shutil.copy(os.path.join(base, log), os.path.join(
+                        self.workdir, f"{os.path.basename(base)}-{log}"))
         self.cluster.stop()
 
     # -- faults: each injects and heals, bounded --
@@ -505,7 +575,8 @@ class Chaos:
         modes = ["run"] * args.run_robots + ["unary"] * args.unary_robots
         robots = [Robot(i, mode, args.seed * SEED_STRIDE + i * ROBOT_STRIDE + 1,
                         args.batch, self.cluster.proxy_address, self.workdir, args.rbplan_sim,
-                        self.started, until, batch_timeout=args.batch_timeout)
+                        self.started, until, batch_timeout=args.batch_timeout,
+                        replica_addresses=[self.cluster.replica_address(r) for r in range(3)])
                   for i, mode in enumerate(modes)]
         for robot in robots:
             robot.start()
@@ -521,10 +592,10 @@ class Chaos:
             for robot in robots:
                 robot.join(timeout=args.batch_timeout + 30)
         ended = time.monotonic()
-        print(f"chaos: {len(self.faults)} faults in {ended - self.started:.0f} s; "
-              "reading the sessions back", flush=True)
+        print(f"chaos: {len(self.faults)} faults in {ended - self.started:.0f} s", flush=True)
         played = [e for robot in robots for e in robot.played()]
-        server_steps = self.read_back([e.session for e in played if not e.row["error"]])
+        server_steps = {name: steps for robot in robots
+                        for name, steps in robot.server_steps.items()}
         loads = []
         for index in range(3):
             try:
@@ -539,37 +610,6 @@ class Chaos:
             for error in robot.errors:
                 verdict.problems.append(error)
         return self.figures(robots, verdict, loads, ended - self.started)
-
-    def read_back(self, sessions: Sequence[str]) -> Dict[str, Optional[List[int]]]:
-        """Each session's step as every replica reads it from Redis (GetSession
-        on each replica directly: a replica holding a stale decoded copy would
-        show). None: NOT_FOUND on a replica. Other failures are retried, bounded."""
-        import rbplan_client as rb
-        found: Dict[str, Optional[List[int]]] = {}
-        clients = [rb.RbplanClient(self.cluster.replica_address(i), default_timeout=5.0)
-                   for i in range(3)]
-        try:
-            for name in sessions:
-                steps: Optional[List[int]] = []
-                for client in clients:
-                    for attempt in range(20):
-                        try:
-                            steps.append(client.get_session(name).step)
-                            break
-                        except rb.RbplanError as error:
-                            if error.code.name == "NOT_FOUND":
-                                steps = None
-                                break
-                            if attempt == 19:
-                                raise
-                            time.sleep(0.25)
-                    if steps is None:
-                        break
-                found[name] = steps
-        finally:
-            for client in clients:
-                client.close()
-        return found
 
     def figures(self, robots: List[Robot], verdict: Verdict, loads: List[Optional[float]],
                 seconds: float) -> Dict[str, object]:

@@ -269,8 +269,17 @@ class SentinelRedis:
                               replica.port in s.replica_ports() for s in running):
                 return synced
             time.sleep(0.1)
+        views = [(s.port, s.master_port(), s.replica_ports()) for s in self.sentinels
+                 if s.process and s.process.poll() is None]
+        try:
+            link = " ".join(line for line in replica.command("INFO", "replication").split()
+                            if line.startswith(("role", "master_port", "master_link_status")))
+        except (RuntimeError, subprocess.TimeoutExpired) as error:
+            link = str(error)
         raise RuntimeError(f"the replica on port {replica.port} did not sync with the master "
-                           f"on {master.port} (or the Sentinels did not see it) in {timeout} s")
+                           f"on {master.port} (or the Sentinels did not see it) in {timeout:.0f} "
+                           f"s: the replica says {link}; the Sentinels (port, master, replicas) "
+                           f"{views}")
 
     def fail_over(self, timeout: float = 30.0) -> Dict[str, float]:
         """SIGKILL the master; returns once the Sentinels have promoted the
