@@ -1,9 +1,10 @@
 #!/usr/bin/python3
-"""A chaos run (issue 26): every fault at once, at random, for a bounded time; then the history checked.
+"""A chaos run (issue 26): every fault at random for a bounded time, then the history checked.
 
-    scripts/chaos.py [--duration=60] [--seed=1] [--json=FILE]
-                     [--server-binary build/server/rbplan-server] [--rbplan-sim build/sim/rbplan-sim]
-                     [--stubs build/client/python] [--run-robots=2] [--unary-robots=2]
+    scripts/chaos.py [--duration=60] [--seed=1] [--json=FILE] [--kinds=K1,K2]
+                     [--server-binary build/server/rbplan-server]
+                     [--rbplan-sim build/sim/rbplan-sim] [--stubs build/client/python]
+                     [--run-robots=2] [--unary-robots=2] [--keep-workdir]
 
 Starts, as plain processes on loopback (scripts/cluster.py):
 
@@ -82,7 +83,7 @@ import tempfile
 import threading
 import time
 from dataclasses import dataclass, field
-from typing import Callable, Dict, List, Optional, Sequence, Tuple
+from typing import Dict, List, Optional, Sequence, Tuple
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
@@ -98,16 +99,17 @@ from with_server import Server  # noqa: E402
 
 # --store-wait-replicas=1: a write is acknowledged once the Redis replica has
 # it, so the promotion of that replica loses nothing acknowledged. A replica
-# stopped with SIGTERM reports NOT_SERVING for a second (HAProxy's checks,
-# every 500 ms, two misses, see it) and then gives its calls the default 5 s
-# of grace: a call still queued after the grace is answered CANCELLED, which
-# clients do not retry (a shorter grace fails episodes on a loaded machine;
-# see docs/SCALING.md, "Chaos"). A store
+# stopped with SIGTERM keeps the defaults: NOT_SERVING for 3 s
+# (--drain-delay), well past HAProxy's two missed checks 500 ms apart, then
+# 5 s of grace for its calls. A call that reaches it as the drain ends, or is
+# still queued when the grace ends, is answered CANCELLED, which clients do
+# not retry: a 1 s drain failed three episodes of a 10-minute run so (see
+# docs/SCALING.md, "Chaos"). A store
 # call that gets no answer fails within a second (--store-timeout), before
 # the robots' 2 s deadline, as UNAVAILABLE. The robots' sessions outlive
 # their episodes until they are read back (--keep_sessions): the limits
 # leave room for them.
-REPLICA_FLAGS = ["--workers=1", "--drain-delay=1s",
+REPLICA_FLAGS = ["--workers=1",
                  "--store-wait-replicas=1", "--store-wait-timeout=500ms", "--store-timeout=1s",
                  "--max-sessions=100000", "--session-memory-budget-mib=65536",
                  "--session-idle-ttl=6h"]
@@ -571,6 +573,7 @@ class Chaos:
         args = self.args
         self.cluster.start()
         self.started = time.monotonic()
+        self.started_wall = time.time()
         until = self.started + args.duration
         modes = ["run"] * args.run_robots + ["unary"] * args.unary_robots
         robots = [Robot(i, mode, args.seed * SEED_STRIDE + i * ROBOT_STRIDE + 1,
@@ -640,6 +643,7 @@ class Chaos:
 
         return {
             "seed": self.args.seed, "duration_s": self.args.duration,
+            "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime(self.started_wall)),
             "seconds": round(seconds, 1),
             "robots": {"run": self.args.run_robots, "unary": self.args.unary_robots},
             "faults": len(self.faults), "faults_by_kind": dict(sorted(kinds.items())),
