@@ -25,12 +25,15 @@ using testing::UpdateRequest;
 
 constexpr int kSessions = 8;
 
-SessionLimits Limits() {
+// The evictor scans every TTL / 4 alongside the clients; a session idles
+// only between two calls of its client, far below the TTL. Real agents take
+// a 5 s TTL: each builds its model's cost-to-go field when it is made, and
+// under ThreadSanitizer eight of them made one after another take longer
+// than 1 s, so the first one idled past a 1 s TTL before its client began.
+SessionLimits Limits(absl::Duration idle_ttl = absl::Seconds(1)) {
   SessionLimits limits;
   limits.workers = 4;
-  // The evictor scans every 250 ms alongside the clients; a session idles
-  // only between two calls of its client, far below the TTL.
-  limits.session_idle_ttl = absl::Seconds(1);
+  limits.session_idle_ttl = idle_ttl;
   return limits;
 }
 
@@ -97,7 +100,7 @@ TEST(SessionConcurrencyTest, EightSessionsWithFakeAgents) {
 }
 
 TEST(SessionConcurrencyTest, EightSessionsWithRealAgents) {
-  SessionManager manager(Limits(), std::make_shared<InMemorySessionStore>(),
+  SessionManager manager(Limits(absl::Seconds(5)), std::make_shared<InMemorySessionStore>(),
                          SessionManager::DefaultAgentFactory(), nullptr);
   v1::SessionConfig config;
   config.mutable_filter()->set_particles(50);
