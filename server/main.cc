@@ -84,7 +84,8 @@ ABSL_FLAG(absl::Duration, drain_delay, rbplan::server::ServerOptions().drain_del
           "new calls, so that load balancers move away first; idle Run streams close at once.");
 ABSL_FLAG(absl::Duration, shutdown_grace, rbplan::server::ServerOptions().shutdown_grace,
           "Then, time in-flight calls get to finish; after it running plans stop and answer "
-          "with what they found (stop reason CANCELLED), queued calls answer CANCELLED.");
+          "with what they found (stop reason CANCELLED), queued calls answer UNAVAILABLE "
+          "(nothing applied: clients retry them elsewhere).");
 ABSL_FLAG(absl::Duration, keepalive_time, rbplan::server::ServerOptions().keepalive_time,
           "A connection silent this long gets an HTTP/2 ping; inf: no pings.");
 ABSL_FLAG(absl::Duration, keepalive_timeout, rbplan::server::ServerOptions().keepalive_timeout,

@@ -54,7 +54,7 @@ class RbplanServer {
   // Stops taking connections and calls, lets those in flight run for up to
   // `grace`, then cancels what is left from the inside — a running plan
   // stops and answers with what it found (stop reason CANCELLED), queued
-  // work answers CANCELLED — and gives it ServerOptions::kShutdownAnswerTime
+  // work answers UNAVAILABLE — and gives it ServerOptions::kShutdownAnswerTime
   // to answer before gRPC cuts the rest (a client that does not read its
   // answer); returns when every call has ended and the workers are idle.
   void Shutdown(absl::Duration grace);

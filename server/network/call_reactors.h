@@ -11,6 +11,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
 #include "absl/time/time.h"
 #include "server/network/byte_buffer_conversion.h"
@@ -50,7 +51,16 @@ class WorkerUnaryReactor final : public grpc::ServerUnaryReactor {
     return CallContext{CallDeadline(context), cancelled_, caller, std::move(principal)};
   }
 
-  void FinishWith(const absl::Status& status) {
+  void FinishWith(absl::Status status) {
+    if (status.code() == absl::StatusCode::kCancelled && !client_cancelled_.load()) {
+      // Cancelled from the inside (a shutdown's grace ended: InFlightCalls),
+      // not by the client: the call never ran. UNAVAILABLE, which clients
+      // and load balancers retry elsewhere; CANCELLED would say the caller
+      // gave up, and nobody would retry it.
+      status = absl::UnavailableError(absl::StrCat(
+          "the server is shutting down (", status.message(),
+          "): nothing was applied; retry the call, on another replica if there is one"));
+    }
     if (metrics_ != nullptr) {
       metrics_->CountRpc(method_, status.code());
       if (status.code() == absl::StatusCode::kResourceExhausted) {
@@ -61,13 +71,18 @@ class WorkerUnaryReactor final : public grpc::ServerUnaryReactor {
   }
 
   // A deadline that expires counts as a cancellation too: the plan stops.
-  void OnCancel() override { cancelled_->store(true); }
+  void OnCancel() override {
+    client_cancelled_.store(true);
+    cancelled_->store(true);
+  }
   void OnDone() override { delete this; }
 
  private:
   const std::string method_;
   ServerMetrics* const metrics_;
   const std::shared_ptr<std::atomic<bool>> cancelled_;
+  // Set by gRPC's OnCancel: the client cancelled or its deadline passed.
+  std::atomic<bool> client_cancelled_{false};
   // When the handler took the call (before parsing): the start of its
   // server-side latency.
   const absl::Time received_ = absl::Now();

@@ -15,7 +15,8 @@ namespace rbplan::server {
 // that a shutdown can stop them from the inside when its grace ends
 // (docs/OPERATIONS.md, "Shutdown"): a running plan polls its flag, stops and
 // answers with what it found (stop reason CANCELLED, status OK), and queued
-// work answers CANCELLED when it reaches a worker. Cancelling through gRPC
+// work answers when it reaches a worker: UNAVAILABLE, since the client did
+// not cancel (WorkerUnaryReactor tells the two apart). Cancelling through gRPC
 // instead (TryCancel, or grpc::Server::Shutdown's deadline) would discard
 // those answers: the client would see UNAVAILABLE. Thread-safe.
 class InFlightCalls {

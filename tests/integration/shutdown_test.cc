@@ -2,7 +2,7 @@
 // reports NOT_SERVING through the drain delay while calls are still served,
 // idle Run streams close at once, plans still running when the grace ends
 // answer with their partial result (stop reason CANCELLED, status OK),
-// queued calls answer CANCELLED, and with the default timing the whole drain
+// queued calls answer UNAVAILABLE (retry elsewhere), and with the default timing the whole drain
 // fits in a container runtime's 10 s stop timeout.
 
 #include <gtest/gtest.h>
@@ -200,7 +200,9 @@ TEST(ShutdownTest, APlanRunningAtTheGraceAnswersWithItsPartialResult) {
   ExpectCleanExitWithin(*server, signalled, absl::Seconds(4));
 }
 
-TEST(ShutdownTest, QueuedCallsAnswerCancelledAtTheGrace) {
+// Not CANCELLED: the client did not give up, the server dropped the call,
+// and UNAVAILABLE is what clients and load balancers retry elsewhere.
+TEST(ShutdownTest, QueuedCallsAnswerUnavailableAtTheGrace) {
   // One worker: the second session's plan waits behind the first's.
   std::unique_ptr<ServerProcess> server =
       MustStart({"--drain-delay=0", "--shutdown-grace=1s", "--workers=1"});
@@ -217,8 +219,11 @@ TEST(ShutdownTest, QueuedCallsAnswerCancelledAtTheGrace) {
   ASSERT_TRUE(first.Wait(absl::Seconds(20)));
   ASSERT_TRUE(second.Wait(absl::Seconds(20)));
   ExpectPartialResult(first);
-  EXPECT_EQ(second.status().error_code(), grpc::StatusCode::CANCELLED)
+  EXPECT_EQ(second.status().error_code(), grpc::StatusCode::UNAVAILABLE)
       << second.status().error_code() << " " << second.status().error_message();
+  EXPECT_NE(second.status().error_message().find("the server is shutting down"),
+            std::string::npos)
+      << second.status().error_message();
   ExpectCleanExitWithin(*server, signalled, absl::Seconds(4));
 }
 
