@@ -3,6 +3,7 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "server/store/crc32c.h"
 
 namespace rbplan::server {
 
@@ -21,19 +22,24 @@ absl::Status DurableSessionStore::CreateWithin(std::shared_ptr<const SessionReco
   if (absl::Status status = backend_->CreateWithin(name, encoded, max_sessions); !status.ok()) {
     return status;
   }
-  Remember(name, VersionedRecord{std::move(record), 1}, static_cast<int64_t>(encoded.size()));
+  Remember(name, VersionedRecord{std::move(record), 1}, encoded);
   return absl::OkStatus();
 }
 
 absl::StatusOr<VersionedRecord> DurableSessionStore::Get(absl::string_view name) const {
-  absl::StatusOr<int64_t> version = backend_->Version(name);
-  if (!version.ok()) {
-    if (absl::IsNotFound(version.status())) Forget(name);
-    return version.status();
+  absl::StatusOr<ValueStamp> stamp = backend_->Stamp(name);
+  if (!stamp.ok()) {
+    if (absl::IsNotFound(stamp.status())) Forget(name);
+    return stamp.status();
   }
-  if (std::optional<VersionedRecord> held = Lookup(name);
-      held.has_value() && held->version == *version) {
-    return *std::move(held);
+  // The held copy is the stored value only if the version is the same and,
+  // where the engine keeps one, so is the checksum: after a Redis failover
+  // lost a write, another replica's next write takes the lost one's version
+  // with other bytes, and this copy is the lost one.
+  if (std::optional<Cached> held = Lookup(name);
+      held.has_value() && held->record.version == stamp->version &&
+      (!stamp->checksum.has_value() || *stamp->checksum == held->checksum)) {
+    return std::move(held->record);
   }
   // Written by another replica (or by an earlier run of this one): the
   // value and its version together, then decoded outside the lock.
@@ -54,7 +60,7 @@ absl::StatusOr<VersionedRecord> DurableSessionStore::Get(absl::string_view name)
                      "\" is session \"", (*record)->resource.name(), "\""));
   }
   VersionedRecord found{*std::move(record), stored->version};
-  Remember(std::string(name), found, static_cast<int64_t>(stored->bytes.size()));
+  Remember(std::string(name), found, stored->bytes);
   {
     std::lock_guard lock(mutex_);
     ++decodes_;
@@ -64,8 +70,8 @@ absl::StatusOr<VersionedRecord> DurableSessionStore::Get(absl::string_view name)
 }
 
 absl::StatusOr<VersionedRecord> DurableSessionStore::Peek(absl::string_view name) const {
-  if (std::optional<VersionedRecord> held = Lookup(name); held.has_value()) {
-    return *std::move(held);
+  if (std::optional<Cached> held = Lookup(name); held.has_value()) {
+    return std::move(held->record);
   }
   return Get(name);
 }
@@ -80,8 +86,7 @@ absl::StatusOr<int64_t> DurableSessionStore::Put(std::shared_ptr<const SessionRe
     Forget(name);
     return version.status();
   }
-  Remember(name, VersionedRecord{std::move(record), *version},
-           static_cast<int64_t>(encoded.size()));
+  Remember(name, VersionedRecord{std::move(record), *version}, encoded);
   return version;
 }
 
@@ -124,30 +129,35 @@ int64_t DurableSessionStore::cached_bytes() const {
   return cached_bytes_;
 }
 
-std::optional<VersionedRecord> DurableSessionStore::Lookup(absl::string_view name) const {
+std::optional<DurableSessionStore::Cached> DurableSessionStore::Lookup(
+    absl::string_view name) const {
   std::lock_guard lock(mutex_);
   auto it = decoded_.find(name);
   if (it == decoded_.end()) return std::nullopt;
   recency_.splice(recency_.begin(), recency_, it->second.recency);
-  return it->second.record;
+  return it->second;
 }
 
 void DurableSessionStore::Remember(const std::string& name, VersionedRecord record,
-                                   int64_t bytes) const {
+                                   absl::string_view stored) const {
+  const int64_t bytes = static_cast<int64_t>(stored.size());
+  const uint32_t checksum = Crc32c(stored);
   std::lock_guard lock(mutex_);
   auto it = decoded_.find(name);
   if (it == decoded_.end()) {
     recency_.push_front(name);
-    it = decoded_.emplace(name, Cached{std::move(record), bytes, recency_.begin()}).first;
+    it = decoded_.emplace(name, Cached{std::move(record), bytes, checksum, recency_.begin()}).first;
     cached_bytes_ += bytes;
   } else {
     recency_.splice(recency_.begin(), recency_, it->second.recency);
     // Two Gets of different versions may finish in either order: keep the
-    // newer.
+    // newer (or, at one version, the one read last: a version given out
+    // twice is newer in the engine).
     if (record.version >= it->second.record.version) {
       cached_bytes_ += bytes - it->second.bytes;
       it->second.record = std::move(record);
       it->second.bytes = bytes;
+      it->second.checksum = checksum;
     }
   }
   while (max_cached_bytes_ > 0 && cached_bytes_ > max_cached_bytes_ && decoded_.size() > 1) {

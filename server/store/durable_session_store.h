@@ -73,16 +73,17 @@ class DurableSessionStore final : public SessionStore {
   struct Cached {
     VersionedRecord record;
     int64_t bytes = 0;
+    uint32_t checksum = 0;  // CRC32C of the stored bytes (ValueStamp::checksum)
     std::list<std::string>::iterator recency;  // in recency_
   };
 
-  // Holds `record` (`bytes` stored) as the most recently used, unless a
+  // Holds `record` (stored as `stored`) as the most recently used, unless a
   // newer version is held; then drops the least recently used over the
   // bound.
-  void Remember(const std::string& name, VersionedRecord record, int64_t bytes) const;
+  void Remember(const std::string& name, VersionedRecord record, absl::string_view stored) const;
   void Forget(absl::string_view name) const;
   // The held record, marked as just used.
-  std::optional<VersionedRecord> Lookup(absl::string_view name) const;
+  std::optional<Cached> Lookup(absl::string_view name) const;
   void ForgetLocked(std::map<std::string, Cached, std::less<>>::iterator it) const
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mutex_);
   void ReportSize() const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mutex_);

@@ -22,6 +22,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/string_view.h"
+#include "server/store/crc32c.h"
 #include "server/store/redis_connection.h"
 #include "server/store/session_store_errors.h"
 
@@ -84,28 +85,29 @@ end
 )lua";
 
 // KEYS: hash, names, expiry. ARGV: name, value, ttl, session key prefix,
-// max_sessions. 1: created; 0: the name is taken; -1: the store holds
-// max_sessions sessions (counted by the same script, so that replicas on one
-// Redis share one count).
+// max_sessions, checksum. 1: created; 0: the name is taken; -1: the store
+// holds max_sessions sessions (counted by the same script, so that replicas
+// on one Redis share one count).
 constexpr char kCreate[] = R"lua(
 if redis.call('EXISTS', KEYS[1]) == 1 then return 0 end
 if live_count(KEYS[2], KEYS[3], ARGV[4], ARGV[3]) >= tonumber(ARGV[5]) then return -1 end
-redis.call('HSET', KEYS[1], 'version', '1', 'value', ARGV[2])
+redis.call('HSET', KEYS[1], 'version', '1', 'value', ARGV[2], 'checksum', ARGV[6])
 redis.call('ZADD', KEYS[2], 0, ARGV[1])
 touch(KEYS[1], KEYS[3], ARGV[1], ARGV[3])
 return 1
 )lua";
 
 // KEYS: hash, names, expiry. ARGV: name, ttl.
-// The version, or nil when there is none.
+// {version, checksum} (checksum "" for a value written before checksums
+// were kept), or nil when there is none.
 constexpr char kVersion[] = R"lua(
-local version = redis.call('HGET', KEYS[1], 'version')
-if not version then
+local stamp = redis.call('HMGET', KEYS[1], 'version', 'checksum')
+if not stamp[1] then
   forget(KEYS[2], KEYS[3], ARGV[1])
   return false
 end
 touch_if_due(KEYS[1], KEYS[3], ARGV[1], ARGV[2])
-return tonumber(version)
+return {tonumber(stamp[1]), stamp[2] or ''}
 )lua";
 
 // KEYS: hash, names, expiry. ARGV: name, ttl.
@@ -120,7 +122,8 @@ touch_if_due(KEYS[1], KEYS[3], ARGV[1], ARGV[2])
 return {tonumber(stored[1]), stored[2] or ''}
 )lua";
 
-// KEYS: hash, names, expiry. ARGV: name, value, expected version, ttl.
+// KEYS: hash, names, expiry. ARGV: name, value, expected version, ttl,
+// checksum.
 // {1, new version}: written; {0, 0}: not found; {-1, current version}: the
 // version did not match. Nothing is written unless the version matches.
 constexpr char kWrite[] = R"lua(
@@ -130,7 +133,7 @@ if not version then
   return {0, 0}
 end
 if version ~= ARGV[3] then return {-1, tonumber(version)} end
-redis.call('HSET', KEYS[1], 'value', ARGV[2])
+redis.call('HSET', KEYS[1], 'value', ARGV[2], 'checksum', ARGV[5])
 local written = redis.call('HINCRBY', KEYS[1], 'version', 1)
 touch(KEYS[1], KEYS[3], ARGV[1], ARGV[4])
 return {1, written}
@@ -625,7 +628,9 @@ absl::Status RedisSessionBackend::CreateWithin(absl::string_view name, absl::str
   const std::string max = absl::StrCat(max_sessions);
   absl::StatusOr<Impl::Answer> answer =
       impl_->Run(kCreateScript, {key, impl_->names_key(), impl_->expiry_key()},
-                 {name, bytes, impl_->ttl_ms(), impl_->session_prefix(), max}, kWhat,
+                 {name, bytes, impl_->ttl_ms(), impl_->session_prefix(), max,
+                  absl::StrCat(Crc32c(bytes))},
+                 kWhat,
                  /*writes=*/true);
   if (!answer.ok()) return answer.status();
   const redisReply& got = *answer->reply;
@@ -636,6 +641,12 @@ absl::Status RedisSessionBackend::CreateWithin(absl::string_view name, absl::str
 }
 
 absl::StatusOr<int64_t> RedisSessionBackend::Version(absl::string_view name) {
+  absl::StatusOr<ValueStamp> stamp = Stamp(name);
+  if (!stamp.ok()) return stamp.status();
+  return stamp->version;
+}
+
+absl::StatusOr<ValueStamp> RedisSessionBackend::Stamp(absl::string_view name) {
   constexpr absl::string_view kWhat = "reading a version";
   const std::string key = impl_->SessionKey(name);
   absl::StatusOr<Impl::Answer> answer =
@@ -644,8 +655,18 @@ absl::StatusOr<int64_t> RedisSessionBackend::Version(absl::string_view name) {
   if (!answer.ok()) return answer.status();
   const redisReply& got = *answer->reply;
   if (got.type == REDIS_REPLY_NIL) return SessionNotFound(name);
-  if (got.type != REDIS_REPLY_INTEGER) return impl_->Unexpected(got, kWhat);
-  return static_cast<int64_t>(got.integer);
+  if (got.type != REDIS_REPLY_ARRAY || got.elements != 2 ||
+      got.element[0]->type != REDIS_REPLY_INTEGER || got.element[1]->type != REDIS_REPLY_STRING) {
+    return impl_->Unexpected(got, kWhat);
+  }
+  ValueStamp stamp;
+  stamp.version = static_cast<int64_t>(got.element[0]->integer);
+  const absl::string_view checksum(got.element[1]->str, got.element[1]->len);
+  if (uint32_t parsed = 0; !checksum.empty()) {
+    if (!absl::SimpleAtoi(checksum, &parsed)) return impl_->Unexpected(got, kWhat);
+    stamp.checksum = parsed;
+  }
+  return stamp;
 }
 
 absl::StatusOr<VersionedBytes> RedisSessionBackend::Read(absl::string_view name) {
@@ -673,7 +694,8 @@ absl::StatusOr<int64_t> RedisSessionBackend::Write(absl::string_view name, absl:
   const std::string expected = absl::StrCat(expected_version);
   absl::StatusOr<Impl::Answer> answer =
       impl_->Run(kWriteScript, {key, impl_->names_key(), impl_->expiry_key()},
-                 {name, bytes, expected, impl_->ttl_ms()}, kWhat, /*writes=*/true);
+                 {name, bytes, expected, impl_->ttl_ms(), absl::StrCat(Crc32c(bytes))}, kWhat,
+                 /*writes=*/true);
   if (!answer.ok()) return answer.status();
   const redisReply& got = *answer->reply;
   if (got.type != REDIS_REPLY_ARRAY || got.elements != 2 ||

@@ -64,8 +64,9 @@ struct RedisOptions {
 };
 
 // Sessions in Redis (--store=redis://HOST:PORT[/DB], rediss:// for TLS,
-// redis-sentinel:// behind Sentinels), shared by every replica: one hash per session (version, value) under key_prefix +
-// "session:" + name, and a sorted set of the names (key_prefix + "names")
+// redis-sentinel:// behind Sentinels), shared by every replica: one hash per
+// session (version, value, and checksum: the value's CRC-32C, see
+// ValueStamp) under key_prefix + "session:" + name, and a sorted set of the names (key_prefix + "names")
 // for listing and counting. Writes are compare-and-set on the version in a
 // Lua script, so Redis applies each atomically: of two replicas writing the
 // same version, exactly one succeeds and the other gets ABORTED. A Redis that
@@ -81,6 +82,8 @@ class RedisSessionBackend final : public SessionBackend {
   absl::Status CreateWithin(absl::string_view name, absl::string_view bytes,
                             int64_t max_sessions) override;
   absl::StatusOr<int64_t> Version(absl::string_view name) override;
+  // With the CRC32C of the value each write stored beside it.
+  absl::StatusOr<ValueStamp> Stamp(absl::string_view name) override;
   absl::StatusOr<VersionedBytes> Read(absl::string_view name) override;
   absl::StatusOr<int64_t> Write(absl::string_view name, absl::string_view bytes,
                                 int64_t expected_version) override;

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,18 @@ namespace rbplan::server {
 struct VersionedBytes {
   std::string bytes;
   int64_t version = 0;
+};
+
+// What tells one stored value from another under the same name.
+struct ValueStamp {
+  int64_t version = 0;
+  // CRC32C of the value's bytes, from an engine that can give one version
+  // out twice: a Redis master that fails over before its replica has a
+  // write loses it, and the next write takes the lost one's version
+  // (docs/SCALING.md, What a Redis failover loses). Absent where the version
+  // alone names the value (SQLite never reuses one; a Redis value written
+  // before the checksum was kept).
+  std::optional<uint32_t> checksum;
 };
 
 struct NamePage {
@@ -48,6 +61,14 @@ class SessionBackend {
   // The current version; NOT_FOUND when there is none. Cheap: called before
   // every use, so that a replica sees another one's writes.
   virtual absl::StatusOr<int64_t> Version(absl::string_view name) = 0;
+  // The version and, where the engine keeps one, the value's checksum:
+  // what a holder of a decoded copy compares before trusting it. As cheap
+  // as Version; by default, Version alone.
+  virtual absl::StatusOr<ValueStamp> Stamp(absl::string_view name) {
+    absl::StatusOr<int64_t> version = Version(name);
+    if (!version.ok()) return version.status();
+    return ValueStamp{*version, std::nullopt};
+  }
   // The value and its version, read together.
   virtual absl::StatusOr<VersionedBytes> Read(absl::string_view name) = 0;
   // Replaces the value if it is still at `expected_version`, atomically on

@@ -25,8 +25,10 @@
 #include "server/session_manager.h"
 #include "server/store/durable_session_store.h"
 #include "server/store/session_store_factory.h"
+#include "server/store/redis_session_backend.h"
 #include "server/store/sqlite_session_backend.h"
 #include "tests/server/manager_test_util.h"
+#include "tests/support/redis_process.h"
 #include "tests/store/store_test_util.h"
 
 namespace rbplan::server {
@@ -347,6 +349,64 @@ TEST(DurableSessionStoreTest, AReplicaDecodesOnlyWhatAnotherWrote) {
   EXPECT_EQ(stale.status().code(), absl::StatusCode::kFailedPrecondition) << stale.status();
   EXPECT_TRUE(Update(*first, 2, 2, world.Step(2)).ok());
   EXPECT_EQ(one->decodes(), 1);
+}
+
+std::shared_ptr<SessionStore> RedisStore(const rbplan::testing::RedisProcess& redis) {
+  StoreOptions options;
+  options.store = absl::StrCat("redis://127.0.0.1:", redis.port(), "/0");
+  absl::StatusOr<std::shared_ptr<SessionStore>> store =
+      OpenSessionStore(options, Limits(), Limits().session_idle_ttl,
+                       DefaultAgentRestorer(std::make_shared<QuadratureRuleCache>()));
+  EXPECT_TRUE(store.ok()) << store.status();
+  return store.ok() ? *store : nullptr;
+}
+
+// A Redis failover can lose an acknowledged write: the promoted replica
+// never had it, and the next write, by another server, takes the lost one's
+// version with other bytes. The server that wrote the lost one must not
+// take its decoded copy for the stored value because the versions agree.
+TEST(DurableSessionStoreTest, AWriteAFailoverLostIsNotServedFromTheDecodedCopy) {
+  absl::StatusOr<std::unique_ptr<rbplan::testing::RedisProcess>> redis = rbplan::testing::RedisProcess::Start();
+  ASSERT_TRUE(redis.ok()) << redis.status();
+  std::shared_ptr<SessionStore> one = RedisStore(**redis);
+  std::shared_ptr<SessionStore> two = RedisStore(**redis);
+  ASSERT_TRUE(one != nullptr && two != nullptr);
+  std::unique_ptr<SessionManager> first = Manager(one);
+  std::unique_ptr<SessionManager> second = Manager(two);
+  const v1::SessionConfig config =
+      testing::SmallConfig({v1::FILTER_KIND_RBPF, v1::PLANNER_ALGORITHM_RB_POMCPOW});
+  ASSERT_TRUE(Create(*first, config).ok());
+  RedisOptions raw_options;
+  raw_options.host = "127.0.0.1";
+  raw_options.port = (*redis)->port();
+  absl::StatusOr<std::unique_ptr<RedisSessionBackend>> raw = RedisSessionBackend::Connect(raw_options);
+  ASSERT_TRUE(raw.ok()) << raw.status();
+  const std::string name = "sessions/robot-1";
+  const absl::StatusOr<VersionedBytes> created = (*raw)->Read(name);
+  const absl::StatusOr<ValueStamp> created_stamp = (*raw)->Stamp(name);
+  ASSERT_TRUE(created.ok() && created_stamp.ok() && created_stamp->checksum.has_value());
+
+  testing::TrueWorld world(SessionSettingsFromProto(config, Limits(), 0)->agent);
+  const std::vector<double> observation = world.Step(0);
+  ASSERT_TRUE(Update(*first, 0, 0, observation).ok());  // version 2, lost below
+  // The failover: the store is back at version 1.
+  ASSERT_TRUE((*redis)
+                  ->Command({"HSET", "rbplan:session:" + name, "version", "1", "value",
+                             created->bytes, "checksum", absl::StrCat(*created_stamp->checksum)})
+                  .ok());
+  // The client retries on the second server, which applies another step:
+  // version 2 again, other bytes.
+  ASSERT_TRUE(Update(*second, 0, 1, observation).ok());
+
+  v1::GetSessionRequest get;
+  get.set_name(name);
+  const absl::StatusOr<v1::Session> seen_by_first = first->GetSession(get);
+  const absl::StatusOr<v1::Session> seen_by_second = second->GetSession(get);
+  ASSERT_TRUE(seen_by_first.ok() && seen_by_second.ok());
+  EXPECT_TRUE(MessageDifferencer::Equals(*seen_by_first, *seen_by_second))
+      << "first: " << seen_by_first->belief().DebugString()
+      << "\nsecond: " << seen_by_second->belief().DebugString();
+  EXPECT_EQ(std::dynamic_pointer_cast<DurableSessionStore>(one)->decodes(), 1);
 }
 
 // The decoded cache is bounded in stored bytes: the least recently used

@@ -21,6 +21,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
+#include "server/store/crc32c.h"
 #include "server/store/session_store.h"
 #include "tests/support/redis_process.h"
 
@@ -123,6 +124,36 @@ TEST_F(RedisSessionBackendTest, KeysAreTheDocumentedOnes) {
   EXPECT_EQ(Redis({"EXISTS", "test:expiry"}), "0");
   ASSERT_TRUE(backend->Delete("sessions/k").ok());
   EXPECT_EQ(Redis({"EXISTS", "test:session:sessions/k", "test:names"}), "0");
+}
+
+// Each write stores the CRC32C of its value beside it, and Stamp reads it
+// with the version: what tells two values of one version apart after a
+// failover lost a write. A value written before checksums were kept has
+// none.
+TEST_F(RedisSessionBackendTest, StampsCarryTheChecksumOfTheValue) {
+  const std::unique_ptr<RedisSessionBackend> backend = Connect(Options());
+  ASSERT_NE(backend, nullptr);
+  const std::string first = RandomBytes(3000, 1);
+  const std::string second = RandomBytes(3000, 2);
+  ASSERT_TRUE(backend->Create("sessions/c", first).ok());
+  absl::StatusOr<ValueStamp> stamp = backend->Stamp("sessions/c");
+  ASSERT_TRUE(stamp.ok()) << stamp.status();
+  EXPECT_EQ(stamp->version, 1);
+  EXPECT_EQ(stamp->checksum, Crc32cPortable(first));
+  ASSERT_TRUE(backend->Write("sessions/c", second, 1).ok());
+  stamp = backend->Stamp("sessions/c");
+  ASSERT_TRUE(stamp.ok()) << stamp.status();
+  EXPECT_EQ(stamp->version, 2);
+  EXPECT_EQ(stamp->checksum, Crc32cPortable(second));
+  EXPECT_EQ(Redis({"HGET", "test:session:sessions/c", "checksum"}),
+            absl::StrCat(Crc32cPortable(second)));
+
+  Redis({"HDEL", "test:session:sessions/c", "checksum"});
+  stamp = backend->Stamp("sessions/c");
+  ASSERT_TRUE(stamp.ok()) << stamp.status();
+  EXPECT_EQ(stamp->version, 2);
+  EXPECT_FALSE(stamp->checksum.has_value());
+  EXPECT_EQ(backend->Stamp("sessions/none").status(), SessionNotFound("sessions/none"));
 }
 
 TEST_F(RedisSessionBackendTest, BinaryValuesRoundTrip) {

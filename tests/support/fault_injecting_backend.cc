@@ -6,6 +6,7 @@
 namespace rbplan::testing {
 
 using server::NamePage;
+using server::ValueStamp;
 using server::VersionedBytes;
 
 void FaultInjectingBackend::Inject(Operation operation, int nth, Fault fault) {
@@ -61,6 +62,12 @@ absl::StatusOr<int64_t> FaultInjectingBackend::Version(absl::string_view name) {
   const std::optional<Fault> fault = Next(Operation::kVersion);
   if (fault == Fault::kFailBefore || fault == Fault::kFailAfter) return Lost("reading a version");
   return engine_->Version(name);
+}
+
+absl::StatusOr<ValueStamp> FaultInjectingBackend::Stamp(absl::string_view name) {
+  const std::optional<Fault> fault = Next(Operation::kVersion);
+  if (fault == Fault::kFailBefore || fault == Fault::kFailAfter) return Lost("reading a version");
+  return engine_->Stamp(name);
 }
 
 absl::StatusOr<VersionedBytes> FaultInjectingBackend::Read(absl::string_view name) {

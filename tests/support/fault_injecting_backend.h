@@ -53,6 +53,8 @@ class FaultInjectingBackend final : public server::SessionBackend {
   absl::Status CreateWithin(absl::string_view name, absl::string_view bytes,
                             int64_t max_sessions) override;
   absl::StatusOr<int64_t> Version(absl::string_view name) override;
+  // Faults as Version's (Operation::kVersion).
+  absl::StatusOr<server::ValueStamp> Stamp(absl::string_view name) override;
   absl::StatusOr<server::VersionedBytes> Read(absl::string_view name) override;
   absl::StatusOr<int64_t> Write(absl::string_view name, absl::string_view bytes,
                                 int64_t expected_version) override;
