@@ -49,9 +49,21 @@ std::shared_ptr<SessionRecord> SteppedRecord(v1::FilterKind filter, int particle
   return record;
 }
 
+// With a model table cache, as the server decodes: the map's cost-to-go
+// field is solved at the first decode and shared by the later ones.
 SessionSnapshotCodec Codec() {
   return SessionSnapshotCodec(ConfigLimits(),
                               DefaultAgentRestorer(std::make_shared<QuadratureRuleCache>()));
+}
+
+// Without one: every decode solves the field again (what a replica paid per
+// session before the field was shared).
+SessionSnapshotCodec CodecSolvingEachField() {
+  auto rules = std::make_shared<QuadratureRuleCache>();
+  return SessionSnapshotCodec(
+      ConfigLimits(), [rules](const AgentConfig& config, const FilterSnapshot& snapshot) {
+        return PlanningAgent::Restore(config, AgentCaches{rules, nullptr}, snapshot);
+      });
 }
 
 void BM_Encode(benchmark::State& state, v1::FilterKind filter, int particles) {
@@ -68,15 +80,34 @@ void BM_Encode(benchmark::State& state, v1::FilterKind filter, int particles) {
 
 // Decoding rebuilds the agent (model, planner, a filter of the config's
 // size) and replaces its belief: what a replica pays to take a session over.
-void BM_Decode(benchmark::State& state, v1::FilterKind filter, int particles) {
-  const SessionSnapshotCodec codec = Codec();
+// With shared tables, one session of the map is held (as on a replica that
+// serves others of it), so the field is there to share; without, every
+// decode solves it.
+void BM_Decode(benchmark::State& state, v1::FilterKind filter, int particles,
+               bool shared_tables = true) {
+  const SessionSnapshotCodec codec = shared_tables ? Codec() : CodecSolvingEachField();
   const std::string encoded = codec.Encode(*SteppedRecord(filter, particles));
+  const auto resident = codec.Decode(encoded);
+  if (!resident.ok()) state.SkipWithError(std::string(resident.status().message()).c_str());
   for (auto _ : state) {
     auto decoded = codec.Decode(encoded);
     if (!decoded.ok()) state.SkipWithError(std::string(decoded.status().message()).c_str());
     benchmark::DoNotOptimize(decoded);
   }
   state.counters["bytes"] = static_cast<double>(encoded.size());
+}
+
+// A listing's decode (config, owner, resource; no belief): what a replica
+// pays per stored session at its start and per session of a ListSessions
+// page.
+void BM_DecodeListing(benchmark::State& state, v1::FilterKind filter, int particles) {
+  const SessionSnapshotCodec codec = Codec();
+  const std::string encoded = codec.Encode(*SteppedRecord(filter, particles));
+  for (auto _ : state) {
+    auto listed = codec.DecodeListing(encoded);
+    if (!listed.ok()) state.SkipWithError(std::string(listed.status().message()).c_str());
+    benchmark::DoNotOptimize(listed);
+  }
 }
 
 BENCHMARK_CAPTURE(BM_Encode, rbpf_100, v1::FILTER_KIND_RBPF, 100)->Unit(benchmark::kMicrosecond);
@@ -88,6 +119,12 @@ BENCHMARK_CAPTURE(BM_Decode, rbpf_100, v1::FILTER_KIND_RBPF, 100)->Unit(benchmar
 BENCHMARK_CAPTURE(BM_Decode, sirpf_1000, v1::FILTER_KIND_SIRPF, 1000)
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Decode, rbpf_1000, v1::FILTER_KIND_RBPF, 1000)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Decode, rbpf_100_solving_each_field, v1::FILTER_KIND_RBPF, 100, false)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_DecodeListing, rbpf_100, v1::FILTER_KIND_RBPF, 100)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_DecodeListing, rbpf_1000, v1::FILTER_KIND_RBPF, 1000)
     ->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -176,8 +176,9 @@ ABSL_FLAG(absl::Duration, store_timeout, rbplan::server::StoreOptions().redis_ti
           "makes the call UNAVAILABLE.");
 ABSL_FLAG(int64_t, store_cache_mib,
           rbplan::server::StoreOptions().decoded_cache_bytes / (int64_t{1} << 20),
-          "SQLite and Redis stores: the decoded sessions this server keeps, in MiB of their "
-          "stored size (least recently used dropped first; a dropped one is decoded again at "
+          "SQLite and Redis stores: the decoded sessions this server keeps, in MiB of the "
+          "memory they hold by the session memory estimate, each map's cost-to-go field "
+          "counted once (least recently used dropped first; a dropped one is decoded again at "
           "its next use). 0: no bound.");
 ABSL_FLAG(bool, store_sync, rbplan::server::StoreOptions().sqlite_sync_every_commit,
           "SQLite store: fsync every commit, so that a step survives a power cut (false: it "

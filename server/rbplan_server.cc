@@ -89,9 +89,13 @@ absl::StatusOr<std::unique_ptr<RbplanServer>> RbplanServer::Start(
   // Opened before anything serves, so that a wrong path or address stops
   // the start with its reason.
   ServerMetrics* metrics = server->metrics_.get();
+  // One set of caches for the sessions made here and those loaded from the
+  // store: a map's cost-to-go field is solved once for all its sessions.
+  const AgentCaches caches = AgentCaches::Fresh();
+  if (!agent_factory) agent_factory = SessionManager::DefaultAgentFactory(caches);
   absl::StatusOr<std::shared_ptr<SessionStore>> store =
       OpenSessionStore(options.store, options.limits, options.limits.session_idle_ttl,
-                       DefaultAgentRestorer(std::make_shared<QuadratureRuleCache>()),
+                       DefaultAgentRestorer(caches),
                        DurableStoreObserver{
                            [metrics] { metrics->CountStoreLoad(); },
                            [metrics](int64_t bytes) { metrics->SetStoreCacheBytes(bytes); },

@@ -33,9 +33,10 @@ namespace rbplan::server {
 // Prometheus exposer. Life cycle: Start → (serve) → BeginDrain → Shutdown.
 class RbplanServer {
  public:
+  // `agent_factory` empty: PlanningAgent::Create with the caches the store
+  // restores sessions with.
   static absl::StatusOr<std::unique_ptr<RbplanServer>> Start(
-      const ServerOptions& options,
-      SessionManager::AgentFactory agent_factory = SessionManager::DefaultAgentFactory());
+      const ServerOptions& options, SessionManager::AgentFactory agent_factory = nullptr);
   // Shuts down (with the configured grace) if Shutdown was not called.
   ~RbplanServer();
 

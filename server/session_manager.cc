@@ -36,9 +36,14 @@ SessionScheduler::SendAnswer AnswerLater(Reply<T> reply, absl::StatusOr<T> answe
 
 }  // namespace
 
+SessionManager::AgentFactory SessionManager::DefaultAgentFactory(AgentCaches caches) {
+  return [caches = std::move(caches)](const AgentConfig& config) {
+    return PlanningAgent::Create(config, caches);
+  };
+}
+
 SessionManager::AgentFactory SessionManager::DefaultAgentFactory() {
-  auto rules = std::make_shared<QuadratureRuleCache>();
-  return [rules](const AgentConfig& config) { return PlanningAgent::Create(config, rules); };
+  return DefaultAgentFactory(AgentCaches::Fresh());
 }
 
 SessionManager::SessionManager(SessionLimits limits, std::shared_ptr<SessionStore> store,
@@ -58,9 +63,11 @@ SessionManager::SessionManager(SessionLimits limits, std::shared_ptr<SessionStor
   // Sessions a store already holds count against the memory budget too,
   // and start their idle TTL now (a restart does not expire them at once).
   // A store that cannot be read now counts what it gave.
-  ForEachStoredSession(*store_, [this](const SessionRecord& record) {
-    admission_.CountStored(record.settings.agent, record.owner);
-    scheduler_->Touch(record.resource.name());
+  // Read as a listing, beliefs not decoded: a replica starts in a store
+  // read, not in rebuilding every agent (each decoded at its first use).
+  ForEachStoredSession(*store_, [this](const ListedSession& listed) {
+    admission_.CountStored(listed.settings.agent, listed.owner);
+    scheduler_->Touch(listed.resource.name());
   });
   if (limits_.session_idle_ttl > absl::ZeroDuration() && !store_->ExpiresIdleSessions()) {
     evictor_ = std::thread([this] { EvictorLoop(); });

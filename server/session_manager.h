@@ -39,8 +39,10 @@ class SessionManager {
  public:
   using AgentFactory = SessionWork::AgentFactory;
 
-  // The default factory: PlanningAgent::Create with one rule cache shared by
-  // every session.
+  // The default factory: PlanningAgent::Create with `caches` (quadrature
+  // rules, model tables) shared by every session.
+  static AgentFactory DefaultAgentFactory(AgentCaches caches);
+  // The same with caches of its own.
   static AgentFactory DefaultAgentFactory();
 
   // `metrics` may be null. Starts limits.workers worker threads and, when

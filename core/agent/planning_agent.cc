@@ -11,16 +11,24 @@ absl::Duration EstimatedAgentBuildTime(const AgentConfig& config) {
   return absl::Microseconds(100) + config.num_particles() * absl::Microseconds(2);
 }
 
-int64_t EstimatedAgentMemoryBytes(const AgentConfig& config) {
+AgentMemoryEstimate EstimateAgentMemory(const AgentConfig& config) {
   // The model, the planner and its options, the session record and its
   // protobuf resource: about 28 KiB in-process for the canonical scenario
   // (PlanningAgentTest.MemoryEstimateBoundsWhatAnAgentAllocates), kept with a
   // margin for the service's record and larger scenarios.
   constexpr int64_t kFixedBytes = 64 * 1024;
-  const int64_t per_particle =
-      config.scenario != nullptr ? config.scenario->BytesPerParticle(config.filter) : 0;
-  const int64_t model = config.scenario != nullptr ? config.scenario->ModelBytes() : 0;
-  return kFixedBytes + model + static_cast<int64_t>(config.num_particles()) * per_particle;
+  AgentMemoryEstimate estimate;
+  estimate.own_bytes = kFixedBytes;
+  if (config.scenario == nullptr) return estimate;
+  estimate.own_bytes += static_cast<int64_t>(config.num_particles()) *
+                        config.scenario->BytesPerParticle(config.filter);
+  estimate.table_key = config.scenario->ModelTableKey();
+  estimate.table_bytes = config.scenario->ModelBytes();
+  return estimate;
+}
+
+int64_t EstimatedAgentMemoryBytes(const AgentConfig& config) {
+  return EstimateAgentMemory(config).total();
 }
 
 std::string FilterKindName(FilterKind kind) {
@@ -64,21 +72,31 @@ absl::Status AgentConfig::Validate() const {
   return scenario->ValidateAgentConfig(*this);
 }
 
-absl::StatusOr<std::unique_ptr<PlanningAgent>> PlanningAgent::Create(
-    const AgentConfig& config, std::shared_ptr<QuadratureRuleCache> rules) {
+absl::StatusOr<std::unique_ptr<PlanningAgent>> PlanningAgent::Create(const AgentConfig& config,
+                                                                   const AgentCaches& caches) {
   if (absl::Status status = config.Validate(); !status.ok()) return status;
-  if (rules == nullptr) return absl::InvalidArgumentError("rules: must not be null");
+  if (caches.rules == nullptr) return absl::InvalidArgumentError("rules: must not be null");
   // The scenario's model module builds the model and its agent
   // (core/agent/model_agent.h for models of core/models/rb_model.h).
-  return config.scenario->CreateAgent(config, std::move(rules));
+  return config.scenario->CreateAgent(config, caches);
+}
+
+absl::StatusOr<std::unique_ptr<PlanningAgent>> PlanningAgent::Create(
+    const AgentConfig& config, std::shared_ptr<QuadratureRuleCache> rules) {
+  return Create(config, AgentCaches{std::move(rules), nullptr});
 }
 
 absl::StatusOr<std::unique_ptr<PlanningAgent>> PlanningAgent::Restore(
     const AgentConfig& config, std::shared_ptr<QuadratureRuleCache> rules,
     const FilterSnapshot& snapshot) {
+  return Restore(config, AgentCaches{std::move(rules), nullptr}, snapshot);
+}
+
+absl::StatusOr<std::unique_ptr<PlanningAgent>> PlanningAgent::Restore(
+    const AgentConfig& config, const AgentCaches& caches, const FilterSnapshot& snapshot) {
   // The model, the planner and a filter of the config's size, whose initial
   // belief the snapshot's then replaces.
-  absl::StatusOr<std::unique_ptr<PlanningAgent>> agent = Create(config, std::move(rules));
+  absl::StatusOr<std::unique_ptr<PlanningAgent>> agent = Create(config, caches);
   if (!agent.ok()) return agent.status();
   if (absl::Status status = (*agent)->RestoreBelief(snapshot); !status.ok()) return status;
   return agent;

@@ -12,6 +12,8 @@
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
 #include "absl/types/span.h"
+#include "core/agent/agent_caches.h"
+#include "core/agent/agent_memory_ledger.h"
 #include "core/agent/scenario.h"
 #include "core/filters/filter_snapshot.h"
 #include "core/filters/filter_step.h"
@@ -103,6 +105,9 @@ struct ActionInfo {
 // not an accounting of every allocation; a plan's search tree is transient
 // and not included.
 int64_t EstimatedAgentMemoryBytes(const AgentConfig& config);
+// The same split into the agent's own bytes and the model table it shares
+// with the agents of equal tables (AgentMemoryLedger counts a table once).
+AgentMemoryEstimate EstimateAgentMemory(const AgentConfig& config);
 
 // A first guess of the time PlanningAgent::Create takes for `config` (the
 // initial belief's draws dominate): what a scheduler reserves for building
@@ -118,8 +123,12 @@ class PlanningAgent {
   virtual ~PlanningAgent() = default;
 
   // Builds the model, draws the initial belief from the scenario and sets up
-  // the planner. `rules` may be shared between agents (and must outlive none
-  // of them: agents hold a reference).
+  // the planner. `caches` may be shared between agents (agents hold
+  // references to what they take from them); `caches.rules` must be set.
+  static absl::StatusOr<std::unique_ptr<PlanningAgent>> Create(const AgentConfig& config,
+                                                               const AgentCaches& caches);
+  // The same with quadrature rules shared and no model table cache: every
+  // agent solves its own tables.
   static absl::StatusOr<std::unique_ptr<PlanningAgent>> Create(
       const AgentConfig& config, std::shared_ptr<QuadratureRuleCache> rules);
 
@@ -167,6 +176,8 @@ class PlanningAgent {
   // cap, since the search seed comes from the config's seed and the step).
   // INVALID_ARGUMENT naming the field when the snapshot does not fit the
   // config (particle count, sizes, non-finite values, weights).
+  static absl::StatusOr<std::unique_ptr<PlanningAgent>> Restore(
+      const AgentConfig& config, const AgentCaches& caches, const FilterSnapshot& snapshot);
   static absl::StatusOr<std::unique_ptr<PlanningAgent>> Restore(
       const AgentConfig& config, std::shared_ptr<QuadratureRuleCache> rules,
       const FilterSnapshot& snapshot);

@@ -18,7 +18,7 @@ namespace rbplan {
 
 class PlanningAgent;
 struct AgentConfig;
-class QuadratureRuleCache;
+struct AgentCaches;
 
 enum class FilterKind { kRbpf, kSirpf };
 
@@ -49,11 +49,17 @@ class Scenario {
   // Bytes the model itself holds beyond the fixed part (a table it solves
   // once from its options, as the localization model's cost-to-go field).
   virtual int64_t ModelBytes() const { return 0; }
+  // The key under which that table is shared between agents
+  // (ModelTableCache, AgentMemoryLedger): equal keys for options that give
+  // equal tables, prefixed by the model's name. Empty: the model shares
+  // nothing, and ModelBytes is each agent's own.
+  virtual std::string ModelTableKey() const { return {}; }
   // The agent of `config` (whose scenario is this one, already validated):
-  // the model built from these options, the initial belief drawn from the
-  // config's seed, the planner set up.
+  // the model built from these options, with its table from `caches.tables`
+  // when set, the initial belief drawn from the config's seed, the planner
+  // set up with `caches.rules`.
   virtual absl::StatusOr<std::unique_ptr<PlanningAgent>> CreateAgent(
-      const AgentConfig& config, std::shared_ptr<QuadratureRuleCache> rules) const = 0;
+      const AgentConfig& config, const AgentCaches& caches) const = 0;
 };
 
 // The canonical scenario (the paper's Section IV localization problem with

@@ -30,7 +30,7 @@ void SessionAdmission::CreateReservation::Finish(bool stored) {
   if (finished_.exchange(true)) return;
   --admission_->pending_creates_;
   if (!stored) {
-    admission_->ReleaseMemory(memory_bytes_);
+    admission_->ReleaseMemory(memory_);
     admission_->quotas_.Release(PrincipalQuotas::Limit::kSessions, owner_);
   }
 }
@@ -46,53 +46,54 @@ SessionAdmission::ReserveCreate(const AgentConfig& agent, const std::string& own
     --pending_creates_;
     return SessionLimitReached(limits_.max_sessions);
   }
-  const int64_t memory = EstimatedAgentMemoryBytes(agent);
+  AgentMemoryEstimate memory = EstimateAgentMemory(agent);
   {
     std::lock_guard lock(memory_mutex_);
-    if (reserved_memory_bytes_ + memory > limits_.session_memory_budget_bytes) {
+    const int64_t needed = reserved_memory_.AddedBy(memory);
+    if (reserved_memory_.bytes() + needed > limits_.session_memory_budget_bytes) {
       --pending_creates_;
       return absl::ResourceExhaustedError(absl::StrCat(
           "session_config: a session of ", agent.num_particles(), " ", FilterKindName(agent.filter),
-          " particles needs about ", Mebibytes(memory), " MiB, and ",
-          Mebibytes(reserved_memory_bytes_), " of the server's ",
+          " particles needs about ", Mebibytes(needed), " MiB, and ",
+          Mebibytes(reserved_memory_.bytes()), " of the server's ",
           Mebibytes(limits_.session_memory_budget_bytes),
           " MiB session memory budget are reserved (--session-memory-budget-mib); delete "
           "sessions, use fewer particles or wait for idle ones to expire"));
     }
-    reserved_memory_bytes_ += memory;
-    if (metrics_ != nullptr) metrics_->SetReservedSessionMemory(reserved_memory_bytes_);
+    reserved_memory_.Add(memory);
+    if (metrics_ != nullptr) metrics_->SetReservedSessionMemory(reserved_memory_.bytes());
   }
   if (absl::Status quota = quotas_.Reserve(PrincipalQuotas::Limit::kSessions, owner); !quota.ok()) {
     --pending_creates_;
     ReleaseMemory(memory);
     return Counted(std::move(quota), PrincipalQuotas::Limit::kSessions);
   }
-  return std::shared_ptr<CreateReservation>(new CreateReservation(this, memory, owner));
+  return std::shared_ptr<CreateReservation>(new CreateReservation(this, std::move(memory), owner));
 }
 
 void SessionAdmission::CountStored(const AgentConfig& agent, const std::string& owner) {
-  const int64_t memory = EstimatedAgentMemoryBytes(agent);
+  const AgentMemoryEstimate memory = EstimateAgentMemory(agent);
   int64_t reserved;
   {
     std::lock_guard lock(memory_mutex_);
-    reserved_memory_bytes_ += memory;
-    reserved = reserved_memory_bytes_;
+    reserved_memory_.Add(memory);
+    reserved = reserved_memory_.bytes();
   }
   if (metrics_ != nullptr) metrics_->SetReservedSessionMemory(reserved);
   quotas_.Reserve(PrincipalQuotas::Limit::kSessions, owner, /*enforce=*/false).IgnoreError();
 }
 
 void SessionAdmission::ReleaseStored(const AgentConfig& agent, const std::string& owner) {
-  ReleaseMemory(EstimatedAgentMemoryBytes(agent));
+  ReleaseMemory(EstimateAgentMemory(agent));
   quotas_.Release(PrincipalQuotas::Limit::kSessions, owner);
 }
 
-void SessionAdmission::ReleaseMemory(int64_t bytes) {
+void SessionAdmission::ReleaseMemory(const AgentMemoryEstimate& memory) {
   int64_t reserved;
   {
     std::lock_guard lock(memory_mutex_);
-    reserved_memory_bytes_ -= bytes;
-    reserved = reserved_memory_bytes_;
+    reserved_memory_.Remove(memory);
+    reserved = reserved_memory_.bytes();
   }
   if (metrics_ != nullptr) metrics_->SetReservedSessionMemory(reserved);
 }

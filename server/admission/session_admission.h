@@ -51,11 +51,11 @@ class SessionAdmission {
 
    private:
     friend class SessionAdmission;
-    CreateReservation(SessionAdmission* admission, int64_t memory_bytes, std::string owner)
-        : admission_(admission), memory_bytes_(memory_bytes), owner_(std::move(owner)) {}
+    CreateReservation(SessionAdmission* admission, AgentMemoryEstimate memory, std::string owner)
+        : admission_(admission), memory_(std::move(memory)), owner_(std::move(owner)) {}
 
     SessionAdmission* const admission_;
-    const int64_t memory_bytes_;
+    const AgentMemoryEstimate memory_;
     const std::string owner_;
     std::atomic<bool> finished_{false};
   };
@@ -78,7 +78,7 @@ class SessionAdmission {
   void ReleaseStream(const Principal& principal);
 
  private:
-  void ReleaseMemory(int64_t bytes);
+  void ReleaseMemory(const AgentMemoryEstimate& memory);
   absl::Status Counted(absl::Status status, PrincipalQuotas::Limit limit);
 
   const SessionLimits limits_;
@@ -91,9 +91,11 @@ class SessionAdmission {
   // with the store's until stored (the early check).
   std::atomic<int64_t> pending_creates_{0};
   std::mutex memory_mutex_;
-  // EstimatedAgentMemoryBytes of every stored and pending session of this
-  // process, against --session-memory-budget-mib.
-  int64_t reserved_memory_bytes_ ABSL_GUARDED_BY(memory_mutex_) = 0;
+  // The estimated memory of every stored and pending session of this
+  // process, against --session-memory-budget-mib: each session's own bytes,
+  // and each map's cost-to-go field once (the sessions of one map share it,
+  // ModelTableCache).
+  AgentMemoryLedger reserved_memory_ ABSL_GUARDED_BY(memory_mutex_);
 };
 
 }  // namespace rbplan::server

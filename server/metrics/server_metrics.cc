@@ -91,8 +91,9 @@ ServerMetrics::ServerMetrics() : registry_(std::make_shared<prometheus::Registry
                      .Add({});
   store_cache_bytes_ = &prometheus::BuildGauge()
                             .Name("rbplan_store_cache_bytes")
-                            .Help("Stored bytes of the sessions this replica keeps decoded "
-                                  "(bounded by --store-cache-mib)")
+                            .Help("Estimated memory of the sessions this replica keeps decoded: "
+                                  "their particles and fixed part, each map's cost-to-go field "
+                                  "once (bounded by --store-cache-mib)")
                             .Register(*registry_)
                             .Add({});
   store_cache_evictions_ = &prometheus::BuildCounter()

@@ -6,6 +6,22 @@
 #include "server/store/crc32c.h"
 
 namespace rbplan::server {
+namespace {
+
+// A decode's refusal, named, so that an operator knows which session to
+// delete.
+absl::Status Named(absl::string_view name, const absl::Status& status) {
+  return absl::Status(status.code(), absl::StrCat("session \"", name, "\": ", status.message()));
+}
+
+// DATA_LOSS unless the value stored under `name` is that session's.
+absl::Status CheckStoredUnder(absl::string_view name, absl::string_view decoded_name) {
+  if (decoded_name == name) return absl::OkStatus();
+  return absl::DataLossError(absl::StrCat("stored session is not usable: the value stored under \"",
+                                          name, "\" is session \"", decoded_name, "\""));
+}
+
+}  // namespace
 
 DurableSessionStore::DurableSessionStore(std::unique_ptr<SessionBackend> backend,
                                          SessionSnapshotCodec codec,
@@ -49,15 +65,9 @@ absl::StatusOr<VersionedRecord> DurableSessionStore::Get(absl::string_view name)
     return stored.status();
   }
   absl::StatusOr<std::shared_ptr<const SessionRecord>> record = codec_.Decode(stored->bytes);
-  if (!record.ok()) {
-    // Named, so that an operator knows which session to delete.
-    return absl::Status(record.status().code(),
-                        absl::StrCat("session \"", name, "\": ", record.status().message()));
-  }
-  if ((*record)->resource.name() != name) {
-    return absl::DataLossError(
-        absl::StrCat("stored session is not usable: the value stored under \"", name,
-                     "\" is session \"", (*record)->resource.name(), "\""));
+  if (!record.ok()) return Named(name, record.status());
+  if (absl::Status same = CheckStoredUnder(name, (*record)->resource.name()); !same.ok()) {
+    return same;
   }
   VersionedRecord found{*std::move(record), stored->version};
   Remember(std::string(name), found, stored->bytes);
@@ -103,11 +113,19 @@ absl::StatusOr<SessionPage> DurableSessionStore::List(int page_size,
   SessionPage page;
   page.more = names->more;
   for (const std::string& name : names->names) {
-    absl::StatusOr<VersionedRecord> found = Get(name);
+    // The stored value as it is now, decoded but for its belief: a listing
+    // (ListSessions, a replica's start counting what the store holds)
+    // neither rebuilds agents nor fills the decoded cache.
+    absl::StatusOr<VersionedBytes> stored = backend_->Read(name);
     // Deleted (or expired) between the two reads: not listed.
-    if (absl::IsNotFound(found.status())) continue;
-    if (!found.ok()) return found.status();
-    page.records.push_back(std::move(found->record));
+    if (absl::IsNotFound(stored.status())) continue;
+    if (!stored.ok()) return stored.status();
+    absl::StatusOr<ListedSession> listed = codec_.DecodeListing(stored->bytes);
+    if (!listed.ok()) return Named(name, listed.status());
+    if (absl::Status same = CheckStoredUnder(name, listed->resource.name()); !same.ok()) {
+      return same;
+    }
+    page.sessions.push_back(*std::move(listed));
   }
   return page;
 }
@@ -126,7 +144,7 @@ int64_t DurableSessionStore::cached_sessions() const {
 
 int64_t DurableSessionStore::cached_bytes() const {
   std::lock_guard lock(mutex_);
-  return cached_bytes_;
+  return cached_memory_.bytes();
 }
 
 std::optional<DurableSessionStore::Cached> DurableSessionStore::Lookup(
@@ -140,27 +158,29 @@ std::optional<DurableSessionStore::Cached> DurableSessionStore::Lookup(
 
 void DurableSessionStore::Remember(const std::string& name, VersionedRecord record,
                                    absl::string_view stored) const {
-  const int64_t bytes = static_cast<int64_t>(stored.size());
   const uint32_t checksum = Crc32c(stored);
   std::lock_guard lock(mutex_);
   auto it = decoded_.find(name);
   if (it == decoded_.end()) {
+    AgentMemoryEstimate memory = EstimateAgentMemory(record.record->settings.agent);
+    cached_memory_.Add(memory);
     recency_.push_front(name);
-    it = decoded_.emplace(name, Cached{std::move(record), bytes, checksum, recency_.begin()}).first;
-    cached_bytes_ += bytes;
+    it = decoded_
+             .emplace(name, Cached{std::move(record), std::move(memory), checksum, recency_.begin()})
+             .first;
   } else {
     recency_.splice(recency_.begin(), recency_, it->second.recency);
     // Two Gets of different versions may finish in either order: keep the
     // newer (or, at one version, the one read last: a version given out
-    // twice is newer in the engine).
+    // twice is newer in the engine). A session's config, and so its
+    // memory, never changes.
     if (record.version >= it->second.record.version) {
-      cached_bytes_ += bytes - it->second.bytes;
       it->second.record = std::move(record);
-      it->second.bytes = bytes;
       it->second.checksum = checksum;
     }
   }
-  while (max_cached_bytes_ > 0 && cached_bytes_ > max_cached_bytes_ && decoded_.size() > 1) {
+  while (max_cached_bytes_ > 0 && cached_memory_.bytes() > max_cached_bytes_ &&
+         decoded_.size() > 1) {
     ForgetLocked(decoded_.find(recency_.back()));
     if (observer_.on_cache_eviction) observer_.on_cache_eviction();
   }
@@ -177,13 +197,13 @@ void DurableSessionStore::Forget(absl::string_view name) const {
 
 void DurableSessionStore::ForgetLocked(
     std::map<std::string, Cached, std::less<>>::iterator it) const {
-  cached_bytes_ -= it->second.bytes;
+  cached_memory_.Remove(it->second.memory);
   recency_.erase(it->second.recency);
   decoded_.erase(it);
 }
 
 void DurableSessionStore::ReportSize() const {
-  if (observer_.on_cache_bytes) observer_.on_cache_bytes(cached_bytes_);
+  if (observer_.on_cache_bytes) observer_.on_cache_bytes(cached_memory_.bytes());
 }
 
 }  // namespace rbplan::server

@@ -21,7 +21,8 @@ namespace rbplan::server {
 struct DurableStoreObserver {
   // A stored value was read and decoded.
   std::function<void()> on_load;
-  // The decoded cache changed: the stored bytes of the sessions it holds.
+  // The decoded cache changed: the memory of the sessions it holds
+  // (DurableSessionStore::cached_bytes).
   std::function<void(int64_t bytes)> on_cache_bytes;
   // A decoded session was dropped to keep the cache within its bound.
   std::function<void()> on_cache_eviction;
@@ -35,15 +36,17 @@ struct DurableStoreObserver {
 // not seen the session yet), so a session that stays on one replica costs a
 // version read per use, not a decode.
 //
-// The decoded records are bounded: their stored sizes (the encoded bytes,
-// which track the decoded belief's size) sum to at most
-// `max_cached_bytes`, the least recently used dropped first (the one just
-// used always stays). A dropped session costs a decode at its next use,
-// nothing else: the store, not the cache, holds the truth.
+// The decoded records are bounded: the memory they hold, as
+// EstimateAgentMemory tells it (the particles and a fixed allowance per
+// session, each map's cost-to-go field once however many cached sessions
+// share it), is at most `max_cached_bytes`, the least recently used dropped
+// first (the one just used always stays). A dropped session costs a decode
+// at its next use, nothing else: the store, not the cache, holds the truth.
 class DurableSessionStore final : public SessionStore {
  public:
-  // 256 MiB: some 30,000 sessions of the default RBPF-100 (8.5 KB stored).
-  static constexpr int64_t kDefaultMaxCachedBytes = int64_t{256} << 20;
+  // 1 GiB: some 10,000 sessions of the default RBPF-100 by the estimate
+  // (about 100 KiB each; 22 KiB measured, docs/PERFORMANCE.md).
+  static constexpr int64_t kDefaultMaxCachedBytes = int64_t{1} << 30;
 
   // `max_cached_bytes` <= 0: no bound.
   DurableSessionStore(std::unique_ptr<SessionBackend> backend, SessionSnapshotCodec codec,
@@ -65,14 +68,14 @@ class DurableSessionStore final : public SessionStore {
 
   // How many Gets decoded a stored value (for tests and metrics).
   int64_t decodes() const;
-  // The decoded sessions held, and their stored bytes.
+  // The decoded sessions held, and their memory (AgentMemoryLedger).
   int64_t cached_sessions() const;
   int64_t cached_bytes() const;
 
  private:
   struct Cached {
     VersionedRecord record;
-    int64_t bytes = 0;
+    AgentMemoryEstimate memory;
     uint32_t checksum = 0;  // CRC32C of the stored bytes (ValueStamp::checksum)
     std::list<std::string>::iterator recency;  // in recency_
   };
@@ -97,7 +100,7 @@ class DurableSessionStore final : public SessionStore {
   mutable std::map<std::string, Cached, std::less<>> decoded_ ABSL_GUARDED_BY(mutex_);
   // Names by use, most recent first.
   mutable std::list<std::string> recency_ ABSL_GUARDED_BY(mutex_);
-  mutable int64_t cached_bytes_ ABSL_GUARDED_BY(mutex_) = 0;
+  mutable AgentMemoryLedger cached_memory_ ABSL_GUARDED_BY(mutex_);
   mutable int64_t decodes_ ABSL_GUARDED_BY(mutex_) = 0;
 };
 

@@ -51,8 +51,9 @@ absl::StatusOr<SessionPage> InMemorySessionStore::List(int page_size,
   SessionPage page;
   std::shared_lock lock(mutex_);
   auto it = after_name.empty() ? records_.begin() : records_.upper_bound(after_name);
-  for (; it != records_.end() && static_cast<int>(page.records.size()) < page_size; ++it) {
-    page.records.push_back(it->second.record);
+  for (; it != records_.end() && static_cast<int>(page.sessions.size()) < page_size; ++it) {
+    const SessionRecord& record = *it->second.record;
+    page.sessions.push_back(ListedSession{record.resource, record.settings, record.owner});
   }
   page.more = it != records_.end();
   return page;

@@ -33,16 +33,16 @@ absl::StatusOr<v1::ListSessionsResponse> ListVisibleSessions(
     const absl::StatusOr<SessionPage> page = store.List(page_size, after);
     if (!page.ok()) return page.status();
     more = page->more;
-    for (const std::shared_ptr<const SessionRecord>& record : page->records) {
-      after = record->resource.name();
-      if (!visible(record->owner)) continue;
+    for (const ListedSession& listed : page->sessions) {
+      after = listed.resource.name();
+      if (!visible(listed.owner)) continue;
       if (response.sessions_size() == page_size) {
         more = true;
         break;
       }
-      *response.add_sessions() = record->resource;
+      *response.add_sessions() = listed.resource;
     }
-    if (page->records.empty()) break;
+    if (page->sessions.empty()) break;
   }
   if (more && response.sessions_size() > 0) {
     response.set_next_page_token(
@@ -52,13 +52,13 @@ absl::StatusOr<v1::ListSessionsResponse> ListVisibleSessions(
 }
 
 void ForEachStoredSession(const SessionStore& store,
-                          const std::function<void(const SessionRecord&)>& visit) {
+                          const std::function<void(const ListedSession&)>& visit) {
   std::string after;
   for (absl::StatusOr<SessionPage> page = store.List(kMaxSessionPageSize, after);
-       page.ok() && !page->records.empty(); page = store.List(kMaxSessionPageSize, after)) {
-    for (const std::shared_ptr<const SessionRecord>& record : page->records) visit(*record);
+       page.ok() && !page->sessions.empty(); page = store.List(kMaxSessionPageSize, after)) {
+    for (const ListedSession& listed : page->sessions) visit(listed);
     if (!page->more) break;
-    after = page->records.back()->resource.name();
+    after = page->sessions.back().resource.name();
   }
 }
 

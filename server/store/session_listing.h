@@ -25,10 +25,11 @@ absl::StatusOr<v1::ListSessionsResponse> ListVisibleSessions(
     const SessionStore& store, const v1::ListSessionsRequest& request,
     const std::function<bool(const std::string& owner)>& visible);
 
-// Calls `visit` with every session the store holds now, in name order; a
-// store that cannot be read stops the walk where it failed.
+// Calls `visit` with every session the store holds now, in name order, as
+// a listing gives it (no belief decoded); a store that cannot be read stops
+// the walk where it failed.
 void ForEachStoredSession(const SessionStore& store,
-                          const std::function<void(const SessionRecord&)>& visit);
+                          const std::function<void(const ListedSession&)>& visit);
 
 }  // namespace rbplan::server
 

@@ -75,10 +75,14 @@ absl::Status Corrupt(absl::string_view why) {
 
 }  // namespace
 
-AgentRestorer DefaultAgentRestorer(std::shared_ptr<QuadratureRuleCache> rules) {
-  return [rules = std::move(rules)](const AgentConfig& config, const FilterSnapshot& snapshot) {
-    return PlanningAgent::Restore(config, rules, snapshot);
+AgentRestorer DefaultAgentRestorer(AgentCaches caches) {
+  return [caches = std::move(caches)](const AgentConfig& config, const FilterSnapshot& snapshot) {
+    return PlanningAgent::Restore(config, caches, snapshot);
   };
+}
+
+AgentRestorer DefaultAgentRestorer(std::shared_ptr<QuadratureRuleCache> rules) {
+  return DefaultAgentRestorer(AgentCaches{std::move(rules), std::make_shared<ModelTableCache>()});
 }
 
 SessionSnapshotCodec::SessionSnapshotCodec(ConfigLimits limits, AgentRestorer restorer)
@@ -132,15 +136,26 @@ std::string SessionSnapshotCodec::Encode(const SessionRecord& record) const {
   return bytes;
 }
 
-absl::StatusOr<std::shared_ptr<const SessionRecord>> SessionSnapshotCodec::Decode(
-    absl::string_view bytes) const {
+namespace {
+
+// A stored session's envelope checked and its snapshot parsed, with the
+// settings of its config (Decode and DecodeListing share all of it but the
+// belief).
+struct ParsedSession {
+  store::SessionSnapshot snapshot;
+  SessionSettings settings;
+};
+
+absl::StatusOr<ParsedSession> ParseStoredSession(absl::string_view bytes,
+                                                 const ConfigLimits& limits) {
   store::StoredSession stored;
   if (!stored.ParseFromArray(bytes.data(), static_cast<int>(bytes.size()))) {
     return Corrupt(absl::StrCat("its ", bytes.size(), " bytes are no rbplan.store.v1.StoredSession"));
   }
-  if (stored.format_version() != kFormatVersion) {
+  if (stored.format_version() != SessionSnapshotCodec::kFormatVersion) {
     return Corrupt(absl::StrCat("format_version ", stored.format_version(),
-                                " is not one this server reads (it reads ", kFormatVersion, ")"));
+                                " is not one this server reads (it reads ",
+                                SessionSnapshotCodec::kFormatVersion, ")"));
   }
   if (Crc32c(stored.snapshot()) != stored.crc32c()) {
     return Corrupt(absl::StrCat("the checksum of its ", stored.snapshot().size(),
@@ -149,25 +164,45 @@ absl::StatusOr<std::shared_ptr<const SessionRecord>> SessionSnapshotCodec::Decod
   // Through the same parse as requests (wire_decoding.h): a string that is
   // not UTF-8 is refused naming its field, before protobuf would log an
   // error line for it (a damaged store must not flood the log).
-  store::SessionSnapshot snapshot;
-  if (absl::Status parsed = ParseRequest(stored.snapshot(), &snapshot, "snapshot.");
-      !parsed.ok()) {
-    return Corrupt(parsed.message());
+  ParsedSession parsed;
+  if (absl::Status status = ParseRequest(stored.snapshot(), &parsed.snapshot, "snapshot.");
+      !status.ok()) {
+    return Corrupt(status.message());
   }
+  const store::SessionSnapshot& snapshot = parsed.snapshot;
   if (!snapshot.resource().config().has_seed()) {
     return Corrupt("its config has no seed (a stored config is the resolved one)");
   }
   absl::StatusOr<SessionSettings> settings =
-      SessionSettingsFromProto(snapshot.resource().config(), limits_, /*seed_if_unset=*/0,
+      SessionSettingsFromProto(snapshot.resource().config(), limits, /*seed_if_unset=*/0,
                                "stored session config");
   if (!settings.ok()) {
     return absl::FailedPreconditionError(
         absl::StrCat("stored session \"", snapshot.resource().name(),
                      "\" does not fit this server's limits: ", settings.status().message()));
   }
+  parsed.settings = *std::move(settings);
+  return parsed;
+}
+
+}  // namespace
+
+absl::StatusOr<ListedSession> SessionSnapshotCodec::DecodeListing(absl::string_view bytes) const {
+  absl::StatusOr<ParsedSession> parsed = ParseStoredSession(bytes, limits_);
+  if (!parsed.ok()) return parsed.status();
+  return ListedSession{std::move(*parsed->snapshot.mutable_resource()), std::move(parsed->settings),
+                       parsed->snapshot.owner()};
+}
+
+absl::StatusOr<std::shared_ptr<const SessionRecord>> SessionSnapshotCodec::Decode(
+    absl::string_view bytes) const {
+  absl::StatusOr<ParsedSession> parsed = ParseStoredSession(bytes, limits_);
+  if (!parsed.ok()) return parsed.status();
+  store::SessionSnapshot& snapshot = parsed->snapshot;
+  SessionSettings& settings = parsed->settings;
   absl::StatusOr<FilterSnapshot> belief = BeliefFromProto(snapshot.belief());
   if (!belief.ok()) return Corrupt(belief.status().message());
-  absl::StatusOr<std::unique_ptr<PlanningAgent>> agent = restorer_(settings->agent, *belief);
+  absl::StatusOr<std::unique_ptr<PlanningAgent>> agent = restorer_(settings.agent, *belief);
   if (!agent.ok()) return Corrupt(agent.status().message());
   if ((*agent)->step() != snapshot.resource().step()) {
     return Corrupt(absl::StrCat("its belief is at step ", (*agent)->step(),
@@ -176,7 +211,7 @@ absl::StatusOr<std::shared_ptr<const SessionRecord>> SessionSnapshotCodec::Decod
 
   auto record = std::make_shared<SessionRecord>();
   record->resource = std::move(*snapshot.mutable_resource());
-  record->settings = *std::move(settings);
+  record->settings = std::move(settings);
   record->agent = *std::move(agent);
   record->owner = snapshot.owner();
   if (snapshot.has_last_update()) {

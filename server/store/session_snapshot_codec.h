@@ -12,6 +12,7 @@
 #include "core/filters/filter_snapshot.h"
 #include "core/quadrature/rule_cache.h"
 #include "server/store/session_record.h"
+#include "server/store/session_store.h"
 
 namespace rbplan::server {
 
@@ -19,7 +20,10 @@ namespace rbplan::server {
 using AgentRestorer = std::function<absl::StatusOr<std::unique_ptr<PlanningAgent>>(
     const AgentConfig& config, const FilterSnapshot& snapshot)>;
 
-// PlanningAgent::Restore with one rule cache shared by every session.
+// PlanningAgent::Restore with `caches` shared by every session (the
+// server's, which its agent factory shares too).
+AgentRestorer DefaultAgentRestorer(AgentCaches caches);
+// The same with `rules` and a model table cache of its own.
 AgentRestorer DefaultAgentRestorer(std::shared_ptr<QuadratureRuleCache> rules);
 
 // A session record to and from the bytes a durable store keeps
@@ -44,6 +48,9 @@ class SessionSnapshotCodec {
   // limits (replicas with narrower flags than the writer's). The message
   // says which and why.
   absl::StatusOr<std::shared_ptr<const SessionRecord>> Decode(absl::string_view bytes) const;
+  // The same checks and refusals, but for the belief, which is neither
+  // checked nor rebuilt: what a listing needs, at a parse's cost.
+  absl::StatusOr<ListedSession> DecodeListing(absl::string_view bytes) const;
 
  private:
   const ConfigLimits limits_;

@@ -22,9 +22,18 @@ struct VersionedRecord {
   int64_t version = 0;
 };
 
+// What a listing gives of one session: all of its record but the belief,
+// so that a durable store lists without rebuilding agents (a decode of the
+// belief builds the model, a localization map's cost-to-go field among it).
+struct ListedSession {
+  v1::Session resource;
+  SessionSettings settings;
+  std::string owner;
+};
+
 struct SessionPage {
-  std::vector<std::shared_ptr<const SessionRecord>> records;
-  // True when records follow the last one returned.
+  std::vector<ListedSession> sessions;
+  // True when sessions follow the last one returned.
   bool more = false;
 };
 

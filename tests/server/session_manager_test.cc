@@ -289,13 +289,20 @@ TEST_F(SessionManagerTest, SessionCapIsResourceExhausted) {
 
 // Sessions are admitted against the memory budget, refused with
 // RESOURCE_EXHAUSTED naming it when they do not fit, and a delete or an
-// eviction gives the memory back.
+// eviction gives the memory back. The sessions of one map share its
+// cost-to-go field, which the budget counts once.
 TEST_F(SessionManagerTest, MemoryBudgetAdmitsWhatFitsAndDeletesGiveItBack) {
-  const int64_t per_session = EstimatedAgentMemoryBytes(AgentConfig());  // RBPF, 100 particles
+  const AgentMemoryEstimate memory = EstimateAgentMemory(AgentConfig());  // RBPF, 100 particles
+  ASSERT_GT(memory.table_bytes, memory.own_bytes);  // the canonical map's field
+  const int64_t per_session = memory.total();
   SessionLimits limits;
   limits.workers = 1;
   limits.session_idle_ttl = absl::ZeroDuration();
-  limits.session_memory_budget_bytes = 3 * per_session + per_session / 2;
+  // The field once and three sessions and a half: counted each with its own
+  // field, not even two would fit.
+  limits.session_memory_budget_bytes =
+      memory.table_bytes + 3 * memory.own_bytes + memory.own_bytes / 2;
+  ASSERT_LT(limits.session_memory_budget_bytes, 2 * per_session);
   StartManager(limits);
   const std::string first = Create();
   Create();

@@ -74,17 +74,17 @@ TEST(InMemorySessionStoreTest, ListPagesInNameOrder) {
     ASSERT_TRUE(store.Create(Record(name, 0)).ok());
   }
   SessionPage first = store.List(2, "").value();
-  ASSERT_EQ(first.records.size(), 2u);
-  EXPECT_EQ(first.records[0]->resource.name(), "sessions/a");
-  EXPECT_EQ(first.records[1]->resource.name(), "sessions/b");
+  ASSERT_EQ(first.sessions.size(), 2u);
+  EXPECT_EQ(first.sessions[0].resource.name(), "sessions/a");
+  EXPECT_EQ(first.sessions[1].resource.name(), "sessions/b");
   EXPECT_TRUE(first.more);
   SessionPage second = store.List(2, "sessions/b").value();
-  ASSERT_EQ(second.records.size(), 2u);
-  EXPECT_EQ(second.records[0]->resource.name(), "sessions/c");
+  ASSERT_EQ(second.sessions.size(), 2u);
+  EXPECT_EQ(second.sessions[0].resource.name(), "sessions/c");
   EXPECT_TRUE(second.more);
   SessionPage last = store.List(2, "sessions/d").value();
-  ASSERT_EQ(last.records.size(), 1u);
-  EXPECT_EQ(last.records[0]->resource.name(), "sessions/e");
+  ASSERT_EQ(last.sessions.size(), 1u);
+  EXPECT_EQ(last.sessions[0].resource.name(), "sessions/e");
   EXPECT_FALSE(last.more);
 }
 

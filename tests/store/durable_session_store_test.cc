@@ -29,6 +29,7 @@
 #include "server/store/sqlite_session_backend.h"
 #include "tests/server/manager_test_util.h"
 #include "tests/support/redis_process.h"
+#include "tests/support/scoped_temp_directory.h"
 #include "tests/store/store_test_util.h"
 
 namespace rbplan::server {
@@ -38,17 +39,9 @@ using google::protobuf::util::MessageDifferencer;
 using testing::Await;
 
 // A fresh folder per test, removed after it.
-class TempDir {
+class TempDir : public rbplan::testing::ScopedTempDirectory {
  public:
-  TempDir() {
-    std::string pattern = (std::filesystem::temp_directory_path() / "rbplan-store-XXXXXX").string();
-    path_ = mkdtemp(pattern.data());
-  }
-  ~TempDir() { std::filesystem::remove_all(path_); }
-  std::string File(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  std::filesystem::path path_;
+  TempDir() : ScopedTempDirectory("rbplan-store") {}
 };
 
 std::unique_ptr<SqliteSessionBackend> OpenSqlite(const std::string& path) {
@@ -409,6 +402,62 @@ TEST(DurableSessionStoreTest, AWriteAFailoverLostIsNotServedFromTheDecodedCopy) 
   EXPECT_EQ(std::dynamic_pointer_cast<DurableSessionStore>(one)->decodes(), 1);
 }
 
+// A replica started on a store that holds sessions counts them (memory
+// budget, idle TTL) and lists them from a parse of their values: it decodes
+// no belief until a session is used, so that a start costs a store read,
+// not a rebuild of every agent.
+TEST(DurableSessionStoreTest, AStartedReplicaDecodesNoBeliefUntilASessionIsUsed) {
+  TempDir dir;
+  const v1::SessionConfig config =
+      testing::SmallConfig({v1::FILTER_KIND_RBPF, v1::PLANNER_ALGORITHM_RB_POMCPOW});
+  SessionLimits limits = Limits();
+  {
+    std::unique_ptr<SessionManager> writer = Manager(SqliteStore(dir.File("s.db")));
+    for (const char* id : {"robot-1", "robot-2", "robot-3"}) {
+      v1::CreateSessionRequest request;
+      request.set_session_id(id);
+      *request.mutable_session_config() = config;
+      ASSERT_TRUE(Await<v1::Session>([&](Reply<v1::Session> reply) {
+                    writer->CreateSession(request, CallContext{}, std::move(reply));
+                  }).ok());
+    }
+    // Three sessions on one map and a half: their field once, their own
+    // bytes each.
+    const AgentMemoryEstimate memory =
+        EstimateAgentMemory(SessionSettingsFromProto(config, limits, 0)->agent);
+    limits.session_memory_budget_bytes =
+        memory.table_bytes + 3 * memory.own_bytes + memory.own_bytes / 2;
+  }
+  std::shared_ptr<SessionStore> store = SqliteStore(dir.File("s.db"));
+  auto* durable = dynamic_cast<DurableSessionStore*>(store.get());
+  ASSERT_NE(durable, nullptr);
+  SessionManager manager(limits, store, SessionManager::DefaultAgentFactory(), nullptr);
+  EXPECT_EQ(durable->decodes(), 0);
+  EXPECT_EQ(durable->cached_sessions(), 0);
+
+  absl::StatusOr<v1::ListSessionsResponse> listed =
+      manager.ListSessions(v1::ListSessionsRequest(), Principal());
+  ASSERT_TRUE(listed.ok()) << listed.status();
+  ASSERT_EQ(listed->sessions_size(), 3);
+  EXPECT_EQ(listed->sessions(1).name(), "sessions/robot-2");
+  EXPECT_EQ(durable->decodes(), 0);
+
+  // The three stored ones fill the budget: a fourth is refused.
+  v1::CreateSessionRequest fourth;
+  fourth.set_session_id("robot-4");
+  *fourth.mutable_session_config() = config;
+  const absl::StatusOr<v1::Session> refused = Await<v1::Session>(
+      [&](Reply<v1::Session> reply) { manager.CreateSession(fourth, CallContext{}, std::move(reply)); });
+  EXPECT_EQ(refused.status().code(), absl::StatusCode::kResourceExhausted) << refused.status();
+
+  v1::GetSessionRequest get;
+  get.set_name("sessions/robot-2");
+  const absl::StatusOr<v1::Session> used = manager.GetSession(get, Principal());
+  ASSERT_TRUE(used.ok()) << used.status();
+  EXPECT_TRUE(MessageDifferencer::Equals(*used, listed->sessions(1)));
+  EXPECT_EQ(durable->decodes(), 1);
+}
+
 // The decoded cache is bounded in stored bytes: the least recently used
 // session is dropped (and counted), the one in use stays, and a dropped
 // session is decoded again, whole, at its next use.
@@ -424,8 +473,11 @@ TEST(DurableSessionStoreTest, TheDecodedCacheKeepsItsBoundDroppingTheLeastRecent
       manager.CreateSession(request, CallContext{}, std::move(reply));
     });
   };
-  // One session's stored size, from an unbounded store.
-  int64_t one_session = 0;
+  // What the first session holds (its own bytes and its map's field) and
+  // what a second on the same map adds (its own: the field is shared), from
+  // an unbounded store, against the estimate they are counted by.
+  int64_t first_session = 0;
+  int64_t next_session = 0;
   {
     auto unbounded = std::make_shared<DurableSessionStore>(
         OpenSqlite(dir.File("size.db")),
@@ -433,16 +485,22 @@ TEST(DurableSessionStoreTest, TheDecodedCacheKeepsItsBoundDroppingTheLeastRecent
                              DefaultAgentRestorer(std::make_shared<QuadratureRuleCache>())));
     std::unique_ptr<SessionManager> manager = Manager(unbounded);
     ASSERT_TRUE(create(*manager, "robot-a").ok());
-    one_session = unbounded->cached_bytes();
+    first_session = unbounded->cached_bytes();
+    ASSERT_TRUE(create(*manager, "robot-b").ok());
+    next_session = unbounded->cached_bytes() - first_session;
   }
-  ASSERT_GT(one_session, 0);
+  const AgentMemoryEstimate estimate =
+      EstimateAgentMemory(SessionSettingsFromProto(config, Limits(), 0)->agent);
+  ASSERT_GT(estimate.table_bytes, 0);  // the small config's map has obstacles
+  EXPECT_EQ(first_session, estimate.own_bytes + estimate.table_bytes);
+  EXPECT_EQ(next_session, estimate.own_bytes);
   int evictions = 0;
   int64_t reported = -1;
   DurableStoreObserver observer;
   observer.on_cache_eviction = [&] { ++evictions; };
   observer.on_cache_bytes = [&](int64_t bytes) { reported = bytes; };
-  // Room for two sessions and a half.
-  const int64_t bound = one_session * 5 / 2;
+  // Room for two sessions on the map and a half.
+  const int64_t bound = first_session + next_session * 3 / 2;
   auto store = std::make_shared<DurableSessionStore>(
       OpenSqlite(dir.File("s.db")),
       SessionSnapshotCodec(Limits(), DefaultAgentRestorer(std::make_shared<QuadratureRuleCache>())),

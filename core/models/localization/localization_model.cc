@@ -127,9 +127,11 @@ absl::Status LocalizationOptions::Validate() const {
   return absl::OkStatus();
 }
 
-absl::StatusOr<LocalizationModel> LocalizationModel::Create(const LocalizationOptions& options) {
+absl::StatusOr<LocalizationModel> LocalizationModel::Create(
+    const LocalizationOptions& options, std::shared_ptr<const CostToGoField> cost_to_go) {
   if (absl::Status status = options.Validate(); !status.ok()) return status;
-  return LocalizationModel(options);
+  if (cost_to_go == nullptr) cost_to_go = SolveCostToGo(options);
+  return LocalizationModel(options, std::move(cost_to_go));
 }
 
 namespace {
@@ -156,8 +158,43 @@ int64_t LocalizationModel::CostToGoBytes(const LocalizationOptions& options) {
   return std::apply(CostToGoField::Bytes, CostToGoInputs(options));
 }
 
-LocalizationModel::LocalizationModel(const LocalizationOptions& options)
-    : options_(options), control_noise_stddev_(std::sqrt(options.control_noise_variance)) {
+std::shared_ptr<const CostToGoField> LocalizationModel::SolveCostToGo(
+    const LocalizationOptions& options) {
+  return std::apply(CostToGoField::Build, CostToGoInputs(options));
+}
+
+std::string LocalizationModel::CostToGoKey(const LocalizationOptions& options) {
+  const auto [goal, obstacles, clearance, must_cover, margin] = CostToGoInputs(options);
+  std::string key = "localization/cost-to-go:";
+  // The doubles' bytes: equal keys only for inputs equal bit for bit, which
+  // give the same field (Build is deterministic).
+  const auto append = [&key](double value) {
+    key.append(reinterpret_cast<const char*>(&value), sizeof value);
+  };
+  append(goal.center.x());
+  append(goal.center.y());
+  append(goal.radius);
+  append(clearance);
+  append(margin);
+  for (const Eigen::Vector2d& point : must_cover) {
+    append(point.x());
+    append(point.y());
+  }
+  // The obstacles last, counted, so that no two lists run into each other.
+  append(static_cast<double>(obstacles.size()));
+  for (const FieldDisc& obstacle : obstacles) {
+    append(obstacle.center.x());
+    append(obstacle.center.y());
+    append(obstacle.radius);
+  }
+  return key;
+}
+
+LocalizationModel::LocalizationModel(const LocalizationOptions& options,
+                                     std::shared_ptr<const CostToGoField> cost_to_go)
+    : options_(options),
+      control_noise_stddev_(std::sqrt(options.control_noise_variance)),
+      cost_to_go_(std::move(cost_to_go)) {
   const int m = observation_dim();
   noise_covariance_ = ObservationMatrix::Zero(m, m);
   inverse_noise_variance_.resize(m);
@@ -170,8 +207,6 @@ LocalizationModel::LocalizationModel(const LocalizationOptions& options)
     log_det += std::log(variance);
   }
   observation_log_normalizer_ = -0.5 * (log_det + m * kLog2Pi);
-
-  cost_to_go_ = std::apply(CostToGoField::Build, CostToGoInputs(options_));
 }
 
 LocalizationModel::PiState LocalizationModel::SamplePiTransition(const PiState& pi, int action,

@@ -111,9 +111,18 @@ class LocalizationModel {
   using AlphaCovariance = Eigen::Matrix2d;
   using State = Eigen::Vector3d;
 
-  static absl::StatusOr<LocalizationModel> Create(const LocalizationOptions& options);
+  // `cost_to_go`: the field of these options (SolveCostToGo's, shared by
+  // the models of one map); null: the model solves its own.
+  static absl::StatusOr<LocalizationModel> Create(
+      const LocalizationOptions& options, std::shared_ptr<const CostToGoField> cost_to_go = nullptr);
   // The bytes a model of these options holds in its cost-to-go field.
   static int64_t CostToGoBytes(const LocalizationOptions& options);
+  // The field a model of these options reads.
+  static std::shared_ptr<const CostToGoField> SolveCostToGo(const LocalizationOptions& options);
+  // Equal for options whose fields are equal: the field's inputs, bit for
+  // bit (the goal, the obstacles, the clearance, the start's box, the
+  // margin), after "localization/cost-to-go:".
+  static std::string CostToGoKey(const LocalizationOptions& options);
 
   const LocalizationOptions& options() const { return options_; }
   int num_actions() const { return static_cast<int>(options_.actions.size()); }
@@ -218,7 +227,8 @@ class LocalizationModel {
   double TheoreticalUpperBound(const State& start) const;
 
  private:
-  explicit LocalizationModel(const LocalizationOptions& options);
+  LocalizationModel(const LocalizationOptions& options,
+                    std::shared_ptr<const CostToGoField> cost_to_go);
 
   LocalizationOptions options_;
   ObservationMatrix noise_covariance_;

@@ -15,12 +15,22 @@ int64_t LocalizationScenario::BytesPerParticle(FilterKind kind) const {
   return ModelBytesPerParticle<LocalizationModel>(kind);
 }
 
+std::string LocalizationScenario::ModelTableKey() const {
+  return LocalizationModel::CostToGoKey(options_);
+}
+
 absl::StatusOr<std::unique_ptr<PlanningAgent>> LocalizationScenario::CreateAgent(
-    const AgentConfig& config, std::shared_ptr<QuadratureRuleCache> rules) const {
-  absl::StatusOr<LocalizationModel> model = LocalizationModel::Create(options_);
+    const AgentConfig& config, const AgentCaches& caches) const {
+  // The map's cost-to-go field, solved once for all the sessions on it.
+  std::shared_ptr<const CostToGoField> field;
+  if (caches.tables != nullptr) {
+    field = caches.tables->GetOrBuild<CostToGoField>(
+        ModelTableKey(), [this] { return LocalizationModel::SolveCostToGo(options_); });
+  }
+  absl::StatusOr<LocalizationModel> model = LocalizationModel::Create(options_, std::move(field));
   if (!model.ok()) return model.status();
   return CreateModelAgent(std::make_shared<const LocalizationModel>(*std::move(model)), config,
-                          std::move(rules));
+                          caches.rules);
 }
 
 std::shared_ptr<const Scenario> MakeLocalizationScenario(LocalizationOptions options) {

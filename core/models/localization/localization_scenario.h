@@ -29,8 +29,10 @@ class LocalizationScenario final : public Scenario {
   int max_steps() const override { return options_.max_steps; }
   int64_t BytesPerParticle(FilterKind kind) const override;
   int64_t ModelBytes() const override { return LocalizationModel::CostToGoBytes(options_); }
+  // The cost-to-go field's inputs (LocalizationModel::CostToGoKey).
+  std::string ModelTableKey() const override;
   absl::StatusOr<std::unique_ptr<PlanningAgent>> CreateAgent(
-      const AgentConfig& config, std::shared_ptr<QuadratureRuleCache> rules) const override;
+      const AgentConfig& config, const AgentCaches& caches) const override;
 
  private:
   LocalizationOptions options_;

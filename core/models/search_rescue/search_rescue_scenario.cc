@@ -229,12 +229,12 @@ absl::Status SearchRescueScenario::ValidateAgentConfig(const AgentConfig& config
 }
 
 absl::StatusOr<std::unique_ptr<PlanningAgent>> SearchRescueScenario::CreateAgent(
-    const AgentConfig& config, std::shared_ptr<QuadratureRuleCache> rules) const {
+    const AgentConfig& config, const AgentCaches& caches) const {
   absl::StatusOr<SearchRescueModel> created = SearchRescueModel::Create(options_);
   if (!created.ok()) return created.status();
   auto model = std::make_shared<const SearchRescueModel>(*std::move(created));
   absl::StatusOr<SearchRescuePlanner> planner =
-      SearchRescuePlanner::Create(model, config.planner, std::move(rules));
+      SearchRescuePlanner::Create(model, config.planner, caches.rules);
   if (!planner.ok()) return planner.status();
   if (absl::Status status = ValidateAgentConfig(config); !status.ok()) return status;
   const uint64_t filter_seed = FilterSeed(config.seed);

@@ -56,7 +56,7 @@ class SearchRescueScenario final : public Scenario {
   absl::Status ValidateAgentConfig(const AgentConfig& config) const override;
   int64_t BytesPerParticle(FilterKind kind) const override;
   absl::StatusOr<std::unique_ptr<PlanningAgent>> CreateAgent(
-      const AgentConfig& config, std::shared_ptr<QuadratureRuleCache> rules) const override;
+      const AgentConfig& config, const AgentCaches& caches) const override;
 
  private:
   SearchRescueOptions options_;

@@ -41,8 +41,8 @@ int64_t BeaconScenario::BytesPerParticle(FilterKind kind) const {
 }
 
 absl::StatusOr<std::unique_ptr<PlanningAgent>> BeaconScenario::CreateAgent(
-    const AgentConfig& config, std::shared_ptr<QuadratureRuleCache> rules) const {
-  return CreateModelAgent(std::make_shared<const BeaconModel>(options_), config, std::move(rules));
+    const AgentConfig& config, const AgentCaches& caches) const {
+  return CreateModelAgent(std::make_shared<const BeaconModel>(options_), config, caches.rules);
 }
 
 ActionInfo DescribeAction(const BeaconModel& model, int index) {

@@ -30,7 +30,7 @@ class BeaconScenario final : public Scenario {
   int max_steps() const override { return options_.max_steps; }
   int64_t BytesPerParticle(FilterKind kind) const override;
   absl::StatusOr<std::unique_ptr<PlanningAgent>> CreateAgent(
-      const AgentConfig& config, std::shared_ptr<QuadratureRuleCache> rules) const override;
+      const AgentConfig& config, const AgentCaches& caches) const override;
 
  private:
   BeaconOptions options_;
