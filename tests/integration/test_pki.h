@@ -10,19 +10,14 @@
 #include <string>
 
 #include "absl/strings/str_cat.h"
+#include "tests/support/scoped_temp_directory.h"
 
 namespace rbplan::testing {
 
 // A folder of PEM files made by openssl: CAs, and certificates each CA signs.
 class Pki {
  public:
-  Pki() {
-    std::string pattern = (std::filesystem::temp_directory_path() / "rbplan-tls-XXXXXX").string();
-    dir_ = mkdtemp(pattern.data());
-  }
-  ~Pki() { std::filesystem::remove_all(dir_); }
-
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+  std::string Path(const std::string& name) const { return dir_.File(name); }
 
   // ca.pem and ca.key.
   void MakeCa(const std::string& ca) {
@@ -49,7 +44,7 @@ class Pki {
     const int code = std::system((command + " >/dev/null 2>&1").c_str());
     ASSERT_EQ(code, 0) << command;
   }
-  std::filesystem::path dir_;
+  ScopedTempDirectory dir_{"rbplan-tls"};
 };
 
 }  // namespace rbplan::testing

@@ -18,6 +18,7 @@
 
 #include "core/plugin/model_contract.h"
 #include "plugins/model_plugin_library.h"
+#include "tests/support/scoped_temp_directory.h"
 
 namespace rbplan::plugins {
 namespace {
@@ -30,22 +31,17 @@ namespace fs = std::filesystem;
 // how the build tree happens to be made.
 class PluginDirectory {
  public:
-  PluginDirectory() {
-    std::string pattern = (fs::temp_directory_path() / "rbplan-plugins-XXXXXX").string();
-    path_ = mkdtemp(pattern.data());
-    chmod(path_.c_str(), 0755);
-  }
-  ~PluginDirectory() { fs::remove_all(path_); }
+  PluginDirectory() { chmod(directory_.path().c_str(), 0755); }
   std::string Add(const std::string& built, const std::string& name, mode_t mode = 0755) {
-    const fs::path target = path_ / name;
+    const fs::path target = directory_.path() / name;
     fs::copy_file(built, target, fs::copy_options::overwrite_existing);
     chmod(target.c_str(), mode);
     return target.string();
   }
-  std::string path() const { return path_.string(); }
+  std::string path() const { return directory_.path().string(); }
 
  private:
-  fs::path path_;
+  rbplan::testing::ScopedTempDirectory directory_{"rbplan-plugins"};
 };
 
 std::string Message(const absl::Status& status) { return std::string(status.message()); }

@@ -24,6 +24,7 @@
 #include "tests/server/manager_test_util.h"
 #include "tests/store/store_test_util.h"
 #include "tests/support/fault_injecting_backend.h"
+#include "tests/support/scoped_temp_directory.h"
 #include "wire/config_conversion.h"
 
 namespace rbplan::server {
@@ -91,23 +92,19 @@ absl::StatusOr<v1::PlanResponse> Plan(SessionManager& manager) {
 class FaultInjectionTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    std::string pattern =
-        (std::filesystem::temp_directory_path() / "rbplan-faults-XXXXXX").string();
-    directory_ = mkdtemp(pattern.data());
     injector_ = OpenInjected();
     manager_ = Manager(store_);
     reference_ = Manager(std::make_shared<InMemorySessionStore>());
   }
   void TearDown() override {
     manager_.reset();
-    std::filesystem::remove_all(directory_);
   }
 
   // A store on the test's SQLite file behind a fault injector (a replica of
   // its own: its own connection and decoded sessions).
   FaultInjectingBackend* OpenInjected() {
     SqliteOptions options;
-    options.path = (directory_ / "sessions.sqlite").string();
+    options.path = directory_.File("sessions.sqlite");
     absl::StatusOr<std::unique_ptr<SqliteSessionBackend>> engine =
         SqliteSessionBackend::Open(options);
     EXPECT_TRUE(engine.ok()) << engine.status();
@@ -148,7 +145,7 @@ class FaultInjectionTest : public ::testing::Test {
     EXPECT_TRUE(MessageDifferencer::Equals(*faulty_plan, *reference_plan));
   }
 
-  std::filesystem::path directory_;
+  rbplan::testing::ScopedTempDirectory directory_{"rbplan-faults"};
   std::shared_ptr<SessionStore> store_;
   FaultInjectingBackend* injector_ = nullptr;
   std::unique_ptr<SessionManager> manager_;
@@ -231,7 +228,7 @@ TEST_F(FaultInjectionTest, ATornOrCorruptedValueIsDataLossNamingTheSessionNeverA
   for (const Fault fault : {Fault::kTear, Fault::kCorrupt}) {
     SCOPED_TRACE(fault == Fault::kTear ? "torn" : "corrupted");
     manager_.reset();
-    std::filesystem::remove_all(directory_ / "sessions.sqlite");
+    std::filesystem::remove_all(directory_.path() / "sessions.sqlite");
     injector_ = OpenInjected();
     manager_ = Manager(store_);
     ASSERT_TRUE(Create(*manager_).ok());

@@ -26,6 +26,7 @@
 #include "server/store/store_reachability_probe.h"
 #include "tests/support/fault_injecting_backend.h"
 #include "tests/support/redis_process.h"
+#include "tests/support/scoped_temp_directory.h"
 
 namespace rbplan::server {
 namespace {
@@ -72,11 +73,8 @@ class Reports {
 class SqliteReachabilityTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    std::string pattern =
-        (std::filesystem::temp_directory_path() / "rbplan-reachability-XXXXXX").string();
-    directory_ = mkdtemp(pattern.data());
     SqliteOptions options;
-    options.path = (directory_ / "sessions.sqlite").string();
+    options.path = directory_.File("sessions.sqlite");
     absl::StatusOr<std::unique_ptr<SqliteSessionBackend>> engine =
         SqliteSessionBackend::Open(options);
     ASSERT_TRUE(engine.ok()) << engine.status();
@@ -84,9 +82,8 @@ class SqliteReachabilityTest : public ::testing::Test {
     injector_ = injector.get();
     store_ = std::make_shared<DurableSessionStore>(std::move(injector), Codec());
   }
-  void TearDown() override { std::filesystem::remove_all(directory_); }
 
-  std::filesystem::path directory_;
+  rbplan::testing::ScopedTempDirectory directory_{"rbplan-reachability"};
   FaultInjectingBackend* injector_ = nullptr;
   std::shared_ptr<DurableSessionStore> store_;
 };
