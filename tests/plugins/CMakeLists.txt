@@ -17,6 +17,7 @@ set(RBPLAN_PLUGIN_FIXTURES
     line wrong_abi missing_function no_entry nondeterministic shared_state nan accepts_nan
     bad_default huge_shape)
 set(fixture_paths)
+set(fixture_targets)
 foreach(fixture ${RBPLAN_PLUGIN_FIXTURES})
   add_library(rbplan_fixture_${fixture} MODULE fixture_plugin.cc)
   string(TOUPPER ${fixture} upper)
@@ -28,6 +29,7 @@ foreach(fixture ${RBPLAN_PLUGIN_FIXTURES})
   target_link_libraries(rbplan_fixture_${fixture} PRIVATE rbplan_model_plugin)
   set_target_properties(rbplan_fixture_${fixture} PROPERTIES CXX_VISIBILITY_PRESET hidden)
   list(APPEND fixture_paths "RBPLAN_FIXTURE_PATH_${upper}=\"$<TARGET_FILE:rbplan_fixture_${fixture}>\"")
+  list(APPEND fixture_targets rbplan_fixture_${fixture})
 endforeach()
 
 add_executable(rbplan_plugins_model_plugin_test model_plugin_test.cc)
@@ -35,6 +37,8 @@ target_link_libraries(rbplan_plugins_model_plugin_test PRIVATE rbplan_plugins GT
                       GTest::gmock GTest::gtest_main)
 target_compile_definitions(rbplan_plugins_model_plugin_test PRIVATE ${fixture_paths}
   RBPLAN_LIGHT_DARK_PATH="$<TARGET_FILE:rbplan_example_light_dark>")
+# The test loads them at run time: building it builds them.
+add_dependencies(rbplan_plugins_model_plugin_test rbplan_example_light_dark ${fixture_targets})
 rbplan_set_warnings(rbplan_plugins_model_plugin_test)
 gtest_discover_tests(rbplan_plugins_model_plugin_test DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 120 LABELS "plugins")
