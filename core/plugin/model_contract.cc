@@ -8,6 +8,7 @@
 #include <thread>
 #include <utility>
 
+#include "absl/status/statusor.h"
 #include "absl/strings/str_cat.h"
 #include "core/math/rng.h"
 
@@ -49,12 +50,13 @@ class Walker {
     keep(mean.data(), na, "initial_analytic: mean");
     keep(covariance.data(), na * na, "initial_analytic: covariance");
     if (!record.numbers_status.ok()) return record;
-    if (absl::Status valid = CheckCovariance(covariance, "initial_analytic: covariance", true);
-        !valid.ok()) {
-      record.numbers_status = valid;
+    absl::StatusOr<Vector> initial_noise =
+        CheckedDraw(covariance, "initial_analytic: covariance", true, rng);
+    if (!initial_noise.ok()) {
+      record.numbers_status = initial_noise.status();
       return record;
     }
-    alpha = mean + Draw(covariance, rng);
+    alpha = mean + *initial_noise;
     for (int step = 0; step < steps; ++step) {
       const int action = static_cast<int>(rng.UniformInt(static_cast<uint64_t>(s_.num_actions)));
       const std::string at = absl::StrCat("step ", step, ", action ", action, ": ");
@@ -65,22 +67,24 @@ class Walker {
       keep(b.data(), na, at + "analytic_transition: b");
       keep(q.data(), na * na, at + "analytic_transition: Q");
       if (!record.numbers_status.ok()) return record;
-      if (absl::Status valid = CheckCovariance(q, at + "analytic_transition: Q", false);
-          !valid.ok()) {
-        record.numbers_status = valid;
+      absl::StatusOr<Vector> transition_noise =
+          CheckedDraw(q, at + "analytic_transition: Q", false, rng);
+      if (!transition_noise.ok()) {
+        record.numbers_status = transition_noise.status();
         return record;
       }
-      alpha_next = f * alpha + b + Draw(q, rng);
+      alpha_next = f * alpha + b + *transition_noise;
       model_.Measure(pi_next.data(), alpha_next.data(), z.data());
       keep(z.data(), nm, at + "measure");
       model_.ObservationNoise(pi_next.data(), r.data());
       keep(r.data(), nm * nm, at + "observation_noise: R");
       if (!record.numbers_status.ok()) return record;
-      if (absl::Status valid = CheckCovariance(r, at + "observation_noise: R", true); !valid.ok()) {
-        record.numbers_status = valid;
+      absl::StatusOr<Vector> sensor_noise = CheckedDraw(r, at + "observation_noise: R", true, rng);
+      if (!sensor_noise.ok()) {
+        record.numbers_status = sensor_noise.status();
         return record;
       }
-      noisy = z + Draw(r, rng);
+      noisy = z + *sensor_noise;
       if (absl::Status accepted = model_.CheckObservation(noisy.data());
           !accepted.ok() && record.observation_status.ok()) {
         record.observation_status =
@@ -130,29 +134,26 @@ class Walker {
  private:
   static absl::Status Breach(const std::string& why) { return absl::FailedPreconditionError(why); }
 
-  // Symmetric (to rounding) and positive definite, or with `definite`
-  // false, semidefinite (a transition may leave a component noise-free).
-  static absl::Status CheckCovariance(const Matrix& c, const std::string& what, bool definite) {
+  // A draw from N(0, c), once c is found symmetric (to rounding) and
+  // positive definite, or with `definite` false, semidefinite (a transition
+  // may leave a component noise-free); else the breach. One
+  // eigendecomposition serves the check and the draw.
+  static absl::StatusOr<Vector> CheckedDraw(const Matrix& c, const std::string& what,
+                                            bool definite, Rng& rng) {
     const double scale = std::max(1.0, c.cwiseAbs().maxCoeff());
     if ((c - c.transpose()).cwiseAbs().maxCoeff() > 1e-12 * scale) {
       return Breach(absl::StrCat(what, " is not symmetric"));
     }
-    const Eigen::SelfAdjointEigenSolver<Matrix> eigen(c, Eigen::EigenvaluesOnly);
+    const Eigen::SelfAdjointEigenSolver<Matrix> eigen(c);
     const double least = eigen.eigenvalues().minCoeff();
     if (definite ? !(least > 0.0) : least < -1e-12 * scale) {
       return Breach(absl::StrCat(what, " is not positive ", definite ? "definite" : "semidefinite",
                                  " (least eigenvalue ", least, ")"));
     }
-    return absl::OkStatus();
-  }
-
-  // A draw from N(0, c), c positive semidefinite.
-  static Vector Draw(const Matrix& c, Rng& rng) {
     Vector z(c.rows());
     for (int i = 0; i < z.size(); ++i) z(i) = rng.Normal();
-    const Eigen::SelfAdjointEigenSolver<Matrix> eigen(c);
     const Vector root = eigen.eigenvalues().cwiseMax(0.0).cwiseSqrt();
-    return eigen.eigenvectors() * root.asDiagonal() * z;
+    return Vector(eigen.eigenvectors() * root.asDiagonal() * z);
   }
 
   const PluginModel& model_;

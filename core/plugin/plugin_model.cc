@@ -146,10 +146,10 @@ absl::StatusOr<std::vector<double>> PluginModelFamily::ResolveParameters(
     values.push_back(value);
   }
   if (used != given.size()) {
+    std::set<absl::string_view> known;
+    for (const PluginParameter& p : parameters_) known.insert(p.name);
     for (const auto& [name, value] : given) {
-      bool known = false;
-      for (const PluginParameter& p : parameters_) known = known || p.name == name;
-      if (!known) {
+      if (known.count(name) == 0) {
         return absl::InvalidArgumentError(
             absl::StrCat(field, ".", name, ": model ", name_, " has no such parameter"));
       }
@@ -174,7 +174,6 @@ absl::StatusOr<std::shared_ptr<const PluginModel>> PluginModelFamily::Create(
   }
   std::shared_ptr<PluginModel> model(new PluginModel());
   model->family_ = shared_from_this();
-  model->table_ = table_;
   model->model_ = instance;  // destroyed by ~PluginModel from here on
   model->values_ = values;
   table_->shape(instance, &model->shape_);
@@ -251,12 +250,12 @@ absl::StatusOr<std::shared_ptr<const PluginModel>> PluginModelFamily::Create(
 }
 
 PluginModel::~PluginModel() {
-  if (model_ != nullptr) table_->destroy(model_);
+  if (model_ != nullptr) table().destroy(model_);
 }
 
 absl::Status PluginModel::CheckObservation(const double* observation) const {
   char error[kErrorBytes] = {0};
-  if (table_->check_observation(model_, observation, error, sizeof(error)) == 0) {
+  if (table().check_observation(model_, observation, error, sizeof(error)) == 0) {
     return absl::OkStatus();
   }
   error[sizeof(error) - 1] = '\0';

@@ -113,48 +113,51 @@ class PluginModel {
 
   void SampleInitialSampled(Rng& rng, double* sampled) const {
     PluginRandom random(&rng);
-    table_->sample_initial_sampled(model_, random.get(), sampled);
+    table().sample_initial_sampled(model_, random.get(), sampled);
   }
   void InitialAnalytic(double* mean, double* covariance) const {
-    table_->initial_analytic(model_, mean, covariance);
+    table().initial_analytic(model_, mean, covariance);
   }
   void SampleSampledTransition(const double* sampled, int action, Rng& rng,
                                double* sampled_next) const {
     PluginRandom random(&rng);
-    table_->sample_sampled_transition(model_, sampled, action, random.get(), sampled_next);
+    table().sample_sampled_transition(model_, sampled, action, random.get(), sampled_next);
   }
   void AnalyticTransition(const double* sampled, const double* sampled_next, int action, double* f,
                           double* b, double* q) const {
-    table_->analytic_transition(model_, sampled, sampled_next, action, f, b, q);
+    table().analytic_transition(model_, sampled, sampled_next, action, f, b, q);
   }
   void Measure(const double* sampled, const double* analytic, double* observation) const {
-    table_->measure(model_, sampled, analytic, observation);
+    table().measure(model_, sampled, analytic, observation);
   }
   void ObservationNoise(const double* sampled, double* r) const {
-    table_->observation_noise(model_, sampled, r);
+    table().observation_noise(model_, sampled, r);
   }
   // OK, or INVALID_ARGUMENT with the plug-in's reason.
   absl::Status CheckObservation(const double* observation) const;
   rbplan_step_outcome EvaluateStep(const double* sampled_next, const double* analytic_next,
                                    int action) const {
     rbplan_step_outcome outcome{0.0, -1};
-    table_->evaluate_step(model_, sampled_next, analytic_next, action, &outcome);
+    table().evaluate_step(model_, sampled_next, analytic_next, action, &outcome);
     return outcome;
   }
   // Only when family().has_rollout_policy() / has_leaf_value().
   int RolloutAction(const double* sampled, const double* analytic_mean) const {
-    return table_->rollout_action(model_, sampled, analytic_mean);
+    return table().rollout_action(model_, sampled, analytic_mean);
   }
   double LeafValue(const double* sampled, const double* analytic) const {
-    return table_->leaf_value(model_, sampled, analytic);
+    return table().leaf_value(model_, sampled, analytic);
   }
 
  private:
   friend class PluginModelFamily;
   PluginModel() = default;
 
+  // The family's table: the family (and its library) lives as long as
+  // its models.
+  const rbplan_model_plugin& table() const { return *family_->table_; }
+
   std::shared_ptr<const PluginModelFamily> family_;
-  const rbplan_model_plugin* table_ = nullptr;
   void* model_ = nullptr;
   rbplan_model_shape shape_{};
   std::vector<double> values_;
