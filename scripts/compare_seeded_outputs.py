@@ -47,7 +47,13 @@ TIMING = ["median_ms", "mean_ms", "us_per_particle"]
 REWARD_OUTCOME = ["mean_return", "se_return", "goal_rate", "obstacle_rate", "mean_steps",
                   "mean_plan_ms", "mean_iterations"]
 COMPARISON_OUTCOME = ["mean_return", "se_return", "goal_rate", "obstacle_rate", "mean_plan_ms",
-                      "mean_iterations", "diff_vs_reference", "se_diff"]
+                      "mean_update_ms", "mean_step_ms", "mean_iterations", "diff_vs_reference",
+                      "se_diff"]
+# The paired differences pooled over maps at equal time (map_experiments.cc):
+# every column past the design (maps, budget, planners, seeds) follows from
+# time-budgeted plans.
+POOLED_OUTCOME = ["rb_minus_arm", "se_rb_minus_arm", "arm_step_ms", "reference_step_ms",
+                  "arm_goal_rate", "reference_goal_rate"]
 CSV_MASKS = {
     # rbplan-experiments
     "table1.csv": TIMING,
@@ -56,6 +62,7 @@ CSV_MASKS = {
     "speedup.csv": ["reference_ms", "other_ms_to_match", "how",
                     "time_ratio_other_over_reference"],
     "equal_time_maps.csv": COMPARISON_OUTCOME,  # time-budgeted: structure only
+    "equal_time_pooled.csv": POOLED_OUTCOME,  # time-budgeted: structure only
     "speedup_curves.csv": ["mean_plan_ms"],
     "speedup_equal_reward.csv": ["reference_ms", "pomcpow_ms_to_match", "how", "speedup"],
     "presets_maps.csv": ["mean_plan_ms"],
