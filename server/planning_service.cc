@@ -115,4 +115,13 @@ grpc::ServerUnaryReactor* PlanningServiceImpl::GetServerInfo(grpc::CallbackServe
       });
 }
 
+grpc::ServerUnaryReactor* PlanningServiceImpl::ListModels(grpc::CallbackServerContext* context,
+                                                          const grpc::ByteBuffer* raw_request,
+                                                          grpc::ByteBuffer* raw_response) {
+  return AnswerNow<v1::ListModelsRequest>(
+      context, raw_request, raw_response, "ListModels", metrics_, Authenticate(*context),
+      [this](const v1::ListModelsRequest&,
+             const Principal&) -> absl::StatusOr<v1::ListModelsResponse> { return models_; });
+}
+
 }  // namespace rbplan::server

@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <memory>
+#include <utility>
 
 #include "rbplan/v1/planning_service.grpc.pb.h"
 #include "server/auth/authenticator.h"
@@ -28,20 +29,29 @@ using RawPlanningService = v1::PlanningService::WithRawCallbackMethod_CreateSess
                         v1::PlanningService::WithRawCallbackMethod_GetBelief<
                             v1::PlanningService::WithRawCallbackMethod_Run<
                                 v1::PlanningService::WithRawCallbackMethod_GetServerInfo<
-                                    v1::PlanningService::Service>>>>>>>>>;
+                                    v1::PlanningService::WithRawCallbackMethod_ListModels<
+                                        v1::PlanningService::Service>>>>>>>>>>;
 
 // The service: each handler parses the request, checks nothing itself,
 // hands it to the session manager and finishes the call with what comes
 // back (see docs/API.md for the behaviour).
 class PlanningServiceImpl final : public RawPlanningService {
  public:
-  // None is owned; `metrics`, `calls` and `authenticator` may be null.
-  // `calls` hands out the cancellation flags of the calls that run on
-  // workers (a shutdown cancels them from the inside when its grace ends);
-  // without `authenticator` every call is the anonymous principal.
+  // None of the pointers is owned; `metrics`, `calls` and `authenticator`
+  // may be null. `models` is ListModels' answer, built once when the server
+  // starts (wire/model_descriptions.h): the served models do not change
+  // while it runs. `calls` hands out the cancellation flags of the calls
+  // that run on workers (a shutdown cancels them from the inside when its
+  // grace ends); without `authenticator` every call is the anonymous
+  // principal.
   PlanningServiceImpl(SessionManager* sessions, ServerMetrics* metrics,
-                      InFlightCalls* calls = nullptr, Authenticator* authenticator = nullptr)
-      : sessions_(sessions), metrics_(metrics), calls_(calls), authenticator_(authenticator) {}
+                      v1::ListModelsResponse models, InFlightCalls* calls = nullptr,
+                      Authenticator* authenticator = nullptr)
+      : sessions_(sessions),
+        metrics_(metrics),
+        models_(std::move(models)),
+        calls_(calls),
+        authenticator_(authenticator) {}
 
   // Each request is the serialized XRequest of the method's name; each
   // response gets the serialized answer.
@@ -73,6 +83,10 @@ class PlanningServiceImpl final : public RawPlanningService {
   grpc::ServerUnaryReactor* GetServerInfo(grpc::CallbackServerContext* context,
                                           const grpc::ByteBuffer* request,
                                           grpc::ByteBuffer* response) override;
+  // The served models as built at start; the same credentials again.
+  grpc::ServerUnaryReactor* ListModels(grpc::CallbackServerContext* context,
+                                       const grpc::ByteBuffer* request,
+                                       grpc::ByteBuffer* response) override;
 
  private:
   // A new call's cancellation flag; null (the call makes its own) without
@@ -84,6 +98,7 @@ class PlanningServiceImpl final : public RawPlanningService {
 
   SessionManager* const sessions_;
   ServerMetrics* const metrics_;
+  const v1::ListModelsResponse models_;
   InFlightCalls* const calls_;
   Authenticator* const authenticator_;
 };

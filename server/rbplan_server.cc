@@ -14,6 +14,8 @@
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 #include "core/quadrature/rule_cache.h"
+#include "core/version/version.h"
+#include "wire/model_descriptions.h"
 #include "server/store/session_store_factory.h"
 
 namespace rbplan::server {
@@ -113,8 +115,13 @@ absl::StatusOr<std::unique_ptr<RbplanServer>> RbplanServer::Start(
     if (!authenticator.ok()) return authenticator.status();
     server->authenticator_ = *std::move(authenticator);
   }
+  // Described before serving: a model whose default scenario does not build
+  // stops the start, naming it, rather than failing every ListModels.
+  absl::StatusOr<v1::ListModelsResponse> models =
+      DescribeModels(ScenarioCodecs::BuiltIn(), kVersion);
+  if (!models.ok()) return models.status();
   server->service_ = std::make_unique<PlanningServiceImpl>(
-      server->sessions_.get(), server->metrics_.get(), &server->calls_,
+      server->sessions_.get(), server->metrics_.get(), *std::move(models), &server->calls_,
       server->authenticator_.get());
 
   if (options.reflection != ReflectionAccess::kOff) {

@@ -10,6 +10,7 @@ add_library(rbplan_wire STATIC
   proto_time.cc
   request_validation.cc
   result_conversion.cc
+  model_descriptions.cc
   scenario_codecs.cc
   models/localization/localization_codec.cc
   models/search_rescue/search_rescue_codec.cc

@@ -15,6 +15,7 @@
 #include "absl/status/statusor.h"
 #include "core/agent/scenario.h"
 #include "rbplan/v1/config.pb.h"
+#include "rbplan/v1/scenario.pb.h"
 #include "wire/field_path.h"
 
 namespace rbplan::server {
@@ -25,6 +26,12 @@ class ScenarioCodec {
 
   // The model's name (Scenario::model_name of what FromProto makes).
   virtual const std::string& model_name() const = 0;
+  // What the model is, in one line, for the clients that discover the
+  // served models (ListModels).
+  virtual const std::string& description() const = 0;
+  // The NamedScenario.parameters a kNamed model reads, for the same clients.
+  // None for a model with a message of its own: that message is its schema.
+  virtual std::vector<v1::ModelParameter> parameters() const { return {}; }
   // The SessionConfig.scenario case that carries this model: its own
   // message (kLocalization), or kNamed for a model that travels as a
   // NamedScenario under model_name().

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <limits>
+#include <map>
 #include <memory>
 #include <numeric>
 #include <string>
@@ -15,6 +16,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/agent/planning_agent.h"
+#include "core/models/search_rescue/search_rescue_scenario.h"
 #include "core/quadrature/rule_cache.h"
 #include "core/version/version.h"
 #include "tests/integration/service_test_util.h"
@@ -267,6 +269,74 @@ TEST_F(SessionLifecycleTest, GetServerInfoReportsTheBuildVersion) {
   EXPECT_EQ(info.version(), absl::StrCat(rbplan::kVersionMajor, ".", rbplan::kVersionMinor, ".",
                                          rbplan::kVersionPatch));
   EXPECT_EQ(info.api_package(), "rbplan.v1");
+}
+
+// ListModels: every served model in name order, each with the sizes and
+// actions of an agent of its default scenario built here independently, and
+// a scenario_field that CreateSession takes (an empty message in it opens a
+// session of the model whose Session agrees with the description).
+TEST_F(SessionLifecycleTest, ListModelsDescribesEveryServedModelAsItsSessionsAre) {
+  v1::ListModelsResponse listed;
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+  const grpc::Status status =
+      client_->stub().ListModels(&context, v1::ListModelsRequest(), &listed);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+
+  // The built-in models (wire/scenario_codecs.cc), spelled out: a model
+  // dropped from the registry, or one added without a line here, fails this.
+  const std::vector<std::string> expected_names = {"localization", "search_rescue"};
+  std::vector<std::string> names;
+  for (const v1::ModelDescription& model : listed.models()) names.push_back(model.name());
+  EXPECT_EQ(names, expected_names);
+
+  const std::map<std::string, std::shared_ptr<const Scenario>> default_scenarios = {
+      {"localization", CanonicalScenario()}, {"search_rescue", MakeSearchRescueScenario()}};
+  const std::map<std::string, std::string> expected_fields = {{"localization", "localization"},
+                                                              {"search_rescue", "search_rescue"}};
+  for (const v1::ModelDescription& model : listed.models()) {
+    SCOPED_TRACE(model.name());
+    EXPECT_EQ(model.version(), rbplan::kVersion);
+    EXPECT_EQ(model.source(), "built-in");
+    EXPECT_EQ(model.scenario_field(), expected_fields.at(model.name()));
+    EXPECT_FALSE(model.description().empty());
+    EXPECT_EQ(model.description().find('\n'), std::string::npos);
+    EXPECT_TRUE(model.parameters().empty());
+
+    AgentConfig agent_config;
+    agent_config.scenario = default_scenarios.at(model.name());
+    absl::StatusOr<std::unique_ptr<PlanningAgent>> agent =
+        PlanningAgent::Create(agent_config, std::make_shared<QuadratureRuleCache>());
+    ASSERT_TRUE(agent.ok()) << agent.status();
+    const int analytic_dim = agent_config.scenario->analytic_dim();
+    EXPECT_EQ(model.analytic_state_dim(), analytic_dim);
+    EXPECT_EQ(model.sampled_state_dim(), (*agent)->state_dim() - analytic_dim);
+    EXPECT_GT(model.sampled_state_dim(), 0);
+    EXPECT_EQ(model.observation_dim(), (*agent)->observation_dim());
+    std::vector<std::string> agent_actions;
+    for (int i = 0; i < (*agent)->num_actions(); ++i) {
+      agent_actions.push_back((*agent)->action(i).name);
+    }
+    EXPECT_EQ(std::vector<std::string>(model.action_names().begin(), model.action_names().end()),
+              agent_actions);
+
+    // The field by its name, as a client that knows only the listing would.
+    v1::SessionConfig config = SmallConfig(5);
+    const google::protobuf::FieldDescriptor* field =
+        v1::SessionConfig::descriptor()->FindFieldByName(model.scenario_field());
+    ASSERT_NE(field, nullptr) << model.scenario_field();
+    config.GetReflection()->MutableMessage(&config, field);
+    if (model.scenario_field() == "named") config.mutable_named()->set_model(model.name());
+    v1::Session session;
+    const grpc::Status created = client_->Create(config, &session);
+    ASSERT_TRUE(created.ok()) << created.error_message();
+    EXPECT_EQ(session.observation_dim(), model.observation_dim());
+    ASSERT_EQ(session.actions_size(), model.action_names_size());
+    for (int i = 0; i < session.actions_size(); ++i) {
+      EXPECT_EQ(session.actions(i).name(), model.action_names(i));
+    }
+    EXPECT_TRUE(client_->Delete(session.name()).ok());
+  }
 }
 
 TEST_F(SessionLifecycleTest, AHugeNameGetsASmallInvalidArgument) {

@@ -50,6 +50,12 @@ ActionInfo DescribeAction(const BeaconModel& model, int index) {
   return ActionInfo{kNames[index], {model.Move(index)}};
 }
 
+const std::string& BeaconCodec::description() const {
+  static const std::string* const description =
+      new std::string("A test model: find a beacon on a line by noisy offsets to it");
+  return *description;
+}
+
 absl::StatusOr<std::shared_ptr<const Scenario>> BeaconCodec::FromProto(
     const v1::SessionConfig& config, const server::FieldPath& path) const {
   BeaconOptions options;

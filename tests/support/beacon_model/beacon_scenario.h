@@ -41,6 +41,7 @@ ActionInfo DescribeAction(const BeaconModel& model, int index);
 class BeaconCodec final : public server::ScenarioCodec {
  public:
   const std::string& model_name() const override { return BeaconScenario::kModelName(); }
+  const std::string& description() const override;
   v1::SessionConfig::ScenarioCase scenario_case() const override {
     return v1::SessionConfig::kNamed;
   }

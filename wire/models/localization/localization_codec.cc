@@ -220,6 +220,13 @@ const std::string& LocalizationCodec::model_name() const {
   return LocalizationScenario::kModelName();
 }
 
+const std::string& LocalizationCodec::description() const {
+  static const std::string* const description = new std::string(
+      "GPS-denied localization: reach a goal disc past obstacles by the ranges and bearings to "
+      "known landmarks");
+  return *description;
+}
+
 absl::StatusOr<std::shared_ptr<const Scenario>> LocalizationCodec::FromProto(
     const v1::SessionConfig& config, const FieldPath& path) const {
   LocalizationOptions options;

@@ -105,6 +105,12 @@ const std::string& SearchRescueCodec::model_name() const {
   return SearchRescueScenario::kModelName();
 }
 
+const std::string& SearchRescueCodec::description() const {
+  static const std::string* const description = new std::string(
+      "Indoor search and rescue: map landmarks of uncertain position and scan them for victims");
+  return *description;
+}
+
 absl::StatusOr<std::shared_ptr<const Scenario>> SearchRescueCodec::FromProto(
     const v1::SessionConfig& config, const FieldPath& path) const {
   SearchRescueOptions options;

@@ -20,6 +20,7 @@ namespace rbplan::server {
 class SearchRescueCodec final : public ScenarioCodec {
  public:
   const std::string& model_name() const override;
+  const std::string& description() const override;
   v1::SessionConfig::ScenarioCase scenario_case() const override {
     return v1::SessionConfig::kSearchRescue;
   }
