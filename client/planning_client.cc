@@ -167,6 +167,13 @@ absl::StatusOr<rbplan::v1::ServerInfo> PlanningClient::GetServerInfo(const CallO
                                            context.get(), rbplan::v1::GetServerInfoRequest());
 }
 
+absl::StatusOr<rbplan::v1::ListModelsResponse> PlanningClient::ListModels(const CallOptions& call) {
+  auto context = MakeContext(call, options_.default_deadline);
+  return CallUnary<rbplan::v1::ListModelsResponse>(stub_.get(),
+                                                   &rbplan::v1::PlanningService::Stub::ListModels,
+                                                   context.get(), rbplan::v1::ListModelsRequest());
+}
+
 absl::StatusOr<rbplan::v1::Session> PlanningClient::GetSession(absl::string_view name,
                                                                const CallOptions& call) {
   rbplan::v1::GetSessionRequest request;

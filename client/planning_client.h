@@ -134,6 +134,9 @@ class PlanningClient {
   // The server's version and API package ("rbplan.v1"): what a client checks
   // before relying on something newer than the API's first release.
   absl::StatusOr<rbplan::v1::ServerInfo> GetServerInfo(const CallOptions& call = {});
+  // The models the server serves, in name order: the SessionConfig field
+  // that selects each, and the sizes and actions of its default scenario.
+  absl::StatusOr<rbplan::v1::ListModelsResponse> ListModels(const CallOptions& call = {});
 
   absl::StatusOr<rbplan::v1::Session> CreateSession(const rbplan::v1::CreateSessionRequest& request,
                                                     const CallOptions& call = {});

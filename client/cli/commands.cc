@@ -290,12 +290,20 @@ absl::Status ServerInfo(const Arguments& arguments, const CommandOptions& option
       out);
 }
 
+absl::Status Models(const Arguments& arguments, const CommandOptions& options,
+                    PlanningClient& client, std::ostream& out) {
+  if (absl::Status none = NoArguments("models", arguments); !none.ok()) return none;
+  absl::StatusOr<rbplan::v1::ListModelsResponse> models = client.ListModels(options.call);
+  if (!models.ok()) return models.status();
+  return Print(*models, options.output, ModelListText, out);
+}
+
 const std::map<std::string, Command, std::less<>>& Commands() {
   // Built once and never changed: a constant table, not mutable state.
   static const auto* const commands = new std::map<std::string, Command, std::less<>>{
-      {"create", Create}, {"get", Get},   {"list", List},     {"delete", Delete},
-      {"update", Update}, {"plan", Plan}, {"belief", Belief}, {"health", Health},
-      {"server-info", ServerInfo},
+      {"create", Create},          {"get", Get},       {"list", List},     {"delete", Delete},
+      {"update", Update},          {"plan", Plan},     {"belief", Belief}, {"health", Health},
+      {"server-info", ServerInfo}, {"models", Models},
   };
   return *commands;
 }

@@ -123,6 +123,7 @@ int main(int argc, char** argv) {
       "session)\n"
       "  health [SERVICE]           grpc.health.v1 status\n"
       "  server-info                the server's version and API package\n"
+      "  models                     the served models: SessionConfig field, sizes, actions\n"
       "NAME is sessions/ID or ID. See docs/CLIENTS.md."));
   rbplan::client::SetSessionFlagHelp(CreateFlagHelp());
   rbplan::ListOwnFlagsInHelp();

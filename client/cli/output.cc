@@ -127,6 +127,30 @@ std::string SessionListText(const rbplan::v1::ListSessionsResponse& list) {
   return text;
 }
 
+std::string ModelListText(const rbplan::v1::ListModelsResponse& list) {
+  constexpr char kRow[] = "%-16s %-16s %5s %5s %5s  %-10s %-10s %s\n";
+  std::string text =
+      absl::StrFormat(kRow, "MODEL", "FIELD", "S_PI", "S_A", "OBS", "SOURCE", "VERSION", "ACTIONS");
+  for (const rbplan::v1::ModelDescription& model : list.models()) {
+    absl::StrAppend(&text,
+                    absl::StrFormat(kRow, model.name(), model.scenario_field(),
+                                    absl::StrCat(model.sampled_state_dim()),
+                                    absl::StrCat(model.analytic_state_dim()),
+                                    absl::StrCat(model.observation_dim()), model.source(),
+                                    model.version(), absl::StrJoin(model.action_names(), ",")));
+    absl::StrAppend(&text, "  ", model.description(), "\n");
+    for (const rbplan::v1::ModelParameter& parameter : model.parameters()) {
+      absl::StrAppend(
+          &text,
+          absl::StrFormat("  parameter %s: %s (default %g, in [%g, %g]%s)\n", parameter.name(),
+                          parameter.description(), parameter.default_value(), parameter.minimum(),
+                          parameter.maximum(), parameter.integer() ? ", integer" : ""));
+    }
+  }
+  absl::StrAppend(&text, list.models_size(), " model(s)\n");
+  return text;
+}
+
 std::string UpdateText(const rbplan::v1::UpdateBeliefResponse& update) {
   std::string text = absl::StrFormat(
       "step %d: ESS %.3f, resampled %s, recovered %s, log-likelihood %.6g%s\n", update.step(),

@@ -24,6 +24,9 @@ absl::StatusOr<std::string> ToJson(const google::protobuf::Message& message);
 
 std::string SessionText(const rbplan::v1::Session& session);
 std::string SessionListText(const rbplan::v1::ListSessionsResponse& list);
+// One row per model (name, SessionConfig field, state and observation sizes,
+// source, version, actions) with its description under it.
+std::string ModelListText(const rbplan::v1::ListModelsResponse& list);
 std::string UpdateText(const rbplan::v1::UpdateBeliefResponse& update);
 std::string PlanText(const rbplan::v1::PlanResponse& plan);
 std::string BeliefText(const rbplan::v1::Belief& belief);

@@ -414,6 +414,16 @@ class RbplanClient {
     return this.unary(this.stub, 'GetServerInfo', {}, timeoutMs);
   }
 
+  // Resolves to the served models in name order, each { name, version, source,
+  // scenarioField, description, sampledStateDim, analyticStateDim,
+  // observationDim, actionNames, parameters }. scenarioField is the proto
+  // field's name ("search_rescue"); a config object here spells it in
+  // lowerCamelCase (searchRescue).
+  async listModels({ timeoutMs } = {}) {
+    const response = await this.unary(this.stub, 'ListModels', {}, timeoutMs);
+    return response.models;
+  }
+
   createSession(config = sessionConfig(), { sessionId = '', timeoutMs } = {}) {
     return this.unary(this.stub, 'CreateSession', { sessionConfig: config, sessionId },
       timeoutMs, sessionId ? sessionName(sessionId) : '');

@@ -503,6 +503,14 @@ class RbplanClient:
         """The server's version and API package ("rbplan.v1")."""
         return self._call("GetServerInfo", planning_service_pb2.GetServerInfoRequest(), timeout)
 
+    def list_models(self, *, timeout: Optional[float] = None
+                    ) -> List[planning_service_pb2.ModelDescription]:
+        """The models the server serves, in name order: each one's SessionConfig field
+        (scenario_field), its version and source, and the state sizes, observation size
+        and action names of its default scenario."""
+        return list(self._call("ListModels", planning_service_pb2.ListModelsRequest(),
+                               timeout).models)
+
     def create_session(self, config: Optional[config_pb2.SessionConfig] = None, *,
                        session_id: str = "",
                        timeout: Optional[float] = None) -> session_pb2.Session:

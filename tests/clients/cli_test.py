@@ -191,6 +191,41 @@ def check_search_rescue(cli: Cli) -> None:
     cli.note(f"sar update --readings=none, plan -> {plan['actionName']}")
 
 
+def check_models(cli: Cli) -> None:
+    """rbplan models: the served models in name order, JSON and text; each
+    listed SessionConfig field, given an empty message through --config_json,
+    opens a session with the listed actions and observation size."""
+    listed = cli.ok("models")
+    models = listed["models"]
+    names = [model["name"] for model in models]
+    cli.check(names == sorted(names) and {"localization", "search_rescue"} <= set(names),
+              f"models: names {names!r}")
+    for model in models:
+        cli.check(model["source"] == "built-in" and model["version"], f"models: {model!r}")
+        config = {model["scenarioField"]: {}}
+        if model["scenarioField"] == "named":
+            config["named"] = {"model": model["name"]}
+        session = cli.ok("create", "--particles=40", "--iterations=5",
+                         "--config_json=" + json.dumps(config))
+        cli.check([a["name"] for a in session["actions"]] == model["actionNames"],
+                  f"models: {model['name']}'s actions are its session's")
+        cli.check(session["observationDim"] == model["observationDim"],
+                  f"models: {model['name']}'s observation size is its session's")
+        cli.check(cli.ok("delete", session["name"]) == {}, "delete a models session")
+    localization = models[names.index("localization")]
+    cli.check((localization["sampledStateDim"], localization["analyticStateDim"],
+               localization["observationDim"]) == (1, 2, 8),
+              f"models: localization's sizes {localization!r}")
+    code, text, _ = cli.run("models", output="text")
+    lines = text.splitlines()
+    cli.check(code == 0 and lines[0].startswith("MODEL") and lines[-1] == f"{len(models)} model(s)"
+              and any(line.startswith("localization ") for line in lines),
+              f"models text: {text!r}")
+    code, _, err = cli.run("models", "extra")
+    cli.check(code == 1 and "INVALID_ARGUMENT" in err, f"models with an argument: {code} {err!r}")
+    cli.note("models (json and text; each listed field opens its model)")
+
+
 def main(argv: Sequence[str]) -> int:
     parser = argparse.ArgumentParser()
     parser.add_argument("--rbplan", required=True)
@@ -306,6 +341,7 @@ def main(argv: Sequence[str]) -> int:
     cli.note("--readings to a localization session: INVALID_ARGUMENT")
 
     check_search_rescue(cli)
+    check_models(cli)
 
     cli.check(cli.ok("delete", name) == {}, "delete: prints {}")
     code, _, err = cli.run("get", name)

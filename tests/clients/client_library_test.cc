@@ -116,6 +116,26 @@ TEST_F(ClientLibraryTest, CreateGetListDelete) {
   EXPECT_FALSE(gone.status().message().empty());
 }
 
+// ListModels through the library: the served models in name order, and the
+// listed localization model is what a session of the canonical problem is.
+TEST_F(ClientLibraryTest, ListModelsListsTheServedModelsInNameOrder) {
+  absl::StatusOr<rbplan::v1::ListModelsResponse> listed = client_->ListModels();
+  ASSERT_TRUE(listed.ok()) << listed.status();
+  std::vector<std::string> names;
+  for (const rbplan::v1::ModelDescription& model : listed->models()) names.push_back(model.name());
+  EXPECT_EQ(names, (std::vector<std::string>{"localization", "search_rescue"}));
+  ASSERT_FALSE(listed->models().empty());
+  const rbplan::v1::ModelDescription& localization = listed->models(0);
+  EXPECT_EQ(localization.scenario_field(), "localization");
+  const rbplan::v1::Session session = NewSession();
+  EXPECT_EQ(localization.observation_dim(), session.observation_dim());
+  ASSERT_EQ(localization.action_names_size(), session.actions_size());
+  for (int i = 0; i < session.actions_size(); ++i) {
+    EXPECT_EQ(localization.action_names(i), session.actions(i).name());
+  }
+  EXPECT_TRUE(client_->DeleteSession(session.name()).ok());
+}
+
 TEST_F(ClientLibraryTest, ChosenIdAndAlreadyExists) {
   const std::string id = absl::StrCat("client-test-", getpid());
   absl::StatusOr<rbplan::v1::Session> first = client_->CreateSession(DefaultSessionConfig(), id);

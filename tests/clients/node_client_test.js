@@ -185,6 +185,47 @@ async function keepaliveNoticesAFrozenServer(server) {
   }
 }
 
+// listModels: the served models in name order; each listed scenarioField,
+// set to an empty message, opens a session with the listed actions and
+// observation size.
+async function listModels(server) {
+  const rb = new RbplanClient(server.address, { defaultTimeoutMs: 30000 });
+  try {
+    const models = await rb.listModels();
+    const names = models.map((model) => model.name);
+    assert(names.join() === [...names].sort().join(), `names ${names}`);
+    for (const expected of ['localization', 'search_rescue']) {
+      assert(names.includes(expected), `${expected} not in ${names}`);
+    }
+    const { version } = await rb.getServerInfo();
+    for (const model of models) {
+      assert(model.source === 'built-in', `${model.name}: source ${model.source}`);
+      assert(model.version === version, `${model.name}: version ${model.version}`);
+      const config = sessionConfig({ particles: 20, seed: 2 });
+      delete config.localization;
+      const field = model.scenarioField.replace(/_([a-z])/g, (_, letter) => letter.toUpperCase());
+      config[field] = model.scenarioField === 'named' ? { model: model.name } : {};
+      const session = await rb.createSession(config);
+      try {
+        const actions = session.actions.map((action) => action.name);
+        assert(actions.join() === model.actionNames.join(),
+          `${model.name}: actions ${actions}, listed ${model.actionNames}`);
+        assert(session.observationDim === model.observationDim,
+          `${model.name}: observation size ${session.observationDim}, `
+          + `listed ${model.observationDim}`);
+      } finally {
+        await rb.deleteSession(session.name);
+      }
+    }
+    const localization = models[names.indexOf('localization')];
+    assert(localization.sampledStateDim === 1 && localization.analyticStateDim === 2,
+      `localization: s^pi ${localization.sampledStateDim}, `
+      + `s^alpha ${localization.analyticStateDim}`);
+  } finally {
+    rb.close();
+  }
+}
+
 async function main() {
   const index = process.argv.indexOf('--server-binary');
   if (index < 0 || !process.argv[index + 1]) {
@@ -198,6 +239,7 @@ async function main() {
   let failed = 0;
   const checks = [
     ['channel options are passed', () => channelOptionsArePassed()],
+    ['listModels lists what createSession takes', () => listModels(server)],
     ['Run step watchdog on a frozen server', () => stepWatchdog(server)],
     ['keepalive notices a frozen server', () => keepaliveNoticesAFrozenServer(server)],
   ];

@@ -173,6 +173,35 @@ def search_rescue_session(rb, server: Server) -> None:
         stream.close()
 
 
+def list_models(rb, server: Server) -> None:
+    """list_models: the served models in name order; each listed scenario_field, set to
+    an empty message, opens a session with the listed actions and observation size."""
+    with rb.RbplanClient(server.address, default_timeout=10.0) as client:
+        models = client.list_models()
+        names = [model.name for model in models]
+        assert names == sorted(names), names
+        assert {"localization", "search_rescue"} <= set(names), names
+        version = client.get_server_info().version
+        for model in models:
+            assert model.source == "built-in" and model.version == version, model
+            config = rb.config_pb2.SessionConfig(seed=2)
+            config.filter.particles = 20
+            field = rb.config_pb2.SessionConfig.DESCRIPTOR.fields_by_name[model.scenario_field]
+            getattr(config, field.name).SetInParent()
+            if model.scenario_field == "named":
+                config.named.model = model.name
+            session = client.create_session(config)
+            try:
+                assert [a.name for a in session.actions] == list(model.action_names), \
+                    (model.name, session.actions)
+                assert session.observation_dim == model.observation_dim, model
+            finally:
+                client.delete_session(session.name)
+        localization = models[names.index("localization")]
+        assert (localization.sampled_state_dim, localization.analytic_state_dim) == (1, 2), \
+            localization
+
+
 def main() -> int:
     parser = argparse.ArgumentParser()
     parser.add_argument("--server-binary", required=True)
@@ -191,6 +220,7 @@ def main() -> int:
         server.wait_listening()
         checks: List[Tuple[str, Callable[[], None]]] = [
             ("channel options are passed", lambda: channel_options_are_passed(rb)),
+            ("list_models lists what CreateSession takes", lambda: list_models(rb, server)),
             ("a search_rescue session takes landmark observations",
              lambda: search_rescue_session(rb, server)),
             ("Run step watchdog on a frozen server", lambda: step_watchdog(rb, server)),
