@@ -22,6 +22,7 @@
 #include "server/store/session_store_factory.h"
 #include "tests/server/manager_test_util.h"
 #include "tests/support/beacon_model/beacon_scenario.h"
+#include "wire/model_descriptions.h"
 
 namespace rbplan::server {
 namespace {
@@ -85,6 +86,41 @@ class ModelSeamTest : public ::testing::Test {
   SessionLimits limits_;
   std::unique_ptr<SessionManager> manager_;
 };
+
+// ListModels' answer for a registry with a named model: the beacon is listed
+// under "named", and the config of its default scenario (the model's name
+// alone) opens a session with the listed actions and observation size.
+TEST_F(ModelSeamTest, DescribeModelsListsANamedModelByItsDefaultScenario) {
+  absl::StatusOr<v1::ListModelsResponse> listed = DescribeModels(codecs_, "9.8.7");
+  ASSERT_TRUE(listed.ok()) << listed.status();
+  std::vector<std::string> names;
+  for (const v1::ModelDescription& model : listed->models()) names.push_back(model.name());
+  // CodecsWithBeacon: the beacon beside the localization model.
+  ASSERT_EQ(names, (std::vector<std::string>{"beacon", "localization"}));
+  const v1::ModelDescription& beacon = listed->models(0);
+  EXPECT_EQ(beacon.scenario_field(), "named");
+  EXPECT_EQ(beacon.version(), "9.8.7");
+  EXPECT_EQ(beacon.source(), "built-in");
+  EXPECT_EQ(beacon.description(), codecs_.ForModel("beacon")->description());
+  // State (x, b): the position sampled, the beacon carried as a Gaussian.
+  EXPECT_EQ(beacon.sampled_state_dim(), 1);
+  EXPECT_EQ(beacon.analytic_state_dim(), 1);
+  EXPECT_EQ(beacon.observation_dim(), 1);
+  EXPECT_EQ(std::vector<std::string>(beacon.action_names().begin(), beacon.action_names().end()),
+            (std::vector<std::string>{"left", "stay", "right"}));
+
+  StartManager(std::make_shared<InMemorySessionStore>());
+  v1::SessionConfig config;
+  config.mutable_named()->set_model(beacon.name());
+  config.mutable_filter()->set_particles(16);
+  absl::StatusOr<v1::Session> session = Create(config);
+  ASSERT_TRUE(session.ok()) << session.status();
+  EXPECT_EQ(session->observation_dim(), beacon.observation_dim());
+  ASSERT_EQ(session->actions_size(), beacon.action_names_size());
+  for (int i = 0; i < session->actions_size(); ++i) {
+    EXPECT_EQ(session->actions(i).name(), beacon.action_names(i));
+  }
+}
 
 TEST_F(ModelSeamTest, ABeaconSessionIsCreatedUpdatedPlannedAndSummarized) {
   StartManager(std::make_shared<InMemorySessionStore>());
