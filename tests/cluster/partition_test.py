@@ -288,10 +288,14 @@ def _moved_to_another(parts: PartitionedCluster, _sim: SimProcess, state: Dict,
     print(f"updates per replica before the cut {before}, at its end {during}", flush=True)
     if cut_replica_idle:
         assert during[index] == before[index], (before, during)
-    # Resumed on another replica while the cut lasted.
-    assert any(during[i] > before[i] for i in others), (before, during)
-    assert cluster.replica_metric(
-        next(i for i in others if during[i] > before[i]), "rbplan_store_loads_total") >= 1
+    # Resumed on another replica while the cut lasted, which loaded it from
+    # Redis. Which one is HAProxy's hash's choice, and the sim's next
+    # episodes may start meanwhile on a replica of their own (created there:
+    # no load), so every other replica that took updates is asked.
+    busy = [i for i in others if during[i] > before[i]]
+    assert busy, (before, during)
+    loads = {i: cluster.replica_metric(i, "rbplan_store_loads_total") for i in busy}
+    assert sum(loads.values()) >= 1, (before, during, loads)
 
 
 def slow_link_to_redis(args, workdir: str, references: References) -> None:
