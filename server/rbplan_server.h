@@ -33,9 +33,10 @@ namespace rbplan::server {
 // Prometheus exposer. Life cycle: Start → (serve) → BeginDrain → Shutdown.
 class RbplanServer {
  public:
+  // `agent_factory` empty: PlanningAgent::Create with the caches the store
+  // restores sessions with.
   static absl::StatusOr<std::unique_ptr<RbplanServer>> Start(
-      const ServerOptions& options,
-      SessionManager::AgentFactory agent_factory = SessionManager::DefaultAgentFactory());
+      const ServerOptions& options, SessionManager::AgentFactory agent_factory = nullptr);
   // Shuts down (with the configured grace) if Shutdown was not called.
   ~RbplanServer();
 
@@ -54,7 +55,7 @@ class RbplanServer {
   // Stops taking connections and calls, lets those in flight run for up to
   // `grace`, then cancels what is left from the inside — a running plan
   // stops and answers with what it found (stop reason CANCELLED), queued
-  // work answers CANCELLED — and gives it ServerOptions::kShutdownAnswerTime
+  // work answers UNAVAILABLE — and gives it ServerOptions::kShutdownAnswerTime
   // to answer before gRPC cuts the rest (a client that does not read its
   // answer); returns when every call has ended and the workers are idle.
   void Shutdown(absl::Duration grace);

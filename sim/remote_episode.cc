@@ -170,11 +170,18 @@ std::string NewSessionId() {
 // UNKNOWN with gRPC's own "No status received" / "Stream removed": the stream
 // was cut without an answer — a proxy in front of replicas ends a dead
 // replica's streams so — which is a transport failure, not the server's
-// verdict (rbplan-server never answers UNKNOWN itself).
+// verdict (rbplan-server never answers UNKNOWN itself). So is CANCELLED
+// with gRPC's own "Received RST_STREAM": the far end reset the stream
+// (HAProxy does, now and then, to the stream of a replica that is stopping);
+// this client's own cancellations (its deadlines, the Run watchdog) never
+// read so, and the server's CANCELLED is a status, not a reset.
 bool IsTransient(const absl::Status& status) {
   if (absl::IsUnknown(status)) {
     return absl::StrContains(status.message(), "No status received") ||
            absl::StrContains(status.message(), "Stream removed");
+  }
+  if (absl::IsCancelled(status)) {
+    return absl::StrContains(status.message(), "Received RST_STREAM");
   }
   return absl::IsUnavailable(status) || absl::IsDeadlineExceeded(status) ||
          absl::IsResourceExhausted(status) || absl::IsAborted(status);
@@ -236,7 +243,7 @@ class EpisodeChannel {
   // effort: a session left behind goes with the server's idle TTL.
   virtual void Close(bool failed) {
     Drop();
-    if (!create_attempted_ || lost_) return;
+    if (!create_attempted_ || lost_ || options_.keep_sessions) return;
     client::CallOptions call = Call();
     // After a failure the server may well be gone: do not wait long for it.
     if (failed) call.deadline = std::min(options_.call_deadline, absl::Seconds(2));
@@ -265,8 +272,15 @@ class EpisodeChannel {
   // refused with ALREADY_EXISTS after an earlier attempt of ours means that
   // attempt made it: the session is ours, open it.
   bool ShouldCreate() const { return !confirmed_; }
+  // ALREADY_EXISTS for this episode's own id (128 random bits: no other
+  // client has it) means an earlier create of ours was applied, its answer
+  // lost. That may be the first attempt as far as this client knows: a
+  // layer below it resent a create whose first try went unanswered
+  // (HAProxy's retry-on empty-response in front of replicas, or gRPC's
+  // transparent retry of a stream the proxy refused after forwarding it),
+  // and the replica that got it again found the session the first one made.
   bool CreatedEarlier(const absl::Status& status) const {
-    return absl::IsAlreadyExists(status) && create_attempts_ > 1;
+    return absl::IsAlreadyExists(status) && create_attempts_ >= 1;
   }
   void NoteCreateAttempt() {
     create_attempted_ = true;
@@ -550,6 +564,7 @@ class EpisodePlayer {
       world_ = *std::move(world);
       StartRecord(opened->session.name(), *world_, &record_);
       session_step_ = opened->session.step();
+      if (options_.log_steps) Log(absl::StrCat("session opened at step ", session_step_));
       if (capture()) {
         record_.scenario = viewer::ScenarioFromSession(opened->session);
         record_.filter = viewer::FilterName(opened->session.config());
@@ -617,6 +632,7 @@ class EpisodePlayer {
     if (absl::Status s = FillUpdate(answer->update, &record); !s.ok()) return s;
     session_step_ = answer->update.step();
     done_ = absl::StrCat("step ", record.step, " confirmed (", StepUpdateName(record.update), ")");
+    if (options_.log_steps) Log(done_);
     record_.steps_log.push_back(std::move(record));
     belief_due_ = capture();
     if (answer->plan.has_value()) {

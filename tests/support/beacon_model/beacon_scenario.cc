@@ -41,13 +41,19 @@ int64_t BeaconScenario::BytesPerParticle(FilterKind kind) const {
 }
 
 absl::StatusOr<std::unique_ptr<PlanningAgent>> BeaconScenario::CreateAgent(
-    const AgentConfig& config, std::shared_ptr<QuadratureRuleCache> rules) const {
-  return CreateModelAgent(std::make_shared<const BeaconModel>(options_), config, std::move(rules));
+    const AgentConfig& config, const AgentCaches& caches) const {
+  return CreateModelAgent(std::make_shared<const BeaconModel>(options_), config, caches.rules);
 }
 
 ActionInfo DescribeAction(const BeaconModel& model, int index) {
   static const char* const kNames[] = {"left", "stay", "right"};
   return ActionInfo{kNames[index], {model.Move(index)}};
+}
+
+const std::string& BeaconCodec::description() const {
+  static const std::string* const description =
+      new std::string("A test model: find a beacon on a line by noisy offsets to it");
+  return *description;
 }
 
 absl::StatusOr<std::shared_ptr<const Scenario>> BeaconCodec::FromProto(

@@ -30,7 +30,7 @@ class BeaconScenario final : public Scenario {
   int max_steps() const override { return options_.max_steps; }
   int64_t BytesPerParticle(FilterKind kind) const override;
   absl::StatusOr<std::unique_ptr<PlanningAgent>> CreateAgent(
-      const AgentConfig& config, std::shared_ptr<QuadratureRuleCache> rules) const override;
+      const AgentConfig& config, const AgentCaches& caches) const override;
 
  private:
   BeaconOptions options_;
@@ -41,6 +41,7 @@ ActionInfo DescribeAction(const BeaconModel& model, int index);
 class BeaconCodec final : public server::ScenarioCodec {
  public:
   const std::string& model_name() const override { return BeaconScenario::kModelName(); }
+  const std::string& description() const override;
   v1::SessionConfig::ScenarioCase scenario_case() const override {
     return v1::SessionConfig::kNamed;
   }
