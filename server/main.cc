@@ -84,7 +84,8 @@ ABSL_FLAG(absl::Duration, drain_delay, rbplan::server::ServerOptions().drain_del
           "new calls, so that load balancers move away first; idle Run streams close at once.");
 ABSL_FLAG(absl::Duration, shutdown_grace, rbplan::server::ServerOptions().shutdown_grace,
           "Then, time in-flight calls get to finish; after it running plans stop and answer "
-          "with what they found (stop reason CANCELLED), queued calls answer CANCELLED.");
+          "with what they found (stop reason CANCELLED), queued calls answer UNAVAILABLE "
+          "(nothing applied: clients retry them elsewhere).");
 ABSL_FLAG(absl::Duration, keepalive_time, rbplan::server::ServerOptions().keepalive_time,
           "A connection silent this long gets an HTTP/2 ping; inf: no pings.");
 ABSL_FLAG(absl::Duration, keepalive_timeout, rbplan::server::ServerOptions().keepalive_timeout,
@@ -175,8 +176,9 @@ ABSL_FLAG(absl::Duration, store_timeout, rbplan::server::StoreOptions().redis_ti
           "makes the call UNAVAILABLE.");
 ABSL_FLAG(int64_t, store_cache_mib,
           rbplan::server::StoreOptions().decoded_cache_bytes / (int64_t{1} << 20),
-          "SQLite and Redis stores: the decoded sessions this server keeps, in MiB of their "
-          "stored size (least recently used dropped first; a dropped one is decoded again at "
+          "SQLite and Redis stores: the decoded sessions this server keeps, in MiB of the "
+          "memory they hold by the session memory estimate, each map's cost-to-go field "
+          "counted once (least recently used dropped first; a dropped one is decoded again at "
           "its next use). 0: no bound.");
 ABSL_FLAG(bool, store_sync, rbplan::server::StoreOptions().sqlite_sync_every_commit,
           "SQLite store: fsync every commit, so that a step survives a power cut (false: it "

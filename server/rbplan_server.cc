@@ -14,6 +14,8 @@
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 #include "core/quadrature/rule_cache.h"
+#include "core/version/version.h"
+#include "wire/model_descriptions.h"
 #include "server/store/session_store_factory.h"
 
 namespace rbplan::server {
@@ -89,9 +91,13 @@ absl::StatusOr<std::unique_ptr<RbplanServer>> RbplanServer::Start(
   // Opened before anything serves, so that a wrong path or address stops
   // the start with its reason.
   ServerMetrics* metrics = server->metrics_.get();
+  // One set of caches for the sessions made here and those loaded from the
+  // store: a map's cost-to-go field is solved once for all its sessions.
+  const AgentCaches caches = AgentCaches::Fresh();
+  if (!agent_factory) agent_factory = SessionManager::DefaultAgentFactory(caches);
   absl::StatusOr<std::shared_ptr<SessionStore>> store =
       OpenSessionStore(options.store, options.limits, options.limits.session_idle_ttl,
-                       DefaultAgentRestorer(std::make_shared<QuadratureRuleCache>()),
+                       DefaultAgentRestorer(caches),
                        DurableStoreObserver{
                            [metrics] { metrics->CountStoreLoad(); },
                            [metrics](int64_t bytes) { metrics->SetStoreCacheBytes(bytes); },
@@ -109,8 +115,13 @@ absl::StatusOr<std::unique_ptr<RbplanServer>> RbplanServer::Start(
     if (!authenticator.ok()) return authenticator.status();
     server->authenticator_ = *std::move(authenticator);
   }
+  // Described before serving: a model whose default scenario does not build
+  // stops the start, naming it, rather than failing every ListModels.
+  absl::StatusOr<v1::ListModelsResponse> models =
+      DescribeModels(ScenarioCodecs::BuiltIn(), kVersion);
+  if (!models.ok()) return models.status();
   server->service_ = std::make_unique<PlanningServiceImpl>(
-      server->sessions_.get(), server->metrics_.get(), &server->calls_,
+      server->sessions_.get(), server->metrics_.get(), *std::move(models), &server->calls_,
       server->authenticator_.get());
 
   if (options.reflection != ReflectionAccess::kOff) {
