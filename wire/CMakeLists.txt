@@ -14,6 +14,7 @@ add_library(rbplan_wire STATIC
   scenario_codecs.cc
   models/localization/localization_codec.cc
   models/search_rescue/search_rescue_codec.cc
+  models/plugin/plugin_codec.cc
   session_name.cc
   utf8_validation.cc
   wire_decoding.cc)

@@ -48,8 +48,9 @@ absl::StatusOr<v1::ListModelsResponse> DescribeModels(const ScenarioCodecs& mode
     }
     v1::ModelDescription* model = response.add_models();
     model->set_name(name);
-    model->set_version(std::string(server_version));
-    model->set_source("built-in");
+    const std::string version = codec.version();
+    model->set_version(version.empty() ? std::string(server_version) : version);
+    model->set_source(codec.source());
     model->set_scenario_field(scenario_field);
     model->set_description(codec.description());
     model->set_sampled_state_dim(shape->sampled_state_dim);

@@ -32,6 +32,11 @@ class ScenarioCodec {
   // The NamedScenario.parameters a kNamed model reads, for the same clients.
   // None for a model with a message of its own: that message is its schema.
   virtual std::vector<v1::ModelParameter> parameters() const { return {}; }
+  // Where the model comes from (ModelDescription.source): "built-in", or
+  // "plug-in" for one loaded at start (docs/MODELS.md).
+  virtual std::string source() const { return "built-in"; }
+  // The model's own version; empty: the server's (a built-in model's).
+  virtual std::string version() const { return {}; }
   // The SessionConfig.scenario case that carries this model: its own
   // message (kLocalization), or kNamed for a model that travels as a
   // NamedScenario under model_name().

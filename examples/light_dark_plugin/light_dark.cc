@@ -156,6 +156,31 @@ class LightDarkModel final : public Model {
     return coordinate > 0 ? 2 + 2 * axis : 1 + 2 * axis;
   }
 
+  // The leaf value: the return of RolloutAction's path from this state
+  // without noise (a certainty-equivalent estimate: the steps home, then the
+  // declare's goal reward), at most max_steps steps of it.
+  double LeafValue(ConstVector sampled, ConstVector analytic) const override {
+    std::vector<double> position(sampled.data(), sampled.data() + sampled.size());
+    position.insert(position.end(), analytic.data(), analytic.data() + analytic.size());
+    double value = 0.0;
+    double weight = 1.0;
+    for (int step = 0; step < options_.max_steps; ++step) {
+      double squared = 0.0;
+      int axis = 0;
+      for (int j = 0; j < static_cast<int>(position.size()); ++j) {
+        squared += position[j] * position[j];
+        if (std::abs(position[j]) > std::abs(position[axis])) axis = j;
+      }
+      value -= weight * options_.step_cost;
+      if (squared <= options_.goal_radius * options_.goal_radius) {
+        return value + weight * options_.goal_reward;  // the declare
+      }
+      position[axis] += position[axis] > 0 ? -1.0 : 1.0;
+      weight *= options_.discount;
+    }
+    return value;
+  }
+
  private:
   // The displacement of `action` along axis `axis`.
   static double Move(int action, int axis) {
@@ -176,7 +201,7 @@ struct Family {
       "d-dimensional light-dark: noise grows away from a light on the first axis; declare "
       "arrival at the origin";
   static constexpr bool kHasRolloutPolicy = true;
-  static constexpr bool kHasLeafValue = false;
+  static constexpr bool kHasLeafValue = true;
 
   static const std::vector<Parameter>& Parameters() {
     static const std::vector<Parameter> parameters = {

@@ -43,6 +43,19 @@ rbplan_set_warnings(rbplan_plugins_model_plugin_test)
 gtest_discover_tests(rbplan_plugins_model_plugin_test DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 120 LABELS "plugins")
 
+# The light-dark plug-in in the core's filters and planners, against exact
+# and many-particle references.
+add_executable(rbplan_plugins_plugin_agent_test plugin_agent_test.cc)
+target_link_libraries(rbplan_plugins_plugin_agent_test PRIVATE rbplan_plugins GTest::gtest
+                      GTest::gmock GTest::gtest_main)
+target_compile_definitions(rbplan_plugins_plugin_agent_test PRIVATE
+  RBPLAN_LIGHT_DARK_PATH="$<TARGET_FILE:rbplan_example_light_dark>"
+  RBPLAN_FIXTURE_PATH_LINE="$<TARGET_FILE:rbplan_fixture_line>")
+add_dependencies(rbplan_plugins_plugin_agent_test rbplan_example_light_dark rbplan_fixture_line)
+rbplan_set_warnings(rbplan_plugins_plugin_agent_test)
+gtest_discover_tests(rbplan_plugins_plugin_agent_test DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 300 LABELS "plugins")
+
 # rbplan-model-check on the example passes, and on a broken fixture fails
 # naming the broken rule.
 add_test(NAME plugins.model_check_light_dark

@@ -18,7 +18,7 @@
 
 #include "core/plugin/model_contract.h"
 #include "plugins/model_plugin_library.h"
-#include "tests/support/scoped_temp_directory.h"
+#include "tests/plugins/plugin_directory.h"
 
 namespace rbplan::plugins {
 namespace {
@@ -26,23 +26,7 @@ namespace {
 using ::testing::HasSubstr;
 namespace fs = std::filesystem;
 
-// A fresh directory (mode 0755) holding copies of plug-ins with chosen
-// modes: the loader's checks are about the files it is given, not about
-// how the build tree happens to be made.
-class PluginDirectory {
- public:
-  PluginDirectory() { chmod(directory_.path().c_str(), 0755); }
-  std::string Add(const std::string& built, const std::string& name, mode_t mode = 0755) {
-    const fs::path target = directory_.path() / name;
-    fs::copy_file(built, target, fs::copy_options::overwrite_existing);
-    chmod(target.c_str(), mode);
-    return target.string();
-  }
-  std::string path() const { return directory_.path().string(); }
-
- private:
-  rbplan::testing::ScopedTempDirectory directory_{"rbplan-plugins"};
-};
+using rbplan::testing::PluginDirectory;
 
 std::string Message(const absl::Status& status) { return std::string(status.message()); }
 
@@ -54,7 +38,7 @@ TEST(ModelPluginLoaderTest, LoadsTheExampleAndDescribesItsFamily) {
   EXPECT_EQ((*family)->name(), "light-dark");
   EXPECT_EQ((*family)->version(), "1.0.0");
   EXPECT_TRUE((*family)->has_rollout_policy());
-  EXPECT_FALSE((*family)->has_leaf_value());
+  EXPECT_TRUE((*family)->has_leaf_value());
   ASSERT_FALSE((*family)->parameters().empty());
   EXPECT_EQ((*family)->parameters()[0].name, "dimension");
   EXPECT_TRUE((*family)->parameters()[0].integer);

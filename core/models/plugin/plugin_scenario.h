@@ -3,8 +3,9 @@
 
 // A plug-in model's side of the model seam (core/agent/scenario.h): one
 // model of a loaded family, made from parameter values the family checked,
-// as a Scenario; its agents are CreateModelAgent's over PluginRbModel, so
-// every filter and planner of the core runs it (docs/MODELS.md).
+// as a Scenario; its agents are CreateModelAgent's over the smallest
+// BoundedPluginRbModel that holds its sizes (plugin_agents.h), so every
+// filter and planner of the core runs it (docs/MODELS.md).
 
 #include <cstdint>
 #include <memory>
@@ -27,12 +28,13 @@ class PluginScenario final : public Scenario {
   absl::Status Validate() const override { return absl::OkStatus(); }
   int analytic_dim() const override { return model_->shape().analytic_dim; }
   int max_steps() const override { return model_->shape().max_steps; }
-  // A rollout policy or leaf value the plug-in does not have is refused,
-  // naming the field.
+  // A heuristic or guided rollout policy the plug-in does not have is
+  // refused, naming the field; a leaf value it lacks is worth 0.
   absl::Status ValidateAgentConfig(const AgentConfig& config) const override;
+  // A particle of the capacity rung this model runs at.
   int64_t BytesPerParticle(FilterKind kind) const override;
   absl::StatusOr<std::unique_ptr<PlanningAgent>> CreateAgent(
-      const AgentConfig& config, std::shared_ptr<QuadratureRuleCache> rules) const override;
+      const AgentConfig& config, const AgentCaches& caches) const override;
 
  private:
   std::shared_ptr<const PluginModel> model_;

@@ -1,10 +1,26 @@
 #include "wire/models/plugin/plugin_codec.h"
 
 #include <map>
+#include <utility>
 
+#include "absl/strings/str_cat.h"
 #include "core/models/plugin/plugin_scenario.h"
 
 namespace rbplan::server {
+
+std::vector<v1::ModelParameter> PluginCodec::parameters() const {
+  std::vector<v1::ModelParameter> out;
+  for (const PluginParameter& parameter : family_->parameters()) {
+    v1::ModelParameter& described = out.emplace_back();
+    described.set_name(parameter.name);
+    described.set_description(parameter.description);
+    described.set_default_value(parameter.default_value);
+    described.set_minimum(parameter.minimum);
+    described.set_maximum(parameter.maximum);
+    described.set_integer(parameter.integer);
+  }
+  return out;
+}
 
 absl::StatusOr<std::shared_ptr<const Scenario>> PluginCodec::FromProto(
     const v1::SessionConfig& config, const FieldPath& path) const {
@@ -32,6 +48,19 @@ void PluginCodec::ToProto(const Scenario& scenario, v1::SessionConfig* out) cons
   const std::vector<PluginParameter>& schema = family_->parameters();
   const std::vector<double>& values = plugin->model().parameter_values();
   for (size_t i = 0; i < schema.size(); ++i) fields[schema[i].name].set_number_value(values[i]);
+}
+
+absl::StatusOr<ScenarioCodecs> WithPluginModels(
+    const ScenarioCodecs& base,
+    const std::vector<std::shared_ptr<const PluginModelFamily>>& families) {
+  ScenarioCodecs codecs = base;
+  for (const std::shared_ptr<const PluginModelFamily>& family : families) {
+    if (absl::Status status = codecs.Add(std::make_shared<PluginCodec>(family)); !status.ok()) {
+      return absl::AlreadyExistsError(absl::StrCat("plug-in ", family->origin(), ": model \"",
+                                                   family->name(), "\" is served already"));
+    }
+  }
+  return codecs;
 }
 
 }  // namespace rbplan::server

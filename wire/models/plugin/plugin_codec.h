@@ -8,6 +8,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "core/plugin/plugin_model.h"
 #include "wire/scenario_codec.h"
@@ -19,6 +20,11 @@ class PluginCodec final : public ScenarioCodec {
   explicit PluginCodec(std::shared_ptr<const PluginModelFamily> family)
       : family_(std::move(family)) {}
   const std::string& model_name() const override { return family_->name(); }
+  const std::string& description() const override { return family_->description(); }
+  // The family's schema, as the plug-in declares it.
+  std::vector<v1::ModelParameter> parameters() const override;
+  std::string source() const override { return "plug-in"; }
+  std::string version() const override { return family_->version(); }
   v1::SessionConfig::ScenarioCase scenario_case() const override {
     return v1::SessionConfig::kNamed;
   }
@@ -30,6 +36,13 @@ class PluginCodec final : public ScenarioCodec {
  private:
   std::shared_ptr<const PluginModelFamily> family_;
 };
+
+// `base` (e.g. ScenarioCodecs::BuiltIn()) and a PluginCodec for each of
+// `families`. ALREADY_EXISTS naming the model when a plug-in takes a name
+// `base` serves.
+absl::StatusOr<ScenarioCodecs> WithPluginModels(
+    const ScenarioCodecs& base,
+    const std::vector<std::shared_ptr<const PluginModelFamily>>& families);
 
 }  // namespace rbplan::server
 

@@ -1,0 +1,7 @@
+// The plug-in agents of capacity rung (2 sampled, 4 analytic components),
+// compiled on their own (plugin_agents.h).
+#include "core/models/plugin/plugin_agents_impl.h"
+
+namespace rbplan {
+RBPLAN_INSTANTIATE_PLUGIN_RUNG(2, 4)
+}  // namespace rbplan
