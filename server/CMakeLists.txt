@@ -64,7 +64,8 @@ add_library(rbplan_server_lib STATIC
   session_manager.cc)
 target_include_directories(rbplan_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rbplan_server_lib
-  PUBLIC rbplan_server_store rbplan_wire rbplan_core rbplan_proto rbplan_reflection_proto
+  PUBLIC rbplan_server_store rbplan_wire rbplan_plugins rbplan_core rbplan_proto
+         rbplan_reflection_proto
          gRPC::grpc++ prometheus-cpp::core prometheus-cpp::pull
          absl::status absl::statusor absl::strings absl::synchronization absl::time
   PRIVATE OpenSSL::Crypto)

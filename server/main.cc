@@ -183,6 +183,11 @@ ABSL_FLAG(int64_t, store_cache_mib,
 ABSL_FLAG(bool, store_sync, rbplan::server::StoreOptions().sqlite_sync_every_commit,
           "SQLite store: fsync every commit, so that a step survives a power cut (false: it "
           "survives any crash of the process, not of the machine).");
+ABSL_FLAG(std::string, model_plugin_dir, "",
+          "Load the model plug-ins (*.so) of this directory at start, beside the built-in "
+          "models (docs/MODELS.md). Each file must be writable by its owner only, and the owner "
+          "root or this server's user; the start fails naming the first plug-in that does not "
+          "load.");
 
 namespace {
 
@@ -198,6 +203,7 @@ absl::StatusOr<rbplan::server::ServerOptions> OptionsFromFlags() {
   options.metrics_access = *metrics_access;
   options.metrics_host = absl::GetFlag(FLAGS_metrics_host);
   options.host = absl::GetFlag(FLAGS_host);
+  options.model_plugin_dir = absl::GetFlag(FLAGS_model_plugin_dir);
   options.port = absl::GetFlag(FLAGS_port);
   options.metrics_port = absl::GetFlag(FLAGS_metrics_port);
   options.max_message_size = absl::GetFlag(FLAGS_max_message_size);
@@ -319,6 +325,10 @@ int main(int argc, char** argv) {
     return 1;
   }
   rbplan::server::RbplanServer& server = **started;
+  for (const std::shared_ptr<const rbplan::PluginModelFamily>& model : server.plugin_models()) {
+    std::cerr << "rbplan-server: model plug-in \"" << model->name() << "\" version "
+              << model->version() << " from " << model->origin() << "\n";
+  }
   std::cout << "listening on " << server.address() << std::endl;
   if (server.metrics_address().has_value()) {
     std::cout << "metrics on " << *server.metrics_address() << std::endl;

@@ -7,6 +7,7 @@
 
 #include <exception>
 #include <limits>
+#include <set>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -15,6 +16,8 @@
 #include "absl/time/clock.h"
 #include "core/quadrature/rule_cache.h"
 #include "core/version/version.h"
+#include "plugins/model_plugin_library.h"
+#include "wire/models/plugin/plugin_codec.h"
 #include "wire/model_descriptions.h"
 #include "server/store/session_store_factory.h"
 
@@ -86,7 +89,23 @@ absl::StatusOr<std::unique_ptr<RbplanServer>> RbplanServer::Start(
   if (!listener.ok()) return listener.status();
 
   std::unique_ptr<RbplanServer> server(new RbplanServer());
+  // The models served: the base ones and the plug-ins of
+  // --model-plugin-dir, loaded before anything serves, so that a plug-in
+  // that does not load stops the start with its reason.
+  const ScenarioCodecs& base_models =
+      options.limits.models != nullptr ? *options.limits.models : ScenarioCodecs::BuiltIn();
+  if (!options.model_plugin_dir.empty()) {
+    const std::vector<std::string> names = base_models.ModelNames();
+    absl::StatusOr<plugins::ModelPluginSet> loaded = plugins::ModelPluginSet::LoadDirectory(
+        options.model_plugin_dir, std::set<std::string>(names.begin(), names.end()));
+    if (!loaded.ok()) return loaded.status();
+    server->plugin_models_ = loaded->families();
+  }
+  absl::StatusOr<ScenarioCodecs> served = WithPluginModels(base_models, server->plugin_models_);
+  if (!served.ok()) return served.status();
+  server->models_ = std::make_unique<const ScenarioCodecs>(*std::move(served));
   server->options_ = options;
+  server->options_.limits.models = server->models_.get();
   server->metrics_ = std::make_unique<ServerMetrics>();
   // Opened before anything serves, so that a wrong path or address stops
   // the start with its reason.
@@ -96,7 +115,7 @@ absl::StatusOr<std::unique_ptr<RbplanServer>> RbplanServer::Start(
   const AgentCaches caches = AgentCaches::Fresh();
   if (!agent_factory) agent_factory = SessionManager::DefaultAgentFactory(caches);
   absl::StatusOr<std::shared_ptr<SessionStore>> store =
-      OpenSessionStore(options.store, options.limits, options.limits.session_idle_ttl,
+      OpenSessionStore(options.store, server->options_.limits, options.limits.session_idle_ttl,
                        DefaultAgentRestorer(caches),
                        DurableStoreObserver{
                            [metrics] { metrics->CountStoreLoad(); },
@@ -106,7 +125,8 @@ absl::StatusOr<std::unique_ptr<RbplanServer>> RbplanServer::Start(
   const std::shared_ptr<const SessionStore> probed_store = *store;
 
   server->sessions_ = std::make_unique<SessionManager>(
-      options.limits, *std::move(store), std::move(agent_factory), server->metrics_.get());
+      server->options_.limits, *std::move(store), std::move(agent_factory),
+      server->metrics_.get());
   // Without a token file or client certificates every caller is anonymous:
   // no authenticator at all (the server as before).
   if (!options.auth.tokens_path.empty() || options.tls.mutual()) {
@@ -118,7 +138,7 @@ absl::StatusOr<std::unique_ptr<RbplanServer>> RbplanServer::Start(
   // Described before serving: a model whose default scenario does not build
   // stops the start, naming it, rather than failing every ListModels.
   absl::StatusOr<v1::ListModelsResponse> models =
-      DescribeModels(ScenarioCodecs::BuiltIn(), kVersion);
+      DescribeModels(*server->models_, kVersion);
   if (!models.ok()) return models.status();
   server->service_ = std::make_unique<PlanningServiceImpl>(
       server->sessions_.get(), server->metrics_.get(), *std::move(models), &server->calls_,

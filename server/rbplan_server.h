@@ -8,10 +8,12 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "absl/base/thread_annotations.h"
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
+#include "core/plugin/plugin_model.h"
 #include "server/network/connection_listener.h"
 #include "server/network/in_flight_calls.h"
 #include "server/planning_service.h"
@@ -20,6 +22,7 @@
 #include "server/server_options.h"
 #include "server/session_manager.h"
 #include "server/store/store_reachability_probe.h"
+#include "wire/scenario_codec.h"
 
 namespace prometheus {
 class Exposer;
@@ -47,6 +50,11 @@ class RbplanServer {
   const std::string& address() const { return address_; }
   // Unset when metrics are off.
   const std::optional<std::string>& metrics_address() const { return metrics_address_; }
+  // The model plug-ins loaded from --model-plugin-dir, in name order (the
+  // start log names each one).
+  const std::vector<std::shared_ptr<const PluginModelFamily>>& plugin_models() const {
+    return plugin_models_;
+  }
 
   // Health checks answer NOT_SERVING from now on, and Run streams end with
   // UNAVAILABLE whenever they wait for their client (the idle ones at once);
@@ -73,6 +81,10 @@ class RbplanServer {
   void SetStoreReachability(const absl::Status& reachable);
 
   ServerOptions options_;
+  // The models served (options_.limits.models points here), and the
+  // plug-ins among them: held as long as any session might use them.
+  std::unique_ptr<const ScenarioCodecs> models_;
+  std::vector<std::shared_ptr<const PluginModelFamily>> plugin_models_;
   std::string address_;
   std::optional<std::string> metrics_address_;
   std::unique_ptr<ServerMetrics> metrics_;

@@ -92,6 +92,11 @@ struct ServerOptions {
   absl::Duration shutdown_grace = absl::Seconds(5);
   static constexpr absl::Duration kShutdownAnswerTime = absl::Seconds(1);
   SessionLimits limits;
+  // --model-plugin-dir: the directory whose model plug-ins (*.so) are loaded
+  // at start, beside the built-in models (docs/MODELS.md). Empty: none.
+  // limits.models, when set, is the base they are added to (tests serve
+  // extra compiled-in models that way); unset, the built-in ones.
+  std::string model_plugin_dir;
   // Where sessions live (--store).
   StoreOptions store;
   // TLS on the gRPC port (--tls-*, --insecure).

@@ -18,6 +18,7 @@ set(RBPLAN_INTEGRATION_TESTS
     exposure_test
     fair_share_test
     operations_test
+    plugin_service_test
     request_decoding_test
     run_stream_test
     search_rescue_service_test
@@ -58,3 +59,8 @@ add_dependencies(rbplan_integration_tls_test rbplan)
 # TLS client certificates.
 target_link_libraries(rbplan_integration_auth_test PRIVATE rbplan_client OpenSSL::Crypto)
 target_link_libraries(rbplan_integration_exposure_test PRIVATE OpenSSL::Crypto)
+# Model plug-ins over the wire: the example light-dark plug-in, loaded by
+# the server from a directory the test makes.
+target_compile_definitions(rbplan_integration_plugin_service_test PRIVATE
+  RBPLAN_LIGHT_DARK_PATH="$<TARGET_FILE:rbplan_example_light_dark>")
+add_dependencies(rbplan_integration_plugin_service_test rbplan_example_light_dark)

@@ -149,6 +149,13 @@ absl::StatusOr<std::unique_ptr<ServerProcess>> ServerProcess::Start(const Option
   close(stderr_fds[1]);
   std::unique_ptr<ServerProcess> process(new ServerProcess(pid, pipe_fds[0], stderr_fds[0]));
   if (absl::Status read = process->ReadStartupLines(metrics_on, startup_timeout); !read.ok()) {
+    // A server that stopped at start said why on stderr: put it in the
+    // status, so that a test can check the reason and a failure shows it.
+    if (process->WaitForExit(absl::Seconds(5)).has_value()) {
+      if (process->stderr_reader_.joinable()) process->stderr_reader_.join();
+      return absl::Status(read.code(),
+                          absl::StrCat(read.message(), "; its stderr: ", process->stderr_text()));
+    }
     return read;
   }
   std::cerr << "server_process: rbplan-server " << process->first_line_ << "\n";

@@ -24,7 +24,9 @@ std::vector<v1::ModelParameter> PluginCodec::parameters() const {
 
 absl::StatusOr<std::shared_ptr<const Scenario>> PluginCodec::FromProto(
     const v1::SessionConfig& config, const FieldPath& path) const {
-  const FieldPath parameters = path / "parameters";
+  // `path` is the Struct's own ("session_config.named.parameters"): the
+  // config conversion names a named model's fields under it.
+  const FieldPath& parameters = path;
   std::map<std::string, double> given;
   for (const auto& [key, value] : config.named().parameters().fields()) {
     if (value.kind_case() != google::protobuf::Value::kNumberValue) {
