@@ -187,6 +187,17 @@ TEST_F(PluginServiceTest, APluginSessionSurvivesARestartOnADurableStore) {
   EXPECT_EQ(after.action(), before.action());
   EXPECT_EQ(after.statistics().q(), before.statistics().q());
   EXPECT_EQ((*server)->Stop(), 0);
+
+  // A server without the plug-in starts, and says which model the stored
+  // session needs.
+  absl::StatusOr<std::unique_ptr<ServerProcess>> without =
+      ServerProcess::Start({"--metrics-port=-1", spec});
+  ASSERT_TRUE(without.ok()) << without.status();
+  PlanningClient other((*without)->Channel());
+  const grpc::Status missing = other.Get(name, &session);
+  EXPECT_EQ(missing.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_THAT(missing.error_message(), HasSubstr("light-dark"));
+  EXPECT_EQ((*without)->Stop(), 0);
 }
 
 TEST_F(PluginServiceTest, APluginOthersCanChangeStopsTheStartSayingSo) {
