@@ -158,11 +158,11 @@ int Run() {
   }
   std::printf("episode: outcome=%s steps=%d return=%.2f discounted_return=%.2f upper_bound=%.2f "
               "mean_plan_ms=%.2f\n",
-              EpisodeOutcomeName(world->outcome()).c_str(), world->steps(),
+              world->outcome_name().c_str(), world->steps(),
               world->undiscounted_return(), world->discounted_return(), world->upper_bound(),
               1e3 * plan_seconds / world->steps());
   if (!html.empty()) {
-    episode.outcome = EpisodeOutcomeName(world->outcome());
+    episode.outcome = world->outcome_name();
     episode.steps = world->steps();
     episode.discounted_return = world->discounted_return();
     episode.undiscounted_return = world->undiscounted_return();

@@ -146,6 +146,7 @@ void StartRecord(const std::string& session, const TrueWorld& world, EpisodeReco
 void FinishRecord(const TrueWorld* world, absl::Time start, EpisodeRecord* record) {
   if (world != nullptr) {
     record->outcome = world->outcome();
+    record->outcome_name = world->outcome_name();
     record->steps = world->steps();
     record->discounted_return = world->discounted_return();
     record->undiscounted_return = world->undiscounted_return();

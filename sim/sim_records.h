@@ -99,6 +99,10 @@ struct EpisodeRecord {
   std::vector<TrueLandmark> start_landmarks;
   std::vector<TrueLandmark> final_landmarks;
   EpisodeOutcome outcome = EpisodeOutcome::kRunning;
+  // The world's outcome_name(): EpisodeOutcomeName(outcome) but for a
+  // model's own terminal event (kTerminal), which it names ("miss"). Empty
+  // when the episode failed before its world was made.
+  std::string outcome_name;
   int steps = 0;
   double discounted_return = 0.0;
   double undiscounted_return = 0.0;

@@ -54,6 +54,9 @@ SimSummary Summarize(const std::vector<EpisodeRecord>& episodes, double wall_sec
       case EpisodeOutcome::kRunning:
         ++summary.step_limit;
         break;
+      case EpisodeOutcome::kTerminal:
+        ++summary.terminal_events[EpisodeOutcomeText(e)];
+        break;
     }
     returns.push_back(e.undiscounted_return);
     discounted.push_back(e.discounted_return);
@@ -91,7 +94,8 @@ std::string FormatStep(const StepRecord& s) {
 }
 
 std::string EpisodeOutcomeText(const EpisodeRecord& episode) {
-  return episode.failed() ? "failed" : EpisodeOutcomeName(episode.outcome);
+  if (episode.failed()) return "failed";
+  return episode.outcome_name.empty() ? EpisodeOutcomeName(episode.outcome) : episode.outcome_name;
 }
 
 std::string FormatEpisode(const EpisodeRecord& e) {
@@ -117,6 +121,18 @@ std::string FormatSummary(const SimSummary& s) {
     absl::StrAppendFormat(&out, ", failed %d (%.1f%%)", s.failed, Percent(s.failed, s.episodes));
   }
   absl::StrAppend(&out, "\n");
+  // A line of its own, only for a model with events of its own, so that
+  // the built-in models' summaries stay as they were.
+  if (!s.terminal_events.empty()) {
+    absl::StrAppend(&out, "  terminal events:");
+    const char* separator = " ";
+    for (const auto& [name, count] : s.terminal_events) {
+      absl::StrAppendFormat(&out, "%s%s %d (%.1f%%)", separator, name, count,
+                            Percent(count, s.episodes));
+      separator = ", ";
+    }
+    absl::StrAppend(&out, "\n");
+  }
   absl::StrAppendFormat(
       &out, "  return %.3f ± %.3f, discounted return %.3f ± %.3f (± one standard error%s)\n",
       s.mean_return, s.return_stderr, s.mean_discounted_return, s.discounted_return_stderr,

@@ -5,6 +5,7 @@
 // and the summary over all episodes. The CSV files carry the same numbers in
 // full (sim_csv.h); these lines are for people.
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,9 @@ struct SimSummary {
   int goal = 0;
   int obstacle = 0;
   int step_limit = 0;
+  // Episodes ended by a model's own terminal event (EpisodeOutcome::kTerminal,
+  // a plug-in's), by the event's name.
+  std::map<std::string, int> terminal_events;
   int failed = 0;
   // Means over the episodes that did not fail and their standard errors
   // (sample stddev / √n; 0 with a single episode): a failed episode was cut

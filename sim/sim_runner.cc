@@ -31,6 +31,7 @@ struct RunState {
   int goal = 0;
   int obstacle = 0;
   int step_limit = 0;
+  int terminal = 0;  // a model's own terminal events (a plug-in's)
 };
 
 void EmitReady(RunState& state, const EpisodeCallback& on_episode)
@@ -55,6 +56,9 @@ void EmitReady(RunState& state, const EpisodeCallback& on_episode)
           break;
         case EpisodeOutcome::kObstacle:
           ++state.obstacle;
+          break;
+        case EpisodeOutcome::kTerminal:
+          ++state.terminal;
           break;
         default:
           ++state.step_limit;
@@ -116,8 +120,9 @@ absl::StatusOr<SimRunResult> RunEpisodes(const RemoteEpisodeDriver& driver,
     while (!state.mu.AwaitWithTimeout(absl::Condition(&all_done), absl::Seconds(1))) {
       if (progress == nullptr) continue;
       absl::FPrintF(
-          progress, "rbplan-sim: %d/%d episodes (goal %d, obstacle %d, step limit %d%s), %.0f s\n",
+          progress, "rbplan-sim: %d/%d episodes (goal %d, obstacle %d, step limit %d%s%s), %.0f s\n",
           state.next_to_emit, options.episodes, state.goal, state.obstacle, state.step_limit,
+          state.terminal > 0 ? absl::StrCat(", terminal events ", state.terminal) : "",
           state.result.failed > 0 ? absl::StrCat(", failed ", state.result.failed) : "",
           absl::ToDoubleSeconds(absl::Now() - start));
       std::fflush(progress);

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "sim/sim_report.h"
 #include "world/world.h"
 
 namespace rbplan::sim {
@@ -27,7 +28,7 @@ viewer::ViewerEpisode ViewerEpisodeFromRecord(const EpisodeRecord& episode) {
   out.filter = episode.filter;
   out.planner = episode.planner;
   out.scenario = episode.scenario;
-  out.outcome = episode.failed() ? "failed" : EpisodeOutcomeName(episode.outcome);
+  out.outcome = EpisodeOutcomeText(episode);
   out.steps = static_cast<int>(episode.steps_log.size());
   out.discounted_return = episode.discounted_return;
   out.undiscounted_return = episode.undiscounted_return;

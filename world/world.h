@@ -14,7 +14,10 @@
 
 namespace rbplan::sim {
 
-enum class EpisodeOutcome { kRunning, kGoal, kObstacle, kStepLimit };
+// kTerminal: a terminal event of a model that names its own (a plug-in's:
+// light-dark's "goal" and "miss"); TrueWorld::outcome_name() names it. The
+// built-in models end in kGoal or kObstacle, which every report counts.
+enum class EpisodeOutcome { kRunning, kGoal, kObstacle, kStepLimit, kTerminal };
 std::string EpisodeOutcomeName(EpisodeOutcome outcome);  // "running", "goal", ...
 
 // One landmark of a model that maps them (search and rescue), as the world
@@ -56,9 +59,14 @@ class TrueWorld {
   virtual int steps() const = 0;
   virtual EpisodeOutcome outcome() const = 0;
   bool done() const { return outcome() != EpisodeOutcome::kRunning; }
+  // What reports and CSVs call the outcome: EpisodeOutcomeName(outcome()),
+  // except that a world whose model names its terminal events gives the
+  // event's name for kTerminal.
+  virtual std::string outcome_name() const { return EpisodeOutcomeName(outcome()); }
   virtual double discounted_return() const = 0;
   virtual double undiscounted_return() const = 0;
-  // The paper's theoretical upper bound from this episode's start state.
+  // The paper's theoretical upper bound from this episode's start state;
+  // NaN for a model that has none (a plug-in's: the ABI bounds no reward).
   virtual double upper_bound() const = 0;
   // Models that map landmarks: each one's truth now, in the scenario's
   // order (BeliefSummary.landmarks' order). Empty for a model without (the

@@ -17,6 +17,8 @@ std::string EpisodeOutcomeName(EpisodeOutcome outcome) {
       return "obstacle";
     case EpisodeOutcome::kStepLimit:
       return "step-limit";
+    case EpisodeOutcome::kTerminal:
+      return "terminal";
   }
   return "unknown";
 }

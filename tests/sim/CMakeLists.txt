@@ -25,6 +25,23 @@ rbplan_set_warnings(rbplan_sim_search_rescue_maps_test)
 gtest_discover_tests(rbplan_sim_search_rescue_maps_test TEST_PREFIX sim. DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 120 LABELS sim)
 
+# The true world of a plug-in model (world/models/plugin/) against the
+# light-dark example's closed form, and the line fixtures' edge cases. The
+# plug-ins are tests/plugins/' targets, loaded at run time: building the test
+# builds them.
+add_executable(rbplan_sim_plugin_world_test plugin_world_test.cc)
+target_link_libraries(rbplan_sim_plugin_world_test PRIVATE rbplan_world rbplan_plugins GTest::gtest
+                      GTest::gmock GTest::gtest_main)
+target_compile_definitions(rbplan_sim_plugin_world_test PRIVATE
+  RBPLAN_LIGHT_DARK_PATH="$<TARGET_FILE:rbplan_example_light_dark>"
+  RBPLAN_FIXTURE_PATH_LINE="$<TARGET_FILE:rbplan_fixture_line>"
+  RBPLAN_FIXTURE_PATH_NAN="$<TARGET_FILE:rbplan_fixture_nan>")
+add_dependencies(rbplan_sim_plugin_world_test rbplan_example_light_dark rbplan_fixture_line
+                 rbplan_fixture_nan)
+rbplan_set_warnings(rbplan_sim_plugin_world_test)
+gtest_discover_tests(rbplan_sim_plugin_world_test TEST_PREFIX sim. DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 120 LABELS "sim;plugins")
+
 if(NOT TARGET rbplan-server)
   message(WARNING "rbplan-server target missing: the simulator tests that need a server fail")
   add_test(NAME sim.server_missing COMMAND ${CMAKE_COMMAND} -E false)
