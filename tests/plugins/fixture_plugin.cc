@@ -53,6 +53,12 @@ class LineModel final : public Model {
   const char* StateComponentName(int component) const override {
     return component == 0 ? "x" : "b";
   }
+#ifdef RBPLAN_FIXTURE_ANGLE
+  // x is a heading and the offset a bearing: the host wraps both
+  // (tests/sim/plugin_world_test.cc).
+  bool StateComponentIsAngle(int component) const override { return component == 0; }
+  bool ObservationComponentIsAngle(int /*component*/) const override { return true; }
+#endif
   void SampleInitialSampled(Random& random, Vector sampled) const override {
 #ifdef RBPLAN_FIXTURE_NONDETERMINISTIC
     sampled(0) = std::rand() / static_cast<double>(RAND_MAX);

@@ -35,9 +35,10 @@ target_link_libraries(rbplan_sim_plugin_world_test PRIVATE rbplan_world rbplan_p
 target_compile_definitions(rbplan_sim_plugin_world_test PRIVATE
   RBPLAN_LIGHT_DARK_PATH="$<TARGET_FILE:rbplan_example_light_dark>"
   RBPLAN_FIXTURE_PATH_LINE="$<TARGET_FILE:rbplan_fixture_line>"
-  RBPLAN_FIXTURE_PATH_NAN="$<TARGET_FILE:rbplan_fixture_nan>")
+  RBPLAN_FIXTURE_PATH_NAN="$<TARGET_FILE:rbplan_fixture_nan>"
+  RBPLAN_FIXTURE_PATH_ANGLE="$<TARGET_FILE:rbplan_fixture_angle>")
 add_dependencies(rbplan_sim_plugin_world_test rbplan_example_light_dark rbplan_fixture_line
-                 rbplan_fixture_nan)
+                 rbplan_fixture_nan rbplan_fixture_angle)
 rbplan_set_warnings(rbplan_sim_plugin_world_test)
 gtest_discover_tests(rbplan_sim_plugin_world_test TEST_PREFIX sim. DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 120 LABELS "sim;plugins")

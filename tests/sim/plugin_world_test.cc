@@ -24,6 +24,7 @@
 #include "absl/status/statusor.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "core/math/angles.h"
 #include "plugins/model_plugin_library.h"
 #include "tests/support/scoped_temp_directory.h"
 #include "world/models/plugin/plugin_world.h"
@@ -356,6 +357,37 @@ TEST(PluginWorldFixtureTest, NoiseFreeAnalyticPartStaysPut) {
     EXPECT_EQ(world->true_state()[1], beacon);
     EXPECT_TRUE(std::isfinite(step->observation[0]));
   }
+}
+
+TEST(PluginWorldFixtureTest, AngleComponentsAreWrapped) {
+  // The angle fixture: x a heading that turns about one radian per "right",
+  // the observation b − x a bearing. Both leave (−π, π] within a few steps
+  // unwrapped; the world must wrap them, and the bearing must still be b − x
+  // up to its noise (variance 0.25) modulo a turn.
+  Plugins plugins;
+  const auto family = plugins.Load(RBPLAN_FIXTURE_PATH_ANGLE, "libangle.so");
+  ASSERT_NE(family, nullptr);
+  const auto model = MakeModel(*family, {});
+  ASSERT_NE(model, nullptr);
+  int steps = 0;
+  for (int seed = 0; seed < 200; ++seed) {
+    const auto world = MakeWorld(model, seed);
+    ASSERT_NE(world, nullptr);
+    while (!world->done()) {
+      absl::StatusOr<WorldStep> step = world->Step(2);
+      ASSERT_TRUE(step.ok()) << step.status();
+      ++steps;
+      const std::vector<double> state = world->true_state();
+      EXPECT_GT(state[0], -kPi);
+      EXPECT_LE(state[0], kPi);
+      EXPECT_GT(step->observation[0], -kPi);
+      EXPECT_LE(step->observation[0], kPi);
+      // Ten noise standard deviations, after the nearest whole turn.
+      EXPECT_LT(std::abs(WrapAngle(step->observation[0] - (state[1] - state[0]))), 5.0)
+          << "seed " << seed;
+    }
+  }
+  EXPECT_GT(steps, 1000);  // most episodes run to the step limit of 20
 }
 
 TEST(PluginWorldFixtureTest, NonFiniteMeasurementIsThePluginsFault) {
