@@ -16,8 +16,8 @@ add_library(rbplan_experiments STATIC experiments/experiment_common.cc
             experiments/closed_loop.cc experiments/filter_experiments.cc
             experiments/planner_experiments.cc experiments/planner_spec.cc
             experiments/map_experiments.cc experiments/search_rescue_experiments.cc
-            experiments/search_rescue_planning.cc)
-target_link_libraries(rbplan_experiments PUBLIC rbplan_world rbplan_core)
+            experiments/search_rescue_planning.cc experiments/plugin_experiments.cc)
+target_link_libraries(rbplan_experiments PUBLIC rbplan_world rbplan_plugins rbplan_core)
 rbplan_set_warnings(rbplan_experiments)
 add_executable(rbplan-experiments experiments/experiments_main.cc)
 target_link_libraries(rbplan-experiments PRIVATE rbplan_experiments rbplan_command_line

@@ -10,13 +10,15 @@
 namespace rbplan::sim::experiments {
 
 absl::StatusOr<EpisodeRecord> PlayEpisode(const PlannerPoint& point, uint64_t world_seed,
-                                          const std::shared_ptr<QuadratureRuleCache>& rules) {
+                                          const std::shared_ptr<QuadratureRuleCache>& rules,
+                                          const WorldFactories* worlds) {
   AgentConfig config = point.agent;
   config.seed = AgentSeed(world_seed);
   absl::StatusOr<std::unique_ptr<PlanningAgent>> agent = PlanningAgent::Create(config, rules);
   if (!agent.ok()) return agent.status();
   absl::StatusOr<std::unique_ptr<TrueWorld>> world =
-      WorldFactories::BuiltIn().Create(*config.scenario, world_seed);
+      (worlds != nullptr ? *worlds : WorldFactories::BuiltIn()).Create(*config.scenario,
+                                                                       world_seed);
   if (!world.ok()) return world.status();
   EpisodeRecord record;
   TrueWorld& truth = **world;
@@ -40,6 +42,7 @@ absl::StatusOr<EpisodeRecord> PlayEpisode(const PlannerPoint& point, uint64_t wo
   }
   record.discounted_return = truth.discounted_return();
   record.outcome = truth.outcome();
+  record.outcome_name = truth.outcome_name();
   record.steps = truth.steps();
   return record;
 }

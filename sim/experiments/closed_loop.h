@@ -34,6 +34,8 @@ struct EpisodeRecord {
   double discounted_return = 0.0;
   double upper_bound = 0.0;
   EpisodeOutcome outcome = EpisodeOutcome::kRunning;
+  // TrueWorld::outcome_name(): a plug-in's terminal event by its name.
+  std::string outcome_name;
   int steps = 0;
   double plan_seconds = 0.0;  // summed over the episode's plans
   int64_t iterations = 0;     // summed tree iterations
@@ -42,9 +44,11 @@ struct EpisodeRecord {
   int updates = 0;
 };
 
-// Plays one episode of `point` in the world seeded `world_seed`.
+// Plays one episode of `point` in the world seeded `world_seed`, made by
+// `worlds` (null: WorldFactories::BuiltIn(); plug-in models bring theirs).
 absl::StatusOr<EpisodeRecord> PlayEpisode(const PlannerPoint& point, uint64_t world_seed,
-                                          const std::shared_ptr<QuadratureRuleCache>& rules);
+                                          const std::shared_ptr<QuadratureRuleCache>& rules,
+                                          const WorldFactories* worlds = nullptr);
 
 // The aggregate of a batch of episodes of one point.
 struct PointSummary {

@@ -29,6 +29,9 @@ struct ExperimentSettings {
   // (sar_planning's largest budgets); 0: `episodes`. Their seeds are the
   // first of the same seeds, so that they stay paired with the rest.
   int heavy_episodes = 0;
+  // The plug-ins an experiment on a plug-in model loads (light_dark_sweep);
+  // empty: none.
+  std::string model_plugin_dir;
 };
 
 // Episode i plays the world seeded base + i for every configuration (common

@@ -8,7 +8,8 @@
 //                      [--seed=1] [--quick] [--only=table1|ess|nees|
 //                      reward_vs_iterations|reward_vs_time|speedup|equal_time|
 //                      speedup_eq|root_q|presets|sar_belief|sar_planning|sar_conditioned|
-//                      sar_node_beliefs|sar_dimensions] [--heavy_episodes=N]
+//                      sar_node_beliefs|sar_dimensions|light_dark_sweep]
+//                      [--heavy_episodes=N] [--model_plugin_dir=DIR]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -29,6 +30,7 @@
 #include "sim/experiments/filter_experiments.h"
 #include "sim/experiments/map_experiments.h"
 #include "sim/experiments/planner_experiments.h"
+#include "sim/experiments/plugin_experiments.h"
 #include "sim/experiments/search_rescue_experiments.h"
 
 ABSL_FLAG(std::string, out, "docs/results", "Directory the CSVs are written to (created).");
@@ -45,7 +47,11 @@ ABSL_FLAG(std::string, only, "",
           "reward_vs_time, speedup (which reads the two reward tables from --out), equal_time, "
           "speedup_eq, root_q, presets, sar_belief, sar_planning, sar_conditioned, sar_node_beliefs or "
           "sar_dimensions (search and "
-          "rescue, issue 24).");
+          "rescue, issue 24), light_dark_sweep (a model plug-in, issue 27; needs "
+          "--model_plugin_dir).");
+ABSL_FLAG(std::string, model_plugin_dir, "",
+          "The directory of model plug-ins light_dark_sweep loads (it needs the light-dark "
+          "example, examples/light_dark_plugin).");
 
 namespace rbplan::sim::experiments {
 namespace {
@@ -65,6 +71,7 @@ int Main() {
                       : settings.quick                  ? 4
                                                         : 100;
   settings.heavy_episodes = absl::GetFlag(FLAGS_heavy_episodes);
+  settings.model_plugin_dir = absl::GetFlag(FLAGS_model_plugin_dir);
   if (settings.threads < 1) {
     std::fprintf(stderr, "rbplan-experiments: --threads must be >= 1\n");
     return 2;
@@ -89,6 +96,9 @@ int Main() {
       {"sar_conditioned", RunSarConditioned},
       {"sar_node_beliefs", RunSarNodeBeliefs},
       {"sar_dimensions", RunSarDimensions},
+      // Issue 27: a plug-in model's advantage against its dimension. Not
+      // run by default: it needs a plug-in directory.
+      {"light_dark_sweep", RunLightDarkSweep},
   };
   const std::vector<std::string> only =
       absl::StrSplit(absl::GetFlag(FLAGS_only), ',', absl::SkipWhitespace());
@@ -101,7 +111,8 @@ int Main() {
     }
   }
   const auto selected = [&](const std::string& name) {
-    return only.empty() || std::find(only.begin(), only.end(), name) != only.end();
+    if (only.empty()) return name != "light_dark_sweep" || !settings.model_plugin_dir.empty();
+    return std::find(only.begin(), only.end(), name) != only.end();
   };
   std::error_code error;
   std::filesystem::create_directories(settings.out_dir, error);
