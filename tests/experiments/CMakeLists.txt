@@ -7,6 +7,7 @@ if(EXISTS ${PROJECT_SOURCE_DIR}/sim/experiments/experiments_main.cc)
   add_test(NAME rbplan_experiments_quick
            COMMAND ${CMAKE_COMMAND} -DTOOL=$<TARGET_FILE:rbplan-experiments>
                    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/quick_results
+                   -DPLUGIN=$<TARGET_FILE:rbplan_example_light_dark>
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/run_quick.cmake)
   set_tests_properties(rbplan_experiments_quick PROPERTIES TIMEOUT 300)
 endif()
