@@ -5,6 +5,8 @@
 
 #include <Eigen/Core>
 
+#include "absl/base/attributes.h"
+
 namespace rbplan {
 
 // The Cholesky factorization A = L Lᵀ of a small fixed-size symmetric
@@ -36,12 +38,18 @@ class SmallCholesky {
   using Matrix = Eigen::Matrix<double, Size, Size, Eigen::ColMajor, MaxSize, MaxSize>;
 
   SmallCholesky() = default;
-  explicit SmallCholesky(const Matrix& a) { compute(a); }
+  ABSL_ATTRIBUTE_ALWAYS_INLINE explicit SmallCholesky(const Matrix& a) { compute(a); }
 
   // Right-looking (outer-product) elimination, column by column: each step
   // scales one column by the reciprocal pivot and updates the trailing lower
   // triangle, whose inner loop runs down contiguous column entries.
-  SmallCholesky& compute(const Matrix& a) {
+  //
+  // Always inlined (with the constructor): once a translation unit also
+  // instantiates run-time-sized models, whose fixed-size kernels
+  // (ukf.h, kMaxFixedKernelDim) call the same SmallCholesky<1>, GCC kept
+  // compute out of line in the fixed-size path too, a call per sigma-point
+  // factorization (docs/PERFORMANCE.md, Run-time model sizes).
+  ABSL_ATTRIBUTE_ALWAYS_INLINE SmallCholesky& compute(const Matrix& a) {
     factor_ = a;
     inverse_diagonal_.resize(factor_.rows());
     success_ = true;
