@@ -1,8 +1,8 @@
 #!/usr/bin/python3
 """Runs one client command against a freshly started rbplan-server.
 
-    with_server.py --server-binary PATH [--server-arg=ARG ...] [--expect REGEX ...]
-                   [--timeout SECONDS] -- COMMAND [ARGS ...]
+    with_server.py --server-binary PATH [--server-arg=ARG ...] [--model-plugin SO ...]
+                   [--expect REGEX ...] [--timeout SECONDS] -- COMMAND [ARGS ...]
 
 Starts PATH --host 127.0.0.1 --port 0 (the OS picks a free loopback port),
 reads "listening on HOST:PORT" from the server's first stdout line, runs
@@ -10,6 +10,12 @@ COMMAND with every "{address}" in its arguments replaced by HOST:PORT (also
 exported as RBPLAN_SERVER), then stops the server with SIGTERM (SIGKILL if it
 does not exit). The test passes when COMMAND exits 0 within the timeout and
 its stdout matches every --expect regular expression (multi-line mode).
+
+--model-plugin SO (repeatable) serves a model plug-in: the script copies each
+SO into one fresh directory (the directory and the copies mode 0755, owned by
+this user, as rbplan-server --model-plugin-dir requires of them; the build
+tree's own files need not be), passes --model-plugin-dir=DIR and removes the
+directory at the end.
 
 Every wait is bounded, and the server gets PR_SET_PDEATHSIG so that it dies
 with this script even when ctest kills the script on a timeout.
@@ -22,9 +28,11 @@ import ctypes
 import os
 import re
 import select
+import shutil
 import signal
 import subprocess
 import sys
+import tempfile
 import threading
 import time
 from typing import List, Optional, Sequence
@@ -127,11 +135,36 @@ class Server:
         return self.process.returncode
 
 
+class PluginDirectory:
+    """A fresh directory (mode 0755) holding 0755 copies of model plug-ins, for
+    rbplan-server --model-plugin-dir; remove() deletes it."""
+
+    def __init__(self, plugins: Sequence[str]):
+        self.path = tempfile.mkdtemp(prefix="rbplan-plugins-")
+        os.chmod(self.path, 0o755)
+        for plugin in plugins:
+            if not os.path.isfile(plugin):
+                self.remove()
+                raise RuntimeError(f"model plug-in {plugin} is missing")
+            target = os.path.join(self.path, os.path.basename(plugin))
+            shutil.copyfile(plugin, target)
+            os.chmod(target, 0o755)
+
+    def server_arg(self) -> str:
+        return f"--model-plugin-dir={self.path}"
+
+    def remove(self) -> None:
+        shutil.rmtree(self.path, ignore_errors=True)
+
+
 def parse_args(argv: Sequence[str]) -> argparse.Namespace:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--server-binary", required=True)
     parser.add_argument("--server-arg", action="append", default=[],
                         help="extra server argument (repeatable; use --server-arg=--flag=value)")
+    parser.add_argument("--model-plugin", action="append", default=[],
+                        help="a model plug-in (.so) to serve, copied into a fresh 0755 "
+                             "directory passed as --model-plugin-dir (repeatable)")
     parser.add_argument("--expect", action="append", default=[],
                         help="regex the client's stdout must match (repeatable)")
     parser.add_argument("--timeout", type=float, default=120.0, help="client time limit, s")
@@ -164,8 +197,13 @@ def main(argv: Sequence[str]) -> int:
     signal.signal(signal.SIGINT, on_signal)
 
     server: Optional[Server] = None
+    plugins: Optional[PluginDirectory] = None
     try:
-        server = Server(args.server_binary, args.server_arg, args.startup_timeout)
+        server_args = list(args.server_arg)
+        if args.model_plugin:
+            plugins = PluginDirectory(args.model_plugin)
+            server_args.append(plugins.server_arg())
+        server = Server(args.server_binary, server_args, args.startup_timeout)
         server.wait_listening()
         command = [part.replace("{address}", server.address) for part in args.command]
         env = dict(os.environ, RBPLAN_SERVER=server.address)
@@ -198,6 +236,8 @@ def main(argv: Sequence[str]) -> int:
         if server is not None:
             code = server.stop()
             print(f"with_server: server exited with {code}", flush=True)
+        if plugins is not None:
+            plugins.remove()
 
 
 if __name__ == "__main__":
