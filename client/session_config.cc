@@ -109,6 +109,16 @@ rbplan::v1::SessionConfig DefaultSessionConfig() {
   return config;
 }
 
+rbplan::v1::SessionConfig NamedModelConfig(absl::string_view model,
+                                           const std::map<std::string, double>& parameters) {
+  rbplan::v1::SessionConfig config;
+  rbplan::v1::NamedScenario* named = config.mutable_named();
+  named->set_model(std::string(model));
+  auto& fields = *named->mutable_parameters()->mutable_fields();
+  for (const auto& [name, value] : parameters) fields[name].set_number_value(value);
+  return config;
+}
+
 absl::Status ApplySessionSettings(const SessionSettings& settings,
                                   rbplan::v1::SessionConfig* config) {
   if (absl::Status valid = settings.Validate(); !valid.ok()) return valid;

@@ -7,6 +7,7 @@
 // carries a second copy of the server's defaults that could drift from them.
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 
@@ -81,6 +82,16 @@ absl::Status ApplySessionFlagValues(const SessionFlags& flags, SessionSettings* 
 // scenario) and nothing else set, which the server reads as an
 // RBPF of 100 particles planned with RB-POMCPOW.
 rbplan::v1::SessionConfig DefaultSessionConfig();
+
+// A model served by name (ListModels' scenario_field "named", e.g. a model
+// plug-in such as "light-dark", docs/MODELS.md): SessionConfig.named with
+// `parameters` (the model's ModelParameter names and values) as
+// NamedScenario.parameters, and nothing else set. Parameters left out take
+// the model's defaults; the server checks them against the model's schema
+// (INVALID_ARGUMENT naming session_config.named.parameters.NAME). Apply
+// SessionSettings over it with ApplySessionSettings.
+rbplan::v1::SessionConfig NamedModelConfig(absl::string_view model,
+                                           const std::map<std::string, double>& parameters = {});
 
 // Writes the settings that are present over `config`, leaving the rest as it
 // is; so a config read from JSON can be adjusted by a few flags.

@@ -142,3 +142,26 @@ add_test(NAME clients.load
                  ${python} ${CMAKE_CURRENT_SOURCE_DIR}/load_test.py
                  --rbplan-load $<TARGET_FILE:rbplan-load> --server {address})
 set_tests_properties(clients.load PROPERTIES TIMEOUT 300 LABELS clients)
+
+# Every client on a model plug-in (issue 27, item 3; docs/CLIENTS.md,
+# Plug-in models): with_server.py --model-plugin copies the light-dark
+# example into a fresh 0755 directory and serves it (--model-plugin-dir),
+# the same way for the C++ library, Python, Node and the CLI. Each lists the
+# plug-in, opens a light-dark session with parameters, updates it with a
+# flat observation, plans, reads the belief, runs a Run stream (the
+# libraries) and checks a refusal naming the parameter. tests/plugins/ is
+# added after this folder: the target is named, not tested for.
+set(plugin_launcher ${launcher} --model-plugin $<TARGET_FILE:rbplan_example_light_dark>)
+set(plugin_expect --expect "^[0-9]+ passed, 0 failed$")
+
+add_executable(rbplan_client_plugin_test client_plugin_test.cc)
+target_link_libraries(rbplan_client_plugin_test PRIVATE rbplan_client GTest::gtest GTest::gmock
+                      GTest::gtest_main)
+rbplan_set_warnings(rbplan_client_plugin_test)
+# Building the test builds what it runs against.
+add_dependencies(rbplan_client_plugin_test rbplan-server rbplan_example_light_dark)
+add_test(NAME clients.plugin_cpp
+         COMMAND ${plugin_launcher} --expect "^\\[  PASSED  \\] [0-9]+ tests?\\.$" --
+                 $<TARGET_FILE:rbplan_client_plugin_test>)
+set_tests_properties(clients.plugin_cpp PROPERTIES TIMEOUT 180 LABELS clients)
+
