@@ -1,8 +1,11 @@
 #include "client/cli/output.h"
 
+#include <google/protobuf/struct.pb.h>
 #include <google/protobuf/util/json_util.h>
 #include <google/protobuf/util/time_util.h>
 
+#include <algorithm>
+#include <string>
 #include <vector>
 
 #include "absl/status/status.h"
@@ -55,6 +58,30 @@ std::string LandmarksText(const rbplan::v1::BeliefSummary& summary) {
   return text;
 }
 
+// The session's model: its SessionConfig.scenario field, or for a model
+// served by name (a plug-in) its name and the parameters in force.
+std::string ModelText(const rbplan::v1::SessionConfig& config) {
+  switch (config.scenario_case()) {
+    case rbplan::v1::SessionConfig::kNamed: {
+      std::vector<std::string> parameters;
+      for (const auto& [name, value] : config.named().parameters().fields()) {
+        parameters.push_back(
+            value.kind_case() == google::protobuf::Value::kNumberValue
+                ? absl::StrFormat("%s=%g", name, value.number_value())
+                : absl::StrCat(name, "=", value.ShortDebugString()));
+      }
+      std::sort(parameters.begin(), parameters.end());  // a Struct's map has no order
+      return parameters.empty() ? config.named().model()
+                                : absl::StrCat(config.named().model(), " (",
+                                               absl::StrJoin(parameters, ", "), ")");
+    }
+    case rbplan::v1::SessionConfig::kSearchRescue:
+      return "search_rescue";
+    default:
+      return "localization";
+  }
+}
+
 }  // namespace
 
 absl::StatusOr<OutputFormat> ParseOutputFormat(absl::string_view text) {
@@ -82,6 +109,7 @@ std::string SessionText(const rbplan::v1::Session& session) {
   std::string text;
   absl::StrAppend(&text, "session      ", session.name(), "\n");
   absl::StrAppend(&text, "step         ", session.step(), "\n");
+  absl::StrAppend(&text, "model        ", ModelText(config), "\n");
   absl::StrAppend(
       &text, "filter       ",
       EnumShortName(rbplan::v1::FilterKind_Name(config.filter().kind()), "FILTER_KIND_"), ", ",

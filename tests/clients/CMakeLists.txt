@@ -165,3 +165,9 @@ add_test(NAME clients.plugin_cpp
                  $<TARGET_FILE:rbplan_client_plugin_test>)
 set_tests_properties(clients.plugin_cpp PROPERTIES TIMEOUT 180 LABELS clients)
 
+add_test(NAME clients.plugin_cli
+         COMMAND ${plugin_launcher} ${plugin_expect} --
+                 ${python} ${CMAKE_CURRENT_SOURCE_DIR}/plugin_cli_test.py
+                 --rbplan $<TARGET_FILE:rbplan> --server {address})
+set_tests_properties(clients.plugin_cli PROPERTIES TIMEOUT 180 LABELS clients)
+
