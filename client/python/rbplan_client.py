@@ -8,6 +8,8 @@ add_stubs_path() before importing this module's users' code).
     import rbplan_client as rb
     with rb.RbplanClient("127.0.0.1:50051") as client:
         session = client.create_session(rb.session_config(particles=100, seed=7))
+        # or a model served by name, e.g. a plug-in, with its parameters:
+        # rb.session_config(model="light-dark", parameters={"dimension": 3}, particles=100)
         plan = client.plan(session.name, max_iterations=50)
         update = client.update_belief(session.name, plan.action, observation,
                                       expected_step=session.step)
@@ -33,7 +35,7 @@ import os
 import queue
 import sys
 import threading
-from typing import Iterable, Iterator, List, Optional, Sequence
+from typing import Iterable, Iterator, List, Mapping, Optional, Sequence
 
 
 def add_stubs_path(path: Optional[str]) -> None:
@@ -231,8 +233,10 @@ def session_config(*, filter_kind: Optional[str] = None, particles: Optional[int
                    seed: Optional[int] = None, rollout_policy: Optional[str] = None,
                    leaf_value: Optional[str] = None,
                    condition_on_survival: Optional[bool] = None,
-                   planner_preset: Optional[str] = None) -> config_pb2.SessionConfig:
-    """The canonical localization problem with only the given fields set.
+                   planner_preset: Optional[str] = None, model: Optional[str] = None,
+                   parameters: Optional[Mapping[str, object]] = None
+                   ) -> config_pb2.SessionConfig:
+    """The canonical localization problem (or the model `model`) with only the given fields set.
 
     Everything left None keeps the server's default (config.proto documents
     each), so the client holds no second copy of them. `filter_kind` is "rbpf" or
@@ -241,9 +245,23 @@ def session_config(*, filter_kind: Optional[str] = None, particles: Optional[int
     `rollout_policy` "random", "heuristic" or "guided"; `leaf_value` "rollout",
     "zero" or "heuristic"; `planner_preset` "default" or "paper" (the server
     checks the name; the other planner fields override the preset's values).
+
+    `model` names a model served by name (ListModels' scenario_field "named",
+    e.g. a plug-in such as "light-dark"): the config's scenario is then
+    SessionConfig.named, with `parameters` (a dict of numbers, its
+    ModelParameter names) as NamedScenario.parameters; unset parameters take
+    the model's defaults, and the server checks them against the model's
+    schema (INVALID_ARGUMENT naming session_config.named.parameters.NAME).
+    `parameters` without `model` is a ValueError.
     """
     message = config_pb2.SessionConfig()
-    message.localization.SetInParent()  # the empty scenario is the canonical one
+    if model is not None:
+        message.named.model = model
+        message.named.parameters.update(dict(parameters or {}))
+    elif parameters is not None:
+        raise ValueError("parameters: only a model served by name (model=...) takes parameters")
+    else:
+        message.localization.SetInParent()  # the empty scenario is the canonical one
     if filter_kind is not None:
         message.filter.kind = _FILTERS[filter_kind.lower().replace("_", "-")]
     if particles is not None:
@@ -555,7 +573,8 @@ class RbplanClient:
                       timeout: Optional[float] = None) -> planning_service_pb2.UpdateBeliefResponse:
         """One filter step; expected_step (the session's step before it) makes retries safe.
 
-        `observation`: the values (localization), or for a search_rescue session a
+        `observation`: the values (localization, a named or plug-in model: its
+        Session.observation_dim numbers), or for a search_rescue session a
         planning_service_pb2.LandmarkObservation (landmark_observation() builds one).
         """
         request = planning_service_pb2.UpdateBeliefRequest(

@@ -171,3 +171,11 @@ add_test(NAME clients.plugin_cli
                  --rbplan $<TARGET_FILE:rbplan> --server {address})
 set_tests_properties(clients.plugin_cli PROPERTIES TIMEOUT 180 LABELS clients)
 
+if(TARGET rbplan_python_stubs)
+  add_test(NAME clients.plugin_python
+           COMMAND ${plugin_launcher} ${plugin_expect} --
+                   ${python} ${CMAKE_CURRENT_SOURCE_DIR}/plugin_python_test.py
+                   --server {address} --stubs ${RBPLAN_PYTHON_STUBS_DIR})
+  set_tests_properties(clients.plugin_python PROPERTIES TIMEOUT 180 LABELS clients)
+endif()
+
