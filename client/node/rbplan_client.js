@@ -7,6 +7,8 @@
 //   const { RbplanClient, sessionConfig } = require('./rbplan_client');
 //   const client = new RbplanClient('127.0.0.1:50051');
 //   const session = await client.createSession(sessionConfig({ particles: 100, seed: 7 }));
+//   // or a model served by name (e.g. a plug-in), with its parameters:
+//   // sessionConfig({ model: 'light-dark', parameters: { dimension: 3 }, particles: 100 })
 //   const plan = await client.plan(session.name, { maxIterations: 50 });
 //
 // Messages are plain objects with lowerCamelCase field names (as in proto3
@@ -199,14 +201,71 @@ function tlsCredentials({ tlsCa, tlsCert, tlsKey, tls = false } = {}) {
   return grpc.credentials.createSsl(ca, key, cert);
 }
 
+// A google.protobuf.Struct in the loader's object form ({ fields: { key:
+// { numberValue: 3 } } }) from a plain object of numbers, booleans,
+// strings, null, arrays and objects; the form a NamedScenario's parameters
+// take on the wire (grpc-js does not read plain JSON objects for a Struct).
+function toStruct(object) {
+  const fields = {};
+  for (const [key, value] of Object.entries(object || {})) fields[key] = toValue(value);
+  return { fields };
+}
+
+function toValue(value) {
+  if (value === null || value === undefined) return { nullValue: 'NULL_VALUE' };
+  if (typeof value === 'number') return { numberValue: value };
+  if (typeof value === 'boolean') return { boolValue: value };
+  if (typeof value === 'string') return { stringValue: value };
+  if (Array.isArray(value)) return { listValue: { values: value.map(toValue) } };
+  return { structValue: toStruct(value) };
+}
+
+// The plain object of a Struct as a response carries it (e.g.
+// session.config.named.parameters): { dimension: 3, light: 5, ... }.
+function fromStruct(struct) {
+  const object = {};
+  for (const [key, value] of Object.entries((struct && struct.fields) || {})) {
+    object[key] = fromValue(value);
+  }
+  return object;
+}
+
+function fromValue(value) {
+  switch (value.kind) {
+    case 'numberValue': return value.numberValue;
+    case 'boolValue': return value.boolValue;
+    case 'stringValue': return value.stringValue;
+    case 'listValue': return (value.listValue.values || []).map(fromValue);
+    case 'structValue': return fromStruct(value.structValue);
+    default: return null;
+  }
+}
+
 // The canonical localization problem with only the given fields set; the
 // server fills in everything else (config.proto documents each default).
 // rolloutPolicy: random, heuristic, guided; leafValue: rollout, zero,
 // heuristic; plannerPreset: default or paper (checked by the server; the
 // other planner fields override the preset's values).
+//
+// model names a model served by name instead (listModels' scenarioField
+// "named", e.g. a plug-in such as 'light-dark'): the scenario is then
+// SessionConfig.named with parameters (a plain object of numbers, the
+// model's ModelParameter names) as NamedScenario.parameters; unset ones take
+// the model's defaults and the server checks them against its schema
+// (INVALID_ARGUMENT naming session_config.named.parameters.NAME). parameters
+// without model throws RbplanError(INVALID_ARGUMENT).
 function sessionConfig({ filterKind, particles, planner, iterations, budgetSeconds, threads,
-  seed, rolloutPolicy, leafValue, conditionOnSurvival, plannerPreset } = {}) {
-  const config = { localization: {}, filter: {}, planner: {} };
+  seed, rolloutPolicy, leafValue, conditionOnSurvival, plannerPreset, model,
+  parameters } = {}) {
+  let config;
+  if (model !== undefined) {
+    config = { named: { model, parameters: toStruct(parameters) }, filter: {}, planner: {} };
+  } else if (parameters !== undefined) {
+    throw new RbplanError(grpc.status.INVALID_ARGUMENT,
+      'parameters: only a model served by name (model) takes parameters');
+  } else {
+    config = { localization: {}, filter: {}, planner: {} };
+  }
   if (filterKind !== undefined) config.filter.kind = lookup(FILTERS, 'filter kind', filterKind);
   if (particles !== undefined) config.filter.particles = particles;
   if (planner !== undefined) config.planner.algorithm = lookup(PLANNERS, 'planner', planner);
@@ -457,7 +516,8 @@ class RbplanClient {
   }
 
   // One filter step; expectedStep (the session's step before it) makes retries
-  // safe. `observation`: the values (localization), or for a search_rescue
+  // safe. `observation`: the values (localization, a named or plug-in model:
+  // its session's observationDim numbers), or for a search_rescue
   // session { readings: [{ landmark, range, bearing }], detections:
   // [{ landmark, detected }] } (docs/SEARCH_AND_RESCUE.md, The wire).
   updateBelief(name, action, observation, expectedStep, { timeoutMs } = {}) {
@@ -509,6 +569,6 @@ class RbplanClient {
 
 module.exports = {
   DEFAULT_TARGET, KEEPALIVE_TIME_MS, KEEPALIVE_TIMEOUT_MS, MAX_RECONNECT_BACKOFF_MS, RbplanClient,
-  RbplanError, RunStream, SESSION_HEADER, VERSION, channelOptions, duration, loadProtos,
-  sessionConfig, sessionName, tlsCredentials,
+  RbplanError, RunStream, SESSION_HEADER, VERSION, channelOptions, duration, fromStruct,
+  loadProtos, sessionConfig, sessionName, tlsCredentials, toStruct,
 };

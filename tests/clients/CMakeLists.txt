@@ -179,3 +179,17 @@ if(TARGET rbplan_python_stubs)
   set_tests_properties(clients.plugin_python PROPERTIES TIMEOUT 180 LABELS clients)
 endif()
 
+add_test(NAME clients.plugin_node
+         COMMAND ${plugin_launcher} ${plugin_expect} --
+                 ${RBPLAN_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/plugin_node_test.js
+                 --server {address})
+set_tests_properties(clients.plugin_node PROPERTIES TIMEOUT 180 FIXTURES_REQUIRED node_modules
+                     LABELS clients ENVIRONMENT "NODE_PATH=${node_prefix}/node_modules")
+
+# Everything the four plug-in client tests run: `ninja rbplan_client_plugin_tests`.
+add_custom_target(rbplan_client_plugin_tests)
+add_dependencies(rbplan_client_plugin_tests rbplan_client_plugin_test rbplan-server rbplan
+                 rbplan_example_light_dark)
+if(TARGET rbplan_python_stubs)
+  add_dependencies(rbplan_client_plugin_tests rbplan_python_stubs)
+endif()
