@@ -70,7 +70,9 @@ TEST_F(ClientPluginTest, ListModelsListsThePluginWithItsSchema) {
   const rbplan::v1::ModelDescription* light_dark = nullptr;
   for (const rbplan::v1::ModelDescription& model : models->models()) {
     if (model.name() == "light-dark") light_dark = &model;
-    if (model.name() == "localization") EXPECT_EQ(model.source(), "built-in");
+    if (model.name() == "localization") {
+      EXPECT_EQ(model.source(), "built-in");
+    }
   }
   ASSERT_NE(light_dark, nullptr);
   EXPECT_EQ(light_dark->source(), "plug-in");
