@@ -1,5 +1,6 @@
 #include "sim/experiments/plugin_experiments.h"
 
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <memory>
@@ -76,8 +77,13 @@ absl::Status RunLightDarkSweep(const ExperimentSettings& settings) {
                   "miss_rate", "mean_steps", "mean_plan_ms", "mean_iterations"});
   CsvTable paired({"d", "rb_minus_pomcpow", "se", "episodes"});
   for (const int d : dimensions) {
-    absl::StatusOr<std::vector<double>> values =
-        family->ResolveParameters({{"dimension", d}}, "light-dark");
+    // The goal's radius grows as √d: the declare test is on the norm of
+    // the error, whose size at a fixed error per axis grows as √d, so a
+    // fixed radius would make the goal harder in every dimension for a
+    // reason that is not the belief's (at the example's radius 1, neither
+    // planner ever declared at d = 6: every episode ran to the step limit).
+    absl::StatusOr<std::vector<double>> values = family->ResolveParameters(
+        {{"dimension", d}, {"goal_radius", std::sqrt(static_cast<double>(d))}}, "light-dark");
     if (!values.ok()) return values.status();
     absl::StatusOr<std::shared_ptr<const PluginModel>> model =
         family->Create(*values, "light-dark");
