@@ -20,21 +20,29 @@ namespace {
 
 constexpr char kLightDark[] = "light-dark";
 
-// The two arms at one dimension: the paper's method against the full-state
+// The arms at one dimension: the paper's method against the full-state
 // baseline, each with its filter's default particle count (RBPF 100, SIR
-// 1,000: the service's defaults) and the planner's defaults, one budget.
+// 1,000: the service's defaults) and the planner's defaults, one budget;
+// and the paper's method with sparse grids in place of the default tensor
+// Gauss-Hermite rules (simulate_quadrature GH 3, rollout_quadrature GH 2:
+// 3^n and 2^n points over an n-dimensional analytic part; Smolyak levels 3
+// and 2 grow as n^2 and n).
 std::vector<PlannerPoint> Arms(std::shared_ptr<const Scenario> scenario, int64_t budget_nanos) {
-  std::vector<PlannerPoint> arms(2);
+  std::vector<PlannerPoint> arms(3);
   arms[0].label = "rb-pomcpow";
   arms[0].filter_label = "rbpf-100";
   arms[0].agent.filter = FilterKind::kRbpf;
   arms[0].agent.rbpf.num_particles = 100;
   arms[0].agent.planner.algorithm = PlannerAlgorithm::kRbPomcpow;
-  arms[1].label = "pomcpow";
-  arms[1].filter_label = "sirpf-1000";
-  arms[1].agent.filter = FilterKind::kSirpf;
-  arms[1].agent.sirpf.num_particles = 1000;
-  arms[1].agent.planner.algorithm = PlannerAlgorithm::kPomcpow;
+  arms[1] = arms[0];
+  arms[1].label = "rb-pomcpow-smolyak";
+  arms[1].agent.planner.simulate_quadrature = {QuadratureKind::kSmolyak, 3};
+  arms[1].agent.planner.rollout_quadrature = {QuadratureKind::kSmolyak, 2};
+  arms[2].label = "pomcpow";
+  arms[2].filter_label = "sirpf-1000";
+  arms[2].agent.filter = FilterKind::kSirpf;
+  arms[2].agent.sirpf.num_particles = 1000;
+  arms[2].agent.planner.algorithm = PlannerAlgorithm::kPomcpow;
   for (PlannerPoint& arm : arms) {
     arm.agent.scenario = scenario;
     // Time alone ends a plan: equal time, whatever an iteration costs.
@@ -75,7 +83,8 @@ absl::Status RunLightDarkSweep(const ExperimentSettings& settings) {
 
   CsvTable table({"d", "planner", "filter", "episodes", "mean_return", "se_return", "goal_rate",
                   "miss_rate", "mean_steps", "mean_plan_ms", "mean_iterations"});
-  CsvTable paired({"d", "rb_minus_pomcpow", "se", "episodes"});
+  CsvTable paired({"d", "rb_minus_pomcpow", "se", "rb_smolyak_minus_pomcpow", "se_smolyak",
+                   "episodes"});
   for (const int d : dimensions) {
     // The goal's radius grows as √d: the declare test is on the norm of
     // the error, whose size at a fixed error per axis grows as √d, so a
@@ -121,10 +130,13 @@ absl::Status RunLightDarkSweep(const ExperimentSettings& settings) {
                     Cell(misses / episodes), Cell(summary.mean_steps), Cell(summary.mean_plan_ms),
                     Cell(summary.mean_iterations)});
     }
-    const auto [difference, se] = PairedReturnDifference(records[0], records[1]);
-    paired.AddRow({Cell(d), Cell(difference), Cell(se), Cell(episodes)});
-    std::printf("light_dark_sweep: d=%d rb-pomcpow minus pomcpow %+.2f +- %.2f\n", d, difference,
-                se);
+    const auto [difference, se] = PairedReturnDifference(records[0], records[2]);
+    const auto [sparse, sparse_se] = PairedReturnDifference(records[1], records[2]);
+    paired.AddRow({Cell(d), Cell(difference), Cell(se), Cell(sparse), Cell(sparse_se),
+                   Cell(episodes)});
+    std::printf(
+        "light_dark_sweep: d=%d minus pomcpow: rb-pomcpow %+.2f +- %.2f, smolyak %+.2f +- %.2f\n",
+        d, difference, se, sparse, sparse_se);
     std::fflush(stdout);
   }
   const std::string path = OutputPath(settings, "light_dark_sweep.csv");
@@ -132,12 +144,13 @@ absl::Status RunLightDarkSweep(const ExperimentSettings& settings) {
   if (absl::Status s = table.Write(path); !s.ok()) return s;
   if (absl::Status s = paired.Write(paired_path); !s.ok()) return s;
   const int rows = static_cast<int>(dimensions.size());
-  if (absl::Status s = CheckCsv(path, 2 * rows,
+  if (absl::Status s = CheckCsv(path, 3 * rows,
                                 {"mean_return", "se_return", "goal_rate", "mean_iterations"});
       !s.ok()) {
     return s;
   }
-  return CheckCsv(paired_path, rows, {"rb_minus_pomcpow", "se"});
+  return CheckCsv(paired_path, rows,
+                  {"rb_minus_pomcpow", "se", "rb_smolyak_minus_pomcpow", "se_smolyak"});
 }
 
 }  // namespace rbplan::sim::experiments
