@@ -40,7 +40,7 @@ viewer::ViewerEpisode ViewerEpisodeFromRecord(const EpisodeRecord& episode) {
   out.frames.reserve(steps + 1);
   viewer::ViewerFrame start;
   start.step = 0;
-  start.true_state = episode.start_state;
+  start.true_state = viewer::StateVector(episode.start_state);
   start.true_landmarks = ViewerLandmarks(episode.start_landmarks);
   start.belief = episode.initial_belief;
   if (steps > 0) start.plan = episode.steps_log[0].viewer_plan;
@@ -49,7 +49,7 @@ viewer::ViewerEpisode ViewerEpisodeFromRecord(const EpisodeRecord& episode) {
     const StepRecord& step = episode.steps_log[k];
     viewer::ViewerFrame frame;
     frame.step = step.step;
-    frame.true_state = step.true_state;
+    frame.true_state = viewer::StateVector(step.true_state);
     frame.true_landmarks = ViewerLandmarks(step.true_landmarks);
     frame.action_taken = step.action_name;
     frame.reward = step.reward;

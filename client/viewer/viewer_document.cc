@@ -29,7 +29,25 @@ void Numbers(const Container& values, JsonWriter& json) {
   json.EndArray();
 }
 
-void WriteScenario(const ViewerScenario& scenario, JsonWriter& json) {
+// A model without a scene of its own: the page draws it in its generic
+// view, by the state's layout and the beliefs' whole-state summaries.
+bool IsGeneric(const ViewerScenario& scenario) { return scenario.model.empty(); }
+
+void WriteLayout(const ViewerStateLayout& layout, JsonWriter& json) {
+  json.BeginObject();
+  json.Key("model").String(layout.model);
+  json.Key("names");
+  json.BeginArray();
+  for (const std::string& name : layout.names) json.String(name);
+  json.EndArray();
+  const int dim = static_cast<int>(layout.names.size());
+  json.Key("sampled_dim").Int(layout.sampled_dim);
+  json.Key("analytic_dim").Int(dim - layout.sampled_dim);
+  json.EndObject();
+}
+
+void WriteScenario(const ViewerScenario& scenario, const ViewerStateLayout* layout,
+                   JsonWriter& json) {
   json.BeginObject();
   json.Key("model").String(scenario.model);
   json.Key("landmarks");
@@ -71,17 +89,29 @@ void WriteScenario(const ViewerScenario& scenario, JsonWriter& json) {
     json.EndArray();
     json.EndObject();
   }
+  if (layout != nullptr) {
+    json.Key("state");
+    WriteLayout(*layout, json);
+  }
   json.Key("max_steps").Int(scenario.max_steps);
   json.EndObject();
 }
 
-void WriteBelief(const ViewerBelief& belief, JsonWriter& json) {
+void WriteBelief(const ViewerBelief& belief, bool generic, JsonWriter& json) {
   json.BeginObject();
   json.Key("filter").String(belief.filter);
   json.Key("mean");
   Numbers(belief.mean, json);
   json.Key("covariance");
   Numbers(belief.covariance, json);
+  // Only a model without a scene has them: a localization or
+  // search-and-rescue document is what it was.
+  if (generic) {
+    json.Key("state_mean");
+    Numbers(belief.state_mean, json);
+    json.Key("state_variance");
+    Numbers(belief.state_variance, json);
+  }
   json.Key("ess").Number(belief.ess);
   json.Key("total_particles").Int(belief.total_particles);
   // Only models that map landmarks have the key: a localization document
@@ -192,7 +222,7 @@ void WritePlan(const ViewerPlan& plan, JsonWriter& json) {
   json.EndObject();
 }
 
-void WriteFrame(const ViewerFrame& frame, JsonWriter& json) {
+void WriteFrame(const ViewerFrame& frame, bool generic, JsonWriter& json) {
   json.BeginObject();
   json.Key("step").Int(frame.step);
   json.Key("true_state");
@@ -219,7 +249,7 @@ void WriteFrame(const ViewerFrame& frame, JsonWriter& json) {
   }
   json.Key("belief");
   if (frame.belief.has_value()) {
-    WriteBelief(*frame.belief, json);
+    WriteBelief(*frame.belief, generic, json);
   } else {
     json.Null();
   }
@@ -241,8 +271,10 @@ void WriteEpisode(const ViewerEpisode& episode, JsonWriter& json) {
   json.Key("session").String(episode.session);
   json.Key("filter").String(episode.filter);
   json.Key("planner").String(episode.planner);
+  const bool generic = IsGeneric(episode.scenario);
+  const ViewerStateLayout layout = generic ? CompleteLayout(episode) : ViewerStateLayout{};
   json.Key("scenario");
-  WriteScenario(episode.scenario, json);
+  WriteScenario(episode.scenario, generic ? &layout : nullptr, json);
   json.Key("outcome").String(episode.outcome);
   json.Key("steps").Int(episode.steps);
   json.Key("discounted_return").Number(episode.discounted_return);
@@ -251,7 +283,7 @@ void WriteEpisode(const ViewerEpisode& episode, JsonWriter& json) {
   json.Key("status").String(episode.status);
   json.Key("frames");
   json.BeginArray();
-  for (const ViewerFrame& frame : episode.frames) WriteFrame(frame, json);
+  for (const ViewerFrame& frame : episode.frames) WriteFrame(frame, generic, json);
   json.EndArray();
   json.EndObject();
 }
@@ -270,6 +302,40 @@ std::optional<ViewerTreeBelief> TreeBeliefFromSummary(const std::vector<double>&
   out.heading_stddev = heading_stddev;
   out.ess = ess;
   return out;
+}
+
+ViewerStateLayout CompleteLayout(const ViewerEpisode& episode) {
+  ViewerStateLayout layout =
+      episode.scenario.state.has_value() ? *episode.scenario.state : ViewerStateLayout{};
+  // The state's length: the first belief's summary, else the first true
+  // state, else the names the scenario gives.
+  const ViewerBelief* first_belief = nullptr;
+  for (const ViewerFrame& frame : episode.frames) {
+    if (frame.belief.has_value()) {
+      first_belief = &*frame.belief;
+      break;
+    }
+  }
+  size_t dim = 0;
+  if (first_belief != nullptr) dim = first_belief->state_mean.size();
+  for (const ViewerFrame& frame : episode.frames) {
+    if (dim > 0) break;
+    if (frame.true_state.has_value()) dim = frame.true_state->size();
+  }
+  if (dim == 0) dim = layout.names.size();
+  for (size_t i = layout.names.size(); i < dim; ++i) layout.names.push_back("s" + std::to_string(i));
+  layout.names.resize(dim);
+  if (layout.sampled_dim < 0) {
+    // An RBPF particle carries s^π sampled and s^α as its Gaussian; a SIR
+    // particle samples the whole state.
+    layout.sampled_dim = static_cast<int>(dim);
+    if (first_belief != nullptr && !first_belief->particles.empty() &&
+        !first_belief->particles.front().mean.empty()) {
+      layout.sampled_dim = static_cast<int>(first_belief->particles.front().sampled.size());
+    }
+  }
+  layout.sampled_dim = std::clamp(layout.sampled_dim, 0, static_cast<int>(dim));
+  return layout;
 }
 
 std::vector<ViewerParticle> HeaviestParticles(std::vector<ViewerParticle> particles, int cap) {

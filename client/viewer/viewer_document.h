@@ -13,6 +13,7 @@
 
 #include <array>
 #include <cstdint>
+#include <iterator>
 #include <limits>
 #include <optional>
 #include <string>
@@ -54,15 +55,35 @@ struct ViewerSearchRescue {
 // (client/viewer/viewer_scene.h): the localization model's landmarks, goal
 // and obstacles; search and rescue's sensors and priors; empty (no goal,
 // no model) for a model that draws none.
+// The state of a model without a scene of its own (a plug-in model,
+// docs/MODELS.md), for the page's generic view (docs/VIEWER.md, Models
+// without a scene): its components in the state's order (Session.belief's),
+// the first `sampled_dim` of them the sampled part s^π, the rest the
+// analytic part s^α (a plug-in numbers them so).
+struct ViewerStateLayout {
+  // The model's name (SessionConfig.named.model); empty when not known.
+  std::string model;
+  // One per component; empty: not known, and the document names them s0,
+  // s1, ... (the wire does not carry a plug-in's component names).
+  std::vector<std::string> names;
+  // -1: not known, and the document takes it from the particles (an RBPF
+  // particle's `sampled` length; a SIR particle samples every component).
+  int sampled_dim = -1;
+};
+
 struct ViewerScenario {
   // The scene's model ("localization", "search_rescue"), by which the page
   // chooses what to draw and how to read the particles; empty for a model
-  // without a scene.
+  // without a scene, which the page shows in its generic view.
   std::string model;
   std::vector<std::array<double, 2>> landmarks;
   std::optional<ViewerDisc> goal;
   std::vector<ViewerDisc> obstacles;
   std::optional<ViewerSearchRescue> search_rescue;
+  // Models without a scene: what is known of their state (the rest is
+  // taken from the episode when the document is written, CompleteLayout).
+  // Never written for a model with a scene.
+  std::optional<ViewerStateLayout> state;
   int max_steps = 0;
 };
 
@@ -92,7 +113,9 @@ struct ViewerLandmarkBelief {
 // Search and rescue (docs/SEARCH_AND_RESCUE.md, The wire): FastSLAM
 // `sampled` is the pose (x, y, θ), `mean` (μ_1, …, μ_N, p_1, …, p_N) and
 // `covariance` Σ_1, …, Σ_N (each 2 × 2 row-major); SIR `sampled` is the full
-// state (x, y, θ, l_1, …, l_N, e_1, …, e_N).
+// state (x, y, θ, l_1, …, l_N, e_1, …, e_N). A plug-in model
+// (docs/MODELS.md): RBPF `sampled` is s^π and the Gaussian is over s^α
+// (row-major); SIR `sampled` is the full state, s^π then s^α.
 struct ViewerParticle {
   double weight = 0.0;
   std::vector<double> sampled;
@@ -103,10 +126,16 @@ struct ViewerParticle {
 struct ViewerBelief {
   std::string filter;  // "rbpf", "sirpf"
   // Over the pose (ξ, η, θ), the state's first three components (every
-  // model's state starts with the pose): the mean and the covariance's 3 × 3
-  // block; θ's entries circular, as the server's.
+  // built-in model's state starts with the pose): the mean and the
+  // covariance's 3 × 3 block; θ's entries circular, as the server's. A
+  // state of fewer components leaves the rest NaN.
   std::array<double, 3> mean = {0.0, 0.0, 0.0};
   std::array<double, 9> covariance = {};
+  // Over the whole state (BeliefSummary.mean and the covariance's
+  // diagonal), in the state's order. Written only for a model without a
+  // scene (the generic view's mean ± 2σ per component).
+  std::vector<double> state_mean;
+  std::vector<double> state_variance;
   // Models that map landmarks: one per landmark, in the scenario's order.
   std::vector<ViewerLandmarkBelief> landmarks;
   double ess = std::numeric_limits<double>::quiet_NaN();
@@ -189,7 +218,10 @@ struct ViewerPlan {
 // frame).
 struct ViewerFrame {
   int step = 0;
-  std::optional<std::array<double, 3>> true_state;
+  // The true state in the model's state order (the localization and
+  // search-and-rescue pages draw its first three, the pose); none when
+  // the page's program does not know the world (the rbplan CLI).
+  std::optional<std::vector<double>> true_state;
   // Frames after the first: the action of step k and its reward.
   std::string action_taken;
   double reward = 0.0;
@@ -227,6 +259,22 @@ struct ViewerDocument {
   int particle_cap = kDefaultParticleCap;
   std::vector<ViewerEpisode> episodes;
 };
+
+// A true state for ViewerFrame::true_state from any container of numbers
+// (a record's std::array pose, a world's std::vector state).
+template <typename Container>
+std::vector<double> StateVector(const Container& state) {
+  return std::vector<double>(std::begin(state), std::end(state));
+}
+
+// The state layout the page's generic view is drawn by, for an episode of
+// a model without a scene: the scenario's, with what it leaves unknown
+// taken from the episode — the state's length from the first belief's
+// state_mean (else the first true state, else the scenario's names),
+// sampled_dim from the first particle (an RBPF's `sampled` length, when it
+// has a Gaussian; else every component). The names are cut to the length,
+// or padded with s<i> (i the component's index).
+ViewerStateLayout CompleteLayout(const ViewerEpisode& episode);
 
 // Keeps the `cap` heaviest particles (ties: the earlier first), in their
 // original order. A cap < 1 keeps none.

@@ -99,13 +99,27 @@ ViewerBelief BeliefFromProto(const rbplan::v1::Belief& belief, int particle_cap)
   // The pose: the state's first three components and their 3 × 3 block of
   // the covariance (row-major over the whole state: a search-and-rescue
   // state is 3 + 3N wide, so its first nine entries are not the block).
+  // A plug-in's state of fewer than three components leaves the rest NaN.
   const int dim = summary.mean_size();
+  constexpr double kNone = std::numeric_limits<double>::quiet_NaN();
+  if (dim < 3) {
+    out.mean.fill(kNone);
+    out.covariance.fill(kNone);
+  }
   for (int i = 0; i < 3 && i < dim; ++i) out.mean[i] = summary.mean(i);
   if (summary.covariance_size() == dim * dim) {
     for (int r = 0; r < 3 && r < dim; ++r) {
       for (int c = 0; c < 3 && c < dim; ++c)
         out.covariance[3 * r + c] = summary.covariance(r * dim + c);
     }
+  }
+  // The whole state, for a model without a scene (the generic view): the
+  // mean and the covariance's diagonal (NaN if the covariance is not the
+  // state's square).
+  out.state_mean.assign(summary.mean().begin(), summary.mean().end());
+  out.state_variance.assign(dim, kNone);
+  if (summary.covariance_size() == dim * dim) {
+    for (int i = 0; i < dim; ++i) out.state_variance[i] = summary.covariance(i * dim + i);
   }
   for (const rbplan::v1::LandmarkSummary& landmark : summary.landmarks()) {
     ViewerLandmarkBelief view;

@@ -1,5 +1,7 @@
 #include "client/viewer/viewer_scene.h"
 
+#include <utility>
+
 #include "client/viewer/models/localization/localization_scene.h"
 #include "client/viewer/models/search_rescue/search_rescue_scene.h"
 
@@ -17,6 +19,16 @@ ViewerScenario SceneFromConfig(const rbplan::v1::SessionConfig& config) {
       // is the canonical (localization) one, shown without the numbers the
       // client does not carry.
       return LocalizationScene(config.localization());
+    case rbplan::v1::SessionConfig::kNamed: {
+      // A model served by name (a plug-in, docs/MODELS.md) has no scene:
+      // the page's generic view, its state laid out from the episode
+      // (the wire carries no component names).
+      ViewerScenario out;
+      ViewerStateLayout state;
+      state.model = config.named().model();
+      out.state = std::move(state);
+      return out;
+    }
     default:
       return ViewerScenario{};
   }

@@ -5,8 +5,10 @@
 // model): what the page draws of a session's world under its belief, by the
 // model of the session's scenario. One module per model in
 // client/viewer/models/<model>/, one line per model in viewer_scene.cc. A
-// model without one is shown with no map: the trajectory, the particles and
-// the plans only.
+// model without one (a plug-in model) is shown in the page's generic view
+// (docs/VIEWER.md, Models without a scene): per state component its truth
+// and the belief's mean ± 2σ over the episode, and the particles' sampled
+// part against their analytic means.
 
 #include "client/viewer/viewer_document.h"
 #include "rbplan/v1/config.pb.h"

@@ -1,10 +1,12 @@
 // The viewer's JSON and page (client/viewer/) without a browser: escaping
 // that keeps the data inside its <script> element, NaN as null, the
 // particle cap, a tree node's observation and belief from the wire to the
-// JSON, and the compiled-in template with its data in place.
+// JSON, the generic document of a model without a scene, and the
+// compiled-in template with its data in place.
 #include <array>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -302,6 +304,169 @@ TEST(SearchRescueBeliefTest, LocalizationDocumentsHaveNoLandmarkKeys) {
   EXPECT_EQ(json.find("search_rescue"), std::string::npos) << json;
   EXPECT_EQ(json.find("true_landmarks"), std::string::npos) << json;
   EXPECT_EQ(json.find("victim"), std::string::npos) << json;
+}
+
+// A model without a scene (a plug-in's, served by name): a synthetic
+// episode of a 1 + 3 state (s^π one component, s^α three: light-dark at
+// d = 4), its beliefs from the wire. The document carries the whole true
+// state, the state's layout and each belief's whole-state mean and
+// variances; the particles keep the wire's layout.
+rbplan::v1::Belief GenericBelief(double shift) {
+  constexpr int kDim = 4;
+  rbplan::v1::Belief belief;
+  belief.set_filter(rbplan::v1::FILTER_KIND_RBPF);
+  rbplan::v1::BeliefSummary* summary = belief.mutable_summary();
+  summary->set_normalized_ess(0.5);
+  for (int i = 0; i < kDim; ++i) summary->add_mean(shift + i);
+  // Entry (r, c) is 10 r + c + 1: the diagonal 1, 12, 23, 34.
+  for (int r = 0; r < kDim; ++r) {
+    for (int c = 0; c < kDim; ++c) summary->add_covariance(10.0 * r + c + 1);
+  }
+  for (int n = 0; n < 2; ++n) {
+    rbplan::v1::Particle* particle = belief.add_particles();
+    particle->set_weight(n == 0 ? 0.25 : 0.75);
+    particle->add_sampled(shift + 0.5 * n);
+    for (int i = 0; i < 3; ++i) particle->add_mean(shift + 1 + i + 0.25 * n);
+    for (int i = 0; i < 9; ++i) particle->add_covariance(i % 4 == 0 ? 0.5 : 0.0);
+  }
+  return belief;
+}
+
+ViewerEpisode GenericEpisode() {
+  rbplan::v1::SessionConfig config;
+  config.mutable_named()->set_model("light-dark");
+  ViewerEpisode episode;
+  episode.scenario = SceneFromConfig(config);
+  for (int k = 0; k < 3; ++k) {
+    ViewerFrame frame;
+    frame.step = k;
+    frame.true_state = std::vector<double>{k + 0.5, -1.0 * k, 2.0, 3.25};
+    frame.belief = BeliefFromProto(GenericBelief(k), 10);
+    episode.frames.push_back(frame);
+  }
+  return episode;
+}
+
+TEST(GenericDocumentTest, ANamedModelHasNoSceneAndTheWholeState) {
+  const ViewerEpisode episode = GenericEpisode();
+  EXPECT_EQ(episode.scenario.model, "");
+  ASSERT_TRUE(episode.scenario.state.has_value());
+  EXPECT_EQ(episode.scenario.state->model, "light-dark");
+  EXPECT_TRUE(episode.scenario.state->names.empty());
+  const ViewerBelief& belief = *episode.frames[1].belief;
+  EXPECT_EQ(belief.state_mean, (std::vector<double>{1, 2, 3, 4}));
+  EXPECT_EQ(belief.state_variance, (std::vector<double>{1, 12, 23, 34}));
+  // The pose fields keep their meaning: the first three components.
+  EXPECT_EQ(belief.mean, (std::array<double, 3>{1, 2, 3}));
+  EXPECT_EQ(belief.covariance[4], 12.0);
+
+  const ViewerStateLayout layout = CompleteLayout(episode);
+  EXPECT_EQ(layout.names, (std::vector<std::string>{"s0", "s1", "s2", "s3"}));
+  EXPECT_EQ(layout.sampled_dim, 1);  // the RBPF particle's `sampled`
+
+  ViewerDocument document;
+  document.episodes.push_back(episode);
+  const std::string json = ViewerJson(document);
+  EXPECT_NE(json.find("\"scenario\":{\"model\":\"\",\"landmarks\":[],\"obstacles\":[],"
+                      "\"state\":{\"model\":\"light-dark\",\"names\":[\"s0\",\"s1\",\"s2\",\"s3\"],"
+                      "\"sampled_dim\":1,\"analytic_dim\":3},\"max_steps\":0}"),
+            std::string::npos)
+      << json;
+  EXPECT_NE(json.find("\"step\":2,\"true_state\":[2.5,-2,2,3.25],"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"mean\":[2,3,4],\"covariance\":[1,2,3,11,12,13,21,22,23],"
+                      "\"state_mean\":[2,3,4,5],\"state_variance\":[1,12,23,34],\"ess\":0.5,"
+                      "\"total_particles\":2,"),
+            std::string::npos)
+      << json;
+  EXPECT_NE(json.find("\"particles\":[{\"w\":0.25,\"s\":[2],\"m\":[3,4,5],"
+                      "\"c\":[0.5,0,0,0,0.5,0,0,0,0.5]},{\"w\":0.75,\"s\":[2.5],\"m\":[3.25,4.25,5.25],"),
+            std::string::npos)
+      << json;
+}
+
+TEST(GenericDocumentTest, TheLayoutTakesWhatItIsGivenAndFillsTheRest) {
+  ViewerEpisode episode = GenericEpisode();
+  // Names a builder knew (a plug-in's StateComponentName), fewer than the
+  // components: the rest are named by index.
+  episode.scenario.state->names = {"x1", "x2"};
+  ViewerStateLayout layout = CompleteLayout(episode);
+  EXPECT_EQ(layout.names, (std::vector<std::string>{"x1", "x2", "s2", "s3"}));
+  episode.scenario.state->names = {"a", "b", "c", "d", "e"};
+  EXPECT_EQ(CompleteLayout(episode).names, (std::vector<std::string>{"a", "b", "c", "d"}));
+  episode.scenario.state->names.clear();
+  episode.scenario.state->sampled_dim = 2;
+  layout = CompleteLayout(episode);
+  EXPECT_EQ(layout.names.size(), 4u);
+  EXPECT_EQ(layout.sampled_dim, 2);
+  // A SIR belief samples the whole state.
+  episode.scenario.state = std::nullopt;
+  for (ViewerFrame& frame : episode.frames) {
+    for (ViewerParticle& p : frame.belief->particles) {
+      p.sampled = {1, 2, 3, 4};
+      p.mean.clear();
+      p.covariance.clear();
+    }
+  }
+  layout = CompleteLayout(episode);
+  EXPECT_EQ(layout.model, "");
+  EXPECT_EQ(layout.sampled_dim, 4);
+  // No belief: the true state's length.
+  for (ViewerFrame& frame : episode.frames) frame.belief = std::nullopt;
+  episode.frames[1].true_state = std::vector<double>{1, 2};
+  episode.frames[0].true_state = std::nullopt;
+  layout = CompleteLayout(episode);
+  EXPECT_EQ(layout.names, (std::vector<std::string>{"s0", "s1"}));
+  EXPECT_EQ(layout.sampled_dim, 2);
+}
+
+// A state of one component: the pose fields hold it and NaN (null).
+TEST(GenericDocumentTest, AStateShorterThanThePose) {
+  rbplan::v1::Belief belief;
+  belief.mutable_summary()->add_mean(1.5);
+  belief.mutable_summary()->add_covariance(0.25);
+  const ViewerBelief view = BeliefFromProto(belief, 10);
+  EXPECT_EQ(view.mean[0], 1.5);
+  EXPECT_TRUE(std::isnan(view.mean[1]));
+  EXPECT_EQ(view.state_variance, (std::vector<double>{0.25}));
+  ViewerDocument document;
+  ViewerEpisode episode;
+  ViewerFrame frame;
+  frame.belief = view;
+  episode.frames.push_back(frame);
+  document.episodes.push_back(episode);
+  const std::string json = ViewerJson(document);
+  EXPECT_NE(json.find("\"mean\":[1.5,null,null],"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"state\":{\"model\":\"\",\"names\":[\"s0\"],\"sampled_dim\":1,"
+                      "\"analytic_dim\":0}"),
+            std::string::npos)
+      << json;
+}
+
+// Documents of the models with a scene are what they were: no layout, no
+// whole-state summaries, even for a belief that has them.
+TEST(GenericDocumentTest, SceneDocumentsHaveNoGenericKeys) {
+  for (const bool sar : {false, true}) {
+    SCOPED_TRACE(sar);
+    rbplan::v1::SessionConfig config;
+    if (sar) {
+      config = SearchRescueConfig();
+    } else {
+      config.mutable_localization()->set_max_steps(12);
+    }
+    ViewerDocument document;
+    ViewerEpisode episode;
+    episode.scenario = SceneFromConfig(config);
+    ViewerFrame frame;
+    frame.true_state = std::vector<double>{1, 2, 3};
+    frame.belief = BeliefFromProto(GenericBelief(0), 10);
+    episode.frames.push_back(frame);
+    document.episodes.push_back(episode);
+    const std::string json = ViewerJson(document);
+    EXPECT_EQ(json.find("\"state\":"), std::string::npos) << json;
+    EXPECT_EQ(json.find("state_mean"), std::string::npos) << json;
+    EXPECT_EQ(json.find("state_variance"), std::string::npos) << json;
+    EXPECT_NE(json.find("\"true_state\":[1,2,3],"), std::string::npos) << json;
+  }
 }
 
 TEST(ViewerHtmlTest, TemplateCarriesTheData) {
