@@ -35,6 +35,15 @@ Against a running server (tests/clients/with_server.py starts one):
    victim probability bars, the sensing range and scan radius around the
    robot (the config's radii), a scan circle per scan step so far, and the
    victims-found count; the pose belief and particles where the pose is.
+5. The generic view of a model without a scene (a plug-in model): a
+   synthetic document (a 1 + 3 RBPF state with an unconfirmed update, and a
+   2 + 1 SIR state with names of its own) put into the page template. One
+   chart per state component, labelled sampled or analytic, with one truth
+   point per frame and one mean point per belief (the values the document
+   holds), the particle scatter with one mark per particle at its sampled
+   value and analytic mean on the chosen components (the default: the first
+   sampled and the first analytic; then others picked), bigger for heavier
+   particles, the truth and the mean marked; no map drawn.
 
 Prints "N passed, 0 failed" last (the launcher's --expect).
 """
@@ -597,6 +606,210 @@ def sar_page(args: argparse.Namespace, browser: Chromium) -> None:
         no_errors(page)
 
 
+TEMPLATE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "client", "viewer",
+                        "viewer.html")
+DATA_MARKER = "/*RBPLAN_VIEWER_DATA*/"
+
+
+def generic_episode(label: str, names: List[str], sampled_dim: int, sir: bool, frames: int,
+                    particles: int, named: bool, unconfirmed: int) -> Dict:
+    """An episode of a model without a scene, laid out as
+    client/viewer/viewer_document.cc writes one (docs/VIEWER.md, The data):
+    scenario.state, per frame the whole true state, per belief state_mean,
+    state_variance and the particles as the wire lays them out (RBPF: s the
+    sampled part, m and c the analytic Gaussian; SIR: s the whole state)."""
+    dim = len(names)
+    analytic = dim - sampled_dim
+    out_frames = []
+    for k in range(frames):
+        truth = [0.5 * k + i - 0.25 * i * k for i in range(dim)]
+        belief = None
+        if k != unconfirmed:
+            ps = []
+            for j in range(particles):
+                w = (j + 1) / (particles * (particles + 1) / 2)
+                value = [truth[i] + 0.1 * (j - particles / 2) * (i + 1) / particles
+                         for i in range(dim)]
+                if sir:
+                    ps.append({"w": w, "s": value})
+                else:
+                    c = [0.0] * (analytic * analytic)
+                    for a in range(analytic):
+                        c[a * analytic + a] = 0.01 * (a + 1) * (j + 1)
+                    ps.append({"w": w, "s": value[:sampled_dim], "m": value[sampled_dim:], "c": c})
+            mean = [sum(p["w"] * v for p, v in zip(ps, col)) for col in
+                    zip(*[truth_plus(truth, j, particles) for j in range(particles)])]
+            variance = [0.04 * (i + 1) / (k + 1) for i in range(dim)]
+            pose = (mean + [None, None, None])[:3]
+            cov = [None] * 9
+            for r in range(min(dim, 3)):
+                for c2 in range(min(dim, 3)):
+                    cov[3 * r + c2] = variance[r] if r == c2 else 0.0
+            belief = {"filter": "sirpf" if sir else "rbpf", "mean": pose, "covariance": cov,
+                      "state_mean": mean, "state_variance": variance, "ess": 0.5,
+                      "total_particles": particles + 7, "particles": ps}
+        plan = None
+        if k + 1 < frames:
+            plan = {"action": k % 2, "action_name": ["step+", "declare"][k % 2], "q": 1.0,
+                    "visits": 10, "iterations": 20, "plan_ms": 1.5, "call_ms": 2.0,
+                    "tree_nodes": 5, "max_depth_reached": 2, "stop_reason": "iterations",
+                    "actions": [{"action": 0, "name": "step+", "visits": 12, "q": 0.5},
+                                {"action": 1, "name": "declare", "visits": 8, "q": -0.25}],
+                    "tree_depth": -1, "trees": []}
+        out_frames.append({"step": k, "true_state": truth,
+                           "action_taken": "" if k == 0 else "step+", "reward": -1.0 * (k > 0),
+                           "update": "unconfirmed" if k == unconfirmed else "applied",
+                           "belief": belief, "plan": plan})
+    return {"label": label, "episode": 0, "world_seed": 1, "session_seed": 2, "session": "",
+            "filter": "sirpf" if sir else "rbpf", "planner": "rb-pomcpow",
+            "scenario": {"model": "", "landmarks": [], "obstacles": [],
+                         "state": {"model": "light-dark" if named else "", "names": names,
+                                   "sampled_dim": sampled_dim, "analytic_dim": analytic},
+                         "max_steps": 0},
+            "outcome": "goal", "steps": frames - 1, "discounted_return": 90.0,
+            "undiscounted_return": 95.0, "upper_bound": None, "status": "", "frames": out_frames}
+
+
+def truth_plus(truth: List[float], j: int, particles: int) -> List[float]:
+    return [t + 0.1 * (j - particles / 2) * (i + 1) / particles for i, t in enumerate(truth)]
+
+
+def generic_page(args: argparse.Namespace, browser: Chromium) -> None:
+    episodes = [generic_episode("light-dark d=4", ["s0", "s1", "s2", "s3"], 1, False, frames=7,
+                                particles=25, named=True, unconfirmed=3),
+                generic_episode("sir 2+1", ["x1", "x2", "x3"], 2, True, frames=4, particles=40,
+                                named=False, unconfirmed=-1)]
+    document = {"format": "rbplan-viewer/1", "title": "generic view", "generator": "browser_test",
+                "particle_cap": 300, "episodes": episodes}
+    with open(TEMPLATE, encoding="utf-8") as f:
+        template = f.read()
+    check(template.count(DATA_MARKER) == 1, "the template has no data marker")
+    html = os.path.join(args.out, "generic.html")
+    with open(html, "w", encoding="utf-8") as f:
+        f.write(template.replace(DATA_MARKER, json.dumps(document).replace("<", "\\u003c")))
+    page = browser.open_page("file://" + os.path.abspath(html), width=1400, height=1400)
+    no_errors(page)
+
+    def charts() -> List[Dict]:
+        return page.evaluate("""Array.from(document.querySelectorAll('#component-charts .component-chart'))
+            .map(c => ({i: Number(c.getAttribute('data-component')), kind: c.getAttribute('data-kind'),
+                        name: c.querySelector('.chart-name').textContent,
+                        label: c.querySelector('.chart-kind').textContent,
+                        truth: Array.from(c.querySelectorAll('.truth-point')).map(p =>
+                          [Number(p.getAttribute('data-frame')), Number(p.getAttribute('data-value'))]),
+                        mean: Array.from(c.querySelectorAll('.mean-point')).map(p =>
+                          [Number(p.getAttribute('data-frame')), Number(p.getAttribute('data-value')),
+                           Number(p.getAttribute('data-sd'))]),
+                        band: c.querySelectorAll('.band').length,
+                        cursor: Number(c.querySelector('.cursor').getAttribute('x1'))}))""")
+
+    def marks() -> List[Dict]:
+        return page.evaluate("""Array.from(document.querySelectorAll('#scatter .particle-mark')).map(m => ({
+            w: Number(m.getAttribute('data-w')), x: Number(m.getAttribute('data-x')),
+            y: Number(m.getAttribute('data-y')),
+            r: m.querySelector('circle') ? Number(m.querySelector('circle').getAttribute('r')) : null}))""")
+
+    def pick(axis: str, component: int) -> None:
+        page.evaluate(f"(() => {{ const s = document.getElementById('scatter-{axis}');"
+                      f" s.value = '{component}'; s.dispatchEvent(new Event('change')); }})()")
+
+    def check_scatter(ep: Dict, k: int, cx: int, cy: int, where: str) -> None:
+        frame = ep["frames"][k]
+        sampled = ep["scenario"]["state"]["sampled_dim"]
+
+        def value(p: Dict, i: int) -> float:
+            return p["s"][i] if i < sampled or "m" not in p else p["m"][i - sampled]
+        got = marks()
+        ps = frame["belief"]["particles"] if frame["belief"] else []
+        check(len(got) == len(ps), f"{where}: {len(got)} particle marks, the belief has {len(ps)}")
+        for j, (m, p) in enumerate(zip(got, ps)):
+            close(m["x"], value(p, cx), f"{where} particle {j} x")
+            close(m["y"], value(p, cy), f"{where} particle {j} y")
+        # Heavier particles are drawn bigger.
+        radii = [m["r"] for m in sorted(got, key=lambda m: m["w"])]
+        check(all(a <= b for a, b in zip(radii, radii[1:])) and (not radii or radii[0] < radii[-1]),
+              f"{where}: mark sizes do not grow with weight: {radii}")
+        truth = frame["true_state"]
+        close(float(attr(page, "#scatter-truth", "data-x")), truth[cx], f"{where} truth x")
+        close(float(attr(page, "#scatter-truth", "data-y")), truth[cy], f"{where} truth y")
+        if frame["belief"]:
+            close(float(attr(page, "#scatter-mean", "data-x")), frame["belief"]["state_mean"][cx],
+                  f"{where} mean x")
+            close(float(attr(page, "#scatter-mean", "data-y")), frame["belief"]["state_mean"][cy],
+                  f"{where} mean y")
+        else:
+            check(attr(page, "#scatter-mean", "cx") is None, f"{where}: a mean without a belief")
+
+    for e, ep in enumerate(episodes):
+        where = f"generic episode {e}"
+        if e > 0:
+            page.evaluate(f"(() => {{ const s = document.getElementById('episode-select');"
+                          f" s.value = '{e}'; s.dispatchEvent(new Event('change')); }})()")
+        st = ep["scenario"]["state"]
+        names, sampled = st["names"], st["sampled_dim"]
+        frames = ep["frames"]
+        check(page.evaluate("document.getElementById('map-wrap').hidden && "
+                            "document.getElementById('zoom-panel').hidden && "
+                            "!document.getElementById('generic').hidden"),
+              f"{where}: the map is shown, or the generic view is not")
+        check(page.evaluate("document.querySelectorAll('#map *').length") == 0,
+              f"{where}: something is drawn on the map")
+        got = charts()
+        check(len(got) == len(names), f"{where}: {len(got)} charts for {len(names)} components")
+        for i, c in enumerate(got):
+            kind = "sampled" if i < sampled else "analytic"
+            check(c["i"] == i and c["name"] == names[i] and c["kind"] == kind
+                  and c["label"].startswith(kind), f"{where}: chart {i} is {c}")
+            truth = [(k, f["true_state"][i]) for k, f in enumerate(frames)]
+            means = [(k, f["belief"]["state_mean"][i], math.sqrt(f["belief"]["state_variance"][i]))
+                     for k, f in enumerate(frames) if f["belief"]]
+            check(len(c["truth"]) == len(frames), f"{where} chart {i}: {len(c['truth'])} truth "
+                  f"points for {len(frames)} frames")
+            check(len(c["mean"]) == len(means), f"{where} chart {i}: {len(c['mean'])} mean points "
+                  f"for {len(means)} beliefs")
+            for (k, v), (gk, gv) in zip(truth, c["truth"]):
+                check(k == gk, f"{where} chart {i}: truth point of frame {gk}, expected {k}")
+                close(gv, v, f"{where} chart {i} truth at frame {k}")
+            for (k, v, sd), (gk, gv, gsd) in zip(means, c["mean"]):
+                check(k == gk, f"{where} chart {i}: mean point of frame {gk}, expected {k}")
+                close(gv, v, f"{where} chart {i} mean at frame {k}")
+                close(gsd, sd, f"{where} chart {i} sigma at frame {k}")
+            check(c["band"] == 1, f"{where} chart {i}: no 2-sigma band")
+        # The scatter's defaults: the first sampled and the first analytic.
+        cx = int(page.evaluate("document.getElementById('scatter-x').value"))
+        cy = int(page.evaluate("document.getElementById('scatter-y').value"))
+        check((cx, cy) == (0, sampled), f"{where}: the scatter shows ({cx}, {cy}), expected "
+              f"(0, {sampled})")
+        check(names[cy] in page.evaluate("document.getElementById('scatter-y-title').textContent"),
+              f"{where}: the vertical axis is not named {names[cy]}")
+        cursors = []
+        for k in range(len(frames)):
+            if k > 0:
+                page.press("ArrowRight")
+            check(text(page, "step-label") == f"Step {k} / {len(frames) - 1}",
+                  f"{where}: {text(page, 'step-label')!r}")
+            check_scatter(ep, k, cx, cy, f"{where} frame {k}")
+            cursors.append(charts()[0]["cursor"])
+            check(names[0] in text(page, "true-state"), f"{where}: the true state is not by name")
+        check(all(a < b for a, b in zip(cursors, cursors[1:])), f"{where}: the cursor did not move")
+        # Other components, picked.
+        last = len(names) - 1
+        pick("x", last)
+        pick("y", 0)
+        check_scatter(ep, len(frames) - 1, last, 0, f"{where} picked ({last}, 0)")
+        page.press("Home")
+        check_scatter(ep, 0, last, 0, f"{where} picked, frame 0")
+        no_errors(page)
+    png = page.screenshot()
+    with open(os.path.join(args.out, "generic.png"), "wb") as f:
+        f.write(png)
+    # Back to the first episode: its charts again, the map still unused.
+    page.evaluate("(() => { const s = document.getElementById('episode-select'); s.value = '0';"
+                  " s.dispatchEvent(new Event('change')); })()")
+    check(len(charts()) == 4, "episode 0's charts are not back")
+    no_errors(page)
+
+
 def main() -> int:
     parser = argparse.ArgumentParser()
     parser.add_argument("--rbplan-sim", required=True)
@@ -607,7 +820,8 @@ def main() -> int:
     args = parser.parse_args()
     os.makedirs(args.out, exist_ok=True)
     cases: List[Callable[[argparse.Namespace, Chromium], None]] = [sim_page, cli_page,
-                                                                    episode_page, sar_page]
+                                                                    episode_page, sar_page,
+                                                                    generic_page]
     passed = failed = 0
     with Chromium() as browser:
         for case in cases:
