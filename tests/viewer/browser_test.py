@@ -44,6 +44,13 @@ Against a running server (tests/clients/with_server.py starts one):
    value and analytic mean on the chosen components (the default: the first
    sampled and the first analytic; then others picked), bigger for heavier
    particles, the truth and the mean marked; no map drawn.
+6. A plug-in model from a real server: rbplan-server --model-plugin-dir
+   with the light-dark example (d = 4), a session of it, and the rbplan
+   CLI's `plan --html` page: the generic view (no map), scenario.state the
+   named model's (light-dark, s0..s3, 1 sampled + 3 analytic, from the RBPF
+   particles), one chart per component with the belief's mean point and no
+   truth (the CLI has no world), and one scatter mark per particle at its
+   sampled value and first analytic mean, as GetBelief gave them.
 
 Prints "N passed, 0 failed" last (the launcher's --expect).
 """
@@ -56,8 +63,10 @@ import json
 import math
 import os
 import re
+import shutil
 import subprocess
 import sys
+import tempfile
 import traceback
 from typing import Callable, Dict, List
 
@@ -810,6 +819,75 @@ def generic_page(args: argparse.Namespace, browser: Chromium) -> None:
     no_errors(page)
 
 
+def plugin_plan_page(args: argparse.Namespace, browser: Chromium) -> None:
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "clients"))
+    from with_server import Server  # noqa: E402
+    with tempfile.TemporaryDirectory() as workdir:
+        # The loader refuses a plug-in others may change, and the build
+        # tree's plug-in folder holds broken fixtures too: a directory of
+        # its own.
+        os.chmod(workdir, 0o755)
+        plugin_dir = os.path.join(workdir, "models")
+        os.mkdir(plugin_dir)
+        os.chmod(plugin_dir, 0o755)
+        target = os.path.join(plugin_dir, "liblight_dark.so")
+        shutil.copyfile(args.plugin, target)
+        os.chmod(target, 0o755)
+        server = Server(args.server_binary, ["--metrics-port=-1", "--workers=2",
+                                             f"--model-plugin-dir={plugin_dir}"],
+                        startup_timeout=30.0)
+        try:
+            server.wait_listening()
+            address = server.address
+            config = {"named": {"model": "light-dark", "parameters": {"dimension": 4}},
+                      "filter": {"kind": "FILTER_KIND_RBPF", "particles": 60}}
+            created = json.loads(run([args.rbplan, f"--server={address}", "--output=json",
+                                      "--seed=5", f"--config_json={json.dumps(config)}",
+                                      "create"]))
+            session = created["name"]
+            belief = json.loads(run([args.rbplan, f"--server={address}", "--output=json",
+                                     "belief", session]))
+            html = os.path.join(args.out, "plugin-plan.html")
+            run([args.rbplan, f"--server={address}", "--output=json", "--iterations=30",
+                 f"--html={html}", "plan", session])
+            run([args.rbplan, f"--server={address}", "delete", session])
+        finally:
+            server.process.terminate()
+            server.process.wait(timeout=30)
+    page = browser.open_page("file://" + os.path.abspath(html), width=1400, height=1200)
+    no_errors(page)
+    doc = page.evaluate("JSON.parse(document.getElementById('episode-data').textContent)")
+    episode = doc["episodes"][0]
+    st = episode["scenario"]["state"]
+    check(episode["scenario"]["model"] == "" and st["model"] == "light-dark"
+          and st["names"] == ["s0", "s1", "s2", "s3"] and st["sampled_dim"] == 1
+          and st["analytic_dim"] == 3, f"the plug-in's scenario: {episode['scenario']}")
+    check(page.evaluate("document.getElementById('map-wrap').hidden && "
+                        "!document.getElementById('generic').hidden"), "no generic view")
+    frame = episode["frames"][0]
+    check(frame["true_state"] is None, "the CLI's page has a true state")
+    b = frame["belief"]
+    summary_mean = [float(v) for v in belief["summary"]["mean"]]
+    values_close(b["state_mean"], summary_mean, "state_mean against GetBelief")
+    kinds = page.evaluate("Array.from(document.querySelectorAll('#component-charts "
+                          ".component-chart')).map(c => [c.getAttribute('data-kind'), "
+                          "c.querySelectorAll('.mean-point').length, "
+                          "c.querySelectorAll('.truth-point').length])")
+    check(kinds == [["sampled", 1, 0]] + [["analytic", 1, 0]] * 3, f"charts {kinds}")
+    marks = page.evaluate("Array.from(document.querySelectorAll('#scatter .particle-mark')).map(m =>"
+                          " [Number(m.getAttribute('data-x')), Number(m.getAttribute('data-y'))])")
+    wire = belief["particles"]
+    check(len(wire) > 1 and len(marks) == min(len(wire), 300) == len(b["particles"]),
+          f"{len(marks)} marks, GetBelief has {len(wire)} particles")
+    # The page holds the heaviest, in the wire's order.
+    wire = [p for p in wire if any(math.isclose(float(p.get("weight", 0.0)), q["w"], rel_tol=1e-6)
+                                   for q in b["particles"])][:len(marks)] if len(wire) > 300 else wire
+    for j, ((x, y), p) in enumerate(zip(marks, wire)):
+        close(x, float(p["sampled"][0]), f"particle {j} sampled")
+        close(y, float(p["mean"][0]), f"particle {j} analytic mean")
+    no_errors(page)
+
+
 def main() -> int:
     parser = argparse.ArgumentParser()
     parser.add_argument("--rbplan-sim", required=True)
@@ -817,11 +895,13 @@ def main() -> int:
     parser.add_argument("--rbplan-episode", required=True)
     parser.add_argument("--server", required=True)
     parser.add_argument("--out", required=True)
+    parser.add_argument("--server-binary", required=True)
+    parser.add_argument("--plugin", required=True, help="the light-dark example plug-in")
     args = parser.parse_args()
     os.makedirs(args.out, exist_ok=True)
     cases: List[Callable[[argparse.Namespace, Chromium], None]] = [sim_page, cli_page,
                                                                     episode_page, sar_page,
-                                                                    generic_page]
+                                                                    generic_page, plugin_plan_page]
     passed = failed = 0
     with Chromium() as browser:
         for case in cases:
