@@ -49,6 +49,14 @@ rbplan_set_warnings(rbplan)
 # The episode viewer's page, written by the CLI and the simulator (client/viewer/).
 add_subdirectory(viewer)
 
+# The models of the programs that hold true worlds (rbplan-sim, rbplan-load):
+# the built-in codecs and worlds plus the plug-ins of --model-plugin-dir.
+add_library(rbplan_model_catalog STATIC model_catalog.cc)
+target_include_directories(rbplan_model_catalog PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(rbplan_model_catalog PUBLIC rbplan_wire rbplan_world rbplan_plugins
+                      absl::status absl::statusor absl::strings)
+rbplan_set_warnings(rbplan_model_catalog)
+
 # rbplan-load, the load tester (client/load/).
 add_subdirectory(load)
 

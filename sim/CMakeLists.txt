@@ -34,7 +34,7 @@ add_library(rbplan_sim_lib STATIC
             sim_runner.cc
             sim_viewer.cc)
 target_include_directories(rbplan_sim_lib PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(rbplan_sim_lib PUBLIC rbplan_world rbplan_wire rbplan_client rbplan_viewer absl::status
+target_link_libraries(rbplan_sim_lib PUBLIC rbplan_world rbplan_wire rbplan_client rbplan_model_catalog rbplan_viewer absl::status
                       absl::statusor absl::strings absl::str_format absl::synchronization
                       absl::time)
 rbplan_set_warnings(rbplan_sim_lib)

@@ -41,9 +41,11 @@ double Milliseconds(absl::Duration duration) { return absl::ToDoubleMilliseconds
 // The heading wrapped to (−π, π], as the server reports the belief's: the
 // world carries it unwrapped, like the filters.
 // The pose (the first three state components, heading wrapped: the true
-// world gives it so) that rbplan-sim's records and viewer show.
+// world gives it so) that rbplan-sim's records and viewer show; NaN past
+// the end of a plug-in's state of fewer components.
 std::array<double, 3> StateArray(const std::vector<double>& state) {
-  std::array<double, 3> pose = {0.0, 0.0, 0.0};
+  constexpr double kNone = std::numeric_limits<double>::quiet_NaN();
+  std::array<double, 3> pose = {kNone, kNone, kNone};
   for (size_t i = 0; i < pose.size() && i < state.size(); ++i) pose[i] = state[i];
   return pose;
 }
@@ -60,21 +62,29 @@ void FillPlan(const rbplan::v1::PlanResponse& plan, double call_ms, StepRecord* 
 
 absl::Status FillUpdate(const rbplan::v1::UpdateBeliefResponse& update, StepRecord* record) {
   const rbplan::v1::BeliefSummary& belief = update.belief();
-  // Every model's state starts with the pose (x, y, θ) (localization: all
-  // of it; search and rescue: then the map and the victims): the records
-  // keep the pose, its mean and its 3 × 3 block of the covariance. A
-  // summary of another shape is a server that plans in another model than
-  // the world we hold.
+  // The built-in models' states start with the pose (x, y, θ)
+  // (localization: all of it; search and rescue: then the map and the
+  // victims): the records keep the first three components, their mean and
+  // their 3 × 3 block of the covariance. A plug-in's state is whatever it
+  // is (light-dark: x1, x2, ...); one of fewer than three components
+  // leaves the rest NaN, as StateArray does for the true state. A summary
+  // that is not a state and its covariance is a server that answers in
+  // another form than the contract's.
   const int dim = belief.mean_size();
-  if (dim < 3 || belief.covariance_size() != dim * dim) {
+  if (dim < 1 || belief.covariance_size() != dim * dim) {
     return absl::InternalError(absl::StrCat("belief summary has ", belief.mean_size(), " mean and ",
                                             belief.covariance_size(),
-                                            " covariance entries, expected a state of at least 3 "
+                                            " covariance entries, expected a state of at least 1 "
                                             "and its square"));
   }
-  for (int i = 0; i < 3; ++i) record->belief_mean[i] = belief.mean(i);
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) record->belief_covariance[3 * r + c] = belief.covariance(r * dim + c);
+  const int shown = std::min(dim, 3);
+  record->belief_mean.fill(std::numeric_limits<double>::quiet_NaN());
+  record->belief_covariance.fill(std::numeric_limits<double>::quiet_NaN());
+  for (int i = 0; i < shown; ++i) record->belief_mean[i] = belief.mean(i);
+  for (int r = 0; r < shown; ++r) {
+    for (int c = 0; c < shown; ++c) {
+      record->belief_covariance[3 * r + c] = belief.covariance(r * dim + c);
+    }
   }
   // Models that map landmarks: one summary per landmark of the world's.
   const size_t landmarks = record->true_landmarks.size();
@@ -119,11 +129,12 @@ void MarkUnconfirmed(StepRecord* record) {
 // reports it (every field filled in), and the episode's own seed.
 // The world layer's factory makes it for the scenario's model.
 absl::StatusOr<std::unique_ptr<TrueWorld>> WorldForSession(const rbplan::v1::Session& session,
-                                                           uint64_t world_seed) {
+                                                           uint64_t world_seed,
+                                                           const client::ModelCatalog& models) {
   absl::StatusOr<std::shared_ptr<const Scenario>> scenario =
-      server::ScenarioFromProto(session.config(), nullptr, "config");
+      server::ScenarioFromProto(session.config(), &models.codecs(), "config");
   if (!scenario.ok()) return Annotate(scenario.status(), "the session's scenario");
-  return WorldFactories::BuiltIn().Create(**scenario, world_seed);
+  return models.worlds().Create(**scenario, world_seed);
 }
 
 // A server that overrode the seed would break the replay rule of
@@ -332,7 +343,7 @@ class StreamChannel final : public EpisodeChannel {
     // The step limit bounds the stream's length, so it bounds its deadline
     // too; each message has the step deadline besides.
     absl::StatusOr<std::shared_ptr<const Scenario>> scenario =
-        server::ScenarioFromProto(config_, nullptr, "config");
+        server::ScenarioFromProto(config_, &options_.models->codecs(), "config");
     const int max_steps = (scenario.ok() ? *scenario : CanonicalScenario())->max_steps();
     call.deadline = options_.call_deadline * (max_steps + 1);
     const absl::Time sent = absl::Now();
@@ -560,7 +571,7 @@ class EpisodePlayer {
     if (absl::Status s = CheckSeed(opened->session, config_.seed()); !s.ok()) return s;
     if (world_ == nullptr) {
       absl::StatusOr<std::unique_ptr<TrueWorld>> world =
-          WorldForSession(opened->session, world_seed_);
+          WorldForSession(opened->session, world_seed_, *options_.models);
       if (!world.ok()) return world.status();
       world_ = *std::move(world);
       StartRecord(opened->session.name(), *world_, &record_);

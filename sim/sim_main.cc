@@ -52,6 +52,10 @@ ABSL_FLAG(std::optional<int64_t>, iterations, std::nullopt,
 ABSL_FLAG(std::string, config_json, "",
           "A SessionConfig as proto3 JSON (as the rbplan CLI's): a file path, @FILE, or the JSON "
           "itself. Its scenario is also the true world's; its seed is replaced per episode.");
+ABSL_FLAG(std::string, model_plugin_dir, "",
+          "Load the model plug-ins of this directory (as rbplan-server --model-plugin-dir): "
+          "their scenarios can then be played, each against its plug-in's generative model "
+          "(docs/SIMULATOR.md, \"Plug-in models\"). Use the server's plug-ins.");
 ABSL_FLAG(std::optional<int32_t>, threads, std::nullopt, "Planning threads per plan.");
 ABSL_FLAG(absl::Duration, deadline, absl::Seconds(30),
           "Deadline of each unary call and of each Run-stream message (a step not answered in "
@@ -167,6 +171,10 @@ absl::StatusOr<SimOptions> OptionsFromFlags() {
     options.tree_steps.push_back(step);
   }
 
+  absl::StatusOr<std::shared_ptr<const client::ModelCatalog>> models =
+      client::ModelCatalog::WithPluginDirectory(absl::GetFlag(FLAGS_model_plugin_dir));
+  if (!models.ok()) return models.status();
+  options.models = *std::move(models);
   options.session_config = client::DefaultSessionConfig();
   if (!absl::GetFlag(FLAGS_config_json).empty()) {
     absl::StatusOr<std::string> json = ReadJsonFlag(absl::GetFlag(FLAGS_config_json));
@@ -184,6 +192,7 @@ absl::StatusOr<SimOptions> OptionsFromFlags() {
     return s;
   }
   if (absl::Status s = options.Validate(); !s.ok()) return s;
+  if (absl::Status s = CheckModelKnown(options.session_config, *options.models); !s.ok()) return s;
   return options;
 }
 
@@ -192,7 +201,7 @@ absl::StatusOr<SimOptions> OptionsFromFlags() {
 // server's to refuse, as it always was, unless --landmark_csv needs the
 // answer now.
 absl::StatusOr<bool> MapsLandmarks(const SimOptions& options) {
-  absl::StatusOr<bool> maps = RunMapsLandmarks(options.session_config);
+  absl::StatusOr<bool> maps = RunMapsLandmarks(options.session_config, *options.models);
   if (!maps.ok()) {
     if (options.landmark_csv.empty()) return false;
     return absl::InvalidArgumentError(

@@ -5,6 +5,7 @@
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
 #include "wire/config_conversion.h"
 #include "world/world.h"
 
@@ -83,15 +84,25 @@ absl::Status SimOptions::Validate() const {
   return absl::OkStatus();
 }
 
-absl::StatusOr<bool> RunMapsLandmarks(const rbplan::v1::SessionConfig& config) {
+absl::StatusOr<bool> RunMapsLandmarks(const rbplan::v1::SessionConfig& config,
+                                      const client::ModelCatalog& models) {
   absl::StatusOr<std::shared_ptr<const Scenario>> scenario =
-      server::ScenarioFromProto(config, nullptr, "config");
+      server::ScenarioFromProto(config, &models.codecs(), "config");
   if (!scenario.ok()) return scenario.status();
   // Any seed: whether a world has landmarks is its model's, not its draw's.
-  absl::StatusOr<std::unique_ptr<TrueWorld>> world =
-      WorldFactories::BuiltIn().Create(**scenario, /*seed=*/1);
+  absl::StatusOr<std::unique_ptr<TrueWorld>> world = models.worlds().Create(**scenario, /*seed=*/1);
   if (!world.ok()) return world.status();
   return !(*world)->true_landmarks().empty();
+}
+
+absl::Status CheckModelKnown(const rbplan::v1::SessionConfig& config,
+                             const client::ModelCatalog& models) {
+  if (config.scenario_case() != rbplan::v1::SessionConfig::kNamed) return absl::OkStatus();
+  if (models.codecs().ForConfig(config) != nullptr) return absl::OkStatus();
+  return absl::InvalidArgumentError(absl::StrCat(
+      "config_json: model \"", config.named().model(), "\" is not known here (known: ",
+      absl::StrJoin(models.codecs().ModelNames(), ", "),
+      "); a plug-in model needs --model-plugin-dir with the server's plug-ins"));
 }
 
 absl::Status ValidateForModel(const SimOptions& options, bool maps_landmarks) {

@@ -7,6 +7,7 @@
 // a replay in process (tests/sim/) is decided here.
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -14,6 +15,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
+#include "client/model_catalog.h"
 #include "client/retry_policy.h"
 #include "rbplan/v1/config.pb.h"
 
@@ -42,6 +44,12 @@ struct SimOptions {
   // canonical problem, or a --config_json file, with the filter/planner flags
   // applied (client::ApplySessionSettings). Its own seed, if any, is replaced.
   rbplan::v1::SessionConfig session_config;
+  // The models whose scenarios this client reads and whose worlds it makes:
+  // the built-in ones, and the plug-ins of --model-plugin-dir
+  // (client/model_catalog.h). Never null. A plug-in model's world is the
+  // plug-in's generative model, so rbplan-sim loads the same plug-in the
+  // server serves.
+  std::shared_ptr<const client::ModelCatalog> models = client::ModelCatalog::BuiltIn();
   // Deadline of each unary call and of each Run-stream message (the start
   // and every step: the client's per-step watchdog). A Run stream as a whole
   // gets this times the scenario's step limit plus one.
@@ -96,7 +104,14 @@ struct SimOptions {
 // the victims' columns and --landmark_csv may be written. Asks the world
 // layer, so that rbplan-sim names no model. INVALID_ARGUMENT for a scenario
 // that does not validate, UNIMPLEMENTED for a model without a world.
-absl::StatusOr<bool> RunMapsLandmarks(const rbplan::v1::SessionConfig& config);
+absl::StatusOr<bool> RunMapsLandmarks(const rbplan::v1::SessionConfig& config,
+                                      const client::ModelCatalog& models);
+
+// OK unless `config` names a model (NamedScenario) that `models` does not
+// know: rbplan-sim could create its sessions but never make their world,
+// so it says at once that --model-plugin-dir is missing (INVALID_ARGUMENT).
+absl::Status CheckModelKnown(const rbplan::v1::SessionConfig& config,
+                             const client::ModelCatalog& models);
 
 // `options` with the run's model known: --landmark_csv needs landmarks.
 absl::Status ValidateForModel(const SimOptions& options, bool maps_landmarks);

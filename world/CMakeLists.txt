@@ -7,6 +7,7 @@ add_library(rbplan_world STATIC
   models/localization/localization_world.cc
   models/search_rescue/search_rescue_world.cc
   models/plugin/plugin_world.cc
+  models/plugin/make_plugin_world.cc
   maps/map_family.cc
   maps/search_rescue_maps.cc)
 target_include_directories(rbplan_world PUBLIC ${PROJECT_SOURCE_DIR})

@@ -17,7 +17,7 @@ add_library(rbplan_load_lib STATIC
             text_report.cc
             world_workloads.cc)
 target_link_libraries(rbplan_load_lib PUBLIC rbplan_client rbplan_json_writer rbplan_wire
-                      rbplan_world absl::status absl::statusor absl::strings absl::str_format
+                      rbplan_world rbplan_model_catalog absl::status absl::statusor absl::strings absl::str_format
                       absl::time)
 rbplan_set_warnings(rbplan_load_lib)
 

@@ -231,10 +231,11 @@ absl::StatusOr<LoadResult> RunLoad(const LoadOptions& options) {
     // The worlds of step and run modes come from the config's scenario: one
     // that cannot be read, or of a model without a world, fails here, before
     // a session is made, rather than as every call of the run.
-    absl::StatusOr<std::shared_ptr<const Scenario>> scenario = server::ScenarioFromProto(*config);
+    absl::StatusOr<std::shared_ptr<const Scenario>> scenario =
+        server::ScenarioFromProto(*config, &options.models->codecs());
     if (!scenario.ok()) return scenario.status();
     absl::StatusOr<std::unique_ptr<sim::TrueWorld>> world =
-        sim::WorldFactories::BuiltIn().Create(**scenario, options.world_seed);
+        options.models->worlds().Create(**scenario, options.world_seed);
     if (!world.ok()) return world.status();
   }
 

@@ -16,6 +16,7 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "absl/time/time.h"
+#include "client/model_catalog.h"
 #include "client/retry_policy.h"
 #include "client/session_config.h"
 
@@ -79,6 +80,10 @@ struct LoadOptions {
   // also the simulated worlds' (step and run modes). Unset: the canonical
   // localization problem (client::DefaultSessionConfig()).
   std::optional<rbplan::v1::SessionConfig> config;
+  // The models whose scenarios the step and run modes read and whose worlds
+  // they simulate: the built-in ones and the plug-ins of --model-plugin-dir
+  // (client/model_catalog.h; the server's plug-ins). Never null.
+  std::shared_ptr<const client::ModelCatalog> models = client::ModelCatalog::BuiltIn();
   // How each session is created, over `config` (filter, particles, planner,
   // threads; a set seed gives session i the seed seed + i).
   client::SessionSettings session;

@@ -64,6 +64,10 @@ ABSL_FLAG(std::string, config_json, "",
           "rbplan-sim's): the JSON itself, @FILE or a file path. Its scenario is also the "
           "simulated worlds' (step, run); the session flags override its fields, --seed its "
           "seed. Default: the canonical localization problem.");
+ABSL_FLAG(std::string, model_plugin_dir, "",
+          "Load the model plug-ins of this directory (as rbplan-server --model-plugin-dir), so "
+          "that the step and run modes can simulate a plug-in model's world "
+          "(docs/LOAD_TESTING.md, \"Plug-in models\"). Use the server's plug-ins.");
 ABSL_FLAG(std::optional<int32_t>, planner_threads, std::nullopt, "Planning threads per plan.");
 ABSL_FLAG(std::optional<uint64_t>, seed, std::nullopt,
           "Session seeds: session i gets seed + i (default: drawn by the server).");
@@ -157,6 +161,10 @@ absl::StatusOr<rbplan::load::LoadOptions> OptionsFromFlags() {
   options.budget = absl::GetFlag(FLAGS_budget);
   options.deadline_margin = absl::GetFlag(FLAGS_deadline_margin);
   options.iterations = absl::GetFlag(FLAGS_iterations);
+  absl::StatusOr<std::shared_ptr<const rbplan::client::ModelCatalog>> models =
+      rbplan::client::ModelCatalog::WithPluginDirectory(absl::GetFlag(FLAGS_model_plugin_dir));
+  if (!models.ok()) return models.status();
+  options.models = *std::move(models);
   if (!absl::GetFlag(FLAGS_config_json).empty()) {
     absl::StatusOr<rbplan::v1::SessionConfig> config =
         ReadConfigJson(absl::GetFlag(FLAGS_config_json));

@@ -31,9 +31,8 @@ class Episode {
   // The true world of the sessions' scenario (the world layer's factory for
   // its model: the load tester knows no model itself, but for the wire form
   // of its observations). `scenario` must outlive the episode.
-  absl::Status Start(const Scenario& scenario, uint64_t seed) {
-    absl::StatusOr<std::unique_ptr<sim::TrueWorld>> world =
-        sim::WorldFactories::BuiltIn().Create(scenario, seed);
+  absl::Status Start(const Scenario& scenario, uint64_t seed, const sim::WorldFactories& worlds) {
+    absl::StatusOr<std::unique_ptr<sim::TrueWorld>> world = worlds.Create(scenario, seed);
     if (!world.ok()) return world.status();
     world_ = *std::move(world);
     scenario_ = &scenario;
@@ -100,12 +99,13 @@ class EpisodeWorkload : public SessionWorkload {
     if (!episode_started_) {
       if (scenario_ == nullptr) {
         absl::StatusOr<std::shared_ptr<const Scenario>> scenario =
-            server::ScenarioFromProto(context_.config);
+            server::ScenarioFromProto(context_.config, &context_.options->models->codecs());
         if (!scenario.ok()) return scenario.status();
         scenario_ = *std::move(scenario);
       }
       if (absl::Status started =
-              episode_.Start(*scenario_, EpisodeSeed(context_.options->world_seed));
+              episode_.Start(*scenario_, EpisodeSeed(context_.options->world_seed),
+                             context_.options->models->worlds());
           !started.ok()) {
         return started;
       }

@@ -43,6 +43,19 @@ rbplan_set_warnings(rbplan_sim_plugin_world_test)
 gtest_discover_tests(rbplan_sim_plugin_world_test TEST_PREFIX sim. DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 120 LABELS "sim;plugins")
 
+# The models of rbplan-sim and rbplan-load (client/model_catalog.h): the
+# built-in ones plus a plug-in directory's, codec and world together.
+add_executable(rbplan_sim_model_catalog_test model_catalog_test.cc)
+target_link_libraries(rbplan_sim_model_catalog_test PRIVATE rbplan_sim_lib GTest::gtest GTest::gmock
+                      GTest::gtest_main)
+target_compile_definitions(rbplan_sim_model_catalog_test PRIVATE
+  RBPLAN_LIGHT_DARK_PATH="$<TARGET_FILE:rbplan_example_light_dark>"
+  RBPLAN_FIXTURE_PATH_WRONG_ABI="$<TARGET_FILE:rbplan_fixture_wrong_abi>")
+add_dependencies(rbplan_sim_model_catalog_test rbplan_example_light_dark rbplan_fixture_wrong_abi)
+rbplan_set_warnings(rbplan_sim_model_catalog_test)
+gtest_discover_tests(rbplan_sim_model_catalog_test TEST_PREFIX sim. DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 120 LABELS "sim;plugins")
+
 if(NOT TARGET rbplan-server)
   message(WARNING "rbplan-server target missing: the simulator tests that need a server fail")
   add_test(NAME sim.server_missing COMMAND ${CMAKE_COMMAND} -E false)
@@ -71,6 +84,19 @@ add_test(NAME sim.cli
                  /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/sim_cli_test.py
                  --rbplan-sim $<TARGET_FILE:rbplan-sim> --server {address})
 set_tests_properties(sim.cli PROPERTIES TIMEOUT 300 LABELS sim)
+
+# rbplan-sim and rbplan-load on a plug-in model, end to end: the script
+# copies the light-dark plug-in into a directory of its own, starts
+# rbplan-server --model-plugin-dir on loopback and plays short episodes
+# with --model-plugin-dir (tests/sim/sim_plugin_test.py). The plug-in is a
+# MODULE of the default build; building the test's programs builds it too.
+add_test(NAME sim.plugin_model
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/sim_plugin_test.py
+                 --rbplan-sim $<TARGET_FILE:rbplan-sim> --rbplan-load $<TARGET_FILE:rbplan-load>
+                 --server-binary $<TARGET_FILE:rbplan-server>
+                 --plugin $<TARGET_FILE:rbplan_example_light_dark>)
+# The script's exit code is the verdict (non-zero on any failed check).
+set_tests_properties(sim.plugin_model PROPERTIES TIMEOUT 300 LABELS "sim;plugins")
 
 # rbplan-sim against a server that freezes (SIGSTOP mid-episode: the step
 # watchdog fires, the episode resumes on its session) and one that restarts

@@ -11,10 +11,7 @@
 // error, so that a wrong draw (the noise of the state before the step, the
 // observation of the old state, a missing component) fails by many errors.
 
-#include <sys/stat.h>
-
 #include <cmath>
-#include <filesystem>
 #include <map>
 #include <memory>
 #include <string>
@@ -22,18 +19,17 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "core/math/angles.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
-#include "core/math/angles.h"
 #include "plugins/model_plugin_library.h"
-#include "tests/support/scoped_temp_directory.h"
+#include "tests/plugins/plugin_directory.h"
 #include "world/models/plugin/plugin_world.h"
 
 namespace rbplan::sim {
 namespace {
 
 using ::testing::HasSubstr;
-namespace fs = std::filesystem;
 
 // Five standard errors: with the dozen or so estimates below a false
 // failure has a probability near 1e-5, and the seeds are fixed anyway.
@@ -44,26 +40,21 @@ constexpr int kDeclare = 0;
 constexpr int kPlusX1 = 1;
 constexpr int kPlusX2 = 3;
 
-// The plug-ins, copied into a directory of mode 0755 with files of mode
-// 0755: the loader refuses files others can write, whatever the build tree's
-// umask made.
+// The plug-ins, loaded from copies in a directory of their own
+// (tests/plugins/plugin_directory.h: modes 0755, which the loader needs
+// whatever the build tree's umask made).
 class Plugins {
  public:
-  Plugins() { chmod(directory_.path().c_str(), 0755); }
-
   std::shared_ptr<const PluginModelFamily> Load(const std::string& built,
                                                 const std::string& name) {
-    const fs::path target = directory_.path() / name;
-    fs::copy_file(built, target, fs::copy_options::overwrite_existing);
-    chmod(target.c_str(), 0755);
     absl::StatusOr<std::shared_ptr<const PluginModelFamily>> family =
-        plugins::LoadModelPlugin(target.string());
+        plugins::LoadModelPlugin(directory_.Add(built, name));
     EXPECT_TRUE(family.ok()) << family.status();
     return family.ok() ? *family : nullptr;
   }
 
  private:
-  rbplan::testing::ScopedTempDirectory directory_{"rbplan-plugin-world"};
+  rbplan::testing::PluginDirectory directory_;
 };
 
 std::shared_ptr<const PluginModel> MakeModel(const PluginModelFamily& family,

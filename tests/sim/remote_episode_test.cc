@@ -384,7 +384,7 @@ TEST_P(RemoteEpisodeTest, SearchRescueLandmarksAreTheWorlds) {
   options.session_config.clear_localization();
   options.session_config.mutable_search_rescue()->set_max_steps(25);
   options.session_config.mutable_filter()->set_particles(30);
-  absl::StatusOr<bool> maps = RunMapsLandmarks(options.session_config);
+  absl::StatusOr<bool> maps = RunMapsLandmarks(options.session_config, *options.models);
   ASSERT_TRUE(maps.ok()) << maps.status();
   EXPECT_TRUE(*maps);
   const RemoteEpisodeDriver driver(client_, options);
@@ -459,7 +459,7 @@ TEST_P(RemoteEpisodeTest, SearchRescueLandmarksAreTheWorlds) {
 // landmarks in the records, and --landmark_csv refused with its reason.
 TEST_P(RemoteEpisodeTest, LocalizationHasNoLandmarkColumns) {
   SimOptions options = Options(GetParam(), /*seed=*/3);
-  absl::StatusOr<bool> maps = RunMapsLandmarks(options.session_config);
+  absl::StatusOr<bool> maps = RunMapsLandmarks(options.session_config, *options.models);
   ASSERT_TRUE(maps.ok()) << maps.status();
   EXPECT_FALSE(*maps);
   EXPECT_EQ(EpisodeCsvColumns(), EpisodeCsvColumns(false));
