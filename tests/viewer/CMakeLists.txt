@@ -12,7 +12,7 @@ add_test(NAME viewer.browser
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/clients/with_server.py
                  --server-binary $<TARGET_FILE:rbplan-server> --server-arg=--metrics-port=-1
                  --server-arg=--workers=2 --timeout 150
-                 --expect "^6 passed, 0 failed$" --
+                 --expect "^7 passed, 0 failed$" --
                  /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/browser_test.py
                  --rbplan-sim $<TARGET_FILE:rbplan-sim> --rbplan $<TARGET_FILE:rbplan>
                  --rbplan-episode $<TARGET_FILE:rbplan-episode> --server {address}

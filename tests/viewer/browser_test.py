@@ -51,6 +51,13 @@ Against a running server (tests/clients/with_server.py starts one):
    particles), one chart per component with the belief's mean point and no
    truth (the CLI has no world), and one scatter mark per particle at its
    sampled value and first analytic mean, as GetBelief gave them.
+7. rbplan-sim --model-plugin-dir on the same server: a light-dark episode
+   (d = 3, so that the records' three state columns hold the whole state)
+   with --html. Frame by frame, the generic view against the steps and
+   episodes CSVs of the same run: one truth point per frame per component
+   at the world's state, one mean point per belief at the belief's mean,
+   one scatter mark per particle drawn, the truth mark at the true state,
+   and the outcome on the last frame.
 
 Prints "N passed, 0 failed" last (the launcher's --expect).
 """
@@ -58,6 +65,7 @@ Prints "N passed, 0 failed" last (the launcher's --expect).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import csv
 import json
 import math
@@ -819,7 +827,10 @@ def generic_page(args: argparse.Namespace, browser: Chromium) -> None:
     no_errors(page)
 
 
-def plugin_plan_page(args: argparse.Namespace, browser: Chromium) -> None:
+@contextlib.contextmanager
+def plugin_server(args: argparse.Namespace):
+    """A server of its own with the light-dark plug-in; yields its address
+    and the plug-in directory."""
     sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "clients"))
     from with_server import Server  # noqa: E402
     with tempfile.TemporaryDirectory() as workdir:
@@ -838,22 +849,86 @@ def plugin_plan_page(args: argparse.Namespace, browser: Chromium) -> None:
                         startup_timeout=30.0)
         try:
             server.wait_listening()
-            address = server.address
-            config = {"named": {"model": "light-dark", "parameters": {"dimension": 4}},
-                      "filter": {"kind": "FILTER_KIND_RBPF", "particles": 60}}
-            created = json.loads(run([args.rbplan, f"--server={address}", "--output=json",
-                                      "--seed=5", f"--config_json={json.dumps(config)}",
-                                      "create"]))
-            session = created["name"]
-            belief = json.loads(run([args.rbplan, f"--server={address}", "--output=json",
-                                     "belief", session]))
-            html = os.path.join(args.out, "plugin-plan.html")
-            run([args.rbplan, f"--server={address}", "--output=json", "--iterations=30",
-                 f"--html={html}", "plan", session])
-            run([args.rbplan, f"--server={address}", "delete", session])
+            yield server.address, plugin_dir
         finally:
             server.process.terminate()
             server.process.wait(timeout=30)
+
+
+def plugin_sim_page(args: argparse.Namespace, browser: Chromium) -> None:
+    out = os.path.join(args.out, "plugin-sim")
+    os.makedirs(out, exist_ok=True)
+    config_path, html, steps_csv, episodes_csv = (
+        os.path.join(out, n) for n in ("config.json", "sim.html", "steps.csv", "episodes.csv"))
+    with open(config_path, "w") as f:
+        json.dump({"named": {"model": "light-dark", "parameters": {"dimension": 3}},
+                   "filter": {"kind": "FILTER_KIND_RBPF", "particles": 40}}, f)
+    with plugin_server(args) as (address, plugin_dir):
+        run([args.rbplan_sim, f"--server={address}", f"--model-plugin-dir={plugin_dir}",
+             "--episodes=1", "--seed=3", "--iterations=20", "--mode=unary", "--progress=false",
+             "--deadline=20s", f"--config_json={config_path}", f"--html={html}",
+             f"--steps_csv={steps_csv}", f"--episodes_csv={episodes_csv}"])
+    steps, episode = read_csv(steps_csv), read_csv(episodes_csv)[0]
+    n = int(episode["steps"])
+    check(len(steps) == n and n > 0, f"{len(steps)} step rows for {n} steps")
+    page = browser.open_page("file://" + os.path.abspath(html), width=1400, height=1200)
+    no_errors(page)
+    check(page.evaluate("document.getElementById('map-wrap').hidden && "
+                        "!document.getElementById('generic').hidden"), "no generic view")
+    doc = page.evaluate("JSON.parse(document.getElementById('episode-data').textContent)")
+    st = doc["episodes"][0]["scenario"]["state"]
+    check(st["model"] == "light-dark" and st["names"] == ["s0", "s1", "s2"]
+          and st["sampled_dim"] == 1, f"scenario.state {st}")
+    truth = [[float(episode[c]) for c in ("start_x", "start_y", "start_theta")]] + [
+        [float(r[c]) for c in ("true_x", "true_y", "true_theta")] for r in steps]
+    means = {k + 1: [float(r[c]) for c in ("mean_x", "mean_y", "mean_theta")]
+             for k, r in enumerate(steps) if r.get("update", "applied") != "unconfirmed"}
+    charts = page.evaluate("""Array.from(document.querySelectorAll('#component-charts .component-chart'))
+        .map(c => ({kind: c.getAttribute('data-kind'),
+                    truth: Array.from(c.querySelectorAll('.truth-point')).map(p =>
+                      [Number(p.getAttribute('data-frame')), Number(p.getAttribute('data-value'))]),
+                    mean: Array.from(c.querySelectorAll('.mean-point')).map(p =>
+                      [Number(p.getAttribute('data-frame')), Number(p.getAttribute('data-value'))])}))""")
+    check([c["kind"] for c in charts] == ["sampled", "analytic", "analytic"], f"charts {charts}")
+    for i, c in enumerate(charts):
+        check([k for k, _ in c["truth"]] == list(range(n + 1)), f"chart {i}: truth frames {c['truth']}")
+        for k, v in c["truth"]:
+            close(v, truth[k][i], f"chart {i} truth at frame {k}")
+        check(len(c["mean"]) >= len(means), f"chart {i}: {len(c['mean'])} mean points")
+        for k, v in c["mean"]:
+            if k in means:
+                close(v, means[k][i], f"chart {i} mean at frame {k}")
+    for k in range(n + 1):
+        if k > 0:
+            page.press("ArrowRight")
+        drawn = page.evaluate("document.querySelectorAll('#scatter .particle-mark').length")
+        frame = doc["episodes"][0]["frames"][k]
+        want = len(frame["belief"]["particles"]) if frame["belief"] else 0
+        check(drawn == want and (want == 40 or not frame["belief"]),
+              f"frame {k}: {drawn} marks, the belief has {want}")
+        close(float(attr(page, "#scatter-truth", "data-x")), truth[k][0], f"frame {k} truth x")
+        close(float(attr(page, "#scatter-truth", "data-y")), truth[k][1], f"frame {k} truth y")
+    check(text(page, "outcome").startswith(f"{episode['outcome']} after {n} steps"),
+          f"outcome {text(page, 'outcome')!r}, the CSV {episode['outcome']!r}")
+    with open(os.path.join(args.out, "plugin-sim.png"), "wb") as f:
+        f.write(page.screenshot())
+    no_errors(page)
+
+
+def plugin_plan_page(args: argparse.Namespace, browser: Chromium) -> None:
+    with plugin_server(args) as (address, _):
+        config = {"named": {"model": "light-dark", "parameters": {"dimension": 4}},
+                  "filter": {"kind": "FILTER_KIND_RBPF", "particles": 60}}
+        created = json.loads(run([args.rbplan, f"--server={address}", "--output=json",
+                                  "--seed=5", f"--config_json={json.dumps(config)}",
+                                  "create"]))
+        session = created["name"]
+        belief = json.loads(run([args.rbplan, f"--server={address}", "--output=json",
+                                 "belief", session]))
+        html = os.path.join(args.out, "plugin-plan.html")
+        run([args.rbplan, f"--server={address}", "--output=json", "--iterations=30",
+             f"--html={html}", "plan", session])
+        run([args.rbplan, f"--server={address}", "delete", session])
     page = browser.open_page("file://" + os.path.abspath(html), width=1400, height=1200)
     no_errors(page)
     doc = page.evaluate("JSON.parse(document.getElementById('episode-data').textContent)")
@@ -901,7 +976,8 @@ def main() -> int:
     os.makedirs(args.out, exist_ok=True)
     cases: List[Callable[[argparse.Namespace, Chromium], None]] = [sim_page, cli_page,
                                                                     episode_page, sar_page,
-                                                                    generic_page, plugin_plan_page]
+                                                                    generic_page, plugin_plan_page,
+                                                                    plugin_sim_page]
     passed = failed = 0
     with Chromium() as browser:
         for case in cases:
