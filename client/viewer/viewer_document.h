@@ -51,10 +51,6 @@ struct ViewerSearchRescue {
   std::vector<ViewerLandmarkPrior> landmarks;
 };
 
-// The map under the belief, as a model's scene gives it
-// (client/viewer/viewer_scene.h): the localization model's landmarks, goal
-// and obstacles; search and rescue's sensors and priors; empty (no goal,
-// no model) for a model that draws none.
 // The state of a model without a scene of its own (a plug-in model,
 // docs/MODELS.md), for the page's generic view (docs/VIEWER.md, Models
 // without a scene): its components in the state's order (Session.belief's),
@@ -71,6 +67,10 @@ struct ViewerStateLayout {
   int sampled_dim = -1;
 };
 
+// The map under the belief, as a model's scene gives it
+// (client/viewer/viewer_scene.h): the localization model's landmarks, goal
+// and obstacles; search and rescue's sensors and priors; empty (no goal,
+// no model) for a model that draws none.
 struct ViewerScenario {
   // The scene's model ("localization", "search_rescue"), by which the page
   // chooses what to draw and how to read the particles; empty for a model
