@@ -35,6 +35,29 @@ Against a running server (tests/clients/with_server.py starts one):
    victim probability bars, the sensing range and scan radius around the
    robot (the config's radii), a scan circle per scan step so far, and the
    victims-found count; the pose belief and particles where the pose is.
+5. The generic view of a model without a scene (a plug-in model): a
+   synthetic document (a 1 + 3 RBPF state with an unconfirmed update, and a
+   2 + 1 SIR state with names of its own) put into the page template. One
+   chart per state component, labelled sampled or analytic, with one truth
+   point per frame and one mean point per belief (the values the document
+   holds), the particle scatter with one mark per particle at its sampled
+   value and analytic mean on the chosen components (the default: the first
+   sampled and the first analytic; then others picked), bigger for heavier
+   particles, the truth and the mean marked; no map drawn.
+6. A plug-in model from a real server: rbplan-server --model-plugin-dir
+   with the light-dark example (d = 4), a session of it, and the rbplan
+   CLI's `plan --html` page: the generic view (no map), scenario.state the
+   named model's (light-dark, s0..s3, 1 sampled + 3 analytic, from the RBPF
+   particles), one chart per component with the belief's mean point and no
+   truth (the CLI has no world), and one scatter mark per particle at its
+   sampled value and first analytic mean, as GetBelief gave them.
+7. rbplan-sim --model-plugin-dir on the same server: a light-dark episode
+   (d = 3, so that the records' three state columns hold the whole state)
+   with --html. Frame by frame, the generic view against the steps and
+   episodes CSVs of the same run: one truth point per frame per component
+   at the world's state, one mean point per belief at the belief's mean,
+   one scatter mark per particle drawn, the truth mark at the true state,
+   and the outcome on the last frame.
 
 Prints "N passed, 0 failed" last (the launcher's --expect).
 """
@@ -42,13 +65,16 @@ Prints "N passed, 0 failed" last (the launcher's --expect).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import csv
 import json
 import math
 import os
 import re
+import shutil
 import subprocess
 import sys
+import tempfile
 import traceback
 from typing import Callable, Dict, List
 
@@ -597,6 +623,346 @@ def sar_page(args: argparse.Namespace, browser: Chromium) -> None:
         no_errors(page)
 
 
+TEMPLATE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "client", "viewer",
+                        "viewer.html")
+DATA_MARKER = "/*RBPLAN_VIEWER_DATA*/"
+
+
+def generic_episode(label: str, names: List[str], sampled_dim: int, sir: bool, frames: int,
+                    particles: int, named: bool, unconfirmed: int) -> Dict:
+    """An episode of a model without a scene, laid out as
+    client/viewer/viewer_document.cc writes one (docs/VIEWER.md, The data):
+    scenario.state, per frame the whole true state, per belief state_mean,
+    state_variance and the particles as the wire lays them out (RBPF: s the
+    sampled part, m and c the analytic Gaussian; SIR: s the whole state)."""
+    dim = len(names)
+    analytic = dim - sampled_dim
+    out_frames = []
+    for k in range(frames):
+        truth = [0.5 * k + i - 0.25 * i * k for i in range(dim)]
+        belief = None
+        if k != unconfirmed:
+            ps = []
+            for j in range(particles):
+                w = (j + 1) / (particles * (particles + 1) / 2)
+                value = [truth[i] + 0.1 * (j - particles / 2) * (i + 1) / particles
+                         for i in range(dim)]
+                if sir:
+                    ps.append({"w": w, "s": value})
+                else:
+                    c = [0.0] * (analytic * analytic)
+                    for a in range(analytic):
+                        c[a * analytic + a] = 0.01 * (a + 1) * (j + 1)
+                    ps.append({"w": w, "s": value[:sampled_dim], "m": value[sampled_dim:], "c": c})
+            mean = [sum(p["w"] * v for p, v in zip(ps, col)) for col in
+                    zip(*[truth_plus(truth, j, particles) for j in range(particles)])]
+            variance = [0.04 * (i + 1) / (k + 1) for i in range(dim)]
+            pose = (mean + [None, None, None])[:3]
+            cov = [None] * 9
+            for r in range(min(dim, 3)):
+                for c2 in range(min(dim, 3)):
+                    cov[3 * r + c2] = variance[r] if r == c2 else 0.0
+            belief = {"filter": "sirpf" if sir else "rbpf", "mean": pose, "covariance": cov,
+                      "state_mean": mean, "state_variance": variance, "ess": 0.5,
+                      "total_particles": particles + 7, "particles": ps}
+        plan = None
+        if k + 1 < frames:
+            plan = {"action": k % 2, "action_name": ["step+", "declare"][k % 2], "q": 1.0,
+                    "visits": 10, "iterations": 20, "plan_ms": 1.5, "call_ms": 2.0,
+                    "tree_nodes": 5, "max_depth_reached": 2, "stop_reason": "iterations",
+                    "actions": [{"action": 0, "name": "step+", "visits": 12, "q": 0.5},
+                                {"action": 1, "name": "declare", "visits": 8, "q": -0.25}],
+                    "tree_depth": -1, "trees": []}
+        out_frames.append({"step": k, "true_state": truth,
+                           "action_taken": "" if k == 0 else "step+", "reward": -1.0 * (k > 0),
+                           "update": "unconfirmed" if k == unconfirmed else "applied",
+                           "belief": belief, "plan": plan})
+    return {"label": label, "episode": 0, "world_seed": 1, "session_seed": 2, "session": "",
+            "filter": "sirpf" if sir else "rbpf", "planner": "rb-pomcpow",
+            "scenario": {"model": "", "landmarks": [], "obstacles": [],
+                         "state": {"model": "light-dark" if named else "", "names": names,
+                                   "sampled_dim": sampled_dim, "analytic_dim": analytic},
+                         "max_steps": 0},
+            "outcome": "goal", "steps": frames - 1, "discounted_return": 90.0,
+            "undiscounted_return": 95.0, "upper_bound": None, "status": "", "frames": out_frames}
+
+
+def truth_plus(truth: List[float], j: int, particles: int) -> List[float]:
+    return [t + 0.1 * (j - particles / 2) * (i + 1) / particles for i, t in enumerate(truth)]
+
+
+def generic_page(args: argparse.Namespace, browser: Chromium) -> None:
+    episodes = [generic_episode("light-dark d=4", ["s0", "s1", "s2", "s3"], 1, False, frames=7,
+                                particles=25, named=True, unconfirmed=3),
+                generic_episode("sir 2+1", ["x1", "x2", "x3"], 2, True, frames=4, particles=40,
+                                named=False, unconfirmed=-1)]
+    document = {"format": "rbplan-viewer/1", "title": "generic view", "generator": "browser_test",
+                "particle_cap": 300, "episodes": episodes}
+    with open(TEMPLATE, encoding="utf-8") as f:
+        template = f.read()
+    check(template.count(DATA_MARKER) == 1, "the template has no data marker")
+    html = os.path.join(args.out, "generic.html")
+    with open(html, "w", encoding="utf-8") as f:
+        f.write(template.replace(DATA_MARKER, json.dumps(document).replace("<", "\\u003c")))
+    page = browser.open_page("file://" + os.path.abspath(html), width=1400, height=1400)
+    no_errors(page)
+
+    def charts() -> List[Dict]:
+        return page.evaluate("""Array.from(document.querySelectorAll('#component-charts .component-chart'))
+            .map(c => ({i: Number(c.getAttribute('data-component')), kind: c.getAttribute('data-kind'),
+                        name: c.querySelector('.chart-name').textContent,
+                        label: c.querySelector('.chart-kind').textContent,
+                        truth: Array.from(c.querySelectorAll('.truth-point')).map(p =>
+                          [Number(p.getAttribute('data-frame')), Number(p.getAttribute('data-value'))]),
+                        mean: Array.from(c.querySelectorAll('.mean-point')).map(p =>
+                          [Number(p.getAttribute('data-frame')), Number(p.getAttribute('data-value')),
+                           Number(p.getAttribute('data-sd'))]),
+                        band: c.querySelectorAll('.band').length,
+                        cursor: Number(c.querySelector('.cursor').getAttribute('x1'))}))""")
+
+    def marks() -> List[Dict]:
+        return page.evaluate("""Array.from(document.querySelectorAll('#scatter .particle-mark')).map(m => ({
+            w: Number(m.getAttribute('data-w')), x: Number(m.getAttribute('data-x')),
+            y: Number(m.getAttribute('data-y')),
+            r: m.querySelector('circle') ? Number(m.querySelector('circle').getAttribute('r')) : null}))""")
+
+    def pick(axis: str, component: int) -> None:
+        page.evaluate(f"(() => {{ const s = document.getElementById('scatter-{axis}');"
+                      f" s.value = '{component}'; s.dispatchEvent(new Event('change')); }})()")
+
+    def check_scatter(ep: Dict, k: int, cx: int, cy: int, where: str) -> None:
+        frame = ep["frames"][k]
+        sampled = ep["scenario"]["state"]["sampled_dim"]
+
+        def value(p: Dict, i: int) -> float:
+            return p["s"][i] if i < sampled or "m" not in p else p["m"][i - sampled]
+        got = marks()
+        ps = frame["belief"]["particles"] if frame["belief"] else []
+        check(len(got) == len(ps), f"{where}: {len(got)} particle marks, the belief has {len(ps)}")
+        for j, (m, p) in enumerate(zip(got, ps)):
+            close(m["x"], value(p, cx), f"{where} particle {j} x")
+            close(m["y"], value(p, cy), f"{where} particle {j} y")
+        # Heavier particles are drawn bigger.
+        radii = [m["r"] for m in sorted(got, key=lambda m: m["w"])]
+        check(all(a <= b for a, b in zip(radii, radii[1:])) and (not radii or radii[0] < radii[-1]),
+              f"{where}: mark sizes do not grow with weight: {radii}")
+        truth = frame["true_state"]
+        close(float(attr(page, "#scatter-truth", "data-x")), truth[cx], f"{where} truth x")
+        close(float(attr(page, "#scatter-truth", "data-y")), truth[cy], f"{where} truth y")
+        if frame["belief"]:
+            close(float(attr(page, "#scatter-mean", "data-x")), frame["belief"]["state_mean"][cx],
+                  f"{where} mean x")
+            close(float(attr(page, "#scatter-mean", "data-y")), frame["belief"]["state_mean"][cy],
+                  f"{where} mean y")
+        else:
+            check(attr(page, "#scatter-mean", "cx") is None, f"{where}: a mean without a belief")
+
+    for e, ep in enumerate(episodes):
+        where = f"generic episode {e}"
+        if e > 0:
+            page.evaluate(f"(() => {{ const s = document.getElementById('episode-select');"
+                          f" s.value = '{e}'; s.dispatchEvent(new Event('change')); }})()")
+        st = ep["scenario"]["state"]
+        names, sampled = st["names"], st["sampled_dim"]
+        frames = ep["frames"]
+        check(page.evaluate("document.getElementById('map-wrap').hidden && "
+                            "document.getElementById('zoom-panel').hidden && "
+                            "!document.getElementById('generic').hidden"),
+              f"{where}: the map is shown, or the generic view is not")
+        check(page.evaluate("document.querySelectorAll('#map *').length") == 0,
+              f"{where}: something is drawn on the map")
+        got = charts()
+        check(len(got) == len(names), f"{where}: {len(got)} charts for {len(names)} components")
+        for i, c in enumerate(got):
+            kind = "sampled" if i < sampled else "analytic"
+            check(c["i"] == i and c["name"] == names[i] and c["kind"] == kind
+                  and c["label"].startswith(kind), f"{where}: chart {i} is {c}")
+            truth = [(k, f["true_state"][i]) for k, f in enumerate(frames)]
+            means = [(k, f["belief"]["state_mean"][i], math.sqrt(f["belief"]["state_variance"][i]))
+                     for k, f in enumerate(frames) if f["belief"]]
+            check(len(c["truth"]) == len(frames), f"{where} chart {i}: {len(c['truth'])} truth "
+                  f"points for {len(frames)} frames")
+            check(len(c["mean"]) == len(means), f"{where} chart {i}: {len(c['mean'])} mean points "
+                  f"for {len(means)} beliefs")
+            for (k, v), (gk, gv) in zip(truth, c["truth"]):
+                check(k == gk, f"{where} chart {i}: truth point of frame {gk}, expected {k}")
+                close(gv, v, f"{where} chart {i} truth at frame {k}")
+            for (k, v, sd), (gk, gv, gsd) in zip(means, c["mean"]):
+                check(k == gk, f"{where} chart {i}: mean point of frame {gk}, expected {k}")
+                close(gv, v, f"{where} chart {i} mean at frame {k}")
+                close(gsd, sd, f"{where} chart {i} sigma at frame {k}")
+            check(c["band"] == 1, f"{where} chart {i}: no 2-sigma band")
+        # The scatter's defaults: the first sampled and the first analytic.
+        cx = int(page.evaluate("document.getElementById('scatter-x').value"))
+        cy = int(page.evaluate("document.getElementById('scatter-y').value"))
+        check((cx, cy) == (0, sampled), f"{where}: the scatter shows ({cx}, {cy}), expected "
+              f"(0, {sampled})")
+        check(names[cy] in page.evaluate("document.getElementById('scatter-y-title').textContent"),
+              f"{where}: the vertical axis is not named {names[cy]}")
+        cursors = []
+        for k in range(len(frames)):
+            if k > 0:
+                page.press("ArrowRight")
+            check(text(page, "step-label") == f"Step {k} / {len(frames) - 1}",
+                  f"{where}: {text(page, 'step-label')!r}")
+            check_scatter(ep, k, cx, cy, f"{where} frame {k}")
+            cursors.append(charts()[0]["cursor"])
+            check(names[0] in text(page, "true-state"), f"{where}: the true state is not by name")
+        check(all(a < b for a, b in zip(cursors, cursors[1:])), f"{where}: the cursor did not move")
+        # Other components, picked.
+        last = len(names) - 1
+        pick("x", last)
+        pick("y", 0)
+        check_scatter(ep, len(frames) - 1, last, 0, f"{where} picked ({last}, 0)")
+        page.press("Home")
+        check_scatter(ep, 0, last, 0, f"{where} picked, frame 0")
+        no_errors(page)
+    png = page.screenshot()
+    with open(os.path.join(args.out, "generic.png"), "wb") as f:
+        f.write(png)
+    # Back to the first episode: its charts again, the map still unused.
+    page.evaluate("(() => { const s = document.getElementById('episode-select'); s.value = '0';"
+                  " s.dispatchEvent(new Event('change')); })()")
+    check(len(charts()) == 4, "episode 0's charts are not back")
+    no_errors(page)
+
+
+@contextlib.contextmanager
+def plugin_server(args: argparse.Namespace):
+    """A server of its own with the light-dark plug-in; yields its address
+    and the plug-in directory."""
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "clients"))
+    from with_server import Server  # noqa: E402
+    with tempfile.TemporaryDirectory() as workdir:
+        # The loader refuses a plug-in others may change, and the build
+        # tree's plug-in folder holds broken fixtures too: a directory of
+        # its own.
+        os.chmod(workdir, 0o755)
+        plugin_dir = os.path.join(workdir, "models")
+        os.mkdir(plugin_dir)
+        os.chmod(plugin_dir, 0o755)
+        target = os.path.join(plugin_dir, "liblight_dark.so")
+        shutil.copyfile(args.plugin, target)
+        os.chmod(target, 0o755)
+        server = Server(args.server_binary, ["--metrics-port=-1", "--workers=2",
+                                             f"--model-plugin-dir={plugin_dir}"],
+                        startup_timeout=30.0)
+        try:
+            server.wait_listening()
+            yield server.address, plugin_dir
+        finally:
+            server.process.terminate()
+            server.process.wait(timeout=30)
+
+
+def plugin_sim_page(args: argparse.Namespace, browser: Chromium) -> None:
+    out = os.path.join(args.out, "plugin-sim")
+    os.makedirs(out, exist_ok=True)
+    config_path, html, steps_csv, episodes_csv = (
+        os.path.join(out, n) for n in ("config.json", "sim.html", "steps.csv", "episodes.csv"))
+    with open(config_path, "w") as f:
+        json.dump({"named": {"model": "light-dark", "parameters": {"dimension": 3}},
+                   "filter": {"kind": "FILTER_KIND_RBPF", "particles": 40}}, f)
+    with plugin_server(args) as (address, plugin_dir):
+        run([args.rbplan_sim, f"--server={address}", f"--model-plugin-dir={plugin_dir}",
+             "--episodes=1", "--seed=3", "--iterations=20", "--mode=unary", "--progress=false",
+             "--deadline=20s", f"--config_json={config_path}", f"--html={html}",
+             f"--steps_csv={steps_csv}", f"--episodes_csv={episodes_csv}"])
+    steps, episode = read_csv(steps_csv), read_csv(episodes_csv)[0]
+    n = int(episode["steps"])
+    check(len(steps) == n and n > 0, f"{len(steps)} step rows for {n} steps")
+    page = browser.open_page("file://" + os.path.abspath(html), width=1400, height=1200)
+    no_errors(page)
+    check(page.evaluate("document.getElementById('map-wrap').hidden && "
+                        "!document.getElementById('generic').hidden"), "no generic view")
+    doc = page.evaluate("JSON.parse(document.getElementById('episode-data').textContent)")
+    st = doc["episodes"][0]["scenario"]["state"]
+    check(st["model"] == "light-dark" and st["names"] == ["s0", "s1", "s2"]
+          and st["sampled_dim"] == 1, f"scenario.state {st}")
+    truth = [[float(episode[c]) for c in ("start_x", "start_y", "start_theta")]] + [
+        [float(r[c]) for c in ("true_x", "true_y", "true_theta")] for r in steps]
+    means = {k + 1: [float(r[c]) for c in ("mean_x", "mean_y", "mean_theta")]
+             for k, r in enumerate(steps) if r.get("update", "applied") != "unconfirmed"}
+    charts = page.evaluate("""Array.from(document.querySelectorAll('#component-charts .component-chart'))
+        .map(c => ({kind: c.getAttribute('data-kind'),
+                    truth: Array.from(c.querySelectorAll('.truth-point')).map(p =>
+                      [Number(p.getAttribute('data-frame')), Number(p.getAttribute('data-value'))]),
+                    mean: Array.from(c.querySelectorAll('.mean-point')).map(p =>
+                      [Number(p.getAttribute('data-frame')), Number(p.getAttribute('data-value'))])}))""")
+    check([c["kind"] for c in charts] == ["sampled", "analytic", "analytic"], f"charts {charts}")
+    for i, c in enumerate(charts):
+        check([k for k, _ in c["truth"]] == list(range(n + 1)), f"chart {i}: truth frames {c['truth']}")
+        for k, v in c["truth"]:
+            close(v, truth[k][i], f"chart {i} truth at frame {k}")
+        check(len(c["mean"]) >= len(means), f"chart {i}: {len(c['mean'])} mean points")
+        for k, v in c["mean"]:
+            if k in means:
+                close(v, means[k][i], f"chart {i} mean at frame {k}")
+    for k in range(n + 1):
+        if k > 0:
+            page.press("ArrowRight")
+        drawn = page.evaluate("document.querySelectorAll('#scatter .particle-mark').length")
+        frame = doc["episodes"][0]["frames"][k]
+        want = len(frame["belief"]["particles"]) if frame["belief"] else 0
+        check(drawn == want and (want == 40 or not frame["belief"]),
+              f"frame {k}: {drawn} marks, the belief has {want}")
+        close(float(attr(page, "#scatter-truth", "data-x")), truth[k][0], f"frame {k} truth x")
+        close(float(attr(page, "#scatter-truth", "data-y")), truth[k][1], f"frame {k} truth y")
+    check(text(page, "outcome").startswith(f"{episode['outcome']} after {n} steps"),
+          f"outcome {text(page, 'outcome')!r}, the CSV {episode['outcome']!r}")
+    with open(os.path.join(args.out, "plugin-sim.png"), "wb") as f:
+        f.write(page.screenshot())
+    no_errors(page)
+
+
+def plugin_plan_page(args: argparse.Namespace, browser: Chromium) -> None:
+    with plugin_server(args) as (address, _):
+        config = {"named": {"model": "light-dark", "parameters": {"dimension": 4}},
+                  "filter": {"kind": "FILTER_KIND_RBPF", "particles": 60}}
+        created = json.loads(run([args.rbplan, f"--server={address}", "--output=json",
+                                  "--seed=5", f"--config_json={json.dumps(config)}",
+                                  "create"]))
+        session = created["name"]
+        belief = json.loads(run([args.rbplan, f"--server={address}", "--output=json",
+                                 "belief", session]))
+        html = os.path.join(args.out, "plugin-plan.html")
+        run([args.rbplan, f"--server={address}", "--output=json", "--iterations=30",
+             f"--html={html}", "plan", session])
+        run([args.rbplan, f"--server={address}", "delete", session])
+    page = browser.open_page("file://" + os.path.abspath(html), width=1400, height=1200)
+    no_errors(page)
+    doc = page.evaluate("JSON.parse(document.getElementById('episode-data').textContent)")
+    episode = doc["episodes"][0]
+    st = episode["scenario"]["state"]
+    check(episode["scenario"]["model"] == "" and st["model"] == "light-dark"
+          and st["names"] == ["s0", "s1", "s2", "s3"] and st["sampled_dim"] == 1
+          and st["analytic_dim"] == 3, f"the plug-in's scenario: {episode['scenario']}")
+    check(page.evaluate("document.getElementById('map-wrap').hidden && "
+                        "!document.getElementById('generic').hidden"), "no generic view")
+    frame = episode["frames"][0]
+    check(frame["true_state"] is None, "the CLI's page has a true state")
+    b = frame["belief"]
+    summary_mean = [float(v) for v in belief["summary"]["mean"]]
+    values_close(b["state_mean"], summary_mean, "state_mean against GetBelief")
+    kinds = page.evaluate("Array.from(document.querySelectorAll('#component-charts "
+                          ".component-chart')).map(c => [c.getAttribute('data-kind'), "
+                          "c.querySelectorAll('.mean-point').length, "
+                          "c.querySelectorAll('.truth-point').length])")
+    check(kinds == [["sampled", 1, 0]] + [["analytic", 1, 0]] * 3, f"charts {kinds}")
+    marks = page.evaluate("Array.from(document.querySelectorAll('#scatter .particle-mark')).map(m =>"
+                          " [Number(m.getAttribute('data-x')), Number(m.getAttribute('data-y'))])")
+    wire = belief["particles"]
+    check(len(wire) > 1 and len(marks) == min(len(wire), 300) == len(b["particles"]),
+          f"{len(marks)} marks, GetBelief has {len(wire)} particles")
+    # The page holds the heaviest, in the wire's order.
+    wire = [p for p in wire if any(math.isclose(float(p.get("weight", 0.0)), q["w"], rel_tol=1e-6)
+                                   for q in b["particles"])][:len(marks)] if len(wire) > 300 else wire
+    for j, ((x, y), p) in enumerate(zip(marks, wire)):
+        close(x, float(p["sampled"][0]), f"particle {j} sampled")
+        close(y, float(p["mean"][0]), f"particle {j} analytic mean")
+    no_errors(page)
+
+
 def main() -> int:
     parser = argparse.ArgumentParser()
     parser.add_argument("--rbplan-sim", required=True)
@@ -604,10 +970,14 @@ def main() -> int:
     parser.add_argument("--rbplan-episode", required=True)
     parser.add_argument("--server", required=True)
     parser.add_argument("--out", required=True)
+    parser.add_argument("--server-binary", required=True)
+    parser.add_argument("--plugin", required=True, help="the light-dark example plug-in")
     args = parser.parse_args()
     os.makedirs(args.out, exist_ok=True)
     cases: List[Callable[[argparse.Namespace, Chromium], None]] = [sim_page, cli_page,
-                                                                    episode_page, sar_page]
+                                                                    episode_page, sar_page,
+                                                                    generic_page, plugin_plan_page,
+                                                                    plugin_sim_page]
     passed = failed = 0
     with Chromium() as browser:
         for case in cases:
