@@ -6,6 +6,12 @@ target_include_directories(rbplan_test_beacon_model PUBLIC ${PROJECT_SOURCE_DIR}
 target_link_libraries(rbplan_test_beacon_model PUBLIC rbplan_core rbplan_wire rbplan_world)
 rbplan_set_warnings(rbplan_test_beacon_model)
 
+# The compiled-in twin of the example light-dark plug-in (header-only):
+# tests/plugins' light_dark_twin_test and bench/plugin_model.
+add_library(rbplan_test_light_dark_model INTERFACE)
+target_include_directories(rbplan_test_light_dark_model INTERFACE ${PROJECT_SOURCE_DIR})
+target_link_libraries(rbplan_test_light_dark_model INTERFACE rbplan_core)
+
 # A redis-server of a test's own (tests/store): needs no rbplan-server, so
 # it is defined before the return() below. hiredis for its PING and
 # commands; PkgConfig::HIREDIS of server/ is local to that directory.
