@@ -66,3 +66,15 @@ add_test(NAME plugins.model_check_refuses_nondeterminism
          COMMAND rbplan-model-check $<TARGET_FILE:rbplan_fixture_nondeterministic>)
 set_tests_properties(plugins.model_check_refuses_nondeterminism PROPERTIES LABELS plugins
                      TIMEOUT 60 PASS_REGULAR_EXPRESSION "FAIL deterministic with a seed")
+
+# The compiled-in twin of the light-dark plug-in (tests/support/light_dark_model)
+# gives the plug-in's numbers: what makes bench/plugin_model a fair comparison.
+add_executable(rbplan_plugins_light_dark_twin_test light_dark_twin_test.cc)
+target_link_libraries(rbplan_plugins_light_dark_twin_test PRIVATE rbplan_plugins
+                      rbplan_test_light_dark_model GTest::gtest GTest::gtest_main)
+target_compile_definitions(rbplan_plugins_light_dark_twin_test PRIVATE
+  RBPLAN_LIGHT_DARK_PATH="$<TARGET_FILE:rbplan_example_light_dark>")
+add_dependencies(rbplan_plugins_light_dark_twin_test rbplan_example_light_dark)
+rbplan_set_warnings(rbplan_plugins_light_dark_twin_test)
+gtest_discover_tests(rbplan_plugins_light_dark_twin_test DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 120 LABELS "plugins")

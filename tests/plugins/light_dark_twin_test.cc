@@ -1,0 +1,264 @@
+// The compiled-in twin of the light-dark plug-in
+// (tests/support/light_dark_model/light_dark_model.h) is the same model as
+// the plug-in loaded from its shared library and seen through
+// BoundedPluginRbModel<2, 4> (d = 4): the same seed gives the same numbers
+// from every function of the model, and an RBPF of each over 3 steps gives
+// the same particles, bit for bit. This is what makes bench/plugin_model.cc
+// (the plug-in's cost against the twin) a comparison of the same work.
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <vector>
+
+#include "core/filters/rb_particle_filter.h"
+#include "core/math/rng.h"
+#include "core/models/plugin/plugin_rb_model.h"
+#include "plugins/model_plugin_library.h"
+#include "tests/plugins/plugin_directory.h"
+#include "tests/support/light_dark_model/light_dark_model.h"
+
+namespace rbplan {
+namespace {
+
+constexpr int kD = 4;
+using Twin = testing::LightDarkModel<kD>;
+using Plugin = BoundedPluginRbModel<2, 4>;
+
+// The distance in units in the last place between two doubles (0: the same
+// bits, or +0 and −0).
+int64_t Ulps(double a, double b) {
+  if (a == b) return 0;
+  if (std::isnan(a) || std::isnan(b)) return INT64_MAX;
+  const auto ordered = [](double x) {
+    int64_t i;
+    std::memcpy(&i, &x, sizeof i);
+    return i < 0 ? INT64_MIN - i : i;
+  };
+  const int64_t d = ordered(a) - ordered(b);
+  return d < 0 ? -d : d;
+}
+
+// The largest ULP distance between two Eigen objects of the same shape
+// (a shape mismatch fails).
+template <typename A, typename B>
+int64_t MaxUlps(const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b) {
+  EXPECT_EQ(a.rows(), b.rows());
+  EXPECT_EQ(a.cols(), b.cols());
+  if (a.rows() != b.rows() || a.cols() != b.cols()) return INT64_MAX;
+  int64_t worst = 0;
+  for (int j = 0; j < a.cols(); ++j) {
+    for (int i = 0; i < a.rows(); ++i) worst = std::max(worst, Ulps(a(i, j), b(i, j)));
+  }
+  return worst;
+}
+
+template <typename V>
+Plugin::PiState PluginPi(const V& v) {
+  Plugin::PiState p(1);
+  p(0) = v(0);
+  return p;
+}
+template <typename V>
+Plugin::AlphaState PluginAlpha(const V& v) {
+  Plugin::AlphaState a(v.size());
+  for (int i = 0; i < v.size(); ++i) a(i) = v(i);
+  return a;
+}
+Plugin::State PluginState(const Twin::State& s) {
+  Plugin::State p(kD);
+  for (int i = 0; i < kD; ++i) p(i) = s(i);
+  return p;
+}
+
+class LightDarkTwinTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    directory_ = new testing::PluginDirectory();
+    absl::StatusOr<std::shared_ptr<const PluginModelFamily>> family =
+        plugins::LoadModelPlugin(directory_->Add(RBPLAN_LIGHT_DARK_PATH, "liblight_dark.so"));
+    ASSERT_TRUE(family.ok()) << family.status();
+    family_ = new std::shared_ptr<const PluginModelFamily>(*family);
+  }
+  static void TearDownTestSuite() {
+    delete family_;
+    delete directory_;
+  }
+
+  // Options other than the defaults in every number, so that a parameter
+  // mixed up between the two would show.
+  static testing::LightDarkOptions Options() {
+    testing::LightDarkOptions o;
+    o.light = 4.5;
+    o.noise_floor = 0.07;
+    o.noise_slope = 0.4;
+    o.start = 1.8;
+    o.start_stddev = 1.2;
+    o.process_stddev = 0.11;
+    o.goal_radius = 1.3;
+    o.goal_reward = 90.0;
+    o.miss_penalty = 70.0;
+    o.step_cost = 1.5;
+    o.discount = 0.93;
+    o.max_steps = 45;
+    return o;
+  }
+
+  static std::shared_ptr<const Plugin> MakePlugin(const testing::LightDarkOptions& options) {
+    absl::StatusOr<std::vector<double>> values =
+        (*family_)->ResolveParameters(options.PluginParameters(kD), "parameters");
+    EXPECT_TRUE(values.ok()) << values.status();
+    absl::StatusOr<std::shared_ptr<const PluginModel>> model =
+        (*family_)->Create(*values, "parameters");
+    EXPECT_TRUE(model.ok()) << model.status();
+    EXPECT_TRUE(Plugin::Fits((*model)->shape()));
+    return std::make_shared<const Plugin>(*model);
+  }
+
+  static testing::PluginDirectory* directory_;
+  static std::shared_ptr<const PluginModelFamily>* family_;
+};
+
+testing::PluginDirectory* LightDarkTwinTest::directory_ = nullptr;
+std::shared_ptr<const PluginModelFamily>* LightDarkTwinTest::family_ = nullptr;
+
+TEST_F(LightDarkTwinTest, ShapesAndInitialBeliefAgree) {
+  const Twin twin(Options());
+  const std::shared_ptr<const Plugin> plugin = MakePlugin(Options());
+  EXPECT_EQ(plugin->pi_dim(), Twin::kPiDim);
+  EXPECT_EQ(plugin->alpha_dim(), Twin::kAlphaDim);
+  EXPECT_EQ(plugin->state_dim(), Twin::kStateDim);
+  EXPECT_EQ(plugin->num_actions(), twin.num_actions());
+  EXPECT_EQ(plugin->observation_dim(), twin.observation_dim());
+  EXPECT_EQ(plugin->discount(), twin.discount());
+  EXPECT_EQ(plugin->max_steps(), twin.max_steps());
+  EXPECT_EQ(plugin->num_terminal_events(), twin.num_terminal_events());
+  for (int e = 0; e < twin.num_terminal_events(); ++e) {
+    EXPECT_EQ(plugin->terminal_event_reward(e), twin.terminal_event_reward(e));
+  }
+  EXPECT_TRUE(plugin->angle_state_components().empty());
+  EXPECT_TRUE(plugin->angle_pi_components().empty());
+  EXPECT_EQ(MaxUlps(plugin->initial_alpha_mean(), twin.initial_alpha_mean()), 0);
+  EXPECT_EQ(MaxUlps(plugin->initial_alpha_covariance(), twin.initial_alpha_covariance()), 0);
+  EXPECT_EQ(MaxUlps(plugin->observation_noise_covariance(), twin.observation_noise_covariance()),
+            0);
+  Rng a(11), b(11);
+  for (int i = 0; i < 100; ++i) {
+    EXPECT_EQ(MaxUlps(plugin->SampleInitialPi(a), twin.SampleInitialPi(b)), 0);
+  }
+}
+
+// Random walks through every function, from the same seeds: the same bits.
+TEST_F(LightDarkTwinTest, EveryFunctionGivesTheSameNumbersForTheSameSeed) {
+  const Twin twin(Options());
+  const std::shared_ptr<const Plugin> plugin = MakePlugin(Options());
+  Rng world(3);
+  Rng twin_rng(17), plugin_rng(17);
+  int64_t worst_full = 0;
+  for (int walk = 0; walk < 20; ++walk) {
+    Twin::State state = twin.SampleInitialState(world);
+    for (int step = 0; step < 40; ++step) {
+      const int action = static_cast<int>(world.Uniform() * twin.num_actions());
+      const Twin::PiState pi = Twin::PiPart(state);
+      const Twin::AlphaState alpha = Twin::AlphaPart(state);
+      const Twin::PiState twin_pi_next = twin.SamplePiTransition(pi, action, twin_rng);
+      const Plugin::PiState plugin_pi_next =
+          plugin->SamplePiTransition(PluginPi(pi), action, plugin_rng);
+      ASSERT_EQ(MaxUlps(plugin_pi_next, twin_pi_next), 0) << "walk " << walk << " step " << step;
+
+      const auto t = twin.TractableTransition(pi, twin_pi_next, action);
+      const auto p = plugin->TractableTransition(PluginPi(pi), plugin_pi_next, action);
+      EXPECT_EQ(MaxUlps(p.F, t.F), 0);
+      EXPECT_EQ(MaxUlps(p.b, t.b), 0);
+      EXPECT_EQ(MaxUlps(p.Q, t.Q), 0);
+
+      EXPECT_EQ(MaxUlps(plugin->Measure(PluginPi(pi), PluginAlpha(alpha)), twin.Measure(pi, alpha)),
+                0);
+      ObservationVector into(kD);
+      plugin->MeasureInto(PluginPi(pi), PluginAlpha(alpha), into);
+      EXPECT_EQ(MaxUlps(into, twin.Measure(pi, alpha)), 0);
+      EXPECT_EQ(MaxUlps(plugin->ObservationNoiseCovariance(PluginPi(pi)),
+                        twin.ObservationNoiseCovariance(pi)),
+                0);
+      for (int a = 0; a < twin.num_actions(); ++a) {
+        const StepOutcome x = twin.EvaluateStep(pi, alpha, a);
+        const StepOutcome y = plugin->EvaluateStep(PluginPi(pi), PluginAlpha(alpha), a);
+        EXPECT_EQ(Ulps(y.reward, x.reward), 0);
+        EXPECT_EQ(y.terminal, x.terminal);
+        EXPECT_EQ(Ulps(y.running_reward, x.running_reward), 0);
+        EXPECT_EQ(y.terminal_event, x.terminal_event);
+      }
+      EXPECT_EQ(plugin->HeuristicAction(PluginPi(pi), PluginAlpha(alpha)),
+                twin.HeuristicAction(pi, alpha));
+      EXPECT_EQ(plugin->GuidedAction(PluginPi(pi), PluginAlpha(alpha)),
+                twin.GuidedAction(pi, alpha));
+      EXPECT_EQ(Ulps(plugin->HeuristicValue(PluginPi(pi), PluginAlpha(alpha)),
+                     twin.HeuristicValue(pi, alpha)),
+                0);
+
+      // The full-state views (SIR filter, POMCPOW).
+      const Twin::State twin_next = twin.SampleTransition(state, action, twin_rng);
+      const Plugin::State plugin_next =
+          plugin->SampleTransition(PluginState(state), action, plugin_rng);
+      worst_full = std::max(worst_full, MaxUlps(plugin_next, twin_next));
+      const ObservationVector twin_z = twin.SampleObservation(twin_next, twin_rng);
+      const ObservationVector plugin_z = plugin->SampleObservation(plugin_next, plugin_rng);
+      worst_full = std::max(worst_full, MaxUlps(plugin_z, twin_z));
+      worst_full = std::max(worst_full, Ulps(plugin->ObservationLogLikelihood(twin_z, plugin_next),
+                                             twin.ObservationLogLikelihood(twin_z, twin_next)));
+      ASSERT_EQ(twin_rng.state().words, plugin_rng.state().words);
+      state = twin_next;
+      if (action == 0) break;  // declared: the episode is over
+    }
+  }
+  EXPECT_EQ(worst_full, 0) << "full-state views differ by up to " << worst_full << " ULP";
+}
+
+// Three RBPF steps of each from the same seed: the same particles and
+// weights, bit for bit.
+TEST_F(LightDarkTwinTest, RbpfOfEachGivesTheSameParticles) {
+  const auto twin = std::make_shared<const Twin>(Options());
+  const std::shared_ptr<const Plugin> plugin = MakePlugin(Options());
+  RbpfOptions options;
+  options.num_particles = 500;
+  absl::StatusOr<RbParticleFilter<Twin>> twin_filter =
+      RbParticleFilter<Twin>::Create(twin, options, 29);
+  absl::StatusOr<RbParticleFilter<Plugin>> plugin_filter =
+      RbParticleFilter<Plugin>::Create(plugin, options, 29);
+  ASSERT_TRUE(twin_filter.ok()) << twin_filter.status();
+  ASSERT_TRUE(plugin_filter.ok()) << plugin_filter.status();
+  Rng world(8);
+  Twin::State truth = twin->SampleInitialState(world);
+  bool resampled = false;
+  for (const int action : {1, 4, 5}) {  // +x1, -x2, +x3
+    truth = twin->SampleTransition(truth, action, world);
+    const ObservationVector z = twin->SampleObservation(truth, world);
+    absl::StatusOr<FilterStepReport> x = twin_filter->Update(action, z);
+    absl::StatusOr<FilterStepReport> y = plugin_filter->Update(action, z);
+    ASSERT_TRUE(x.ok()) << x.status();
+    ASSERT_TRUE(y.ok()) << y.status();
+    EXPECT_EQ(Ulps(y->log_marginal_likelihood, x->log_marginal_likelihood), 0);
+    EXPECT_EQ(y->resampled, x->resampled);
+    resampled = resampled || x->resampled;
+    int64_t worst = 0;
+    for (int i = 0; i < options.num_particles; ++i) {
+      const auto& t = twin_filter->particles()[i];
+      const auto& p = plugin_filter->particles()[i];
+      worst = std::max({worst, MaxUlps(p.pi, t.pi), MaxUlps(p.mean, t.mean),
+                        MaxUlps(p.covariance, t.covariance),
+                        Ulps(plugin_filter->weights()[i], twin_filter->weights()[i])});
+    }
+    EXPECT_EQ(worst, 0) << "action " << action << ": particles differ by up to " << worst
+                        << " ULP";
+  }
+  EXPECT_TRUE(resampled) << "the steps should exercise resampling too";
+}
+
+
+}  // namespace
+}  // namespace rbplan
