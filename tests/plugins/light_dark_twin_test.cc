@@ -4,7 +4,9 @@
 // BoundedPluginRbModel<2, 4> (d = 4): the same seed gives the same numbers
 // from every function of the model, and an RBPF of each over 3 steps gives
 // the same particles, bit for bit. This is what makes bench/plugin_model.cc
-// (the plug-in's cost against the twin) a comparison of the same work.
+// (the plug-in's cost against the twin) a comparison of the same work. And
+// the full-state views' shortcut for a diagonal covariance
+// (plugin_rb_model.h) gives Eigen's LDLT and LLT numbers to the bit.
 
 #include <gtest/gtest.h>
 
@@ -13,6 +15,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -259,6 +262,76 @@ TEST_F(LightDarkTwinTest, RbpfOfEachGivesTheSameParticles) {
   EXPECT_TRUE(resampled) << "the steps should exercise resampling too";
 }
 
+
+// The shortcuts of BoundedPluginRbModel's full-state views for a diagonal
+// covariance (plugin_rb_model.h, IsNonNegativeDiagonal) give Eigen's LDLT
+// and LLT numbers to the bit, signs of zeros included: diagonals with ties,
+// zeros, −0 and entries in every order, at every observation length.
+bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+template <typename Vector, typename Matrix>
+void ExpectDiagonalDrawIsLdlts(const Matrix& c, Rng& rng) {
+  namespace internal = plugin_rb_model_internal;
+  ASSERT_TRUE(internal::IsNonNegativeDiagonal(c));
+  const int n = static_cast<int>(c.rows());
+  Vector z(n);
+  for (int i = 0; i < n; ++i) z(i) = rng.Normal();
+  if (n > 0 && rng.Uniform() < 0.2) z(0) = -0.0;
+  const Vector fast = internal::GaussianDrawDiagonal<Vector>(c, z);
+  const Vector eigen = internal::GaussianDrawLdlt<Vector>(c, z);
+  for (int i = 0; i < n; ++i) {
+    ASSERT_TRUE(SameBits(fast(i), eigen(i)))
+        << "n " << n << " component " << i << ": " << fast(i) << " against " << eigen(i)
+        << "\ndiagonal " << c.diagonal().transpose();
+  }
+}
+
+TEST(PluginGaussianShortcutTest, DiagonalDrawsAndDensitiesAreEigensToTheBit) {
+  namespace internal = plugin_rb_model_internal;
+  Rng rng(41);
+  for (int trial = 0; trial < 3000; ++trial) {
+    const int n = 1 + static_cast<int>(rng.Uniform() * RBPLAN_MODEL_MAX_OBSERVATION_DIM);
+    const int kind = trial % 5;
+    ObservationMatrix c = ObservationMatrix::Zero(n, n);
+    const double shared = 0.01 + rng.Uniform();
+    for (int i = 0; i < n; ++i) {
+      switch (kind) {
+        case 0: c(i, i) = shared; break;                                    // σ² I: all ties
+        case 1: c(i, i) = 0.01 + rng.Uniform(); break;                      // any order
+        case 2: c(i, i) = rng.Uniform() < 0.3 ? 0.0 : 0.01 + rng.Uniform(); break;  // zeros
+        case 3: c(i, i) = std::floor(1 + 3 * rng.Uniform()); break;         // a few values, ties
+        default: c(i, i) = rng.Uniform() < 0.5 ? -0.0 : shared; break;      // −0 and ties
+      }
+    }
+    if (rng.Uniform() < 0.3 && n > 1) c(0, n - 1) = 0.5;  // above the diagonal: not read
+    ExpectDiagonalDrawIsLdlts<ObservationVector>(c, rng);
+    if (n <= 16) {
+      using Alpha = VectorOf<Eigen::Dynamic, 16>;
+      using AlphaMatrix = SquareMatrixOf<Eigen::Dynamic, 16>;
+      const AlphaMatrix q = c.topLeftCorner(n, n);
+      ExpectDiagonalDrawIsLdlts<Alpha>(q, rng);
+    }
+    // The density, for a positive diagonal.
+    for (int i = 0; i < n; ++i) {
+      if (!(c(i, i) > 0.0)) c(i, i) = shared;
+    }
+    ObservationVector residual(n);
+    for (int i = 0; i < n; ++i) residual(i) = (rng.Uniform() < 0.1 ? 0.0 : 3.0 * rng.Normal());
+    const double fast = internal::GaussianLogDensity(residual, c);
+    const double eigen = internal::GaussianLogDensityLlt(residual, c);
+    ASSERT_TRUE(SameBits(fast, eigen)) << "n " << n << ": " << fast << " against " << eigen;
+  }
+  // Not diagonal below the diagonal, or not finite: Eigen's path.
+  ObservationMatrix c = ObservationMatrix::Identity(3, 3);
+  c(2, 0) = 0.1;
+  EXPECT_FALSE(internal::IsNonNegativeDiagonal(c));
+  c(2, 0) = 0.0;
+  EXPECT_TRUE(internal::IsNonNegativeDiagonal(c));
+  c(1, 1) = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(internal::IsNonNegativeDiagonal(c));
+  c(1, 1) = -1.0;
+  EXPECT_FALSE(internal::IsNonNegativeDiagonal(c));
+}
 
 }  // namespace
 }  // namespace rbplan

@@ -37,20 +37,107 @@ namespace plugin_rb_model_internal {
 
 inline constexpr double kLogTwoPi = 1.8378770664093454835606594728112;
 
-// A draw from N(0, c), c symmetric positive semidefinite (a transition may
-// leave a component noise-free: Q singular). LDLT with pivoting handles the
-// semidefinite case; D's tiny negative rounding is clamped.
-template <typename Vector, typename Matrix>
-Vector GaussianDraw(const Matrix& c, Rng& rng) {
+// Whether Eigen's Cholesky factorizations (which read the lower triangle
+// only) see `c` as a diagonal matrix with finite entries >= 0: every
+// coefficient below the diagonal is zero. For such a matrix the draws and
+// densities below take a shortcut that gives Eigen's numbers bit for bit
+// (tests/plugins/light_dark_twin_test.cc checks it against Eigen on
+// diagonals with ties, zeros and every order); any other matrix takes
+// Eigen's LDLT / LLT. It is a run-time check, not an assumption: a model
+// whose R or Q is not diagonal gets the general path at that call.
+template <typename Matrix>
+bool IsNonNegativeDiagonal(const Matrix& c) {
   const int n = static_cast<int>(c.rows());
-  Vector z(n);
-  for (int i = 0; i < n; ++i) z(i) = rng.Normal();
+  for (int j = 0; j < n; ++j) {
+    const double d = c(j, j);
+    if (!(d >= 0.0) || !std::isfinite(d)) return false;
+    for (int i = j + 1; i < n; ++i) {
+      if (c(i, j) != 0.0) return false;
+    }
+  }
+  return true;
+}
+
+// A draw from N(0, c), c symmetric positive semidefinite (a transition may
+// leave a component noise-free: Q singular), through Eigen's LDLT with
+// pivoting (which handles the semidefinite case; D's tiny negative rounding
+// is clamped). `z` holds n standard normals.
+template <typename Vector, typename Matrix>
+Vector GaussianDrawLdlt(const Matrix& c, Vector z) {
+  const int n = static_cast<int>(c.rows());
   const Eigen::LDLT<Matrix> ldlt(c);
   const auto d = ldlt.vectorD();
   for (int i = 0; i < n; ++i) z(i) *= std::sqrt(std::max(d(i), 0.0));
   // c = Pᵀ L D Lᵀ P: x = Pᵀ L D^½ z has covariance c.
   const Vector x = ldlt.matrixL() * z;
   return ldlt.transpositionsP().transpose() * x;
+}
+
+// GaussianDrawLdlt for a diagonal c (IsNonNegativeDiagonal) without the
+// factorization, to the bit: LDLT's pivoting on a diagonal matrix only
+// permutes the diagonal (at step k the largest |d| of d[k..], its first
+// occurrence, swapped to k), L is the identity, so x = D^½ z (+ 0.0: the
+// product L z starts from +0, which turns a −0 into +0) and Pᵀ undoes the
+// transpositions in reverse order.
+template <typename Vector, typename Matrix>
+Vector GaussianDrawDiagonal(const Matrix& c, Vector z) {
+  const int n = static_cast<int>(c.rows());
+  Vector d = c.diagonal();
+  int transpositions[RBPLAN_MODEL_MAX_OBSERVATION_DIM];
+  for (int k = 0; k < n; ++k) {
+    int biggest = k;
+    for (int j = k + 1; j < n; ++j) {
+      if (std::abs(d(j)) > std::abs(d(biggest))) biggest = j;
+    }
+    transpositions[k] = biggest;
+    std::swap(d(k), d(biggest));
+  }
+  for (int i = 0; i < n; ++i) z(i) = z(i) * std::sqrt(std::max(d(i), 0.0)) + 0.0;
+  for (int k = n - 1; k >= 0; --k) {
+    if (transpositions[k] != k) std::swap(z(k), z(transpositions[k]));
+  }
+  return z;
+}
+
+// A draw from N(0, c): n normals from `rng`, then c's square root.
+template <typename Vector, typename Matrix>
+Vector GaussianDraw(const Matrix& c, Rng& rng) {
+  const int n = static_cast<int>(c.rows());
+  Vector z(n);
+  for (int i = 0; i < n; ++i) z(i) = rng.Normal();
+  return IsNonNegativeDiagonal(c) ? GaussianDrawDiagonal<Vector>(c, std::move(z))
+                                  : GaussianDrawLdlt<Vector>(c, std::move(z));
+}
+
+// log N(residual; 0, r), r symmetric positive definite, through Eigen's LLT:
+// −½ (|L⁻¹ residual|² + log det r + m log 2π).
+inline double GaussianLogDensityLlt(const ObservationVector& residual, const ObservationMatrix& r) {
+  const int m = static_cast<int>(residual.size());
+  const Eigen::LLT<ObservationMatrix> llt(r);
+  const ObservationVector whitened = llt.matrixL().solve(residual);
+  double log_determinant = 0.0;
+  for (int i = 0; i < m; ++i) log_determinant += 2.0 * std::log(llt.matrixL()(i, i));
+  return -0.5 * (whitened.squaredNorm() + log_determinant + m * kLogTwoPi);
+}
+
+// The same for a diagonal r with entries > 0 and a finite residual, to the
+// bit: LLT's L is then diag(√r_ii) (zeros below it), and the triangular
+// solve divides each component by its √r_ii (what it subtracts is ±0, which
+// can change only a zero's sign, and the residual enters squared).
+inline double GaussianLogDensity(const ObservationVector& residual, const ObservationMatrix& r) {
+  const int m = static_cast<int>(residual.size());
+  if (!IsNonNegativeDiagonal(r) || !residual.allFinite()) {
+    return GaussianLogDensityLlt(residual, r);
+  }
+  ObservationVector whitened(m);
+  double log_determinant = 0.0;
+  for (int i = 0; i < m; ++i) {
+    if (!(r(i, i) > 0.0)) return GaussianLogDensityLlt(residual, r);
+    const double l = std::sqrt(r(i, i));
+    whitened(i) = residual(i) / l;
+    log_determinant += 2.0 * std::log(l);
+  }
+  return -0.5 * (whitened.squaredNorm() + log_determinant + m * kLogTwoPi);
 }
 
 }  // namespace plugin_rb_model_internal
@@ -235,14 +322,7 @@ class BoundedPluginRbModel {
   double ObservationLogLikelihood(const ObservationVector& z, const State& state) const {
     const PiState pi = PiPart(state);
     const ObservationVector residual = ObservationResidual(z, Measure(pi, AlphaPart(state)));
-    const Eigen::LLT<ObservationMatrix> llt(ObservationNoiseCovariance(pi));
-    const ObservationVector whitened = llt.matrixL().solve(residual);
-    double log_determinant = 0.0;
-    for (int i = 0; i < observation_dim_; ++i) {
-      log_determinant += 2.0 * std::log(llt.matrixL()(i, i));
-    }
-    return -0.5 * (whitened.squaredNorm() + log_determinant +
-                   observation_dim_ * plugin_rb_model_internal::kLogTwoPi);
+    return plugin_rb_model_internal::GaussianLogDensity(residual, ObservationNoiseCovariance(pi));
   }
   void ObservationLogLikelihoods(const ObservationVector& z, const State* states, int count,
                                  double* log_likelihoods) const {
