@@ -52,7 +52,7 @@ absl::StatusOr<VersionedRecord> DurableSessionStore::Get(absl::string_view name)
   // where the engine keeps one, so is the checksum: after a Redis failover
   // lost a write, another replica's next write takes the lost one's version
   // with other bytes, and this copy is the lost one.
-  if (std::optional<Cached> held = Lookup(name);
+  if (std::optional<Held> held = Lookup(name);
       held.has_value() && held->record.version == stamp->version &&
       (!stamp->checksum.has_value() || *stamp->checksum == held->checksum)) {
     return std::move(held->record);
@@ -80,7 +80,7 @@ absl::StatusOr<VersionedRecord> DurableSessionStore::Get(absl::string_view name)
 }
 
 absl::StatusOr<VersionedRecord> DurableSessionStore::Peek(absl::string_view name) const {
-  if (std::optional<Cached> held = Lookup(name); held.has_value()) {
+  if (std::optional<Held> held = Lookup(name); held.has_value()) {
     return std::move(held->record);
   }
   return Get(name);
@@ -147,13 +147,13 @@ int64_t DurableSessionStore::cached_bytes() const {
   return cached_memory_.bytes();
 }
 
-std::optional<DurableSessionStore::Cached> DurableSessionStore::Lookup(
+std::optional<DurableSessionStore::Held> DurableSessionStore::Lookup(
     absl::string_view name) const {
   std::lock_guard lock(mutex_);
   auto it = decoded_.find(name);
   if (it == decoded_.end()) return std::nullopt;
   recency_.splice(recency_.begin(), recency_, it->second.recency);
-  return it->second;
+  return Held{it->second.record, it->second.checksum};
 }
 
 void DurableSessionStore::Remember(const std::string& name, VersionedRecord record,

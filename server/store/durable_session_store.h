@@ -86,7 +86,13 @@ class DurableSessionStore final : public SessionStore {
   void Remember(const std::string& name, VersionedRecord record, absl::string_view stored) const;
   void Forget(absl::string_view name) const;
   // The held record, marked as just used.
-  std::optional<Cached> Lookup(absl::string_view name) const;
+  // What a Get compares and returns of a held copy: not its memory
+  // estimate, whose table key is a heap string not worth copying per call.
+  struct Held {
+    VersionedRecord record;
+    uint32_t checksum = 0;
+  };
+  std::optional<Held> Lookup(absl::string_view name) const;
   void ForgetLocked(std::map<std::string, Cached, std::less<>>::iterator it) const
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mutex_);
   void ReportSize() const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mutex_);
