@@ -33,7 +33,7 @@
 #include "core/quadrature/rule_cache.h"
 #include "core/util/heap_retention.h"
 #include "plugins/model_plugin_library.h"
-#include "tests/plugins/plugin_directory.h"
+#include "tests/support/plugin_directory.h"
 #include "tests/support/light_dark_model/light_dark_model.h"
 
 namespace rbplan {

@@ -5,7 +5,9 @@ Fails (exit 1, one line per offence) on:
 - an #include that runs up a layer: core < proto < wire < server, and
   world and plugins (each on the core alone) beside wire and server; client/, sim/, tools/,
   bench/, fuzz/ on top, never including server/ (bench/ and fuzz/ may
-  include the store room, server/store/, for the stored-session codec);
+  include the store room, server/store/, for the stored-session codec) nor
+  tests/ (bench/ may include tests/support/, the test-only models it
+  measures against);
 - an include across the server's rooms that docs/ARCHITECTURE.md does not
   allow (the store and the lower rooms never include the edge or the top
   folder; the store includes no other room);
@@ -127,6 +129,9 @@ def check() -> list:
                 if (layer == "client" and path.parts[0] in ("bench", "fuzz")
                         and header.parts[:2] == ("server", "store")):
                     pass
+                elif (layer == "client" and path.parts[0] == "bench"
+                      and header.parts[:2] == ("tests", "support")):
+                    pass  # the test-only twins a benchmark measures a model against
                 else:
                     problems.append(f"{path}:{number}: {layer} includes {header} ({target}): "
                                     "an include that runs up or across a layer")
@@ -152,12 +157,14 @@ def self_test() -> int:
         "server/store/e.h": '#include "server/network/x.h"\n',
         "server/scheduling/f.h": '#include "server/session_manager.h"\n',
         "client/g.h": '#include "server/session_manager.h"\n',
+        "sim/k.cc": '#include "tests/support/x.h"\n',
         "sim/h.cc": "// see " + "DES" + "IGN" + " §3.1\n",
     }
     clean = {
         "core/ok.h": '#include "core/other.h"\n',
         "server/network/ok.h": '#include "server/session_manager.h"\n#include "wire/x.h"\n',
         "fuzz/ok.cc": '#include "server/store/codec.h"\n',
+        "bench/ok.cc": '#include "tests/support/twin.h"\n',
         "tests/ok.cc": '#include "server/network/x.h"\n',
     }
     failures = 0

@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "tests/integration/service_test_util.h"
-#include "tests/plugins/plugin_directory.h"
+#include "tests/support/plugin_directory.h"
 #include "tests/support/server_process.h"
 
 namespace rbplan::testing {

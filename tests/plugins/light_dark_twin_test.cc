@@ -23,7 +23,7 @@
 #include "core/math/rng.h"
 #include "core/models/plugin/plugin_rb_model.h"
 #include "plugins/model_plugin_library.h"
-#include "tests/plugins/plugin_directory.h"
+#include "tests/support/plugin_directory.h"
 #include "tests/support/light_dark_model/light_dark_model.h"
 
 namespace rbplan {

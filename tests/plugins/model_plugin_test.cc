@@ -18,7 +18,7 @@
 
 #include "core/plugin/model_contract.h"
 #include "plugins/model_plugin_library.h"
-#include "tests/plugins/plugin_directory.h"
+#include "tests/support/plugin_directory.h"
 
 namespace rbplan::plugins {
 namespace {

@@ -22,7 +22,7 @@
 #include "core/models/plugin/plugin_agents.h"
 #include "core/models/plugin/plugin_scenario.h"
 #include "plugins/model_plugin_library.h"
-#include "tests/plugins/plugin_directory.h"
+#include "tests/support/plugin_directory.h"
 
 namespace rbplan {
 namespace {

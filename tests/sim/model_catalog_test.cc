@@ -17,7 +17,7 @@
 #include "gtest/gtest.h"
 #include "rbplan/v1/config.pb.h"
 #include "sim/sim_options.h"
-#include "tests/plugins/plugin_directory.h"
+#include "tests/support/plugin_directory.h"
 #include "wire/config_conversion.h"
 #include "world/models/plugin/plugin_world.h"
 

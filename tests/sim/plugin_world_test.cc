@@ -23,7 +23,7 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "plugins/model_plugin_library.h"
-#include "tests/plugins/plugin_directory.h"
+#include "tests/support/plugin_directory.h"
 #include "world/models/plugin/plugin_world.h"
 
 namespace rbplan::sim {
@@ -41,7 +41,7 @@ constexpr int kPlusX1 = 1;
 constexpr int kPlusX2 = 3;
 
 // The plug-ins, loaded from copies in a directory of their own
-// (tests/plugins/plugin_directory.h: modes 0755, which the loader needs
+// (tests/support/plugin_directory.h: modes 0755, which the loader needs
 // whatever the build tree's umask made).
 class Plugins {
  public:
