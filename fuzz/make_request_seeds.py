@@ -78,7 +78,8 @@ def main():
     write("request_fuzzer", "get_bad_utf8", bytes([6]) + b"\x0a\x05sess\xff")
 
     for i, spec in enumerate(["mean", "mc:64", "gh:3", "smolyak:2", "smolyak(3)",
-                              "gauss-hermite(3)", "", "gh:-1", "mc:99999999999", "smolyak:"]):
+                              "gauss-hermite(3)", "", "gh:-1", "mc:99999999999", "smolyak:",
+                              "cubature", "auto:3", "auto(41)"]):
         write("text_fuzzer", f"quadrature_{i}", bytes([0]) + spec.encode())
     for i, store in enumerate(["memory", "sqlite:/tmp/s.db", "redis://127.0.0.1:6379/0",
                                "redis://[::1]:7000", "redis://h:0", "sqlite:", "redis://[::1"]):

@@ -28,7 +28,7 @@ ABSL_FLAG(std::string, planner, "rb-pomcpow",
 ABSL_FLAG(int, iterations, 50, "Tree iterations per plan.");
 ABSL_FLAG(double, budget_ms, 0.0, "Wall-clock budget per plan in ms (0: iterations only).");
 ABSL_FLAG(std::string, quadrature, "",
-          "Rule in Simulate: mean, mc:<n>, gh:<n> or smolyak:<q> (empty: the planner's "
+          "Rule in Simulate: mean, cubature, mc:<n>, gh:<n>, smolyak:<q> or auto:<n> (empty: the planner's "
           "default).");
 ABSL_FLAG(bool, quiet, false, "Print only the summary line.");
 ABSL_FLAG(std::string, html, "",

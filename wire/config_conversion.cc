@@ -256,6 +256,12 @@ absl::Status ReadQuadrature(const v1::QuadratureRule& in, const FieldPath& path,
     case v1::QUADRATURE_KIND_SMOLYAK:
       *out = {QuadratureKind::kSmolyak, 3};
       break;
+    case v1::QUADRATURE_KIND_CUBATURE:
+      *out = {QuadratureKind::kCubature, 1};
+      break;
+    case v1::QUADRATURE_KIND_AUTO:
+      *out = {QuadratureKind::kAuto, 3};
+      break;
     default:
       return (path / "kind")
           .Invalid(absl::StrCat("unknown QuadratureKind value ", static_cast<int>(in.kind())));

@@ -79,6 +79,12 @@ v1::QuadratureRule QuadratureToProto(const QuadratureSpec& spec) {
     case QuadratureKind::kSmolyak:
       out.set_kind(v1::QUADRATURE_KIND_SMOLYAK);
       break;
+    case QuadratureKind::kCubature:
+      out.set_kind(v1::QUADRATURE_KIND_CUBATURE);
+      break;
+    case QuadratureKind::kAuto:
+      out.set_kind(v1::QUADRATURE_KIND_AUTO);
+      break;
   }
   out.set_order(spec.order);
   return out;

@@ -72,9 +72,13 @@ struct PlannerOptions {
   // 3×3 in Simulate: positive weights, so that the goal and obstacle
   // indicators integrate to possible values (docs/ARCHITECTURE.md, Planners); the rollout rule
   // also integrates the heuristic leaf value over the leaf's Gaussian
-  // (2×2 points: the uncertainty of the leaf lowers its value).
-  QuadratureSpec simulate_quadrature = {QuadratureKind::kGaussHermite, 3};
-  QuadratureSpec rollout_quadrature = {QuadratureKind::kGaussHermite, 2};
+  // (2×2 points: the uncertainty of the leaf lowers its value). "auto":
+  // these tensor rules while they have at most 81 points, the 2d-point
+  // spherical-radial cubature beyond (a plug-in model's many analytic
+  // dimensions; docs/ARCHITECTURE.md, Quadrature) — the tensor rules on
+  // every built-in model.
+  QuadratureSpec simulate_quadrature = {QuadratureKind::kAuto, 3};
+  QuadratureSpec rollout_quadrature = {QuadratureKind::kAuto, 2};
   // Used when leaf_value is kRollout.
   RolloutPolicyKind rollout_policy = RolloutPolicyKind::kGuided;
   LeafValueKind leaf_value = LeafValueKind::kHeuristic;

@@ -1,9 +1,10 @@
 // Quadrature specs (validation, text form) and the rules that are not
-// Gauss–Hermite or Smolyak (docs/ARCHITECTURE.md, Quadrature). gauss_hermite.cc and
+// Gauss–Hermite or Smolyak (the mean, the cubature, Monte Carlo; kAuto picks) (docs/ARCHITECTURE.md, Quadrature). gauss_hermite.cc and
 // smolyak_rule.cc hold the other builders.
 
 #include "core/quadrature/quadrature_rule.h"
 
+#include <cmath>
 #include <string>
 
 #include "absl/strings/ascii.h"
@@ -52,6 +53,10 @@ absl::Status QuadratureSpec::Validate() const {
       return CheckOrder(order, kMaxGaussHermitePoints, "Gauss-Hermite points a side");
     case QuadratureKind::kSmolyak:
       return CheckOrder(order, kMaxSmolyakLevel, "Smolyak level");
+    case QuadratureKind::kCubature:
+      return absl::OkStatus();  // `order` is ignored
+    case QuadratureKind::kAuto:
+      return CheckOrder(order, kMaxGaussHermitePoints, "auto: Gauss-Hermite points a side");
   }
   return absl::InvalidArgumentError(
       absl::StrCat("quadrature kind ", static_cast<int>(kind), " is not a QuadratureKind"));
@@ -67,6 +72,10 @@ std::string QuadratureSpec::ToString() const {
       return absl::StrCat("gauss-hermite(", order, ")");
     case QuadratureKind::kSmolyak:
       return absl::StrCat("smolyak(", order, ")");
+    case QuadratureKind::kCubature:
+      return "cubature";
+    case QuadratureKind::kAuto:
+      return absl::StrCat("auto(", order, ")");
   }
   return absl::StrCat("invalid-kind(", static_cast<int>(kind), ")");
 }
@@ -80,13 +89,18 @@ absl::StatusOr<QuadratureSpec> ParseQuadratureSpec(const std::string& text) {
   const auto error = [&text](absl::string_view why) {
     return absl::InvalidArgumentError(absl::StrCat(
         "quadrature spec \"", text, "\": ", why,
-        "; expected mean, mc:<n>, gh:<n>, smolyak:<q> or monte-carlo(n), gauss-hermite(n), "
-        "smolyak(q)"));
+        "; expected mean, cubature, mc:<n>, gh:<n>, smolyak:<q>, auto:<n> or "
+        "monte-carlo(n), gauss-hermite(n), smolyak(q), auto(n)"));
   };
 
   QuadratureSpec spec;
   if (spec_text == "mean") {
     spec.kind = QuadratureKind::kMean;
+    spec.order = 1;
+    return spec;
+  }
+  if (spec_text == "cubature") {
+    spec.kind = QuadratureKind::kCubature;
     spec.order = 1;
     return spec;
   }
@@ -110,8 +124,10 @@ absl::StatusOr<QuadratureSpec> ParseQuadratureSpec(const std::string& text) {
     spec.kind = QuadratureKind::kGaussHermite;
   } else if (name == "smolyak") {
     spec.kind = QuadratureKind::kSmolyak;
-  } else if (name == "mean") {
-    return error("mean takes no order");
+  } else if (name == "auto") {
+    spec.kind = QuadratureKind::kAuto;
+  } else if (name == "mean" || name == "cubature") {
+    return error(absl::StrCat(name, " takes no order"));
   } else {
     return error(absl::StrCat("unknown quadrature kind \"", name, "\""));
   }
@@ -131,6 +147,27 @@ QuadratureRule MeanRule(int dimension) {
   rule.points = Eigen::MatrixXd::Zero(dimension, 1);
   rule.weights = Eigen::VectorXd::Ones(1);
   return rule;
+}
+
+QuadratureRule CubatureRule(int dimension) {
+  quadrature_internal::CheckPrecondition(dimension >= 1, "CubatureRule", "dimension >= 1");
+  QuadratureRule rule;
+  rule.points = Eigen::MatrixXd::Zero(dimension, 2 * dimension);
+  const double radius = std::sqrt(static_cast<double>(dimension));
+  for (int i = 0; i < dimension; ++i) {
+    rule.points(i, 2 * i) = radius;
+    rule.points(i, 2 * i + 1) = -radius;
+  }
+  rule.weights = Eigen::VectorXd::Constant(2 * dimension, 1.0 / (2 * dimension));
+  return rule;
+}
+
+QuadratureSpec ResolveAutoQuadrature(int dimension, const QuadratureSpec& spec) {
+  if (spec.kind != QuadratureKind::kAuto) return spec;
+  if (quadrature_internal::TensorPointCount(dimension, spec.order) <= kAutoMaxTensorPoints) {
+    return {QuadratureKind::kGaussHermite, spec.order};
+  }
+  return {QuadratureKind::kCubature, 1};
 }
 
 QuadratureRule MonteCarloRule(int dimension, int n, Rng& rng) {
@@ -156,6 +193,10 @@ absl::StatusOr<QuadratureRule> BuildQuadratureRule(int dimension, const Quadratu
   switch (spec.kind) {
     case QuadratureKind::kMean:
       return MeanRule(dimension);
+    case QuadratureKind::kCubature:
+      return CubatureRule(dimension);
+    case QuadratureKind::kAuto:
+      return BuildQuadratureRule(dimension, ResolveAutoQuadrature(dimension, spec));
     case QuadratureKind::kMonteCarlo:
       return absl::InvalidArgumentError(
           absl::StrCat("quadrature kind ", spec.ToString(),

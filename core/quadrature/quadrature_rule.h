@@ -26,21 +26,33 @@ enum class QuadratureKind {
   kMonteCarlo,    // `order` standard-normal samples, weight 1/order, fresh per use
   kGaussHermite,  // tensor product of `order`-point Gauss–Hermite rules
   kSmolyak,       // Smolyak sparse grid of level `order` (q = 1 is the mean)
+  kCubature,      // third-degree spherical-radial cubature: 2d points (order ignored)
+  // The `order`-point Gauss–Hermite tensor while it has at most
+  // kAutoMaxTensorPoints points, the cubature beyond: positive weights in
+  // every dimension, and a cost that grows as 2d rather than order^d
+  // (docs/ARCHITECTURE.md, Quadrature).
+  kAuto,
 };
+
+// The largest tensor product kAuto builds: 3^4 (Gauss–Hermite 3 up to four
+// analytic dimensions, 2 up to six). The built-in models integrate two
+// dimensions, where kAuto is the tensor rule bit for bit.
+inline constexpr double kAutoMaxTensorPoints = 81;
 
 struct QuadratureSpec {
   QuadratureKind kind = QuadratureKind::kSmolyak;
-  // Samples for Monte Carlo, points a side for Gauss–Hermite, level q for
-  // Smolyak; ignored for the mean.
+  // Samples for Monte Carlo, points a side for Gauss–Hermite and for the
+  // tensor rule of kAuto, level q for Smolyak; ignored for the mean and the
+  // cubature.
   int order = 3;
 
   // OK, or INVALID_ARGUMENT with the reason.
   absl::Status Validate() const;
-  std::string ToString() const;  // e.g. "smolyak(3)", "gauss-hermite(3)", "mean"
+  std::string ToString() const;  // e.g. "smolyak(3)", "gauss-hermite(3)", "auto(3)", "mean"
 };
 
-// Parses "mean", "mc:<n>", "gh:<n>", "smolyak:<q>" (also the long names of
-// ToString); INVALID_ARGUMENT otherwise.
+// Parses "mean", "cubature", "mc:<n>", "gh:<n>", "smolyak:<q>", "auto:<n>"
+// (also the long names of ToString); INVALID_ARGUMENT otherwise.
 absl::StatusOr<QuadratureSpec> ParseQuadratureSpec(const std::string& text);
 
 // 1-D Gauss–Hermite rule for N(0, 1) (probabilists'), by Golub–Welsch:
@@ -58,6 +70,17 @@ QuadratureRule TensorGaussHermiteRule(int dimension, int n);
 QuadratureRule SmolyakRule(int dimension, int level);
 
 QuadratureRule MeanRule(int dimension);
+
+// Third-degree spherical-radial cubature (Arasaratnam & Haykin, "Cubature
+// Kalman Filters", 2009): the 2d points ±√d e_i, weight 1/(2d) each, exact
+// for every monomial of total degree ≤ 3. Point 2i is +√d e_i, 2i + 1 is
+// −√d e_i.
+QuadratureRule CubatureRule(int dimension);
+
+// What kAuto of `order` points a side is in `dimension` dimensions: the
+// Gauss–Hermite spec while order^dimension ≤ kAutoMaxTensorPoints, the
+// cubature otherwise. Any other spec is returned as it is.
+QuadratureSpec ResolveAutoQuadrature(int dimension, const QuadratureSpec& spec);
 
 // n independent standard-normal draws, weight 1/n each.
 QuadratureRule MonteCarloRule(int dimension, int n, Rng& rng);

@@ -13,9 +13,12 @@ namespace rbplan {
 absl::StatusOr<std::shared_ptr<const QuadratureRule>> QuadratureRuleCache::Get(
     int dimension, const QuadratureSpec& spec) {
   if (absl::Status status = spec.Validate(); !status.ok()) return status;
-  // The mean rule does not depend on `order`: one entry for all of them.
-  const int order = spec.kind == QuadratureKind::kMean ? 0 : spec.order;
-  const Key key(dimension, static_cast<int>(spec.kind), order);
+  // kAuto is the rule it resolves to in this dimension, and the mean and the
+  // cubature do not depend on `order`: one entry each for all of them.
+  const QuadratureSpec resolved = ResolveAutoQuadrature(dimension, spec);
+  const bool order_free =
+      resolved.kind == QuadratureKind::kMean || resolved.kind == QuadratureKind::kCubature;
+  const Key key(dimension, static_cast<int>(resolved.kind), order_free ? 0 : resolved.order);
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (const auto it = rules_.find(key); it != rules_.end()) return it->second;
@@ -27,7 +30,7 @@ absl::StatusOr<std::shared_ptr<const QuadratureRule>> QuadratureRuleCache::Get(
   // everyone, so each key still maps to one rule. Errors (Monte Carlo, a bad
   // dimension, too many points) come from BuildQuadratureRule and are not
   // cached.
-  absl::StatusOr<QuadratureRule> built = BuildQuadratureRule(dimension, spec);
+  absl::StatusOr<QuadratureRule> built = BuildQuadratureRule(dimension, resolved);
   if (!built.ok()) return built.status();
   auto rule = std::make_shared<const QuadratureRule>(*std::move(built));
 

@@ -11,7 +11,7 @@
 //   algo         rb-pomcpow | pomcpow | pomcpow-rb-sampled | rb-pomcp | pomcp
 //   filter       rbpf | sirpf (default: rbpf for algorithms that need it,
 //                sirpf otherwise); particles (default 100 RBPF, 1000 SIRPF)
-//   sim, rollout_rule    quadrature specs ("gh:3", "smolyak:3", "mean", "mc:4")
+//   sim, rollout_rule    quadrature specs ("gh:3", "smolyak:3", "mean", "mc:4", "cubature", "auto:3")
 //   policy       random | heuristic | guided
 //   leaf         rollout | zero | heuristic
 //   survival     0 | 1 (condition_on_survival)

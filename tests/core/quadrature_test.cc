@@ -450,6 +450,98 @@ TEST(SmolyakRuleTest, NotExactAtDegreeTwoQ) {
   EXPECT_NEAR(Integrate(SmolyakRule(2, 3), x6).value, 9.0, 1e-12);  // truth 15
 }
 
+// -------------------------------------------------------------------- cubature
+
+TEST(CubatureRuleTest, ExactToDegreeThreeWithPositiveWeights) {
+  for (int d = 1; d <= 12; ++d) {
+    SCOPED_TRACE(testing::Message() << "d = " << d);
+    const QuadratureRule rule = CubatureRule(d);
+    ASSERT_EQ(rule.dimension(), d);
+    ASSERT_EQ(rule.size(), 2 * d);
+    EXPECT_GT(rule.weights.minCoeff(), 0.0);
+    EXPECT_NEAR(rule.weights.sum(), 1.0, 1e-15);
+    for (const std::vector<int>& exponents : MonomialsUpToDegree(d, 3)) {
+      const Integral integral = Integrate(rule, exponents);
+      EXPECT_NEAR(integral.value, GaussianMoment(exponents), Tolerance(integral))
+          << "exponents " << testing::PrintToString(exponents);
+    }
+  }
+}
+
+TEST(CubatureRuleTest, DegreeFourHasTheKnownError) {
+  // Every point lies on an axis at radius √d: E[z_1^4] comes out as d (truth
+  // 3), and E[z_1^2 z_2^2] as 0 (truth 1).
+  for (int d = 2; d <= 6; ++d) {
+    SCOPED_TRACE(testing::Message() << "d = " << d);
+    const QuadratureRule rule = CubatureRule(d);
+    std::vector<int> fourth(d, 0);
+    fourth[0] = 4;
+    EXPECT_NEAR(Integrate(rule, fourth).value, static_cast<double>(d), 1e-12);
+    std::vector<int> mixed(d, 0);
+    mixed[0] = 2;
+    mixed[1] = 2;
+    EXPECT_NEAR(Integrate(rule, mixed).value, 0.0, 1e-12);
+  }
+}
+
+TEST(CubatureRuleTest, IndicatorIntegratesToAProbabilityWhereAGridDoesNot) {
+  // P(|z| < r) by a positive-weight rule is in [0, 1] (up to the rounding of
+  // the weights' sum); a Smolyak grid's origin has a negative weight (d = 2,
+  // q = 2: −1), so a region holding only the origin gets a probability < 0.
+  const auto probability = [](const QuadratureRule& rule, double r) {
+    double p = 0.0;
+    for (int k = 0; k < rule.size(); ++k) p += rule.weights(k) * (rule.points.col(k).norm() < r);
+    return p;
+  };
+  EXPECT_NEAR(probability(SmolyakRule(2, 2), 0.5), -1.0, 1e-12);
+  for (int d = 2; d <= 12; d += 2) {
+    const QuadratureRule rule = CubatureRule(d);
+    for (const double r : {0.5, 1.0, 2.0, 4.0}) {
+      SCOPED_TRACE(testing::Message() << "d = " << d << ", r = " << r);
+      const double p = probability(rule, r);
+      EXPECT_GE(p, 0.0);
+      EXPECT_LE(p, 1.0 + 1e-12);
+      // Every point is at radius √d: all inside or all outside.
+      EXPECT_NEAR(p, r > std::sqrt(static_cast<double>(d)) ? 1.0 : 0.0, 1e-12);
+    }
+  }
+}
+
+TEST(AutoQuadratureTest, TensorUpToEightyOnePointsThenCubature) {
+  // Gauss–Hermite 3 while 3^d ≤ 81 (d ≤ 4), 2 while 2^d ≤ 81 (d ≤ 6).
+  for (int d = 1; d <= 12; ++d) {
+    SCOPED_TRACE(testing::Message() << "d = " << d);
+    const QuadratureSpec three = ResolveAutoQuadrature(d, {QuadratureKind::kAuto, 3});
+    EXPECT_EQ(three.kind, d <= 4 ? QuadratureKind::kGaussHermite : QuadratureKind::kCubature);
+    const QuadratureSpec two = ResolveAutoQuadrature(d, {QuadratureKind::kAuto, 2});
+    EXPECT_EQ(two.kind, d <= 6 ? QuadratureKind::kGaussHermite : QuadratureKind::kCubature);
+    auto built = BuildQuadratureRule(d, {QuadratureKind::kAuto, 3});
+    ASSERT_TRUE(built.ok()) << built.status();
+    const QuadratureRule expected = d <= 4 ? TensorGaussHermiteRule(d, 3) : CubatureRule(d);
+    // Bit for bit the rule it resolves to (the built-in models' d = 2).
+    EXPECT_EQ(built->points, expected.points);
+    EXPECT_EQ(built->weights, expected.weights);
+  }
+  // Other kinds pass through unchanged.
+  const QuadratureSpec smolyak = ResolveAutoQuadrature(9, {QuadratureKind::kSmolyak, 3});
+  EXPECT_EQ(smolyak.kind, QuadratureKind::kSmolyak);
+  EXPECT_EQ(smolyak.order, 3);
+}
+
+TEST(AutoQuadratureTest, CacheKeysTheResolvedRule) {
+  QuadratureRuleCache cache;
+  auto auto_rule = cache.Get(2, {QuadratureKind::kAuto, 3});
+  auto tensor_rule = cache.Get(2, {QuadratureKind::kGaussHermite, 3});
+  ASSERT_TRUE(auto_rule.ok() && tensor_rule.ok());
+  EXPECT_EQ(auto_rule->get(), tensor_rule->get());
+  auto auto_high = cache.Get(8, {QuadratureKind::kAuto, 3});
+  auto cubature = cache.Get(8, {QuadratureKind::kCubature, 1});
+  ASSERT_TRUE(auto_high.ok() && cubature.ok());
+  EXPECT_EQ(auto_high->get(), cubature->get());
+  EXPECT_EQ((*cubature)->size(), 16);
+  EXPECT_EQ(cache.size(), 2u);
+}
+
 // --------------------------------------------------------------------- mapping
 
 TEST(QuadratureMappingTest, QuadraticFormThroughCholeskyFactor) {
@@ -584,7 +676,8 @@ TEST(QuadratureSpecTest, ValidateRanges) {
   };
   for (const Case& c : {Case{QuadratureKind::kMonteCarlo, 1000000, "Monte Carlo samples"},
                         Case{QuadratureKind::kGaussHermite, 40, "Gauss-Hermite points"},
-                        Case{QuadratureKind::kSmolyak, 12, "Smolyak level"}}) {
+                        Case{QuadratureKind::kSmolyak, 12, "Smolyak level"},
+                        Case{QuadratureKind::kAuto, 40, "auto: Gauss-Hermite points"}}) {
     SCOPED_TRACE(c.field);
     EXPECT_TRUE((QuadratureSpec{c.kind, 1}.Validate().ok()));
     EXPECT_TRUE((QuadratureSpec{c.kind, c.max}.Validate().ok()));
@@ -595,8 +688,9 @@ TEST(QuadratureSpecTest, ValidateRanges) {
       EXPECT_THAT(std::string(status.message()), HasSubstr(std::to_string(bad)));
     }
   }
-  // The mean ignores its order.
+  // The mean and the cubature ignore their order.
   EXPECT_TRUE((QuadratureSpec{QuadratureKind::kMean, -5}.Validate().ok()));
+  EXPECT_TRUE((QuadratureSpec{QuadratureKind::kCubature, -5}.Validate().ok()));
   const absl::Status bad_kind = QuadratureSpec{static_cast<QuadratureKind>(99), 1}.Validate();
   EXPECT_EQ(bad_kind.code(), absl::StatusCode::kInvalidArgument);
   EXPECT_THAT(std::string(bad_kind.message()), HasSubstr("kind"));
@@ -607,6 +701,8 @@ TEST(QuadratureSpecTest, ToString) {
   EXPECT_EQ((QuadratureSpec{QuadratureKind::kMonteCarlo, 500}.ToString()), "monte-carlo(500)");
   EXPECT_EQ((QuadratureSpec{QuadratureKind::kGaussHermite, 3}.ToString()), "gauss-hermite(3)");
   EXPECT_EQ((QuadratureSpec{QuadratureKind::kSmolyak, 3}.ToString()), "smolyak(3)");
+  EXPECT_EQ((QuadratureSpec{QuadratureKind::kCubature, 7}.ToString()), "cubature");
+  EXPECT_EQ((QuadratureSpec{QuadratureKind::kAuto, 3}.ToString()), "auto(3)");
 }
 
 TEST(ParseQuadratureSpecTest, ShortAndLongForms) {
@@ -626,20 +722,23 @@ TEST(ParseQuadratureSpecTest, ShortAndLongForms) {
         Case{"gh(5)", QuadratureKind::kGaussHermite, 5},
         Case{"  Smolyak:3 ", QuadratureKind::kSmolyak, 3}, Case{"MEAN", QuadratureKind::kMean, 1},
         Case{"smolyak:12", QuadratureKind::kSmolyak, 12},
-        Case{"mc:1000000", QuadratureKind::kMonteCarlo, 1000000}}) {
+        Case{"mc:1000000", QuadratureKind::kMonteCarlo, 1000000},
+        Case{"cubature", QuadratureKind::kCubature, 1}, Case{"auto:3", QuadratureKind::kAuto, 3},
+        Case{"auto(2)", QuadratureKind::kAuto, 2}, Case{" AUTO:40", QuadratureKind::kAuto, 40}}) {
     SCOPED_TRACE(c.text);
     auto spec = ParseQuadratureSpec(c.text);
     ASSERT_TRUE(spec.ok()) << spec.status();
     EXPECT_EQ(spec->kind, c.kind);
-    if (c.kind != QuadratureKind::kMean) {
+    if (c.kind != QuadratureKind::kMean && c.kind != QuadratureKind::kCubature) {
       EXPECT_EQ(spec->order, c.order);
     }
   }
 }
 
 TEST(ParseQuadratureSpecTest, RoundTripsToString) {
-  std::vector<QuadratureSpec> specs = {{QuadratureKind::kMean, 1}};
+  std::vector<QuadratureSpec> specs = {{QuadratureKind::kMean, 1}, {QuadratureKind::kCubature, 1}};
   for (const int order : {1, 2, 3, 7, 12}) {
+    specs.push_back({QuadratureKind::kAuto, order});
     specs.push_back({QuadratureKind::kSmolyak, order});
     specs.push_back({QuadratureKind::kGaussHermite, order});
     specs.push_back({QuadratureKind::kMonteCarlo, order * 1000});
@@ -650,7 +749,7 @@ TEST(ParseQuadratureSpecTest, RoundTripsToString) {
     EXPECT_EQ(parsed->kind, spec.kind);
     EXPECT_EQ(parsed->ToString(), spec.ToString());
     EXPECT_TRUE(parsed->Validate().ok());
-    if (spec.kind != QuadratureKind::kMean) {
+    if (spec.kind != QuadratureKind::kMean && spec.kind != QuadratureKind::kCubature) {
       EXPECT_EQ(parsed->order, spec.order);
     }
   }
@@ -675,6 +774,11 @@ TEST(ParseQuadratureSpecTest, Errors) {
                            "mc:99999999999",
                            "mean:3",
                            "mean(2)",
+                           "cubature:3",
+                           "cubature(2)",
+                           "auto",
+                           "auto:0",
+                           "auto:41",
                            "gh(3",
                            "gh3)",
                            "gauss-hermite()",

@@ -707,6 +707,40 @@ TEST(PlannerConfigConversionTest, EveryRolloutPolicyRoundTripsWireToCoreToWire) 
   }
 }
 
+TEST(PlannerConfigConversionTest, EveryQuadratureKindRoundTripsWireToCoreToWire) {
+  struct Case {
+    v1::QuadratureKind wire;
+    QuadratureKind core;
+    int order;
+  };
+  const Case cases[] = {
+      {v1::QUADRATURE_KIND_MEAN, QuadratureKind::kMean, 1},
+      {v1::QUADRATURE_KIND_MONTE_CARLO, QuadratureKind::kMonteCarlo, 16},
+      {v1::QUADRATURE_KIND_GAUSS_HERMITE, QuadratureKind::kGaussHermite, 4},
+      {v1::QUADRATURE_KIND_SMOLYAK, QuadratureKind::kSmolyak, 2},
+      {v1::QUADRATURE_KIND_CUBATURE, QuadratureKind::kCubature, 1},
+      {v1::QUADRATURE_KIND_AUTO, QuadratureKind::kAuto, 5},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(v1::QuadratureKind_Name(c.wire));
+    v1::SessionConfig config;
+    config.mutable_planner()->mutable_simulate_quadrature()->set_kind(c.wire);
+    config.mutable_planner()->mutable_simulate_quadrature()->set_order(c.order);
+    absl::StatusOr<SessionSettings> settings = Convert(config);
+    ASSERT_TRUE(settings.ok()) << settings.status();
+    EXPECT_EQ(settings->agent.planner.simulate_quadrature.kind, c.core);
+    const v1::SessionConfig resolved = SessionSettingsToProto(*settings);
+    EXPECT_EQ(resolved.planner().simulate_quadrature().kind(), c.wire);
+    ExpectResolvedReadsBack(resolved);
+  }
+  // The default of both rules is auto, spelled out.
+  const v1::SessionConfig defaults = SessionSettingsToProto(*Convert(v1::SessionConfig()));
+  EXPECT_EQ(defaults.planner().simulate_quadrature().kind(), v1::QUADRATURE_KIND_AUTO);
+  EXPECT_EQ(defaults.planner().simulate_quadrature().order(), 3);
+  EXPECT_EQ(defaults.planner().rollout_quadrature().kind(), v1::QUADRATURE_KIND_AUTO);
+  EXPECT_EQ(defaults.planner().rollout_quadrature().order(), 2);
+}
+
 TEST(PlannerConfigConversionTest, EveryLeafValueRoundTripsWireToCoreToWire) {
   const std::pair<v1::LeafValue, LeafValueKind> cases[] = {
       {v1::LEAF_VALUE_ROLLOUT, LeafValueKind::kRollout},
