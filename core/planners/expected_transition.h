@@ -139,15 +139,47 @@ struct ExpectationRequest {
   bool condition_on_survival = true;
 };
 
-// E[G(p, a)] given the sampled s'^π: deterministic in its inputs. M: the
-// observation length of ô (see MeasureObservation).
-template <int M = Eigen::Dynamic, typename Model>
-ExpectedTransition<Model, M> ComputeExpectedTransition(
+namespace expected_transition_internal {
+
+// The model's own AlphaState for a point of the quadrature loop: the same
+// object when the loop runs at the model's types, a copy (n doubles) when it
+// runs at a fixed kernel size for a run-time-sized model.
+template <typename Model, typename Vector>
+decltype(auto) AsModelAlpha(const Vector& x) {
+  if constexpr (std::is_same_v<Vector, typename Model::AlphaState>) {
+    return (x);
+  } else {
+    return typename Model::AlphaState(x);
+  }
+}
+
+// Column k of a rule's points at the loop's size K.
+template <int K, typename Points>
+decltype(auto) RulePoint(const Points& points, int k) {
+  if constexpr (K == Eigen::Dynamic || Points::RowsAtCompileTime == K) {
+    return points.col(k);
+  } else {
+    return points.col(k).template head<K>();
+  }
+}
+
+// ComputeExpectedTransition with the quadrature loop's algebra (μ', L, the
+// points, the survivors' moments) at tractable size K: the model's
+// kAlphaDim, or, for a run-time-sized model, a fixed n ≤ kMaxFixedKernelDim
+// (the UKF's hand-off, ukf.h), where loops with run-time bounds, Eigen's
+// run-time product dispatch and SmallCholesky's run-time elimination made the
+// loop 4× the fixed model's instructions (docs/PERFORMANCE.md, Plug-in models
+// against compiled-in). At a fixed K this is the fixed-size model's code on
+// the same numbers: the run-time-sized twin of a fixed model plans bit for
+// bit as it.
+template <int M, int K, typename Model>
+ExpectedTransition<Model, M> ComputeExpectedTransitionAt(
     const Model& model, const RbParticle<Model>& particle, int action,
     const typename Model::PiState& pi_next, const AlphaQuadratureRule<Model>& rule,
-    const ExpectationRequest& request = ExpectationRequest()) {
-  using AlphaState = typename Model::AlphaState;
-  using AlphaCovariance = typename Model::AlphaCovariance;
+    const ExpectationRequest& request) {
+  static constexpr int kMaxK = K == Eigen::Dynamic ? kMaxAlphaDimOf<Model> : K;
+  using AlphaState = VectorOf<K, kMaxK>;
+  using AlphaCovariance = SquareMatrixOf<K, kMaxK>;
   using Observation = ObservationVectorOf<M>;
   ExpectedTransition<Model, M> result;
   result.predicted = PredictRbParticle(model, particle, pi_next, action);
@@ -158,15 +190,13 @@ ExpectedTransition<Model, M> ComputeExpectedTransition(
   // Q has its floor; a covariance that is not (corrupt input) is repaired on
   // a copy, so that the quadrature never sees NaN.
   // At a run-time size SmallCholesky's elimination (Eigen's LLT goes through
-  // its run-time-sized blocks; at n = 1 both are one square root, so the
-  // run-time-sized twin of a fixed model keeps the fixed model's numbers).
-  using Factorization =
-      std::conditional_t<Model::kAlphaDim == Eigen::Dynamic,
-                         SmallCholesky<Eigen::Dynamic, kMaxAlphaDimOf<Model>>,
-                         Eigen::LLT<AlphaCovariance>>;
-  Factorization llt(result.predicted.covariance);
+  // its run-time-sized blocks; at n = 1 both are one square root).
+  using Factorization = std::conditional_t<K == Eigen::Dynamic, SmallCholesky<Eigen::Dynamic, kMaxK>,
+                                           Eigen::LLT<AlphaCovariance>>;
+  const AlphaCovariance predicted_covariance = result.predicted.covariance;
+  Factorization llt(predicted_covariance);
   if (llt.info() != Eigen::Success) {
-    AlphaCovariance repaired = result.predicted.covariance;
+    AlphaCovariance repaired = predicted_covariance;
     RepairCovariance(repaired, 1e-12);
     llt.compute(repaired);
   }
@@ -174,8 +204,9 @@ ExpectedTransition<Model, M> ComputeExpectedTransition(
 
   // Without ô nothing below reads these (m = 0 at run-time size).
   const int m = request.observation ? model.observation_dim() : 0;
-  const Observation centre =
-      request.observation ? MeasureObservation<M>(model, pi_next, mean) : ZeroObservation<M>(m);
+  const Observation centre = request.observation
+                                 ? MeasureObservation<M>(model, pi_next, result.predicted.mean)
+                                 : ZeroObservation<M>(m);
   Observation offset_sum = ZeroObservation<M>(m);
   Observation survivor_offset_sum = ZeroObservation<M>(m);
   double running_reward = 0.0;
@@ -190,15 +221,16 @@ ExpectedTransition<Model, M> ComputeExpectedTransition(
     const double w = rule.weights(k);
     const bool at_mean = k == rule.mean_point;
     const AlphaState delta = at_mean ? AlphaState::Zero(alpha_dim).eval()
-                                     : AlphaState(factor * rule.points.col(k));
+                                     : AlphaState(factor * RulePoint<K>(rule.points, k));
     const AlphaState x = mean + delta;
-    const StepOutcome outcome = model.EvaluateStep(pi_next, x, action);
+    decltype(auto) model_x = AsModelAlpha<Model>(x);
+    const StepOutcome outcome = model.EvaluateStep(pi_next, model_x, action);
     running_reward += w * outcome.running_reward;
     if (request.observation && !at_mean) {
       // Both offset sums here, in the order of k as ever: a residual kept
       // for a later branch drew a false maybe-uninitialized from GCC.
       const Observation residual =
-          ObservationDifference<M>(model, MeasureObservation<M>(model, pi_next, x), centre);
+          ObservationDifference<M>(model, MeasureObservation<M>(model, pi_next, model_x), centre);
       offset_sum.noalias() += w * residual;
       if (!outcome.terminal) survivor_offset_sum.noalias() += w * residual;
     }
@@ -251,6 +283,29 @@ ExpectedTransition<Model, M> ComputeExpectedTransition(
                                                   ZeroObservation<M>(m));
   }
   return result;
+}
+
+}  // namespace expected_transition_internal
+
+// E[G(p, a)] given the sampled s'^π: deterministic in its inputs. M: the
+// observation length of ô (see MeasureObservation). A run-time-sized model
+// with n ≤ kMaxFixedKernelDim runs the loop at the fixed size n.
+template <int M = Eigen::Dynamic, typename Model>
+ExpectedTransition<Model, M> ComputeExpectedTransition(
+    const Model& model, const RbParticle<Model>& particle, int action,
+    const typename Model::PiState& pi_next, const AlphaQuadratureRule<Model>& rule,
+    const ExpectationRequest& request = ExpectationRequest()) {
+  if constexpr (Model::kAlphaDim == Eigen::Dynamic) {
+    ExpectedTransition<Model, M> result;
+    if (WithFixedKernelDim<kMaxAlphaDimOf<Model>>(AlphaDim(model), [&](auto size_tag) {
+          result = expected_transition_internal::ComputeExpectedTransitionAt<
+              M, decltype(size_tag)::value>(model, particle, action, pi_next, rule, request);
+        })) {
+      return result;
+    }
+  }
+  return expected_transition_internal::ComputeExpectedTransitionAt<M, Model::kAlphaDim>(
+      model, particle, action, pi_next, rule, request);
 }
 
 // E[G(p, a)] with s'^π ~ p(· | s^π, a) drawn from `rng` (one sample).

@@ -104,6 +104,34 @@ double RbRollout(const RbMeasurementUpdater<Model, M>& updater, RbParticle<Model
   return value;
 }
 
+namespace rollout_internal {
+
+// RbHeuristicValue's sum with the factor and the points at tractable size
+// K (the model's, or a fixed kernel size for a run-time-sized model, as
+// ComputeExpectedTransitionAt).
+template <int K, typename Model>
+double HeuristicValueOverGaussian(const Model& model, const RbParticle<Model>& particle,
+                                  const AlphaQuadratureRule<Model>& points) {
+  static constexpr int kMaxK = K == Eigen::Dynamic ? kMaxAlphaDimOf<Model> : K;
+  using AlphaState = VectorOf<K, kMaxK>;
+  using AlphaCovariance = SquareMatrixOf<K, kMaxK>;
+  const AlphaCovariance covariance = particle.covariance;
+  Eigen::LLT<AlphaCovariance> llt(covariance);
+  if (llt.info() != Eigen::Success) return model.HeuristicValue(particle.pi, particle.mean);
+  const AlphaCovariance factor = llt.matrixL();
+  const AlphaState mean = particle.mean;
+  double value = 0.0;
+  for (int k = 0; k < points.size(); ++k) {
+    const AlphaState x =
+        mean + factor * expected_transition_internal::RulePoint<K>(points.points, k);
+    value += points.weights(k) *
+             model.HeuristicValue(particle.pi, expected_transition_internal::AsModelAlpha<Model>(x));
+  }
+  return value;
+}
+
+}  // namespace rollout_internal
+
 // The analytic leaf value of an RB particle: E[HeuristicValue(s^π, s^α)]
 // over the particle's Gaussian, by the rollout rule.
 template <typename Model>
@@ -111,15 +139,16 @@ double RbHeuristicValue(const Model& model, const RbParticle<Model>& particle,
                         AlphaQuadratureSource<Model>& rule, Rng& rng) {
   const AlphaQuadratureRule<Model>& points = rule.Draw(rng);
   if (IsMeanOnlyRule(points)) return model.HeuristicValue(particle.pi, particle.mean);
-  Eigen::LLT<typename Model::AlphaCovariance> llt(particle.covariance);
-  if (llt.info() != Eigen::Success) return model.HeuristicValue(particle.pi, particle.mean);
-  const typename Model::AlphaCovariance factor = llt.matrixL();
-  double value = 0.0;
-  for (int k = 0; k < points.size(); ++k) {
-    value += points.weights(k) *
-             model.HeuristicValue(particle.pi, particle.mean + factor * points.points.col(k));
+  if constexpr (Model::kAlphaDim == Eigen::Dynamic) {
+    double value = 0.0;
+    if (WithFixedKernelDim<kMaxAlphaDimOf<Model>>(AlphaDim(model), [&](auto size_tag) {
+          value = rollout_internal::HeuristicValueOverGaussian<decltype(size_tag)::value>(
+              model, particle, points);
+        })) {
+      return value;
+    }
   }
-  return value;
+  return rollout_internal::HeuristicValueOverGaussian<Model::kAlphaDim>(model, particle, points);
 }
 
 // The value of a new leaf (line 40) for an RB particle.

@@ -22,8 +22,11 @@
 #include "core/filters/rb_particle_filter.h"
 #include "core/math/rng.h"
 #include "core/models/plugin/plugin_rb_model.h"
+#include "core/planners/planner.h"
+#include "core/quadrature/rule_cache.h"
 #include "plugins/model_plugin_library.h"
 #include "tests/support/plugin_directory.h"
+#include "tests/core/plan_comparison.h"
 #include "tests/support/light_dark_model/light_dark_model.h"
 
 namespace rbplan {
@@ -262,12 +265,79 @@ TEST_F(LightDarkTwinTest, RbpfOfEachGivesTheSameParticles) {
   EXPECT_TRUE(resampled) << "the steps should exercise resampling too";
 }
 
+// The RB planners on the plug-in (an analytic part of run-time size 3,
+// which the expected transition and the heuristic leaf hand to their
+// fixed-size kernels: expected_transition.h, rollout.h) search as on the
+// twin (fixed size 3), bit for bit: every node's visits, Q values, beliefs
+// and observations. A kernel that mixed up a size, a point or a weight
+// would move the Q values at once.
+TEST_F(LightDarkTwinTest, RbPlannersOnEachSearchTheSameTree) {
+  const auto twin = std::make_shared<const Twin>(Options());
+  const std::shared_ptr<const Plugin> plugin = MakePlugin(Options());
+  RbpfOptions filter_options;
+  filter_options.num_particles = 80;
+  absl::StatusOr<RbParticleFilter<Twin>> twin_filter =
+      RbParticleFilter<Twin>::Create(twin, filter_options, 41);
+  absl::StatusOr<RbParticleFilter<Plugin>> plugin_filter =
+      RbParticleFilter<Plugin>::Create(plugin, filter_options, 41);
+  ASSERT_TRUE(twin_filter.ok() && plugin_filter.ok());
+  Rng world(12);
+  Twin::State truth = twin->SampleInitialState(world);
+  for (const int action : {1, 1, 3}) {
+    truth = twin->SampleTransition(truth, action, world);
+    const ObservationVector z = twin->SampleObservation(truth, world);
+    ASSERT_TRUE(twin_filter->Update(action, z).ok());
+    ASSERT_TRUE(plugin_filter->Update(action, z).ok());
+  }
+  const auto rules = std::make_shared<QuadratureRuleCache>();
+  struct Variant {
+    const char* label;
+    PlannerOptions options;
+  };
+  std::vector<Variant> variants;
+  for (const PlannerAlgorithm algorithm :
+       {PlannerAlgorithm::kRbPomcpow, PlannerAlgorithm::kRbPomcp}) {
+    PlannerOptions options;  // auto rules: Gauss–Hermite 3 and 2 at n = 3, heuristic leaves
+    options.algorithm = algorithm;
+    options.max_iterations = 300;
+    variants.push_back({algorithm == PlannerAlgorithm::kRbPomcpow ? "rb-pomcpow/default"
+                                                                   : "rb-pomcp/default",
+                        options});
+    options.leaf_value = LeafValueKind::kRollout;
+    options.max_rollout_depth = 8;
+    options.simulate_quadrature = {QuadratureKind::kCubature, 1};
+    options.rollout_quadrature = {QuadratureKind::kSmolyak, 2};
+    variants.push_back({algorithm == PlannerAlgorithm::kRbPomcpow ? "rb-pomcpow/rollout"
+                                                                   : "rb-pomcp/rollout",
+                        options});
+  }
+  for (const Variant& variant : variants) {
+    SCOPED_TRACE(variant.label);
+    absl::StatusOr<Planner<Twin>> twin_planner = Planner<Twin>::Create(twin, variant.options, rules);
+    absl::StatusOr<Planner<Plugin>> plugin_planner =
+        Planner<Plugin>::Create(plugin, variant.options, rules);
+    ASSERT_TRUE(twin_planner.ok()) << twin_planner.status();
+    ASSERT_TRUE(plugin_planner.ok()) << plugin_planner.status();
+    const absl::StatusOr<PlanResult> a =
+        twin_planner->PlanFromRb(twin_filter->particles(), twin_filter->weights(),
+                                 filter_options.ukf, PlannerBudget(), 77, 2);
+    const absl::StatusOr<PlanResult> b =
+        plugin_planner->PlanFromRb(plugin_filter->particles(), plugin_filter->weights(),
+                                   filter_options.ukf, PlannerBudget(), 77, 2);
+    ASSERT_TRUE(a.ok()) << a.status();
+    ASSERT_TRUE(b.ok()) << b.status();
+    EXPECT_EQ(a->iterations, 300);
+    EXPECT_GT(a->tree_nodes, 50);
+    ExpectIdentical(*a, *b);
+  }
+}
+
 
 // The shortcuts of BoundedPluginRbModel's full-state views for a diagonal
 // covariance (plugin_rb_model.h, IsNonNegativeDiagonal) give Eigen's LDLT
 // and LLT numbers to the bit, signs of zeros included: diagonals with ties,
-// zeros, −0 and entries in every order, at every observation length.
-bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+// zeros, −0 and entries in every order, at every observation length
+// (SameBits: tests/core/plan_comparison.h).
 
 template <typename Vector, typename Matrix>
 void ExpectDiagonalDrawIsLdlts(const Matrix& c, Rng& rng) {
