@@ -49,6 +49,9 @@ enum Index {
   kMaxSteps,
 };
 
+// The largest d the "dimension" parameter allows (Parameters()).
+constexpr int kMaxDimension = 12;
+
 struct Options {
   int dimension;
   double light, noise_floor, noise_slope, start, start_stddev, process_stddev, goal_radius,
@@ -159,15 +162,20 @@ class LightDarkModel final : public Model {
   // The leaf value: the return of RolloutAction's path from this state
   // without noise (a certainty-equivalent estimate: the steps home, then the
   // declare's goal reward), at most max_steps steps of it.
+  // The planner calls it at every quadrature point of every new leaf: the
+  // position lives on the stack (a std::vector here was a malloc and a free
+  // per call, a fifth of the plug-in's extra cost; docs/MODELS.md, Speed).
   double LeafValue(ConstVector sampled, ConstVector analytic) const override {
-    std::vector<double> position(sampled.data(), sampled.data() + sampled.size());
-    position.insert(position.end(), analytic.data(), analytic.data() + analytic.size());
+    const int d = static_cast<int>(sampled.size() + analytic.size());
+    double position[kMaxDimension];
+    for (int j = 0; j < sampled.size(); ++j) position[j] = sampled(j);
+    for (int j = 0; j < analytic.size(); ++j) position[sampled.size() + j] = analytic(j);
     double value = 0.0;
     double weight = 1.0;
     for (int step = 0; step < options_.max_steps; ++step) {
       double squared = 0.0;
       int axis = 0;
-      for (int j = 0; j < static_cast<int>(position.size()); ++j) {
+      for (int j = 0; j < d; ++j) {
         squared += position[j] * position[j];
         if (std::abs(position[j]) > std::abs(position[axis])) axis = j;
       }
@@ -205,7 +213,8 @@ struct Family {
 
   static const std::vector<Parameter>& Parameters() {
     static const std::vector<Parameter> parameters = {
-        {"dimension", "d: the sampled x1 and d - 1 analytic coordinates", 4, 2, 12, true},
+        {"dimension", "d: the sampled x1 and d - 1 analytic coordinates", 4, 2, kMaxDimension,
+         true},
         {"light", "L: where on x1 the observation noise is least", 5.0, -100, 100},
         {"noise_floor", "observation noise stddev at the light", 0.05, 1e-3, 10},
         {"noise_slope", "observation noise stddev added per unit of |x1 - L|", 0.5, 0, 10},

@@ -20,6 +20,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <utility>
 #include <vector>
@@ -131,11 +132,20 @@ inline double GaussianLogDensity(const ObservationVector& residual, const Observ
   }
   ObservationVector whitened(m);
   double log_determinant = 0.0;
+  // √r_ii and its log once per run of equal entries (an isotropic R, as
+  // the light-dark example's, has one): the same numbers, m − 1 fewer logs.
+  double previous_entry = std::numeric_limits<double>::quiet_NaN();
+  double l = 0.0;
+  double log_l = 0.0;
   for (int i = 0; i < m; ++i) {
     if (!(r(i, i) > 0.0)) return GaussianLogDensityLlt(residual, r);
-    const double l = std::sqrt(r(i, i));
+    if (!(r(i, i) == previous_entry)) {
+      previous_entry = r(i, i);
+      l = std::sqrt(previous_entry);
+      log_l = std::log(l);
+    }
     whitened(i) = residual(i) / l;
-    log_determinant += 2.0 * std::log(l);
+    log_determinant += 2.0 * log_l;
   }
   return -0.5 * (whitened.squaredNorm() + log_determinant + m * kLogTwoPi);
 }
