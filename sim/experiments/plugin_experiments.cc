@@ -23,10 +23,11 @@ constexpr char kLightDark[] = "light-dark";
 // The arms at one dimension: the paper's method against the full-state
 // baseline, each with its filter's default particle count (RBPF 100, SIR
 // 1,000: the service's defaults) and the planner's defaults, one budget;
-// and the paper's method with sparse grids in place of the default tensor
-// Gauss-Hermite rules (simulate_quadrature GH 3, rollout_quadrature GH 2:
-// 3^n and 2^n points over an n-dimensional analytic part; Smolyak levels 3
-// and 2 grow as n^2 and n).
+// and the paper's method with the tensor Gauss-Hermite rules that were the
+// default before "auto" (simulate_quadrature GH 3, rollout_quadrature GH 2:
+// 3^n and 2^n points over an n-dimensional analytic part, where auto takes
+// the 2n-point cubature from n = 5 and n = 7; docs/ARCHITECTURE.md,
+// Quadrature), so that the change is measured on the same seeds.
 std::vector<PlannerPoint> Arms(std::shared_ptr<const Scenario> scenario, int64_t budget_nanos) {
   std::vector<PlannerPoint> arms(3);
   arms[0].label = "rb-pomcpow";
@@ -35,9 +36,9 @@ std::vector<PlannerPoint> Arms(std::shared_ptr<const Scenario> scenario, int64_t
   arms[0].agent.rbpf.num_particles = 100;
   arms[0].agent.planner.algorithm = PlannerAlgorithm::kRbPomcpow;
   arms[1] = arms[0];
-  arms[1].label = "rb-pomcpow-smolyak";
-  arms[1].agent.planner.simulate_quadrature = {QuadratureKind::kSmolyak, 3};
-  arms[1].agent.planner.rollout_quadrature = {QuadratureKind::kSmolyak, 2};
+  arms[1].label = "rb-pomcpow-tensor";
+  arms[1].agent.planner.simulate_quadrature = {QuadratureKind::kGaussHermite, 3};
+  arms[1].agent.planner.rollout_quadrature = {QuadratureKind::kGaussHermite, 2};
   arms[2].label = "pomcpow";
   arms[2].filter_label = "sirpf-1000";
   arms[2].agent.filter = FilterKind::kSirpf;
@@ -83,8 +84,8 @@ absl::Status RunLightDarkSweep(const ExperimentSettings& settings) {
 
   CsvTable table({"d", "planner", "filter", "episodes", "mean_return", "se_return", "goal_rate",
                   "miss_rate", "mean_steps", "mean_plan_ms", "mean_iterations"});
-  CsvTable paired({"d", "rb_minus_pomcpow", "se", "rb_smolyak_minus_pomcpow", "se_smolyak",
-                   "episodes"});
+  CsvTable paired({"d", "rb_minus_pomcpow", "se", "tensor_minus_pomcpow", "se_tensor",
+                   "rb_minus_tensor", "se_rb_minus_tensor", "episodes"});
   for (const int d : dimensions) {
     // The goal's radius grows as √d: the declare test is on the norm of
     // the error, whose size at a fixed error per axis grows as √d, so a
@@ -131,12 +132,14 @@ absl::Status RunLightDarkSweep(const ExperimentSettings& settings) {
                     Cell(summary.mean_iterations)});
     }
     const auto [difference, se] = PairedReturnDifference(records[0], records[2]);
-    const auto [sparse, sparse_se] = PairedReturnDifference(records[1], records[2]);
-    paired.AddRow({Cell(d), Cell(difference), Cell(se), Cell(sparse), Cell(sparse_se),
-                   Cell(episodes)});
+    const auto [tensor, tensor_se] = PairedReturnDifference(records[1], records[2]);
+    const auto [change, change_se] = PairedReturnDifference(records[0], records[1]);
+    paired.AddRow({Cell(d), Cell(difference), Cell(se), Cell(tensor), Cell(tensor_se),
+                   Cell(change), Cell(change_se), Cell(episodes)});
     std::printf(
-        "light_dark_sweep: d=%d minus pomcpow: rb-pomcpow %+.2f +- %.2f, smolyak %+.2f +- %.2f\n",
-        d, difference, se, sparse, sparse_se);
+        "light_dark_sweep: d=%d minus pomcpow: rb-pomcpow %+.2f +- %.2f, tensor %+.2f +- %.2f; "
+        "rb-pomcpow minus tensor %+.2f +- %.2f\n",
+        d, difference, se, tensor, tensor_se, change, change_se);
     std::fflush(stdout);
   }
   const std::string path = OutputPath(settings, "light_dark_sweep.csv");
@@ -150,7 +153,8 @@ absl::Status RunLightDarkSweep(const ExperimentSettings& settings) {
     return s;
   }
   return CheckCsv(paired_path, rows,
-                  {"rb_minus_pomcpow", "se", "rb_smolyak_minus_pomcpow", "se_smolyak"});
+                  {"rb_minus_pomcpow", "se", "tensor_minus_pomcpow", "se_tensor",
+                   "rb_minus_tensor", "se_rb_minus_tensor"});
 }
 
 }  // namespace rbplan::sim::experiments
