@@ -148,7 +148,8 @@ absl::Status CheckSeed(const rbplan::v1::Session& session, uint64_t expected_ses
 
 void StartRecord(const std::string& session, const TrueWorld& world, EpisodeRecord* record) {
   record->session = session;
-  record->start_state = StateArray(world.true_state());
+  record->full_start_state = world.true_state();
+  record->start_state = StateArray(record->full_start_state);
   record->start_landmarks = world.true_landmarks();
   record->upper_bound = world.upper_bound();
   record->steps_log.reserve(static_cast<size_t>(world.max_steps()));
@@ -617,7 +618,8 @@ class EpisodePlayer {
     StepRecord& record = pending.record;
     record.episode = record_.episode;
     record.step = world_->steps();
-    record.true_state = StateArray(world_->true_state());
+    record.full_true_state = world_->true_state();
+    record.true_state = StateArray(record.full_true_state);
     record.true_landmarks = world_->true_landmarks();
     record.reward = step->reward;
     FillPlan(*plan_, plan_call_ms_, &record);

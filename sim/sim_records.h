@@ -55,6 +55,10 @@ struct StepRecord {
   int step = 0;
   // The true state after the step (ξ, η, θ), θ wrapped to (−π, π].
   std::array<double, 3> true_state = {0.0, 0.0, 0.0};
+  // Every component of it, as the world gives it (TrueWorld::true_state):
+  // the truth of a model without a scene's generic view, which charts each
+  // component (a plug-in's state may have more than three).
+  std::vector<double> full_true_state;
   int action = 0;
   std::string action_name;
   double reward = 0.0;
@@ -93,6 +97,8 @@ struct EpisodeRecord {
   uint64_t session_seed = 0;
   std::string session;  // "sessions/{id}", deleted when the episode ended
   std::array<double, 3> start_state = {0.0, 0.0, 0.0};
+  // Every component of the start state (StepRecord::full_true_state).
+  std::vector<double> full_start_state;
   // Models that map landmarks: the landmarks' truth at the start and after
   // the last step played (what victims_found counts). Empty for other
   // models, and when the episode failed before its world was made.

@@ -1,5 +1,6 @@
 #include "sim/sim_viewer.h"
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -41,7 +42,15 @@ viewer::ViewerEpisode ViewerEpisodeFromRecord(const EpisodeRecord& episode) {
   out.frames.reserve(steps + 1);
   viewer::ViewerFrame start;
   start.step = 0;
-  start.true_state = viewer::StateVector(episode.start_state);
+  // A model with a scene draws the pose (the first three components, as
+  // ever: its documents do not change); the generic view charts every
+  // component of the truth.
+  const bool generic_view = out.scenario.state.has_value();
+  const auto truth = [generic_view](const std::array<double, 3>& pose,
+                                    const std::vector<double>& full) {
+    return generic_view && !full.empty() ? full : viewer::StateVector(pose);
+  };
+  start.true_state = truth(episode.start_state, episode.full_start_state);
   start.true_landmarks = ViewerLandmarks(episode.start_landmarks);
   start.belief = episode.initial_belief;
   if (steps > 0) start.plan = episode.steps_log[0].viewer_plan;
@@ -50,7 +59,7 @@ viewer::ViewerEpisode ViewerEpisodeFromRecord(const EpisodeRecord& episode) {
     const StepRecord& step = episode.steps_log[k];
     viewer::ViewerFrame frame;
     frame.step = step.step;
-    frame.true_state = viewer::StateVector(step.true_state);
+    frame.true_state = truth(step.true_state, step.full_true_state);
     frame.true_landmarks = ViewerLandmarks(step.true_landmarks);
     frame.action_taken = step.action_name;
     frame.reward = step.reward;

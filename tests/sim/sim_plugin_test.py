@@ -162,6 +162,33 @@ def main() -> int:
                 assert strip(results["run"][0]) == strip(results["unary"][0])
                 assert strip(results["run"][1]) == strip(results["unary"][1])
 
+            def page_charts_every_component() -> None:
+                # The generic view's truth is the whole state (4 components
+                # here); its first three are the steps CSV's true_x, true_y,
+                # true_theta, which the page must agree with.
+                page = os.path.join(workdir, "episodes.html")
+                _, _, steps_path, _ = sim.run(*COMMON, "--mode=run", f"--html={page}")
+                with open(page, encoding="utf-8") as f:
+                    html = f.read()
+                found = re.search(r'<script id="episode-data" type="application/json">(.*?)</script>',
+                                  html, re.S)
+                assert found, "no episode data in the page"
+                doc = json.loads(found.group(1))
+                all_rows = read_csv(steps_path)
+                assert all_rows, "no steps"
+                rows = [r for r in all_rows if r["episode"] == all_rows[0]["episode"]]
+                frames = doc["episodes"][0]["frames"]
+                assert len(frames) == len(rows) + 1, (len(frames), len(rows))
+                for frame in frames:
+                    truth = frame["true_state"]
+                    assert len(truth) == 4 and all(math.isfinite(v) for v in truth), truth
+                for row, frame in zip(rows, frames[1:]):
+                    for name, value in zip(("true_x", "true_y", "true_theta"),
+                                           frame["true_state"]):
+                        # The page prints 9 significant digits (json_writer.cc).
+                        assert math.isclose(float(row[name]), value, rel_tol=1e-8,
+                                            abs_tol=1e-12), (name, row[name], value)
+
             def refused_without_the_flag() -> None:
                 _, err, _, _ = sim.run(*COMMON, plugins=False, expect_code=2)
                 assert "light-dark" in err and "--model-plugin-dir" in err, err
@@ -197,6 +224,7 @@ def main() -> int:
                 ("run mode", lambda: mode("run")),
                 ("unary mode", lambda: mode("unary")),
                 ("same episodes in both modes", same_in_both_modes),
+                ("the page charts every state component", page_charts_every_component),
                 ("refused without --model-plugin-dir", refused_without_the_flag),
                 ("refused with a directory that does not load", refused_with_a_bad_directory),
                 ("rbplan-load step mode", lambda: load("step")),
