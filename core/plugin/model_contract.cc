@@ -5,11 +5,13 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <cstring>
+#include <string>
 #include <thread>
 #include <utility>
 
 #include "absl/status/statusor.h"
 #include "absl/strings/str_cat.h"
+#include "core/math/angles.h"
 #include "core/math/rng.h"
 
 namespace rbplan {
@@ -116,6 +118,24 @@ class Walker {
         const double value = model_.LeafValue(pi_next.data(), alpha_next.data());
         keep(&value, 1, at + "leaf_value");
       }
+      if (model_.family().has_full_state_views()) {
+        Vector state(ns + na), state_next(ns + na), sampled_z(nm);
+        state << pi, alpha;
+        model_.SampleTransition(state.data(), action, rng, state_next.data());
+        keep(state_next.data(), ns + na, at + "sample_transition");
+        state << pi_next, alpha_next;
+        model_.SampleObservation(state.data(), rng, sampled_z.data());
+        keep(sampled_z.data(), nm, at + "sample_observation");
+        const double log_likelihood = model_.ObservationLogLikelihood(noisy.data(), state.data());
+        keep(&log_likelihood, 1, at + "observation_log_likelihood");
+        const double expected = GaussianLogDensity(noisy - z, r);
+        if (record.numbers_status.ok() &&
+            !(std::abs(log_likelihood - expected) <= 1e-8 * std::max(1.0, std::abs(expected)))) {
+          record.numbers_status = Breach(absl::StrCat(
+              at, "observation_log_likelihood gives ", log_likelihood,
+              " where log N(o; h(s), R(s^pi)) of measure and observation_noise is ", expected));
+        }
+      }
       if (!record.numbers_status.ok()) return record;
       pi = pi_next;
       alpha = alpha_next;
@@ -156,9 +176,141 @@ class Walker {
     return Vector(eigen.eigenvectors() * root.asDiagonal() * z);
   }
 
+  // log N(residual; 0, r) with the observation's angle components of the
+  // residual wrapped, as the host computes it from measure and
+  // observation_noise.
+  double GaussianLogDensity(Vector residual, const Matrix& r) const {
+    for (int i = 0; i < residual.size(); ++i) {
+      if (model_.observation_component_is_angle(i)) residual(i) = WrapAngle(residual(i));
+    }
+    const Eigen::LLT<Matrix> llt(r);
+    const Matrix& l = llt.matrixL();
+    double log_determinant = 0.0;
+    for (int i = 0; i < r.rows(); ++i) log_determinant += 2.0 * std::log(l(i, i));
+    const Vector whitened = llt.matrixL().solve(residual);
+    return -0.5 * (whitened.squaredNorm() + log_determinant +
+                   static_cast<double>(r.rows()) * std::log(2.0 * M_PI));
+  }
+
   const PluginModel& model_;
   const rbplan_model_shape s_;
 };
+
+// Draws of one vector quantity, an angle component kept as its cosine and
+// sine (so that draws either side of ±pi agree), compared by their means
+// and variances.
+class Draws {
+ public:
+  explicit Draws(std::vector<bool> angles) : angles_(std::move(angles)) {}
+  void Add(const Vector& x) {
+    std::vector<double> row;
+    for (int i = 0; i < x.size(); ++i) {
+      if (angles_[i]) {
+        row.push_back(std::cos(x(i)));
+        row.push_back(std::sin(x(i)));
+      } else {
+        row.push_back(x(i));
+      }
+    }
+    rows_.push_back(std::move(row));
+  }
+  // Why `other`'s mean or variance of some coordinate differs from these
+  // draws' by more than 6 standard errors of the difference (empty when
+  // none does). The same number of draws of each.
+  std::string Disagreement(const Draws& other) const {
+    const size_t width = rows_.empty() ? 0 : rows_[0].size();
+    for (size_t k = 0; k < width; ++k) {
+      const Summary a = Summarize(k), b = other.Summarize(k);
+      const double n = static_cast<double>(rows_.size());
+      const double slack = 1e-9 * (1.0 + std::abs(a.mean) + std::abs(b.mean) + a.variance +
+                                   b.variance);
+      if (std::abs(a.mean - b.mean) > 6.0 * std::sqrt((a.variance + b.variance) / n) + slack) {
+        return absl::StrCat("coordinate ", k, ": mean ", b.mean, " where ", a.mean, " is expected");
+      }
+      // The variance of a sample variance is about (mu_4 - sigma^4) / n.
+      const double spread = std::max(a.fourth - a.variance * a.variance, 0.0) +
+                            std::max(b.fourth - b.variance * b.variance, 0.0);
+      if (std::abs(a.variance - b.variance) > 6.0 * std::sqrt(spread / n) + slack) {
+        return absl::StrCat("coordinate ", k, ": variance ", b.variance, " where ", a.variance,
+                            " is expected");
+      }
+    }
+    return "";
+  }
+
+ private:
+  struct Summary {
+    double mean = 0.0, variance = 0.0, fourth = 0.0;  // central moments
+  };
+  Summary Summarize(size_t k) const {
+    Summary out;
+    const double n = static_cast<double>(rows_.size());
+    for (const std::vector<double>& row : rows_) out.mean += row[k] / n;
+    for (const std::vector<double>& row : rows_) {
+      const double e = row[k] - out.mean;
+      out.variance += e * e / n;
+      out.fourth += e * e * e * e / n;
+    }
+    return out;
+  }
+  std::vector<bool> angles_;
+  std::vector<std::vector<double>> rows_;
+};
+
+// A plug-in's own full-state views against the host's composition of them
+// from its parts, by Monte Carlo: from an initial state, for each of the
+// first four actions, the next state's and then the observation's means and
+// variances over `draws` draws of each.
+absl::Status CheckFullStateViews(const PluginModel& model, uint64_t seed, int draws) {
+  const rbplan_model_shape s = model.shape();
+  const int ns = s.sampled_dim, na = s.analytic_dim, nm = s.observation_dim;
+  std::vector<bool> state_angles(ns + na, false), observation_angles(nm);
+  for (int c = 0; c < ns; ++c) state_angles[c] = model.state_component_is_angle(c);
+  for (int c = 0; c < nm; ++c) observation_angles[c] = model.observation_component_is_angle(c);
+  Rng rng(seed);
+  Vector state(ns + na), pi(ns), pi_next(ns), mean(na), b(na), next(ns + na), z(nm), h(nm);
+  Matrix covariance(na, na), f(na, na), q(na, na), r(nm, nm);
+  model.SampleInitialSampled(rng, pi.data());
+  model.InitialAnalytic(mean.data(), covariance.data());
+  state << pi, mean;
+  const auto root = [](const Matrix& c) {
+    const Eigen::SelfAdjointEigenSolver<Matrix> eigen(c);
+    return Matrix(eigen.eigenvectors() * eigen.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal());
+  };
+  const auto normals = [&rng](int n) {
+    Vector x(n);
+    for (int i = 0; i < n; ++i) x(i) = rng.Normal();
+    return x;
+  };
+  for (int action = 0; action < std::min(s.num_actions, 4); ++action) {
+    Draws composed(state_angles), own(state_angles);
+    Draws composed_z(observation_angles), own_z(observation_angles);
+    for (int k = 0; k < draws; ++k) {
+      model.SampleSampledTransition(pi.data(), action, rng, pi_next.data());
+      model.AnalyticTransition(pi.data(), pi_next.data(), action, f.data(), b.data(), q.data());
+      next << pi_next, f * mean + b + root(q) * normals(na);
+      composed.Add(next);
+      model.Measure(next.data(), next.data() + ns, h.data());
+      model.ObservationNoise(next.data(), r.data());
+      composed_z.Add(h + root(r) * normals(nm));
+      model.SampleTransition(state.data(), action, rng, next.data());
+      own.Add(next);
+      model.SampleObservation(next.data(), rng, z.data());
+      own_z.Add(z);
+    }
+    if (const std::string why = composed.Disagreement(own); !why.empty()) {
+      return absl::FailedPreconditionError(absl::StrCat(
+          "action ", action, ": sample_transition's next state, ", why,
+          " from sample_sampled_transition and analytic_transition"));
+    }
+    if (const std::string why = composed_z.Disagreement(own_z); !why.empty()) {
+      return absl::FailedPreconditionError(
+          absl::StrCat("action ", action, ": sample_observation's observation, ", why,
+                       " from measure and observation_noise"));
+    }
+  }
+  return absl::OkStatus();
+}
 
 bool SameBits(const std::vector<double>& a, const std::vector<double>& b) {
   return a.size() == b.size() &&
@@ -214,6 +366,11 @@ std::vector<ContractCheck> CheckModelContract(const PluginModelFamily& family,
         "share state");
   }
   checks.push_back({"two models of the same parameters agree", independent});
+
+  if ((*model)->family().has_full_state_views()) {
+    checks.push_back({"the full-state views draw the distribution the parts describe",
+                      CheckFullStateViews(**model, options.seed, options.full_state_draws)});
+  }
 
   if (options.threads) {
     // The planners call one model from every search thread at once.

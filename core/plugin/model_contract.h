@@ -21,6 +21,9 @@ struct ContractOptions {
   int walks = 8;        // random walks per check
   int steps = 50;       // at most, each (a walk ends at a terminal event)
   bool threads = true;  // also run walks on two threads at once
+  // Draws per action when a plug-in gives its own full-state views, which
+  // are compared with the host's composition of them by their moments.
+  int full_state_draws = 4000;
 };
 
 struct ContractCheck {

@@ -11,6 +11,13 @@
 //     static constexpr const char* kDescription = "what it models, in a line";
 //     static constexpr bool kHasRolloutPolicy = false;  // Model::RolloutAction
 //     static constexpr bool kHasLeafValue = false;      // Model::LeafValue
+//     // Optional: Model::SampleTransition, SampleObservation and
+//     // ObservationLogLikelihood (default false: the host composes them).
+//     static constexpr bool kHasFullStateViews = false;
+//     // Optional: the class Create returns, declared `final`, so that the
+//     // table calls it directly rather than through the vtable (default
+//     // rbplan::plugin::Model; Create is checked to return one).
+//     using ModelType = MyModel;
 //     static const std::vector<rbplan::plugin::Parameter>& Parameters();
 //     // A model from the values (in Parameters()' order, each within its
 //     // bounds), or null with *error naming the parameter.
@@ -35,6 +42,7 @@
 #include <exception>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -112,6 +120,18 @@ class Model {
     return 0;
   }
   virtual double LeafValue(ConstVector /*sampled*/, ConstVector /*analytic*/) const { return 0.0; }
+
+  // The full-state views (model_plugin_abi.h, sample_transition), called
+  // only when the family has kHasFullStateViews. `state` is the sampled
+  // components, then the analytic ones.
+  virtual void SampleTransition(ConstVector /*state*/, int /*action*/, Random& /*random*/,
+                                Vector /*state_next*/) const {}
+  virtual void SampleObservation(ConstVector /*state*/, Random& /*random*/,
+                                 Vector /*observation*/) const {}
+  virtual double ObservationLogLikelihood(ConstVector /*observation*/,
+                                          ConstVector /*state*/) const {
+    return 0.0;
+  }
 };
 
 namespace internal {
@@ -130,13 +150,38 @@ struct Instance {
   Shape shape;
 };
 
-inline const Model& Of(const void* model) { return *static_cast<const Instance*>(model)->model; }
 inline const Shape& ShapeOf(const void* model) {
   return static_cast<const Instance*>(model)->shape;
 }
 
+// Family::kHasFullStateViews, false when the family does not say.
+template <typename Family, typename = void>
+struct HasFullStateViews : std::false_type {};
+template <typename Family>
+struct HasFullStateViews<Family, std::void_t<decltype(Family::kHasFullStateViews)>>
+    : std::bool_constant<Family::kHasFullStateViews> {};
+
+// Family::ModelType, Model when the family does not say.
+template <typename Family, typename = void>
+struct ModelTypeOf {
+  using type = Model;
+};
+template <typename Family>
+struct ModelTypeOf<Family, std::void_t<typename Family::ModelType>> {
+  using type = typename Family::ModelType;
+};
+
 template <typename Family>
 struct Table {
+  using ModelType = typename ModelTypeOf<Family>::type;
+  static_assert(std::is_base_of_v<Model, ModelType>, "ModelType must derive from plugin::Model");
+
+  // The model as its own class (Create checked it is one): a final class's
+  // functions are then called directly, not through the vtable.
+  static const ModelType& Of(const void* model) {
+    return static_cast<const ModelType&>(*static_cast<const Instance*>(model)->model);
+  }
+
   static void* Create(const double* values, char* error, size_t error_size) noexcept {
     try {
       const std::vector<double> given(values, values + Family::Parameters().size());
@@ -144,6 +189,11 @@ struct Table {
       std::unique_ptr<Model> model = Family::Create(given, &why);
       if (model == nullptr) {
         WriteError(why.empty() ? "the parameters make no model" : why, error, error_size);
+        return nullptr;
+      }
+      if (dynamic_cast<const ModelType*>(model.get()) == nullptr) {
+        WriteError("the family's Create returned a model that is not its ModelType", error,
+                   error_size);
         return nullptr;
       }
       const Shape shape = model->shape();
@@ -247,6 +297,27 @@ struct Table {
                                ConstVector(analytic, s.analytic_dim));
   }
 
+  static void FullTransition(const void* model, const double* state, int action,
+                             rbplan_random* random, double* state_next) noexcept {
+    const Shape& s = ShapeOf(model);
+    const int n = s.sampled_dim + s.analytic_dim;
+    Random stream(random);
+    Of(model).SampleTransition(ConstVector(state, n), action, stream, Vector(state_next, n));
+  }
+  static void FullObservation(const void* model, const double* state, rbplan_random* random,
+                              double* observation) noexcept {
+    const Shape& s = ShapeOf(model);
+    Random stream(random);
+    Of(model).SampleObservation(ConstVector(state, s.sampled_dim + s.analytic_dim), stream,
+                                Vector(observation, s.observation_dim));
+  }
+  static double FullLogLikelihood(const void* model, const double* observation,
+                                  const double* state) noexcept {
+    const Shape& s = ShapeOf(model);
+    return Of(model).ObservationLogLikelihood(ConstVector(observation, s.observation_dim),
+                                              ConstVector(state, s.sampled_dim + s.analytic_dim));
+  }
+
   static const std::vector<rbplan_model_parameter>& Parameters() {
     static const std::vector<rbplan_model_parameter> parameters = [] {
       std::vector<rbplan_model_parameter> out;
@@ -288,6 +359,10 @@ struct Table {
       t.evaluate_step = &EvaluateStep;
       t.rollout_action = Family::kHasRolloutPolicy ? &RolloutAction : nullptr;
       t.leaf_value = Family::kHasLeafValue ? &LeafValue : nullptr;
+      constexpr bool kViews = HasFullStateViews<Family>::value;
+      t.sample_transition = kViews ? &FullTransition : nullptr;
+      t.sample_observation = kViews ? &FullObservation : nullptr;
+      t.observation_log_likelihood = kViews ? &FullLogLikelihood : nullptr;
       return t;
     }();
     return table;

@@ -163,7 +163,36 @@ typedef struct rbplan_model_plugin {
    * estimate of the discounted return from a state (default: 0). */
   int (*rollout_action)(const void* model, const double* sampled, const double* analytic_mean);
   double (*leaf_value)(const void* model, const double* sampled, const double* analytic);
+
+  /* Added to version 1 after its first release, at the end so that the
+   * fields above keep their offsets: a host reads them only when table_size
+   * covers them (a table built before they existed has them absent), and a
+   * host built before them ignores them.
+   *
+   * Optional, all three or none (NULL when absent): the full-state views of
+   * the same model, which the SIR filter and the planners on full states
+   * (POMCP, POMCPOW) call thousands of times a plan. Absent, the host makes
+   * them from the functions above: the sampled draw, then s'^alpha from
+   * N(F s^alpha + b, Q), one normal per component; h plus a draw from
+   * N(0, R(s^pi)); the Gaussian log density of the residual, angles wrapped.
+   * A plug-in gives them itself to compute them as cheaply as a compiled-in
+   * model does (F = I, R = sigma^2 I known without building a matrix). They
+   * must be that same distribution and density (rbplan-model-check compares
+   * them); their draws may come in another order. A state is the sampled
+   * components, then the analytic ones (sampled_dim + analytic_dim values).
+   * The host wraps the angle components of what the samplers write; the
+   * likelihood wraps the residual's angle components itself. */
+  void (*sample_transition)(const void* model, const double* state, int action,
+                            rbplan_random* random, double* state_next);
+  void (*sample_observation)(const void* model, const double* state, rbplan_random* random,
+                             double* observation);
+  double (*observation_log_likelihood)(const void* model, const double* observation,
+                                       const double* state);
 } rbplan_model_plugin;
+
+/* The size of the first version 1 table, before the fields added at its end:
+ * the least table_size a host of this header accepts. */
+#define RBPLAN_MODEL_PLUGIN_TABLE_SIZE_V1 (offsetof(rbplan_model_plugin, sample_transition))
 
 /* The one function a plug-in exports (RBPLAN_MODEL_PLUGIN_ENTRY_POINT). */
 typedef const rbplan_model_plugin* (*rbplan_model_plugin_entry)(void);

@@ -1,6 +1,8 @@
 #include "core/plugin/plugin_model.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <set>
 #include <utility>
 
@@ -48,10 +50,16 @@ absl::StatusOr<std::shared_ptr<const PluginModelFamily>> PluginModelFamily::From
                               "; this rbplan speaks version ", RBPLAN_MODEL_ABI_VERSION,
                               " (rebuild the plug-in against this rbplan's headers)"));
   }
-  if (table->table_size < sizeof(rbplan_model_plugin)) {
+  // A table of version 1 from before the fields added at its end is shorter
+  // than this header's; those fields are then absent (model_plugin_abi.h).
+  if (table->table_size < RBPLAN_MODEL_PLUGIN_TABLE_SIZE_V1) {
     return wrong(absl::StrCat("its table has ", table->table_size, " bytes, version ",
-                              RBPLAN_MODEL_ABI_VERSION, "'s has ", sizeof(rbplan_model_plugin)));
+                              RBPLAN_MODEL_ABI_VERSION, "'s has at least ",
+                              RBPLAN_MODEL_PLUGIN_TABLE_SIZE_V1));
   }
+  rbplan_model_plugin copy{};
+  std::memcpy(&copy, table, std::min<size_t>(table->table_size, sizeof copy));
+  table = &copy;
   if (!IsIdentifier(table->name, "-")) {
     return wrong(
         absl::StrCat("its name \"", TextOr(table->name, "(null)"), "\" is not [a-z][a-z0-9-]*"));
@@ -84,6 +92,23 @@ absl::StatusOr<std::shared_ptr<const PluginModelFamily>> PluginModelFamily::From
   for (const auto& entry : required) {
     if (entry.function == nullptr) return wrong(absl::StrCat("its table has no ", entry.name));
   }
+  const struct {
+    const void* function;
+    const char* name;
+  } full_state_views[] = {
+      {reinterpret_cast<const void*>(table->sample_transition), "sample_transition"},
+      {reinterpret_cast<const void*>(table->sample_observation), "sample_observation"},
+      {reinterpret_cast<const void*>(table->observation_log_likelihood),
+       "observation_log_likelihood"},
+  };
+  for (const auto& entry : full_state_views) {
+    for (const auto& other : full_state_views) {
+      if (entry.function != nullptr && other.function == nullptr) {
+        return wrong(absl::StrCat("its table has ", entry.name, " but no ", other.name,
+                                  " (the full-state views come all three or none)"));
+      }
+    }
+  }
   if (table->num_parameters < 0 || table->num_parameters > RBPLAN_MODEL_MAX_PARAMETERS) {
     return wrong(absl::StrCat("it declares ", table->num_parameters, " parameters (at most ",
                               RBPLAN_MODEL_MAX_PARAMETERS, ")"));
@@ -112,7 +137,7 @@ absl::StatusOr<std::shared_ptr<const PluginModelFamily>> PluginModelFamily::From
     family->parameters_.push_back(PluginParameter{
         p.name, TextOr(p.description, ""), p.default_value, p.minimum, p.maximum, p.integer != 0});
   }
-  family->table_ = table;
+  family->table_ = copy;
   family->library_ = std::move(library);
   family->origin_ = std::move(origin);
   family->name_ = table->name;
@@ -166,7 +191,7 @@ absl::StatusOr<std::shared_ptr<const PluginModel>> PluginModelFamily::Create(
                                                    values.size()));
   }
   char error[kErrorBytes] = {0};
-  void* instance = table_->create(values.data(), error, sizeof(error));
+  void* instance = table_.create(values.data(), error, sizeof(error));
   if (instance == nullptr) {
     error[sizeof(error) - 1] = '\0';
     return absl::InvalidArgumentError(absl::StrCat(
@@ -176,7 +201,7 @@ absl::StatusOr<std::shared_ptr<const PluginModel>> PluginModelFamily::Create(
   model->family_ = shared_from_this();
   model->model_ = instance;  // destroyed by ~PluginModel from here on
   model->values_ = values;
-  table_->shape(instance, &model->shape_);
+  table_.shape(instance, &model->shape_);
   const rbplan_model_shape& s = model->shape_;
   const auto out_of_bounds = [&](absl::string_view what, int value, int low, int high) {
     return absl::FailedPreconditionError(absl::StrCat("model plug-in ", origin_, ": its shape has ",
@@ -213,16 +238,16 @@ absl::StatusOr<std::shared_ptr<const PluginModel>> PluginModelFamily::Create(
     return std::string(text);
   };
   for (int a = 0; a < s.num_actions; ++a) {
-    absl::StatusOr<std::string> name = named(table_->action_name(instance, a), "action", a);
+    absl::StatusOr<std::string> name = named(table_.action_name(instance, a), "action", a);
     if (!name.ok()) return name.status();
     model->action_names_.push_back(*std::move(name));
   }
   for (int e = 0; e < s.num_terminal_events; ++e) {
     absl::StatusOr<std::string> name =
-        named(table_->terminal_event_name(instance, e), "terminal event", e);
+        named(table_.terminal_event_name(instance, e), "terminal event", e);
     if (!name.ok()) return name.status();
     model->event_names_.push_back(*std::move(name));
-    const double reward = table_->terminal_event_reward(instance, e);
+    const double reward = table_.terminal_event_reward(instance, e);
     if (!std::isfinite(reward)) {
       return absl::FailedPreconditionError(absl::StrCat(
           "model plug-in ", origin_, ": terminal event ", e, "'s reward is not finite"));
@@ -232,10 +257,10 @@ absl::StatusOr<std::shared_ptr<const PluginModel>> PluginModelFamily::Create(
   const int state_dim = s.sampled_dim + s.analytic_dim;
   for (int c = 0; c < state_dim; ++c) {
     absl::StatusOr<std::string> name =
-        named(table_->state_component_name(instance, c), "state component", c);
+        named(table_.state_component_name(instance, c), "state component", c);
     if (!name.ok()) return name.status();
     model->component_names_.push_back(*std::move(name));
-    const bool angle = table_->state_component_is_angle(instance, c) != 0;
+    const bool angle = table_.state_component_is_angle(instance, c) != 0;
     if (angle && c >= s.sampled_dim) {
       return absl::FailedPreconditionError(
           absl::StrCat("model plug-in ", origin_, ": state component ", c,
@@ -244,7 +269,7 @@ absl::StatusOr<std::shared_ptr<const PluginModel>> PluginModelFamily::Create(
     model->state_angles_.push_back(angle);
   }
   for (int c = 0; c < s.observation_dim; ++c) {
-    model->observation_angles_.push_back(table_->observation_component_is_angle(instance, c) != 0);
+    model->observation_angles_.push_back(table_.observation_component_is_angle(instance, c) != 0);
   }
   return std::shared_ptr<const PluginModel>(std::move(model));
 }

@@ -57,8 +57,11 @@ class PluginModelFamily : public std::enable_shared_from_this<PluginModelFamily>
   const std::string& description() const { return description_; }
   const std::string& origin() const { return origin_; }
   const std::vector<PluginParameter>& parameters() const { return parameters_; }
-  bool has_rollout_policy() const { return table_->rollout_action != nullptr; }
-  bool has_leaf_value() const { return table_->leaf_value != nullptr; }
+  bool has_rollout_policy() const { return table_.rollout_action != nullptr; }
+  bool has_leaf_value() const { return table_.leaf_value != nullptr; }
+  // The plug-in gives the full-state views itself (model_plugin_abi.h); else
+  // BoundedPluginRbModel makes them from the Rao-Blackwell parts.
+  bool has_full_state_views() const { return table_.sample_transition != nullptr; }
 
   // Every parameter's value: those given by name, the defaults for the
   // rest, each checked (finite, within its bounds, whole if an integer).
@@ -79,7 +82,9 @@ class PluginModelFamily : public std::enable_shared_from_this<PluginModelFamily>
   PluginModelFamily() = default;
   friend class PluginModel;
 
-  const rbplan_model_plugin* table_ = nullptr;
+  // The plug-in's table, copied (a shorter table of version 1 with the
+  // fields added at its end zero, so absent).
+  rbplan_model_plugin table_{};
   std::shared_ptr<const void> library_;
   std::string origin_;
   std::string name_;
@@ -148,6 +153,19 @@ class PluginModel {
   double LeafValue(const double* sampled, const double* analytic) const {
     return table().leaf_value(model_, sampled, analytic);
   }
+  // Only when family().has_full_state_views(). A state is sampled_dim +
+  // analytic_dim values, the sampled components first.
+  void SampleTransition(const double* state, int action, Rng& rng, double* state_next) const {
+    PluginRandom random(&rng);
+    table().sample_transition(model_, state, action, random.get(), state_next);
+  }
+  void SampleObservation(const double* state, Rng& rng, double* observation) const {
+    PluginRandom random(&rng);
+    table().sample_observation(model_, state, random.get(), observation);
+  }
+  double ObservationLogLikelihood(const double* observation, const double* state) const {
+    return table().observation_log_likelihood(model_, observation, state);
+  }
 
  private:
   friend class PluginModelFamily;
@@ -155,7 +173,7 @@ class PluginModel {
 
   // The family's table: the family (and its library) lives as long as
   // its models.
-  const rbplan_model_plugin& table() const { return *family_->table_; }
+  const rbplan_model_plugin& table() const { return family_->table_; }
 
   std::shared_ptr<const PluginModelFamily> family_;
   void* model_ = nullptr;

@@ -51,6 +51,7 @@ enum Index {
 
 // The largest d the "dimension" parameter allows (Parameters()).
 constexpr int kMaxDimension = 12;
+constexpr double kLogTwoPi = 1.8378770664093454835606594728112;
 
 struct Options {
   int dimension;
@@ -118,8 +119,7 @@ class LightDarkModel final : public Model {
     observation.tail(analytic.size()) = analytic;
   }
   void ObservationNoise(ConstVector sampled, Matrix r) const override {
-    const double sigma =
-        options_.noise_floor + options_.noise_slope * std::abs(sampled(0) - options_.light);
+    const double sigma = NoiseStddev(sampled(0));
     r.setIdentity();
     r *= sigma * sigma;
   }
@@ -159,6 +159,36 @@ class LightDarkModel final : public Model {
     return coordinate > 0 ? 2 + 2 * axis : 1 + 2 * axis;
   }
 
+  // The full-state views for the SIR filter and POMCPOW (Family's
+  // kHasFullStateViews): the distribution the host would compose from the
+  // parts above, computed knowing what they are (F = I, Q and R multiples of
+  // I: sigma itself, no matrix), and in the host's order, so that they give
+  // its numbers bit for bit (the twin test checks it).
+  void SampleTransition(ConstVector state, int action, Random& random,
+                        Vector state_next) const override {
+    const int d = options_.dimension;
+    state_next(0) = state(0) + Move(action, 0) + options_.process_stddev * random.Normal();
+    for (int j = 1; j < d; ++j) state_next(j) = state(j) + Move(action, j);
+    for (int j = 1; j < d; ++j) state_next(j) += options_.process_stddev * random.Normal();
+  }
+  void SampleObservation(ConstVector state, Random& random, Vector observation) const override {
+    const double sigma = NoiseStddev(state(0));
+    for (int i = 0; i < options_.dimension; ++i) {
+      observation(i) = state(i) + sigma * random.Normal();
+    }
+  }
+  // log N(o; x, sigma(x_1)^2 I).
+  double ObservationLogLikelihood(ConstVector observation, ConstVector state) const override {
+    const int d = options_.dimension;
+    const double sigma = NoiseStddev(state(0));
+    double whitened[kMaxDimension];
+    for (int i = 0; i < d; ++i) whitened[i] = (observation(i) - state(i)) / sigma;
+    double log_determinant = 0.0;
+    const double log_variance = 2.0 * std::log(sigma);
+    for (int i = 0; i < d; ++i) log_determinant += log_variance;
+    return -0.5 * (ConstVector(whitened, d).squaredNorm() + log_determinant + d * kLogTwoPi);
+  }
+
   // The leaf value: the return of RolloutAction's path from this state
   // without noise (a certainty-equivalent estimate: the steps home, then the
   // declare's goal reward), at most max_steps steps of it.
@@ -191,6 +221,10 @@ class LightDarkModel final : public Model {
 
  private:
   // The displacement of `action` along axis `axis`.
+  // sigma(x_1) = noise_floor + noise_slope * |x_1 - L|.
+  double NoiseStddev(double x1) const {
+    return options_.noise_floor + options_.noise_slope * std::abs(x1 - options_.light);
+  }
   static double Move(int action, int axis) {
     if (action == 1 + 2 * axis) return 1.0;
     if (action == 2 + 2 * axis) return -1.0;
@@ -210,6 +244,8 @@ struct Family {
       "arrival at the origin";
   static constexpr bool kHasRolloutPolicy = true;
   static constexpr bool kHasLeafValue = true;
+  static constexpr bool kHasFullStateViews = true;
+  using ModelType = LightDarkModel;  // final: the table calls it directly
 
   static const std::vector<Parameter>& Parameters() {
     static const std::vector<Parameter> parameters = {

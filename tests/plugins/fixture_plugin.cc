@@ -1,10 +1,12 @@
 // Model plug-ins for the loader's and the contract checker's tests, one
 // source compiled once per fixture (-DRBPLAN_FIXTURE_<NAME>): a small
 // correct model (a robot on a line, x sampled, a beacon b analytic, the
-// offset b - x observed), and variants that each break one rule.
+// offset b - x observed), the same with its own full-state views (VIEWS),
+// and variants that each break one rule.
 
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <memory>
 #include <string>
 #include <vector>
@@ -108,6 +110,33 @@ class LineModel final : public Model {
     return outcome;
   }
 
+#if defined(RBPLAN_FIXTURE_VIEWS) || defined(RBPLAN_FIXTURE_WRONG_VIEWS) || \
+    defined(RBPLAN_FIXTURE_WRONG_LIKELIHOOD) || defined(RBPLAN_FIXTURE_PARTIAL_VIEWS)
+  // The full-state views, the distribution the parts above describe (with
+  // one thing wrong in the WRONG_ fixtures).
+  void SampleTransition(ConstVector state, int action, Random& random,
+                        Vector state_next) const override {
+    state_next(0) = state(0) + (action - 1) + 0.1 * random.Normal();
+    state_next(1) = state(1);
+  }
+  void SampleObservation(ConstVector state, Random& random, Vector observation) const override {
+#ifdef RBPLAN_FIXTURE_WRONG_VIEWS
+    const double stddev = 2.0 * std::sqrt(noise_);  // twice the sensor's
+#else
+    const double stddev = std::sqrt(noise_);
+#endif
+    observation(0) = state(1) - state(0) + stddev * random.Normal();
+  }
+  double ObservationLogLikelihood(ConstVector observation, ConstVector state) const override {
+    const double e = observation(0) - (state(1) - state(0));
+#ifdef RBPLAN_FIXTURE_WRONG_LIKELIHOOD
+    return -0.5 * e * e / noise_;  // the normalizing constant forgotten
+#else
+    return -0.5 * (e * e / noise_ + std::log(2.0 * M_PI * noise_));
+#endif
+  }
+#endif
+
  private:
   const double noise_;
 };
@@ -122,6 +151,11 @@ struct Family {
   static constexpr const char* kDescription = "a test model";
   static constexpr bool kHasRolloutPolicy = false;
   static constexpr bool kHasLeafValue = false;
+#if defined(RBPLAN_FIXTURE_VIEWS) || defined(RBPLAN_FIXTURE_WRONG_VIEWS) || \
+    defined(RBPLAN_FIXTURE_WRONG_LIKELIHOOD) || defined(RBPLAN_FIXTURE_PARTIAL_VIEWS)
+  static constexpr bool kHasFullStateViews = true;
+  using ModelType = LineModel;
+#endif
   static const std::vector<Parameter>& Parameters() {
     static const std::vector<Parameter> parameters = {
 #ifdef RBPLAN_FIXTURE_BAD_DEFAULT
@@ -157,6 +191,30 @@ extern "C" __attribute__((visibility("default"))) const rbplan_model_plugin*
 rbplan_get_model_plugin(void) {
   static rbplan_model_plugin table = ::rbplan::plugin::internal::Table<fixture::Family>::Get();
   table.measure = nullptr;
+  return &table;
+}
+#elif defined(RBPLAN_FIXTURE_PARTIAL_VIEWS)
+// A sampler of the full-state views without the other two.
+extern "C" __attribute__((visibility("default"))) const rbplan_model_plugin*
+rbplan_get_model_plugin(void) {
+  static rbplan_model_plugin table = ::rbplan::plugin::internal::Table<fixture::Family>::Get();
+  table.sample_observation = nullptr;
+  table.observation_log_likelihood = nullptr;
+  return &table;
+}
+#elif defined(RBPLAN_FIXTURE_V1_TABLE)
+// A table as a plug-in built before the fields added to version 1's end
+// exports it: table_size stops before them. What lies beyond it here is
+// not a function (the host must not read it).
+extern "C" __attribute__((visibility("default"))) const rbplan_model_plugin*
+rbplan_get_model_plugin(void) {
+  static rbplan_model_plugin table = [] {
+    rbplan_model_plugin t = ::rbplan::plugin::internal::Table<fixture::Family>::Get();
+    t.table_size = RBPLAN_MODEL_PLUGIN_TABLE_SIZE_V1;
+    std::memset(reinterpret_cast<char*>(&t) + RBPLAN_MODEL_PLUGIN_TABLE_SIZE_V1, 0x5a,
+                sizeof t - RBPLAN_MODEL_PLUGIN_TABLE_SIZE_V1);
+    return t;
+  }();
   return &table;
 }
 #elif defined(RBPLAN_FIXTURE_NO_ENTRY)

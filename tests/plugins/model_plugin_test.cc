@@ -39,6 +39,7 @@ TEST(ModelPluginLoaderTest, LoadsTheExampleAndDescribesItsFamily) {
   EXPECT_EQ((*family)->version(), "1.0.0");
   EXPECT_TRUE((*family)->has_rollout_policy());
   EXPECT_TRUE((*family)->has_leaf_value());
+  EXPECT_TRUE((*family)->has_full_state_views());
   ASSERT_FALSE((*family)->parameters().empty());
   EXPECT_EQ((*family)->parameters()[0].name, "dimension");
   EXPECT_TRUE((*family)->parameters()[0].integer);
@@ -52,6 +53,31 @@ TEST(ModelPluginLoaderTest, RefusesAnotherAbiVersionNamingBoth) {
   EXPECT_THAT(Message(status),
               HasSubstr(absl::StrCat("built for model ABI version ", RBPLAN_MODEL_ABI_VERSION + 98,
                                      "; this rbplan speaks version ", RBPLAN_MODEL_ABI_VERSION)));
+}
+
+// The fields added at the end of version 1's table: a table that stops
+// before them (table_size) loads without them, whatever bytes follow it;
+// the three full-state views come together or not at all.
+TEST(ModelPluginLoaderTest, ReadsTheFieldsAddedToVersionOneOnlyWhenTheTableHasThem) {
+  PluginDirectory dir;
+  absl::StatusOr<std::shared_ptr<const PluginModelFamily>> old_table =
+      LoadModelPlugin(dir.Add(RBPLAN_FIXTURE_PATH_V1_TABLE, "v1.so"));
+  ASSERT_TRUE(old_table.ok()) << old_table.status();
+  EXPECT_FALSE((*old_table)->has_full_state_views());
+  absl::StatusOr<std::shared_ptr<const PluginModelFamily>> views =
+      LoadModelPlugin(dir.Add(RBPLAN_FIXTURE_PATH_VIEWS, "views.so"));
+  ASSERT_TRUE(views.ok()) << views.status();
+  EXPECT_TRUE((*views)->has_full_state_views());
+  absl::StatusOr<std::shared_ptr<const PluginModelFamily>> line =
+      LoadModelPlugin(dir.Add(RBPLAN_FIXTURE_PATH_LINE, "line.so"));
+  ASSERT_TRUE(line.ok()) << line.status();
+  EXPECT_FALSE((*line)->has_full_state_views());
+  const absl::Status partial =
+      LoadModelPlugin(dir.Add(RBPLAN_FIXTURE_PATH_PARTIAL_VIEWS, "partial.so")).status();
+  EXPECT_EQ(partial.code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_THAT(Message(partial), HasSubstr("its table has sample_transition but no "
+                                          "sample_observation (the full-state views come all "
+                                          "three or none)"));
 }
 
 TEST(ModelPluginLoaderTest, RefusesWhatIsNoPluginOrAnIncompleteOne) {
@@ -252,7 +278,7 @@ TEST(ModelContractTest, TheExamplePassesAtEverySize) {
         (*family)->ResolveParameters({{"dimension", d}}, "p");
     ASSERT_TRUE(values.ok());
     const std::vector<ContractCheck> checks = CheckModelContract(**family, *values);
-    EXPECT_EQ(checks.size(), 6u);
+    EXPECT_EQ(checks.size(), 7u);  // with the full-state views' check
     EXPECT_TRUE(ContractStatus(checks).ok()) << "d = " << d << ": " << ContractStatus(checks);
   }
 }
@@ -276,7 +302,7 @@ TEST_P(ModelContractBreachTest, TheBrokenRuleFailsNamingWhy) {
   absl::StatusOr<std::vector<double>> values = (*family)->ResolveParameters({}, "p");
   ASSERT_TRUE(values.ok());
   const std::vector<ContractCheck> checks = CheckModelContract(**family, *values);
-  ASSERT_EQ(checks.size(), 6u);
+  ASSERT_EQ(checks.size(), (*family)->has_full_state_views() ? 7u : 6u);
   EXPECT_TRUE(checks[0].result.ok()) << checks[0].result;  // it makes a model
   bool found = false;
   for (const ContractCheck& check : checks) {
@@ -297,15 +323,23 @@ INSTANTIATE_TEST_SUITE_P(
                                  "two models of the same parameters agree", "models share state"},
                       BrokenRule{RBPLAN_FIXTURE_PATH_NAN, "finite numbers", "measure[0] is nan"},
                       BrokenRule{RBPLAN_FIXTURE_PATH_ACCEPTS_NAN, "refuses NaN",
-                                 "accepts an observation whose component 0 is NaN"}));
+                                 "accepts an observation whose component 0 is NaN"},
+                      BrokenRule{RBPLAN_FIXTURE_PATH_WRONG_VIEWS,
+                                 "the full-state views draw the distribution the parts describe",
+                                 "sample_observation's observation, coordinate 0: variance"},
+                      BrokenRule{RBPLAN_FIXTURE_PATH_WRONG_LIKELIHOOD, "finite numbers",
+                                 "observation_log_likelihood gives"}));
 
 TEST(ModelContractTest, TheLineFixtureItselfPasses) {
   PluginDirectory dir;
-  absl::StatusOr<std::shared_ptr<const PluginModelFamily>> family =
-      LoadModelPlugin(dir.Add(RBPLAN_FIXTURE_PATH_LINE, "line.so"));
-  ASSERT_TRUE(family.ok()) << family.status();
-  const std::vector<ContractCheck> checks = CheckModelContract(**family, {0.25, 3});
-  EXPECT_TRUE(ContractStatus(checks).ok()) << ContractStatus(checks);
+  for (const char* path : {RBPLAN_FIXTURE_PATH_LINE, RBPLAN_FIXTURE_PATH_VIEWS}) {
+    absl::StatusOr<std::shared_ptr<const PluginModelFamily>> family =
+        LoadModelPlugin(dir.Add(path, fs::path(path).filename().string()));
+    ASSERT_TRUE(family.ok()) << family.status();
+    const std::vector<ContractCheck> checks = CheckModelContract(**family, {0.25, 3});
+    EXPECT_EQ(checks.size(), (*family)->has_full_state_views() ? 7u : 6u) << path;
+    EXPECT_TRUE(ContractStatus(checks).ok()) << path << ": " << ContractStatus(checks);
+  }
 }
 
 }  // namespace

@@ -5,10 +5,12 @@
 // core/models/rb_model.h with run-time sizes: the same RBPF, SIR filter and
 // planners as the built-in models run it (docs/MODELS.md). The
 // Rao-Blackwell parts are the plug-in's; the full-state views the SIR filter
-// and plain POMCP/POMCPOW need are made here from them: a full transition
-// is the sampled one followed by a draw from N(F s^α + b, Q), an observation
-// is h plus a draw from N(0, R(s^π)), its likelihood the Gaussian density
-// with the angle components of the residual wrapped.
+// and plain POMCP/POMCPOW need are the plug-in's own when it gives them
+// (model_plugin_abi.h, sample_transition), else made here from the parts: a
+// full transition is the sampled one followed by a draw from
+// N(F s^α + b, Q), an observation is h plus a draw from N(0, R(s^π)), its
+// likelihood the Gaussian density with the angle components of the residual
+// wrapped.
 //
 // The capacities are template arguments: a session's model is the smallest
 // BoundedPluginRbModel of a short ladder that holds its sizes
@@ -181,7 +183,8 @@ class BoundedPluginRbModel {
       : model_(std::move(model)),
         pi_dim_(model_->shape().sampled_dim),
         alpha_dim_(model_->shape().analytic_dim),
-        observation_dim_(model_->shape().observation_dim) {
+        observation_dim_(model_->shape().observation_dim),
+        full_state_views_(model_->family().has_full_state_views()) {
     initial_mean_.resize(alpha_dim_);
     initial_covariance_.resize(alpha_dim_, alpha_dim_);
     model_->InitialAnalytic(initial_mean_.data(), initial_covariance_.data());
@@ -309,9 +312,31 @@ class BoundedPluginRbModel {
   }
   PiState PiPart(const State& state) const { return state.head(pi_dim_); }
   AlphaState AlphaPart(const State& state) const { return state.tail(alpha_dim_); }
+  // The full-state views (the SIR filter, POMCP, POMCPOW): the plug-in's
+  // own when it gives them (model_plugin_abi.h, sample_transition), else
+  // composed from its Rao-Blackwell parts (the Composed* functions below).
+  State SampleTransition(const State& state, int action, Rng& rng) const {
+    if (!full_state_views_) return ComposedSampleTransition(state, action, rng);
+    State next(pi_dim_ + alpha_dim_);
+    model_->SampleTransition(state.data(), action, rng, next.data());
+    for (int c : angle_state_components_) next(c) = WrapAngle(next(c));
+    return next;
+  }
+  ObservationVector SampleObservation(const State& state, Rng& rng) const {
+    if (!full_state_views_) return ComposedSampleObservation(state, rng);
+    ObservationVector z(observation_dim_);
+    model_->SampleObservation(state.data(), rng, z.data());
+    for (int i : angle_observation_components_) z(i) = WrapAngle(z(i));
+    return z;
+  }
+  double ObservationLogLikelihood(const ObservationVector& z, const State& state) const {
+    return full_state_views_ ? model_->ObservationLogLikelihood(z.data(), state.data())
+                             : ComposedObservationLogLikelihood(z, state);
+  }
+
   // The sampled part's draw, then the analytic part's from N(F s^α + b, Q)
   // (the order the RBPF's particles see them).
-  State SampleTransition(const State& state, int action, Rng& rng) const {
+  State ComposedSampleTransition(const State& state, int action, Rng& rng) const {
     const PiState pi = PiPart(state);
     const PiState pi_next = SamplePiTransition(pi, action, rng);
     const AlphaTransitionOf<BoundedPluginRbModel> t = TractableTransition(pi, pi_next, action);
@@ -320,7 +345,7 @@ class BoundedPluginRbModel {
         plugin_rb_model_internal::GaussianDraw<AlphaState>(t.Q, rng);
     return Compose(pi_next, alpha_next);
   }
-  ObservationVector SampleObservation(const State& state, Rng& rng) const {
+  ObservationVector ComposedSampleObservation(const State& state, Rng& rng) const {
     const PiState pi = PiPart(state);
     ObservationVector z =
         Measure(pi, AlphaPart(state)) +
@@ -329,7 +354,7 @@ class BoundedPluginRbModel {
     for (int i : angle_observation_components_) z(i) = WrapAngle(z(i));
     return z;
   }
-  double ObservationLogLikelihood(const ObservationVector& z, const State& state) const {
+  double ComposedObservationLogLikelihood(const ObservationVector& z, const State& state) const {
     const PiState pi = PiPart(state);
     const ObservationVector residual = ObservationResidual(z, Measure(pi, AlphaPart(state)));
     return plugin_rb_model_internal::GaussianLogDensity(residual, ObservationNoiseCovariance(pi));
@@ -349,6 +374,7 @@ class BoundedPluginRbModel {
   int pi_dim_ = 0;
   int alpha_dim_ = 0;
   int observation_dim_ = 0;
+  bool full_state_views_ = false;
   AlphaState initial_mean_;
   AlphaCovariance initial_covariance_;
   ObservationMatrix initial_noise_;
