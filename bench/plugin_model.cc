@@ -13,7 +13,10 @@
 //       SIR belief (full states).
 // <model>: 0 the twin, LightDarkModel<4> (d = 4: s^π = x₁, s^α 3-dimensional);
 // 1 the plug-in at d = 4 (BoundedPluginRbModel<2, 4>, the rung a session
-// would choose). (The plug-in at d = 12, BoundedPluginRbModel<8, 16>, is one
+// would choose); 2 the same model compiled in at run-time sizes,
+// BoundedLightDarkModel<2, 4> at d = 4
+// (tests/support/light_dark_model/dynamic_light_dark_model.h): 1 against 2
+// is what the plug-in boundary costs, 2 against 0 what run-time sizes cost. (The plug-in at d = 12, BoundedPluginRbModel<8, 16>, is one
 // more instantiation of every filter and planner in this translation unit;
 // not measured yet.)
 
@@ -34,6 +37,7 @@
 #include "core/util/heap_retention.h"
 #include "plugins/model_plugin_library.h"
 #include "tests/support/plugin_directory.h"
+#include "tests/support/light_dark_model/dynamic_light_dark_model.h"
 #include "tests/support/light_dark_model/light_dark_model.h"
 
 namespace rbplan {
@@ -41,6 +45,7 @@ namespace {
 
 using Twin = testing::LightDarkModel<4>;
 using Plugin4 = BoundedPluginRbModel<2, 4>;
+using RuntimeTwin4 = testing::BoundedLightDarkModel<2, 4>;
 
 const PluginModelFamily& Family() {
   static const std::shared_ptr<const PluginModelFamily> family = [] {
@@ -73,6 +78,9 @@ std::shared_ptr<const Model> MakePlugin(int dimension) {
 
 std::shared_ptr<const Twin> MakeTwin() {
   return std::make_shared<const Twin>(testing::LightDarkOptions());
+}
+std::shared_ptr<const RuntimeTwin4> MakeRuntimeTwin() {
+  return std::make_shared<const RuntimeTwin4>(testing::LightDarkOptions(), 4);
 }
 
 struct Step {
@@ -124,13 +132,15 @@ void BM_RbpfStep(benchmark::State& state) {
   switch (state.range(0)) {
     case 0:
       return RbpfSteps(state, MakeTwin());
+    case 2:
+      return RbpfSteps(state, MakeRuntimeTwin());
     default:
       return RbpfSteps(state, MakePlugin<Plugin4>(4));
   }
 }
 BENCHMARK(BM_RbpfStep)
     ->ArgNames({"model", "particles"})
-    ->ArgsProduct({{0, 1}, {1000}})
+    ->ArgsProduct({{0, 1, 2}, {1000}})
     ->Unit(benchmark::kMicrosecond);
 
 template <typename Model>
@@ -164,13 +174,15 @@ void BM_RbPomcpowIteration(benchmark::State& state) {
   switch (state.range(0)) {
     case 0:
       return RbPomcpowIterations(state, MakeTwin(), leaf);
+    case 2:
+      return RbPomcpowIterations(state, MakeRuntimeTwin(), leaf);
     default:
       return RbPomcpowIterations(state, MakePlugin<Plugin4>(4), leaf);
   }
 }
 BENCHMARK(BM_RbPomcpowIteration)
     ->ArgNames({"model", "leaf"})
-    ->ArgsProduct({{0, 1}, {0, 2}})
+    ->ArgsProduct({{0, 1, 2}, {0, 2}})
     ->Unit(benchmark::kMillisecond);
 
 // POMCPOW only (no RBPF of the model).
@@ -202,11 +214,13 @@ void BM_PomcpowIteration(benchmark::State& state) {
   switch (state.range(0)) {
     case 0:
       return PomcpowIterations(state, MakeTwin());
+    case 2:
+      return PomcpowIterations(state, MakeRuntimeTwin());
     default:
       return PomcpowIterations(state, MakePlugin<Plugin4>(4));
   }
 }
-BENCHMARK(BM_PomcpowIteration)->ArgNames({"model"})->DenseRange(0, 1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PomcpowIteration)->ArgNames({"model"})->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace rbplan

@@ -1,12 +1,16 @@
-// The compiled-in twin of the light-dark plug-in
-// (tests/support/light_dark_model/light_dark_model.h) is the same model as
-// the plug-in loaded from its shared library and seen through
-// BoundedPluginRbModel<2, 4> (d = 4): the same seed gives the same numbers
-// from every function of the model, and an RBPF of each over 3 steps gives
-// the same particles, bit for bit. This is what makes bench/plugin_model.cc
-// (the plug-in's cost against the twin) a comparison of the same work. And
-// the full-state views' shortcut for a diagonal covariance
-// (plugin_rb_model.h) gives Eigen's LDLT and LLT numbers to the bit.
+// The compiled-in twins of the light-dark plug-in — LightDarkModel<4> at
+// fixed sizes (tests/support/light_dark_model/light_dark_model.h) and
+// BoundedLightDarkModel<2, 4> at d = 4, sized at run time
+// (dynamic_light_dark_model.h) — are the same model as the plug-in loaded
+// from its shared library and seen through BoundedPluginRbModel<2, 4>
+// (d = 4): the same seed gives the same numbers from every function of the
+// model, the plug-in's own full-state views and the host's composition of
+// them from its parts alike, and an RBPF of each over 3 steps gives the same
+// particles, and the RB planners the same trees, bit for bit. This is what
+// makes bench/plugin_model.cc (the plug-in's cost against each twin) a
+// comparison of the same work. And the full-state views' shortcut for a
+// diagonal covariance (plugin_rb_model.h) gives Eigen's LDLT and LLT numbers
+// to the bit.
 
 #include <gtest/gtest.h>
 
@@ -14,7 +18,6 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
-#include <cstring>
 #include <limits>
 #include <memory>
 #include <vector>
@@ -25,33 +28,33 @@
 #include "core/planners/planner.h"
 #include "core/quadrature/rule_cache.h"
 #include "plugins/model_plugin_library.h"
-#include "tests/support/plugin_directory.h"
 #include "tests/core/plan_comparison.h"
+#include "tests/support/light_dark_model/dynamic_light_dark_model.h"
 #include "tests/support/light_dark_model/light_dark_model.h"
+#include "tests/support/plugin_directory.h"
 
 namespace rbplan {
 namespace {
 
 constexpr int kD = 4;
-using Twin = testing::LightDarkModel<kD>;
 using Plugin = BoundedPluginRbModel<2, 4>;
 
-// The distance in units in the last place between two doubles (0: the same
-// bits, or +0 and −0).
-int64_t Ulps(double a, double b) {
-  if (a == b) return 0;
-  if (std::isnan(a) || std::isnan(b)) return INT64_MAX;
-  const auto ordered = [](double x) {
-    int64_t i;
-    std::memcpy(&i, &x, sizeof i);
-    return i < 0 ? INT64_MIN - i : i;
-  };
-  const int64_t d = ordered(a) - ordered(b);
-  return d < 0 ? -d : d;
-}
+// The two twins, each with the way to make it.
+struct FixedTwin {
+  using Model = testing::LightDarkModel<kD>;
+  static std::shared_ptr<const Model> Make(const testing::LightDarkOptions& options) {
+    return std::make_shared<const Model>(options);
+  }
+};
+struct RuntimeTwin {
+  using Model = testing::BoundedLightDarkModel<2, 4>;
+  static std::shared_ptr<const Model> Make(const testing::LightDarkOptions& options) {
+    return std::make_shared<const Model>(options, kD);
+  }
+};
 
 // The largest ULP distance between two Eigen objects of the same shape
-// (a shape mismatch fails).
+// (a shape mismatch fails; UlpDistance: tests/core/plan_comparison.h).
 template <typename A, typename B>
 int64_t MaxUlps(const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b) {
   EXPECT_EQ(a.rows(), b.rows());
@@ -59,7 +62,7 @@ int64_t MaxUlps(const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b) {
   if (a.rows() != b.rows() || a.cols() != b.cols()) return INT64_MAX;
   int64_t worst = 0;
   for (int j = 0; j < a.cols(); ++j) {
-    for (int i = 0; i < a.rows(); ++i) worst = std::max(worst, Ulps(a(i, j), b(i, j)));
+    for (int i = 0; i < a.rows(); ++i) worst = std::max(worst, UlpDistance(a(i, j), b(i, j)));
   }
   return worst;
 }
@@ -76,14 +79,18 @@ Plugin::AlphaState PluginAlpha(const V& v) {
   for (int i = 0; i < v.size(); ++i) a(i) = v(i);
   return a;
 }
-Plugin::State PluginState(const Twin::State& s) {
+template <typename V>
+Plugin::State PluginState(const V& s) {
   Plugin::State p(kD);
   for (int i = 0; i < kD; ++i) p(i) = s(i);
   return p;
 }
 
+template <typename Kind>
 class LightDarkTwinTest : public ::testing::Test {
  protected:
+  using Twin = typename Kind::Model;
+
   static void SetUpTestSuite() {
     directory_ = new testing::PluginDirectory();
     absl::StatusOr<std::shared_ptr<const PluginModelFamily>> family =
@@ -115,9 +122,10 @@ class LightDarkTwinTest : public ::testing::Test {
     return o;
   }
 
-  static std::shared_ptr<const Plugin> MakePlugin(const testing::LightDarkOptions& options) {
+  static std::shared_ptr<const Twin> MakeTwin() { return Kind::Make(Options()); }
+  static std::shared_ptr<const Plugin> MakePlugin() {
     absl::StatusOr<std::vector<double>> values =
-        (*family_)->ResolveParameters(options.PluginParameters(kD), "parameters");
+        (*family_)->ResolveParameters(Options().PluginParameters(kD), "parameters");
     EXPECT_TRUE(values.ok()) << values.status();
     absl::StatusOr<std::shared_ptr<const PluginModel>> model =
         (*family_)->Create(*values, "parameters");
@@ -126,138 +134,190 @@ class LightDarkTwinTest : public ::testing::Test {
     return std::make_shared<const Plugin>(*model);
   }
 
+  // An RBPF of the twin and one of the plug-in, from the same seed, after
+  // the same steps of a true trajectory drawn from the twin.
+  struct Filters {
+    RbParticleFilter<Twin> twin;
+    RbParticleFilter<Plugin> plugin;
+  };
+  static Filters MakeFilters(const RbpfOptions& options, uint64_t seed) {
+    absl::StatusOr<RbParticleFilter<Twin>> twin_filter =
+        RbParticleFilter<Twin>::Create(twin_, options, seed);
+    absl::StatusOr<RbParticleFilter<Plugin>> plugin_filter =
+        RbParticleFilter<Plugin>::Create(plugin_, options, seed);
+    EXPECT_TRUE(twin_filter.ok()) << twin_filter.status();
+    EXPECT_TRUE(plugin_filter.ok()) << plugin_filter.status();
+    return {*std::move(twin_filter), *std::move(plugin_filter)};
+  }
+
+  void SetUp() override {
+    twin_ = MakeTwin();
+    plugin_ = MakePlugin();
+  }
+
   static testing::PluginDirectory* directory_;
   static std::shared_ptr<const PluginModelFamily>* family_;
+  static inline std::shared_ptr<const Twin> twin_;
+  static inline std::shared_ptr<const Plugin> plugin_;
 };
 
-testing::PluginDirectory* LightDarkTwinTest::directory_ = nullptr;
-std::shared_ptr<const PluginModelFamily>* LightDarkTwinTest::family_ = nullptr;
+template <typename Kind>
+testing::PluginDirectory* LightDarkTwinTest<Kind>::directory_ = nullptr;
+template <typename Kind>
+std::shared_ptr<const PluginModelFamily>* LightDarkTwinTest<Kind>::family_ = nullptr;
 
-TEST_F(LightDarkTwinTest, ShapesAndInitialBeliefAgree) {
-  const Twin twin(Options());
-  const std::shared_ptr<const Plugin> plugin = MakePlugin(Options());
-  EXPECT_EQ(plugin->pi_dim(), Twin::kPiDim);
-  EXPECT_EQ(plugin->alpha_dim(), Twin::kAlphaDim);
-  EXPECT_EQ(plugin->state_dim(), Twin::kStateDim);
-  EXPECT_EQ(plugin->num_actions(), twin.num_actions());
-  EXPECT_EQ(plugin->observation_dim(), twin.observation_dim());
-  EXPECT_EQ(plugin->discount(), twin.discount());
-  EXPECT_EQ(plugin->max_steps(), twin.max_steps());
-  EXPECT_EQ(plugin->num_terminal_events(), twin.num_terminal_events());
-  for (int e = 0; e < twin.num_terminal_events(); ++e) {
-    EXPECT_EQ(plugin->terminal_event_reward(e), twin.terminal_event_reward(e));
+using TwinKinds = ::testing::Types<FixedTwin, RuntimeTwin>;
+class TwinKindNames {
+ public:
+  template <typename Kind>
+  static std::string GetName(int) {
+    return std::is_same_v<Kind, FixedTwin> ? "FixedSizes" : "RuntimeSizes";
   }
-  EXPECT_TRUE(plugin->angle_state_components().empty());
-  EXPECT_TRUE(plugin->angle_pi_components().empty());
-  EXPECT_EQ(MaxUlps(plugin->initial_alpha_mean(), twin.initial_alpha_mean()), 0);
-  EXPECT_EQ(MaxUlps(plugin->initial_alpha_covariance(), twin.initial_alpha_covariance()), 0);
-  EXPECT_EQ(MaxUlps(plugin->observation_noise_covariance(), twin.observation_noise_covariance()),
-            0);
+};
+TYPED_TEST_SUITE(LightDarkTwinTest, TwinKinds, TwinKindNames);
+
+TYPED_TEST(LightDarkTwinTest, ShapesAndInitialBeliefAgree) {
+  const auto& twin = *this->twin_;
+  const Plugin& plugin = *this->plugin_;
+  EXPECT_EQ(plugin.pi_dim(), PiDim(twin));
+  EXPECT_EQ(plugin.alpha_dim(), AlphaDim(twin));
+  EXPECT_EQ(plugin.state_dim(), PiDim(twin) + AlphaDim(twin));
+  EXPECT_EQ(plugin.alpha_dim(), kD - 1);
+  EXPECT_EQ(plugin.num_actions(), twin.num_actions());
+  EXPECT_EQ(plugin.observation_dim(), twin.observation_dim());
+  EXPECT_EQ(plugin.discount(), twin.discount());
+  EXPECT_EQ(plugin.max_steps(), twin.max_steps());
+  EXPECT_EQ(plugin.num_terminal_events(), twin.num_terminal_events());
+  for (int e = 0; e < twin.num_terminal_events(); ++e) {
+    EXPECT_EQ(plugin.terminal_event_reward(e), twin.terminal_event_reward(e));
+  }
+  EXPECT_TRUE(plugin.angle_state_components().empty());
+  EXPECT_TRUE(plugin.angle_pi_components().empty());
+  EXPECT_TRUE(plugin.plugin().family().has_full_state_views());
+  EXPECT_EQ(MaxUlps(plugin.initial_alpha_mean(), twin.initial_alpha_mean()), 0);
+  EXPECT_EQ(MaxUlps(plugin.initial_alpha_covariance(), twin.initial_alpha_covariance()), 0);
+  EXPECT_EQ(MaxUlps(plugin.observation_noise_covariance(), twin.observation_noise_covariance()), 0);
   Rng a(11), b(11);
   for (int i = 0; i < 100; ++i) {
-    EXPECT_EQ(MaxUlps(plugin->SampleInitialPi(a), twin.SampleInitialPi(b)), 0);
+    EXPECT_EQ(MaxUlps(plugin.SampleInitialPi(a), twin.SampleInitialPi(b)), 0);
   }
 }
 
 // Random walks through every function, from the same seeds: the same bits.
-TEST_F(LightDarkTwinTest, EveryFunctionGivesTheSameNumbersForTheSameSeed) {
-  const Twin twin(Options());
-  const std::shared_ptr<const Plugin> plugin = MakePlugin(Options());
+// The full-state views three ways: the twin's, the plug-in's own
+// (sample_transition & co.) and the host's composition from the plug-in's
+// parts (what a plug-in without them gets), each on its own stream of the
+// same seed.
+TYPED_TEST(LightDarkTwinTest, EveryFunctionGivesTheSameNumbersForTheSameSeed) {
+  const auto& twin = *this->twin_;
+  const Plugin& plugin = *this->plugin_;
+  using TwinModel = typename TestFixture::Twin;
   Rng world(3);
-  Rng twin_rng(17), plugin_rng(17);
+  Rng twin_rng(17), plugin_rng(17), composed_rng(17);
   int64_t worst_full = 0;
+  int64_t worst_composed = 0;
   for (int walk = 0; walk < 20; ++walk) {
-    Twin::State state = twin.SampleInitialState(world);
+    typename TwinModel::State state = twin.SampleInitialState(world);
     for (int step = 0; step < 40; ++step) {
       const int action = static_cast<int>(world.Uniform() * twin.num_actions());
-      const Twin::PiState pi = Twin::PiPart(state);
-      const Twin::AlphaState alpha = Twin::AlphaPart(state);
-      const Twin::PiState twin_pi_next = twin.SamplePiTransition(pi, action, twin_rng);
+      const typename TwinModel::PiState pi = twin.PiPart(state);
+      const typename TwinModel::AlphaState alpha = twin.AlphaPart(state);
+      const typename TwinModel::PiState twin_pi_next = twin.SamplePiTransition(pi, action, twin_rng);
       const Plugin::PiState plugin_pi_next =
-          plugin->SamplePiTransition(PluginPi(pi), action, plugin_rng);
+          plugin.SamplePiTransition(PluginPi(pi), action, plugin_rng);
+      composed_rng = plugin_rng;
       ASSERT_EQ(MaxUlps(plugin_pi_next, twin_pi_next), 0) << "walk " << walk << " step " << step;
 
       const auto t = twin.TractableTransition(pi, twin_pi_next, action);
-      const auto p = plugin->TractableTransition(PluginPi(pi), plugin_pi_next, action);
+      const auto p = plugin.TractableTransition(PluginPi(pi), plugin_pi_next, action);
       EXPECT_EQ(MaxUlps(p.F, t.F), 0);
       EXPECT_EQ(MaxUlps(p.b, t.b), 0);
       EXPECT_EQ(MaxUlps(p.Q, t.Q), 0);
 
-      EXPECT_EQ(MaxUlps(plugin->Measure(PluginPi(pi), PluginAlpha(alpha)), twin.Measure(pi, alpha)),
+      EXPECT_EQ(MaxUlps(plugin.Measure(PluginPi(pi), PluginAlpha(alpha)), twin.Measure(pi, alpha)),
                 0);
       ObservationVector into(kD);
-      plugin->MeasureInto(PluginPi(pi), PluginAlpha(alpha), into);
+      plugin.MeasureInto(PluginPi(pi), PluginAlpha(alpha), into);
       EXPECT_EQ(MaxUlps(into, twin.Measure(pi, alpha)), 0);
-      EXPECT_EQ(MaxUlps(plugin->ObservationNoiseCovariance(PluginPi(pi)),
+      EXPECT_EQ(MaxUlps(plugin.ObservationNoiseCovariance(PluginPi(pi)),
                         twin.ObservationNoiseCovariance(pi)),
                 0);
       for (int a = 0; a < twin.num_actions(); ++a) {
         const StepOutcome x = twin.EvaluateStep(pi, alpha, a);
-        const StepOutcome y = plugin->EvaluateStep(PluginPi(pi), PluginAlpha(alpha), a);
-        EXPECT_EQ(Ulps(y.reward, x.reward), 0);
+        const StepOutcome y = plugin.EvaluateStep(PluginPi(pi), PluginAlpha(alpha), a);
+        EXPECT_EQ(UlpDistance(y.reward, x.reward), 0);
         EXPECT_EQ(y.terminal, x.terminal);
-        EXPECT_EQ(Ulps(y.running_reward, x.running_reward), 0);
+        EXPECT_EQ(UlpDistance(y.running_reward, x.running_reward), 0);
         EXPECT_EQ(y.terminal_event, x.terminal_event);
       }
-      EXPECT_EQ(plugin->HeuristicAction(PluginPi(pi), PluginAlpha(alpha)),
+      EXPECT_EQ(plugin.HeuristicAction(PluginPi(pi), PluginAlpha(alpha)),
                 twin.HeuristicAction(pi, alpha));
-      EXPECT_EQ(plugin->GuidedAction(PluginPi(pi), PluginAlpha(alpha)),
+      EXPECT_EQ(plugin.GuidedAction(PluginPi(pi), PluginAlpha(alpha)),
                 twin.GuidedAction(pi, alpha));
-      EXPECT_EQ(Ulps(plugin->HeuristicValue(PluginPi(pi), PluginAlpha(alpha)),
-                     twin.HeuristicValue(pi, alpha)),
+      EXPECT_EQ(UlpDistance(plugin.HeuristicValue(PluginPi(pi), PluginAlpha(alpha)),
+                            twin.HeuristicValue(pi, alpha)),
                 0);
 
       // The full-state views (SIR filter, POMCPOW).
-      const Twin::State twin_next = twin.SampleTransition(state, action, twin_rng);
+      const typename TwinModel::State twin_next = twin.SampleTransition(state, action, twin_rng);
       const Plugin::State plugin_next =
-          plugin->SampleTransition(PluginState(state), action, plugin_rng);
+          plugin.SampleTransition(PluginState(state), action, plugin_rng);
+      const Plugin::State composed_next =
+          plugin.ComposedSampleTransition(PluginState(state), action, composed_rng);
       worst_full = std::max(worst_full, MaxUlps(plugin_next, twin_next));
+      worst_composed = std::max(worst_composed, MaxUlps(composed_next, twin_next));
       const ObservationVector twin_z = twin.SampleObservation(twin_next, twin_rng);
-      const ObservationVector plugin_z = plugin->SampleObservation(plugin_next, plugin_rng);
+      const ObservationVector plugin_z = plugin.SampleObservation(plugin_next, plugin_rng);
+      const ObservationVector composed_z =
+          plugin.ComposedSampleObservation(composed_next, composed_rng);
       worst_full = std::max(worst_full, MaxUlps(plugin_z, twin_z));
-      worst_full = std::max(worst_full, Ulps(plugin->ObservationLogLikelihood(twin_z, plugin_next),
-                                             twin.ObservationLogLikelihood(twin_z, twin_next)));
+      worst_composed = std::max(worst_composed, MaxUlps(composed_z, twin_z));
+      const double twin_likelihood = twin.ObservationLogLikelihood(twin_z, twin_next);
+      worst_full = std::max(worst_full, UlpDistance(plugin.ObservationLogLikelihood(
+                                                        twin_z, plugin_next),
+                                                    twin_likelihood));
+      worst_composed = std::max(
+          worst_composed, UlpDistance(plugin.ComposedObservationLogLikelihood(twin_z, plugin_next),
+                                      twin_likelihood));
       ASSERT_EQ(twin_rng.state().words, plugin_rng.state().words);
+      ASSERT_EQ(twin_rng.state().words, composed_rng.state().words);
       state = twin_next;
       if (action == 0) break;  // declared: the episode is over
     }
   }
-  EXPECT_EQ(worst_full, 0) << "full-state views differ by up to " << worst_full << " ULP";
+  EXPECT_EQ(worst_full, 0) << "the plug-in's full-state views differ by up to " << worst_full
+                           << " ULP";
+  EXPECT_EQ(worst_composed, 0) << "the composed full-state views differ by up to "
+                               << worst_composed << " ULP";
 }
 
 // Three RBPF steps of each from the same seed: the same particles and
 // weights, bit for bit.
-TEST_F(LightDarkTwinTest, RbpfOfEachGivesTheSameParticles) {
-  const auto twin = std::make_shared<const Twin>(Options());
-  const std::shared_ptr<const Plugin> plugin = MakePlugin(Options());
+TYPED_TEST(LightDarkTwinTest, RbpfOfEachGivesTheSameParticles) {
   RbpfOptions options;
   options.num_particles = 500;
-  absl::StatusOr<RbParticleFilter<Twin>> twin_filter =
-      RbParticleFilter<Twin>::Create(twin, options, 29);
-  absl::StatusOr<RbParticleFilter<Plugin>> plugin_filter =
-      RbParticleFilter<Plugin>::Create(plugin, options, 29);
-  ASSERT_TRUE(twin_filter.ok()) << twin_filter.status();
-  ASSERT_TRUE(plugin_filter.ok()) << plugin_filter.status();
+  auto filters = this->MakeFilters(options, 29);
+  const auto& twin = *this->twin_;
   Rng world(8);
-  Twin::State truth = twin->SampleInitialState(world);
+  auto truth = twin.SampleInitialState(world);
   bool resampled = false;
   for (const int action : {1, 4, 5}) {  // +x1, -x2, +x3
-    truth = twin->SampleTransition(truth, action, world);
-    const ObservationVector z = twin->SampleObservation(truth, world);
-    absl::StatusOr<FilterStepReport> x = twin_filter->Update(action, z);
-    absl::StatusOr<FilterStepReport> y = plugin_filter->Update(action, z);
+    truth = twin.SampleTransition(truth, action, world);
+    const ObservationVector z = twin.SampleObservation(truth, world);
+    absl::StatusOr<FilterStepReport> x = filters.twin.Update(action, z);
+    absl::StatusOr<FilterStepReport> y = filters.plugin.Update(action, z);
     ASSERT_TRUE(x.ok()) << x.status();
     ASSERT_TRUE(y.ok()) << y.status();
-    EXPECT_EQ(Ulps(y->log_marginal_likelihood, x->log_marginal_likelihood), 0);
+    EXPECT_EQ(UlpDistance(y->log_marginal_likelihood, x->log_marginal_likelihood), 0);
     EXPECT_EQ(y->resampled, x->resampled);
     resampled = resampled || x->resampled;
     int64_t worst = 0;
     for (int i = 0; i < options.num_particles; ++i) {
-      const auto& t = twin_filter->particles()[i];
-      const auto& p = plugin_filter->particles()[i];
+      const auto& t = filters.twin.particles()[i];
+      const auto& p = filters.plugin.particles()[i];
       worst = std::max({worst, MaxUlps(p.pi, t.pi), MaxUlps(p.mean, t.mean),
                         MaxUlps(p.covariance, t.covariance),
-                        Ulps(plugin_filter->weights()[i], twin_filter->weights()[i])});
+                        UlpDistance(filters.plugin.weights()[i], filters.twin.weights()[i])});
     }
     EXPECT_EQ(worst, 0) << "action " << action << ": particles differ by up to " << worst
                         << " ULP";
@@ -268,26 +328,22 @@ TEST_F(LightDarkTwinTest, RbpfOfEachGivesTheSameParticles) {
 // The RB planners on the plug-in (an analytic part of run-time size 3,
 // which the expected transition and the heuristic leaf hand to their
 // fixed-size kernels: expected_transition.h, rollout.h) search as on the
-// twin (fixed size 3), bit for bit: every node's visits, Q values, beliefs
-// and observations. A kernel that mixed up a size, a point or a weight
-// would move the Q values at once.
-TEST_F(LightDarkTwinTest, RbPlannersOnEachSearchTheSameTree) {
-  const auto twin = std::make_shared<const Twin>(Options());
-  const std::shared_ptr<const Plugin> plugin = MakePlugin(Options());
+// twin, bit for bit: every node's visits, Q values, beliefs and
+// observations. A kernel that mixed up a size, a point or a weight would
+// move the Q values at once.
+TYPED_TEST(LightDarkTwinTest, RbPlannersOnEachSearchTheSameTree) {
+  using TwinModel = typename TestFixture::Twin;
   RbpfOptions filter_options;
   filter_options.num_particles = 80;
-  absl::StatusOr<RbParticleFilter<Twin>> twin_filter =
-      RbParticleFilter<Twin>::Create(twin, filter_options, 41);
-  absl::StatusOr<RbParticleFilter<Plugin>> plugin_filter =
-      RbParticleFilter<Plugin>::Create(plugin, filter_options, 41);
-  ASSERT_TRUE(twin_filter.ok() && plugin_filter.ok());
+  auto filters = this->MakeFilters(filter_options, 41);
+  const auto& twin = *this->twin_;
   Rng world(12);
-  Twin::State truth = twin->SampleInitialState(world);
+  auto truth = twin.SampleInitialState(world);
   for (const int action : {1, 1, 3}) {
-    truth = twin->SampleTransition(truth, action, world);
-    const ObservationVector z = twin->SampleObservation(truth, world);
-    ASSERT_TRUE(twin_filter->Update(action, z).ok());
-    ASSERT_TRUE(plugin_filter->Update(action, z).ok());
+    truth = twin.SampleTransition(truth, action, world);
+    const ObservationVector z = twin.SampleObservation(truth, world);
+    ASSERT_TRUE(filters.twin.Update(action, z).ok());
+    ASSERT_TRUE(filters.plugin.Update(action, z).ok());
   }
   const auto rules = std::make_shared<QuadratureRuleCache>();
   struct Variant {
@@ -313,16 +369,17 @@ TEST_F(LightDarkTwinTest, RbPlannersOnEachSearchTheSameTree) {
   }
   for (const Variant& variant : variants) {
     SCOPED_TRACE(variant.label);
-    absl::StatusOr<Planner<Twin>> twin_planner = Planner<Twin>::Create(twin, variant.options, rules);
+    absl::StatusOr<Planner<TwinModel>> twin_planner =
+        Planner<TwinModel>::Create(this->twin_, variant.options, rules);
     absl::StatusOr<Planner<Plugin>> plugin_planner =
-        Planner<Plugin>::Create(plugin, variant.options, rules);
+        Planner<Plugin>::Create(this->plugin_, variant.options, rules);
     ASSERT_TRUE(twin_planner.ok()) << twin_planner.status();
     ASSERT_TRUE(plugin_planner.ok()) << plugin_planner.status();
     const absl::StatusOr<PlanResult> a =
-        twin_planner->PlanFromRb(twin_filter->particles(), twin_filter->weights(),
+        twin_planner->PlanFromRb(filters.twin.particles(), filters.twin.weights(),
                                  filter_options.ukf, PlannerBudget(), 77, 2);
     const absl::StatusOr<PlanResult> b =
-        plugin_planner->PlanFromRb(plugin_filter->particles(), plugin_filter->weights(),
+        plugin_planner->PlanFromRb(filters.plugin.particles(), filters.plugin.weights(),
                                    filter_options.ukf, PlannerBudget(), 77, 2);
     ASSERT_TRUE(a.ok()) << a.status();
     ASSERT_TRUE(b.ok()) << b.status();
@@ -331,7 +388,6 @@ TEST_F(LightDarkTwinTest, RbPlannersOnEachSearchTheSameTree) {
     ExpectIdentical(*a, *b);
   }
 }
-
 
 // The shortcuts of BoundedPluginRbModel's full-state views for a diagonal
 // covariance (plugin_rb_model.h, IsNonNegativeDiagonal) give Eigen's LDLT

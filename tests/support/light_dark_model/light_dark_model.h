@@ -73,36 +73,31 @@ struct LightDarkOptions {
   }
 };
 
-template <int D>
-class LightDarkModel {
+// The light-dark numbers both twins compute (LightDarkModel<D> below, at a
+// compile-time D; BoundedLightDarkModel, dynamic_light_dark_model.h, at a
+// run-time d), each in the order the plug-in computes it, over a position
+// x[0..d) with x₁ first. `D` is the compile-time dimension or Eigen::Dynamic
+// (then the loops run to `d`).
+class LightDarkRules {
  public:
-  static_assert(D >= 2 && D <= 12, "the plug-in's dimensions are 2 to 12");
-  static constexpr int kPiDim = 1;
-  static constexpr int kAlphaDim = D - 1;
-  static constexpr int kStateDim = D;
-  static constexpr std::array<int, 0> kAngleStateComponents = {};
-  static constexpr std::array<int, 0> kAnglePiComponents = {};
-  using PiState = Eigen::Matrix<double, 1, 1>;
-  using AlphaState = Eigen::Matrix<double, kAlphaDim, 1>;
-  using AlphaCovariance = Eigen::Matrix<double, kAlphaDim, kAlphaDim>;
-  using State = Eigen::Matrix<double, D, 1>;
   static constexpr int kGoalEvent = 0;
   static constexpr int kMissEvent = 1;
+  static constexpr int kMaxDimension = 12;  // the plug-in's bound on d
+  static constexpr double kLogTwoPi = 1.8378770664093454835606594728112;
 
-  explicit LightDarkModel(const LightDarkOptions& options) : options_(options) {
-    initial_alpha_mean_.setConstant(options.start);
-    initial_alpha_covariance_.setIdentity();
-    initial_alpha_covariance_ *= options.start_stddev * options.start_stddev;
-    Rng rng(0);
-    initial_noise_ = ObservationNoiseCovariance(SampleInitialPi(rng));
-  }
-
+  explicit LightDarkRules(const LightDarkOptions& options) : options_(options) {}
   const LightDarkOptions& options() const { return options_; }
-  int num_actions() const { return 2 * D + 1; }
-  double discount() const { return options_.discount; }
-  int observation_dim() const { return D; }
-  int max_steps() const { return options_.max_steps; }
 
+  // The displacement of `action` along axis `axis`.
+  static double Move(int action, int axis) {
+    if (action == 1 + 2 * axis) return 1.0;
+    if (action == 2 + 2 * axis) return -1.0;
+    return 0.0;
+  }
+  // σ(x₁) = noise_floor + noise_slope · |x₁ − light|.
+  double NoiseStddev(double x1) const {
+    return options_.noise_floor + options_.noise_slope * std::abs(x1 - options_.light);
+  }
   // The same reason as the plug-in's.
   absl::Status CheckObservation(const ObservationVector& observation) const {
     for (int i = 0; i < observation.size(); ++i) {
@@ -113,19 +108,114 @@ class LightDarkModel {
     }
     return absl::OkStatus();
   }
+  // The step's outcome for `action` landing at squared distance `squared`
+  // from the origin.
+  StepOutcome Outcome(double squared, int action) const {
+    StepOutcome outcome;
+    outcome.running_reward = -options_.step_cost;
+    if (action == 0) {
+      outcome.terminal_event =
+          squared <= options_.goal_radius * options_.goal_radius ? kGoalEvent : kMissEvent;
+    }
+    outcome.terminal = outcome.terminal_event >= 0;
+    outcome.reward = outcome.running_reward +
+                     (outcome.terminal ? TerminalEventReward(outcome.terminal_event) : 0.0);
+    return outcome;
+  }
+  double TerminalEventReward(int event) const {
+    return event == kGoalEvent ? options_.goal_reward : -options_.miss_penalty;
+  }
+  // The plug-in's RolloutAction: straight home from the estimate x (at
+  // squared distance `squared`), the farthest axis first, declaring once
+  // within the goal.
+  template <int D>
+  int RolloutAction(const double* x, int d, double squared) const {
+    const int n = D == Eigen::Dynamic ? d : D;
+    int axis = 0;
+    double farthest = std::abs(x[0]);
+    for (int j = 1; j < n; ++j) {
+      if (std::abs(x[j]) > farthest) {
+        farthest = std::abs(x[j]);
+        axis = j;
+      }
+    }
+    if (squared <= options_.goal_radius * options_.goal_radius) return 0;
+    return x[axis] > 0 ? 2 + 2 * axis : 1 + 2 * axis;
+  }
+  // The plug-in's LeafValue: the return of the rollout policy's path from x
+  // without noise, at most max_steps steps of it.
+  template <int D>
+  double LeafValue(const double* x, int d) const {
+    const int n = D == Eigen::Dynamic ? d : D;
+    double position[kMaxDimension];
+    for (int j = 0; j < n; ++j) position[j] = x[j];
+    double value = 0.0;
+    double weight = 1.0;
+    for (int step = 0; step < options_.max_steps; ++step) {
+      double squared = 0.0;
+      int axis = 0;
+      for (int j = 0; j < n; ++j) {
+        squared += position[j] * position[j];
+        if (std::abs(position[j]) > std::abs(position[axis])) axis = j;
+      }
+      value -= weight * options_.step_cost;
+      if (squared <= options_.goal_radius * options_.goal_radius) {
+        return value + weight * options_.goal_reward;
+      }
+      position[axis] += position[axis] > 0 ? -1.0 : 1.0;
+      weight *= options_.discount;
+    }
+    return value;
+  }
+
+ private:
+  LightDarkOptions options_;
+};
+
+template <int D>
+class LightDarkModel {
+ public:
+  static_assert(D >= 2 && D <= LightDarkRules::kMaxDimension, "the plug-in's dimensions are 2 to 12");
+  static constexpr int kPiDim = 1;
+  static constexpr int kAlphaDim = D - 1;
+  static constexpr int kStateDim = D;
+  static constexpr std::array<int, 0> kAngleStateComponents = {};
+  static constexpr std::array<int, 0> kAnglePiComponents = {};
+  using PiState = Eigen::Matrix<double, 1, 1>;
+  using AlphaState = Eigen::Matrix<double, kAlphaDim, 1>;
+  using AlphaCovariance = Eigen::Matrix<double, kAlphaDim, kAlphaDim>;
+  using State = Eigen::Matrix<double, D, 1>;
+
+  explicit LightDarkModel(const LightDarkOptions& options) : rules_(options) {
+    initial_alpha_mean_.setConstant(options.start);
+    initial_alpha_covariance_.setIdentity();
+    initial_alpha_covariance_ *= options.start_stddev * options.start_stddev;
+    Rng rng(0);
+    initial_noise_ = ObservationNoiseCovariance(SampleInitialPi(rng));
+  }
+
+  const LightDarkOptions& options() const { return rules_.options(); }
+  int num_actions() const { return 2 * D + 1; }
+  double discount() const { return options().discount; }
+  int observation_dim() const { return D; }
+  int max_steps() const { return options().max_steps; }
+
+  absl::Status CheckObservation(const ObservationVector& observation) const {
+    return rules_.CheckObservation(observation);
+  }
 
   PiState SamplePiTransition(const PiState& pi, int action, Rng& rng) const {
     PiState next;
-    next(0) = pi(0) + Move(action, 0) + options_.process_stddev * rng.Normal();
+    next(0) = pi(0) + LightDarkRules::Move(action, 0) + options().process_stddev * rng.Normal();
     return next;
   }
   LinearGaussianTransition<kAlphaDim> TractableTransition(const PiState&, const PiState&,
                                                           int action) const {
     LinearGaussianTransition<kAlphaDim> t;
     t.F.setIdentity();
-    for (int j = 0; j < kAlphaDim; ++j) t.b(j) = Move(action, j + 1);
+    for (int j = 0; j < kAlphaDim; ++j) t.b(j) = LightDarkRules::Move(action, j + 1);
     t.Q.setIdentity();
-    t.Q *= options_.process_stddev * options_.process_stddev;
+    t.Q *= options().process_stddev * options().process_stddev;
     return t;
   }
   ObservationVector Measure(const PiState& pi, const AlphaState& alpha) const {
@@ -139,13 +229,9 @@ class LightDarkModel {
     out(0) = pi(0);
     for (int j = 0; j < kAlphaDim; ++j) out(j + 1) = alpha(j);
   }
-  // σ(x₁) = noise_floor + noise_slope · |x₁ − light|.
-  double NoiseStddev(const PiState& pi) const {
-    return options_.noise_floor + options_.noise_slope * std::abs(pi(0) - options_.light);
-  }
   // R(s^π) = σ(x₁)² I (rb_model.h, HasStateDependentObservationNoise).
   ObservationMatrix ObservationNoiseCovariance(const PiState& pi) const {
-    const double sigma = NoiseStddev(pi);
+    const double sigma = rules_.NoiseStddev(pi(0));
     ObservationMatrix r(D, D);
     r.setIdentity();
     r *= sigma * sigma;
@@ -164,70 +250,26 @@ class LightDarkModel {
 
   StepOutcome EvaluateStep(const PiState& pi_next, const AlphaState& alpha_next,
                            int action) const {
-    StepOutcome outcome;
-    outcome.running_reward = -options_.step_cost;
-    if (action == 0) {
-      const double squared = pi_next.squaredNorm() + alpha_next.squaredNorm();
-      outcome.terminal_event =
-          squared <= options_.goal_radius * options_.goal_radius ? kGoalEvent : kMissEvent;
-    }
-    outcome.terminal = outcome.terminal_event >= 0;
-    outcome.reward = outcome.running_reward +
-                     (outcome.terminal ? terminal_event_reward(outcome.terminal_event) : 0.0);
-    return outcome;
+    return rules_.Outcome(pi_next.squaredNorm() + alpha_next.squaredNorm(), action);
   }
   int num_terminal_events() const { return 2; }
-  double terminal_event_reward(int event) const {
-    return event == kGoalEvent ? options_.goal_reward : -options_.miss_penalty;
-  }
+  double terminal_event_reward(int event) const { return rules_.TerminalEventReward(event); }
 
-  // The plug-in's RolloutAction: straight home from the estimate, the
-  // farthest axis first, declaring once within the goal.
   int HeuristicAction(const PiState& pi, const AlphaState& alpha_mean) const {
-    int axis = 0;
-    double farthest = std::abs(pi(0));
-    for (int j = 0; j < kAlphaDim; ++j) {
-      if (std::abs(alpha_mean(j)) > farthest) {
-        farthest = std::abs(alpha_mean(j));
-        axis = j + 1;
-      }
-    }
-    const double squared = pi.squaredNorm() + alpha_mean.squaredNorm();
-    if (squared <= options_.goal_radius * options_.goal_radius) return 0;
-    const double coordinate = axis == 0 ? pi(0) : alpha_mean(axis - 1);
-    return coordinate > 0 ? 2 + 2 * axis : 1 + 2 * axis;
+    const State x = Compose(pi, alpha_mean);
+    return rules_.template RolloutAction<D>(x.data(), D,
+                                            pi.squaredNorm() + alpha_mean.squaredNorm());
   }
   int GuidedAction(const PiState& pi, const AlphaState& alpha_mean) const {
     return HeuristicAction(pi, alpha_mean);
   }
-  // The plug-in's LeafValue: the return of the rollout policy's path without
-  // noise, at most max_steps steps of it (a fixed array, not a vector).
   double HeuristicValue(const PiState& pi, const AlphaState& alpha) const {
-    std::array<double, D> position;
-    position[0] = pi(0);
-    for (int j = 0; j < kAlphaDim; ++j) position[j + 1] = alpha(j);
-    double value = 0.0;
-    double weight = 1.0;
-    for (int step = 0; step < options_.max_steps; ++step) {
-      double squared = 0.0;
-      int axis = 0;
-      for (int j = 0; j < D; ++j) {
-        squared += position[j] * position[j];
-        if (std::abs(position[j]) > std::abs(position[axis])) axis = j;
-      }
-      value -= weight * options_.step_cost;
-      if (squared <= options_.goal_radius * options_.goal_radius) {
-        return value + weight * options_.goal_reward;
-      }
-      position[axis] += position[axis] > 0 ? -1.0 : 1.0;
-      weight *= options_.discount;
-    }
-    return value;
+    return rules_.template LeafValue<D>(Compose(pi, alpha).data(), D);
   }
 
   PiState SampleInitialPi(Rng& rng) const {
     PiState pi;
-    pi(0) = options_.start + options_.start_stddev * rng.Normal();
+    pi(0) = options().start + options().start_stddev * rng.Normal();
     return pi;
   }
   const AlphaState& initial_alpha_mean() const { return initial_alpha_mean_; }
@@ -246,7 +288,7 @@ class LightDarkModel {
   State SampleInitialState(Rng& rng) const {
     State state;
     state(0) = SampleInitialPi(rng)(0);
-    for (int j = 1; j < D; ++j) state(j) = options_.start + options_.start_stddev * rng.Normal();
+    for (int j = 1; j < D; ++j) state(j) = options().start + options().start_stddev * rng.Normal();
     return state;
   }
   // The sampled draw, then the analytic part's from N(s^α + b, Q), one normal
@@ -254,12 +296,12 @@ class LightDarkModel {
   State SampleTransition(const State& state, int action, Rng& rng) const {
     State next;
     next(0) = SamplePiTransition(PiPart(state), action, rng)(0);
-    for (int j = 1; j < D; ++j) next(j) = state(j) + Move(action, j);
-    for (int j = 1; j < D; ++j) next(j) += options_.process_stddev * rng.Normal();
+    for (int j = 1; j < D; ++j) next(j) = state(j) + LightDarkRules::Move(action, j);
+    for (int j = 1; j < D; ++j) next(j) += options().process_stddev * rng.Normal();
     return next;
   }
   ObservationVector SampleObservation(const State& state, Rng& rng) const {
-    const double sigma = NoiseStddev(PiPart(state));
+    const double sigma = rules_.NoiseStddev(state(0));
     ObservationVector z(D);
     for (int i = 0; i < D; ++i) z(i) = state(i) + sigma * rng.Normal();
     return z;
@@ -267,13 +309,13 @@ class LightDarkModel {
   // log N(o; x, σ(x₁)² I), summed as the plug-in path sums it (the whitened
   // residual's squared norm, then log σ² per component).
   double ObservationLogLikelihood(const ObservationVector& observation, const State& state) const {
-    const double sigma = NoiseStddev(PiPart(state));
+    const double sigma = rules_.NoiseStddev(state(0));
     Eigen::Matrix<double, D, 1> whitened;
     for (int i = 0; i < D; ++i) whitened(i) = (observation(i) - state(i)) / sigma;
     double log_determinant = 0.0;
     const double log_variance = 2.0 * std::log(sigma);
     for (int i = 0; i < D; ++i) log_determinant += log_variance;
-    return -0.5 * (whitened.squaredNorm() + log_determinant + D * kLogTwoPi);
+    return -0.5 * (whitened.squaredNorm() + log_determinant + D * LightDarkRules::kLogTwoPi);
   }
   void ObservationLogLikelihoods(const ObservationVector& observation, const State* states,
                                  int count, double* log_likelihoods) const {
@@ -283,16 +325,7 @@ class LightDarkModel {
   }
 
  private:
-  static constexpr double kLogTwoPi = 1.8378770664093454835606594728112;
-
-  // The displacement of `action` along axis `axis`.
-  static double Move(int action, int axis) {
-    if (action == 1 + 2 * axis) return 1.0;
-    if (action == 2 + 2 * axis) return -1.0;
-    return 0.0;
-  }
-
-  LightDarkOptions options_;
+  LightDarkRules rules_;
   AlphaState initial_alpha_mean_;
   AlphaCovariance initial_alpha_covariance_;
   ObservationMatrix initial_noise_;
