@@ -15,7 +15,8 @@ rbplan_set_warnings(rbplan_example_light_dark)
 
 set(RBPLAN_PLUGIN_FIXTURES
     line wrong_abi missing_function no_entry nondeterministic shared_state nan accepts_nan
-    bad_default huge_shape angle views wrong_views wrong_likelihood partial_views v1_table)
+    bad_default huge_shape angle views wrong_views wrong_likelihood partial_views v1_table
+    short_table)
 set(fixture_paths)
 set(fixture_targets)
 foreach(fixture ${RBPLAN_PLUGIN_FIXTURES})

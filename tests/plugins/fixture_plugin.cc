@@ -5,6 +5,7 @@
 // and variants that each break one rule.
 
 #include <cmath>
+#include <cstddef>
 #include <cstdlib>
 #include <cstring>
 #include <memory>
@@ -215,6 +216,14 @@ rbplan_get_model_plugin(void) {
                 sizeof t - RBPLAN_MODEL_PLUGIN_TABLE_SIZE_V1);
     return t;
   }();
+  return &table;
+}
+#elif defined(RBPLAN_FIXTURE_SHORT_TABLE)
+// A table that ends before version 1's last required field.
+extern "C" __attribute__((visibility("default"))) const rbplan_model_plugin*
+rbplan_get_model_plugin(void) {
+  static rbplan_model_plugin table = ::rbplan::plugin::internal::Table<fixture::Family>::Get();
+  table.table_size = offsetof(rbplan_model_plugin, leaf_value);
   return &table;
 }
 #elif defined(RBPLAN_FIXTURE_NO_ENTRY)

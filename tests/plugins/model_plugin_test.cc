@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstddef>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -72,6 +73,13 @@ TEST(ModelPluginLoaderTest, ReadsTheFieldsAddedToVersionOneOnlyWhenTheTableHasTh
       LoadModelPlugin(dir.Add(RBPLAN_FIXTURE_PATH_LINE, "line.so"));
   ASSERT_TRUE(line.ok()) << line.status();
   EXPECT_FALSE((*line)->has_full_state_views());
+  const absl::Status short_table =
+      LoadModelPlugin(dir.Add(RBPLAN_FIXTURE_PATH_SHORT_TABLE, "short.so")).status();
+  EXPECT_EQ(short_table.code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_THAT(Message(short_table),
+              HasSubstr(absl::StrCat("its table has ", offsetof(rbplan_model_plugin, leaf_value),
+                                     " bytes, version 1's has at least ",
+                                     offsetof(rbplan_model_plugin, sample_transition))));
   const absl::Status partial =
       LoadModelPlugin(dir.Add(RBPLAN_FIXTURE_PATH_PARTIAL_VIEWS, "partial.so")).status();
   EXPECT_EQ(partial.code(), absl::StatusCode::kFailedPrecondition);
