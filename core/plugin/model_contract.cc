@@ -28,6 +28,15 @@ struct WalkRecord {
   absl::Status observation_status;
 };
 
+// A draw from N(0, c) through c's eigendecomposition, V diag(√λ) z (a
+// semidefinite c's rounding below 0 clamped).
+Vector DrawThrough(const Eigen::SelfAdjointEigenSolver<Matrix>& eigen, Rng& rng) {
+  Vector z(eigen.eigenvalues().size());
+  for (int i = 0; i < z.size(); ++i) z(i) = rng.Normal();
+  const Vector root = eigen.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+  return Vector(eigen.eigenvectors() * root.asDiagonal() * z);
+}
+
 class Walker {
  public:
   explicit Walker(const PluginModel& model) : model_(model), s_(model.shape()) {}
@@ -170,10 +179,7 @@ class Walker {
       return Breach(absl::StrCat(what, " is not positive ", definite ? "definite" : "semidefinite",
                                  " (least eigenvalue ", least, ")"));
     }
-    Vector z(c.rows());
-    for (int i = 0; i < z.size(); ++i) z(i) = rng.Normal();
-    const Vector root = eigen.eigenvalues().cwiseMax(0.0).cwiseSqrt();
-    return Vector(eigen.eigenvectors() * root.asDiagonal() * z);
+    return DrawThrough(eigen, rng);
   }
 
   // log N(residual; 0, r) with the observation's angle components of the
@@ -273,26 +279,19 @@ absl::Status CheckFullStateViews(const PluginModel& model, uint64_t seed, int dr
   model.SampleInitialSampled(rng, pi.data());
   model.InitialAnalytic(mean.data(), covariance.data());
   state << pi, mean;
-  const auto root = [](const Matrix& c) {
-    const Eigen::SelfAdjointEigenSolver<Matrix> eigen(c);
-    return Matrix(eigen.eigenvectors() * eigen.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal());
-  };
-  const auto normals = [&rng](int n) {
-    Vector x(n);
-    for (int i = 0; i < n; ++i) x(i) = rng.Normal();
-    return x;
-  };
   for (int action = 0; action < std::min(s.num_actions, 4); ++action) {
     Draws composed(state_angles), own(state_angles);
     Draws composed_z(observation_angles), own_z(observation_angles);
     for (int k = 0; k < draws; ++k) {
       model.SampleSampledTransition(pi.data(), action, rng, pi_next.data());
       model.AnalyticTransition(pi.data(), pi_next.data(), action, f.data(), b.data(), q.data());
-      next << pi_next, f * mean + b + root(q) * normals(na);
+      const Eigen::SelfAdjointEigenSolver<Matrix> q_eigen(q);
+      next << pi_next, f * mean + b + DrawThrough(q_eigen, rng);
       composed.Add(next);
       model.Measure(next.data(), next.data() + ns, h.data());
       model.ObservationNoise(next.data(), r.data());
-      composed_z.Add(h + root(r) * normals(nm));
+      const Eigen::SelfAdjointEigenSolver<Matrix> r_eigen(r);
+      composed_z.Add(h + DrawThrough(r_eigen, rng));
       model.SampleTransition(state.data(), action, rng, next.data());
       own.Add(next);
       model.SampleObservation(next.data(), rng, z.data());
