@@ -71,7 +71,7 @@ class BoundedLightDarkModel {
 
   PiState SamplePiTransition(const PiState& pi, int action, Rng& rng) const {
     PiState next(1);
-    next(0) = pi(0) + LightDarkRules::Move(action, 0) + options().process_stddev * rng.Normal();
+    next(0) = rules_.SampleNextX1(pi(0), action, rng);
     return next;
   }
   AlphaTransitionOf<BoundedLightDarkModel> TractableTransition(const PiState&, const PiState&,
@@ -132,7 +132,7 @@ class BoundedLightDarkModel {
 
   PiState SampleInitialPi(Rng& rng) const {
     PiState pi(1);
-    pi(0) = options().start + options().start_stddev * rng.Normal();
+    pi(0) = rules_.SampleStartX1(rng);
     return pi;
   }
   const AlphaState& initial_alpha_mean() const { return initial_alpha_mean_; }
@@ -147,39 +147,24 @@ class BoundedLightDarkModel {
   PiState PiPart(const State& state) const { return state.head(1); }
   AlphaState AlphaPart(const State& state) const { return state.tail(d_ - 1); }
 
-  // LightDarkModel<D>::SampleInitialState's draws.
   State SampleInitialState(Rng& rng) const {
     State state(d_);
-    state(0) = SampleInitialPi(rng)(0);
-    for (int j = 1; j < d_; ++j) {
-      state(j) = options().start + options().start_stddev * rng.Normal();
-    }
+    rules_.template SampleStart<Eigen::Dynamic>(d_, rng, state.data());
     return state;
   }
-  // The sampled draw, then one normal per analytic component
-  // (BoundedPluginRbModel::SampleTransition's order).
   State SampleTransition(const State& state, int action, Rng& rng) const {
     State next(d_);
-    next(0) = SamplePiTransition(PiPart(state), action, rng)(0);
-    for (int j = 1; j < d_; ++j) next(j) = state(j) + LightDarkRules::Move(action, j);
-    for (int j = 1; j < d_; ++j) next(j) += options().process_stddev * rng.Normal();
+    rules_.template SampleTransition<Eigen::Dynamic>(state.data(), d_, action, rng, next.data());
     return next;
   }
   ObservationVector SampleObservation(const State& state, Rng& rng) const {
-    const double sigma = rules_.NoiseStddev(state(0));
     ObservationVector z(d_);
-    for (int i = 0; i < d_; ++i) z(i) = state(i) + sigma * rng.Normal();
+    rules_.template SampleObservation<Eigen::Dynamic>(state.data(), d_, rng, z.data());
     return z;
   }
-  // LightDarkModel<D>::ObservationLogLikelihood at a run-time d.
   double ObservationLogLikelihood(const ObservationVector& observation, const State& state) const {
-    const double sigma = rules_.NoiseStddev(state(0));
-    ObservationVector whitened(d_);
-    for (int i = 0; i < d_; ++i) whitened(i) = (observation(i) - state(i)) / sigma;
-    double log_determinant = 0.0;
-    const double log_variance = 2.0 * std::log(sigma);
-    for (int i = 0; i < d_; ++i) log_determinant += log_variance;
-    return -0.5 * (whitened.squaredNorm() + log_determinant + d_ * LightDarkRules::kLogTwoPi);
+    return rules_.template ObservationLogLikelihood<Eigen::Dynamic>(observation.data(),
+                                                                    state.data(), d_);
   }
   void ObservationLogLikelihoods(const ObservationVector& observation, const State* states,
                                  int count, double* log_likelihoods) const {

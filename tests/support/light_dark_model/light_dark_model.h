@@ -30,6 +30,7 @@
 #include <cmath>
 #include <map>
 #include <string>
+#include <type_traits>
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
@@ -142,6 +143,54 @@ class LightDarkRules {
     if (squared <= options_.goal_radius * options_.goal_radius) return 0;
     return x[axis] > 0 ? 2 + 2 * axis : 1 + 2 * axis;
   }
+  // x₁ ~ N(start, start_stddev²): the initial belief's sampled part.
+  double SampleStartX1(Rng& rng) const {
+    return options_.start + options_.start_stddev * rng.Normal();
+  }
+  // x₁ after `action`, with its process noise.
+  double SampleNextX1(double x1, int action, Rng& rng) const {
+    return x1 + Move(action, 0) + options_.process_stddev * rng.Normal();
+  }
+  // A true initial state: x₁, then x₂, …, x_d from N(start, start_stddev²).
+  template <int D>
+  void SampleStart(int d, Rng& rng, double* x) const {
+    const int n = D == Eigen::Dynamic ? d : D;
+    x[0] = SampleStartX1(rng);
+    for (int j = 1; j < n; ++j) x[j] = options_.start + options_.start_stddev * rng.Normal();
+  }
+  // The full-state views in the order BoundedPluginRbModel composes them
+  // from the plug-in's parts: the sampled draw, then one normal per analytic
+  // component; h, then one normal per observation component.
+  template <int D>
+  void SampleTransition(const double* x, int d, int action, Rng& rng, double* next) const {
+    const int n = D == Eigen::Dynamic ? d : D;
+    next[0] = SampleNextX1(x[0], action, rng);
+    for (int j = 1; j < n; ++j) next[j] = x[j] + Move(action, j);
+    for (int j = 1; j < n; ++j) next[j] += options_.process_stddev * rng.Normal();
+  }
+  template <int D>
+  void SampleObservation(const double* x, int d, Rng& rng, double* z) const {
+    const int n = D == Eigen::Dynamic ? d : D;
+    const double sigma = NoiseStddev(x[0]);
+    for (int i = 0; i < n; ++i) z[i] = x[i] + sigma * rng.Normal();
+  }
+  // log N(o; x, σ(x₁)² I), summed as the plug-in path sums it (the whitened
+  // residual's squared norm, then log σ² per component), over the vector
+  // type the plug-in path uses at a run-time d.
+  template <int D>
+  double ObservationLogLikelihood(const double* o, const double* x, int d) const {
+    const int n = D == Eigen::Dynamic ? d : D;
+    using Whitened =
+        std::conditional_t<D == Eigen::Dynamic, ObservationVector, Eigen::Matrix<double, D, 1>>;
+    const double sigma = NoiseStddev(x[0]);
+    Whitened whitened(n);
+    for (int i = 0; i < n; ++i) whitened(i) = (o[i] - x[i]) / sigma;
+    double log_determinant = 0.0;
+    const double log_variance = 2.0 * std::log(sigma);
+    for (int i = 0; i < n; ++i) log_determinant += log_variance;
+    return -0.5 * (whitened.squaredNorm() + log_determinant + n * kLogTwoPi);
+  }
+
   // The plug-in's LeafValue: the return of the rollout policy's path from x
   // without noise, at most max_steps steps of it.
   template <int D>
@@ -206,7 +255,7 @@ class LightDarkModel {
 
   PiState SamplePiTransition(const PiState& pi, int action, Rng& rng) const {
     PiState next;
-    next(0) = pi(0) + LightDarkRules::Move(action, 0) + options().process_stddev * rng.Normal();
+    next(0) = rules_.SampleNextX1(pi(0), action, rng);
     return next;
   }
   LinearGaussianTransition<kAlphaDim> TractableTransition(const PiState&, const PiState&,
@@ -269,7 +318,7 @@ class LightDarkModel {
 
   PiState SampleInitialPi(Rng& rng) const {
     PiState pi;
-    pi(0) = options().start + options().start_stddev * rng.Normal();
+    pi(0) = rules_.SampleStartX1(rng);
     return pi;
   }
   const AlphaState& initial_alpha_mean() const { return initial_alpha_mean_; }
@@ -284,38 +333,23 @@ class LightDarkModel {
   static PiState PiPart(const State& state) { return state.template head<1>(); }
   static AlphaState AlphaPart(const State& state) { return state.template tail<kAlphaDim>(); }
 
-  // A true initial state: x₁, then x₂, …, x_D from N(start, start_stddev²).
   State SampleInitialState(Rng& rng) const {
     State state;
-    state(0) = SampleInitialPi(rng)(0);
-    for (int j = 1; j < D; ++j) state(j) = options().start + options().start_stddev * rng.Normal();
+    rules_.template SampleStart<D>(D, rng, state.data());
     return state;
   }
-  // The sampled draw, then the analytic part's from N(s^α + b, Q), one normal
-  // per component (BoundedPluginRbModel::SampleTransition's order).
   State SampleTransition(const State& state, int action, Rng& rng) const {
     State next;
-    next(0) = SamplePiTransition(PiPart(state), action, rng)(0);
-    for (int j = 1; j < D; ++j) next(j) = state(j) + LightDarkRules::Move(action, j);
-    for (int j = 1; j < D; ++j) next(j) += options().process_stddev * rng.Normal();
+    rules_.template SampleTransition<D>(state.data(), D, action, rng, next.data());
     return next;
   }
   ObservationVector SampleObservation(const State& state, Rng& rng) const {
-    const double sigma = rules_.NoiseStddev(state(0));
     ObservationVector z(D);
-    for (int i = 0; i < D; ++i) z(i) = state(i) + sigma * rng.Normal();
+    rules_.template SampleObservation<D>(state.data(), D, rng, z.data());
     return z;
   }
-  // log N(o; x, σ(x₁)² I), summed as the plug-in path sums it (the whitened
-  // residual's squared norm, then log σ² per component).
   double ObservationLogLikelihood(const ObservationVector& observation, const State& state) const {
-    const double sigma = rules_.NoiseStddev(state(0));
-    Eigen::Matrix<double, D, 1> whitened;
-    for (int i = 0; i < D; ++i) whitened(i) = (observation(i) - state(i)) / sigma;
-    double log_determinant = 0.0;
-    const double log_variance = 2.0 * std::log(sigma);
-    for (int i = 0; i < D; ++i) log_determinant += log_variance;
-    return -0.5 * (whitened.squaredNorm() + log_determinant + D * LightDarkRules::kLogTwoPi);
+    return rules_.template ObservationLogLikelihood<D>(observation.data(), state.data(), D);
   }
   void ObservationLogLikelihoods(const ObservationVector& observation, const State* states,
                                  int count, double* log_likelihoods) const {
